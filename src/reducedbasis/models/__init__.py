@@ -1,0 +1,1 @@
+"""Concrete structural models: the paper's spring-mass chain and planar crane."""

@@ -1,0 +1,278 @@
+"""Linear second-order systems ``M u'' + K(t) u = p(t)``.
+
+The paper's unreduced system (Eq. 3) and every reduced system derived from it
+are instances of :class:`SecondOrderSystem`: a constant symmetric positive
+definite mass matrix, a stiffness that is constant or a function of time, a
+load that is zero, constant or a function of time, and the initial state
+``u(t0) = u0``, ``u'(t0) = v0``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from . import flops
+from .linalg import Factorization, factorize, symmetry_defect
+
+__all__ = ["SecondOrderSystem", "as_vector"]
+
+Matrix = Any  # ndarray or scipy.sparse matrix
+SYMMETRY_TOL = 1e-12
+
+
+def as_vector(value, n: int, name: str) -> np.ndarray:
+    """Return ``value`` as a finite float64 vector of length ``n``.
+
+    Raises
+    ------
+    ValueError
+        Naming ``name`` if the shape is wrong or a value is not finite.
+    """
+    array = np.asarray(value, dtype=float)
+    if array.shape != (n,):
+        raise ValueError(f"{name} must have shape ({n},), got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be finite, got {array}")
+    return array
+
+
+def _check_matrix(value, n: int | None, name: str) -> Matrix:
+    if sp.issparse(value):
+        matrix = sp.csr_matrix(value, dtype=float)
+        data = matrix.data
+    else:
+        matrix = np.asarray(value, dtype=float)
+        data = matrix
+    if matrix.ndim != 2 or matrix.shape[0] != matrix.shape[1]:
+        raise ValueError(f"{name} must be a square matrix, got shape {matrix.shape}")
+    if n is not None and matrix.shape[0] != n:
+        raise ValueError(f"{name} must have shape ({n}, {n}), got {matrix.shape}")
+    if not np.all(np.isfinite(data)):
+        raise ValueError(f"{name} must be finite")
+    return matrix
+
+
+def _factorize_spd(mass: Matrix) -> Factorization:
+    """Factorise ``mass``, raising ``ValueError`` unless it is SPD."""
+    if symmetry_defect(mass) > SYMMETRY_TOL:
+        raise ValueError(
+            f"mass must be symmetric, relative asymmetry {symmetry_defect(mass):.3e}"
+        )
+    diagonal = mass.diagonal()
+    if np.any(diagonal <= 0):
+        raise ValueError("mass must be positive definite (a diagonal entry is <= 0)")
+    if sp.issparse(mass):
+        # Symmetric ordering without row pivoting is an LDL^T factorisation:
+        # positive pivots <=> positive definite.
+        lu = spla.splu(
+            sp.csc_matrix(mass),
+            permc_spec="MMD_AT_PLUS_A",
+            diag_pivot_thresh=0.0,
+            options={"SymmetricMode": True},
+        )
+        if not (np.array_equal(lu.perm_r, lu.perm_c) and np.all(lu.U.diagonal() > 0)):
+            raise ValueError("mass must be positive definite")
+        return factorize(mass)
+    try:
+        return factorize(mass, spd=True)
+    except np.linalg.LinAlgError as error:
+        raise ValueError("mass must be positive definite") from error
+
+
+class SecondOrderSystem:
+    """``M u'' + K(t) u = p(t)``, ``u(t0) = u0``, ``u'(t0) = v0``.
+
+    Parameters
+    ----------
+    mass : ndarray or scipy.sparse matrix, shape (n, n)
+        Constant mass matrix ``M``, symmetric positive definite (kg).
+    stiffness : matrix or callable
+        ``K`` (N/m), either a constant (n, n) matrix, dense or sparse, or a
+        function ``t -> K(t)`` returning one.
+    load : None, array_like or callable, optional
+        ``p`` (N): ``None`` for free vibration, a constant (n,) vector, or a
+        function ``t -> p(t)``.
+    u0, v0 : array_like, shape (n,), optional
+        Initial displacement (m) and velocity (m/s); zero by default.
+    t0 : float, optional
+        Initial time (s).
+    load_derivative : callable, optional
+        ``(t, j) -> d^j p / dt^j (t)``, exact (analytic) derivatives of the
+        load. Needed by path derivatives when the load is a function of time.
+    stiffness_derivative : callable, optional
+        ``(t, j) -> d^j K / dt^j (t)``, exact derivatives of a time-varying
+        stiffness, for path derivatives (Leibniz recursion).
+
+    Raises
+    ------
+    ValueError
+        Naming the argument, if shapes disagree, a value is not finite, or
+        ``mass`` is not symmetric positive definite.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> system = SecondOrderSystem(np.eye(2), np.array([[2.0, -1.0], [-1.0, 1.0]]),
+    ...                            u0=[1.0, 0.0])
+    >>> system.n, system.time_invariant, system.load_free
+    (2, True, True)
+    """
+
+    def __init__(
+        self,
+        mass: Matrix,
+        stiffness: Matrix | Callable[[float], Matrix],
+        load: None | np.ndarray | Callable[[float], np.ndarray] = None,
+        u0=None,
+        v0=None,
+        t0: float = 0.0,
+        load_derivative: Callable[[float, int], np.ndarray] | None = None,
+        stiffness_derivative: Callable[[float, int], Matrix] | None = None,
+        _mass_factor: Factorization | None = None,
+    ) -> None:
+        self.mass = _check_matrix(mass, None, "mass")
+        n = self.mass.shape[0]
+        self.n = n
+        if not np.isfinite(t0):
+            raise ValueError(f"t0 must be finite, got {t0}")
+        self.t0 = float(t0)
+        self.u0 = np.zeros(n) if u0 is None else as_vector(u0, n, "u0")
+        self.v0 = np.zeros(n) if v0 is None else as_vector(v0, n, "v0")
+
+        if callable(stiffness):
+            self._stiffness_fn = stiffness
+            self._stiffness = None
+            _check_matrix(stiffness(self.t0), n, "stiffness(t0)")
+        else:
+            self._stiffness_fn = None
+            self._stiffness = _check_matrix(stiffness, n, "stiffness")
+
+        if load is None:
+            self._load_fn = None
+            self._load = None
+        elif callable(load):
+            self._load_fn = load
+            self._load = None
+            as_vector(load(self.t0), n, "load(t0)")
+        else:
+            self._load_fn = None
+            self._load = as_vector(load, n, "load")
+        if load_derivative is not None and not callable(load_derivative):
+            raise ValueError("load_derivative must be callable (t, j) -> vector")
+        if stiffness_derivative is not None and not callable(stiffness_derivative):
+            raise ValueError("stiffness_derivative must be callable (t, j) -> matrix")
+        self._load_derivative = load_derivative
+        self._stiffness_derivative = stiffness_derivative
+        self._mass_factor = _mass_factor
+
+    # ------------------------------------------------------------------ kind
+    @property
+    def time_invariant(self) -> bool:
+        """Whether ``K`` is constant."""
+        return self._stiffness_fn is None
+
+    @property
+    def load_free(self) -> bool:
+        """Whether ``p`` is identically zero."""
+        return self._load is None and self._load_fn is None
+
+    @property
+    def load_constant(self) -> bool:
+        """Whether ``p`` is constant in time (zero included)."""
+        return self._load_fn is None
+
+    @property
+    def sparse(self) -> bool:
+        """Whether ``M`` is stored sparse."""
+        return sp.issparse(self.mass)
+
+    # ------------------------------------------------------------ evaluation
+    def stiffness_at(self, t: float) -> Matrix:
+        """``K(t)`` (N/m)."""
+        if self._stiffness_fn is None:
+            return self._stiffness
+        return self._stiffness_fn(t)
+
+    def load_at(self, t: float) -> np.ndarray:
+        """``p(t)`` (N)."""
+        if self._load_fn is not None:
+            return np.asarray(self._load_fn(t), dtype=float)
+        if self._load is not None:
+            return self._load
+        return np.zeros(self.n)
+
+    def load_derivative_at(self, t: float, order: int) -> np.ndarray:
+        """``d^order p / dt^order`` at ``t`` (exact; N/s^order).
+
+        Raises
+        ------
+        ValueError
+            If the load is time-varying and no ``load_derivative`` was given.
+        """
+        if order == 0:
+            return self.load_at(t)
+        if self._load_fn is None:
+            return np.zeros(self.n)
+        if self._load_derivative is None:
+            raise ValueError(
+                "load_derivative is required for derivatives of a time-varying load"
+            )
+        return np.asarray(self._load_derivative(t, order), dtype=float)
+
+    def stiffness_derivative_at(self, t: float, order: int) -> Matrix:
+        """``d^order K / dt^order`` at ``t`` (exact), zero for constant ``K``.
+
+        Raises
+        ------
+        ValueError
+            If ``K`` is time-varying and no ``stiffness_derivative`` was given.
+        """
+        if order == 0:
+            return self.stiffness_at(t)
+        if self._stiffness_fn is None:
+            return sp.csr_matrix((self.n, self.n)) if self.sparse else np.zeros((self.n, self.n))
+        if self._stiffness_derivative is None:
+            raise ValueError(
+                "stiffness_derivative is required for derivatives of a time-varying stiffness"
+            )
+        return self._stiffness_derivative(t, order)
+
+    @cached_property
+    def mass_factor(self) -> Factorization:
+        """Factorisation of ``M`` (computed once, shared with derived systems)."""
+        if self._mass_factor is None:
+            self._mass_factor = _factorize_spd(self.mass)
+        return self._mass_factor
+
+    def acceleration(self, t: float, u: np.ndarray, counter=None) -> np.ndarray:
+        """``M^{-1} (p(t) - K(t) u)`` (m/s^2), charging ``counter["solve"]`` if given."""
+        stiffness = self.stiffness_at(t)
+        rhs = self.load_at(t) - stiffness @ u
+        if counter is not None:
+            counter.add("solve", flops.matvec(stiffness) + flops.vector_op(self.n))
+            counter.add("solve", self.mass_factor.solve_flops())
+        return self.mass_factor.solve(rhs)
+
+    def with_state(self, u0, v0, t0: float | None = None) -> "SecondOrderSystem":
+        """The same equations with another initial state (and time)."""
+        return SecondOrderSystem(
+            self.mass,
+            self._stiffness_fn if self._stiffness_fn is not None else self._stiffness,
+            self._load_fn if self._load_fn is not None else self._load,
+            u0=u0,
+            v0=v0,
+            t0=self.t0 if t0 is None else t0,
+            load_derivative=self._load_derivative,
+            stiffness_derivative=self._stiffness_derivative,
+            _mass_factor=self.mass_factor,
+        )
+
+    def __repr__(self) -> str:
+        kind = "constant" if self.time_invariant else "time-varying"
+        return f"SecondOrderSystem(n={self.n}, {kind} K, load_free={self.load_free})"
