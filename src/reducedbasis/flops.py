@@ -13,6 +13,10 @@ dense LU of order n                              (2/3) n^3
 dense Cholesky of order n                        (1/3) n^3
 solve with dense factors, per right-hand side    2 n^2
 symmetric eigendecomposition with vectors        9 n^3
+thin QR of an r x c matrix (Householder)         2 r c^2
+thin SVD of an r x c matrix, r >= c              4 r c^2 + 22 c^3
+matrix exponential of order n (Pade 13)          12 dense products
+                                                 + one dense LU
 sparse matrix-vector product                     2 nnz
 sparse (banded) factorisation, half-bandwidth w  2 n w^2
 solve with sparse (banded) factors, per rhs      4 n w
@@ -40,6 +44,9 @@ __all__ = [
     "dense_cholesky",
     "dense_solve",
     "symmetric_eig",
+    "thin_qr",
+    "thin_svd",
+    "matrix_exponential",
     "sparse_matvec",
     "banded_factor",
     "banded_solve",
@@ -77,6 +84,22 @@ def dense_solve(n: int, nrhs: int = 1) -> float:
 def symmetric_eig(n: int) -> float:
     """Flops of a symmetric (generalised) eigendecomposition with vectors."""
     return 9.0 * n**3
+
+
+def thin_qr(rows: int, cols: int) -> float:
+    """Flops of a thin Householder QR of a ``rows x cols`` matrix."""
+    return 2.0 * rows * cols**2
+
+
+def thin_svd(rows: int, cols: int) -> float:
+    """Flops of a thin SVD of a ``rows x cols`` matrix (Golub & Van Loan, R-SVD)."""
+    big, small = max(rows, cols), min(rows, cols)
+    return 4.0 * big * small**2 + 22.0 * small**3
+
+
+def matrix_exponential(n: int) -> float:
+    """Flops of ``expm`` of order ``n`` (scaling and squaring, Pade degree 13)."""
+    return 12.0 * dense_matmat(n, n, n) + dense_lu(n)
 
 
 def sparse_matvec(nnz: int) -> float:

@@ -244,20 +244,29 @@ class SecondOrderSystem:
         return self._stiffness_derivative(t, order)
 
     @cached_property
+    def _stiffness_matvec_flops(self) -> float:
+        return flops.matvec(self.stiffness_at(self.t0))
+
+    @cached_property
     def mass_factor(self) -> Factorization:
         """Factorisation of ``M`` (computed once, shared with derived systems)."""
         if self._mass_factor is None:
             self._mass_factor = _factorize_spd(self.mass)
         return self._mass_factor
 
-    def acceleration(self, t: float, u: np.ndarray, counter=None) -> np.ndarray:
-        """``M^{-1} (p(t) - K(t) u)`` (m/s^2), charging ``counter["solve"]`` if given."""
-        stiffness = self.stiffness_at(t)
-        rhs = self.load_at(t) - stiffness @ u
-        if counter is not None:
-            counter.add("solve", flops.matvec(stiffness) + flops.vector_op(self.n))
-            counter.add("solve", self.mass_factor.solve_flops())
+    def acceleration(self, t: float, u: np.ndarray) -> np.ndarray:
+        """``M^{-1} (p(t) - K(t) u)`` (m/s^2); ``u`` may hold one state per column."""
+        load = self.load_at(t)
+        rhs = (load if u.ndim == 1 else load[:, None]) - self.stiffness_at(t) @ u
         return self.mass_factor.solve(rhs)
+
+    def acceleration_flops(self, nvec: int = 1) -> float:
+        """Flops of :meth:`acceleration` for ``nvec`` states (K evaluation not counted)."""
+        return (
+            self._stiffness_matvec_flops * nvec
+            + flops.vector_op(self.n, nvec)
+            + self.mass_factor.solve_flops(nvec)
+        )
 
     def with_state(self, u0, v0, t0: float | None = None) -> "SecondOrderSystem":
         """The same equations with another initial state (and time)."""

@@ -1,0 +1,521 @@
+"""Reduced bases, all chosen by one rank-revealing selector.
+
+Every method produces candidate vectors in its own order and hands them to
+:class:`IndependentSetSelector`, which keeps the first ``m`` linearly
+independent ones by the rule of ``outputs.md`` ("Candidates and rank"):
+
+- ``S`` is the largest candidate norm seen so far in this selection (the
+  current candidate included);
+- a candidate ``c`` is *zero* when ``||c|| <= tol * S``;
+- it is *kept* when its residual after two-pass classical Gram-Schmidt
+  against the kept vectors exceeds ``tol * S``, otherwise it is
+  *dependent*;
+- at most ``4 n`` candidates are tried; fewer than ``m`` kept is an error
+  (:class:`BasisRankError`) naming the method and the window.
+
+The recorded *residual ratio* of a candidate is ``||residual|| / S``, the
+quantity the rule compares with ``tol`` (for a zero candidate, ``||c|| / S``).
+
+Methods (``BASIS_METHODS``): ``path_derivatives`` (Noor), ``snapshots`` (the
+paper's suggested method), ``ritz`` (Wilson-Yuan-Dickens load-dependent Ritz
+vectors), ``modal`` (lowest eigenvectors), ``guyan`` (Guyan-Irons static
+condensation) and ``pod`` (proper orthogonal decomposition of given
+snapshots).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+from math import comb
+
+import numpy as np
+import scipy.linalg as la
+import scipy.sparse as sp
+
+from . import flops
+from .flops import FlopCounter
+from .integrators import Trajectory, integrate_adaptive, propagate_exact
+from .linalg import factorize
+from .systems import SecondOrderSystem
+
+__all__ = [
+    "BasisRankError",
+    "BasisSelection",
+    "IndependentSetSelector",
+    "select_basis",
+    "path_derivatives",
+    "snapshots",
+    "ritz",
+    "modal",
+    "guyan",
+    "pod",
+    "guyan_masters",
+    "BASIS_METHODS",
+    "DEFAULT_TOL",
+]
+
+DEFAULT_TOL = 1e-12
+KEPT, DEPENDENT, ZERO = "kept", "dependent", "zero"
+
+
+class BasisRankError(ValueError):
+    """Fewer than ``m`` independent candidates were found."""
+
+
+@dataclass(frozen=True)
+class BasisSelection:
+    """A selected basis and how it was chosen.
+
+    Attributes
+    ----------
+    basis : ndarray, shape (n, k)
+        The kept vectors, orthonormal in the selector's inner product
+        (Euclidean, or ``M`` when ``inner == "mass"``).
+    inner : {"euclidean", "mass"}
+        Inner product the basis is orthonormal in.
+    statuses : tuple of str
+        ``"kept"``, ``"dependent"`` or ``"zero"``, per candidate tried, in order.
+    residual_ratios : ndarray, shape (tried,)
+        ``||residual|| / S`` per candidate tried (see module docstring).
+    method : str
+        Name of the basis method.
+    """
+
+    basis: np.ndarray
+    inner: str
+    statuses: tuple[str, ...]
+    residual_ratios: np.ndarray
+    method: str
+
+    @property
+    def rank(self) -> int:
+        """Number of kept vectors."""
+        return self.basis.shape[1]
+
+    @property
+    def tried(self) -> int:
+        """Number of candidates tried."""
+        return len(self.statuses)
+
+    @property
+    def skipped(self) -> int:
+        """Number of candidates not kept (zero or dependent)."""
+        return self.tried - self.rank
+
+    def orthonormal(self) -> np.ndarray:
+        """A Euclidean-orthonormal basis of the same span."""
+        if self.inner == "euclidean":
+            return self.basis
+        return la.qr(self.basis, mode="economic")[0]
+
+
+class IndependentSetSelector:
+    """Keeps the first ``m`` linearly independent candidates offered.
+
+    Parameters
+    ----------
+    n : int
+        Length of the candidate vectors.
+    m : int
+        Number of vectors wanted, ``1 <= m <= n``.
+    tol : float
+        Relative tolerance of the rule (default 1e-12).
+    inner : matrix, optional
+        Gram matrix of the inner product (``M`` for M-orthonormal bases);
+        Euclidean when ``None``.
+    max_candidates : int, optional
+        Defaults to ``4 n``.
+    method, context : str
+        Used in error messages ("method snapshots, window 3 (t0 = 1.2 s)").
+    counter : FlopCounter, optional
+        Charged under ``"basis"``.
+    """
+
+    def __init__(self, n: int, m: int, tol: float = DEFAULT_TOL, inner=None,
+                 max_candidates: int | None = None, method: str = "", context: str = "",
+                 counter: FlopCounter | None = None) -> None:
+        if int(m) != m or not 1 <= m <= n:
+            raise ValueError(f"m must be an integer with 1 <= m <= n = {n}, got {m}")
+        if not (np.isfinite(tol) and 0 < tol < 1):
+            raise ValueError(f"tol must be in (0, 1), got {tol}")
+        self.n, self.m, self.tol = n, int(m), float(tol)
+        self.inner = inner
+        self.max_candidates = 4 * n if max_candidates is None else int(max_candidates)
+        self.method, self.context = method, context
+        self.counter = counter
+        self._kept: list[np.ndarray] = []
+        self._statuses: list[str] = []
+        self._ratios: list[float] = []
+        self._largest = 0.0
+
+    @property
+    def done(self) -> bool:
+        """Whether ``m`` vectors are kept."""
+        return len(self._kept) == self.m
+
+    @property
+    def exhausted(self) -> bool:
+        """Whether the candidate budget is spent."""
+        return len(self._statuses) >= self.max_candidates
+
+    @property
+    def kept(self) -> list[np.ndarray]:
+        """The kept (orthonormalised) vectors so far."""
+        return list(self._kept)
+
+    def _norm(self, vector: np.ndarray) -> float:
+        if self.inner is None:
+            return float(np.linalg.norm(vector))
+        return float(np.sqrt(max(vector @ (self.inner @ vector), 0.0)))
+
+    def _charge(self, amount: float) -> None:
+        if self.counter is not None:
+            self.counter.add("basis", amount)
+
+    def offer(self, candidate) -> bool:
+        """Test one candidate; return whether it was kept."""
+        if self.done or self.exhausted:
+            raise RuntimeError("the selection is complete; no more candidates are taken")
+        vector = np.asarray(candidate, dtype=float).reshape(-1)
+        if vector.shape != (self.n,) or not np.all(np.isfinite(vector)):
+            raise ValueError(
+                f"{self.method}: candidate {len(self._statuses)} must be a finite vector of "
+                f"length {self.n} ({self.context})"
+            )
+        inner_cost = 0.0 if self.inner is None else flops.matvec(self.inner)
+        norm = self._norm(vector)
+        self._largest = max(self._largest, norm)
+        threshold = self.tol * self._largest
+        self._charge(flops.vector_op(self.n) + inner_cost)
+        if norm <= threshold:
+            self._record(ZERO, norm)
+            return False
+        residual = vector
+        k = len(self._kept)
+        if k:
+            basis = np.column_stack(self._kept)
+            weighted = basis if self.inner is None else self.inner @ basis
+            for _ in range(2):  # classical Gram-Schmidt, twice
+                residual = residual - basis @ (weighted.T @ residual)
+            self._charge(2 * (2 * flops.dense_matvec(self.n, k)) + (0.0 if self.inner is None else flops.matvec(self.inner, k)))
+        residual_norm = self._norm(residual)
+        self._charge(flops.vector_op(self.n, 2) + inner_cost)
+        if residual_norm > threshold:
+            self._kept.append(residual / residual_norm)
+            self._record(KEPT, residual_norm)
+            return True
+        self._record(DEPENDENT, residual_norm)
+        return False
+
+    def _record(self, status: str, size: float) -> None:
+        self._statuses.append(status)
+        self._ratios.append(size / self._largest if self._largest > 0 else 0.0)
+
+    def result(self) -> BasisSelection:
+        """The selection; raises :class:`BasisRankError` if fewer than ``m`` were kept."""
+        if not self.done:
+            raise BasisRankError(
+                f"method {self.method}: only {len(self._kept)} linearly independent "
+                f"candidates of the {self.m} requested after {len(self._statuses)} tried"
+                f"{' (' + self.context + ')' if self.context else ''}"
+            )
+        return BasisSelection(
+            basis=np.column_stack(self._kept),
+            inner="euclidean" if self.inner is None else "mass",
+            statuses=tuple(self._statuses),
+            residual_ratios=np.array(self._ratios),
+            method=self.method,
+        )
+
+
+def select_basis(candidates: Iterable[np.ndarray], n: int, m: int, **options) -> BasisSelection:
+    """Offer ``candidates`` in order until ``m`` are kept or the budget is spent.
+
+    ``candidates`` may be a lazy iterator: it is only advanced as far as
+    needed. ``options`` go to :class:`IndependentSetSelector`.
+    """
+    selector = IndependentSetSelector(n, m, **options)
+    for candidate in candidates:
+        if selector.done or selector.exhausted:
+            break
+        selector.offer(candidate)
+    return selector.result()
+
+
+# --------------------------------------------------------------------- methods
+def _check_state(system: SecondOrderSystem, u, v):
+    u = system.u0 if u is None else np.asarray(u, dtype=float)
+    v = system.v0 if v is None else np.asarray(v, dtype=float)
+    if u.shape != (system.n,) or v.shape != (system.n,):
+        raise ValueError(f"u and v must have shape ({system.n},), got {u.shape}, {v.shape}")
+    return u, v
+
+
+def _path_derivative_candidates(system, t0, u, v, counter) -> Iterator[np.ndarray]:
+    """``u^(0) = u``, ``u^(1) = v``, ``u^(j+2) = M^{-1}(p^(j) - sum_i C(j,i) K^(i) u^(j-i))``."""
+    derivatives = [u, v]
+    yield u
+    yield v
+    stiffness_terms: list = []
+    j = 0
+    while True:
+        orders = 1 if system.time_invariant else j + 1
+        while len(stiffness_terms) < orders:
+            stiffness_terms.append(system.stiffness_derivative_at(t0, len(stiffness_terms)))
+        force = system.load_derivative_at(t0, j).copy()
+        for i in range(orders):
+            force -= comb(j, i) * (stiffness_terms[i] @ derivatives[j - i])
+            if counter is not None:
+                counter.add("basis", flops.matvec(stiffness_terms[i]) + flops.vector_op(system.n))
+        derivative = system.mass_factor.solve(force)
+        if counter is not None:
+            counter.add("basis", system.mass_factor.solve_flops())
+        derivatives.append(derivative)
+        yield derivative
+        j += 1
+
+
+def path_derivatives(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=None,
+                     *, counter: FlopCounter | None = None, **options) -> BasisSelection:
+    """Noor's path derivatives: the state and its time derivatives at ``t0``.
+
+    ``u^(0) = u``, ``u^(1) = v`` and, differentiating ``M u'' + K u = p``
+    (Leibniz rule for a time-varying ``K``),
+    ``u^(j+2) = M^{-1}(p^(j) - sum_{i<=j} C(j,i) K^(i) u^(j-i))``.
+    Load and stiffness derivatives come from the system (exact, never finite
+    differences). Dependent derivatives are skipped and the next one taken.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+    m : int
+        Basis size.
+    t0 : float, optional
+        Expansion time (s); ``system.t0`` by default.
+    u, v : array_like, optional
+        State at ``t0`` (m, m/s); the system's initial state by default.
+    counter : FlopCounter, optional
+        Charged under ``"basis"``.
+    **options
+        Passed to :class:`IndependentSetSelector` (``tol``, ``context``, ...).
+
+    Examples
+    --------
+    >>> from reducedbasis.models.spring_mass import spring_mass_system
+    >>> selection = path_derivatives(spring_mass_system(), 5)
+    >>> selection.statuses.count("dependent")  # K^2 e1 lies in span{e1, e3, K e1}
+    1
+    """
+    t0 = system.t0 if t0 is None else float(t0)
+    u, v = _check_state(system, u, v)
+    candidates = _path_derivative_candidates(system, t0, u, v, counter)
+    return select_basis(candidates, system.n, m, method="path_derivatives", counter=counter, **options)
+
+
+def _snapshot_candidates(system, t0, u, v, dt, chunk, counter, rtol, atol_relative):
+    """Deflections at ``t0 + i dt``, integrated ``chunk`` snapshots at a time."""
+    yield u
+    state_u, state_v, start = u, v, t0
+    while True:
+        segment = system.with_state(state_u, state_v, t0=start)
+        times = start + dt * np.arange(1, chunk + 1)
+        trajectory = _integrate_segment(segment, times, counter, rtol, atol_relative)
+        yield from trajectory.u.T
+        state_u, state_v, start = trajectory.u[:, -1], trajectory.v[:, -1], float(times[-1])
+
+
+def _integrate_segment(system, times, counter, rtol, atol_relative) -> Trajectory:
+    """The unreduced response on a snapshot segment, as accurately as affordable."""
+    if system.time_invariant and system.load_free:
+        return propagate_exact(system, times, counter=counter, category="basis")
+    return integrate_adaptive(system, times, method="DOP853", rtol=rtol,
+                              atol_relative=atol_relative, counter=counter, category="basis")
+
+
+def snapshots(system: SecondOrderSystem, m: int, dt: float, t0: float | None = None, u=None, v=None,
+              *, reference: Trajectory | None = None, rtol: float = 1e-12,
+              atol_relative: float = 1e-8, counter: FlopCounter | None = None,
+              **options) -> BasisSelection:
+    """The paper's suggested basis: deflections ``u(t0 + i dt)``, ``i = 0, 1, ...``.
+
+    By default the unreduced system is restarted from the state ``(u, v)``
+    at ``t0`` and integrated for the few ``dt`` needed: exactly for a
+    constant load-free system, otherwise with DOP853 at ``rtol`` and an
+    absolute tolerance ``atol_relative`` times the segment's largest
+    ``|u|`` (``crane-model.md``). With ``reference`` the snapshots are read
+    from that (unreduced) trajectory instead, at times that must lie on its
+    grid.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+    m : int
+        Basis size.
+    dt : float
+        Snapshot spacing (s), > 0.
+    t0, u, v :
+        Start time (s) and state; the system's by default.
+    reference : Trajectory, optional
+        Source of the snapshots instead of a restart.
+    rtol, atol_relative : float
+        Error control of restarted segments.
+    counter : FlopCounter, optional
+        Charged under ``"basis"`` (segments included).
+    **options
+        Passed to :class:`IndependentSetSelector`.
+    """
+    if not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a positive number, got {dt}")
+    t0 = system.t0 if t0 is None else float(t0)
+    u, v = _check_state(system, u, v)
+    if reference is not None:
+        candidates = _reference_candidates(reference, t0, dt)
+    else:
+        candidates = _snapshot_candidates(system, t0, u, v, dt, m, counter, rtol, atol_relative)
+    return select_basis(candidates, system.n, m, method="snapshots", counter=counter, **options)
+
+
+def _reference_candidates(reference: Trajectory, t0: float, dt: float) -> Iterator[np.ndarray]:
+    spacing = np.min(np.diff(reference.t)) if reference.t.size > 1 else 1.0
+    i = 0
+    while True:
+        t = t0 + i * dt
+        j = int(np.searchsorted(reference.t, t - 1e-9 * spacing))
+        if j >= reference.t.size:
+            return
+        if abs(reference.t[j] - t) > 1e-9 * spacing:
+            raise ValueError(
+                f"dt = {dt}: snapshot time {t} is not on the reference trajectory's grid"
+            )
+        yield reference.u[:, j]
+        i += 1
+
+
+def ritz(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=None,
+         *, counter: FlopCounter | None = None, **options) -> BasisSelection:
+    """Load-dependent Ritz vectors (Wilson, Yuan & Dickens 1982), M-orthonormal.
+
+    A block Krylov sequence of ``K^{-1} M`` started from ``K^{-1} f`` for the
+    starting loads ``f``: the load ``p(t0)`` if it is non-zero, otherwise
+    ``M u`` and ``M v`` (the inertial loads of the initial state). Each kept
+    vector ``x`` spawns the next candidate ``K^{-1} M x`` (first in, first
+    out), which is M-orthogonalised by the selector. ``K(t0)`` must be
+    non-singular.
+    """
+    t0 = system.t0 if t0 is None else float(t0)
+    u, v = _check_state(system, u, v)
+    stiffness = system.stiffness_at(t0)
+    factor = factorize(stiffness)
+    mass = system.mass
+    selector = IndependentSetSelector(system.n, m, inner=mass, method="ritz", counter=counter, **options)
+    load = system.load_at(t0)
+    starts = [load] if np.any(load != 0) else [mass @ u, mass @ v]
+    if counter is not None:
+        counter.add("basis", factor.factor_flops + flops.matvec(mass, len(starts)))
+    queue = list(starts)
+    while queue and not (selector.done or selector.exhausted):
+        candidate = factor.solve(queue.pop(0))
+        if counter is not None:
+            counter.add("basis", factor.solve_flops())
+        if selector.offer(candidate):
+            queue.append(mass @ selector.kept[-1])
+            if counter is not None:
+                counter.add("basis", flops.matvec(mass))
+    return selector.result()
+
+
+def modal(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=None,
+          *, counter: FlopCounter | None = None, **options) -> BasisSelection:
+    """The ``m`` lowest eigenvectors of ``(K(t0), M)``, M-orthonormal.
+
+    Dense generalised symmetric eigensolver (``scipy.linalg.eigh``);
+    ``u`` and ``v`` are not used.
+    """
+    del u, v
+    t0 = system.t0 if t0 is None else float(t0)
+    stiffness = _as_dense(system.stiffness_at(t0))
+    mass = _as_dense(system.mass)
+    _, vectors = la.eigh(0.5 * (stiffness + stiffness.T), mass, subset_by_index=[0, min(m, system.n) - 1])
+    if counter is not None:
+        counter.add("basis", flops.symmetric_eig(system.n))
+    return select_basis(vectors.T, system.n, m, inner=system.mass, method="modal", counter=counter, **options)
+
+
+def guyan_masters(system: SecondOrderSystem, m: int, t0: float | None = None) -> np.ndarray:
+    """Master DOF for Guyan reduction: smallest ``k_ii / m_ii``.
+
+    Ratios are rounded to 12 significant digits; ties go to the lowest DOF
+    index. Returns the ``m`` indices in ascending order.
+    """
+    t0 = system.t0 if t0 is None else float(t0)
+    ratios = np.asarray(system.stiffness_at(t0).diagonal(), dtype=float) / system.mass.diagonal()
+    rounded = np.array([float(f"{ratio:.11e}") for ratio in ratios])
+    order = np.lexsort((np.arange(system.n), rounded))
+    return np.sort(order[:m])
+
+
+def guyan(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=None,
+          *, masters=None, counter: FlopCounter | None = None, **options) -> BasisSelection:
+    """Guyan-Irons static condensation onto ``m`` master DOF.
+
+    Column ``j`` of the basis is the static deflection with master ``j`` at
+    unit displacement, the other masters fixed and the slaves free:
+    ``x_s = -K_ss^{-1} K_sm``. Masters by :func:`guyan_masters` unless given.
+    ``u`` and ``v`` are not used.
+    """
+    del u, v
+    t0 = system.t0 if t0 is None else float(t0)
+    n = system.n
+    if masters is None:
+        masters = guyan_masters(system, m, t0)
+    masters = np.asarray(masters, dtype=int)
+    if masters.shape != (m,) or len(set(masters.tolist())) != m or masters.min() < 0 or masters.max() >= n:
+        raise ValueError(f"masters must be {m} distinct DOF indices in [0, {n}), got {masters}")
+    slaves = np.setdiff1d(np.arange(n), masters)
+    stiffness = sp.csr_matrix(system.stiffness_at(t0)) if system.sparse else _as_dense(system.stiffness_at(t0))
+    columns = np.zeros((n, m))
+    columns[masters, np.arange(m)] = 1.0
+    if slaves.size:
+        k_ss = stiffness[slaves][:, slaves]
+        k_sm = stiffness[slaves][:, masters]
+        factor = factorize(k_ss)
+        columns[slaves] = -factor.solve(_as_dense(k_sm))
+        if counter is not None:
+            counter.add("basis", factor.factor_flops + factor.solve_flops(m))
+    return select_basis(columns.T, n, m, method="guyan", counter=counter, **options)
+
+
+def pod(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=None,
+        *, snapshot_matrix=None, counter: FlopCounter | None = None, **options) -> BasisSelection:
+    """Proper orthogonal decomposition: leading left singular vectors of ``snapshot_matrix``.
+
+    Not centred. Candidates are ``sigma_i * U[:, i]``, so directions without
+    energy are rejected as zero by the selector. ``t0``, ``u``, ``v`` are not
+    used: the basis is global (built once from, e.g., the unreduced run).
+    """
+    del t0, u, v
+    if snapshot_matrix is None:
+        raise ValueError("snapshot_matrix is required for the pod basis")
+    data = np.asarray(snapshot_matrix, dtype=float)
+    if data.ndim != 2 or data.shape[0] != system.n or not np.all(np.isfinite(data)):
+        raise ValueError(f"snapshot_matrix must be a finite ({system.n}, k) array, got shape {data.shape}")
+    left, singular, _ = la.svd(data, full_matrices=False)
+    if counter is not None:
+        counter.add("basis", flops.thin_svd(*data.shape))
+    return select_basis((left * singular).T, system.n, m, method="pod", counter=counter, **options)
+
+
+def _as_dense(matrix) -> np.ndarray:
+    return matrix.toarray() if sp.issparse(matrix) else np.asarray(matrix, dtype=float)
+
+
+BasisMethod = Callable[..., BasisSelection]
+BASIS_METHODS: dict[str, BasisMethod] = {
+    "path_derivatives": path_derivatives,
+    "snapshots": snapshots,
+    "ritz": ritz,
+    "modal": modal,
+    "guyan": guyan,
+    "pod": pod,
+}

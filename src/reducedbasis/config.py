@@ -1,0 +1,150 @@
+"""Checks of the workflow configuration that a JSON schema cannot express.
+
+The Snakefile first validates ``config`` against
+``workflow/schemas/config.schema.yaml`` (types, ranges, enums, unknown keys)
+and then calls :func:`validate_config` for the cross-field rules of
+``outputs.md``: basis sizes not above the system size, and update and
+backtrack times that are whole multiples of the output grid step (windows are
+indexed by integer grid samples, never by floating-point times).  Both run
+before any job, so a bad configuration stops the workflow with a message
+naming the key and its value.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Mapping
+from typing import Any
+
+__all__ = ["grid_multiple", "validate_config"]
+
+#: Relative tolerance for "whole multiple of the grid step" (0.4/0.005 is
+#: 80.00000000000001 in floating point).
+MULTIPLE_RTOL = 1e-9
+
+
+def _fail(key: str, value: object, reason: str) -> None:
+    raise ValueError(f"config key {key} = {value!r}: {reason}")
+
+
+def _section(config: Mapping[str, Any], name: str) -> Mapping[str, Any]:
+    section = config.get(name)
+    if not isinstance(section, Mapping):
+        _fail(name, section, "must be a mapping")
+    return section  # type: ignore[return-value]
+
+
+def _integer(key: str, value: object, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        _fail(key, value, f"must be an integer >= {minimum}")
+    if value < minimum:  # type: ignore[operator]
+        _fail(key, value, f"must be an integer >= {minimum}")
+    return int(value)  # type: ignore[arg-type]
+
+
+def _positive(key: str, value: object, *, allow_zero: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        _fail(key, value, "must be a number")
+    number = float(value)  # type: ignore[arg-type]
+    if not math.isfinite(number) or number < 0 or (number == 0 and not allow_zero):
+        _fail(key, value, "must be a finite number " + (">= 0" if allow_zero else "> 0"))
+    return number
+
+
+def grid_multiple(value: float, step: float, key: str = "value") -> int:
+    """Number of grid steps in ``value``; it must be a whole multiple of ``step``.
+
+    Parameters
+    ----------
+    value : float
+        A duration, s (``>= 0``).
+    step : float
+        The output grid step, s (``> 0``).
+    key : str
+        Name used in the error message.
+
+    Returns
+    -------
+    int
+        ``round(value / step)``.
+
+    Raises
+    ------
+    ValueError
+        Naming ``key`` and the value if ``value / step`` is not an integer
+        within a relative tolerance of 1e-9.
+
+    Examples
+    --------
+    >>> grid_multiple(0.4, 0.005, "spring_mass.T")
+    80
+    """
+    value_f = _positive(key, value, allow_zero=True)
+    step_f = _positive("grid.step", step)
+    ratio = value_f / step_f
+    count = round(ratio)
+    if abs(ratio - count) > MULTIPLE_RTOL * max(1.0, abs(ratio)):
+        _fail(key, value, f"must be a whole multiple of grid.step = {step!r} (ratio {ratio!r})")
+    return int(count)
+
+
+def validate_config(config: Mapping[str, Any]) -> None:
+    """Check the cross-field rules of the workflow configuration.
+
+    Call after the schema validation (which guarantees the keys and types).
+
+    Parameters
+    ----------
+    config : mapping
+        The Snakemake ``config`` dictionary.
+
+    Raises
+    ------
+    ValueError
+        Whose message names the key and value, e.g.
+        ``config key spring_mass.m = 8: exceeds spring_mass.n = 7``.
+
+    Examples
+    --------
+    >>> validate_config({
+    ...     "grid": {"step": 0.005, "samples": 400},
+    ...     "taylor": {"m": 3, "k": [4, 5], "max_derivative": 8},
+    ...     "spring_mass": {"n": 7, "m": [2, 8], "T": 0.4, "backtrack": 0.0},
+    ... })
+    Traceback (most recent call last):
+    ...
+    ValueError: config key spring_mass.m = 8: exceeds spring_mass.n = 7
+    """
+    if not isinstance(config, Mapping):
+        raise ValueError(f"config must be a mapping, got {type(config).__name__}")
+    grid = _section(config, "grid")
+    step = _positive("grid.step", grid.get("step"))
+    _integer("grid.samples", grid.get("samples"), 1)
+
+    taylor = _section(config, "taylor")
+    _integer("taylor.m", taylor.get("m"), 1)
+    _integer("taylor.max_derivative", taylor.get("max_derivative"), 0)
+    ks = taylor.get("k")
+    if not isinstance(ks, list) or not ks:
+        _fail("taylor.k", ks, "must be a non-empty list of numbers > 0")
+    for k in ks:  # type: ignore[union-attr]
+        _positive("taylor.k", k)
+
+    if "spring_mass" in config:
+        spring = _section(config, "spring_mass")
+        n = _integer("spring_mass.n", spring.get("n"), 1)
+        sizes = spring.get("m")
+        if not isinstance(sizes, list) or not sizes:
+            _fail("spring_mass.m", sizes, "must be a non-empty list of integers >= 1")
+        for m in sizes:  # type: ignore[union-attr]
+            _integer("spring_mass.m", m, 1)
+            if m > n:
+                _fail("spring_mass.m", m, f"exceeds spring_mass.n = {n}")
+        period = spring.get("T")
+        if grid_multiple(period, step, "spring_mass.T") < 1:
+            _fail("spring_mass.T", period, "must be > 0")
+        backtrack = spring.get("backtrack", 0.0)
+        grid_multiple(backtrack, step, "spring_mass.backtrack")
+        if float(backtrack) > float(period):
+            _fail("spring_mass.backtrack", backtrack, f"exceeds spring_mass.T = {period!r}")

@@ -1,0 +1,438 @@
+"""Time integrators for :class:`~reducedbasis.systems.SecondOrderSystem`.
+
+Three integrators, one result type (:class:`Trajectory`, time on the last
+axis as in ``solve_ivp``):
+
+- :func:`propagate_exact` -- closed-form propagation of a constant,
+  load-free system (generalised eigendecomposition; matrix exponential when
+  ``K`` is not symmetric, as in the mass-normalised reduced form).
+- :func:`newmark` -- Newmark's average-acceleration method, fixed step,
+  sparse throughout; factorises once when ``K`` is constant.
+- :func:`integrate_adaptive` -- ``scipy.integrate.solve_ivp`` on the
+  first-order form (DOP853 for accuracy, BDF as the analogue of Gear's
+  method), with output at requested times.
+
+Every integrator charges a :class:`~reducedbasis.flops.FlopCounter` under a
+category chosen by the caller (``"full"``, ``"basis"``, ``"solve"``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as la
+import scipy.sparse as sp
+from scipy.integrate import solve_ivp
+
+from . import flops
+from .flops import FlopCounter
+from .linalg import factorize, symmetry_defect
+from .systems import SecondOrderSystem
+
+__all__ = ["Trajectory", "propagate_exact", "newmark", "integrate_adaptive", "check_times"]
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A computed response.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n_t,)
+        Output times (s).
+    u, v : ndarray, shape (n, n_t)
+        Displacements (m) and velocities (m/s), one column per time.
+    a : ndarray, shape (n, n_t), or None
+        Accelerations (m/s^2), where the integrator provides them.
+    method : str
+        Integrator name.
+    flops : float
+        Floating-point operations spent (flop model of :mod:`reducedbasis.flops`).
+    nfev : int
+        Right-hand-side evaluations (adaptive integrators), else 0.
+    """
+
+    t: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    a: np.ndarray | None
+    method: str
+    flops: float
+    nfev: int = 0
+
+
+def check_times(times, t0: float, name: str = "times") -> np.ndarray:
+    """Validate output times: finite, 1-D, non-decreasing, none before ``t0``."""
+    times = np.atleast_1d(np.asarray(times, dtype=float))
+    if times.ndim != 1 or times.size == 0:
+        raise ValueError(f"{name} must be a non-empty 1-D array, got shape {times.shape}")
+    if not np.all(np.isfinite(times)):
+        raise ValueError(f"{name} must be finite")
+    if np.any(np.diff(times) < 0):
+        raise ValueError(f"{name} must be non-decreasing")
+    if times[0] < t0 - 1e-12 * max(1.0, abs(t0)):
+        raise ValueError(f"{name} must not start before t0 = {t0}, got {times[0]}")
+    return times
+
+
+def _dense(matrix) -> np.ndarray:
+    return matrix.toarray() if sp.issparse(matrix) else np.asarray(matrix, dtype=float)
+
+
+def _charge(counter: FlopCounter | None, category: str, amount: float) -> None:
+    if counter is not None:
+        counter.add(category, amount)
+
+
+def propagate_exact(
+    system: SecondOrderSystem,
+    times,
+    counter: FlopCounter | None = None,
+    category: str = "full",
+) -> Trajectory:
+    """Exact response of a constant-coefficient, load-free system.
+
+    For symmetric ``K`` the generalised eigenproblem ``K phi = lambda M phi``
+    (``Phi^T M Phi = I``) decouples the system; each modal coordinate is
+    propagated in closed form (``cos``/``sin``, ``cosh``/``sinh`` for
+    ``lambda < 0``, linear for ``lambda = 0``), so there is no accumulation
+    of error over time. For non-symmetric ``K`` (the mass-normalised reduced
+    form) the first-order form is propagated by matrix exponentials.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+        Must have constant ``K`` and no load.
+    times : array_like
+        Output times (s), non-decreasing, not before ``system.t0``.
+    counter : FlopCounter, optional
+        Charged under ``category``.
+
+    Returns
+    -------
+    Trajectory
+        With accelerations.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> system = SecondOrderSystem(np.eye(1), np.array([[4.0]]), u0=[1.0])
+    >>> float(propagate_exact(system, [np.pi / 2]).u[0, 0])  # cos(2 t)
+    -1.0
+    """
+    if not system.time_invariant or not system.load_free:
+        raise ValueError(
+            "system must have constant stiffness and no load for propagate_exact, "
+            f"got {system!r}"
+        )
+    times = check_times(times, system.t0)
+    n, n_t = system.n, times.size
+    mass = _dense(system.mass)
+    stiffness = _dense(system.stiffness_at(system.t0))
+    elapsed = times - system.t0
+    work = 0.0
+    if symmetry_defect(stiffness) <= 1e-12:
+        stiffness = 0.5 * (stiffness + stiffness.T)
+        eigenvalues, modes = la.eigh(stiffness, mass)
+        work += flops.symmetric_eig(n)
+        eta0 = modes.T @ (mass @ system.u0)
+        eta_dot0 = modes.T @ (mass @ system.v0)
+        work += 2 * (flops.dense_matvec(n, n) * 2)
+        scale = max(np.max(np.abs(eigenvalues)), np.finfo(float).tiny)
+        position, velocity = _modal_closed_form(eigenvalues, eta0, eta_dot0, elapsed, scale)
+        u = modes @ position
+        v = modes @ velocity
+        a = -(modes * eigenvalues) @ position
+        work += 3 * flops.dense_matmat(n, n, n_t)
+    else:
+        first_order = np.block(
+            [[np.zeros((n, n)), np.eye(n)], [-la.solve(mass, stiffness), np.zeros((n, n))]]
+        )
+        work += flops.dense_lu(n) + flops.dense_solve(n, n)
+        y0 = np.concatenate([system.u0, system.v0])
+        states = np.empty((2 * n, n_t))
+        for j, tau in enumerate(elapsed):
+            states[:, j] = la.expm(first_order * tau) @ y0
+        work += n_t * (flops.matrix_exponential(2 * n) + flops.dense_matvec(2 * n, 2 * n))
+        u, v = states[:n], states[n:]
+        a = first_order[n:, :n] @ u
+        work += flops.dense_matmat(n, n, n_t)
+    _check_finite(u, v, "propagate_exact")
+    _charge(counter, category, work)
+    return Trajectory(times, u, v, a, "exact", work)
+
+
+def _modal_closed_form(eigenvalues, eta0, eta_dot0, elapsed, scale):
+    """Modal coordinates and their rates at ``elapsed`` times (n x n_t)."""
+    tau = elapsed[None, :]
+    omega = np.sqrt(np.abs(eigenvalues))[:, None]
+    position = np.empty((eigenvalues.size, elapsed.size))
+    velocity = np.empty_like(position)
+    zero = np.abs(eigenvalues) <= 1e-14 * scale
+    positive = (eigenvalues > 0) & ~zero
+    negative = (eigenvalues < 0) & ~zero
+    e0, ed0 = eta0[:, None], eta_dot0[:, None]
+    for mask, cos, sin, sign in (
+        (positive, np.cos, np.sin, -1.0),
+        (negative, np.cosh, np.sinh, 1.0),
+    ):
+        if np.any(mask):
+            w = omega[mask]
+            phase = w * tau
+            position[mask] = e0[mask] * cos(phase) + ed0[mask] / w * sin(phase)
+            velocity[mask] = sign * e0[mask] * w * sin(phase) + ed0[mask] * cos(phase)
+    if np.any(zero):
+        position[zero] = e0[zero] + ed0[zero] * tau
+        velocity[zero] = np.broadcast_to(ed0[zero], (int(zero.sum()), elapsed.size))
+    return position, velocity
+
+
+def _check_finite(u, v, method: str) -> None:
+    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
+        raise FloatingPointError(f"{method}: the response is not finite (the run blew up)")
+
+
+def newmark(
+    system: SecondOrderSystem,
+    step: float,
+    n_steps: int,
+    output_every: int = 1,
+    beta: float = 0.25,
+    gamma: float = 0.5,
+    counter: FlopCounter | None = None,
+    category: str = "full",
+) -> Trajectory:
+    """Newmark integration with a fixed step (average acceleration by default).
+
+    Each step solves ``(M + beta h^2 K_{k+1}) a_{k+1} = p_{k+1} - K_{k+1} u~``
+    with the predictor ``u~ = u_k + h v_k + h^2 (1/2 - beta) a_k``. Sparse
+    matrices stay sparse; for constant ``K`` the effective matrix is
+    factorised once, for time-varying ``K`` at every step. Average
+    acceleration (``beta = 1/4, gamma = 1/2``) is unconditionally stable and
+    second-order accurate.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+        Starts at ``system.t0`` from ``system.u0``, ``system.v0``.
+    step : float
+        Time step ``h`` (s), > 0.
+    n_steps : int
+        Number of steps, >= 1.
+    output_every : int, optional
+        Keep every ``output_every``-th step (and the initial state).
+    beta, gamma : float, optional
+        Newmark parameters.
+
+    Returns
+    -------
+    Trajectory
+        At ``t0 + k * output_every * step``, with accelerations.
+    """
+    if not (np.isfinite(step) and step > 0):
+        raise ValueError(f"step must be a positive number, got {step}")
+    if int(n_steps) != n_steps or n_steps < 1:
+        raise ValueError(f"n_steps must be a positive integer, got {n_steps}")
+    if int(output_every) != output_every or output_every < 1 or n_steps % output_every:
+        raise ValueError(
+            f"output_every must be a positive integer dividing n_steps={n_steps}, got {output_every}"
+        )
+    if not (0 < beta <= 0.5 and 0 < gamma <= 1):
+        raise ValueError(f"beta, gamma must satisfy 0 < beta <= 1/2, 0 < gamma <= 1, got {beta}, {gamma}")
+    n_steps, output_every = int(n_steps), int(output_every)
+    n, h = system.n, float(step)
+    work = 0.0
+    mass_factor = system.mass_factor
+    work += mass_factor.factor_flops
+
+    def effective(t):
+        return system.mass + (beta * h * h) * system.stiffness_at(t)
+
+    constant_factor = factorize(effective(system.t0)) if system.time_invariant else None
+    if constant_factor is not None:
+        work += constant_factor.factor_flops
+    n_out = n_steps // output_every + 1
+    times = system.t0 + h * np.arange(0, n_steps + 1, output_every)
+    u_out, v_out, a_out = (np.empty((n, n_out)) for _ in range(3))
+    u, v = system.u0.copy(), system.v0.copy()
+    a = system.acceleration(system.t0, u)
+    work += system.acceleration_flops()
+    u_out[:, 0], v_out[:, 0], a_out[:, 0] = u, v, a
+    per_step_vector_work = flops.vector_op(n, 8)
+    for k in range(1, n_steps + 1):
+        t = system.t0 + k * h
+        stiffness = system.stiffness_at(t)
+        u_pred = u + h * v + (h * h * (0.5 - beta)) * a
+        v_pred = v + (h * (1.0 - gamma)) * a
+        factor = constant_factor if constant_factor is not None else factorize(effective(t))
+        if constant_factor is None:
+            work += factor.factor_flops
+        a = factor.solve(system.load_at(t) - stiffness @ u_pred)
+        u = u_pred + (beta * h * h) * a
+        v = v_pred + (gamma * h) * a
+        work += flops.matvec(stiffness) + factor.solve_flops() + per_step_vector_work
+        if k % output_every == 0:
+            j = k // output_every
+            u_out[:, j], v_out[:, j], a_out[:, j] = u, v, a
+    _check_finite(u_out, v_out, "newmark")
+    _charge(counter, category, work)
+    return Trajectory(times, u_out, v_out, a_out, "newmark", work)
+
+
+def _jacobian(system: SecondOrderSystem):
+    """Jacobian ``[[0, I], [-M^{-1} K(t), 0]]`` of the first-order form."""
+    n = system.n
+    mass = system.mass
+    diagonal_mass = sp.issparse(mass) and mass.nnz == n and np.all(mass.diagonal() != 0)
+
+    def jac(t, y):
+        stiffness = system.stiffness_at(t)
+        if diagonal_mass:
+            coupling = -sp.diags(1.0 / mass.diagonal()) @ sp.csr_matrix(stiffness)
+            return sp.bmat([[None, sp.eye(n)], [coupling, None]], format="csc")
+        coupling = -system.mass_factor.solve(_dense(stiffness))
+        return np.block([[np.zeros((n, n)), np.eye(n)], [coupling, np.zeros((n, n))]])
+
+    return jac
+
+
+def integrate_adaptive(
+    system: SecondOrderSystem,
+    times,
+    method: str = "DOP853",
+    rtol: float = 1e-10,
+    atol: float | None = None,
+    atol_relative: float = 1e-8,
+    dense_output: bool = False,
+    counter: FlopCounter | None = None,
+    category: str = "full",
+):
+    """Adaptive integration of the first-order form with ``solve_ivp``.
+
+    Integrates ``y = [u, v]``, ``y' = [v, M^{-1}(p(t) - K(t) u)]`` from
+    ``system.t0`` to ``times[-1]``.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+    times : array_like
+        Output times (s), non-decreasing, not before ``system.t0``.
+    method : {"DOP853", "RK45", "Radau", "BDF", "LSODA"}
+        ``solve_ivp`` method. Implicit ones get the analytic Jacobian.
+    rtol : float
+        Relative tolerance, > 0.
+    atol : float, optional
+        Absolute tolerance. If not given it is set *relative to the
+        solution*: ``atol_relative`` times the largest ``|u|`` (for the
+        displacement components) and the largest ``|v|`` (for the
+        velocities) found by a first pass at ``rtol = 1e-6``. This is the
+        error control ``crane-model.md`` asks of snapshot segments, whose
+        magnitude is not known in advance (1e-5 m from rest).
+    atol_relative : float
+        See ``atol``.
+    dense_output : bool
+        Also return the ``OdeSolution`` (second return value).
+
+    Returns
+    -------
+    Trajectory, or (Trajectory, OdeSolution) if ``dense_output``
+        With accelerations ``M^{-1}(p - K u)`` at the output times. Flops
+        count every right-hand-side evaluation (both passes), Jacobians and
+        LU factorisations.
+
+    Raises
+    ------
+    ValueError
+        For bad arguments.
+    RuntimeError
+        If ``solve_ivp`` fails.
+    """
+    methods = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
+    if method not in methods:
+        raise ValueError(f"method must be one of {methods}, got {method!r}")
+    if not (np.isfinite(rtol) and rtol > 0):
+        raise ValueError(f"rtol must be a positive number, got {rtol}")
+    if atol is not None and not (np.isfinite(atol) and atol > 0):
+        raise ValueError(f"atol must be a positive number, got {atol}")
+    if not (np.isfinite(atol_relative) and atol_relative > 0):
+        raise ValueError(f"atol_relative must be a positive number, got {atol_relative}")
+    times = check_times(times, system.t0)
+    n = system.n
+    t_span = (system.t0, float(times[-1]))
+    y0 = np.concatenate([system.u0, system.v0])
+    rhs_work = system.acceleration_flops() + flops.vector_op(n)
+
+    def rhs(t, y):
+        return np.concatenate([y[n:], system.acceleration(t, y[:n])])
+
+    options = {}
+    if method in ("Radau", "BDF", "LSODA"):
+        options["jac"] = _jacobian(system)
+    work = 0.0
+
+    if t_span[1] == t_span[0]:
+        u = np.repeat(system.u0[:, None], times.size, axis=1)
+        v = np.repeat(system.v0[:, None], times.size, axis=1)
+        solution = None
+        nfev = 0
+    else:
+        if atol is None:
+            atol_vector = _relative_atol(
+                system, rhs, t_span, times, method, options, atol_relative, n
+            )
+            work += atol_vector[1] * rhs_work
+            atol_vector = atol_vector[0]
+        else:
+            atol_vector = atol
+        result = solve_ivp(
+            rhs, t_span, y0, method=method, t_eval=times, rtol=rtol, atol=atol_vector,
+            dense_output=dense_output, **options,
+        )
+        if not result.success:
+            raise RuntimeError(f"solve_ivp ({method}) failed: {result.message}")
+        nfev = int(result.nfev)
+        work += nfev * rhs_work + _implicit_work(result, n)
+        u, v = result.y[:n], result.y[n:]
+        solution = result.sol
+    _check_finite(u, v, f"solve_ivp ({method})")
+    a = np.column_stack([system.acceleration(t, u[:, j]) for j, t in enumerate(times)])
+    work += times.size * system.acceleration_flops()
+    _charge(counter, category, work)
+    trajectory = Trajectory(times, u, v, a, method, work, nfev)
+    if dense_output:
+        return trajectory, solution
+    return trajectory
+
+
+def _implicit_work(result, n: int) -> float:
+    """Flops of Jacobians and LU factorisations of an implicit solve_ivp run."""
+    return result.njev * flops.dense_matmat(n, n, n) + result.nlu * flops.dense_lu(2 * n)
+
+
+def _relative_atol(system, rhs, t_span, times, method, options, atol_relative, n):
+    """First pass at loose tolerance to size the absolute tolerance.
+
+    Returns ``(atol_vector, nfev_first_pass)``.
+    """
+    span = t_span[1] - t_span[0]
+    a0 = system.acceleration(system.t0, system.u0)
+    scale_u = max(np.max(np.abs(system.u0)), np.max(np.abs(system.v0)) * span,
+                  np.max(np.abs(a0)) * span**2 / 2)
+    scale_v = max(np.max(np.abs(system.v0)), np.max(np.abs(a0)) * span)
+    if scale_u == 0 and scale_v == 0:
+        scale_u = scale_v = 1e-30
+    scale_u = scale_u or scale_v * span
+    scale_v = scale_v or scale_u / span
+    first_atol = np.concatenate([np.full(n, 1e-8 * scale_u), np.full(n, 1e-8 * scale_v)])
+    probe_times = np.union1d(times, np.linspace(t_span[0], t_span[1], 17))
+    first = solve_ivp(rhs, t_span, np.concatenate([system.u0, system.v0]), method=method,
+                      t_eval=probe_times, rtol=1e-6, atol=first_atol, **options)
+    if not first.success:
+        raise RuntimeError(f"solve_ivp ({method}) failed in the tolerance pass: {first.message}")
+    peak_u = np.max(np.abs(first.y[:n])) or scale_u
+    peak_v = np.max(np.abs(first.y[n:])) or scale_v
+    atol_vector = np.concatenate(
+        [np.full(n, atol_relative * peak_u), np.full(n, atol_relative * peak_v)]
+    )
+    return atol_vector, int(first.nfev)

@@ -1,0 +1,229 @@
+"""Figures in the style of the paper (Das, Utku & Wada 1990).
+
+The paper's figures are black-and-white line plots: the unreduced ("actual")
+solution as a solid line, path derivatives as ``+`` markers and the suggested
+method (snapshots) as ``o`` markers.  :data:`METHOD_STYLES` holds that
+convention once, keyed by the method names of the data files, so every
+figure labels methods the same way.  Saving is :func:`reducedbasis.io.save_figure`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from typing import Any
+
+import matplotlib as mpl
+import matplotlib.pyplot as plt
+import pandas as pd
+
+__all__ = [
+    "METHOD_STYLES",
+    "PAPER_RC",
+    "method_label",
+    "method_style",
+    "new_figure",
+    "paper_style",
+    "plot_methods",
+    "plot_taylor_coefficients",
+]
+
+#: rcParams of the paper-like style.
+PAPER_RC: dict[str, Any] = {
+    "figure.figsize": (6.4, 4.4),
+    "figure.dpi": 100,
+    "font.family": "serif",
+    "font.size": 11,
+    "axes.linewidth": 0.8,
+    "axes.grid": False,
+    "axes.spines.top": True,
+    "axes.spines.right": True,
+    "xtick.direction": "in",
+    "ytick.direction": "in",
+    "xtick.top": True,
+    "ytick.right": True,
+    "legend.frameon": False,
+    "lines.linewidth": 1.2,
+    "lines.markersize": 5,
+    "savefig.bbox": "tight",
+    "pdf.fonttype": 42,
+    "svg.hashsalt": "reducedbasis",
+}
+
+#: Plot style and legend label of each method name of the data files.
+METHOD_STYLES: dict[str, dict[str, Any]] = {
+    "full": {"label": "actual", "color": "black", "linestyle": "-", "marker": None},
+    "path_derivatives": {
+        "label": "path derivatives",
+        "color": "tab:blue",
+        "linestyle": "none",
+        "marker": "+",
+        "markersize": 7,
+    },
+    "snapshots": {
+        "label": "suggested method",
+        "color": "tab:red",
+        "linestyle": "none",
+        "marker": "o",
+        "markerfacecolor": "none",
+    },
+    "ritz": {"label": "Ritz vectors", "color": "tab:green", "linestyle": "none", "marker": "x"},
+    "modal": {"label": "modal", "color": "tab:purple", "linestyle": "none", "marker": "s",
+              "markerfacecolor": "none"},
+    "guyan": {"label": "Guyan", "color": "tab:brown", "linestyle": "none", "marker": "^",
+              "markerfacecolor": "none"},
+    "pod": {"label": "POD", "color": "tab:orange", "linestyle": "none", "marker": "d",
+            "markerfacecolor": "none"},
+}
+
+
+def method_style(method: str) -> dict[str, Any]:
+    """Matplotlib keyword arguments (label included) for ``method``.
+
+    Unknown names get a dashed line labelled with the name itself.
+    """
+    style = METHOD_STYLES.get(method)
+    if style is None:
+        return {"label": method.replace("_", " "), "linestyle": "--", "marker": None}
+    return dict(style)
+
+
+def method_label(method: str) -> str:
+    """Legend label of ``method`` as the paper names it (e.g. "actual")."""
+    return str(method_style(method)["label"])
+
+
+@contextlib.contextmanager
+def paper_style(overrides: Mapping[str, Any] | None = None) -> Iterator[None]:
+    """Context in which new figures use :data:`PAPER_RC` (plus ``overrides``)."""
+    rc = dict(PAPER_RC)
+    if overrides:
+        rc.update(overrides)
+    with mpl.rc_context(rc):
+        yield
+
+
+def new_figure(
+    width: float | None = None, height: float | None = None
+) -> tuple[Any, Any]:
+    """A figure with one axes in the paper style; returns ``(fig, ax)``."""
+    size = PAPER_RC["figure.figsize"]
+    with paper_style():
+        fig, ax = plt.subplots(
+            figsize=(width or size[0], height or size[1]), layout="constrained"
+        )
+        _apply_axes_style(ax)
+    return fig, ax
+
+
+def _apply_axes_style(ax: Any) -> None:
+    ax.tick_params(direction="in", top=True, right=True)
+    for spine in ax.spines.values():
+        spine.set_linewidth(PAPER_RC["axes.linewidth"])
+
+
+def _require_columns(frame: pd.DataFrame, columns: Iterable[str], name: str) -> None:
+    missing = [c for c in columns if c not in frame.columns]
+    if missing:
+        raise ValueError(f"{name} lacks columns {missing}; has {list(frame.columns)}")
+
+
+def plot_taylor_coefficients(table: pd.DataFrame, ax: Any = None) -> Any:
+    """Fig. 2: percent of each Taylor coefficient, one curve per ``k``.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Columns ``k``, ``derivative``, ``percent`` (and ``m``), as returned
+        by :func:`reducedbasis.taylor.taylor_coefficient_table`.
+    ax : matplotlib Axes, optional
+        Where to draw; a new paper-style figure if omitted.
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    _require_columns(table, ["k", "derivative", "percent"], "table")
+    if ax is None:
+        _, ax = new_figure()
+    markers = ["o", "s", "^", "v", "D", "x", "+", "*"]
+    with paper_style():
+        for index, (k, group) in enumerate(table.groupby("k", sort=False)):
+            group = group.sort_values("derivative")
+            ax.plot(
+                group["derivative"],
+                group["percent"],
+                color="black",
+                linewidth=0.9,
+                marker=markers[index % len(markers)],
+                markerfacecolor="none",
+                label=f"k = {k:g}",
+            )
+        ax.set_xlabel("derivative #")
+        ax.set_ylabel("% of coefficients (w.r.t. Taylor series)")
+        ax.set_xlim(table["derivative"].min() - 0.2, table["derivative"].max() + 0.2)
+        ax.set_ylim(0.0, 105.0)
+        ax.xaxis.set_major_locator(mpl.ticker.MultipleLocator(1))
+        if "m" in table.columns and table["m"].nunique() == 1:
+            ax.set_title(f"m = {int(table['m'].iloc[0])}")
+        ax.legend(loc="upper right")
+    return ax
+
+
+def plot_methods(
+    frame: pd.DataFrame,
+    *,
+    x: str = "t",
+    y: str = "norm_u",
+    methods: Sequence[str] | None = None,
+    ax: Any = None,
+    markevery: int = 8,
+) -> Any:
+    """Draw one curve per method of a tidy frame, in the paper's style.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        Rows of one comparison (e.g. one ``m`` plus the ``full`` rows) with a
+        ``method`` column and the columns ``x`` and ``y``.
+    x, y : str
+        Columns to plot.
+    methods : sequence of str, optional
+        Methods to draw, in this order; default: ``full`` first, then the
+        others in order of appearance.
+    ax : matplotlib Axes, optional
+        Where to draw; a new paper-style figure if omitted.
+    markevery : int
+        Draw a marker at every ``markevery``-th sample of the marker styles
+        (401 markers on a 0.005 s grid would hide the line).
+
+    Returns
+    -------
+    matplotlib Axes
+
+    Examples
+    --------
+    >>> ax = plot_methods(frame[(frame.m == 3) | (frame.method == "full")])  # doctest: +SKIP
+    >>> ax.set(xlabel="time (seconds)", ylabel="norm of displacement n-tuple")  # doctest: +SKIP
+    """
+    _require_columns(frame, ["method", x, y], "frame")
+    if isinstance(markevery, bool) or not isinstance(markevery, int) or markevery < 1:
+        raise ValueError(f"markevery must be a positive integer, got {markevery!r}")
+    if ax is None:
+        _, ax = new_figure()
+    if methods is None:
+        present = list(dict.fromkeys(frame["method"]))
+        methods = (["full"] if "full" in present else []) + [
+            m for m in present if m != "full"
+        ]
+    with paper_style():
+        for method in methods:
+            rows = frame[frame["method"] == method].sort_values(x)
+            if rows.empty:
+                raise ValueError(f"methods names {method!r}, which frame does not hold")
+            style = method_style(method)
+            if style.get("marker"):
+                style["markevery"] = markevery
+            ax.plot(rows[x].to_numpy(), rows[y].to_numpy(), **style)
+        ax.legend(loc="best")
+    return ax

@@ -1,0 +1,163 @@
+"""Galerkin projection of ``M u'' + K(t) u = p(t)`` onto ``u ~ X c``.
+
+Two forms (``paper-notes.md`` section 1), both for a basis ``X`` that is
+orthonormalised first (the result depends only on ``span(X)``, and an
+orthonormal basis avoids the raw ``(X^T X)^{-1}`` of nearly collinear
+snapshots):
+
+- ``"standard"`` (Eq. 5): ``(Q^T M Q) c'' + (Q^T K Q) c = Q^T p``;
+- ``"mass_normalized"`` (Eq. 24), the projection of
+  ``u'' + M^{-1} K u = M^{-1} p``: ``c'' + Q^T M^{-1} K Q c = Q^T M^{-1} p``.
+
+Initial conditions (Eqs. 6, 25) are the Euclidean projection
+``c0 = Q^T u0``, ``c0' = Q^T v0`` for every basis.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as la
+
+from . import flops
+from .flops import FlopCounter
+from .systems import SecondOrderSystem
+
+__all__ = ["FORMS", "ReducedModel", "project", "orthonormalize"]
+
+FORMS = ("standard", "mass_normalized")
+
+
+def orthonormalize(basis, counter: FlopCounter | None = None) -> np.ndarray:
+    """Euclidean-orthonormal basis of ``span(basis)`` (thin QR).
+
+    Raises
+    ------
+    ValueError
+        If ``basis`` is not a finite 2-D array of full column rank.
+    """
+    basis = np.asarray(basis, dtype=float)
+    if basis.ndim != 2 or basis.shape[1] == 0 or basis.shape[1] > basis.shape[0]:
+        raise ValueError(f"basis must be an (n, m) array with 1 <= m <= n, got shape {basis.shape}")
+    if not np.all(np.isfinite(basis)):
+        raise ValueError("basis must be finite")
+    q, r = la.qr(basis, mode="economic")
+    diagonal = np.abs(np.diag(r))
+    if diagonal.min() <= 1e-13 * diagonal.max():
+        raise ValueError("basis must have full column rank")
+    if counter is not None:
+        counter.add("solve", flops.thin_qr(*basis.shape))
+    return q
+
+
+@dataclass(frozen=True)
+class ReducedModel:
+    """A projected system and the basis it lives in.
+
+    Attributes
+    ----------
+    system : SecondOrderSystem
+        The reduced ``m``-dimensional system, initial state projected.
+    basis : ndarray, shape (n, m)
+        Euclidean-orthonormal basis ``Q``; ``u ~ Q c``.
+    form : str
+        ``"standard"`` or ``"mass_normalized"``.
+    """
+
+    system: SecondOrderSystem
+    basis: np.ndarray
+    form: str
+
+    def reconstruct(self, coordinates: np.ndarray) -> np.ndarray:
+        """``Q c`` for one or many (columns) reduced vectors."""
+        return self.basis @ coordinates
+
+
+def project(system: SecondOrderSystem, basis, form: str = "standard", u0=None, v0=None,
+            t0: float | None = None, counter: FlopCounter | None = None) -> ReducedModel:
+    """Project ``system`` onto ``span(basis)``.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+        The unreduced system.
+    basis : array_like, shape (n, m)
+        Any basis of the subspace; orthonormalised here (unless it already
+        is, to round-off).
+    form : {"standard", "mass_normalized"}
+    u0, v0 : array_like, optional
+        State to transfer (default: the system's), at ``t0`` (default:
+        ``system.t0``).
+    counter : FlopCounter, optional
+        Charged under ``"solve"`` for the projection and for every later
+        evaluation of the reduced stiffness and load.
+
+    Returns
+    -------
+    ReducedModel
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from reducedbasis.models.spring_mass import spring_mass_system
+    >>> full = spring_mass_system()
+    >>> reduced = project(full, np.eye(7)[:, :2])
+    >>> reduced.system.n
+    2
+    """
+    if form not in FORMS:
+        raise ValueError(f"form must be one of {FORMS}, got {form!r}")
+    basis = np.asarray(basis, dtype=float)
+    if basis.ndim != 2 or basis.shape[0] != system.n:
+        raise ValueError(f"basis must have {system.n} rows, got shape {basis.shape}")
+    q = basis if _is_orthonormal(basis) else orthonormalize(basis, counter)
+    n, m = q.shape
+    u0 = system.u0 if u0 is None else np.asarray(u0, dtype=float)
+    v0 = system.v0 if v0 is None else np.asarray(v0, dtype=float)
+    t0 = system.t0 if t0 is None else float(t0)
+
+    def charge(amount: float) -> None:
+        if counter is not None:
+            counter.add("solve", amount)
+
+    if form == "standard":
+        left = q  # the reduced equations are Q^T (M u'' + K u - p)
+        reduced_mass = q.T @ (system.mass @ q)
+        charge(flops.matvec(system.mass, m) + flops.dense_matmat(m, n, m))
+    else:
+        left = system.mass_factor.solve(q)  # (M^{-1} Q): reduced equations Q^T M^{-1}(...)
+        reduced_mass = q.T @ q
+        charge(system.mass_factor.solve_flops(m) + flops.dense_matmat(m, n, m))
+    reduced_mass = 0.5 * (reduced_mass + reduced_mass.T)
+    stiffness_cost = flops.matvec(system.stiffness_at(t0), m) + flops.dense_matmat(m, n, m)
+
+    def reduced_stiffness_at(t):
+        charge(stiffness_cost)
+        return left.T @ (system.stiffness_at(t) @ q)
+
+    def reduced_load_at(t):
+        charge(flops.dense_matvec(m, n))
+        return left.T @ system.load_at(t)
+
+    if system.time_invariant:
+        stiffness = reduced_stiffness_at(t0)
+        if form == "standard":
+            stiffness = 0.5 * (stiffness + stiffness.T)
+    else:
+        stiffness = reduced_stiffness_at
+    if system.load_free:
+        load = None
+    elif system.load_constant:
+        load = reduced_load_at(t0)
+    else:
+        load = reduced_load_at
+    c0, c_dot0 = q.T @ u0, q.T @ v0
+    charge(2 * flops.dense_matvec(m, n))
+    reduced = SecondOrderSystem(reduced_mass, stiffness, load, u0=c0, v0=c_dot0, t0=t0)
+    return ReducedModel(reduced, q, form)
+
+
+def _is_orthonormal(basis: np.ndarray) -> bool:
+    gram = basis.T @ basis
+    return bool(np.max(np.abs(gram - np.eye(basis.shape[1]))) <= 1e-12)

@@ -1,0 +1,390 @@
+"""The basis-updating reduced simulation (paper section 3, ``outputs.md``).
+
+The output grid is ``t_j = t0 + j * step``, ``j = 0 ... samples``. All window
+arithmetic is in integer sample indices: the update interval ``T`` and the
+backtrack time ``b`` must be whole multiples of ``step``. Window ``w`` owns
+the samples ``[w nT, (w + 1) nT)`` (``nT = T / step``), the last window also
+the final sample; a sample at an update time belongs to the window that
+starts there.
+
+Each window
+
+1. takes the state at its start -- the initial conditions for the first
+   window, afterwards the previous window's reduced state at ``t0 - b``;
+2. builds its basis from that state (for ``snapshots``: restarting the
+   unreduced system there, or reading a reference trajectory);
+3. projects the system (standard or mass-normalised form) and transfers the
+   state by the Euclidean projection of Eq. 6;
+4. integrates the reduced system up to the next update time and
+   reconstructs ``u ~ Q c``.
+
+The jump at an update is the new window's value at ``t0`` minus the previous
+window's value at ``t0``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import flops
+from .bases import BASIS_METHODS, DEFAULT_TOL, BasisSelection
+from .flops import FlopCounter
+from .integrators import Trajectory, integrate_adaptive, propagate_exact
+from .projection import FORMS, project
+from .systems import SecondOrderSystem
+
+__all__ = [
+    "TimeGrid",
+    "WindowRecord",
+    "ReducedRun",
+    "SOURCES",
+    "GLOBAL_METHODS",
+    "simulate_full",
+    "simulate_reduced",
+]
+
+SOURCES = ("restart", "reference")
+GLOBAL_METHODS = frozenset({"pod"})  # one basis for the whole run
+
+
+@dataclass(frozen=True)
+class TimeGrid:
+    """Uniform output grid ``t_j = t0 + j * step``, ``j = 0 ... samples``.
+
+    Parameters
+    ----------
+    step : float
+        Sample spacing (s), > 0.
+    samples : int
+        Number of intervals, >= 1 (``samples + 1`` times).
+    t0 : float
+        First time (s).
+    """
+
+    step: float
+    samples: int
+    t0: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.step) and self.step > 0):
+            raise ValueError(f"step must be a positive number, got {self.step}")
+        if int(self.samples) != self.samples or self.samples < 1:
+            raise ValueError(f"samples must be a positive integer, got {self.samples}")
+        if not np.isfinite(self.t0):
+            raise ValueError(f"t0 must be finite, got {self.t0}")
+
+    @property
+    def times(self) -> np.ndarray:
+        """The ``samples + 1`` grid times (s)."""
+        return self.t0 + self.step * np.arange(int(self.samples) + 1)
+
+    def count(self, duration: float, name: str) -> int:
+        """``duration / step`` as an integer; ``ValueError`` unless whole.
+
+        Examples
+        --------
+        >>> TimeGrid(0.005, 400).count(0.4, "T")
+        80
+        """
+        if not np.isfinite(duration) or duration < 0:
+            raise ValueError(f"{name} must be a non-negative number, got {duration}")
+        ratio = duration / self.step
+        whole = int(round(ratio))
+        if abs(ratio - whole) > 1e-9 * max(1.0, ratio):
+            raise ValueError(
+                f"{name} must be a whole multiple of the grid step {self.step} s, got {duration}"
+            )
+        return whole
+
+
+@dataclass(frozen=True)
+class WindowRecord:
+    """What one window did.
+
+    Attributes
+    ----------
+    index : int
+        Window number, from 0.
+    t0 : float
+        Update time: the first output sample of this window (s).
+    t_start : float
+        Time the basis is built and the reduced solution starts, ``t0 - b`` (s).
+    selection : BasisSelection
+        The basis and, per candidate tried, its status and residual ratio.
+    basis : ndarray, shape (n, m)
+        Euclidean-orthonormal basis used in this window.
+    u_before, v_before : ndarray or None
+        Previous window's state at ``t0`` (None for the first window).
+    u_after, v_after : ndarray
+        This window's state at ``t0``.
+    basis_flops, solve_flops : float
+        Operations spent in this window on the basis and on the reduced solve.
+    """
+
+    index: int
+    t0: float
+    t_start: float
+    selection: BasisSelection
+    basis: np.ndarray
+    u_before: np.ndarray | None
+    v_before: np.ndarray | None
+    u_after: np.ndarray
+    v_after: np.ndarray
+    basis_flops: float
+    solve_flops: float
+
+    @property
+    def rank(self) -> int:
+        """Basis size."""
+        return self.basis.shape[1]
+
+    def jump(self, quantity: Callable[[np.ndarray], float], of: str = "u") -> float:
+        """``quantity(new state at t0) - quantity(previous state at t0)``; 0 for window 0.
+
+        ``of`` selects displacement (``"u"``) or velocity (``"v"``).
+        """
+        if of not in ("u", "v"):
+            raise ValueError(f"of must be 'u' or 'v', got {of!r}")
+        before = self.u_before if of == "u" else self.v_before
+        after = self.u_after if of == "u" else self.v_after
+        if before is None:
+            return 0.0
+        return float(quantity(after) - quantity(before))
+
+    @property
+    def jump_norm_u(self) -> float:
+        """Jump of ``||u||`` at the update (m)."""
+        return self.jump(np.linalg.norm, "u")
+
+    @property
+    def jump_norm_v(self) -> float:
+        """Jump of ``||u'||`` at the update (m/s)."""
+        return self.jump(np.linalg.norm, "v")
+
+
+@dataclass(frozen=True)
+class ReducedRun:
+    """A windowed reduced simulation.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n_t,)
+        Output grid (s).
+    u, v : ndarray, shape (n, n_t)
+        Reconstructed deflections ``Q c`` (m) and velocities (m/s).
+    windows : tuple of WindowRecord
+    method, form, source : str
+    m : int
+    T, dt, backtrack : float
+        Update interval, snapshot spacing (None when not given), backtrack
+        time (s).
+    basis_flops, solve_flops : float
+        Totals over all windows.
+    """
+
+    t: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    windows: tuple[WindowRecord, ...]
+    method: str
+    m: int
+    form: str
+    T: float
+    dt: float | None
+    backtrack: float
+    source: str
+    basis_flops: float
+    solve_flops: float
+
+    @property
+    def total_flops(self) -> float:
+        """Basis plus solve operations."""
+        return self.basis_flops + self.solve_flops
+
+
+def simulate_full(system: SecondOrderSystem, grid: TimeGrid, rtol: float = 1e-12,
+                  atol_relative: float = 1e-10, counter: FlopCounter | None = None) -> Trajectory:
+    """The unreduced ("actual") response on ``grid``.
+
+    Exact propagation for a constant load-free system, otherwise DOP853 at
+    ``rtol`` with the absolute tolerance ``atol_relative`` times the largest
+    response. Flops are charged under ``"full"``.
+    """
+    _check_grid_start(system, grid)
+    if system.time_invariant and system.load_free:
+        return propagate_exact(system, grid.times, counter=counter, category="full")
+    return integrate_adaptive(system, grid.times, method="DOP853", rtol=rtol,
+                              atol_relative=atol_relative, counter=counter, category="full")
+
+
+def _check_grid_start(system: SecondOrderSystem, grid: TimeGrid) -> None:
+    if abs(grid.t0 - system.t0) > 1e-12 * max(1.0, abs(system.t0)):
+        raise ValueError(f"grid.t0 = {grid.t0} must equal the system's t0 = {system.t0}")
+
+
+def _integrate_reduced(system: SecondOrderSystem, times: np.ndarray, rtol: float,
+                       atol_relative: float, counter: FlopCounter) -> Trajectory:
+    if system.time_invariant and system.load_free:
+        return propagate_exact(system, times, counter=counter, category="solve")
+    return integrate_adaptive(system, times, method="DOP853", rtol=rtol,
+                              atol_relative=atol_relative, counter=counter, category="solve")
+
+
+def simulate_reduced(
+    system: SecondOrderSystem,
+    method: str,
+    m: int,
+    grid: TimeGrid,
+    T: float,
+    dt: float | None = None,
+    form: str = "standard",
+    backtrack: float = 0.0,
+    source: str = "restart",
+    reference: Trajectory | None = None,
+    tol: float = DEFAULT_TOL,
+    basis_options: dict | None = None,
+    rtol: float = 1e-11,
+    atol_relative: float = 1e-10,
+    snapshot_rtol: float = 1e-12,
+    snapshot_atol_relative: float = 1e-8,
+) -> ReducedRun:
+    """Run the reduced system with the basis rebuilt every ``T``.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+        The unreduced system; its initial state starts the first window.
+    method : str
+        A key of :data:`reducedbasis.bases.BASIS_METHODS`.
+    m : int
+        Basis size, ``1 <= m <= n``.
+    grid : TimeGrid
+        Output grid; starts at ``system.t0``.
+    T : float
+        Update interval (s), a positive whole multiple of ``grid.step``.
+    dt : float, optional
+        Snapshot spacing (s), > 0; required for ``snapshots``.
+    form : {"standard", "mass_normalized"}
+        Galerkin form (Eq. 5 or Eq. 24).
+    backtrack : float
+        ``b`` (s), a whole multiple of ``grid.step``, ``0 <= b < T``: each
+        new basis is built from the previous window's state at ``t0 - b``
+        and the new reduced solution starts there.
+    source : {"restart", "reference"}
+        Where snapshots come from: the unreduced system restarted at the
+        current reduced state, or ``reference``.
+    reference : Trajectory, optional
+        Unreduced trajectory for ``source="reference"``.
+    tol : float
+        Selector tolerance (``outputs.md``).
+    basis_options : dict, optional
+        Extra keyword arguments of the basis method (``snapshot_matrix`` for
+        ``pod``, ``masters`` for ``guyan``).
+    rtol, atol_relative : float
+        Error control of the reduced integration when it is not exact.
+    snapshot_rtol, snapshot_atol_relative : float
+        Error control of restarted snapshot segments.
+
+    Returns
+    -------
+    ReducedRun
+
+    Raises
+    ------
+    ValueError
+        For a bad argument (named in the message), or
+        :class:`~reducedbasis.bases.BasisRankError` when a window finds
+        fewer than ``m`` independent candidates.
+
+    Examples
+    --------
+    >>> from reducedbasis.models.spring_mass import spring_mass_system
+    >>> run = simulate_reduced(spring_mass_system(), "snapshots", 3,
+    ...                        TimeGrid(0.005, 400), T=0.4, dt=0.005)
+    >>> len(run.windows), run.u.shape
+    (5, (7, 401))
+    """
+    if method not in BASIS_METHODS:
+        raise ValueError(f"method must be one of {tuple(BASIS_METHODS)}, got {method!r}")
+    if int(m) != m or not 1 <= m <= system.n:
+        raise ValueError(f"m must be an integer with 1 <= m <= n = {system.n}, got {m}")
+    if form not in FORMS:
+        raise ValueError(f"form must be one of {FORMS}, got {form!r}")
+    if source not in SOURCES:
+        raise ValueError(f"source must be one of {SOURCES}, got {source!r}")
+    if method == "snapshots" and (dt is None or not (np.isfinite(dt) and dt > 0)):
+        raise ValueError(f"dt must be a positive number for snapshots, got {dt}")
+    if source == "reference" and reference is None:
+        raise ValueError("reference is required when source='reference'")
+    if source == "reference" and method != "snapshots":
+        raise ValueError(f"source='reference' applies to snapshots only, got method {method!r}")
+    _check_grid_start(system, grid)
+    window_samples = grid.count(T, "T")
+    if window_samples < 1:
+        raise ValueError(f"T must be positive, got {T}")
+    back_samples = grid.count(backtrack, "backtrack")
+    if back_samples >= window_samples:
+        raise ValueError(f"backtrack must be smaller than T = {T}, got {backtrack}")
+    m = int(m)
+    options = dict(basis_options or {})
+    if method == "snapshots":
+        options.update(dt=dt, rtol=snapshot_rtol, atol_relative=snapshot_atol_relative,
+                       reference=reference if source == "reference" else None)
+    build = BASIS_METHODS[method]
+
+    times = grid.times
+    last = int(grid.samples)
+    u_out = np.empty((system.n, last + 1))
+    v_out = np.empty_like(u_out)
+    records: list[WindowRecord] = []
+    previous = None  # (start index, reduced trajectory reconstructed: u, v)
+    fixed_selection: BasisSelection | None = None
+    for index, first in enumerate(range(0, last, window_samples)):
+        end = min(first + window_samples, last)
+        start = first - back_samples if index else 0
+        if previous is None:
+            u_start, v_start = system.u0, system.v0
+        else:
+            offset = start - previous[0]
+            u_start, v_start = previous[1][:, offset], previous[2][:, offset]
+        t_start = float(times[start])
+        counter = FlopCounter()
+        if fixed_selection is not None:
+            selection = fixed_selection
+        else:
+            context = f"window {index} (t0 = {float(times[first]):.10g} s)"
+            selection = build(system, m, t0=t_start, u=u_start, v=v_start, counter=counter,
+                              tol=tol, context=context, **options)
+            if method in GLOBAL_METHODS:
+                fixed_selection = selection
+        model = project(system, selection.orthonormal(), form, u0=u_start, v0=v_start,
+                        t0=t_start, counter=counter)
+        reduced = _integrate_reduced(model.system, times[start:end + 1], rtol, atol_relative, counter)
+        u_window = model.reconstruct(reduced.u)
+        v_window = model.reconstruct(reduced.v)
+        counter.add("solve", 2 * flops.dense_matmat(system.n, m, reduced.t.size))
+        stop = end + 1 if end == last else end
+        local = slice(first - start, stop - start)
+        u_out[:, first:stop] = u_window[:, local]
+        v_out[:, first:stop] = v_window[:, local]
+        if previous is None:
+            before_u = before_v = None
+        else:
+            before_u = previous[1][:, first - previous[0]]
+            before_v = previous[2][:, first - previous[0]]
+        records.append(WindowRecord(
+            index=index, t0=float(times[first]), t_start=t_start, selection=selection,
+            basis=model.basis, u_before=before_u, v_before=before_v,
+            u_after=u_window[:, first - start], v_after=v_window[:, first - start],
+            basis_flops=counter["basis"], solve_flops=counter["solve"],
+        ))
+        previous = (start, u_window, v_window)
+    return ReducedRun(
+        t=times, u=u_out, v=v_out, windows=tuple(records), method=method, m=m, form=form,
+        T=float(T), dt=None if dt is None else float(dt), backtrack=float(backtrack),
+        source=source, basis_flops=sum(r.basis_flops for r in records),
+        solve_flops=sum(r.solve_flops for r in records),
+    )
