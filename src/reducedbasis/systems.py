@@ -109,6 +109,12 @@ class SecondOrderSystem:
         ``(t, j) -> d^j K / dt^j (t)``, exact derivatives of a time-varying
         stiffness, for path derivatives (Leibniz recursion).
 
+    Attributes
+    ----------
+    mass_factor : Factorization
+        Factorisation of ``M``, computed once and shared with
+        :meth:`with_state` copies.
+
     Raises
     ------
     ValueError
@@ -169,7 +175,8 @@ class SecondOrderSystem:
             raise ValueError("stiffness_derivative must be callable (t, j) -> matrix")
         self._load_derivative = load_derivative
         self._stiffness_derivative = stiffness_derivative
-        self._mass_factor = _mass_factor
+        # Factorising M validates it (symmetric positive definite) at construction.
+        self.mass_factor = _factorize_spd(self.mass) if _mass_factor is None else _mass_factor
 
     # ------------------------------------------------------------------ kind
     @property
@@ -246,13 +253,6 @@ class SecondOrderSystem:
     @cached_property
     def _stiffness_matvec_flops(self) -> float:
         return flops.matvec(self.stiffness_at(self.t0))
-
-    @cached_property
-    def mass_factor(self) -> Factorization:
-        """Factorisation of ``M`` (computed once, shared with derived systems)."""
-        if self._mass_factor is None:
-            self._mass_factor = _factorize_spd(self.mass)
-        return self._mass_factor
 
     def acceleration(self, t: float, u: np.ndarray) -> np.ndarray:
         """``M^{-1} (p(t) - K(t) u)`` (m/s^2); ``u`` may hold one state per column."""

@@ -1,0 +1,35 @@
+# Reproduction of Das, Utku & Wada (1990): entry point only.
+#   snakemake -c2                                   # the paper's settings
+#   snakemake -c2 --configfile config/test.yaml     # a quick run
+# Rules live in workflow/rules/*.smk; outputs are described in README.md.
+
+from snakemake.utils import min_version, validate
+
+from reducedbasis.config import validate_config
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+# Stop before any job if the configuration is wrong (unknown keys, ranges,
+# enums: the schema; m <= n and whole multiples of grid.step: validate_config).
+validate(config, "workflow/schemas/config.schema.yaml")
+validate_config(config)
+
+
+report: "workflow/report/workflow.rst"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/taylor.smk"
+# Study rules plug in here, one file each, e.g.
+# include: "workflow/rules/spring_mass.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        rules.taylor_coefficients.output,
+        # rules.spring_mass.output,

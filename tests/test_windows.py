@@ -1,0 +1,140 @@
+import numpy as np
+import pytest
+
+from reducedbasis.bases import BASIS_METHODS, BasisRankError
+from reducedbasis.integrators import propagate_exact
+from reducedbasis.metrics import norm_over_time, traj_err_rel
+from reducedbasis.projection import project
+from reducedbasis.systems import SecondOrderSystem
+from reducedbasis.windows import TimeGrid, simulate_full, simulate_reduced
+
+GRID = TimeGrid(0.005, 400)
+
+
+def _options(method, full):
+    return {"snapshot_matrix": full.u} if method == "pod" else None
+
+
+@pytest.mark.parametrize("form", ["standard", "mass_normalized"])
+@pytest.mark.parametrize("method", sorted(BASIS_METHODS))
+def test_m_equal_n_reproduces_the_unreduced_run(chain, method, form):
+    full = simulate_full(chain, GRID)
+    run = simulate_reduced(chain, method, 7, GRID, T=0.4, dt=0.005, form=form,
+                           basis_options=_options(method, full))
+    assert np.max(np.abs(run.u - full.u)) <= 1e-10
+    assert np.max(np.abs(run.v - full.v)) <= 1e-9
+
+
+def test_m_equal_n_with_time_varying_stiffness_and_load():
+    rng = np.random.default_rng(3)
+    base = rng.standard_normal((4, 4))
+    stiffness0 = base @ base.T + 4 * np.eye(4)
+    system = SecondOrderSystem(
+        np.diag([1.0, 2.0, 1.5, 1.0]), lambda t: stiffness0 * (1 + 0.3 * np.sin(t)),
+        load=lambda t: np.array([1.0, 0.0, -1.0, 0.5]) * np.cos(2 * t),
+        load_derivative=lambda t, j: np.array([1.0, 0.0, -1.0, 0.5]) * 2.0**j * np.cos(2 * t + j * np.pi / 2),
+        stiffness_derivative=lambda t, j: stiffness0 * 0.3 * np.sin(t + j * np.pi / 2),
+    )
+    grid = TimeGrid(0.01, 100)
+    full = simulate_full(system, grid)
+    for method in ("snapshots", "path_derivatives"):
+        run = simulate_reduced(system, method, 4, grid, T=0.3, dt=0.01, backtrack=0.02)
+        assert np.max(np.abs(run.u - full.u)) <= 1e-8 * np.max(np.abs(full.u))
+
+
+def test_windows_follow_integer_sample_indices(chain):
+    run = simulate_reduced(chain, "snapshots", 3, GRID, T=0.4, dt=0.005)
+    np.testing.assert_array_equal([w.t0 for w in run.windows], GRID.times[[0, 80, 160, 240, 320]])
+    uneven = simulate_reduced(chain, "snapshots", 3, GRID, T=0.75, dt=0.005)
+    assert len(uneven.windows) == 3 and uneven.windows[-1].t0 == GRID.times[300]
+
+
+def test_each_window_is_a_plain_projection_from_the_carried_state(chain):
+    """Window 2 equals projecting the unreduced system onto its basis from window 1's state."""
+    run = simulate_reduced(chain, "path_derivatives", 3, GRID, T=0.4)
+    window = run.windows[2]
+    model = project(chain, window.basis, u0=window.u_before, v0=window.v_before, t0=window.t0)
+    times = GRID.times[160:241]
+    expected = model.reconstruct(propagate_exact(model.system, times).u)
+    np.testing.assert_allclose(run.u[:, 160:240], expected[:, :-1], atol=1e-12)
+
+
+def test_restart_snapshots_keep_the_displacement_continuous(chain):
+    run = simulate_reduced(chain, "snapshots", 3, GRID, T=0.4, dt=0.005)
+    assert max(abs(w.jump_norm_u) for w in run.windows[1:]) <= 1e-12
+    # the velocity is projected onto the new span, so it does jump
+    assert max(abs(w.jump_norm_v) for w in run.windows[1:]) > 1e-8
+
+
+def test_reference_snapshots_jump_and_backtracking_starts_earlier(chain):
+    reference = simulate_full(chain, GRID)
+    run = simulate_reduced(chain, "snapshots", 3, GRID, T=0.4, dt=0.005, source="reference",
+                           reference=reference)
+    assert max(abs(w.jump_norm_u) for w in run.windows[1:]) > 1e-4
+    backtracked = simulate_reduced(chain, "snapshots", 3, GRID, T=0.4, dt=0.005, backtrack=0.02)
+    assert [w.t_start for w in backtracked.windows[1:]] == pytest.approx([0.38, 0.78, 1.18, 1.58])
+    assert not np.allclose(backtracked.u, simulate_reduced(chain, "snapshots", 3, GRID, T=0.4, dt=0.005).u)
+
+
+def test_one_window_when_t_covers_the_run(chain):
+    run = simulate_reduced(chain, "modal", 3, GRID, T=2.0)
+    model = project(chain, run.windows[0].basis)
+    expected = model.reconstruct(propagate_exact(model.system, GRID.times).u)
+    assert len(run.windows) == 1
+    np.testing.assert_allclose(run.u, expected, atol=1e-13)
+
+
+def test_global_pod_basis_is_built_once(chain):
+    full = simulate_full(chain, GRID)
+    run = simulate_reduced(chain, "pod", 4, GRID, T=0.4, basis_options={"snapshot_matrix": full.u})
+    assert all(w.selection is run.windows[0].selection for w in run.windows)
+    assert run.windows[0].basis_flops > 0 and run.windows[1].basis_flops == 0
+
+
+def test_error_falls_to_zero_as_m_reaches_n(chain):
+    full = simulate_full(chain, GRID)
+    errors = [traj_err_rel(simulate_reduced(chain, "modal", m, GRID, T=0.4).u, full.u) for m in (2, 4, 6, 7)]
+    assert errors[0] > errors[1] > errors[2] > 1e3 * errors[3]
+
+
+def test_flops_are_split_into_basis_and_solve(chain):
+    run = simulate_reduced(chain, "snapshots", 3, GRID, T=0.4, dt=0.005)
+    assert run.basis_flops > 0 and run.solve_flops > 0
+    assert run.basis_flops == pytest.approx(sum(w.basis_flops for w in run.windows))
+    more = simulate_reduced(chain, "snapshots", 5, GRID, T=0.4, dt=0.005)
+    assert more.basis_flops > run.basis_flops and more.solve_flops > run.solve_flops
+
+
+def test_rank_failure_names_window_and_method():
+    system = SecondOrderSystem(np.eye(3), np.eye(3), u0=[1.0, 0, 0])  # one mode excited only
+    with pytest.raises(BasisRankError, match=r"snapshots.*window 0"):
+        simulate_reduced(system, "snapshots", 2, TimeGrid(0.01, 10), T=0.05, dt=0.01)
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(method="krylov"), "method"),
+        (dict(m=0), "m"),
+        (dict(m=8), "m"),
+        (dict(form="weak"), "form"),
+        (dict(source="disk"), "source"),
+        (dict(T=0.0042), "T"),
+        (dict(T=0.0), "T"),
+        (dict(backtrack=0.4), "backtrack"),
+        (dict(backtrack=0.003), "backtrack"),
+        (dict(dt=None), "dt"),
+        (dict(dt=-0.1), "dt"),
+        (dict(source="reference"), "reference"),
+    ],
+)
+def test_bad_arguments(chain, kwargs, name):
+    arguments = dict(method="snapshots", m=3, grid=GRID, T=0.4, dt=0.005) | kwargs
+    with pytest.raises(ValueError, match=name):
+        simulate_reduced(chain, **arguments)
+
+
+@pytest.mark.parametrize("kwargs, name", [(dict(step=0.0, samples=4), "step"), (dict(step=0.1, samples=0), "samples")])
+def test_bad_grid(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        TimeGrid(**kwargs)

@@ -1,0 +1,35 @@
+# Fig. 2: share of each Taylor coefficient that a snapshot basis recovers
+# (paper Eq. 27). A template for study rules: copy it, rename, and list the
+# notebook's parameters in params and in the notebook_shell(...) options.
+
+TAYLOR_NB = "01_taylor_coefficients"
+
+
+rule taylor_coefficients:
+    input:
+        nb=f"notebooks/{TAYLOR_NB}.ipynb",
+        src=PACKAGE_SOURCES,
+    output:
+        **notebook_outputs(TAYLOR_NB),
+        csv="results/data/taylor_coefficients.csv",
+        fig=report(
+            "results/figures/fig02_taylor.png",
+            caption="../report/fig02_taylor.rst",
+            category="Taylor coefficients (Fig. 2)",
+        ),
+        pdf="results/figures/fig02_taylor.pdf",
+    params:
+        m=config["taylor"]["m"],
+        max_derivative=config["taylor"]["max_derivative"],
+        k=yaml_param("k", config["taylor"]["k"]),
+    log:
+        log_path(TAYLOR_NB),
+    threads: 1
+    shell:
+        notebook_shell(
+            "-p m {params.m}",
+            "-p max_derivative {params.max_derivative}",
+            "-y {params.k:q}",
+            "-r out_csv {output.csv:q}",
+            "-r out_fig {output.fig:q}",
+        )
