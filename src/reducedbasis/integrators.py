@@ -254,11 +254,12 @@ def newmark(
         work += constant_factor.factor_flops
     n_out = n_steps // output_every + 1
     times = system.t0 + h * np.arange(0, n_steps + 1, output_every)
-    u_out, v_out, a_out = (np.empty((n, n_out)) for _ in range(3))
+    # One row per output time while stepping (contiguous writes), transposed at the end.
+    u_out, v_out, a_out = (np.empty((n_out, n)) for _ in range(3))
     u, v = system.u0.copy(), system.v0.copy()
     a = system.acceleration(system.t0, u)
     work += system.acceleration_flops()
-    u_out[:, 0], v_out[:, 0], a_out[:, 0] = u, v, a
+    u_out[0], v_out[0], a_out[0] = u, v, a
     per_step_vector_work = flops.vector_op(n, 8)
     for k in range(1, n_steps + 1):
         t = system.t0 + k * h
@@ -274,7 +275,8 @@ def newmark(
         work += flops.matvec(stiffness) + factor.solve_flops() + per_step_vector_work
         if k % output_every == 0:
             j = k // output_every
-            u_out[:, j], v_out[:, j], a_out[:, j] = u, v, a
+            u_out[j], v_out[j], a_out[j] = u, v, a
+    u_out, v_out, a_out = (np.ascontiguousarray(x.T) for x in (u_out, v_out, a_out))
     _check_finite(u_out, v_out, "newmark")
     _charge(counter, category, work)
     return Trajectory(times, u_out, v_out, a_out, "newmark", work)

@@ -179,6 +179,13 @@ def _as_time(t, name: str = "t") -> np.ndarray:
     return array
 
 
+def _as_scalar_time(t, name: str = "t") -> float:
+    array = _as_time(t, name)
+    if array.ndim != 0:
+        raise ValueError(f"{name} must be a scalar, got shape {array.shape}")
+    return float(array)
+
+
 def _as_order(order, name: str = "order") -> int:
     if isinstance(order, bool) or not isinstance(order, numbers.Integral) or order < 0:
         raise ValueError(f"{name} must be an integer >= 0, got {order!r}")
@@ -385,18 +392,19 @@ class Crane:
         """
         n_sections = self.n_sections
         tshape = t.shape
+        cumulative = self._alpha_cumulative.reshape((-1,) + (1,) * t.ndim)
         if straight:
-            theta = np.zeros((n_sections,) + tshape)
+            unit = np.ones((n_sections,) + tshape, dtype=complex)
         else:
-            theta = self.section_rotations(t, 0)
-        unit = np.exp(1j * theta)
+            cos_pi_t = np.cos(np.pi * t)
+            unit = np.exp(-1j * cumulative * (1.0 - cos_pi_t))  # e^{i theta_k}
         if order == 0:
             factor = 1.0
         elif order == 1:
-            factor = 1j * self.section_rotations(t, 1)
+            factor = -1j * np.pi * cumulative * np.sin(np.pi * t)  # i theta'
         elif order == 2:
-            rate = self.section_rotations(t, 1)
-            factor = 1j * self.section_rotations(t, 2) - rate**2
+            rate = -np.pi * cumulative * np.sin(np.pi * t)  # theta'
+            factor = -1j * np.pi**2 * cumulative * cos_pi_t - rate**2  # i theta'' - theta'^2
         else:  # pragma: no cover - internal use only
             raise ValueError(f"order must be 0, 1 or 2, got {order}")
         rotating = factor * unit  # d^order/dt^order of e^{i theta_k}
@@ -486,7 +494,7 @@ class Crane:
         -------
         ndarray, shape (n,)
         """
-        t = float(_as_time(t))
+        t = _as_scalar_time(t)
         order = _as_order(order)
         coefficient = self._rigid_series(t, order)[order] * float(factorial(order))
         return self._node_dofs(coefficient)
@@ -498,9 +506,7 @@ class Crane:
         (``B_{i-1}``) about that joint, by ``-1`` rad (``theta`` decreases as
         ``q_i`` increases).
         """
-        t = _as_time(t)
-        if t.ndim != 0:
-            raise ValueError(f"t must be a scalar, got shape {t.shape}")
+        t = np.asarray(_as_scalar_time(t))
         nodes = self._rigid_nodes(t, 0)
         free = nodes[2:]
         joints = nodes[0 : 2 * self.n_sections : 2]  # B_0 .. B_{N-1}
@@ -570,9 +576,7 @@ class Crane:
         t : float
             Time (s).
         """
-        t = _as_time(t)
-        if t.ndim != 0:
-            raise ValueError(f"t must be a scalar, got shape {t.shape}")
+        t = np.asarray(_as_scalar_time(t))
         nodes = self._rigid_nodes(t, 0)
         d = nodes[self._bar_end] - nodes[self._bar_start]
         g = d / np.abs(d)
@@ -616,9 +620,7 @@ class Crane:
         order : int
             Derivative order >= 0 (0 returns ``K(t)``).
         """
-        t = _as_time(t)
-        if t.ndim != 0:
-            raise ValueError(f"t must be a scalar, got shape {t.shape}")
+        t = np.asarray(_as_scalar_time(t))
         order = _as_order(order)
         if order == 0:
             return self.stiffness(t)
@@ -629,7 +631,7 @@ class Crane:
 
     def stiffness_taylor(self, t: float, order: int) -> list[sp.csr_matrix]:
         """Normalised Taylor coefficients ``K^(j)(t) / j!``, j = 0..order."""
-        t = float(_as_time(t))
+        t = _as_scalar_time(t)
         order = _as_order(order)
         data = self._stiffness_series(t, order)
         return [
@@ -669,9 +671,7 @@ class Crane:
         -------
         ndarray, shape (n,)
         """
-        t = _as_time(t)
-        if t.ndim != 0:
-            raise ValueError(f"t must be a scalar, got shape {t.shape}")
+        t = np.asarray(_as_scalar_time(t))
         order = _as_order(order)
         if order == 0:
             return self.load(t)
@@ -681,9 +681,7 @@ class Crane:
     def lab_matrix(self, t: float) -> sp.csr_matrix:
         """``G``: the LAB rows ``g_{LAB k}^T`` of the compatibility matrix,
         shape (N, n), sparse CSR (dimensionless)."""
-        t = _as_time(t)
-        if t.ndim != 0:
-            raise ValueError(f"t must be a scalar, got shape {t.shape}")
+        t = np.asarray(_as_scalar_time(t))
         nodes = self._rigid_nodes(t, 0)
         d = nodes[self._bar_end[self.lab_bars]] - nodes[self._bar_start[self.lab_bars]]
         g = d / np.abs(d)
@@ -744,7 +742,7 @@ class Crane:
         Parameters
         ----------
         t : float or array_like, shape (n_t,)
-            Time(s) (s).
+            Time(s) (s); a scalar applies to every column.
         acceleration : array_like, shape (n,) or (n, n_t)
             Flexible accelerations ``u''`` (m/s^2), time as the last axis.
 

@@ -13,6 +13,7 @@ Free vibration from ``u0 = e1``, ``v0 = e3`` (Eq. 29).
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 
 from ..systems import SecondOrderSystem
 
@@ -29,7 +30,7 @@ def _per_mass(value, n: int, name: str) -> np.ndarray:
     return array
 
 
-def spring_mass_matrices(n: int = 7, mass=1.0, spring=50.0) -> tuple[np.ndarray, np.ndarray]:
+def spring_mass_matrices(n: int = 7, mass=1.0, spring=50.0, sparse: bool = False):
     """Mass and stiffness matrices of the chain.
 
     Parameters
@@ -41,27 +42,29 @@ def spring_mass_matrices(n: int = 7, mass=1.0, spring=50.0) -> tuple[np.ndarray,
     spring : float or array_like, shape (n,)
         Spring stiffnesses ``K_i`` (N/m), positive; ``K_1`` ties mass 1 to
         the base.
+    sparse : bool
+        Return scipy.sparse CSR matrices (for long chains) instead of arrays.
 
     Returns
     -------
-    M, K : ndarray, shape (n, n)
+    M, K : ndarray or scipy.sparse.csr_matrix, shape (n, n)
     """
     if int(n) != n or n < 1:
         raise ValueError(f"n must be a positive integer, got {n}")
     n = int(n)
     masses = _per_mass(mass, n, "mass")
     springs = _per_mass(spring, n, "spring")
-    stiffness = np.zeros((n, n))
-    for i in range(n):  # spring i joins mass i-1 (or the base) to mass i
-        stiffness[i, i] += springs[i]
-        if i > 0:
-            stiffness[i - 1, i - 1] += springs[i]
-            stiffness[i - 1, i] -= springs[i]
-            stiffness[i, i - 1] -= springs[i]
-    return np.diag(masses), stiffness
+    main = springs + np.append(springs[1:], 0.0)  # k_ii = K_i + K_{i+1}, k_nn = K_n
+    off = -springs[1:]  # k_{i,i+1} = -K_{i+1}
+    stiffness = sp.diags([off, main, off], [-1, 0, 1], format="csr")
+    mass_matrix = sp.diags(masses, format="csr")
+    if sparse:
+        return mass_matrix, stiffness
+    return mass_matrix.toarray(), stiffness.toarray()
 
 
-def spring_mass_system(n: int = 7, mass=1.0, spring=50.0, u0=None, v0=None) -> SecondOrderSystem:
+def spring_mass_system(n: int = 7, mass=1.0, spring=50.0, u0=None, v0=None,
+                       sparse: bool = False) -> SecondOrderSystem:
     """The paper's free-vibration problem, ``u0 = e1``, ``v0 = e3`` by default.
 
     Examples
@@ -70,9 +73,11 @@ def spring_mass_system(n: int = 7, mass=1.0, spring=50.0, u0=None, v0=None) -> S
     >>> system.n, system.u0[0], system.v0[2]
     (7, 1.0, 1.0)
     """
-    M, K = spring_mass_matrices(n, mass, spring)
+    M, K = spring_mass_matrices(n, mass, spring, sparse=sparse)
     if u0 is None:
-        u0 = np.eye(n)[0]
+        u0 = np.zeros(n)
+        u0[0] = 1.0
     if v0 is None:
-        v0 = np.eye(n)[min(2, n - 1)]
+        v0 = np.zeros(n)
+        v0[min(2, n - 1)] = 1.0
     return SecondOrderSystem(M, K, u0=u0, v0=v0)

@@ -1,0 +1,42 @@
+import numpy as np
+import pytest
+
+from reducedbasis.metrics import norm_over_time
+from reducedbasis.studies import RunSpec, error_summary, run_study, spring_mass_study, tidy_frame
+from reducedbasis.windows import TimeGrid
+
+
+@pytest.fixture(scope="module")
+def study():
+    return spring_mass_study(methods=["snapshots", "path_derivatives"], sizes=[3, 2])
+
+
+def test_tidy_frame_layout_follows_the_output_contract(study):
+    frame = tidy_frame(study, {"norm_u": norm_over_time})
+    groups = list(dict.fromkeys(zip(frame.method, frame.m)))
+    assert groups == [("full", 7), ("path_derivatives", 2), ("path_derivatives", 3), ("snapshots", 2), ("snapshots", 3)]
+    assert len(frame) == 5 * 401 and frame.m.dtype == np.int64
+    first = frame[frame.method == "full"]
+    assert first.t.is_monotonic_increasing and first.t.iloc[-1] == 2.0 and first.t.iloc[80] == 0.4
+
+
+def test_error_summary_is_recomputable_from_the_tidy_frame(study):
+    frame = tidy_frame(study, {"norm_u": norm_over_time})
+    errors = error_summary(study, norm_over_time)
+    full = frame[frame.method == "full"].norm_u.to_numpy()
+    for row in errors.itertuples():
+        reduced = frame[(frame.method == row.method) & (frame.m == row.m)].norm_u.to_numpy()
+        assert row.err_max == np.max(np.abs(reduced - full))
+        assert row.err_rms == pytest.approx(np.sqrt(np.mean((reduced - full) ** 2)), rel=1e-14)
+    assert (errors.full_flops > 0).all() and (errors.basis_flops > 0).all()
+
+
+def test_pod_and_reference_runs_use_the_full_run(chain):
+    grid = TimeGrid(0.005, 100)
+    result = run_study("spring_mass", chain, grid, [
+        RunSpec("pod", 7, T=0.25), RunSpec("snapshots", 3, T=0.25, dt=0.005, source="reference")])
+    assert np.max(np.abs(result.run("pod", 7).u - result.full.u)) < 1e-10
+    assert result.run("snapshots", 3, source="reference").source == "reference"
+    with pytest.raises(KeyError):
+        result.run("modal", 3)
+    assert len(tidy_frame(result, {"norm_u": norm_over_time})) == 2 * 101  # reference runs are not plotted
