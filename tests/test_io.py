@@ -100,6 +100,14 @@ def test_integer_and_missing_columns(tmp_path):
     )
 
 
+def test_object_columns_holding_floats(tmp_path):
+    frame = pd.DataFrame(
+        {"i": range(5), "v": pd.Series([-0.0, "x", 0.1, None, 3], dtype=object)}
+    )
+    text = rio.write_csv(frame, tmp_path / "o.csv").read_text()
+    assert text == "i,v\n0,0.0\n1,x\n2,0.1\n3,\n4,3\n"
+
+
 def test_float32_columns_written_as_their_double_value(tmp_path):
     frame = pd.DataFrame({"x": np.array([0.1], dtype=np.float32)})
     text = rio.write_csv(frame, tmp_path / "f.csv").read_text()

@@ -116,6 +116,15 @@ def _formatted(frame: pd.DataFrame) -> pd.DataFrame:
                 index=frame.index,
                 dtype=object,
             )
+        elif column.dtype == object:
+            # Mixed columns (e.g. after a concat): format the floats they hold.
+            out[name] = column.map(
+                lambda v: None
+                if isinstance(v, float) and math.isnan(v)
+                else format_float(v)
+                if isinstance(v, float)
+                else v
+            )
         else:
             out[name] = column
     return pd.DataFrame(out, index=frame.index, columns=frame.columns)

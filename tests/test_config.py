@@ -1,0 +1,152 @@
+"""Tests of the configuration checks: the JSON schema and validate_config."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import jsonschema
+import pytest
+import yaml
+
+from reducedbasis.config import grid_multiple, validate_config
+
+REPO = Path(__file__).resolve().parents[1]
+SCHEMA = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
+PAPER = yaml.safe_load((REPO / "config/config.yaml").read_text())
+
+
+def with_override(base, override):
+    merged = copy.deepcopy(base)
+    for section, values in override.items():
+        if isinstance(values, dict) and isinstance(merged.get(section), dict):
+            merged[section].update(values)
+        else:
+            merged[section] = values
+    return merged
+
+
+def schema_errors(config):
+    validator = jsonschema.Draft202012Validator(SCHEMA)
+    return list(validator.iter_errors(config))
+
+
+def test_schema_is_valid_draft_2020_12():
+    jsonschema.Draft202012Validator.check_schema(SCHEMA)
+    assert SCHEMA["$schema"] == "https://json-schema.org/draft/2020-12/schema"
+
+
+def test_every_object_forbids_unknown_keys():
+    def objects(node):
+        if isinstance(node, dict):
+            if node.get("type") == "object":
+                yield node
+            for value in node.values():
+                yield from objects(value)
+
+    found = list(objects(SCHEMA))
+    assert len(found) >= 4
+    assert all(node.get("additionalProperties") is False for node in found)
+
+
+@pytest.mark.parametrize("name", ["config.yaml", "test.yaml"])
+def test_shipped_configs_are_valid(name):
+    config = yaml.safe_load((REPO / "config" / name).read_text())
+    assert schema_errors(config) == []
+    validate_config(config)
+
+
+def test_paper_settings():
+    assert PAPER["grid"] == {"step": 0.005, "samples": 400}
+    assert PAPER["taylor"] == {"m": 3, "k": [4, 5, 6, 8, 10, 20], "max_derivative": 8}
+    spring = PAPER["spring_mass"]
+    assert spring["n"] == 7 and spring["m"] == [2, 3, 4, 5, 6]
+    assert (spring["T"], spring["dt"], spring["backtrack"]) == (0.4, 0.005, 0.0)
+    assert spring["form"] == "standard"
+
+
+@pytest.mark.parametrize(
+    ("override", "path"),
+    [
+        ({"crane_typo": {}}, []),
+        ({"grid": {"stepp": 0.005}}, ["grid"]),
+        ({"taylor": {"kk": [4]}}, ["taylor"]),
+        ({"spring_mass": {"masss": 1.0}}, ["spring_mass"]),
+        ({"taylor": {"m": 0}}, ["taylor", "m"]),
+        ({"taylor": {"m": 2.5}}, ["taylor", "m"]),
+        ({"taylor": {"k": []}}, ["taylor", "k"]),
+        ({"taylor": {"k": [4, 0]}}, ["taylor", "k", 1]),
+        ({"taylor": {"k": [4, 4]}}, ["taylor", "k"]),
+        ({"taylor": {"max_derivative": -1}}, ["taylor", "max_derivative"]),
+        ({"grid": {"step": 0}}, ["grid", "step"]),
+        ({"grid": {"samples": 0}}, ["grid", "samples"]),
+        ({"spring_mass": {"m": [0, 2]}}, ["spring_mass", "m", 0]),
+        ({"spring_mass": {"m": []}}, ["spring_mass", "m"]),
+        ({"spring_mass": {"n": 0}}, ["spring_mass", "n"]),
+        ({"spring_mass": {"T": 0}}, ["spring_mass", "T"]),
+        ({"spring_mass": {"T": -0.4}}, ["spring_mass", "T"]),
+        ({"spring_mass": {"dt": 0}}, ["spring_mass", "dt"]),
+        ({"spring_mass": {"mass": 0}}, ["spring_mass", "mass"]),
+        ({"spring_mass": {"spring": -1}}, ["spring_mass", "spring"]),
+        ({"spring_mass": {"backtrack": -0.005}}, ["spring_mass", "backtrack"]),
+        ({"spring_mass": {"methods": ["snapshot"]}}, ["spring_mass", "methods", 0]),
+        ({"spring_mass": {"methods": []}}, ["spring_mass", "methods"]),
+        ({"spring_mass": {"form": "modified"}}, ["spring_mass", "form"]),
+        ({"spring_mass": {"T": "0.4"}}, ["spring_mass", "T"]),
+    ],
+)
+def test_schema_rejects(override, path):
+    errors = schema_errors(with_override(PAPER, override))
+    assert errors, f"schema accepted {override}"
+    assert any(list(error.absolute_path) == path for error in errors), [
+        (list(e.absolute_path), e.message) for e in errors
+    ]
+
+
+def test_schema_requires_sections_and_keys():
+    for section in ["grid", "taylor", "spring_mass"]:
+        config = copy.deepcopy(PAPER)
+        del config[section]
+        assert schema_errors(config)
+        for key in list(PAPER[section]):
+            config = copy.deepcopy(PAPER)
+            del config[section][key]
+            assert schema_errors(config), f"{section}.{key} not required"
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ({"spring_mass": {"m": [2, 8]}}, "spring_mass.m = 8: exceeds spring_mass.n = 7"),
+        ({"spring_mass": {"n": 3}}, "spring_mass.m = 4: exceeds spring_mass.n = 3"),
+        ({"spring_mass": {"T": 0.4025}}, "spring_mass.T = 0.4025: must be a whole multiple"),
+        ({"spring_mass": {"T": 0.001}}, "spring_mass.T = 0.001"),
+        ({"spring_mass": {"backtrack": 0.0025}}, "spring_mass.backtrack = 0.0025"),
+        ({"spring_mass": {"backtrack": 0.5}}, "spring_mass.backtrack = 0.5: exceeds spring_mass.T"),
+        ({"grid": {"step": 0.003}}, "spring_mass.T = 0.4: must be a whole multiple of grid.step"),
+        ({"taylor": {"m": True}}, "taylor.m = True"),
+        ({"spring_mass": {"m": [2.0]}}, "spring_mass.m = 2.0"),
+    ],
+)
+def test_validate_config_names_key_and_value(override, message):
+    with pytest.raises(ValueError, match=r"^config key ") as error:
+        validate_config(with_override(PAPER, override))
+    assert message in str(error.value)
+
+
+def test_validate_config_accepts_grid_multiples_despite_rounding():
+    # 3 * 0.4 != 1.2 and 0.4 / 0.005 != 80 in floating point.
+    for period in [0.4, 1.2, 3 * 0.4, 0.1 + 0.2, 0.005, 2.0]:
+        validate_config(with_override(PAPER, {"spring_mass": {"T": period}}))
+    assert grid_multiple(0.4, 0.005) == 80
+    assert grid_multiple(3 * 0.4, 0.005) == 240
+    assert grid_multiple(0.0, 0.005) == 0
+    with pytest.raises(ValueError, match="x = 0.0051"):
+        grid_multiple(0.0051, 0.005, "x")
+
+
+def test_validate_config_rejects_non_mapping():
+    with pytest.raises(ValueError, match="config must be a mapping"):
+        validate_config([1, 2])
+    with pytest.raises(ValueError, match="config key grid"):
+        validate_config({"taylor": PAPER["taylor"]})

@@ -1,0 +1,246 @@
+"""Tests of the Snakemake + papermill workflow.
+
+(a) Static: every papermill parameter a rule passes (``-p``, ``-r``, ``-y``)
+    is in the parameters cell of that rule's notebook, and every parameter of
+    the notebook is passed (so a pipeline run never falls back to a
+    notebook's hand-run defaults). The shell commands are taken from a
+    Snakemake dry run, i.e. exactly as Snakemake would run them.
+(b) Integration: the workflow on ``config/test.yaml`` in a temporary copy of
+    the repository: outputs, columns and row counts; a second run has nothing
+    to do; data files are byte-identical after a forced rerun; bad
+    configurations stop the run before any job with the key named.
+"""
+
+from __future__ import annotations
+
+import os
+import shlex
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import papermill
+import pytest
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+CONFIGS = ["config/config.yaml", "config/test.yaml"]
+SKIP_DIRS = {".git", "results", ".snakemake", ".pytest_cache", ".hypothesis", "__pycache__"}
+
+
+def snakemake_executable() -> str:
+    beside = Path(sys.executable).parent / "snakemake"
+    if beside.exists():
+        return str(beside)
+    found = shutil.which("snakemake")
+    if found is None:  # never skip: CI must run this file
+        pytest.fail("snakemake is not installed (pip install -r environment.txt)")
+    return found
+
+
+def run_snakemake(workdir: Path, *args: str, timeout: float = 600) -> subprocess.CompletedProcess:
+    env = dict(os.environ)
+    # Use the copy's own package sources, ahead of the editable install.
+    env["PYTHONPATH"] = os.pathsep.join(
+        [str(workdir / "src"), *filter(None, [env.get("PYTHONPATH")])]
+    )
+    env["PATH"] = os.pathsep.join([str(Path(sys.executable).parent), env.get("PATH", "")])
+    return subprocess.run(
+        [snakemake_executable(), *args],
+        cwd=workdir,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def papermill_calls(workdir: Path, configfile: str) -> list[dict]:
+    """Parse every papermill call of a forced dry run."""
+    result = run_snakemake(workdir, "-n", "-p", "--forceall", "--configfile", configfile)
+    assert result.returncode == 0, result.stdout + result.stderr
+    calls = []
+    for line in (result.stdout + result.stderr).splitlines():
+        if not line.startswith("Shell command:") or "papermill" not in line:
+            continue
+        words = shlex.split(line.removeprefix("Shell command:"))
+        start = words.index("papermill")
+        call = {"notebook": words[start + 1], "p": {}, "r": {}, "y": {}}
+        index = start + 3
+        while index < len(words) and words[index] not in {">", "&&", ";", "|"}:
+            option = words[index]
+            if option in {"-p", "-r"}:
+                call[option[1]][words[index + 1]] = words[index + 2]
+                index += 3
+            elif option == "-y":
+                mapping = yaml.safe_load(words[index + 1])
+                assert isinstance(mapping, dict), f"-y needs a YAML mapping: {words[index + 1]!r}"
+                call["y"].update(mapping)
+                index += 2
+            else:
+                index += 1
+        calls.append(call)
+    return calls
+
+
+def repository_files() -> list[Path]:
+    """Tracked and untracked-but-not-ignored files (falls back to a tree walk)."""
+    try:
+        listed = subprocess.run(
+            ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+            cwd=REPO, capture_output=True, check=True,
+        ).stdout.decode().split("\0")
+        return [Path(name) for name in listed if name and (REPO / name).is_file()]
+    except (OSError, subprocess.CalledProcessError):
+        files = []
+        for root, dirs, names in os.walk(REPO):
+            dirs[:] = [d for d in dirs if d not in SKIP_DIRS and not d.endswith(".egg-info")]
+            files += [Path(root, name).relative_to(REPO) for name in names]
+        return files
+
+
+@pytest.fixture(scope="module")
+def workflow_copy(tmp_path_factory) -> Path:
+    target = tmp_path_factory.mktemp("workflow")
+    for relative in repository_files():
+        destination = target / relative
+        destination.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(REPO / relative, destination)
+    return target
+
+
+def results_snapshot(workdir: Path) -> dict[str, int]:
+    results = workdir / "results"
+    if not results.exists():
+        return {}
+    return {str(p.relative_to(results)): p.stat().st_mtime_ns for p in results.rglob("*")}
+
+
+def load_config(workdir: Path, configfile: str) -> dict:
+    """The configuration as Snakemake merges it: config.yaml, then configfile."""
+    def merge(base, extra):
+        for key, value in extra.items():
+            if isinstance(value, dict) and isinstance(base.get(key), dict):
+                merge(base[key], value)
+            else:
+                base[key] = value
+        return base
+
+    base = yaml.safe_load((workdir / "config/config.yaml").read_text())
+    return merge(base, yaml.safe_load((workdir / configfile).read_text()))
+
+
+# -- (a) rules and notebooks agree ------------------------------------------
+
+
+@pytest.mark.parametrize("configfile", CONFIGS)
+def test_rule_parameters_exist_in_notebooks(workflow_copy, configfile):
+    calls = papermill_calls(workflow_copy, configfile)
+    assert calls, "the dry run shows no papermill call"
+    for call in calls:
+        notebook = workflow_copy / call["notebook"]
+        declared = set(papermill.inspect_notebook(str(notebook)))
+        passed = set(call["p"]) | set(call["r"]) | set(call["y"])
+        assert passed <= declared, (
+            f"{call['notebook']}: passed but not in its parameters cell: "
+            f"{sorted(passed - declared)}"
+        )
+        assert declared <= passed, (
+            f"{call['notebook']}: parameters the rule does not pass: "
+            f"{sorted(declared - passed)}"
+        )
+        for name, value in call["p"].items():  # -p is for numbers (and booleans)
+            if value not in {"True", "False"}:
+                float(value)  # raises on a string passed with -p
+        for name, value in call["r"].items():
+            assert value, f"{call['notebook']}: empty -r {name}"
+
+
+def test_every_notebook_has_a_tagged_parameters_cell_and_no_outputs():
+    import nbformat
+
+    notebooks = sorted((REPO / "notebooks").glob("*.ipynb"))
+    assert notebooks
+    for path in notebooks:
+        notebook = nbformat.read(path, as_version=4)
+        tagged = [c for c in notebook.cells if "parameters" in c.metadata.get("tags", [])]
+        assert len(tagged) == 1, f"{path.name}: needs exactly one cell tagged 'parameters'"
+        for cell in notebook.cells:
+            if cell.cell_type == "code":
+                assert not cell.outputs, f"{path.name}: committed with outputs"
+                assert cell.execution_count is None, f"{path.name}: committed executed"
+
+
+# -- (b) the workflow runs ---------------------------------------------------
+
+# Data files of the test run: path -> (columns, expected row count from config).
+# A study adds its line here, e.g. for spring_mass.csv:
+#   ["method", "m", "t", "norm_u"],
+#   (1 + len(methods) * len(m)) * (grid.samples + 1) rows.
+EXPECTED_DATA = {
+    "results/data/taylor_coefficients.csv": (
+        ["m", "k", "derivative", "percent"],
+        lambda c: len(c["taylor"]["k"]) * (c["taylor"]["max_derivative"] + 1),
+    ),
+}
+EXPECTED_FILES = [
+    "results/figures/fig02_taylor.png",
+    "results/figures/fig02_taylor.pdf",
+    "results/notebooks/01_taylor_coefficients.ipynb",
+    "results/notebooks/01_taylor_coefficients.html",
+    "results/logs/01_taylor_coefficients.log",
+]
+
+
+@pytest.mark.slow
+def test_workflow_runs_on_test_config(workflow_copy):
+    result = run_snakemake(workflow_copy, "-c2", "--configfile", "config/test.yaml")
+    assert result.returncode == 0, result.stdout + result.stderr
+    config = load_config(workflow_copy, "config/test.yaml")
+    for relative in EXPECTED_FILES:
+        path = workflow_copy / relative
+        assert path.is_file() and path.stat().st_size > 0, f"missing {relative}"
+    for relative, (columns, rows) in EXPECTED_DATA.items():
+        frame = pd.read_csv(workflow_copy / relative)
+        assert list(frame.columns[: len(columns)]) == columns, relative
+        assert len(frame) == rows(config), relative
+    taylor = pd.read_csv(workflow_copy / "results/data/taylor_coefficients.csv")
+    assert taylor["m"].dtype.kind == "i" and taylor["derivative"].dtype.kind == "i"
+    below_m = taylor[taylor["derivative"] < taylor["m"]]
+    assert (below_m["percent"] == 100.0).all()
+
+    # A second run has nothing to do.
+    again = run_snakemake(workflow_copy, "-n", "--configfile", "config/test.yaml")
+    assert again.returncode == 0, again.stdout + again.stderr
+    assert "Nothing to be done" in again.stdout + again.stderr, again.stdout + again.stderr
+
+    # Data files are byte-identical after a forced rerun.
+    before = {name: (workflow_copy / name).read_bytes() for name in EXPECTED_DATA}
+    rerun = run_snakemake(workflow_copy, "-c2", "--forceall", "--configfile", "config/test.yaml")
+    assert rerun.returncode == 0, rerun.stdout + rerun.stderr
+    for name, content in before.items():
+        assert (workflow_copy / name).read_bytes() == content, f"{name} changed between runs"
+
+
+# One case per kind of check; tests/test_config.py covers every rule quickly.
+BAD_CONFIGS = [
+    ("unknown key", {"taylor": {"kk": [4]}}, "'kk' was unexpected"),
+    ("m = 0", {"taylor": {"m": 0}}, "['taylor']['m']"),
+    ("m > n", {"spring_mass": {"m": [2, 8]}}, "spring_mass.m = 8"),
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("case", "override", "named"), BAD_CONFIGS, ids=[c[0] for c in BAD_CONFIGS])
+def test_bad_config_fails_before_any_job(workflow_copy, tmp_path, case, override, named):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(override))
+    before = results_snapshot(workflow_copy)
+    result = run_snakemake(workflow_copy, "-c2", "--configfile", str(bad))
+    output = result.stdout + result.stderr
+    assert result.returncode != 0, output
+    assert named in output, output
+    assert "Building DAG" not in output, output
+    assert results_snapshot(workflow_copy) == before, "a job ran despite the bad config"
