@@ -24,12 +24,11 @@ report: "workflow/report/workflow.rst"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/taylor.smk"
-# Study rules plug in here, one file each, e.g.
-# include: "workflow/rules/spring_mass.smk"
+include: "workflow/rules/spring_mass.smk"
 
 
 rule all:
     default_target: True
     input:
         rules.taylor_coefficients.output,
-        # rules.spring_mass.output,
+        rules.spring_mass.output,

@@ -176,10 +176,12 @@ def test_every_notebook_has_a_tagged_parameters_cell_and_no_outputs():
 # -- (b) the workflow runs ---------------------------------------------------
 
 # Data files of the test run: path -> (columns, expected row count from config).
-# A study adds its line here, e.g. for spring_mass.csv:
-#   ["method", "m", "t", "norm_u"],
-#   (1 + len(methods) * len(m)) * (grid.samples + 1) rows.
 EXPECTED_DATA = {
+    "results/data/spring_mass.csv": (
+        ["method", "m", "t", "norm_u"],
+        lambda c: (1 + len(c["spring_mass"]["methods"]) * len(c["spring_mass"]["m"]))
+        * (c["grid"]["samples"] + 1),
+    ),
     "results/data/taylor_coefficients.csv": (
         ["m", "k", "derivative", "percent"],
         lambda c: len(c["taylor"]["k"]) * (c["taylor"]["max_derivative"] + 1),
@@ -191,6 +193,10 @@ EXPECTED_FILES = [
     "results/notebooks/01_taylor_coefficients.ipynb",
     "results/notebooks/01_taylor_coefficients.html",
     "results/logs/01_taylor_coefficients.log",
+    "results/figures/fig04_spring_mass_m2.png",
+    "results/figures/fig06_spring_mass_m4.png",
+    "results/tables/spring_mass_errors.csv",
+    "results/notebooks/02_spring_mass.html",
 ]
 
 

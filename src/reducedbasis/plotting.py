@@ -20,6 +20,7 @@ import pandas as pd
 __all__ = [
     "METHOD_STYLES",
     "PAPER_RC",
+    "mark_updates",
     "method_label",
     "method_style",
     "new_figure",
@@ -226,4 +227,22 @@ def plot_methods(
                 style["markevery"] = markevery
             ax.plot(rows[x].to_numpy(), rows[y].to_numpy(), **style)
         ax.legend(loc="best")
+    return ax
+
+
+def mark_updates(ax: Any, times: Iterable[float]) -> Any:
+    """Mark basis-update times with light dotted vertical lines.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    times : iterable of float
+        Update times (s); the first window's start is usually left out.
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    for time in times:
+        ax.axvline(float(time), color="0.6", linestyle=":", linewidth=0.8, zorder=0)
     return ax

@@ -202,6 +202,7 @@ def spring_mass_study(
     mass: float = 1.0,
     spring: float = 50.0,
     grid: TimeGrid = TimeGrid(0.005, 400),
+    sources: Sequence[str] = ("restart",),
 ) -> StudyResult:
     """The paper's Study 1 (Figs. 4-8): the chain in free vibration from ``e1, e3``.
 
@@ -217,6 +218,9 @@ def spring_mass_study(
         Chain size, masses (kg), spring stiffness (N/m).
     grid : TimeGrid
         Output grid (the paper's: 0.005 s, 0 to 2 s).
+    sources : sequence of str
+        Snapshot sources to run (``"restart"``, ``"reference"``); other
+        methods always run with ``"restart"``.
 
     Examples
     --------
@@ -226,6 +230,8 @@ def spring_mass_study(
     (['method', 'm', 't', 'norm_u'], 802)
     """
     system = spring_mass_system(n, mass, spring)
-    specs = [RunSpec(method, int(m), T=T, dt=dt, form=form, backtrack=backtrack)
-             for method in methods for m in sizes]
+    specs = [RunSpec(method, int(m), T=T, dt=dt, form=form, backtrack=backtrack, source=source)
+             for method in methods
+             for source in (sources if method == "snapshots" else ("restart",))
+             for m in sizes]
     return run_study("spring_mass", system, grid, specs)
