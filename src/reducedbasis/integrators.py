@@ -324,8 +324,8 @@ def integrate_adaptive(
         ``solve_ivp`` method. Implicit ones get the analytic Jacobian.
     rtol : float
         Relative tolerance, > 0.
-    atol : float, optional
-        Absolute tolerance. If not given it is set *relative to the
+    atol : float or array_like of shape (2 n,), optional
+        Absolute tolerance (displacements first, then velocities). If not given it is set *relative to the
         solution*: ``atol_relative`` times the largest ``|u|`` (for the
         displacement components) and the largest ``|v|`` (for the
         velocities) found by a first pass at ``rtol = 1e-6``. This is the
@@ -355,8 +355,12 @@ def integrate_adaptive(
         raise ValueError(f"method must be one of {methods}, got {method!r}")
     if not (np.isfinite(rtol) and rtol > 0):
         raise ValueError(f"rtol must be a positive number, got {rtol}")
-    if atol is not None and not (np.isfinite(atol) and atol > 0):
-        raise ValueError(f"atol must be a positive number, got {atol}")
+    if atol is not None:
+        atol = np.asarray(atol, dtype=float)
+        if atol.shape not in ((), (2 * system.n,)) or not np.all(np.isfinite(atol) & (atol > 0)):
+            raise ValueError(
+                f"atol must be a positive number or {2 * system.n} positive numbers, got {atol}"
+            )
     if not (np.isfinite(atol_relative) and atol_relative > 0):
         raise ValueError(f"atol_relative must be a positive number, got {atol_relative}")
     times = check_times(times, system.t0)

@@ -226,10 +226,22 @@ def _check_grid_start(system: SecondOrderSystem, grid: TimeGrid) -> None:
 
 
 def _integrate_reduced(system: SecondOrderSystem, times: np.ndarray, rtol: float,
-                       atol_relative: float, counter: FlopCounter) -> Trajectory:
+                       atol_relative: float, counter: FlopCounter,
+                       scale: tuple[float, float] | None) -> Trajectory:
+    """Integrate one window's reduced system.
+
+    ``scale`` is the largest ``|c|`` and ``|c'|`` of the windows so far: the
+    absolute tolerance is ``atol_relative`` times it, which spares later
+    windows the tolerance-sizing first pass of :func:`integrate_adaptive`
+    (``Q`` is orthonormal, so coordinates keep the size of the deflections).
+    """
     if system.time_invariant and system.load_free:
         return propagate_exact(system, times, counter=counter, category="solve")
-    return integrate_adaptive(system, times, method="DOP853", rtol=rtol,
+    atol = None
+    if scale is not None and min(scale) > 0:
+        atol = np.concatenate([np.full(system.n, atol_relative * scale[0]),
+                               np.full(system.n, atol_relative * scale[1])])
+    return integrate_adaptive(system, times, method="DOP853", rtol=rtol, atol=atol,
                               atol_relative=atol_relative, counter=counter, category="solve")
 
 
@@ -342,6 +354,7 @@ def simulate_reduced(
     records: list[WindowRecord] = []
     previous = None  # (start index, reduced trajectory reconstructed: u, v)
     fixed_selection: BasisSelection | None = None
+    scale: tuple[float, float] | None = None  # largest |c|, |c'| so far
     for index, first in enumerate(range(0, last, window_samples)):
         end = min(first + window_samples, last)
         start = first - back_samples if index else 0
@@ -362,7 +375,10 @@ def simulate_reduced(
                 fixed_selection = selection
         model = project(system, selection.orthonormal(), form, u0=u_start, v0=v_start,
                         t0=t_start, counter=counter)
-        reduced = _integrate_reduced(model.system, times[start:end + 1], rtol, atol_relative, counter)
+        reduced = _integrate_reduced(model.system, times[start:end + 1], rtol, atol_relative,
+                                     counter, scale)
+        peaks = (float(np.max(np.abs(reduced.u))), float(np.max(np.abs(reduced.v))))
+        scale = peaks if scale is None else (max(scale[0], peaks[0]), max(scale[1], peaks[1]))
         u_window = model.reconstruct(reduced.u)
         v_window = model.reconstruct(reduced.v)
         counter.add("solve", 2 * flops.dense_matmat(system.n, m, reduced.t.size))
