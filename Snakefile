@@ -25,6 +25,7 @@ report: "workflow/report/workflow.rst"
 include: "workflow/rules/common.smk"
 include: "workflow/rules/taylor.smk"
 include: "workflow/rules/spring_mass.smk"
+include: "workflow/rules/summary.smk"
 
 
 rule all:
@@ -32,3 +33,4 @@ rule all:
     input:
         rules.taylor_coefficients.output,
         rules.spring_mass.output,
+        rules.summary.output,

@@ -21,3 +21,13 @@ spring_mass:
   dt: 0.005
   form: standard
   backtrack: 0.0
+
+summary:
+  methods: [path_derivatives, snapshots, modal]
+  forms: [standard, mass_normalized]
+  repeats: 1
+
+sweep:
+  T: [0.4, 2.0]
+  dt: [0.005]
+  m: {spring_mass: 4, crane: 5}

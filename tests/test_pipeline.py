@@ -187,6 +187,18 @@ EXPECTED_DATA = {
         lambda c: len(c["taylor"]["k"]) * (c["taylor"]["max_derivative"] + 1),
     ),
 }
+# Tables that hold wall times: checked for layout, exempt from byte-identity.
+SUMMARY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source", "err_max", "err_rms",
+                   "traj_err_rel", "basis_flops", "solve_flops", "full_flops", "wall_s", "wall_s_full"]
+SUMMARY_STUDIES = ("spring_mass", "crane")
+
+
+def summary_rows(config):
+    summary = config["summary"]
+    return sum(len(summary["methods"]) * len(summary["forms"]) * len(config[study]["m"])
+               for study in SUMMARY_STUDIES if study in config)
+
+
 EXPECTED_FILES = [
     "results/figures/fig02_taylor.png",
     "results/figures/fig02_taylor.pdf",
@@ -197,6 +209,10 @@ EXPECTED_FILES = [
     "results/figures/fig06_spring_mass_m4.png",
     "results/tables/spring_mass_errors.csv",
     "results/notebooks/02_spring_mass.html",
+    "results/tables/summary.md",
+    "results/figures/summary_error_vs_cost.png",
+    "results/figures/sweep_T_dt_spring_mass.png",
+    "results/notebooks/04_summary.html",
 ]
 
 
@@ -212,6 +228,15 @@ def test_workflow_runs_on_test_config(workflow_copy):
         frame = pd.read_csv(workflow_copy / relative)
         assert list(frame.columns[: len(columns)]) == columns, relative
         assert len(frame) == rows(config), relative
+    summary = pd.read_csv(workflow_copy / "results/tables/summary.csv")
+    assert list(summary.columns) == SUMMARY_COLUMNS and len(summary) == summary_rows(config)
+    # err_max of a few rows, recomputed from the data file, matches the table.
+    springs = pd.read_csv(workflow_copy / "results/data/spring_mass.csv")
+    full = springs[springs.method == "full"].norm_u.to_numpy()
+    standard = summary[(summary.study == "spring_mass") & (summary.form == "standard")]
+    for row in standard.head(4).itertuples():
+        reduced = springs[(springs.method == row.method) & (springs.m == row.m)].norm_u.to_numpy()
+        assert row.err_max == pytest.approx(abs(reduced - full).max(), rel=1e-12, abs=0)
     taylor = pd.read_csv(workflow_copy / "results/data/taylor_coefficients.csv")
     assert taylor["m"].dtype.kind == "i" and taylor["derivative"].dtype.kind == "i"
     below_m = taylor[taylor["derivative"] < taylor["m"]]

@@ -15,12 +15,16 @@ from typing import Any
 
 import matplotlib as mpl
 import matplotlib.pyplot as plt
+import numpy as np
 import pandas as pd
 
 __all__ = [
     "METHOD_STYLES",
     "PAPER_RC",
+    "COST_MARKERS",
     "mark_updates",
+    "plot_error_vs_cost",
+    "plot_sweep",
     "method_label",
     "method_style",
     "new_figure",
@@ -105,16 +109,20 @@ def paper_style(overrides: Mapping[str, Any] | None = None) -> Iterator[None]:
 
 
 def new_figure(
-    width: float | None = None, height: float | None = None
+    width: float | None = None, height: float | None = None, ncols: int = 1
 ) -> tuple[Any, Any]:
-    """A figure with one axes in the paper style; returns ``(fig, ax)``."""
+    """A figure in the paper style with ``ncols`` axes side by side.
+
+    Returns ``(fig, ax)``, or ``(fig, array of axes)`` when ``ncols > 1``.
+    """
     size = PAPER_RC["figure.figsize"]
     with paper_style():
-        fig, ax = plt.subplots(
-            figsize=(width or size[0], height or size[1]), layout="constrained"
+        fig, axes = plt.subplots(
+            1, ncols, figsize=(width or size[0] * ncols, height or size[1]), layout="constrained"
         )
-        _apply_axes_style(ax)
-    return fig, ax
+        for ax in np.atleast_1d(axes):
+            _apply_axes_style(ax)
+    return fig, axes
 
 
 def _apply_axes_style(ax: Any) -> None:
@@ -245,4 +253,74 @@ def mark_updates(ax: Any, times: Iterable[float]) -> Any:
     """
     for time in times:
         ax.axvline(float(time), color="0.6", linestyle=":", linewidth=0.8, zorder=0)
+    return ax
+
+
+#: Marker of each basis method on the error-versus-cost plane.
+COST_MARKERS: dict[str, str] = {
+    "path_derivatives": "P", "snapshots": "o", "ritz": "s", "modal": "^", "guyan": "D", "pod": "v",
+}
+
+
+def plot_error_vs_cost(summary: pd.DataFrame, ax: Any, study: str) -> Any:
+    """err_max against total flops (log-log) for one study of the summary table.
+
+    One marker shape per method, filled for the standard form and open for the
+    mass-normalised one, with ``m`` written beside each point.
+    """
+    _require_columns(summary, ["study", "method", "form", "m", "err_max", "basis_flops", "solve_flops"],
+                     "summary")
+    rows = summary[summary["study"] == study]
+    if rows.empty:
+        raise ValueError(f"study {study!r} has no rows in summary")
+    with paper_style():
+        for (method, form), group in rows.groupby(["method", "form"], sort=False):
+            total = group["basis_flops"] + group["solve_flops"]
+            color = method_style(method).get("color", "black")
+            filled = form == "standard"
+            ax.loglog(total, group["err_max"], linestyle="none",
+                      marker=COST_MARKERS.get(method, "x"), markersize=6,
+                      markerfacecolor=color if filled else "none", markeredgecolor=color,
+                      label=f"{method_label(method)} ({'standard' if filled else 'mass-normalised'})")
+            for x, y, m in zip(total, group["err_max"], group["m"]):
+                ax.annotate(str(int(m)), (x, y), textcoords="offset points", xytext=(4, 2), fontsize=7,
+                            color=color)
+        ax.set(xlabel="total operations (basis + reduced solve), flops", ylabel="err_max", title=study)
+        ax.xaxis.set_minor_formatter(mpl.ticker.NullFormatter())
+        ax.yaxis.set_minor_formatter(mpl.ticker.NullFormatter())
+    return ax
+
+
+def plot_sweep(sweep: pd.DataFrame, ax: Any) -> Any:
+    """Heat map of err_max over (T, dt) with total flops written in each cell.
+
+    Failed points are left blank and labelled with their status
+    (``rank_deficient``, ``failed``); unstable ones are coloured and marked.
+    """
+    _require_columns(sweep, ["T", "dt", "status", "err_max", "total_flops"], "sweep")
+    periods = sorted(sweep["T"].unique())
+    spacings = sorted(sweep["dt"].unique())
+    values = np.full((len(spacings), len(periods)), np.nan)
+    for row in sweep.itertuples(index=False):
+        values[spacings.index(row.dt), periods.index(row.T)] = row.err_max
+    with paper_style():
+        finite = values[np.isfinite(values) & (values > 0)]
+        norm = mpl.colors.LogNorm(vmin=finite.min(), vmax=finite.max()) if finite.size else None
+        image = ax.imshow(np.ma.masked_invalid(values), origin="lower", cmap="viridis", norm=norm,
+                          aspect="auto")
+        ax.figure.colorbar(image, ax=ax, label="err_max")
+        for row in sweep.itertuples(index=False):
+            x, y = periods.index(row.T), spacings.index(row.dt)
+            bright = norm is not None and np.isfinite(row.err_max) and norm(row.err_max) > 0.6
+            if row.status in ("ok", "unstable"):
+                text = f"{row.err_max:.2g}\n{row.total_flops:.2g} fl"
+                if row.status == "unstable":
+                    text += "\nunstable"
+            else:
+                text = row.status.replace("_", "\n")
+            ax.text(x, y, text, ha="center", va="center", fontsize=7,
+                    color="black" if bright or row.status not in ("ok", "unstable") else "white")
+        ax.set_xticks(range(len(periods)), [f"{value:g}" for value in periods])
+        ax.set_yticks(range(len(spacings)), [f"{value:g}" for value in spacings])
+        ax.set(xlabel="update interval T (s)", ylabel="snapshot spacing Δt (s)")
     return ax

@@ -5,7 +5,7 @@ description: >
   multiples of grid.step) are checked by reducedbasis.config.validate_config.
 type: object
 additionalProperties: false
-required: [grid, taylor, spring_mass]
+required: [grid, taylor, spring_mass, summary, sweep]
 properties:
 
   grid:
@@ -96,3 +96,64 @@ properties:
         description: Backtrack time b at updates, s (a whole multiple of grid.step, <= T).
         type: number
         minimum: 0
+
+  summary:
+    description: Error-versus-cost table over every basis method and both Galerkin forms.
+    type: object
+    additionalProperties: false
+    required: [methods, forms, repeats]
+    properties:
+      methods:
+        description: Basis methods run for every study and basis size.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: string
+          enum: [path_derivatives, snapshots, ritz, modal, guyan, pod]
+      forms:
+        description: Galerkin forms, standard (Eq. 5) and/or mass_normalized (Eq. 24).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: string
+          enum: [standard, mass_normalized]
+      repeats:
+        description: Wall times are medians of this many runs (>= 5 for the paper settings).
+        type: integer
+        minimum: 1
+
+  sweep:
+    description: Snapshot method over update interval T x snapshot spacing dt.
+    type: object
+    additionalProperties: false
+    required: [T, dt, m]
+    properties:
+      T:
+        description: Update intervals, s (whole multiples of grid.step).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+          exclusiveMinimum: 0
+      dt:
+        description: Snapshot spacings, s.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+          exclusiveMinimum: 0
+      m:
+        description: Basis size per study.
+        type: object
+        additionalProperties: false
+        properties:
+          spring_mass:
+            type: integer
+            minimum: 1
+          crane:
+            type: integer
+            minimum: 1

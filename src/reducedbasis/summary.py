@@ -1,0 +1,250 @@
+"""Error versus cost over every basis method (``outputs.md``, summary table).
+
+:func:`measure_runs` makes the runs of one study -- every method, form and
+basis size -- and records their errors against the unreduced run, their
+operation counts and their median wall times. :func:`summary_markdown`
+writes the readable table with the best method at each ``m``, and
+:func:`sweep_point` runs one point of the update-interval sweep, recording a
+failure (rank deficiency, blow-up) as a status instead of dropping it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .bases import BasisRankError
+from .flops import FlopCounter
+from .metrics import err_max, err_rms, norm_over_time, traj_err_rel
+from .models.crane import Crane, CraneParameters
+from .models.spring_mass import spring_mass_system
+from .studies import RunSpec
+from .systems import SecondOrderSystem
+from .windows import TimeGrid, simulate_full, simulate_reduced
+
+__all__ = [
+    "KEY_COLUMNS",
+    "SUMMARY_COLUMNS",
+    "StudySetup",
+    "study_setup",
+    "median_wall_time",
+    "measure_runs",
+    "best_methods",
+    "summary_markdown",
+    "sweep_point",
+    "SWEEP_COLUMNS",
+]
+
+KEY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source"]
+SUMMARY_COLUMNS = KEY_COLUMNS + [
+    "err_max", "err_rms", "traj_err_rel", "basis_flops", "solve_flops", "full_flops",
+    "wall_s", "wall_s_full",
+]
+SWEEP_COLUMNS = ["study", "method", "m", "T", "dt", "status", "err_max", "total_flops", "detail"]
+#: A run whose plotted quantity exceeds this multiple of the unreduced peak is "unstable".
+BLOW_UP_FACTOR = 10.0
+
+
+@dataclass(frozen=True)
+class StudySetup:
+    """What a study's runs need: the unreduced system and the plotted quantity.
+
+    Attributes
+    ----------
+    study : str
+    system : SecondOrderSystem
+    quantity : callable
+        ``(n, n_t)`` deflections -> ``(n_t,)`` plotted quantity (``||u||``
+        for the spring-mass chain, the tip displacement for the crane).
+    """
+
+    study: str
+    system: SecondOrderSystem
+    quantity: Callable[[np.ndarray], np.ndarray]
+
+
+def study_setup(study: str, settings: Mapping) -> StudySetup:
+    """The system and plotted quantity of ``study`` from its config section.
+
+    Parameters
+    ----------
+    study : {"spring_mass", "crane"}
+    settings : mapping
+        The study's config section (``n``, ``mass``, ``spring`` for the
+        chain; ``n_sections`` for the crane, 2 if absent).
+    """
+    if study == "spring_mass":
+        system = spring_mass_system(settings["n"], settings["mass"], settings["spring"])
+        return StudySetup(study, system, norm_over_time)
+    if study == "crane":
+        crane = Crane(CraneParameters(n_sections=int(settings.get("n_sections", 2))))
+        return StudySetup(study, crane.system(), crane.tip_displacement)
+    raise ValueError(f"study must be 'spring_mass' or 'crane', got {study!r}")
+
+
+def median_wall_time(call: Callable[[], object], repeats: int) -> tuple[float, object]:
+    """Median wall time (s) of ``repeats`` calls, and the last call's result."""
+    if int(repeats) != repeats or repeats < 1:
+        raise ValueError(f"repeats must be a positive integer, got {repeats}")
+    times, result = [], None
+    for _ in range(int(repeats)):
+        start = time.perf_counter()
+        result = call()
+        times.append(time.perf_counter() - start)
+    return float(np.median(times)), result
+
+
+def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
+                 repeats: int = 5) -> pd.DataFrame:
+    """Errors, operation counts and median wall times of every run of ``specs``.
+
+    The unreduced run is timed the same way and is the reference of the
+    errors, the snapshot matrix of ``pod`` (whose basis is therefore an
+    a-posteriori best case; the training run is not charged to it) and the
+    reference of ``source="reference"`` runs.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns :data:`SUMMARY_COLUMNS`, one row per spec, in order.
+    """
+    counter = FlopCounter()
+    simulate_full(setup.system, grid, counter=counter)
+    full_flops = counter["full"]
+    wall_full, full = median_wall_time(lambda: simulate_full(setup.system, grid), repeats)
+    full_quantity = setup.quantity(full.u)
+    rows = []
+    for spec in specs:
+        def run(spec=spec):
+            return simulate_reduced(
+                setup.system, spec.method, spec.m, grid, T=spec.T, dt=spec.dt, form=spec.form,
+                backtrack=spec.backtrack, source=spec.source,
+                reference=full if spec.source == "reference" else None,
+                basis_options={"snapshot_matrix": full.u} if spec.method == "pod" else None,
+            )
+
+        wall, reduced = median_wall_time(run, repeats)
+        reduced_quantity = setup.quantity(reduced.u)
+        rows.append({
+            "study": setup.study, "method": spec.method, "form": spec.form, "m": spec.m,
+            "T": spec.T, "dt": spec.dt, "b": spec.backtrack, "source": spec.source,
+            "err_max": err_max(reduced_quantity, full_quantity),
+            "err_rms": err_rms(reduced_quantity, full_quantity),
+            "traj_err_rel": traj_err_rel(reduced.u, full.u),
+            "basis_flops": reduced.basis_flops, "solve_flops": reduced.solve_flops,
+            "full_flops": full_flops, "wall_s": wall, "wall_s_full": wall_full,
+        })
+    return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
+
+
+def best_methods(summary: pd.DataFrame, within: float = 0.10) -> pd.DataFrame:
+    """Per study and ``m``: the most accurate run, and the cheapest nearly as accurate.
+
+    The *best* run has the smallest ``err_max``; the *cheapest* is the run of
+    least total flops (basis + solve) whose ``err_max`` is at most
+    ``(1 + within)`` times the best.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``study, m, best_method, best_form, best_err_max,
+        cheapest_method, cheapest_form, cheapest_err_max, cheapest_flops``.
+    """
+    rows = []
+    table = summary.assign(total_flops=summary.basis_flops + summary.solve_flops)
+    for (study, m), group in table.groupby(["study", "m"], sort=False):
+        best = group.loc[group.err_max.idxmin()]
+        near = group[group.err_max <= (1.0 + within) * best.err_max]
+        cheapest = near.loc[near.total_flops.idxmin()]
+        rows.append({
+            "study": study, "m": int(m),
+            "best_method": best.method, "best_form": best.form, "best_err_max": best.err_max,
+            "cheapest_method": cheapest.method, "cheapest_form": cheapest.form,
+            "cheapest_err_max": cheapest.err_max, "cheapest_flops": cheapest.total_flops,
+        })
+    return pd.DataFrame(rows)
+
+
+LEGEND = """\
+# Error versus cost of every reduced basis
+
+One row per reduced run of the pipeline. Keys: `study`, `method` (basis),
+`form` (`standard` Galerkin form, Eq. 5, or `mass_normalized`, Eq. 24), `m`
+(basis size), `T` (update interval, s), `dt` (snapshot spacing, s; used by
+`snapshots` only), `b` (backtrack, s), `source` (`restart`: snapshots of the
+unreduced system restarted at the reduced state). `err_max`, `err_rms`:
+maximum and RMS over the output grid of the error of the plotted quantity
+(`||u||` for the spring-mass chain, tip displacement in m for the crane)
+against the unreduced run; `traj_err_rel`: largest error of the whole
+deflection vector relative to its largest norm. Operation counts by the
+project's flop model (`reducedbasis.flops`): `basis_flops` builds the bases
+(snapshot segments included), `solve_flops` projects and integrates the
+reduced system, `full_flops` is the unreduced run. `wall_s`, `wall_s_full`:
+median wall times of at least 5 repeats, measured alone on the build machine.
+`pod` is built from the unreduced run itself: an a-posteriori best case, not
+a method one could run ahead of time (its training run is not charged).
+"""
+
+
+def _markdown_table(frame: pd.DataFrame) -> str:
+    def cell(value):
+        if isinstance(value, float):
+            return f"{value:.4g}"
+        return str(value)
+
+    header = "| " + " | ".join(frame.columns) + " |"
+    rule = "| " + " | ".join("---" for _ in frame.columns) + " |"
+    body = ["| " + " | ".join(cell(v) for v in row) + " |" for row in frame.itertuples(index=False)]
+    return "\n".join([header, rule, *body])
+
+
+def summary_markdown(summary: pd.DataFrame) -> str:
+    """The summary as Markdown: legend, the best methods per study and ``m``, the table."""
+    lines = [LEGEND]
+    for study, best in best_methods(summary).groupby("study", sort=False):
+        lines.append(f"## {study}\n")
+        lines.append("Best run by err_max at each m, and the cheapest run (total flops) "
+                     "whose err_max is within 10 % of the best:\n")
+        for row in best.itertuples(index=False):
+            lines.append(
+                f"- m = {row.m}: best **{row.best_method}** ({row.best_form}), err_max "
+                f"{row.best_err_max:.4g}; cheapest within 10 %: **{row.cheapest_method}** "
+                f"({row.cheapest_form}), err_max {row.cheapest_err_max:.4g}, "
+                f"{row.cheapest_flops:.4g} flops"
+            )
+        lines.append("")
+    lines.append("## All runs\n")
+    lines.append(_markdown_table(summary))
+    return "\n".join(lines) + "\n"
+
+
+def sweep_point(setup: StudySetup, grid: TimeGrid, method: str, m: int, T: float,
+                dt: float) -> pd.DataFrame:
+    """One point of the (T, dt) sweep: error and total flops, or why it failed.
+
+    ``status`` is ``"ok"``, ``"unstable"`` (the plotted quantity exceeds
+    ``BLOW_UP_FACTOR`` times the unreduced peak: err_max is still given),
+    ``"rank_deficient"`` (a window found fewer than ``m`` independent
+    candidates) or ``"failed"`` (the integration broke down); failed points
+    have empty err_max and total_flops and the reason in ``detail``.
+    """
+    full = simulate_full(setup.system, grid)
+    full_quantity = setup.quantity(full.u)
+    row = {"study": setup.study, "method": method, "m": int(m), "T": float(T), "dt": float(dt),
+           "status": "ok", "err_max": np.nan, "total_flops": np.nan, "detail": ""}
+    try:
+        run = simulate_reduced(setup.system, method, m, grid, T=T, dt=dt)
+    except BasisRankError as error:
+        row.update(status="rank_deficient", detail=str(error))
+    except (FloatingPointError, RuntimeError) as error:
+        row.update(status="failed", detail=str(error))
+    else:
+        reduced_quantity = setup.quantity(run.u)
+        row.update(err_max=err_max(reduced_quantity, full_quantity), total_flops=run.total_flops)
+        if np.max(np.abs(reduced_quantity)) > BLOW_UP_FACTOR * np.max(np.abs(full_quantity)):
+            row.update(status="unstable")
+    return pd.DataFrame([row], columns=SWEEP_COLUMNS)

@@ -1,0 +1,108 @@
+# Error versus cost over every basis method (issue: summary table), and the
+# update-interval x snapshot-spacing sweep of the snapshot method.
+#
+#   summary_runs  one job per study, alone on the machine: every method x form
+#                 x m, errors + flop counts + median wall times
+#   sweep_point   one job per (study, T, dt): err_max and total flops, or the
+#                 reason the run failed
+#   summary       the notebook: summary.csv/.md, the error-versus-cost figure
+#                 and the sweep heat maps
+
+import json
+
+SUMMARY_NB = "04_summary"
+SUMMARY_STUDIES = [study for study in ("spring_mass", "crane") if study in config]
+SWEEP = config["sweep"]
+
+
+def study_settings(study, with_summary=False):
+    """The config sections a script needs, as one JSON argument."""
+    settings = {"grid": config["grid"], "study": config[study]}
+    if with_summary:
+        settings["summary"] = config["summary"]
+    return json.dumps(settings, sort_keys=True)
+
+
+SWEEP_FILES = expand(
+    "results/sweeps/{study}/T{T}_dt{dt}.csv",
+    study=SUMMARY_STUDIES, T=SWEEP["T"], dt=SWEEP["dt"],
+)
+
+
+rule summary_runs:
+    input:
+        script="workflow/scripts/summary_runs.py",
+        src=PACKAGE_SOURCES,
+    output:
+        csv="results/tables/summary_runs_{study}.csv",
+    params:
+        settings=lambda wildcards: study_settings(wildcards.study, with_summary=True),
+    log:
+        "results/logs/summary_runs_{study}.log",
+    threads: workflow.cores  # alone on the machine: the wall times are measured here
+    shell:
+        "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 "
+        "python {input.script:q} {wildcards.study} {params.settings:q} {output.csv:q} > {log:q} 2>&1"
+
+
+rule sweep_point:
+    input:
+        script="workflow/scripts/sweep_point.py",
+        src=PACKAGE_SOURCES,
+    output:
+        csv="results/sweeps/{study}/T{T}_dt{dt}.csv",
+    wildcard_constraints:
+        T=r"[0-9.eE+-]+",
+        dt=r"[0-9.eE+-]+",
+    params:
+        settings=lambda wildcards: study_settings(wildcards.study),
+        m=lambda wildcards: SWEEP["m"][wildcards.study],
+    log:
+        "results/logs/sweeps/{study}_T{T}_dt{dt}.log",
+    threads: 1
+    shell:
+        "OMP_NUM_THREADS={threads} python {input.script:q} {wildcards.study} {params.settings:q} "
+        "{params.m} {wildcards.T} {wildcards.dt} {output.csv:q} > {log:q} 2>&1"
+
+
+rule summary:
+    input:
+        nb=f"notebooks/{SUMMARY_NB}.ipynb",
+        src=PACKAGE_SOURCES,
+        runs=expand("results/tables/summary_runs_{study}.csv", study=SUMMARY_STUDIES),
+        data=[f"results/data/{study}.csv" for study in SUMMARY_STUDIES],
+        sweeps=SWEEP_FILES,
+    output:
+        **notebook_outputs(SUMMARY_NB),
+        csv="results/tables/summary.csv",
+        md="results/tables/summary.md",
+        fig=report(
+            "results/figures/summary_error_vs_cost.png",
+            caption="../report/summary.rst",
+            category="Error versus cost",
+        ),
+        sweep_figs=report(
+            expand("results/figures/sweep_T_dt_{study}.png", study=SUMMARY_STUDIES),
+            caption="../report/sweep.rst",
+            category="Error versus cost",
+        ),
+    params:
+        studies=yaml_param("studies", SUMMARY_STUDIES),
+        runs=lambda wildcards, input: yaml_param("runs", list(input.runs)),
+        data=lambda wildcards, input: yaml_param("data", list(input.data)),
+        sweeps=lambda wildcards, input: yaml_param("sweeps", list(input.sweeps)),
+        sweep_figs=lambda wildcards, output: yaml_param("sweep_figs", list(output.sweep_figs)),
+    log:
+        log_path(SUMMARY_NB),
+    threads: 1
+    shell:
+        notebook_shell(
+            "-y {params.studies:q}",
+            "-y {params.runs:q}",
+            "-y {params.data:q}",
+            "-y {params.sweeps:q}",
+            "-y {params.sweep_figs:q}",
+            "-r out_csv {output.csv:q}",
+            "-r out_md {output.md:q}",
+            "-r out_fig {output.fig:q}",
+        )

@@ -1,0 +1,29 @@
+"""Errors, operation counts and wall times of one study's runs (summary table).
+
+Thin command-line wrapper over ``reducedbasis.summary.measure_runs``, run by
+the ``summary_runs`` rule alone on the machine (OMP_NUM_THREADS=1), so that
+wall times are not disturbed by other jobs.
+
+Usage: python summary_runs.py STUDY SETTINGS_JSON OUT_CSV
+  SETTINGS_JSON: {"grid": {...}, "study": {...}, "summary": {...}}
+"""
+
+import json
+import sys
+
+from reducedbasis.io import write_csv
+from reducedbasis.studies import RunSpec
+from reducedbasis.summary import measure_runs, study_setup
+from reducedbasis.windows import TimeGrid
+
+study, settings_json, out_csv = sys.argv[1:4]
+settings = json.loads(settings_json)
+section, summary = settings["study"], settings["summary"]
+grid = TimeGrid(settings["grid"]["step"], settings["grid"]["samples"])
+specs = [
+    RunSpec(method, int(m), T=section["T"], dt=section["dt"], form=form)
+    for method in summary["methods"]
+    for form in summary["forms"]
+    for m in section["m"]
+]
+write_csv(measure_runs(study_setup(study, section), grid, specs, repeats=summary["repeats"]), out_csv)
