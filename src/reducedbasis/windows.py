@@ -44,6 +44,7 @@ __all__ = [
     "GLOBAL_METHODS",
     "simulate_full",
     "simulate_reduced",
+    "basis_builder",
 ]
 
 SOURCES = ("restart", "reference")
@@ -245,6 +246,56 @@ def _integrate_reduced(system: SecondOrderSystem, times: np.ndarray, rtol: float
                               atol_relative=atol_relative, counter=counter, category="solve")
 
 
+def _check_common(system: SecondOrderSystem, method: str, m: int, grid: TimeGrid, form: str,
+                  source: str, dt: float | None, reference: Trajectory | None) -> None:
+    """Validation shared by the fixed and the adaptive schedules."""
+    if method not in BASIS_METHODS:
+        raise ValueError(f"method must be one of {tuple(BASIS_METHODS)}, got {method!r}")
+    if int(m) != m or not 1 <= m <= system.n:
+        raise ValueError(f"m must be an integer with 1 <= m <= n = {system.n}, got {m}")
+    if form not in FORMS:
+        raise ValueError(f"form must be one of {FORMS}, got {form!r}")
+    if source not in SOURCES:
+        raise ValueError(f"source must be one of {SOURCES}, got {source!r}")
+    if method == "snapshots" and (dt is None or not (np.isfinite(dt) and dt > 0)):
+        raise ValueError(f"dt must be a positive number for snapshots, got {dt}")
+    if source == "reference" and reference is None:
+        raise ValueError("reference is required when source='reference'")
+    if source == "reference" and method != "snapshots":
+        raise ValueError(f"source='reference' applies to snapshots only, got method {method!r}")
+    _check_grid_start(system, grid)
+
+
+def basis_builder(system: SecondOrderSystem, method: str, m: int, *, dt: float | None = None,
+                  source: str = "restart", reference: Trajectory | None = None,
+                  tol: float = DEFAULT_TOL, basis_options: dict | None = None,
+                  snapshot_rtol: float = 1e-12, snapshot_atol_relative: float = 1e-8,
+                  ) -> Callable[..., BasisSelection]:
+    """The per-window basis construction of a schedule.
+
+    Returns ``build(index, t0, t_start, u, v, counter) -> BasisSelection``:
+    the basis of window ``index`` (update time ``t0``, for messages) built
+    from the state ``(u, v)`` at ``t_start``. A global method
+    (:data:`GLOBAL_METHODS`) is built once and reused by every window.
+    """
+    options = dict(basis_options or {})
+    if method == "snapshots":
+        options.update(dt=dt, rtol=snapshot_rtol, atol_relative=snapshot_atol_relative,
+                       reference=reference if source == "reference" else None)
+    method_function = BASIS_METHODS[method]
+    built: list[BasisSelection] = []
+
+    def build(index: int, t0: float, t_start: float, u, v, counter: FlopCounter) -> BasisSelection:
+        if built and method in GLOBAL_METHODS:
+            return built[0]
+        selection = method_function(system, m, t0=t_start, u=u, v=v, counter=counter, tol=tol,
+                                    context=f"window {index} (t0 = {t0:.10g} s)", **options)
+        built[:] = [selection]
+        return selection
+
+    return build
+
+
 def simulate_reduced(
     system: SecondOrderSystem,
     method: str,
@@ -319,21 +370,7 @@ def simulate_reduced(
     >>> len(run.windows), run.u.shape
     (5, (7, 401))
     """
-    if method not in BASIS_METHODS:
-        raise ValueError(f"method must be one of {tuple(BASIS_METHODS)}, got {method!r}")
-    if int(m) != m or not 1 <= m <= system.n:
-        raise ValueError(f"m must be an integer with 1 <= m <= n = {system.n}, got {m}")
-    if form not in FORMS:
-        raise ValueError(f"form must be one of {FORMS}, got {form!r}")
-    if source not in SOURCES:
-        raise ValueError(f"source must be one of {SOURCES}, got {source!r}")
-    if method == "snapshots" and (dt is None or not (np.isfinite(dt) and dt > 0)):
-        raise ValueError(f"dt must be a positive number for snapshots, got {dt}")
-    if source == "reference" and reference is None:
-        raise ValueError("reference is required when source='reference'")
-    if source == "reference" and method != "snapshots":
-        raise ValueError(f"source='reference' applies to snapshots only, got method {method!r}")
-    _check_grid_start(system, grid)
+    _check_common(system, method, m, grid, form, source, dt, reference)
     window_samples = grid.count(T, "T")
     if window_samples < 1:
         raise ValueError(f"T must be positive, got {T}")
@@ -341,11 +378,9 @@ def simulate_reduced(
     if back_samples >= window_samples:
         raise ValueError(f"backtrack must be smaller than T = {T}, got {backtrack}")
     m = int(m)
-    options = dict(basis_options or {})
-    if method == "snapshots":
-        options.update(dt=dt, rtol=snapshot_rtol, atol_relative=snapshot_atol_relative,
-                       reference=reference if source == "reference" else None)
-    build = BASIS_METHODS[method]
+    build = basis_builder(system, method, m, dt=dt, source=source, reference=reference, tol=tol,
+                          basis_options=basis_options, snapshot_rtol=snapshot_rtol,
+                          snapshot_atol_relative=snapshot_atol_relative)
 
     times = grid.times
     last = int(grid.samples)
@@ -353,7 +388,6 @@ def simulate_reduced(
     v_out = np.empty_like(u_out)
     records: list[WindowRecord] = []
     previous = None  # (start index, reduced trajectory reconstructed: u, v)
-    fixed_selection: BasisSelection | None = None
     scale: tuple[float, float] | None = None  # largest |c|, |c'| so far
     for index, first in enumerate(range(0, last, window_samples)):
         end = min(first + window_samples, last)
@@ -365,14 +399,7 @@ def simulate_reduced(
             u_start, v_start = previous[1][:, offset], previous[2][:, offset]
         t_start = float(times[start])
         counter = FlopCounter()
-        if fixed_selection is not None:
-            selection = fixed_selection
-        else:
-            context = f"window {index} (t0 = {float(times[first]):.10g} s)"
-            selection = build(system, m, t0=t_start, u=u_start, v=v_start, counter=counter,
-                              tol=tol, context=context, **options)
-            if method in GLOBAL_METHODS:
-                fixed_selection = selection
+        selection = build(index, float(times[first]), t_start, u_start, v_start, counter)
         model = project(system, selection.orthonormal(), form, u0=u_start, v0=v_start,
                         t0=t_start, counter=counter)
         reduced = _integrate_reduced(model.system, times[start:end + 1], rtol, atol_relative,
