@@ -26,6 +26,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/taylor.smk"
 include: "workflow/rules/spring_mass.smk"
 include: "workflow/rules/summary.smk"
+include: "workflow/rules/adaptive.smk"
 
 
 rule all:
@@ -34,3 +35,4 @@ rule all:
         rules.taylor_coefficients.output,
         rules.spring_mass.output,
         rules.summary.output,
+        rules.adaptive.output,

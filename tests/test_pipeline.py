@@ -189,14 +189,15 @@ EXPECTED_DATA = {
 }
 # Tables that hold wall times: checked for layout, exempt from byte-identity.
 SUMMARY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source", "err_max", "err_rms",
-                   "traj_err_rel", "basis_flops", "solve_flops", "full_flops", "wall_s", "wall_s_full"]
+                   "traj_err_rel", "basis_flops", "solve_flops", "full_flops", "wall_s", "wall_s_full",
+                   "updates", "tolerance"]
 SUMMARY_STUDIES = ("spring_mass", "crane")
 
 
 def summary_rows(config):
     summary = config["summary"]
-    return sum(len(summary["methods"]) * len(summary["forms"]) * len(config[study]["m"])
-               for study in SUMMARY_STUDIES if study in config)
+    return 2 * sum(len(summary["methods"]) * len(summary["forms"]) * len(config[study]["m"])
+                   for study in SUMMARY_STUDIES if study in config)  # fixed and adaptive
 
 
 EXPECTED_FILES = [

@@ -23,14 +23,14 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as la
 import scipy.sparse as sp
-from scipy.integrate import solve_ivp
+from scipy.integrate import DOP853, solve_ivp
 
 from . import flops
 from .flops import FlopCounter
 from .linalg import factorize, symmetry_defect
 from .systems import SecondOrderSystem
 
-__all__ = ["Trajectory", "propagate_exact", "newmark", "integrate_adaptive", "check_times"]
+__all__ = ["Trajectory", "ExactPropagator", "propagate_exact", "march", "relative_atol", "newmark", "integrate_adaptive", "check_times"]
 
 
 @dataclass(frozen=True)
@@ -85,13 +85,12 @@ def _charge(counter: FlopCounter | None, category: str, amount: float) -> None:
         counter.add(category, amount)
 
 
-def propagate_exact(
-    system: SecondOrderSystem,
-    times,
-    counter: FlopCounter | None = None,
-    category: str = "full",
-) -> Trajectory:
-    """Exact response of a constant-coefficient, load-free system.
+class ExactPropagator:
+    """Closed-form propagation of a constant-coefficient, load-free system.
+
+    The decomposition is computed once at construction; each call evaluates
+    the response at the given times, so a run evaluated a chunk at a time
+    costs no more than one evaluated at once.
 
     For symmetric ``K`` the generalised eigenproblem ``K phi = lambda M phi``
     (``Phi^T M Phi = I``) decouples the system; each modal coordinate is
@@ -99,6 +98,80 @@ def propagate_exact(
     ``lambda < 0``, linear for ``lambda = 0``), so there is no accumulation
     of error over time. For non-symmetric ``K`` (the mass-normalised reduced
     form) the first-order form is propagated by matrix exponentials.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+        Must have constant ``K`` and no load.
+    counter : FlopCounter, optional
+        Charged under ``category`` (decomposition at construction, then per
+        evaluated time).
+    """
+
+    def __init__(self, system: SecondOrderSystem, counter: FlopCounter | None = None,
+                 category: str = "full") -> None:
+        if not system.time_invariant or not system.load_free:
+            raise ValueError(
+                "system must have constant stiffness and no load for exact propagation, "
+                f"got {system!r}"
+            )
+        self.system, self.counter, self.category = system, counter, category
+        n = system.n
+        mass = _dense(system.mass)
+        stiffness = _dense(system.stiffness_at(system.t0))
+        self.symmetric = symmetry_defect(stiffness) <= 1e-12
+        if self.symmetric:
+            stiffness = 0.5 * (stiffness + stiffness.T)
+            self.eigenvalues, self.modes = la.eigh(stiffness, mass)
+            self.eta0 = self.modes.T @ (mass @ system.u0)
+            self.eta_dot0 = self.modes.T @ (mass @ system.v0)
+            self.scale = max(np.max(np.abs(self.eigenvalues)), np.finfo(float).tiny)
+            work = flops.symmetric_eig(n) + 4 * flops.dense_matvec(n, n)
+        else:
+            self.first_order = np.block(
+                [[np.zeros((n, n)), np.eye(n)], [-la.solve(mass, stiffness), np.zeros((n, n))]]
+            )
+            work = flops.dense_lu(n) + flops.dense_solve(n, n)
+        self.work = work
+        _charge(counter, category, work)
+
+    def __call__(self, times) -> Trajectory:
+        """The response at ``times`` (s), non-decreasing, not before ``t0``."""
+        system = self.system
+        times = check_times(times, system.t0)
+        n, n_t = system.n, times.size
+        elapsed = times - system.t0
+        if self.symmetric:
+            position, velocity = _modal_closed_form(
+                self.eigenvalues, self.eta0, self.eta_dot0, elapsed, self.scale)
+            u = self.modes @ position
+            v = self.modes @ velocity
+            a = -(self.modes * self.eigenvalues) @ position
+            work = 3 * flops.dense_matmat(n, n, n_t)
+        else:
+            y0 = np.concatenate([system.u0, system.v0])
+            states = np.empty((2 * n, n_t))
+            for j, tau in enumerate(elapsed):
+                states[:, j] = la.expm(self.first_order * tau) @ y0
+            u, v = states[:n], states[n:]
+            a = self.first_order[n:, :n] @ u
+            work = (n_t * (flops.matrix_exponential(2 * n) + flops.dense_matvec(2 * n, 2 * n))
+                    + flops.dense_matmat(n, n, n_t))
+        _check_finite(u, v, "propagate_exact")
+        _charge(self.counter, self.category, work)
+        self.work += work
+        return Trajectory(times, u, v, a, "exact", work)
+
+
+def propagate_exact(
+    system: SecondOrderSystem,
+    times,
+    counter: FlopCounter | None = None,
+    category: str = "full",
+) -> Trajectory:
+    """Exact response of a constant-coefficient, load-free system at ``times``.
+
+    See :class:`ExactPropagator`.
 
     Parameters
     ----------
@@ -112,7 +185,7 @@ def propagate_exact(
     Returns
     -------
     Trajectory
-        With accelerations.
+        With accelerations; ``flops`` includes the decomposition.
 
     Examples
     --------
@@ -121,46 +194,10 @@ def propagate_exact(
     >>> float(propagate_exact(system, [np.pi / 2]).u[0, 0])  # cos(2 t)
     -1.0
     """
-    if not system.time_invariant or not system.load_free:
-        raise ValueError(
-            "system must have constant stiffness and no load for propagate_exact, "
-            f"got {system!r}"
-        )
-    times = check_times(times, system.t0)
-    n, n_t = system.n, times.size
-    mass = _dense(system.mass)
-    stiffness = _dense(system.stiffness_at(system.t0))
-    elapsed = times - system.t0
-    work = 0.0
-    if symmetry_defect(stiffness) <= 1e-12:
-        stiffness = 0.5 * (stiffness + stiffness.T)
-        eigenvalues, modes = la.eigh(stiffness, mass)
-        work += flops.symmetric_eig(n)
-        eta0 = modes.T @ (mass @ system.u0)
-        eta_dot0 = modes.T @ (mass @ system.v0)
-        work += 2 * (flops.dense_matvec(n, n) * 2)
-        scale = max(np.max(np.abs(eigenvalues)), np.finfo(float).tiny)
-        position, velocity = _modal_closed_form(eigenvalues, eta0, eta_dot0, elapsed, scale)
-        u = modes @ position
-        v = modes @ velocity
-        a = -(modes * eigenvalues) @ position
-        work += 3 * flops.dense_matmat(n, n, n_t)
-    else:
-        first_order = np.block(
-            [[np.zeros((n, n)), np.eye(n)], [-la.solve(mass, stiffness), np.zeros((n, n))]]
-        )
-        work += flops.dense_lu(n) + flops.dense_solve(n, n)
-        y0 = np.concatenate([system.u0, system.v0])
-        states = np.empty((2 * n, n_t))
-        for j, tau in enumerate(elapsed):
-            states[:, j] = la.expm(first_order * tau) @ y0
-        work += n_t * (flops.matrix_exponential(2 * n) + flops.dense_matvec(2 * n, 2 * n))
-        u, v = states[:n], states[n:]
-        a = first_order[n:, :n] @ u
-        work += flops.dense_matmat(n, n, n_t)
-    _check_finite(u, v, "propagate_exact")
-    _charge(counter, category, work)
-    return Trajectory(times, u, v, a, "exact", work)
+    propagator = ExactPropagator(system, counter, category)
+    trajectory = propagator(times)
+    return Trajectory(trajectory.t, trajectory.u, trajectory.v, trajectory.a, "exact",
+                      propagator.work)
 
 
 def _modal_closed_form(eigenvalues, eta0, eta_dot0, elapsed, scale):
@@ -442,3 +479,88 @@ def _relative_atol(system, rhs, t_span, times, method, options, atol_relative, n
         [np.full(n, atol_relative * peak_u), np.full(n, atol_relative * peak_v)]
     )
     return atol_vector, int(first.nfev)
+
+
+def relative_atol(system: SecondOrderSystem, t_end: float, atol_relative: float = 1e-8,
+                  counter: FlopCounter | None = None, category: str = "full") -> np.ndarray:
+    """Absolute tolerances sized to the solution, from a loose first pass to ``t_end``.
+
+    ``atol_relative`` times the largest ``|u|`` (displacement components)
+    and ``|v|`` (velocity components) of a DOP853 run at ``rtol = 1e-6``;
+    the rule :func:`integrate_adaptive` applies when no ``atol`` is given.
+    Returns a vector of length ``2 n``.
+    """
+    n = system.n
+
+    def rhs(t, y):
+        return np.concatenate([y[n:], system.acceleration(t, y[:n])])
+
+    atol_vector, nfev = _relative_atol(system, rhs, (system.t0, float(t_end)),
+                                       np.array([float(t_end)]), "DOP853", {}, atol_relative, n)
+    _charge(counter, category, nfev * (system.acceleration_flops() + flops.vector_op(n)))
+    return atol_vector
+
+
+def march(system: SecondOrderSystem, times, rtol: float = 1e-11, atol=None,
+          counter: FlopCounter | None = None, category: str = "solve", batch: int = 1):
+    """Step through the output ``times``, yielding the samples as they are reached.
+
+    A generator of :class:`Trajectory` pieces (with accelerations) that
+    together cover ``times``: one piece per DOP853 step that passes output
+    times (the step's dense output evaluated there), or one per time for a
+    constant load-free system (exact propagation). The caller may stop early
+    (``close()`` or ``break``); only the steps taken are charged. Same error
+    control as :func:`integrate_adaptive` with the same ``atol``.
+    Exact propagation yields ``batch`` times at a time.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+    times : array_like
+        Output times (s), non-decreasing, not before ``system.t0``.
+    rtol : float
+        Relative tolerance of DOP853.
+    atol : float or array_like of shape (2 n,)
+        Absolute tolerance (required unless the propagation is exact); see
+        :func:`relative_atol`.
+    """
+    times = check_times(times, system.t0)
+    if system.time_invariant and system.load_free:
+        propagator = ExactPropagator(system, counter, category)
+        for j in range(0, times.size, batch):
+            yield propagator(times[j:j + batch])
+        return
+    if atol is None:
+        raise ValueError("atol is required to march a system that is not propagated exactly")
+    n = system.n
+    rhs_work = system.acceleration_flops() + flops.vector_op(n)
+
+    def rhs(t, y):
+        return np.concatenate([y[n:], system.acceleration(t, y[:n])])
+
+    def piece(sample_times, states):
+        u, v = states[:n], states[n:]
+        _check_finite(u, v, "march (DOP853)")
+        a = np.column_stack([system.acceleration(float(t), u[:, j]) for j, t in enumerate(sample_times)])
+        _charge(counter, category, sample_times.size * system.acceleration_flops())
+        return Trajectory(sample_times, u, v, a, "DOP853", 0.0)
+
+    y0 = np.concatenate([system.u0, system.v0])
+    index = int(np.searchsorted(times, system.t0, side="right"))
+    if index:
+        yield piece(times[:index], np.repeat(y0[:, None], index, axis=1))
+    if index == times.size:
+        return
+    solver = DOP853(rhs, system.t0, y0, float(times[-1]), rtol=rtol, atol=atol)
+    charged = 0
+    while index < times.size:
+        message = solver.step()
+        if solver.status == "failed":
+            raise RuntimeError(f"DOP853 failed: {message}")
+        _charge(counter, category, (solver.nfev - charged) * rhs_work)
+        charged = solver.nfev
+        stop = times.size if solver.status == "finished" else int(
+            np.searchsorted(times, solver.t, side="right"))
+        if stop > index:
+            yield piece(times[index:stop], solver.dense_output()(times[index:stop]))
+            index = stop

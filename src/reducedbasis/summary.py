@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .adaptive import simulate_adaptive
 from .bases import BasisRankError
 from .flops import FlopCounter
 from .metrics import err_max, err_rms, norm_over_time, traj_err_rel
@@ -27,6 +28,7 @@ from .systems import SecondOrderSystem
 from .windows import TimeGrid, simulate_full, simulate_reduced
 
 __all__ = [
+    "ADAPTIVE_SUFFIX",
     "KEY_COLUMNS",
     "SUMMARY_COLUMNS",
     "StudySetup",
@@ -42,8 +44,10 @@ __all__ = [
 KEY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source"]
 SUMMARY_COLUMNS = KEY_COLUMNS + [
     "err_max", "err_rms", "traj_err_rel", "basis_flops", "solve_flops", "full_flops",
-    "wall_s", "wall_s_full",
+    "wall_s", "wall_s_full", "updates", "tolerance",
 ]
+#: Suffix of the method names of adaptively scheduled runs.
+ADAPTIVE_SUFFIX = "_adaptive"
 SWEEP_COLUMNS = ["study", "method", "m", "T", "dt", "status", "err_max", "total_flops", "detail"]
 #: A run whose plotted quantity exceeds this multiple of the unreduced peak is "unstable".
 BLOW_UP_FACTOR = 10.0
@@ -99,7 +103,7 @@ def median_wall_time(call: Callable[[], object], repeats: int) -> tuple[float, o
 
 
 def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
-                 repeats: int = 5) -> pd.DataFrame:
+                 repeats: int = 5, adaptive: Mapping | None = None) -> pd.DataFrame:
     """Errors, operation counts and median wall times of every run of ``specs``.
 
     The unreduced run is timed the same way and is the reference of the
@@ -107,37 +111,68 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
     a-posteriori best case; the training run is not charged to it) and the
     reference of ``source="reference"`` runs.
 
+    Parameters
+    ----------
+    setup : StudySetup
+    grid : TimeGrid
+    specs : sequence of RunSpec
+    repeats : int
+        Wall times are medians of this many runs.
+    adaptive : mapping, optional
+        ``tolerance``, ``t_min``, ``t_check`` (s): each spec is also run with
+        the residual-triggered schedule (:func:`reducedbasis.adaptive.simulate_adaptive`),
+        as method ``<method>_adaptive`` with ``T = t_min``.
+
     Returns
     -------
     pandas.DataFrame
-        Columns :data:`SUMMARY_COLUMNS`, one row per spec, in order.
+        Columns :data:`SUMMARY_COLUMNS`, one row per spec (then its adaptive
+        twin), in order; ``updates`` counts basis updates after the first,
+        ``tolerance`` is empty for fixed schedules.
     """
     counter = FlopCounter()
     simulate_full(setup.system, grid, counter=counter)
     full_flops = counter["full"]
     wall_full, full = median_wall_time(lambda: simulate_full(setup.system, grid), repeats)
     full_quantity = setup.quantity(full.u)
-    rows = []
-    for spec in specs:
-        def run(spec=spec):
-            return simulate_reduced(
-                setup.system, spec.method, spec.m, grid, T=spec.T, dt=spec.dt, form=spec.form,
-                backtrack=spec.backtrack, source=spec.source,
-                reference=full if spec.source == "reference" else None,
-                basis_options={"snapshot_matrix": full.u} if spec.method == "pod" else None,
-            )
 
-        wall, reduced = median_wall_time(run, repeats)
+    def row(spec: RunSpec, method: str, period: float, wall: float, reduced, tolerance: float):
         reduced_quantity = setup.quantity(reduced.u)
-        rows.append({
-            "study": setup.study, "method": spec.method, "form": spec.form, "m": spec.m,
-            "T": spec.T, "dt": spec.dt, "b": spec.backtrack, "source": spec.source,
+        return {
+            "study": setup.study, "method": method, "form": spec.form, "m": spec.m,
+            "T": period, "dt": spec.dt, "b": spec.backtrack, "source": spec.source,
             "err_max": err_max(reduced_quantity, full_quantity),
             "err_rms": err_rms(reduced_quantity, full_quantity),
             "traj_err_rel": traj_err_rel(reduced.u, full.u),
             "basis_flops": reduced.basis_flops, "solve_flops": reduced.solve_flops,
             "full_flops": full_flops, "wall_s": wall, "wall_s_full": wall_full,
-        })
+            "updates": len(reduced.windows) - 1, "tolerance": tolerance,
+        }
+
+    rows = []
+    for spec in specs:
+        options = {"snapshot_matrix": full.u} if spec.method == "pod" else None
+
+        def run(spec=spec, options=options):
+            return simulate_reduced(
+                setup.system, spec.method, spec.m, grid, T=spec.T, dt=spec.dt, form=spec.form,
+                backtrack=spec.backtrack, source=spec.source,
+                reference=full if spec.source == "reference" else None, basis_options=options,
+            )
+
+        wall, reduced = median_wall_time(run, repeats)
+        rows.append(row(spec, spec.method, spec.T, wall, reduced, np.nan))
+        if adaptive is not None:
+            def run_adaptive(spec=spec, options=options):
+                return simulate_adaptive(
+                    setup.system, spec.method, spec.m, grid, tolerance=adaptive["tolerance"],
+                    t_min=adaptive["t_min"], t_check=adaptive["t_check"], dt=spec.dt,
+                    form=spec.form, basis_options=options,
+                ).run
+
+            wall, reduced = median_wall_time(run_adaptive, repeats)
+            rows.append(row(spec, spec.method + ADAPTIVE_SUFFIX, float(adaptive["t_min"]), wall,
+                            reduced, float(adaptive["tolerance"])))
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
 
 
@@ -185,6 +220,9 @@ project's flop model (`reducedbasis.flops`): `basis_flops` builds the bases
 (snapshot segments included), `solve_flops` projects and integrates the
 reduced system, `full_flops` is the unreduced run. `wall_s`, `wall_s_full`:
 median wall times of at least 5 repeats, measured alone on the build machine.
+`updates`: basis updates after the first. Methods suffixed `_adaptive` rebuild
+the basis when the residual indicator exceeds `tolerance` (at least `T` =
+t_min apart) instead of every `T`.
 `pod` is built from the unreduced run itself: an a-posteriori best case, not
 a method one could run ahead of time (its training run is not charged).
 """

@@ -20,6 +20,7 @@ def study_settings(study, with_summary=False):
     settings = {"grid": config["grid"], "study": config[study]}
     if with_summary:
         settings["summary"] = config["summary"]
+        settings["adaptive"] = config["adaptive"]
     return json.dumps(settings, sort_keys=True)
 
 

@@ -5,7 +5,7 @@ the ``summary_runs`` rule alone on the machine (OMP_NUM_THREADS=1), so that
 wall times are not disturbed by other jobs.
 
 Usage: python summary_runs.py STUDY SETTINGS_JSON OUT_CSV
-  SETTINGS_JSON: {"grid": {...}, "study": {...}, "summary": {...}}
+  SETTINGS_JSON: {"grid": {...}, "study": {...}, "summary": {...}, "adaptive": {...}}
 """
 
 import json
@@ -26,4 +26,6 @@ specs = [
     for form in summary["forms"]
     for m in section["m"]
 ]
-write_csv(measure_runs(study_setup(study, section), grid, specs, repeats=summary["repeats"]), out_csv)
+table = measure_runs(study_setup(study, section), grid, specs, repeats=summary["repeats"],
+                     adaptive=settings["adaptive"])
+write_csv(table, out_csv)

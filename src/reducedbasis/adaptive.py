@@ -1,0 +1,397 @@
+"""Residual-triggered basis updates: rebuild the basis when it stops fitting.
+
+The paper updates the basis on a clock (every ``T``) and shows (Eqs. 7-10)
+that the reduced solution is the unreduced system's response to only the
+in-basis part of the load. Here the basis is rebuilt when the *residual* of
+the unreduced equations at the reduced solution grows too large.
+
+The indicator (:func:`residual_indicator`) at a grid time ``t`` is::
+
+    rho(t) = p(t) - M Q c''(t) - K(t) Q c(t)
+    eta(t) = ||rho||_{M^-1} / (||p||_{M^-1} + ||K Q c||_{M^-1}),
+    ||x||_{M^-1} = sqrt(x^T M^{-1} x).
+
+Relation to the true error ``e = u - Q c``: subtracting the reduced from the
+unreduced equations gives ``M e'' + K(t) e = rho(t)``, so the error is the
+unreduced system's response to the residual force (plus the state-transfer
+error at the last update). ``rho`` is the cause of the error, not the error
+itself: the error follows it with the lag of the structure's response and
+keeps what it accumulated when ``rho`` falls again. For the free-vibration
+spring-mass chain the out-of-basis load ``(I - P) M^{-1} p`` is zero, but
+``rho`` is not: it holds the inertial and elastic forces the basis cannot
+represent.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import flops
+from .bases import DEFAULT_TOL
+from .flops import FlopCounter
+from .integrators import Trajectory, march, relative_atol
+from .projection import ReducedModel, project
+from .systems import SecondOrderSystem
+from .windows import ReducedRun, TimeGrid, WindowRecord, _check_common, basis_builder
+
+__all__ = ["ResidualIndicator", "residual_indicator", "simulate_adaptive", "AdaptiveRun"]
+
+
+class ResidualIndicator:
+    """Relative residual ``eta(t)`` of the unreduced equations at the reduced solution.
+
+    Set up once per basis (window); call it on pieces of the reduced
+    trajectory.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+        The unreduced system.
+    model : ReducedModel
+        The projected system and its orthonormal basis ``Q``.
+    counter : FlopCounter, optional
+        Charged under ``"solve"``, for the set-up and for every evaluation.
+
+    Notes
+    -----
+    Cost, by the flop model. Set-up: ``M Q`` and, for constant ``K``,
+    ``B = [M Q, K Q]`` and ``W = M^{-1} B`` (``2 m`` solves with the factors
+    of ``M``). Per grid time, constant ``K``: ``8 n m`` for ``B z``, ``W z``
+    (``z = [c'', c]``) and a few dot products -- comparable to
+    reconstructing ``Q c`` and ``Q c'``; time-varying ``K``: one product with
+    ``K(t)``, ``4 n m`` for ``Q c`` and ``(M Q) c''``, three solves with
+    ``M`` -- about one unreduced right-hand-side evaluation per checked
+    sample (not per integrator step). ``||x||^2_{M^-1}`` is computed as
+    ``x . (M^{-1} x)`` of two accurately formed vectors, so ``eta`` is zero
+    to round-off when the basis holds the exact solution.
+    """
+
+    def __init__(self, system: SecondOrderSystem, model: ReducedModel,
+                 counter: FlopCounter | None = None) -> None:
+        self.system, self.model, self.counter = system, model, counter
+        basis = model.basis
+        n, m = basis.shape
+        factor = system.mass_factor
+        self.mass_basis = system.mass @ basis
+        work = flops.matvec(system.mass, m)
+        if system.time_invariant:
+            stiffness = system.stiffness_at(system.t0)
+            self.stiffness_basis = stiffness @ basis
+            self.inertial_weighted = factor.solve(self.mass_basis)
+            self.elastic_weighted = factor.solve(self.stiffness_basis)
+            work += flops.matvec(stiffness, m) + factor.solve_flops(2 * m)
+        self._charge(work)
+
+    def _charge(self, amount: float) -> None:
+        if self.counter is not None:
+            self.counter.add("solve", amount)
+
+    def __call__(self, reduced: Trajectory) -> np.ndarray:
+        """``eta`` at each time of ``reduced`` (coordinates ``c`` with ``c''``).
+
+        Zero where both ``p`` and ``K Q c`` vanish.
+        """
+        if reduced.a is None:
+            raise ValueError("reduced must carry accelerations (reduced.a)")
+        system, basis = self.system, self.model.basis
+        n, m = basis.shape
+        k = reduced.t.size
+        factor = system.mass_factor
+        if system.time_invariant:
+            elastic = self.stiffness_basis @ reduced.u
+            elastic_weighted = self.elastic_weighted @ reduced.u
+            residual = -(self.mass_basis @ reduced.a) - elastic
+            residual_weighted = -(self.inertial_weighted @ reduced.a) - elastic_weighted
+            work = 4 * flops.dense_matmat(n, m, k)
+            load = weighted_load = None
+            if not system.load_free:
+                load = np.column_stack([system.load_at(float(t)) for t in reduced.t])
+                weighted_load = factor.solve(load)
+                residual = residual + load
+                residual_weighted = residual_weighted + weighted_load
+                work += factor.solve_flops(k) + flops.vector_op(n, 2 * k)
+        else:
+            displacement = basis @ reduced.u
+            elastic = np.empty((n, k))
+            work = 0.0
+            for j, t in enumerate(reduced.t):
+                stiffness = system.stiffness_at(float(t))
+                elastic[:, j] = stiffness @ displacement[:, j]
+                work += flops.matvec(stiffness)
+            load = np.column_stack([system.load_at(float(t)) for t in reduced.t])
+            residual = load - self.mass_basis @ reduced.a - elastic
+            weighted = factor.solve(np.hstack([residual, load, elastic]))
+            residual_weighted, weighted_load, elastic_weighted = np.split(weighted, 3, axis=1)
+            work += (2 * flops.dense_matmat(n, m, k) + factor.solve_flops(3 * k)
+                     + flops.vector_op(n, 2 * k))
+        scale = _weighted_norm(elastic, elastic_weighted)
+        if load is not None:
+            scale = scale + _weighted_norm(load, weighted_load)
+        work += flops.vector_op(n, 3 * k)
+        self._charge(work)
+        return np.divide(_weighted_norm(residual, residual_weighted), scale, out=np.zeros(k),
+                         where=scale > 0)
+
+
+def _weighted_norm(vectors: np.ndarray, weighted: np.ndarray) -> np.ndarray:
+    """``sqrt(x . M^{-1} x)`` per column, from ``x`` and ``M^{-1} x``."""
+    return np.sqrt(np.maximum(np.sum(vectors * weighted, axis=0), 0.0))
+
+
+def residual_indicator(system: SecondOrderSystem, model: ReducedModel, reduced: Trajectory,
+                       counter: FlopCounter | None = None) -> np.ndarray:
+    """``eta`` at each time of ``reduced``: :class:`ResidualIndicator` set up and called once.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from reducedbasis.integrators import propagate_exact
+    >>> from reducedbasis.models.spring_mass import spring_mass_system
+    >>> from reducedbasis.projection import project
+    >>> system = spring_mass_system()
+    >>> model = project(system, np.eye(7))  # the whole space: no residual
+    >>> eta = residual_indicator(system, model, propagate_exact(model.system, [0.0, 0.5]))
+    >>> bool(np.all(eta < 1e-13))
+    True
+    """
+    return ResidualIndicator(system, model, counter)(reduced)
+
+
+@dataclass(frozen=True)
+class AdaptiveRun:
+    """An adaptively scheduled reduced run.
+
+    Attributes
+    ----------
+    run : ReducedRun
+        The reconstructed response and the window records (``run.T`` is
+        ``t_min``, the shortest interval allowed).
+    indicator_times : ndarray
+        Grid times at which the indicator was evaluated (s).
+    indicator : ndarray
+        ``eta`` there (at an update time: the new window's value).
+    tolerance : float
+        Update when ``eta`` exceeds this.
+    t_min, t_check : float
+        Least time between updates, and spacing of the indicator checks (s).
+    """
+
+    run: ReducedRun
+    indicator_times: np.ndarray
+    indicator: np.ndarray
+    tolerance: float
+    t_min: float
+    t_check: float
+
+    @property
+    def updates(self) -> int:
+        """Number of basis updates after the first basis."""
+        return len(self.run.windows) - 1
+
+    @property
+    def update_times(self) -> list[float]:
+        """Times of the updates (s)."""
+        return [w.t0 for w in self.run.windows[1:]]
+
+
+def simulate_adaptive(
+    system: SecondOrderSystem,
+    method: str,
+    m: int,
+    grid: TimeGrid,
+    tolerance: float,
+    t_min: float,
+    t_check: float | None = None,
+    dt: float | None = None,
+    form: str = "standard",
+    tol: float = DEFAULT_TOL,
+    basis_options: dict | None = None,
+    rtol: float = 1e-11,
+    atol_relative: float = 1e-10,
+    snapshot_rtol: float = 1e-12,
+    snapshot_atol_relative: float = 1e-8,
+) -> AdaptiveRun:
+    """Reduced run whose basis is rebuilt when the residual indicator says so.
+
+    The basis is rebuilt at the first checked grid sample, at least ``t_min``
+    after the last update, where ``eta > tolerance``
+    (:func:`residual_indicator`), from the reduced state reached there (the
+    state is carried as in :func:`~reducedbasis.windows.simulate_reduced`).
+    The indicator is evaluated every ``t_check`` from each update on; its
+    cost is charged to ``solve_flops``. The reduced system is marched step by
+    step (:func:`~reducedbasis.integrators.march`), so no work is spent past
+    an update.
+
+    Parameters
+    ----------
+    system, method, m, grid, dt, form, tol, basis_options, rtol, atol_relative,
+    snapshot_rtol, snapshot_atol_relative :
+        As for :func:`~reducedbasis.windows.simulate_reduced`.
+    tolerance : float
+        Relative residual that triggers an update, >= 0 (``inf``: never).
+    t_min : float
+        Least interval between updates (s), a positive whole multiple of
+        ``grid.step``.
+    t_check : float, optional
+        Spacing of the indicator checks (s), a positive whole multiple of
+        ``grid.step`` dividing ``t_min``; every grid sample by default.
+
+    Returns
+    -------
+    AdaptiveRun
+
+    Examples
+    --------
+    >>> from reducedbasis.models.spring_mass import spring_mass_system
+    >>> result = simulate_adaptive(spring_mass_system(), "modal", 4, TimeGrid(0.005, 400),
+    ...                            tolerance=float("inf"), t_min=0.1)
+    >>> result.updates
+    0
+    """
+    _check_common(system, method, m, grid, form, "restart", dt, None)
+    if np.isnan(tolerance) or tolerance < 0:
+        raise ValueError(f"tolerance must be >= 0, got {tolerance}")
+    min_samples = grid.count(t_min, "t_min")
+    if min_samples < 1:
+        raise ValueError(f"t_min must be positive, got {t_min}")
+    t_check = grid.step if t_check is None else t_check
+    check_samples = grid.count(t_check, "t_check")
+    if check_samples < 1 or min_samples % check_samples:
+        raise ValueError(f"t_check must be positive and divide t_min = {t_min}, got {t_check}")
+    m = int(m)
+    build = basis_builder(system, method, m, dt=dt, tol=tol, basis_options=basis_options,
+                          snapshot_rtol=snapshot_rtol, snapshot_atol_relative=snapshot_atol_relative)
+    times = grid.times
+    last = int(grid.samples)
+    u_out = np.empty((system.n, last + 1))
+    v_out = np.empty_like(u_out)
+    checked_at: list[int] = []
+    checked_eta: list[float] = []
+    records: list[WindowRecord] = []
+    u_start, v_start = system.u0, system.v0
+    before: tuple[np.ndarray, np.ndarray] | None = None
+    atol = None
+    first = 0
+    while first < last:
+        counter = FlopCounter()
+        t0 = float(times[first])
+        selection = build(len(records), t0, t0, u_start, v_start, counter)
+        model = project(system, selection.orthonormal(), form, u0=u_start, v0=v_start, t0=t0,
+                        counter=counter)
+        exact = model.system.time_invariant and model.system.load_free
+        if atol is None and not exact:  # sized once, on the first window's first t_min
+            atol = relative_atol(model.system, float(times[first + min_samples]), atol_relative,
+                                 counter, "solve")
+        end = None
+        indicator = ResidualIndicator(system, model, counter)
+        for piece in march(model.system, times[first:], rtol, atol, counter, "solve",
+                           batch=check_samples):
+            samples = first + np.searchsorted(times[first:], piece.t - 1e-12 * grid.step)
+            due = ((samples - first) % check_samples == 0)
+            cut = None
+            if np.any(due):
+                checked = Trajectory(piece.t[due], piece.u[:, due], piece.v[:, due],
+                                     piece.a[:, due], piece.method, 0.0)
+                eta = indicator(checked)
+                triggered = (samples[due] >= first + min_samples) & (eta > tolerance)
+                keep_checks = eta.size if not np.any(triggered) else int(np.argmax(triggered)) + 1
+                checked_at.extend(samples[due][:keep_checks].tolist())
+                checked_eta.extend(eta[:keep_checks].tolist())
+                if np.any(triggered):
+                    cut = int(samples[due][keep_checks - 1])
+            keep = samples <= cut if cut is not None else np.ones(samples.size, bool)
+            span = samples[keep]
+            u_out[:, span] = model.reconstruct(piece.u[:, keep])
+            v_out[:, span] = model.reconstruct(piece.v[:, keep])
+            counter.add("solve", 2 * flops.dense_matmat(system.n, m, span.size))
+            if cut is not None or span[-1] == last:
+                end = int(span[-1])
+                break
+        after = (u_out[:, first].copy(), v_out[:, first].copy())
+        u_start, v_start = u_out[:, end].copy(), v_out[:, end].copy()
+        records.append(WindowRecord(
+            index=len(records), t0=t0, t_start=t0, selection=selection, basis=model.basis,
+            u_before=None if before is None else before[0],
+            v_before=None if before is None else before[1],
+            u_after=after[0], v_after=after[1],
+            basis_flops=counter["basis"], solve_flops=counter["solve"],
+        ))
+        before = (u_start, v_start)
+        first = end
+    # At an update time the indicator belongs to the new window (its last value wins).
+    values = dict(zip(checked_at, checked_eta))
+    indices = np.array(sorted(values), dtype=int)
+    run = ReducedRun(
+        t=times, u=u_out, v=v_out, windows=tuple(records), method=method, m=m, form=form,
+        T=float(t_min), dt=None if dt is None else float(dt), backtrack=0.0, source="restart",
+        basis_flops=sum(r.basis_flops for r in records),
+        solve_flops=sum(r.solve_flops for r in records),
+    )
+    return AdaptiveRun(run, times[indices], np.array([values[i] for i in indices]),
+                       float(tolerance), float(t_min), float(t_check))
+
+
+def adaptive_study(system: SecondOrderSystem, quantity, grid: TimeGrid, method: str, m: int,
+                   tolerance: float, t_min: float, t_check: float, tolerances, periods,
+                   dt: float | None = None, form: str = "standard"):
+    """Adaptive schedules over ``tolerances`` against fixed schedules over ``periods``.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+    quantity : callable
+        ``(n, n_t)`` deflections -> ``(n_t,)`` plotted quantity.
+    grid : TimeGrid
+    method, m, dt, form :
+        Basis method, size, snapshot spacing (s) and Galerkin form.
+    tolerance, t_min, t_check : float
+        The documented adaptive settings (one run, whose traces are returned).
+    tolerances : sequence of float
+        Tolerances of the adaptive scan (``t_min``, ``t_check`` as above).
+    periods : sequence of float
+        Update intervals ``T`` (s) of the fixed schedules.
+
+    Returns
+    -------
+    table : pandas.DataFrame
+        One row per run: ``schedule`` (``fixed``/``adaptive``/``chosen``),
+        ``T``, ``tolerance``, ``updates``, ``err_max``, ``total_flops``.
+    traces : pandas.DataFrame
+        For the chosen run: ``t``, ``error`` (``||u_red - u_full|| / max ||u_full||``)
+        at every sample, ``indicator`` where it was checked (empty elsewhere),
+        ``updated`` (1 at the updates).
+    """
+    import pandas as pd
+
+    from .metrics import err_max, norm_over_time
+    from .windows import simulate_full, simulate_reduced
+
+    full = simulate_full(system, grid)
+    reference = quantity(full.u)
+    rows = []
+    for period in periods:
+        run = simulate_reduced(system, method, m, grid, T=period, dt=dt, form=form)
+        rows.append({"schedule": "fixed", "T": float(period), "tolerance": np.nan,
+                     "updates": len(run.windows) - 1, "err_max": err_max(quantity(run.u), reference),
+                     "total_flops": run.total_flops})
+    chosen = None
+    for value in sorted(set(map(float, tolerances)) | {float(tolerance)}):
+        result = simulate_adaptive(system, method, m, grid, tolerance=value, t_min=t_min,
+                                   t_check=t_check, dt=dt, form=form)
+        is_chosen = value == float(tolerance)
+        if is_chosen:
+            chosen = result
+        rows.append({"schedule": "chosen" if is_chosen else "adaptive", "T": float(t_min),
+                     "tolerance": value, "updates": result.updates,
+                     "err_max": err_max(quantity(result.run.u), reference),
+                     "total_flops": result.run.total_flops})
+    error = norm_over_time(chosen.run.u - full.u) / np.max(norm_over_time(full.u))
+    indicator = np.full(grid.times.size, np.nan)
+    indicator[np.searchsorted(grid.times, chosen.indicator_times - 1e-12 * grid.step)] = chosen.indicator
+    update = np.isin(np.arange(grid.times.size),
+                     np.searchsorted(grid.times, np.array(chosen.update_times) - 1e-12 * grid.step))
+    traces = pd.DataFrame({"t": np.round(grid.times, 10), "error": error, "indicator": indicator,
+                           "updated": update.astype(np.int64)})
+    return pd.DataFrame(rows), traces

@@ -1,0 +1,48 @@
+# Residual-triggered basis updates: the indicator against the true error, and
+# adaptive schedules against fixed ones on the error-versus-cost plane.
+
+ADAPTIVE_NB = "06_adaptive"
+ADAPTIVE = config["adaptive"]
+ADAPTIVE_STUDIES = [study for study in ("spring_mass", "crane") if study in config]
+
+
+rule adaptive:
+    input:
+        nb=f"notebooks/{ADAPTIVE_NB}.ipynb",
+        src=PACKAGE_SOURCES,
+    output:
+        **notebook_outputs(ADAPTIVE_NB),
+        tables=expand("results/tables/adaptive_{study}.csv", study=ADAPTIVE_STUDIES),
+        indicator=report(
+            expand("results/figures/indicator_vs_error_{study}.png", study=ADAPTIVE_STUDIES),
+            caption="../report/adaptive.rst",
+            category="Residual-triggered updates",
+        ),
+        comparison=report(
+            expand("results/figures/adaptive_vs_fixed_{study}.png", study=ADAPTIVE_STUDIES),
+            caption="../report/adaptive.rst",
+            category="Residual-triggered updates",
+        ),
+    params:
+        studies=yaml_param("studies", ADAPTIVE_STUDIES),
+        settings=yaml_param("settings", {study: config[study] for study in ADAPTIVE_STUDIES}),
+        adaptive=yaml_param("adaptive", ADAPTIVE),
+        step=config["grid"]["step"],
+        samples=config["grid"]["samples"],
+        tables=lambda wildcards, output: yaml_param("tables", list(output.tables)),
+        indicator=lambda wildcards, output: yaml_param("indicator_figs", list(output.indicator)),
+        comparison=lambda wildcards, output: yaml_param("comparison_figs", list(output.comparison)),
+    log:
+        log_path(ADAPTIVE_NB),
+    threads: 1
+    shell:
+        notebook_shell(
+            "-y {params.studies:q}",
+            "-y {params.settings:q}",
+            "-y {params.adaptive:q}",
+            "-p grid_step {params.step}",
+            "-p grid_samples {params.samples}",
+            "-y {params.tables:q}",
+            "-y {params.indicator:q}",
+            "-y {params.comparison:q}",
+        )
