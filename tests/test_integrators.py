@@ -118,3 +118,30 @@ def test_integrators_count_flops(chain):
 def test_bad_arguments_raise(chain, call, name):
     with pytest.raises(ValueError, match=name):
         call(chain)
+
+
+def test_chunked_exact_propagation_costs_and_equals_one_call(chain):
+    from reducedbasis.integrators import ExactPropagator
+    whole = propagate_exact(chain, TIMES)
+    counter = FlopCounter()
+    propagator = ExactPropagator(chain, counter)
+    pieces = [propagator(TIMES[j:j + 10]) for j in range(0, TIMES.size, 10)]
+    np.testing.assert_allclose(np.hstack([p.u for p in pieces]), whole.u, rtol=0, atol=1e-15)
+    assert counter["full"] == pytest.approx(whole.flops)
+
+
+def test_march_reproduces_integrate_adaptive_and_stops_early():
+    from reducedbasis.integrators import march, relative_atol
+    system = SecondOrderSystem(np.diag([1.0, 2.0]), lambda t: np.array([[5.0 + t, -1.0], [-1.0, 3.0]]),
+                               load=lambda t: np.array([np.sin(t), 0.0]))
+    atol = relative_atol(system, 2.0, 1e-10)
+    reference = integrate_adaptive(system, TIMES, rtol=1e-11, atol=atol)
+    pieces = list(march(system, TIMES, rtol=1e-11, atol=atol))
+    np.testing.assert_array_equal(np.hstack([p.u for p in pieces]), reference.u)
+    np.testing.assert_allclose(np.hstack([p.a for p in pieces]), reference.a, rtol=1e-14, atol=1e-14)
+    full_cost, early_cost = FlopCounter(), FlopCounter()
+    list(march(system, TIMES, rtol=1e-11, atol=atol, counter=full_cost))
+    for piece in march(system, TIMES, rtol=1e-11, atol=atol, counter=early_cost):
+        if piece.t[-1] > 0.5:
+            break
+    assert 0 < early_cost["solve"] < 0.5 * full_cost["solve"]
