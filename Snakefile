@@ -25,8 +25,10 @@ report: "workflow/report/workflow.rst"
 include: "workflow/rules/common.smk"
 include: "workflow/rules/taylor.smk"
 include: "workflow/rules/spring_mass.smk"
+include: "workflow/rules/crane.smk"
 include: "workflow/rules/summary.smk"
 include: "workflow/rules/adaptive.smk"
+include: "workflow/rules/scaling.smk"
 
 
 rule all:
@@ -34,5 +36,7 @@ rule all:
     input:
         rules.taylor_coefficients.output,
         rules.spring_mass.output,
+        rules.crane.output,
         rules.summary.output,
         rules.adaptive.output,
+        rules.scaling.output,  # 3-4 minutes alone with config/config.yaml (N up to 1000)

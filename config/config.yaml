@@ -21,6 +21,20 @@ spring_mass:                # Study 1, Figs. 4-8: seven-DOF spring-mass chain
   form: standard            # standard (Eq. 5) or mass_normalized (Eq. 24)
   backtrack: 0.0            # a whole multiple of grid.step, <= T
 
+crane:                      # Study 2, Figs. 11-14: the planar adaptive crane of shared/design/crane-model.md
+  n_sections: 2             # N sections, n = 4N DOF (2: the paper's crane; larger: the scaled family)
+  methods: [snapshots]      # rows of crane.csv besides full; of: path_derivatives, snapshots, ritz, modal, guyan, pod
+  m: [4, 5, 6, 7]           # basis sizes, each <= 4 n_sections (Figs. 11-14)
+  T: 0.4                    # basis update interval, a whole multiple of grid.step
+  dt: 0.01                  # snapshot spacing (crane-model.md: why not 0.005); a multiple of grid.step
+  rtol: 1.0e-12             # reduced integration (DOP853); measured: its share of the tip error < 1e-7 m
+  compared: [path_derivatives, snapshots]   # accuracy against cost, and both Galerkin forms
+  backtracks: [0.0, 0.01, 0.02]             # jumps at updates, restart and reference snapshots
+  tolerance:                # how the tip moves with the snapshot segments' absolute tolerance
+    dt: [0.005, 0.01]
+    m: [6, 7]
+    atol_relative: [1.0e-8, 1.0e-11, 1.0e-14, 1.0e-17]   # times each segment's largest |u|
+
 summary:                    # Error versus cost over every method (results/tables/summary.csv)
   methods: [path_derivatives, snapshots, ritz, modal, guyan, pod]
   forms: [standard, mass_normalized]
@@ -30,3 +44,34 @@ sweep:                      # Snapshot method: update interval T x snapshot spac
   T: [0.1, 0.2, 0.4, 0.8, 2.0]
   dt: [0.001, 0.005, 0.02]
   m: {spring_mass: 4, crane: 5}
+
+adaptive:                   # Residual-triggered updates (notebook 06; summary rows <method>_adaptive)
+  tolerance: 0.7            # update when the relative residual exceeds this ...
+  t_min: 0.1                # ... at least this long after the last update, s
+  t_check: 0.05             # the residual is checked this often, s (divides t_min)
+  tolerances: [0.1, 0.2, 0.3, 0.5, 1.0]   # the scan of notebook 06
+  periods: [0.1, 0.2, 0.4, 0.8, 2.0]      # fixed schedules it is compared with, s
+  method: snapshots
+  m: {spring_mass: 4, crane: 5}
+
+scaling:                    # Large cranes (issue 6): solver cost against n = 4N, results/tables/scaling.csv
+  sizes: [2, 5, 10, 20, 50, 100, 200, 500, 1000]   # N sections of CraneParameters.scaled(N)
+  rho_inf: 0.8              # generalized-alpha spectral radius at infinity (damps the unresolved modes)
+  steps: [0.005, 0.0025, 0.00125, 0.001, 0.0005, 0.00025]   # full: the largest meeting full_tol is timed
+  full_tol: 1.0e-3          # tip error target of full and solve_ivp (relative to the peak)
+  reduced_tol: 1.0e-2       # tip error target of the reduced solvers
+  reference_step: 1.0e-4    # reference run, checked by step halving (2 x reference_step)
+  reference_tol: 1.0e-4
+  extended_reference: auto  # longdouble reference where the float64 round-off floor > reference_tol / 10
+  T: 0.4                    # reduced_snapshots: update interval ...
+  dt: 0.01                  # ... and snapshot spacing
+  max_m: 16                 # the smallest m <= max_m meeting reduced_tol is timed
+  reduced_step: 0.0025      # step of every reduced integration
+  training_scale: 0.5       # reduced_global trains on another manoeuvre: amplitudes x this
+  ivp_rtols: [1.0e-3, 3.0e-4, 1.0e-4, 3.0e-5, 1.0e-5]   # solve_ivp: the loosest meeting full_tol is timed
+  ivp_full_span_max_sections: 20   # BDF over the whole 2 s up to this N; above: 0.05 s and extrapolated
+  ivp_span: 0.05
+  radau: true               # also solve_ivp Radau (what to use instead of BDF)
+  floor: true               # float64 round-off floor (extended-precision run) at every size
+  repeats: 3                # wall times: medians of this many runs
+  slope_range: [400, 4000]  # n range of the fitted slopes

@@ -22,6 +22,20 @@ spring_mass:
   form: standard
   backtrack: 0.0
 
+crane:
+  n_sections: 2
+  methods: [snapshots]
+  m: [4, 7]
+  T: 0.4
+  dt: 0.01
+  rtol: 1.0e-12
+  compared: [path_derivatives, snapshots]
+  backtracks: [0.0, 0.02]
+  tolerance:
+    dt: [0.005, 0.01]
+    m: [7]
+    atol_relative: [1.0e-8, 1.0e-14]
+
 summary:
   methods: [path_derivatives, snapshots, modal]
   forms: [standard, mass_normalized]
@@ -31,3 +45,34 @@ sweep:
   T: [0.4, 2.0]
   dt: [0.005]
   m: {spring_mass: 4, crane: 5}
+
+adaptive:
+  tolerance: 0.7
+  t_min: 0.1
+  t_check: 0.05
+  tolerances: [0.3]
+  periods: [0.4]
+  method: snapshots
+  m: {spring_mass: 4, crane: 5}
+
+scaling:
+  sizes: [2, 3]
+  rho_inf: 0.8
+  steps: [0.005, 0.0025, 0.00125, 0.001]
+  full_tol: 1.0e-3
+  reduced_tol: 1.0e-2
+  reference_step: 5.0e-4
+  reference_tol: 1.0e-4
+  extended_reference: auto
+  T: 0.4
+  dt: 0.01
+  max_m: 12
+  reduced_step: 0.0025
+  training_scale: 0.5
+  ivp_rtols: [1.0e-4, 3.0e-5]
+  ivp_full_span_max_sections: 2
+  ivp_span: 0.05
+  radau: true
+  floor: true
+  repeats: 1
+  slope_range: [8, 12]

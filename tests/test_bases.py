@@ -184,3 +184,29 @@ def test_snapshot_validation(chain):
         snapshots(chain, 2, 0.0)
     with pytest.raises(ValueError, match="snapshot_matrix"):
         pod(chain, 2)
+
+
+def test_selection_pulls_no_candidate_past_the_last_one_it_needs(chain):
+    """A lazy generator is advanced exactly as far as the candidates offered."""
+    pulled = []
+
+    def candidates():
+        for vector in np.eye(7):
+            pulled.append(vector)
+            yield vector
+
+    selection = select_basis(candidates(), 7, 3)
+    assert selection.tried == 3 and len(pulled) == 3
+    # From rest the zero state is skipped and m snapshots fill the basis: the
+    # unreduced system is integrated over m dt only, never a second segment.
+    times = []
+
+    def load(t):
+        times.append(t)
+        return np.cos(t) * np.ones(7)
+
+    forced = SecondOrderSystem(chain.mass, chain.stiffness_at(0.0), load=load,
+                               load_derivative=lambda t, j: np.cos(t + j * np.pi / 2) * np.ones(7))
+    selection = snapshots(forced, 3, 0.01)
+    assert selection.statuses == ("zero", "kept", "kept", "kept")
+    assert max(times) <= 0.03 + 1e-12

@@ -122,7 +122,11 @@ def test_schema_requires_sections_and_keys():
         ({"spring_mass": {"T": 0.4025}}, "spring_mass.T = 0.4025: must be a whole multiple"),
         ({"spring_mass": {"T": 0.001}}, "spring_mass.T = 0.001"),
         ({"spring_mass": {"backtrack": 0.0025}}, "spring_mass.backtrack = 0.0025"),
-        ({"spring_mass": {"backtrack": 0.5}}, "spring_mass.backtrack = 0.5: exceeds spring_mass.T"),
+        ({"spring_mass": {"backtrack": 0.4}}, "spring_mass.backtrack = 0.4: must be smaller than spring_mass.T"),
+        ({"adaptive": {"t_check": 0.03}}, "adaptive.t_check = 0.03"),
+        ({"sweep": {"m": {"crane": 9}}}, "sweep.m.crane = 9"),
+        ({"sweep": {"T": [0.1, 0.0042]}}, "sweep.T = 0.0042"),
+        ({"spring_mass": {"backtrack": 0.5}}, "spring_mass.backtrack = 0.5: must be smaller than spring_mass.T"),
         ({"grid": {"step": 0.003}}, "spring_mass.T = 0.4: must be a whole multiple of grid.step"),
         ({"taylor": {"m": True}}, "taylor.m = True"),
         ({"spring_mass": {"m": [2.0]}}, "spring_mass.m = 2.0"),
@@ -150,3 +154,49 @@ def test_validate_config_rejects_non_mapping():
         validate_config([1, 2])
     with pytest.raises(ValueError, match="config key grid"):
         validate_config({"taylor": PAPER["taylor"]})
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ({"m": [4, 9]}, "crane.m = 9: exceeds 4 crane.n_sections = 8"),
+        ({"n_sections": 3, "m": [13]}, "crane.m = 13: exceeds 4 crane.n_sections = 12"),
+        ({"tolerance": {"dt": [0.01], "m": [6, 10], "atol_relative": [1e-8, 1e-14]}},
+         "crane.tolerance.m = 10: exceeds 4 crane.n_sections = 8"),
+        ({"T": 0.4025}, "crane.T = 0.4025: must be a whole multiple of grid.step"),
+        ({"dt": 0.0075}, "crane.dt = 0.0075: must be a whole multiple of grid.step"),
+        ({"backtracks": [0.0, 0.0025]}, "crane.backtracks = 0.0025: must be a whole multiple"),
+        ({"backtracks": [0.0, 0.4]}, "crane.backtracks = 0.4: must be smaller than crane.T"),
+    ],
+)
+def test_validate_config_checks_the_crane_section(override, message):
+    config = copy.deepcopy(PAPER)
+    config["crane"].update(override)
+    with pytest.raises(ValueError, match=r"^config key ") as error:
+        validate_config(config)
+    assert message in str(error.value)
+
+
+@pytest.mark.parametrize(
+    ("override", "path"),
+    [
+        ({"n_sections": 1}, ["crane", "n_sections"]),
+        ({"methods": ["snapshot"]}, ["crane", "methods", 0]),
+        ({"rtol": 1e-3}, ["crane", "rtol"]),
+        ({"extra": 1}, ["crane"]),
+        ({"tolerance": {"dt": [0.01], "m": [6], "atol_relative": [1e-8]}}, ["crane", "tolerance", "atol_relative"]),
+    ],
+)
+def test_schema_checks_the_crane_section(override, path):
+    config = copy.deepcopy(PAPER)
+    config["crane"].update(override)
+    errors = schema_errors(config)
+    assert any(list(error.absolute_path) == path for error in errors), [
+        (list(e.absolute_path), e.message) for e in errors
+    ]
+
+
+def test_paper_crane_settings():
+    crane = PAPER["crane"]
+    assert crane["n_sections"] == 2 and crane["m"] == [4, 5, 6, 7] and crane["methods"] == ["snapshots"]
+    assert (crane["T"], crane["dt"]) == (0.4, 0.01)

@@ -186,6 +186,10 @@ EXPECTED_DATA = {
         ["m", "k", "derivative", "percent"],
         lambda c: len(c["taylor"]["k"]) * (c["taylor"]["max_derivative"] + 1),
     ),
+    "results/data/crane.csv": (
+        ["method", "m", "t", "tip", "tau_1", "tau_2"],
+        lambda c: (1 + len(c["crane"]["methods"]) * len(c["crane"]["m"])) * (c["grid"]["samples"] + 1),
+    ),
 }
 # Tables that hold wall times: checked for layout, exempt from byte-identity.
 SUMMARY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source", "err_max", "err_rms",
@@ -214,7 +218,29 @@ EXPECTED_FILES = [
     "results/figures/summary_error_vs_cost.png",
     "results/figures/sweep_T_dt_spring_mass.png",
     "results/notebooks/04_summary.html",
+    "results/notebooks/03_crane.html",
+    "results/figures/fig11_crane_m4.png",
+    "results/figures/fig14_crane_m7.png",
+    "results/figures/crane_lab_forces.png",
+    "results/figures/crane_truss.png",
+    "results/figures/crane_frames.png",
+    "results/figures/crane_jumps.png",
+    "results/tables/crane_errors.csv",
+    "results/tables/crane_jumps.csv",
+    "results/tables/crane_forms.csv",
+    "results/tables/crane_cost.csv",
+    "results/tables/crane_tolerance.csv",
+    "results/tables/crane_integration.csv",
+    "results/tables/crane_exact.csv",
+    "results/tables/scaling_targets.csv",
+    "results/figures/scaling.png",
+    "results/figures/scaling.pdf",
+    "results/notebooks/05_scaling.html",
 ]
+# The scaling table holds wall times: layout checked, exempt from byte-identity.
+SCALING_COLUMNS = ["solver", "N", "n", "m", "steps", "wall_s", "wall_per_step_s", "flops", "tip_err_rel"]
+SCALING_SOLVERS = {"reference", "roundoff_floor", "full", "full_solve_ivp", "full_solve_ivp_radau",
+                   "reduced_snapshots", "reduced_global", "reduced_global_offline"}
 
 
 @pytest.mark.slow
@@ -234,10 +260,16 @@ def test_workflow_runs_on_test_config(workflow_copy):
     # err_max of a few rows, recomputed from the data file, matches the table.
     springs = pd.read_csv(workflow_copy / "results/data/spring_mass.csv")
     full = springs[springs.method == "full"].norm_u.to_numpy()
-    standard = summary[(summary.study == "spring_mass") & (summary.form == "standard")]
+    standard = summary[(summary.study == "spring_mass") & (summary.form == "standard")
+                       & ~summary.method.str.endswith("_adaptive")]  # fixed schedules: in the data file
     for row in standard.head(4).itertuples():
         reduced = springs[(springs.method == row.method) & (springs.m == row.m)].norm_u.to_numpy()
         assert row.err_max == pytest.approx(abs(reduced - full).max(), rel=1e-12, abs=0)
+    scaling = pd.read_csv(workflow_copy / "results/tables/scaling.csv")
+    assert list(scaling.columns[: len(SCALING_COLUMNS)]) == SCALING_COLUMNS
+    assert set(scaling.solver) == SCALING_SOLVERS
+    assert len(scaling) == len(SCALING_SOLVERS) * len(config["scaling"]["sizes"])
+    assert (scaling.wall_s > 0).all() and scaling.tip_err_rel.notna().all()
     taylor = pd.read_csv(workflow_copy / "results/data/taylor_coefficients.csv")
     assert taylor["m"].dtype.kind == "i" and taylor["derivative"].dtype.kind == "i"
     below_m = taylor[taylor["derivative"] < taylor["m"]]

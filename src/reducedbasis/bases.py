@@ -233,13 +233,16 @@ def select_basis(candidates: Iterable[np.ndarray], n: int, m: int, **options) ->
     """Offer ``candidates`` in order until ``m`` are kept or the budget is spent.
 
     ``candidates`` may be a lazy iterator: it is only advanced as far as
-    needed. ``options`` go to :class:`IndependentSetSelector`.
+    needed -- never past the candidate that completes the selection or
+    spends the budget, so a generator that integrates or differentiates on
+    demand does no work (and charges no flops) for candidates never offered.
+    ``options`` go to :class:`IndependentSetSelector`.
     """
     selector = IndependentSetSelector(n, m, **options)
     for candidate in candidates:
+        selector.offer(candidate)
         if selector.done or selector.exhausted:
             break
-        selector.offer(candidate)
     return selector.result()
 
 
@@ -313,14 +316,18 @@ def path_derivatives(system: SecondOrderSystem, m: int, t0: float | None = None,
     return select_basis(candidates, system.n, m, method="path_derivatives", counter=counter, **options)
 
 
-def _snapshot_candidates(system, t0, u, v, dt, chunk, counter, rtol, atol_relative):
+def _snapshot_candidates(system, t0, u, v, dt, chunk, counter, rtol, atol_relative,
+                         integrator=None):
     """Deflections at ``t0 + i dt``, integrated ``chunk`` snapshots at a time."""
     yield u
     state_u, state_v, start = u, v, t0
     while True:
         segment = system.with_state(state_u, state_v, t0=start)
         times = start + dt * np.arange(1, chunk + 1)
-        trajectory = _integrate_segment(segment, times, counter, rtol, atol_relative)
+        if integrator is not None:
+            trajectory = integrator(segment, times, counter)
+        else:
+            trajectory = _integrate_segment(segment, times, counter, rtol, atol_relative)
         yield from trajectory.u.T
         state_u, state_v, start = trajectory.u[:, -1], trajectory.v[:, -1], float(times[-1])
 
@@ -336,6 +343,7 @@ def _integrate_segment(system, times, counter, rtol, atol_relative) -> Trajector
 def snapshots(system: SecondOrderSystem, m: int, dt: float, t0: float | None = None, u=None, v=None,
               *, reference: Trajectory | None = None, rtol: float = 1e-12,
               atol_relative: float = 1e-8, counter: FlopCounter | None = None,
+              integrator: Callable[..., Trajectory] | None = None,
               **options) -> BasisSelection:
     """The paper's suggested basis: deflections ``u(t0 + i dt)``, ``i = 0, 1, ...``.
 
@@ -362,6 +370,15 @@ def snapshots(system: SecondOrderSystem, m: int, dt: float, t0: float | None = N
         Error control of restarted segments.
     counter : FlopCounter, optional
         Charged under ``"basis"`` (segments included).
+    integrator : callable, optional
+        ``integrator(segment, times, counter) -> Trajectory``: integrates
+        restarted segments instead of the default (e.g. a fixed-step
+        generalized-alpha run for a stiff system, where DOP853 is hopeless).
+        ``segment`` is the system restarted at the segment's start, ``times``
+        the snapshot times (a multiple of ``dt`` after it); it must charge
+        ``counter`` (if not None) under ``"basis"``. Segments then hold
+        ``m - 1`` snapshots after a non-zero start (which is the first
+        candidate), ``m`` after a zero one.
     **options
         Passed to :class:`IndependentSetSelector`.
     """
@@ -372,7 +389,9 @@ def snapshots(system: SecondOrderSystem, m: int, dt: float, t0: float | None = N
     if reference is not None:
         candidates = _reference_candidates(reference, t0, dt)
     else:
-        candidates = _snapshot_candidates(system, t0, u, v, dt, m, counter, rtol, atol_relative)
+        chunk = m if integrator is None or not np.any(u) else max(1, m - 1)
+        candidates = _snapshot_candidates(system, t0, u, v, dt, chunk, counter, rtol, atol_relative,
+                                          integrator)
     return select_basis(candidates, system.n, m, method="snapshots", counter=counter, **options)
 
 

@@ -146,5 +146,79 @@ def validate_config(config: Mapping[str, Any]) -> None:
             _fail("spring_mass.T", period, "must be > 0")
         backtrack = spring.get("backtrack", 0.0)
         grid_multiple(backtrack, step, "spring_mass.backtrack")
-        if float(backtrack) > float(period):
-            _fail("spring_mass.backtrack", backtrack, f"exceeds spring_mass.T = {period!r}")
+        if float(backtrack) >= float(period):
+            _fail("spring_mass.backtrack", backtrack,
+                  f"must be smaller than spring_mass.T = {period!r}")
+
+    if "crane" in config:
+        _validate_crane(_section(config, "crane"), step)
+    _validate_studies_of(config, "sweep", step)
+    _validate_studies_of(config, "adaptive", step)
+    if "adaptive" in config:
+        adaptive = _section(config, "adaptive")
+        t_min = grid_multiple(adaptive.get("t_min"), step, "adaptive.t_min")
+        t_check = grid_multiple(adaptive.get("t_check"), step, "adaptive.t_check")
+        if t_min < 1:
+            _fail("adaptive.t_min", adaptive.get("t_min"), "must be > 0")
+        if t_check < 1 or t_min % t_check:
+            _fail("adaptive.t_check", adaptive.get("t_check"),
+                  f"must be > 0 and divide adaptive.t_min = {adaptive.get('t_min')!r}")
+        for period in adaptive.get("periods", []):
+            grid_multiple(period, step, "adaptive.periods")
+
+
+def _study_size(config: Mapping[str, Any], study: str) -> int:
+    section = _section(config, study)
+    if study == "crane":
+        return 4 * int(section.get("n_sections", 2))
+    return int(section.get("n"))
+
+
+def _validate_studies_of(config: Mapping[str, Any], name: str, step: float) -> None:
+    """Per-study basis sizes (<= n) and update intervals (whole grid steps) of a section."""
+    if name not in config:
+        return
+    section = _section(config, name)
+    for study, m in (section.get("m") or {}).items():
+        if study not in config:
+            _fail(f"{name}.m.{study}", m, f"names a study that is not configured")
+        _integer(f"{name}.m.{study}", m, 1)
+        if m > _study_size(config, study):
+            _fail(f"{name}.m.{study}", m, f"exceeds the size of {study}, {_study_size(config, study)}")
+    for period in section.get("T", []) if name == "sweep" else []:
+        if grid_multiple(period, step, f"{name}.T") < 1:
+            _fail(f"{name}.T", period, "must be > 0")
+
+
+def _sizes(key: str, sizes: object, n: int, limit: str) -> None:
+    if not isinstance(sizes, list) or not sizes:
+        _fail(key, sizes, "must be a non-empty list of integers >= 1")
+    for m in sizes:  # type: ignore[union-attr]
+        _integer(key, m, 1)
+        if m > n:
+            _fail(key, m, f"exceeds {limit} = {n}")
+
+
+def _validate_crane(crane: Mapping[str, Any], step: float) -> None:
+    """Cross-field rules of the crane section (``crane-model.md``, ``outputs.md``)."""
+    sections = _integer("crane.n_sections", crane.get("n_sections"), 2)
+    n = 4 * sections
+    limit = "4 crane.n_sections"
+    _sizes("crane.m", crane.get("m"), n, limit)
+    tolerance = crane.get("tolerance")
+    if not isinstance(tolerance, Mapping):
+        _fail("crane.tolerance", tolerance, "must be a mapping")
+    _sizes("crane.tolerance.m", tolerance.get("m"), n, limit)  # type: ignore[union-attr]
+    period = crane.get("T")
+    if grid_multiple(period, step, "crane.T") < 1:
+        _fail("crane.T", period, "must be > 0")
+    # Reference snapshots (the jumps study) are read from the unreduced run on the grid.
+    if grid_multiple(crane.get("dt"), step, "crane.dt") < 1:
+        _fail("crane.dt", crane.get("dt"), "must be > 0")
+    backtracks = crane.get("backtracks")
+    if not isinstance(backtracks, list) or not backtracks:
+        _fail("crane.backtracks", backtracks, "must be a non-empty list of numbers >= 0")
+    for backtrack in backtracks:  # type: ignore[union-attr]
+        grid_multiple(backtrack, step, "crane.backtracks")
+        if float(backtrack) >= float(period):
+            _fail("crane.backtracks", backtrack, f"must be smaller than crane.T = {period!r}")

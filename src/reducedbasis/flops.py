@@ -21,6 +21,7 @@ sparse matrix-vector product                     2 nnz
 sparse (banded) factorisation, half-bandwidth w  2 n w^2
 solve with sparse (banded) factors, per rhs      4 n w
 vector operations (axpy, dot, norm), length n    2 n
+complex arithmetic (a complex LU, solve, ...)    4 x the real count
 adaptive ODE step                                its right-hand-side
                                                  evaluations
 ===============================================  ==================
@@ -51,6 +52,7 @@ __all__ = [
     "banded_factor",
     "banded_solve",
     "vector_op",
+    "complex_op",
     "matvec",
     "half_bandwidth",
 ]
@@ -120,6 +122,11 @@ def banded_solve(n: int, half_band: int, nrhs: int = 1) -> float:
 def vector_op(n: int, count: int = 1) -> float:
     """Flops of ``count`` vector operations (axpy, dot, norm) of length ``n``."""
     return 2.0 * n * count
+
+
+def complex_op(real_flops: float) -> float:
+    """Flops of an operation in complex arithmetic whose real version costs ``real_flops``."""
+    return 4.0 * real_flops
 
 
 def matvec(matrix, nvec: int = 1) -> float:

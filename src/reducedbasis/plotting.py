@@ -22,6 +22,7 @@ __all__ = [
     "METHOD_STYLES",
     "PAPER_RC",
     "COST_MARKERS",
+    "SCALING_STYLES",
     "mark_updates",
     "plot_error_vs_cost",
     "plot_sweep",
@@ -30,6 +31,7 @@ __all__ = [
     "new_figure",
     "paper_style",
     "plot_methods",
+    "plot_scaling",
     "plot_taylor_coefficients",
 ]
 
@@ -323,4 +325,70 @@ def plot_sweep(sweep: pd.DataFrame, ax: Any) -> Any:
         ax.set_xticks(range(len(periods)), [f"{value:g}" for value in periods])
         ax.set_yticks(range(len(spacings)), [f"{value:g}" for value in spacings])
         ax.set(xlabel="update interval T (s)", ylabel="snapshot spacing Δt (s)")
+    return ax
+
+
+#: Line style of each solver of the scaling study (``reducedbasis.scaling``).
+SCALING_STYLES: dict[str, dict[str, Any]] = {
+    "full": {"label": "full (generalized-α, O(n))", "color": "black", "marker": "o"},
+    "full_solve_ivp": {"label": "solve_ivp BDF", "color": "tab:red", "marker": "v"},
+    "full_solve_ivp_radau": {"label": "solve_ivp Radau", "color": "tab:orange", "marker": "^"},
+    "reduced_snapshots": {"label": "reduced: windowed snapshots", "color": "tab:blue", "marker": "s"},
+    "reduced_global": {"label": "reduced: global POD, online", "color": "tab:green", "marker": "D"},
+    "reduced_global_offline": {"label": "reduced: global POD, offline", "color": "tab:green",
+                               "marker": "d", "linestyle": ":"},
+}
+
+
+def plot_scaling(table: pd.DataFrame, ax: Any = None, slopes: Mapping[str, float] | None = None,
+                 solvers: Sequence[str] | None = None) -> Any:
+    """Wall time per simulated second against n, log-log, one line per solver.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        ``results/tables/scaling.csv``: columns ``solver, n, wall_per_sim_s``
+        and, optionally, ``extrapolated`` (drawn with open markers and a
+        dashed line).
+    ax : matplotlib Axes, optional
+    slopes : mapping, optional
+        Fitted slope per solver, shown in the legend.
+    solvers : sequence of str, optional
+        Solvers to draw (default: those of :data:`SCALING_STYLES` present).
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    _require_columns(table, ["solver", "n", "wall_per_sim_s"], "table")
+    if ax is None:
+        _, ax = new_figure()
+    if solvers is None:
+        solvers = [name for name in SCALING_STYLES if name in set(table["solver"])]
+    with paper_style():
+        for solver in solvers:
+            rows = table[table["solver"] == solver].sort_values("n")
+            if rows.empty:
+                raise ValueError(f"solvers names {solver!r}, which table does not hold")
+            style = dict(SCALING_STYLES.get(solver, {"label": solver, "marker": "x"}))
+            label = style.pop("label")
+            if slopes is not None and solver in slopes and np.isfinite(slopes[solver]):
+                label += f" (slope {slopes[solver]:.2f})"
+            extrapolated = (rows["extrapolated"].astype(bool).to_numpy() if "extrapolated" in rows
+                            else np.zeros(len(rows), dtype=bool))
+            measured = rows[~extrapolated]
+            line = ax.plot(measured["n"], measured["wall_per_sim_s"], label=label,
+                           markerfacecolor="none" if style.get("linestyle") == ":" else None, **style)
+            if extrapolated.any():
+                color = line[0].get_color()
+                tail = rows.iloc[max(0, int(np.argmax(extrapolated)) - 1):]
+                ax.plot(tail["n"], tail["wall_per_sim_s"], color=color, linestyle="--", marker=None)
+                ax.plot(rows[extrapolated]["n"], rows[extrapolated]["wall_per_sim_s"], color=color,
+                        linestyle="none", marker=style.get("marker"), markerfacecolor="none",
+                        label=f"{SCALING_STYLES.get(solver, {}).get('label', solver)}, extrapolated")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set(xlabel="degrees of freedom n", ylabel="wall time per simulated second (s/s)")
+        ax.grid(True, which="major", color="0.85", linewidth=0.6)
+        ax.legend(loc="best", fontsize=8)
     return ax

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -21,7 +21,8 @@ from .adaptive import simulate_adaptive
 from .bases import BasisRankError
 from .flops import FlopCounter
 from .metrics import err_max, err_rms, norm_over_time, traj_err_rel
-from .models.crane import Crane, CraneParameters
+from .crane_study import REDUCED_RTOL, crane_parameters, crane_run_options
+from .models.crane import Crane
 from .models.spring_mass import spring_mass_system
 from .studies import RunSpec
 from .systems import SecondOrderSystem
@@ -64,11 +65,16 @@ class StudySetup:
     quantity : callable
         ``(n, n_t)`` deflections -> ``(n_t,)`` plotted quantity (``||u||``
         for the spring-mass chain, the tip displacement for the crane).
+    options : mapping
+        Tolerances passed to every reduced run (``simulate_reduced``,
+        ``simulate_adaptive``); the crane's are those of its data file
+        (:func:`~reducedbasis.crane_study.crane_run_options`).
     """
 
     study: str
     system: SecondOrderSystem
     quantity: Callable[[np.ndarray], np.ndarray]
+    options: Mapping[str, float] = field(default_factory=dict)
 
 
 def study_setup(study: str, settings: Mapping) -> StudySetup:
@@ -79,14 +85,16 @@ def study_setup(study: str, settings: Mapping) -> StudySetup:
     study : {"spring_mass", "crane"}
     settings : mapping
         The study's config section (``n``, ``mass``, ``spring`` for the
-        chain; ``n_sections`` for the crane, 2 if absent).
+        chain; ``n_sections`` (2 if absent) and the reduced-integration
+        ``rtol`` for the crane).
     """
     if study == "spring_mass":
         system = spring_mass_system(settings["n"], settings["mass"], settings["spring"])
         return StudySetup(study, system, norm_over_time)
     if study == "crane":
-        crane = Crane(CraneParameters(n_sections=int(settings.get("n_sections", 2))))
-        return StudySetup(study, crane.system(), crane.tip_displacement)
+        crane = Crane(crane_parameters(int(settings.get("n_sections", 2))))
+        return StudySetup(study, crane.system(), crane.tip_displacement,
+                          crane_run_options(float(settings.get("rtol", REDUCED_RTOL))))
     raise ValueError(f"study must be 'spring_mass' or 'crane', got {study!r}")
 
 
@@ -158,6 +166,7 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
                 setup.system, spec.method, spec.m, grid, T=spec.T, dt=spec.dt, form=spec.form,
                 backtrack=spec.backtrack, source=spec.source,
                 reference=full if spec.source == "reference" else None, basis_options=options,
+                **setup.options,
             )
 
         wall, reduced = median_wall_time(run, repeats)
@@ -167,7 +176,7 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
                 return simulate_adaptive(
                     setup.system, spec.method, spec.m, grid, tolerance=adaptive["tolerance"],
                     t_min=adaptive["t_min"], t_check=adaptive["t_check"], dt=spec.dt,
-                    form=spec.form, basis_options=options,
+                    form=spec.form, basis_options=options, **setup.options,
                 ).run
 
             wall, reduced = median_wall_time(run_adaptive, repeats)
@@ -275,7 +284,7 @@ def sweep_point(setup: StudySetup, grid: TimeGrid, method: str, m: int, T: float
     row = {"study": setup.study, "method": method, "m": int(m), "T": float(T), "dt": float(dt),
            "status": "ok", "err_max": np.nan, "total_flops": np.nan, "detail": ""}
     try:
-        run = simulate_reduced(setup.system, method, m, grid, T=T, dt=dt)
+        run = simulate_reduced(setup.system, method, m, grid, T=T, dt=dt, **setup.options)
     except BasisRankError as error:
         row.update(status="rank_deficient", detail=str(error))
     except (FloatingPointError, RuntimeError) as error:

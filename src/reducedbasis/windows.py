@@ -270,6 +270,7 @@ def basis_builder(system: SecondOrderSystem, method: str, m: int, *, dt: float |
                   source: str = "restart", reference: Trajectory | None = None,
                   tol: float = DEFAULT_TOL, basis_options: dict | None = None,
                   snapshot_rtol: float = 1e-12, snapshot_atol_relative: float = 1e-8,
+                  snapshot_integrator: Callable[..., Trajectory] | None = None,
                   ) -> Callable[..., BasisSelection]:
     """The per-window basis construction of a schedule.
 
@@ -277,11 +278,15 @@ def basis_builder(system: SecondOrderSystem, method: str, m: int, *, dt: float |
     the basis of window ``index`` (update time ``t0``, for messages) built
     from the state ``(u, v)`` at ``t_start``. A global method
     (:data:`GLOBAL_METHODS`) is built once and reused by every window.
+    ``snapshot_integrator`` is the ``integrator`` of
+    :func:`~reducedbasis.bases.snapshots` (restarted segments).
     """
     options = dict(basis_options or {})
     if method == "snapshots":
         options.update(dt=dt, rtol=snapshot_rtol, atol_relative=snapshot_atol_relative,
                        reference=reference if source == "reference" else None)
+        if snapshot_integrator is not None:
+            options["integrator"] = snapshot_integrator
     method_function = BASIS_METHODS[method]
     built: list[BasisSelection] = []
 
@@ -313,6 +318,8 @@ def simulate_reduced(
     atol_relative: float = 1e-10,
     snapshot_rtol: float = 1e-12,
     snapshot_atol_relative: float = 1e-8,
+    segment_integrator: Callable[..., Trajectory] | None = None,
+    reduced_integrator: Callable[..., Trajectory] | None = None,
 ) -> ReducedRun:
     """Run the reduced system with the basis rebuilt every ``T``.
 
@@ -350,6 +357,18 @@ def simulate_reduced(
         Error control of the reduced integration when it is not exact.
     snapshot_rtol, snapshot_atol_relative : float
         Error control of restarted snapshot segments.
+    segment_integrator : callable, optional
+        ``(segment, times, counter) -> Trajectory``: integrates restarted
+        snapshot segments instead of DOP853 (see
+        :func:`~reducedbasis.bases.snapshots`, ``integrator``).
+    reduced_integrator : callable, optional
+        ``(model, times, counter) -> Trajectory``: integrates each window's
+        reduced system (``model`` the :class:`~reducedbasis.projection.ReducedModel`,
+        its basis and reduced initial state at ``times[0]``) and returns the
+        reduced coordinates at ``times``, charging ``counter`` under
+        ``"solve"``; by default exact propagation or DOP853 at ``rtol``. A
+        stiff or large system passes a fixed-step integrator here (e.g. one
+        that assembles the reduced matrices from precomputed pieces).
 
     Returns
     -------
@@ -380,7 +399,8 @@ def simulate_reduced(
     m = int(m)
     build = basis_builder(system, method, m, dt=dt, source=source, reference=reference, tol=tol,
                           basis_options=basis_options, snapshot_rtol=snapshot_rtol,
-                          snapshot_atol_relative=snapshot_atol_relative)
+                          snapshot_atol_relative=snapshot_atol_relative,
+                          snapshot_integrator=segment_integrator)
 
     times = grid.times
     last = int(grid.samples)
@@ -402,8 +422,11 @@ def simulate_reduced(
         selection = build(index, float(times[first]), t_start, u_start, v_start, counter)
         model = project(system, selection.orthonormal(), form, u0=u_start, v0=v_start,
                         t0=t_start, counter=counter)
-        reduced = _integrate_reduced(model.system, times[start:end + 1], rtol, atol_relative,
-                                     counter, scale)
+        if reduced_integrator is not None:
+            reduced = reduced_integrator(model, times[start:end + 1], counter)
+        else:
+            reduced = _integrate_reduced(model.system, times[start:end + 1], rtol, atol_relative,
+                                         counter, scale)
         peaks = (float(np.max(np.abs(reduced.u))), float(np.max(np.abs(reduced.v))))
         scale = peaks if scale is None else (max(scale[0], peaks[0]), max(scale[1], peaks[1]))
         u_window = model.reconstruct(reduced.u)

@@ -5,7 +5,7 @@ description: >
   multiples of grid.step) are checked by reducedbasis.config.validate_config.
 type: object
 additionalProperties: false
-required: [grid, taylor, spring_mass, summary, sweep]
+required: [grid, taylor, spring_mass, crane, summary, sweep, adaptive, scaling]
 properties:
 
   grid:
@@ -97,6 +97,94 @@ properties:
         type: number
         minimum: 0
 
+  crane:
+    description: >
+      Study 2, the planar adaptive crane (Figs. 11-14; shared/design/crane-model.md).
+      Cross-field rules (validate_config): every m <= 4 n_sections; T, dt and the
+      backtracks whole multiples of grid.step; backtracks < T.
+    type: object
+    additionalProperties: false
+    required: [n_sections, methods, m, T, dt, rtol, compared, backtracks, tolerance]
+    properties:
+      n_sections:
+        description: Number of crane sections N (n = 4N DOF); 2 is the paper's crane.
+        type: integer
+        minimum: 2
+      methods:
+        description: Basis methods of the data file crane.csv (besides full).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: string
+          enum: [path_derivatives, snapshots, ritz, modal, guyan, pod]
+      m:
+        description: Reduced basis sizes (each <= 4 n_sections).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: integer
+          minimum: 1
+      T:
+        description: Basis update interval, s (a whole multiple of grid.step).
+        type: number
+        exclusiveMinimum: 0
+      dt:
+        description: Snapshot spacing, s (a whole multiple of grid.step, for reference snapshots).
+        type: number
+        exclusiveMinimum: 0
+      rtol:
+        description: Relative tolerance of the reduced integration (DOP853).
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1.0e-6
+      compared:
+        description: Basis methods compared for accuracy, cost and Galerkin form.
+        type: array
+        uniqueItems: true
+        items:
+          type: string
+          enum: [path_derivatives, snapshots, ritz, modal, guyan, pod]
+      backtracks:
+        description: Backtrack times b of the jumps study, s (whole multiples of grid.step, < T).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+          minimum: 0
+      tolerance:
+        description: Sensitivity of the reduced tip to the snapshot segments' absolute tolerance.
+        type: object
+        additionalProperties: false
+        required: [dt, m, atol_relative]
+        properties:
+          dt:
+            description: Snapshot spacings, s.
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items:
+              type: number
+              exclusiveMinimum: 0
+          m:
+            description: Basis sizes (each <= 4 n_sections).
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items:
+              type: integer
+              minimum: 1
+          atol_relative:
+            description: Segment atol over the segment's largest |u|.
+            type: array
+            minItems: 2
+            uniqueItems: true
+            items:
+              type: number
+              exclusiveMinimum: 0
+
   summary:
     description: Error-versus-cost table over every basis method and both Galerkin forms.
     type: object
@@ -157,3 +245,160 @@ properties:
           crane:
             type: integer
             minimum: 1
+
+  adaptive:
+    description: Residual-triggered basis updates (issue 7).
+    type: object
+    additionalProperties: false
+    required: [tolerance, t_min, t_check, tolerances, periods, method, m]
+    properties:
+      tolerance:
+        description: The documented relative residual tolerance, the same for both studies.
+        type: number
+        minimum: 0
+      t_min:
+        description: Least time between updates, s (a whole multiple of grid.step).
+        type: number
+        exclusiveMinimum: 0
+      t_check:
+        description: Spacing of the residual checks, s (a whole multiple of grid.step dividing t_min).
+        type: number
+        exclusiveMinimum: 0
+      tolerances:
+        description: Tolerances of the scan against fixed schedules.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+          minimum: 0
+      periods:
+        description: Update intervals of the fixed schedules compared, s.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+          exclusiveMinimum: 0
+      method:
+        description: Basis method of the study notebook.
+        type: string
+        enum: [path_derivatives, snapshots, ritz, modal, guyan, pod]
+      m:
+        description: Basis size per study.
+        type: object
+        additionalProperties: false
+        properties:
+          spring_mass:
+            type: integer
+            minimum: 1
+          crane:
+            type: integer
+            minimum: 1
+
+  scaling:
+    description: >
+      Large cranes (issue 6): unreduced and reduced solvers on the scaled family
+      of N sections (n = 4N), wall time against n (results/tables/scaling.csv).
+      Steps must divide grid.step; checked by reducedbasis.scaling.settings_from_config.
+    type: object
+    additionalProperties: false
+    required: [sizes, rho_inf, steps, full_tol, reduced_tol, reference_step, reference_tol,
+               extended_reference, T, dt, max_m, reduced_step, training_scale, ivp_rtols,
+               ivp_full_span_max_sections, ivp_span, radau, floor, repeats, slope_range]
+    properties:
+      sizes:
+        description: Numbers of sections N (n = 4N).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: integer
+          minimum: 2
+      rho_inf:
+        description: Generalized-alpha spectral radius at infinity (numerical damping of unresolved modes).
+        type: number
+        minimum: 0
+        maximum: 1
+      steps:
+        description: Candidate time steps of the full solver, s (the largest meeting full_tol is timed).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+          exclusiveMinimum: 0
+      full_tol:
+        description: Tip-error target of the unreduced solvers (full, solve_ivp), relative.
+        type: number
+        exclusiveMinimum: 0
+      reduced_tol:
+        description: Tip-error target of the reduced solvers, relative.
+        type: number
+        exclusiveMinimum: 0
+      reference_step:
+        description: Step of the reference run, s (step halving checks it).
+        type: number
+        exclusiveMinimum: 0
+      reference_tol:
+        description: Tip accuracy wanted of the reference, relative.
+        type: number
+        exclusiveMinimum: 0
+      extended_reference:
+        description: Reference in extended precision (auto, when the round-off floor exceeds reference_tol / 10).
+        type: string
+        enum: [auto, always, never]
+      T:
+        description: Update interval of the windowed snapshot method, s.
+        type: number
+        exclusiveMinimum: 0
+      dt:
+        description: Snapshot spacing, s.
+        type: number
+        exclusiveMinimum: 0
+      max_m:
+        description: Largest basis size tried by the reduced solvers.
+        type: integer
+        minimum: 1
+      reduced_step:
+        description: Time step of every reduced integration, s.
+        type: number
+        exclusiveMinimum: 0
+      training_scale:
+        description: reduced_global trains on the angle amplitudes times this factor.
+        type: number
+        exclusiveMinimum: 0
+      ivp_rtols:
+        description: rtol candidates of the solve_ivp runs (the loosest meeting full_tol is timed).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+          exclusiveMinimum: 0
+      ivp_full_span_max_sections:
+        description: BDF runs the whole span up to this N; above, a short span and an extrapolation.
+        type: integer
+        minimum: 2
+      ivp_span:
+        description: That short span, s (a whole multiple of grid.step).
+        type: number
+        exclusiveMinimum: 0
+      radau:
+        description: Also time solve_ivp with Radau (full_solve_ivp_radau).
+        type: boolean
+      floor:
+        description: Measure the float64 round-off floor (extended precision) at every size.
+        type: boolean
+      repeats:
+        description: Timed runs per solver; wall times are their medians.
+        type: integer
+        minimum: 1
+      slope_range:
+        description: Range of n [low, high] of the fitted log-log slopes.
+        type: array
+        minItems: 2
+        maxItems: 2
+        items:
+          type: integer
+          minimum: 1

@@ -1,0 +1,272 @@
+"""The generalized-alpha method of Chung & Hulbert (1993), fixed step.
+
+For ``M u'' + K(t) u = p(t)`` the step from ``t_k`` to ``t_{k+1} = t_k + h``
+solves the balance at the intermediate points
+
+    M a_{k+1-alpha_m} + [K u]_{k+1-alpha_f} = p_{k+1-alpha_f},
+    x_{k+1-alpha} = (1 - alpha) x_{k+1} + alpha x_k,
+
+with Newmark's updates ``u_{k+1} = u_k + h v_k + h^2 ((1/2 - beta) a_k + beta a_{k+1})``,
+``v_{k+1} = v_k + h ((1 - gamma) a_k + gamma a_{k+1})``. The elastic and
+external forces are interpolated (``[K u]_{k+1-alpha_f} = (1 - alpha_f) K_{k+1} u_{k+1}
++ alpha_f K_k u_k``), so a time-varying ``K`` needs ``K`` only at the step
+points. One parameter, the spectral radius at infinity ``rho_inf`` in
+[0, 1], fixes the others for second-order accuracy and optimal dissipation:
+
+    alpha_m = (2 rho_inf - 1) / (rho_inf + 1),  alpha_f = rho_inf / (rho_inf + 1),
+    gamma = 1/2 - alpha_m + alpha_f,             beta = (1 - alpha_m + alpha_f)^2 / 4.
+
+``rho_inf = 1`` is the (non-dissipative) trapezoidal rule; ``rho_inf < 1``
+damps the modes with ``omega h >> 1`` by the factor ``rho_inf`` per step while
+the resolved ones lose only ``O((omega h)^3)`` of their amplitude per step.
+That is what a stiff truss needs when a step in the load (the crane's
+prescribed acceleration at t = 0) excites every mode: the unresolved high
+modes are damped out within a few steps instead of ringing, undamped and
+with the wrong frequency, for the whole run.
+
+Each step solves once with ``S_{k+1} = (1 - alpha_m) M + (1 - alpha_f) beta h^2 K(t_{k+1})``.
+The system supplies how (see :func:`generalized_alpha`): a
+:class:`~reducedbasis.systems.SecondOrderSystem` factorises ``S`` once for
+constant ``K`` and at every step otherwise; an
+:class:`~reducedbasis.affine.AffineSystem` keeps one factorisation for the
+whole run and updates a small Schur complement (sparse) or uses the Woodbury
+identity (reduced, dense).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import flops
+from .flops import FlopCounter
+from .integrators import Trajectory
+from .linalg import factorize
+from .systems import SecondOrderSystem
+
+__all__ = ["generalized_alpha", "generalized_alpha_parameters"]
+
+
+def generalized_alpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
+    """``(alpha_m, alpha_f, beta, gamma)`` of Chung & Hulbert for ``rho_inf``.
+
+    Parameters
+    ----------
+    rho_inf : float
+        Spectral radius of the amplification matrix as ``omega h -> infinity``,
+        ``0 <= rho_inf <= 1``.
+
+    Examples
+    --------
+    >>> generalized_alpha_parameters(1.0)  # the trapezoidal rule
+    (0.5, 0.5, 0.25, 0.5)
+    """
+    if not (np.isfinite(rho_inf) and 0.0 <= rho_inf <= 1.0):
+        raise ValueError(f"rho_inf must be in [0, 1], got {rho_inf}")
+    alpha_m = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0)
+    alpha_f = rho_inf / (rho_inf + 1.0)
+    gamma = 0.5 - alpha_m + alpha_f
+    beta = 0.25 * (1.0 - alpha_m + alpha_f) ** 2
+    return alpha_m, alpha_f, beta, gamma
+
+
+class _SystemOperators:
+    """The operator interface of :func:`generalized_alpha` for a SecondOrderSystem."""
+
+    def __init__(self, system: SecondOrderSystem) -> None:
+        self.system = system
+        self.n = system.n
+        self.t0, self.u0, self.v0 = system.t0, system.u0, system.v0
+        self.dtype = np.dtype(np.float64)
+        self._t: float | None = None
+        self._k = None
+        stiffness = system.stiffness_at(system.t0)
+        self.stiffness_apply_flops = flops.matvec(stiffness)
+        self.mass_apply_flops = flops.matvec(system.mass)
+        self.load_flops = 0.0  # evaluations of K(t), p(t) are not counted (systems.py)
+
+    def _stiffness(self, t: float):
+        if self._t != t:
+            self._k, self._t = self.system.stiffness_at(t), t
+        return self._k
+
+    def stiffness_apply(self, t: float, u: np.ndarray) -> np.ndarray:
+        return self._stiffness(t) @ u
+
+    def mass_apply(self, x: np.ndarray) -> np.ndarray:
+        return self.system.mass @ x
+
+    def load(self, t: float) -> np.ndarray:
+        return self.system.load_at(t)
+
+    def mass_solve(self, rhs: np.ndarray) -> np.ndarray:
+        return self.system.mass_factor.solve(rhs)
+
+    def mass_solve_flops(self) -> float:
+        return self.system.mass_factor.solve_flops()
+
+    def effective_solver(self, c_mass: float, c_stiffness: float):
+        return _RefactorisingSolver(self, c_mass, c_stiffness)
+
+
+class _RefactorisingSolver:
+    """``(c_M M + c_K K(t))^{-1}``: factorised once (constant K) or per new t."""
+
+    def __init__(self, ops: _SystemOperators, c_mass: float, c_stiffness: float) -> None:
+        self._ops, self._c_mass, self._c_stiffness = ops, c_mass, c_stiffness
+        self._t: float | None = None
+        self._factor = None
+        self.constant = ops.system.time_invariant
+        first = self._factorize(ops.t0)
+        self.factor_flops = first.factor_flops
+        self._solve = first.solve_flops()
+        self._refactor = 0.0 if self.constant else first.factor_flops
+
+    def _factorize(self, t: float):
+        matrix = self._c_mass * self._ops.system.mass + self._c_stiffness * self._ops._stiffness(t)
+        self._factor, self._t = factorize(matrix), t
+        return self._factor
+
+    def solve_flops(self) -> float:
+        return self._solve + self._refactor
+
+    def solve(self, t: float, rhs: np.ndarray) -> np.ndarray:
+        if not self.constant and self._t != t:
+            self._factorize(t)
+        return self._factor.solve(rhs)
+
+
+def _operators(system):
+    if isinstance(system, SecondOrderSystem):
+        return _SystemOperators(system)
+    required = ("n", "t0", "u0", "v0", "dtype", "stiffness_apply", "mass_apply", "load",
+                "mass_solve", "effective_solver")
+    missing = [name for name in required if not hasattr(system, name)]
+    if missing:
+        raise ValueError(
+            "system must be a SecondOrderSystem or provide the operator interface "
+            f"(missing {missing}), got {type(system).__name__}"
+        )
+    return system
+
+
+def generalized_alpha(
+    system,
+    step: float,
+    n_steps: int,
+    rho_inf: float = 0.9,
+    output_every: int = 1,
+    a0=None,
+    counter: FlopCounter | None = None,
+    category: str = "full",
+) -> Trajectory:
+    """Integrate ``M u'' + K(t) u = p(t)`` by the generalized-alpha method.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem or AffineSystem
+        Starts at ``system.t0`` from ``system.u0``, ``system.v0``. Any object
+        with the same operator interface (``stiffness_apply(t, u)``,
+        ``mass_apply``, ``load(t)``, ``mass_solve``, ``effective_solver(c_M, c_K)``
+        and the flop attributes of :class:`~reducedbasis.affine.AffineSystem`)
+        is accepted; its precision (``dtype``) is kept throughout.
+    step : float
+        Time step ``h`` (s), > 0.
+    n_steps : int
+        Number of steps, >= 1.
+    rho_inf : float
+        Spectral radius at infinity, in [0, 1] (1: trapezoidal rule, no
+        numerical damping; 0: the high modes are annihilated in one step).
+    output_every : int
+        Keep every ``output_every``-th step (and the initial state); must
+        divide ``n_steps``.
+    a0 : array_like, optional
+        Initial acceleration (m/s^2); by default the consistent
+        ``M^{-1}(p(t0) - K(t0) u0)``.
+    counter : FlopCounter, optional
+        Charged under ``category``.
+
+    Returns
+    -------
+    Trajectory
+        ``u``, ``v``, ``a`` at ``t0 + j * output_every * step``; method
+        ``"generalized_alpha"``; ``flops`` from the flop model (setup,
+        factorisations and every step).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> system = SecondOrderSystem(np.eye(1), np.array([[4.0]]), u0=[1.0])
+    >>> run = generalized_alpha(system, np.pi / 400, 200, rho_inf=1.0)
+    >>> round(float(run.u[0, -1]), 4)  # cos(2 t) at t = pi / 2
+    -1.0
+    """
+    if not (np.isfinite(step) and step > 0):
+        raise ValueError(f"step must be a positive number, got {step}")
+    if int(n_steps) != n_steps or n_steps < 1:
+        raise ValueError(f"n_steps must be a positive integer, got {n_steps}")
+    if int(output_every) != output_every or output_every < 1 or n_steps % output_every:
+        raise ValueError(
+            f"output_every must be a positive integer dividing n_steps={n_steps}, got {output_every}"
+        )
+    alpha_m, alpha_f, beta, gamma = generalized_alpha_parameters(rho_inf)
+    ops = _operators(system)
+    n_steps, output_every = int(n_steps), int(output_every)
+    dtype = np.dtype(ops.dtype)
+    n = ops.n
+    real = dtype.type
+    h = real(step)
+    t0 = real(ops.t0)
+    solver = ops.effective_solver(1.0 - alpha_m, (1.0 - alpha_f) * beta * float(step) ** 2)
+    work = solver.factor_flops
+    # Step times, computed once: the same values reach every evaluation, so a
+    # system may tabulate its scalar functions of time for all of them at once.
+    step_times = [t0 + k * h for k in range(n_steps + 1)]
+    if hasattr(ops, "tabulate"):
+        work += ops.tabulate(step_times)
+    per_time = getattr(ops, "per_time_flops", 0.0)
+
+    u = np.array(ops.u0, dtype=dtype)
+    v = np.array(ops.v0, dtype=dtype)
+    force = ops.load(step_times[0]) - ops.stiffness_apply(step_times[0], u)  # p - K u
+    work += ops.load_flops + ops.stiffness_apply_flops + flops.vector_op(n)
+    if a0 is None:
+        a = np.asarray(ops.mass_solve(force), dtype=dtype)
+        work += ops.mass_solve_flops()
+    else:
+        a = np.asarray(a0, dtype=dtype)
+        if a.shape != (n,) or not np.all(np.isfinite(a)):
+            raise ValueError(f"a0 must be a finite vector of shape ({n},), got shape {a.shape}")
+    mass_a = ops.mass_apply(a)
+    work += ops.mass_apply_flops
+
+    n_out = n_steps // output_every + 1
+    u_out, v_out, a_out = (np.empty((n_out, n), dtype=dtype) for _ in range(3))
+    u_out[0], v_out[0], a_out[0] = u, v, a
+    c_u, c_v = real(float(step) ** 2 * (0.5 - beta)), real(float(step) * (1.0 - gamma))
+    c_ua, c_va = real(beta * float(step) ** 2), real(gamma * float(step))
+    w_new, w_old, w_mass = real(1.0 - alpha_f), real(alpha_f), real(alpha_m)
+    for k in range(1, n_steps + 1):
+        t = step_times[k]
+        u_pred = u + h * v + c_u * a
+        v_pred = v + c_v * a
+        load = ops.load(t)
+        rhs = w_new * (load - ops.stiffness_apply(t, u_pred)) + w_old * force - w_mass * mass_a
+        a = np.asarray(solver.solve(t, rhs), dtype=dtype)
+        u = u_pred + c_ua * a
+        v = v_pred + c_va * a
+        force = load - ops.stiffness_apply(t, u)
+        mass_a = ops.mass_apply(a)
+        if k % output_every == 0:
+            j = k // output_every
+            u_out[j], v_out[j], a_out[j] = u, v, a
+    work += n_steps * (
+        2 * ops.stiffness_apply_flops + ops.mass_apply_flops + ops.load_flops
+        + solver.solve_flops() + per_time + flops.vector_op(n, 12)
+    )
+    if not (np.all(np.isfinite(u_out)) and np.all(np.isfinite(v_out))):
+        raise FloatingPointError("generalized_alpha: the response is not finite (the run blew up)")
+    times = float(ops.t0) + float(step) * np.arange(0, n_steps + 1, output_every)
+    u_out, v_out, a_out = u_out.T, v_out.T, a_out.T  # (n, n_t) views, time last
+    if counter is not None:
+        counter.add(category, work)
+    return Trajectory(times, u_out, v_out, a_out, "generalized_alpha", work)

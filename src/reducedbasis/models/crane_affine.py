@@ -1,0 +1,212 @@
+"""The crane's ``K(q(t))`` and ``p(t)`` as an :class:`~reducedbasis.affine.AffineSystem`.
+
+Derivation (``crane-model.md``; complex node coordinates ``z = x + i y``).
+Section ``k`` turns by ``theta_k(t) = -A_k (1 - cos pi t)`` with the
+cumulative amplitude ``A_k = alpha_1 + ... + alpha_k`` (``A_0 = 0``). The
+recursion ``B_k = B_{k-1} + a e^{i theta_k}``, ``T_k = B_{k-1} + (a + i h) e^{i theta_k}``
+gives every bar vector ``d_b = z_end - z_start`` in closed form:
+
+* bottom ``B_{k-1}B_k``: ``a e^{i theta_k}``; vertical ``B_kT_k``: ``i h e^{i theta_k}``;
+  diagonal ``B_{k-1}T_k``: ``(a + i h) e^{i theta_k}``;
+* LAB ``T_{k-1}T_k``: ``(a + i h) e^{i theta_k} - i h e^{i theta_{k-1}}``.
+
+So bar ``b`` keeps its (straight, reference) direction for all t unless its
+section has ``A_k != 0`` (a LAB: ``A_k != 0`` or ``A_{k-1} != 0``). Its
+stiffness ``k_b g_b g_b^T`` on the free DOF is ``k_b z_b z_b^T`` with
+``z_b = R_b g_b``, ``R_b`` the two incidence columns of bar ``b`` (``-I`` at the
+start node, ``+I`` at the end node), hence
+
+    K(q(t)) = K_c + sum_{b changing} k_b (R_b g_b(t)) (R_b g_b(t))^T,
+
+``K_c`` the constant bars. For the large-crane family
+``alpha = (0.1, -0.1, 0, ...)``: ``A = (0.1, 0, 0, ...)``, five changing bars
+(section 1's three and LABs 1, 2) on six active DOF (``B_1``, ``T_1``, ``T_2``),
+for every N.
+
+The load ``p = -M x_r''``: node ``z = sum_k c_{node,k} e^{i theta_k}`` with constant
+``c`` (``B_j``: ``a`` for ``k <= j``; ``T_j``: ``a + i h`` for ``k = j`` and ``a`` for
+``k < j``), so with the sections grouped by distinct ``A != 0`` and
+``f_g = (e^{i theta_g})'' = (i theta_g'' - theta_g'^2) e^{i theta_g}``,
+
+    x_r'' = sum_g (Re f_g V_g + Im f_g W_g),   p(t) = -M [V, W] [Re f; Im f],
+
+``V_g`` the DOF vector of ``C_g = sum_{k in g} c_{node,k}`` and ``W_g`` that of
+``i C_g``: two fixed vectors per distinct non-zero amplitude (two for the
+family). Every formula is evaluated in the requested precision (float64 or
+``np.longdouble``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..affine import AffineSystem
+from .crane import Crane
+
+__all__ = ["crane_affine_system", "changing_bars"]
+
+
+def _groups(crane: Crane) -> tuple[np.ndarray, np.ndarray]:
+    """Distinct cumulative amplitudes (index 0: the zero group) and each
+    section's group index (section k -> entry k; entry 0 is the base, A = 0)."""
+    cumulative = np.concatenate([[0.0], np.cumsum(crane.parameters.amplitudes)])
+    nonzero = sorted({float(a) for a in cumulative if a != 0.0})
+    values = np.array([0.0] + nonzero)
+    index = np.array([0 if a == 0.0 else 1 + nonzero.index(float(a)) for a in cumulative])
+    return values, index
+
+
+def changing_bars(crane: Crane) -> np.ndarray:
+    """Indices of the bars whose direction changes in time (sorted)."""
+    _, group = _groups(crane)
+    bars = []
+    for k in range(1, crane.n_sections + 1):
+        first = 4 * (k - 1)
+        if group[k] != 0:
+            bars += [first, first + 1, first + 2]
+        if group[k] != 0 or group[k - 1] != 0:
+            bars.append(first + 3)
+    return np.array(sorted(bars), dtype=np.int64)
+
+
+def crane_affine_system(crane: Crane, dtype=np.float64) -> AffineSystem:
+    """The lower partition of ``crane`` as an affine system (see the module notes).
+
+    Parameters
+    ----------
+    crane : Crane
+    dtype : numpy dtype
+        ``np.float64`` or ``np.longdouble`` (every matrix entry, bar direction
+        and load weight evaluated in that precision).
+
+    Returns
+    -------
+    AffineSystem
+        Sparse, at rest at ``t = 0``; ``stiffness(t)`` equals
+        ``crane.stiffness(t)`` and ``load(t)`` equals ``crane.load(t)`` to
+        round-off.
+
+    Examples
+    --------
+    >>> from reducedbasis.models.crane import Crane, CraneParameters
+    >>> affine = crane_affine_system(Crane(CraneParameters.scaled(1000)))
+    >>> affine.n, affine.n_terms, affine.active.size, affine.load_vectors.shape[1]
+    (4000, 5, 6, 2)
+    """
+    dtype = np.dtype(dtype)
+    complex_dtype = np.result_type(dtype, np.complex64)
+    params = crane.parameters
+    n, n_sections = crane.n, crane.n_sections
+    a = dtype.type(params.bay_length)
+    h = dtype.type(params.depth)
+    k_b = dtype.type(params.bar_stiffness)
+    m_b = dtype.type(params.bar_mass)
+    pi = np.arccos(dtype.type(-1))
+    amplitudes, group = _groups(crane)
+    amplitudes = amplitudes.astype(dtype)
+
+    # Bar vectors d_b = c_self e^{i theta_{section}} + c_prev e^{i theta_{section - 1}}.
+    n_bars = crane.n_bars
+    section = np.repeat(np.arange(1, n_sections + 1), 4)
+    kind = np.tile(np.arange(4), n_sections)  # bottom, vertical, diagonal, LAB
+    top = complex_dtype.type(complex(0, 1)) * h + a
+    c_self = np.where(kind == 0, a, np.where(kind == 1, complex_dtype.type(1j) * h, top)).astype(complex_dtype)
+    c_prev = np.where(kind == 3, -complex_dtype.type(1j) * h, 0).astype(complex_dtype)
+    g_self = group[section]
+    g_prev = group[section - 1]
+
+    changing = changing_bars(crane)
+    constant = np.setdiff1d(np.arange(n_bars), changing)
+
+    def exponentials(t):
+        """``e^{i theta_g(t)}`` per group, shape (G + 1,) + t.shape."""
+        t = np.asarray(t, dtype=dtype)
+        theta = -amplitudes.reshape((-1,) + (1,) * t.ndim) * (1 - np.cos(pi * t))
+        return np.cos(theta) + complex_dtype.type(1j) * np.sin(theta)
+
+    def unit(d):
+        return np.stack([d.real, d.imag], axis=-1) / np.abs(d)[..., None]
+
+    g_constant = unit(c_self[constant] + c_prev[constant])  # theta = 0
+    cs, cp = c_self[changing], c_prev[changing]
+    gs, gp = g_self[changing], g_prev[changing]
+
+    def directions(t):
+        """Unit directions ``g_b(t)`` of the changing bars: (J, 2), or (n_t, J, 2)."""
+        e = exponentials(t)
+        if e.ndim == 1:
+            return unit(cs * e[gs] + cp * e[gp])
+        d = cs[None, :] * e[gs].T + cp[None, :] * e[gp].T
+        return unit(d)
+
+    # Incidence R (n x 2 n_bars), entries +-1, from the crane's own pattern.
+    incidence = sp.csc_matrix(crane.incidence, dtype=dtype)
+    columns = lambda bars: np.stack([2 * bars, 2 * bars + 1], axis=1).ravel()  # noqa: E731
+    r_constant = incidence[:, columns(constant)]
+    blocks = np.einsum("bi,bj->bij", g_constant, g_constant) * k_b
+    block_matrix = sp.block_diag(list(blocks), format="csr", dtype=dtype) if constant.size else None
+    if block_matrix is not None:
+        stiffness_constant = (r_constant @ block_matrix @ r_constant.T).tocsr()
+    else:
+        stiffness_constant = sp.csr_matrix((n, n), dtype=dtype)
+    stiffness_constant.sum_duplicates()
+    r_changing = incidence[:, columns(changing)]
+
+    mass = _mass(crane, dtype, m_b)
+
+    # Load: node coefficients per non-zero group, DOF vectors V_g, W_g.
+    n_groups = amplitudes.size - 1
+    node_coefficients = np.zeros((2 * n_sections, n_groups), dtype=complex_dtype)  # free nodes B1, T1, ...
+    for j in range(1, n_sections + 1):
+        for k in range(1, j + 1):
+            if group[k]:
+                node_coefficients[2 * (j - 1), group[k] - 1] += a          # B_j
+        for k in range(1, j):
+            if group[k]:
+                node_coefficients[2 * (j - 1) + 1, group[k] - 1] += a      # T_j, k < j
+        if group[j]:
+            node_coefficients[2 * (j - 1) + 1, group[j] - 1] += top        # T_j, k = j
+    vectors = np.zeros((n, 2 * n_groups), dtype=dtype)
+    vectors[0::2, :n_groups] = node_coefficients.real
+    vectors[1::2, :n_groups] = node_coefficients.imag
+    vectors[0::2, n_groups:] = -node_coefficients.imag
+    vectors[1::2, n_groups:] = node_coefficients.real
+    load_vectors = -(mass @ vectors)
+    nonzero_amplitudes = amplitudes[1:]
+
+    def load_weights(t):
+        """``phi(t) = [Re f_g, Im f_g]``: (L,), or (n_t, L) for an array of times."""
+        t = np.asarray(t, dtype=dtype)
+        alpha = nonzero_amplitudes.reshape((-1,) + (1,) * t.ndim)
+        theta = -alpha * (1 - np.cos(pi * t))
+        rate = -alpha * pi * np.sin(pi * t)
+        acceleration = -alpha * pi**2 * np.cos(pi * t)
+        f = (complex_dtype.type(1j) * acceleration - rate**2) * (
+            np.cos(theta) + complex_dtype.type(1j) * np.sin(theta))
+        return np.concatenate([f.real, f.imag]).T
+
+    return AffineSystem(
+        mass, stiffness_constant, r_changing, np.full(changing.size, k_b, dtype=dtype),
+        directions, load_vectors, load_weights, dtype=dtype,
+        directions_flops=20.0 * changing.size + 10.0 * amplitudes.size,
+        load_weights_flops=20.0 * n_groups,
+    )
+
+
+def _mass(crane: Crane, dtype, m_b) -> sp.csr_matrix:
+    """Consistent mass ``(m_b/6) [[2I, I], [I, 2I]]`` per bar on the free DOF."""
+    n = crane.n
+    start, end = crane.bar_nodes[:, 0], crane.bar_nodes[:, 1]
+    rows, cols, values = [], [], []
+    for node_i, node_j, weight in ((start, start, 2), (end, end, 2), (start, end, 1), (end, start, 1)):
+        for c in range(2):
+            dof_i, dof_j = 2 * node_i + c - 4, 2 * node_j + c - 4
+            keep = (dof_i >= 0) & (dof_j >= 0)
+            rows.append(dof_i[keep])
+            cols.append(dof_j[keep])
+            values.append(np.full(int(keep.sum()), weight, dtype=dtype))
+    mass = sp.coo_matrix((np.concatenate(values) * (m_b / dtype.type(6)),
+                          (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)).tocsr()
+    mass.sum_duplicates()
+    return mass

@@ -1,0 +1,99 @@
+# Study 2, Figs. 11-14: the planar adaptive crane of shared/design/crane-model.md.
+# One notebook makes every run of the study (the data file's, path derivatives
+# and both forms, restart/reference snapshots with backtracking, the tolerance
+# and integration checks, the exact model): about a second per run, so one
+# kernel does it faster than a sweep of jobs would.
+
+CRANE_NB = "03_crane"
+CRANE = config["crane"]
+CRANE_TABLES = ["errors", "jumps", "forms", "cost", "tolerance", "integration", "exact"]
+CRANE_EXTRA_FIGURES = ["lab_forces", "truss", "frames", "jumps"]
+
+
+def crane_figures(extension):
+    """Figure paths, fig11 for m = 4 (the paper numbers Figs. 11-14 for m = 4-7)."""
+    return expand(
+        "results/figures/fig{number:02d}_crane_m{m}.{ext}",
+        zip,
+        number=[m + 7 for m in CRANE["m"]],
+        m=CRANE["m"],
+        ext=[extension] * len(CRANE["m"]),
+    )
+
+
+rule crane:
+    input:
+        nb=f"notebooks/{CRANE_NB}.ipynb",
+        src=PACKAGE_SOURCES,
+    output:
+        **notebook_outputs(CRANE_NB),
+        csv="results/data/crane.csv",
+        **{f"table_{name}": f"results/tables/crane_{name}.csv" for name in CRANE_TABLES},
+        figs=report(
+            crane_figures("png"),
+            caption="../report/crane.rst",
+            category="Crane (Figs. 11-14)",
+        ),
+        pdfs=crane_figures("pdf"),
+        fig_lab_forces=report(
+            "results/figures/crane_lab_forces.png",
+            caption="../report/crane_lab_forces.rst",
+            category="Crane (Figs. 11-14)",
+        ),
+        fig_truss=report(
+            "results/figures/crane_truss.png",
+            caption="../report/crane_truss.rst",
+            category="Crane (Figs. 11-14)",
+        ),
+        fig_frames=report(
+            "results/figures/crane_frames.png",
+            caption="../report/crane_frames.rst",
+            category="Crane (Figs. 11-14)",
+        ),
+        fig_jumps=report(
+            "results/figures/crane_jumps.png",
+            caption="../report/crane_jumps.rst",
+            category="Crane (Figs. 11-14)",
+        ),
+        extra_pdfs=[f"results/figures/crane_{name}.pdf" for name in CRANE_EXTRA_FIGURES],
+    params:
+        n_sections=CRANE["n_sections"],
+        T=CRANE["T"],
+        dt=CRANE["dt"],
+        rtol=CRANE["rtol"],
+        step=config["grid"]["step"],
+        samples=config["grid"]["samples"],
+        methods=yaml_param("methods", CRANE["methods"]),
+        m=yaml_param("m", CRANE["m"]),
+        compared=yaml_param("compared", CRANE["compared"]),
+        backtracks=yaml_param("backtracks", CRANE["backtracks"]),
+        tolerance_dt=yaml_param("tolerance_dt", CRANE["tolerance"]["dt"]),
+        tolerance_m=yaml_param("tolerance_m", CRANE["tolerance"]["m"]),
+        tolerance_atol=yaml_param("tolerance_atol", CRANE["tolerance"]["atol_relative"]),
+        figs=lambda wildcards, output: yaml_param("figs", list(output.figs)),
+    log:
+        log_path(CRANE_NB),
+    threads: 1
+    shell:
+        notebook_shell(
+            "-p n_sections {params.n_sections}",
+            "-p T {params.T}",
+            "-p dt {params.dt}",
+            "-p rtol {params.rtol}",
+            "-p grid_step {params.step}",
+            "-p grid_samples {params.samples}",
+            "-y {params.methods:q}",
+            "-y {params.m:q}",
+            "-y {params.compared:q}",
+            "-y {params.backtracks:q}",
+            "-y {params.tolerance_dt:q}",
+            "-y {params.tolerance_m:q}",
+            "-y {params.tolerance_atol:q}",
+            "-y {params.figs:q}",
+            "-r out_csv {output.csv:q}",
+            *[f"-r out_{name} {{output.table_{name}:q}}" for name in CRANE_TABLES],
+            "-r fig_lab_forces {output.fig_lab_forces:q}",
+            "-r fig_truss {output.fig_truss:q}",
+            "-r fig_frames {output.fig_frames:q}",
+            "-r fig_jumps {output.fig_jumps:q}",
+        )

@@ -1,0 +1,49 @@
+# Large cranes (issue 6): how the unreduced and the reduced solvers scale with
+# the crane size n = 4N, on the family CraneParameters.scaled(N). One notebook
+# times every solver on every size: the wall times are the result, so the job
+# runs alone (threads: workflow.cores) with one BLAS thread (OMP_NUM_THREADS=1).
+# The whole sweep of config/config.yaml (N up to 1000) takes 3-4 minutes on
+# the 2-core development machine; config/test.yaml runs N = 2, 3 only.
+
+from reducedbasis.scaling import settings_from_config
+
+SCALING_NB = "05_scaling"
+SCALING = config["scaling"]
+settings_from_config(config)  # cross-field checks (steps divide grid.step, ...) before any job
+
+
+rule scaling:
+    input:
+        nb=f"notebooks/{SCALING_NB}.ipynb",
+        src=PACKAGE_SOURCES,
+    output:
+        **notebook_outputs(SCALING_NB),
+        csv="results/tables/scaling.csv",
+        targets="results/tables/scaling_targets.csv",
+        fig=report(
+            "results/figures/scaling.png",
+            caption="../report/scaling.rst",
+            category="Large cranes (scaling)",
+        ),
+        pdf="results/figures/scaling.pdf",
+    params:
+        step=config["grid"]["step"],
+        samples=config["grid"]["samples"],
+        sizes=yaml_param("sizes", SCALING["sizes"]),
+        settings=yaml_param(
+            "settings", {key: value for key, value in SCALING.items() if key != "sizes"}
+        ),
+    log:
+        log_path(SCALING_NB),
+    threads: workflow.cores  # alone on the machine: the wall times are measured here
+    shell:
+        # One BLAS thread whatever the job's threads (notebook_shell exports {threads}).
+        notebook_shell(
+            "-p grid_step {params.step}",
+            "-p grid_samples {params.samples}",
+            "-y {params.sizes:q}",
+            "-y {params.settings:q}",
+            "-r out_csv {output.csv:q}",
+            "-r out_targets {output.targets:q}",
+            "-r out_fig {output.fig:q}",
+        ).replace("={threads}", "=1")
