@@ -81,7 +81,7 @@ def test_adaptive_study_tables(chain):
 
 @pytest.mark.parametrize("kwargs, name", [(dict(tolerance=-1.0), "tolerance"), (dict(tolerance=np.nan), "tolerance"),
                                           (dict(t_min=0.0), "t_min"), (dict(t_min=0.0123), "t_min"),
-                                          (dict(t_check=0.03), "t_check")])
+                                          (dict(t_check=0.03), "t_check"), (dict(t_min=1.5), "t_min")])
 def test_bad_arguments(chain, kwargs, name):
     arguments = dict(tolerance=0.1, t_min=0.1) | kwargs
     with pytest.raises(ValueError, match=name):

@@ -210,3 +210,18 @@ def test_selection_pulls_no_candidate_past_the_last_one_it_needs(chain):
     selection = snapshots(forced, 3, 0.01)
     assert selection.statuses == ("zero", "kept", "kept", "kept")
     assert max(times) <= 0.03 + 1e-12
+
+
+def test_mass_orthonormal_bases_charge_their_orthonormalisation(chain):
+    from reducedbasis.flops import FlopCounter, thin_qr
+    counter = FlopCounter()
+    selection = ritz(chain, 3)
+    selection.orthonormal(counter)
+    assert counter["basis"] == thin_qr(7, 3)
+    assert select_basis(np.eye(3), 3, 2).orthonormal(counter) is not None and counter["basis"] == thin_qr(7, 3)
+
+
+@pytest.mark.parametrize("method", [modal, guyan])
+def test_size_is_validated_before_any_work(chain, method):
+    with pytest.raises(ValueError, match="m must be"):
+        method(chain, 0)

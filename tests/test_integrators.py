@@ -111,8 +111,7 @@ def test_integrators_count_flops(chain):
         (lambda s: integrate_adaptive(s, TIMES, atol=-1.0), "atol"),
         (lambda s: integrate_adaptive(s, [1.0, 0.5]), "times"),
         (lambda s: propagate_exact(s, [-1.0, 0.5]), "times"),
-        (lambda s: propagate_exact(s.with_state(s.u0, s.v0) if False else
-                                   SecondOrderSystem(s.mass, lambda t: s.stiffness_at(0)), TIMES), "system"),
+        (lambda s: propagate_exact(SecondOrderSystem(s.mass, lambda t: s.stiffness_at(0)), TIMES), "system"),
     ],
 )
 def test_bad_arguments_raise(chain, call, name):

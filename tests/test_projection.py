@@ -89,3 +89,8 @@ def test_bad_basis(chain, basis, name):
 def test_bad_form(chain):
     with pytest.raises(ValueError, match="form"):
         project(chain, np.eye(7)[:, :2], form="galerkin")
+
+
+def test_bad_state_shape(chain):
+    with pytest.raises(ValueError, match="u0"):
+        project(chain, np.eye(7)[:, :2], u0=np.ones(6))

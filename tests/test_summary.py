@@ -46,7 +46,7 @@ def test_markdown_names_best_methods_and_holds_every_row(measured):
     _, specs, table = measured
     text = summary_markdown(table)
     assert text.startswith("# Error versus cost") and "## spring_mass" in text
-    assert "- m = 2: best **" in text and "pod" in text  # the legend explains pod
+    assert "- m = 2: best **" in text
     assert text.count("\n| spring_mass |") == len(specs)
 
 

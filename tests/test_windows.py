@@ -100,7 +100,13 @@ def test_error_falls_to_zero_as_m_reaches_n(chain):
 def test_flops_are_split_into_basis_and_solve(chain):
     run = simulate_reduced(chain, "snapshots", 3, GRID, T=0.4, dt=0.005)
     assert run.basis_flops > 0 and run.solve_flops > 0
-    assert run.basis_flops == pytest.approx(sum(w.basis_flops for w in run.windows))
+    # Window 1's basis cost, rebuilt by hand: restarted snapshots from its start state.
+    from reducedbasis.bases import snapshots
+    from reducedbasis.flops import FlopCounter
+    counter = FlopCounter()
+    window = run.windows[1]
+    snapshots(chain, 3, 0.005, t0=window.t_start, u=window.u_before, v=window.v_before, counter=counter)
+    assert window.basis_flops == pytest.approx(counter["basis"])
     more = simulate_reduced(chain, "snapshots", 5, GRID, T=0.4, dt=0.005)
     assert more.basis_flops > run.basis_flops and more.solve_flops > run.solve_flops
 
@@ -126,6 +132,8 @@ def test_rank_failure_names_window_and_method():
         (dict(dt=None), "dt"),
         (dict(dt=-0.1), "dt"),
         (dict(source="reference"), "reference"),
+        (dict(reference=object()), "reference"),
+        (dict(m=True), "m"),
     ],
 )
 def test_bad_arguments(chain, kwargs, name):

@@ -34,9 +34,12 @@ from .flops import FlopCounter
 from .integrators import Trajectory, march, relative_atol
 from .projection import ReducedModel, project
 from .systems import SecondOrderSystem
-from .windows import ReducedRun, TimeGrid, WindowRecord, _check_common, basis_builder
+from .windows import (
+    ReducedRun, TimeGrid, WindowRecord, _check_common, _check_written, basis_builder,
+)
 
-__all__ = ["ResidualIndicator", "residual_indicator", "simulate_adaptive", "AdaptiveRun"]
+__all__ = ["ResidualIndicator", "residual_indicator", "simulate_adaptive", "AdaptiveRun",
+           "adaptive_study"]
 
 
 class ResidualIndicator:
@@ -254,8 +257,8 @@ def simulate_adaptive(
     if np.isnan(tolerance) or tolerance < 0:
         raise ValueError(f"tolerance must be >= 0, got {tolerance}")
     min_samples = grid.count(t_min, "t_min")
-    if min_samples < 1:
-        raise ValueError(f"t_min must be positive, got {t_min}")
+    if min_samples < 1 or min_samples > grid.samples:
+        raise ValueError(f"t_min must be positive and not longer than the run, got {t_min}")
     t_check = grid.step if t_check is None else t_check
     check_samples = grid.count(t_check, "t_check")
     if check_samples < 1 or min_samples % check_samples:
@@ -265,8 +268,8 @@ def simulate_adaptive(
                           snapshot_rtol=snapshot_rtol, snapshot_atol_relative=snapshot_atol_relative)
     times = grid.times
     last = int(grid.samples)
-    u_out = np.empty((system.n, last + 1))
-    v_out = np.empty_like(u_out)
+    u_out = np.full((system.n, last + 1), np.nan)  # every sample must be written below
+    v_out = np.full_like(u_out, np.nan)
     checked_at: list[int] = []
     checked_eta: list[float] = []
     records: list[WindowRecord] = []
@@ -278,7 +281,7 @@ def simulate_adaptive(
         counter = FlopCounter()
         t0 = float(times[first])
         selection = build(len(records), t0, t0, u_start, v_start, counter)
-        model = project(system, selection.orthonormal(), form, u0=u_start, v0=v_start, t0=t0,
+        model = project(system, selection.orthonormal(counter), form, u0=u_start, v0=v_start, t0=t0,
                         counter=counter)
         exact = model.system.time_invariant and model.system.load_free
         if atol is None and not exact:  # sized once, on the first window's first t_min
@@ -295,6 +298,8 @@ def simulate_adaptive(
                 checked = Trajectory(piece.t[due], piece.u[:, due], piece.v[:, due],
                                      piece.a[:, due], piece.method, 0.0)
                 eta = indicator(checked)
+                if not np.all(np.isfinite(eta)):
+                    raise FloatingPointError(f"the residual indicator is not finite at t = {checked.t}")
                 triggered = (samples[due] >= first + min_samples) & (eta > tolerance)
                 keep_checks = eta.size if not np.any(triggered) else int(np.argmax(triggered)) + 1
                 checked_at.extend(samples[due][:keep_checks].tolist())
@@ -320,6 +325,7 @@ def simulate_adaptive(
         ))
         before = (u_start, v_start)
         first = end
+    _check_written(u_out, v_out, method)
     # At an update time the indicator belongs to the new window (its last value wins).
     values = dict(zip(checked_at, checked_eta))
     indices = np.array(sorted(values), dtype=int)

@@ -103,10 +103,12 @@ class BasisSelection:
         """Number of candidates not kept (zero or dependent)."""
         return self.tried - self.rank
 
-    def orthonormal(self) -> np.ndarray:
-        """A Euclidean-orthonormal basis of the same span."""
+    def orthonormal(self, counter: FlopCounter | None = None) -> np.ndarray:
+        """A Euclidean-orthonormal basis of the same span (thin QR, charged under ``"basis"``)."""
         if self.inner == "euclidean":
             return self.basis
+        if counter is not None:
+            counter.add("basis", flops.thin_qr(*self.basis.shape))
         return la.qr(self.basis, mode="economic")[0]
 
 
@@ -135,7 +137,7 @@ class IndependentSetSelector:
     def __init__(self, n: int, m: int, tol: float = DEFAULT_TOL, inner=None,
                  max_candidates: int | None = None, method: str = "", context: str = "",
                  counter: FlopCounter | None = None) -> None:
-        if int(m) != m or not 1 <= m <= n:
+        if isinstance(m, bool) or int(m) != m or not 1 <= m <= n:
             raise ValueError(f"m must be an integer with 1 <= m <= n = {n}, got {m}")
         if not (np.isfinite(tol) and 0 < tol < 1):
             raise ValueError(f"tol must be in (0, 1), got {tol}")
@@ -247,6 +249,11 @@ def select_basis(candidates: Iterable[np.ndarray], n: int, m: int, **options) ->
 
 
 # --------------------------------------------------------------------- methods
+def _check_size(system: SecondOrderSystem, m) -> None:
+    if isinstance(m, bool) or int(m) != m or not 1 <= m <= system.n:
+        raise ValueError(f"m must be an integer with 1 <= m <= n = {system.n}, got {m}")
+
+
 def _check_state(system: SecondOrderSystem, u, v):
     u = system.u0 if u is None else np.asarray(u, dtype=float)
     v = system.v0 if v is None else np.asarray(v, dtype=float)
@@ -389,7 +396,7 @@ def snapshots(system: SecondOrderSystem, m: int, dt: float, t0: float | None = N
     if reference is not None:
         candidates = _reference_candidates(reference, t0, dt)
     else:
-        chunk = m if integrator is None or not np.any(u) else max(1, m - 1)
+        chunk = m if not np.any(u) else max(1, m - 1)  # the start itself is a candidate
         candidates = _snapshot_candidates(system, t0, u, v, dt, chunk, counter, rtol, atol_relative,
                                           integrator)
     return select_basis(candidates, system.n, m, method="snapshots", counter=counter, **options)
@@ -452,6 +459,7 @@ def modal(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=
     ``u`` and ``v`` are not used.
     """
     del u, v
+    _check_size(system, m)
     t0 = system.t0 if t0 is None else float(t0)
     stiffness = _as_dense(system.stiffness_at(t0))
     mass = _as_dense(system.mass)
@@ -484,6 +492,7 @@ def guyan(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=
     ``u`` and ``v`` are not used.
     """
     del u, v
+    _check_size(system, m)
     t0 = system.t0 if t0 is None else float(t0)
     n = system.n
     if masters is None:

@@ -22,7 +22,7 @@ import scipy.linalg as la
 
 from . import flops
 from .flops import FlopCounter
-from .systems import SecondOrderSystem
+from .systems import SecondOrderSystem, as_vector
 
 __all__ = ["FORMS", "ReducedModel", "project", "orthonormalize"]
 
@@ -113,8 +113,8 @@ def project(system: SecondOrderSystem, basis, form: str = "standard", u0=None, v
         raise ValueError(f"basis must have {system.n} rows, got shape {basis.shape}")
     q = basis if _is_orthonormal(basis) else orthonormalize(basis, counter)
     n, m = q.shape
-    u0 = system.u0 if u0 is None else np.asarray(u0, dtype=float)
-    v0 = system.v0 if v0 is None else np.asarray(v0, dtype=float)
+    u0 = system.u0 if u0 is None else as_vector(u0, system.n, "u0")
+    v0 = system.v0 if v0 is None else as_vector(v0, system.n, "v0")
     t0 = system.t0 if t0 is None else float(t0)
 
     def charge(amount: float) -> None:

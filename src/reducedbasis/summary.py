@@ -148,7 +148,7 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
         reduced_quantity = setup.quantity(reduced.u)
         return {
             "study": setup.study, "method": method, "form": spec.form, "m": spec.m,
-            "T": period, "dt": spec.dt, "b": spec.backtrack, "source": spec.source,
+            "T": period, "dt": spec.dt, "b": reduced.backtrack, "source": reduced.source,
             "err_max": err_max(reduced_quantity, full_quantity),
             "err_rms": err_rms(reduced_quantity, full_quantity),
             "traj_err_rel": traj_err_rel(reduced.u, full.u),

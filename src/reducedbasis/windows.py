@@ -246,12 +246,18 @@ def _integrate_reduced(system: SecondOrderSystem, times: np.ndarray, rtol: float
                               atol_relative=atol_relative, counter=counter, category="solve")
 
 
+def _check_written(u: np.ndarray, v: np.ndarray, method: str) -> None:
+    """Every output sample was written and is finite (else the run blew up)."""
+    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
+        raise FloatingPointError(f"method {method}: the reduced response is not finite")
+
+
 def _check_common(system: SecondOrderSystem, method: str, m: int, grid: TimeGrid, form: str,
                   source: str, dt: float | None, reference: Trajectory | None) -> None:
     """Validation shared by the fixed and the adaptive schedules."""
     if method not in BASIS_METHODS:
         raise ValueError(f"method must be one of {tuple(BASIS_METHODS)}, got {method!r}")
-    if int(m) != m or not 1 <= m <= system.n:
+    if isinstance(m, bool) or int(m) != m or not 1 <= m <= system.n:
         raise ValueError(f"m must be an integer with 1 <= m <= n = {system.n}, got {m}")
     if form not in FORMS:
         raise ValueError(f"form must be one of {FORMS}, got {form!r}")
@@ -259,8 +265,12 @@ def _check_common(system: SecondOrderSystem, method: str, m: int, grid: TimeGrid
         raise ValueError(f"source must be one of {SOURCES}, got {source!r}")
     if method == "snapshots" and (dt is None or not (np.isfinite(dt) and dt > 0)):
         raise ValueError(f"dt must be a positive number for snapshots, got {dt}")
+    if dt is not None and not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a positive number, got {dt}")
     if source == "reference" and reference is None:
         raise ValueError("reference is required when source='reference'")
+    if source == "restart" and reference is not None:
+        raise ValueError("reference is only used with source='reference'; got source='restart'")
     if source == "reference" and method != "snapshots":
         raise ValueError(f"source='reference' applies to snapshots only, got method {method!r}")
     _check_grid_start(system, grid)
@@ -404,8 +414,8 @@ def simulate_reduced(
 
     times = grid.times
     last = int(grid.samples)
-    u_out = np.empty((system.n, last + 1))
-    v_out = np.empty_like(u_out)
+    u_out = np.full((system.n, last + 1), np.nan)  # every sample must be written below
+    v_out = np.full_like(u_out, np.nan)
     records: list[WindowRecord] = []
     previous = None  # (start index, reduced trajectory reconstructed: u, v)
     scale: tuple[float, float] | None = None  # largest |c|, |c'| so far
@@ -420,7 +430,7 @@ def simulate_reduced(
         t_start = float(times[start])
         counter = FlopCounter()
         selection = build(index, float(times[first]), t_start, u_start, v_start, counter)
-        model = project(system, selection.orthonormal(), form, u0=u_start, v0=v_start,
+        model = project(system, selection.orthonormal(counter), form, u0=u_start, v0=v_start,
                         t0=t_start, counter=counter)
         if reduced_integrator is not None:
             reduced = reduced_integrator(model, times[start:end + 1], counter)
@@ -448,6 +458,7 @@ def simulate_reduced(
             basis_flops=counter["basis"], solve_flops=counter["solve"],
         ))
         previous = (start, u_window, v_window)
+    _check_written(u_out, v_out, method)
     return ReducedRun(
         t=times, u=u_out, v=v_out, windows=tuple(records), method=method, m=m, form=form,
         T=float(T), dt=None if dt is None else float(dt), backtrack=float(backtrack),
