@@ -35,8 +35,8 @@ import scipy.sparse as sp
 
 from . import flops
 from .flops import FlopCounter
-from .integrators import Trajectory, integrate_adaptive, propagate_exact
-from .linalg import factorize
+from .integrators import Trajectory, integrate
+from .linalg import as_dense, factorize
 from .systems import SecondOrderSystem
 
 __all__ = [
@@ -334,17 +334,10 @@ def _snapshot_candidates(system, t0, u, v, dt, chunk, counter, rtol, atol_relati
         if integrator is not None:
             trajectory = integrator(segment, times, counter)
         else:
-            trajectory = _integrate_segment(segment, times, counter, rtol, atol_relative)
+            trajectory = integrate(segment, times, rtol, atol_relative, counter=counter,
+                                   category="basis")
         yield from trajectory.u.T
         state_u, state_v, start = trajectory.u[:, -1], trajectory.v[:, -1], float(times[-1])
-
-
-def _integrate_segment(system, times, counter, rtol, atol_relative) -> Trajectory:
-    """The unreduced response on a snapshot segment, as accurately as affordable."""
-    if system.time_invariant and system.load_free:
-        return propagate_exact(system, times, counter=counter, category="basis")
-    return integrate_adaptive(system, times, method="DOP853", rtol=rtol,
-                              atol_relative=atol_relative, counter=counter, category="basis")
 
 
 def snapshots(system: SecondOrderSystem, m: int, dt: float, t0: float | None = None, u=None, v=None,
@@ -461,8 +454,8 @@ def modal(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=
     del u, v
     _check_size(system, m)
     t0 = system.t0 if t0 is None else float(t0)
-    stiffness = _as_dense(system.stiffness_at(t0))
-    mass = _as_dense(system.mass)
+    stiffness = as_dense(system.stiffness_at(t0))
+    mass = as_dense(system.mass)
     _, vectors = la.eigh(0.5 * (stiffness + stiffness.T), mass, subset_by_index=[0, min(m, system.n) - 1])
     if counter is not None:
         counter.add("basis", flops.symmetric_eig(system.n))
@@ -501,14 +494,14 @@ def guyan(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=
     if masters.shape != (m,) or len(set(masters.tolist())) != m or masters.min() < 0 or masters.max() >= n:
         raise ValueError(f"masters must be {m} distinct DOF indices in [0, {n}), got {masters}")
     slaves = np.setdiff1d(np.arange(n), masters)
-    stiffness = sp.csr_matrix(system.stiffness_at(t0)) if system.sparse else _as_dense(system.stiffness_at(t0))
+    stiffness = sp.csr_matrix(system.stiffness_at(t0)) if system.sparse else as_dense(system.stiffness_at(t0))
     columns = np.zeros((n, m))
     columns[masters, np.arange(m)] = 1.0
     if slaves.size:
         k_ss = stiffness[slaves][:, slaves]
         k_sm = stiffness[slaves][:, masters]
         factor = factorize(k_ss)
-        columns[slaves] = -factor.solve(_as_dense(k_sm))
+        columns[slaves] = -factor.solve(as_dense(k_sm))
         if counter is not None:
             counter.add("basis", factor.factor_flops + factor.solve_flops(m))
     return select_basis(columns.T, n, m, method="guyan", counter=counter, **options)
@@ -532,10 +525,6 @@ def pod(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=No
     if counter is not None:
         counter.add("basis", flops.thin_svd(*data.shape))
     return select_basis((left * singular).T, system.n, m, method="pod", counter=counter, **options)
-
-
-def _as_dense(matrix) -> np.ndarray:
-    return matrix.toarray() if sp.issparse(matrix) else np.asarray(matrix, dtype=float)
 
 
 BasisMethod = Callable[..., BasisSelection]

@@ -39,7 +39,7 @@ import numpy as np
 
 from . import flops
 from .flops import FlopCounter
-from .integrators import Trajectory
+from .integrators import Trajectory, check_fixed_step
 from .linalg import factorize
 from .systems import SecondOrderSystem
 
@@ -200,14 +200,7 @@ def generalized_alpha(
     >>> round(float(run.u[0, -1]), 4)  # cos(2 t) at t = pi / 2
     -1.0
     """
-    if not (np.isfinite(step) and step > 0):
-        raise ValueError(f"step must be a positive number, got {step}")
-    if int(n_steps) != n_steps or n_steps < 1:
-        raise ValueError(f"n_steps must be a positive integer, got {n_steps}")
-    if int(output_every) != output_every or output_every < 1 or n_steps % output_every:
-        raise ValueError(
-            f"output_every must be a positive integer dividing n_steps={n_steps}, got {output_every}"
-        )
+    check_fixed_step(step, n_steps, output_every)
     alpha_m, alpha_f, beta, gamma = generalized_alpha_parameters(rho_inf)
     ops = _operators(system)
     n_steps, output_every = int(n_steps), int(output_every)

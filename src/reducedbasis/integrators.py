@@ -27,10 +27,11 @@ from scipy.integrate import DOP853, solve_ivp
 
 from . import flops
 from .flops import FlopCounter
-from .linalg import factorize, symmetry_defect
+from .linalg import as_dense, factorize, symmetry_defect
 from .systems import SecondOrderSystem
 
-__all__ = ["Trajectory", "ExactPropagator", "propagate_exact", "march", "relative_atol", "newmark", "integrate_adaptive", "check_times"]
+__all__ = ["Trajectory", "ExactPropagator", "propagate_exact", "march", "relative_atol",
+           "integrate", "check_fixed_step", "newmark", "integrate_adaptive", "check_times"]
 
 
 @dataclass(frozen=True)
@@ -76,10 +77,6 @@ def check_times(times, t0: float, name: str = "times") -> np.ndarray:
     return times
 
 
-def _dense(matrix) -> np.ndarray:
-    return matrix.toarray() if sp.issparse(matrix) else np.asarray(matrix, dtype=float)
-
-
 def _charge(counter: FlopCounter | None, category: str, amount: float) -> None:
     if counter is not None:
         counter.add(category, amount)
@@ -117,8 +114,8 @@ class ExactPropagator:
             )
         self.system, self.counter, self.category = system, counter, category
         n = system.n
-        mass = _dense(system.mass)
-        stiffness = _dense(system.stiffness_at(system.t0))
+        mass = as_dense(system.mass)
+        stiffness = as_dense(system.stiffness_at(system.t0))
         self.symmetric = symmetry_defect(stiffness) <= 1e-12
         if self.symmetric:
             stiffness = 0.5 * (stiffness + stiffness.T)
@@ -230,6 +227,18 @@ def _check_finite(u, v, method: str) -> None:
         raise FloatingPointError(f"{method}: the response is not finite (the run blew up)")
 
 
+def check_fixed_step(step: float, n_steps: int, output_every: int) -> None:
+    """Validate the arguments of a fixed-step integrator (``ValueError`` naming each)."""
+    if not (np.isfinite(step) and step > 0):
+        raise ValueError(f"step must be a positive number, got {step}")
+    if int(n_steps) != n_steps or n_steps < 1:
+        raise ValueError(f"n_steps must be a positive integer, got {n_steps}")
+    if int(output_every) != output_every or output_every < 1 or n_steps % output_every:
+        raise ValueError(
+            f"output_every must be a positive integer dividing n_steps={n_steps}, got {output_every}"
+        )
+
+
 def newmark(
     system: SecondOrderSystem,
     step: float,
@@ -267,14 +276,7 @@ def newmark(
     Trajectory
         At ``t0 + k * output_every * step``, with accelerations.
     """
-    if not (np.isfinite(step) and step > 0):
-        raise ValueError(f"step must be a positive number, got {step}")
-    if int(n_steps) != n_steps or n_steps < 1:
-        raise ValueError(f"n_steps must be a positive integer, got {n_steps}")
-    if int(output_every) != output_every or output_every < 1 or n_steps % output_every:
-        raise ValueError(
-            f"output_every must be a positive integer dividing n_steps={n_steps}, got {output_every}"
-        )
+    check_fixed_step(step, n_steps, output_every)
     if not (0 < beta <= 0.5 and 0 < gamma <= 1):
         raise ValueError(f"beta, gamma must satisfy 0 < beta <= 1/2, 0 < gamma <= 1, got {beta}, {gamma}")
     n_steps, output_every = int(n_steps), int(output_every)
@@ -330,7 +332,7 @@ def _jacobian(system: SecondOrderSystem):
         if diagonal_mass:
             coupling = -sp.diags(1.0 / mass.diagonal()) @ sp.csr_matrix(stiffness)
             return sp.bmat([[None, sp.eye(n)], [coupling, None]], format="csc")
-        coupling = -system.mass_factor.solve(_dense(stiffness))
+        coupling = -system.mass_factor.solve(as_dense(stiffness))
         return np.block([[np.zeros((n, n)), np.eye(n)], [coupling, np.zeros((n, n))]])
 
     return jac
@@ -564,3 +566,14 @@ def march(system: SecondOrderSystem, times, rtol: float = 1e-11, atol=None,
         if stop > index:
             yield piece(times[index:stop], solver.dense_output()(times[index:stop]))
             index = stop
+
+
+def integrate(system: SecondOrderSystem, times, rtol: float, atol_relative: float, atol=None,
+              counter: FlopCounter | None = None, category: str = "full") -> Trajectory:
+    """The most accurate integrator that applies: exact propagation for a
+    constant load-free system, otherwise DOP853 at ``rtol`` (absolute
+    tolerance ``atol``, or ``atol_relative`` times the solution's size)."""
+    if system.time_invariant and system.load_free:
+        return propagate_exact(system, times, counter=counter, category=category)
+    return integrate_adaptive(system, times, method="DOP853", rtol=rtol, atol=atol,
+                              atol_relative=atol_relative, counter=counter, category=category)

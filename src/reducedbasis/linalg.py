@@ -14,7 +14,7 @@ import scipy.sparse.linalg as spla
 
 from . import flops
 
-__all__ = ["Factorization", "factorize", "symmetry_defect"]
+__all__ = ["Factorization", "factorize", "symmetry_defect", "as_dense"]
 
 
 class Factorization:
@@ -83,3 +83,8 @@ def symmetry_defect(matrix) -> float:
         scale = np.max(np.abs(dense)) if dense.size else 0.0
         defect = np.max(np.abs(dense - dense.T)) if dense.size else 0.0
     return float(defect / scale) if scale > 0 else 0.0
+
+
+def as_dense(matrix) -> np.ndarray:
+    """``matrix`` as a dense float64 array (sparse matrices are expanded)."""
+    return matrix.toarray() if sp.issparse(matrix) else np.asarray(matrix, dtype=float)

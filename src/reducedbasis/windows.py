@@ -32,7 +32,7 @@ import numpy as np
 from . import flops
 from .bases import BASIS_METHODS, DEFAULT_TOL, BasisSelection
 from .flops import FlopCounter
-from .integrators import Trajectory, integrate_adaptive, propagate_exact
+from .integrators import Trajectory, integrate
 from .projection import FORMS, project
 from .systems import SecondOrderSystem
 
@@ -215,10 +215,7 @@ def simulate_full(system: SecondOrderSystem, grid: TimeGrid, rtol: float = 1e-12
     response. Flops are charged under ``"full"``.
     """
     _check_grid_start(system, grid)
-    if system.time_invariant and system.load_free:
-        return propagate_exact(system, grid.times, counter=counter, category="full")
-    return integrate_adaptive(system, grid.times, method="DOP853", rtol=rtol,
-                              atol_relative=atol_relative, counter=counter, category="full")
+    return integrate(system, grid.times, rtol, atol_relative, counter=counter, category="full")
 
 
 def _check_grid_start(system: SecondOrderSystem, grid: TimeGrid) -> None:
@@ -236,14 +233,12 @@ def _integrate_reduced(system: SecondOrderSystem, times: np.ndarray, rtol: float
     windows the tolerance-sizing first pass of :func:`integrate_adaptive`
     (``Q`` is orthonormal, so coordinates keep the size of the deflections).
     """
-    if system.time_invariant and system.load_free:
-        return propagate_exact(system, times, counter=counter, category="solve")
     atol = None
     if scale is not None and min(scale) > 0:
         atol = np.concatenate([np.full(system.n, atol_relative * scale[0]),
                                np.full(system.n, atol_relative * scale[1])])
-    return integrate_adaptive(system, times, method="DOP853", rtol=rtol, atol=atol,
-                              atol_relative=atol_relative, counter=counter, category="solve")
+    return integrate(system, times, rtol, atol_relative, atol=atol, counter=counter,
+                     category="solve")
 
 
 def _check_written(u: np.ndarray, v: np.ndarray, method: str) -> None:
