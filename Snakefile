@@ -5,7 +5,7 @@
 
 from snakemake.utils import min_version, validate
 
-from reducedbasis.config import validate_config
+from reducedbasis_studies.config import validate_config
 
 min_version("9.0")
 

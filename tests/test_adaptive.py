@@ -1,12 +1,14 @@
 import numpy as np
 import pytest
 
-from reducedbasis.adaptive import ResidualIndicator, adaptive_study, residual_indicator, simulate_adaptive
+from reducedbasis.adaptive import ResidualIndicator, residual_indicator, simulate_adaptive
+from reducedbasis_studies.adaptive import adaptive_study
 from reducedbasis.integrators import integrate_adaptive, propagate_exact
 from reducedbasis.metrics import norm_over_time
 from reducedbasis.projection import project
 from reducedbasis.systems import SecondOrderSystem
-from reducedbasis.windows import TimeGrid, simulate_full, simulate_reduced
+from reducedbasis.grid import TimeGrid
+from reducedbasis.windows import simulate_full, simulate_reduced
 
 GRID = TimeGrid(0.005, 200)
 

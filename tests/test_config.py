@@ -9,7 +9,7 @@ import jsonschema
 import pytest
 import yaml
 
-from reducedbasis.config import grid_multiple, validate_config
+from reducedbasis_studies.config import grid_multiple, validate_config
 
 REPO = Path(__file__).resolve().parents[1]
 SCHEMA = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())

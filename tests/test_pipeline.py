@@ -287,6 +287,32 @@ def test_workflow_runs_on_test_config(workflow_copy):
     for name, content in before.items():
         assert (workflow_copy / name).read_bytes() == content, f"{name} changed between runs"
 
+    # Editing one study's module reruns only the rules whose notebooks import it.
+    scaling = workflow_copy / "src/reducedbasis_studies/scaling.py"
+    original = scaling.read_text()
+    scaling.write_text(original + "\n# an edit\n")
+    try:
+        planned = planned_rules(workflow_copy, "config/test.yaml")
+    finally:
+        scaling.write_text(original)
+    assert "scaling" in planned, planned
+    assert not {"spring_mass", "crane", "taylor_coefficients"} & planned, planned
+
+
+def planned_rules(workdir: Path, configfile: str) -> set[str]:
+    """Rules a dry run would run (from the job-stats table of ``snakemake -n``)."""
+    result = run_snakemake(workdir, "-n", "--configfile", configfile)
+    assert result.returncode == 0, result.stdout + result.stderr
+    lines = (result.stdout + result.stderr).splitlines()
+    start = lines.index("Job stats:") + 3  # header, rule, ruler
+    rules = set()
+    for line in lines[start:]:
+        words = line.split()
+        if len(words) != 2 or words[0] == "total":
+            break
+        rules.add(words[0])
+    return rules
+
 
 # One case per kind of check; tests/test_config.py covers every rule quickly.
 BAD_CONFIGS = [

@@ -11,13 +11,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from reducedbasis.plotting import (
-    method_label,
-    method_style,
-    plot_methods,
-    plot_taylor_coefficients,
-)
-from reducedbasis.taylor import taylor_coefficient_table
+from reducedbasis.plotting import method_label, method_style, plot_methods
+from reducedbasis_studies.figures import plot_taylor_coefficients
+from reducedbasis_studies.taylor import taylor_coefficient_table
 
 
 @pytest.fixture(autouse=True)

@@ -23,25 +23,17 @@ from reducedbasis.flops import FlopCounter
 from reducedbasis.genalpha import generalized_alpha, generalized_alpha_parameters
 from reducedbasis.models.crane import Crane, CraneParameters
 from reducedbasis.models.crane_affine import changing_bars, crane_affine_system
-from reducedbasis.plotting import plot_scaling
+from reducedbasis_studies.figures import plot_scaling
 from reducedbasis.projection import orthonormalize, project
-from reducedbasis.scaling import (
-    CraneCase,
-    ScalingSettings,
-    full_run,
-    global_offline,
-    global_online,
-    reference_run,
-    roundoff_floor,
-    scaling_study,
-    settings_from_config,
-    slopes,
-    snapshot_run,
-    solve_ivp_run,
-    tip_error,
+from reducedbasis_studies.scaling import (
+    ScalingSettings, scaling_study, settings_from_config, slopes,
+)
+from reducedbasis_studies.scaling_solvers import (
+    CraneCase, full_run, global_offline, global_online, reference_run, roundoff_floor, snapshot_run, solve_ivp_run, tip_error,
 )
 from reducedbasis.systems import SecondOrderSystem
-from reducedbasis.windows import TimeGrid, simulate_reduced
+from reducedbasis.grid import TimeGrid
+from reducedbasis.windows import simulate_reduced
 
 from test_crane import (
     FIVE,

@@ -2,8 +2,9 @@ import numpy as np
 import pytest
 
 from reducedbasis.metrics import norm_over_time
-from reducedbasis.studies import RunSpec, error_summary, run_study, spring_mass_study, tidy_frame
-from reducedbasis.windows import TimeGrid
+from reducedbasis_studies.runs import RunSpec, error_summary, run_study, tidy_frame
+from reducedbasis_studies.spring_mass import spring_mass_study
+from reducedbasis.grid import TimeGrid
 
 
 @pytest.fixture(scope="module")

@@ -3,13 +3,13 @@ import pandas as pd
 import pytest
 
 from reducedbasis.metrics import norm_over_time
-from reducedbasis.studies import RunSpec, error_summary, run_study
-from reducedbasis.summary import (
-    SUMMARY_COLUMNS, StudySetup, best_methods, measure_runs, median_wall_time, study_setup,
-    summary_markdown, sweep_point,
+from reducedbasis_studies.runs import RunSpec, error_summary, run_study, timed
+from reducedbasis_studies.setups import StudySetup, study_setup
+from reducedbasis_studies.summary import (
+    SUMMARY_COLUMNS, best_methods, measure_runs, summary_markdown, sweep_point,
 )
 from reducedbasis.systems import SecondOrderSystem
-from reducedbasis.windows import TimeGrid
+from reducedbasis.grid import TimeGrid
 
 GRID = TimeGrid(0.005, 120)
 SETTINGS = {"n": 7, "mass": 1.0, "spring": 50.0}
@@ -64,4 +64,4 @@ def test_bad_arguments():
     with pytest.raises(ValueError, match="study"):
         study_setup("bridge", {})
     with pytest.raises(ValueError, match="repeats"):
-        median_wall_time(lambda: None, 0)
+        timed(lambda: None, 0)

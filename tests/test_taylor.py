@@ -10,10 +10,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from reducedbasis.taylor import (
-    lagrange_weights,
-    taylor_coefficient_percent,
-    taylor_coefficient_table,
+from reducedbasis_studies.taylor import (
+    lagrange_weights, taylor_coefficient_percent, taylor_coefficient_table,
 )
 
 

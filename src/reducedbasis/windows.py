@@ -32,6 +32,7 @@ import numpy as np
 from . import flops
 from .bases import BASIS_METHODS, DEFAULT_TOL, BasisSelection
 from .flops import FlopCounter
+from .grid import TimeGrid
 from .integrators import Trajectory, integrate
 from .projection import FORMS, project
 from .systems import SecondOrderSystem
@@ -49,56 +50,6 @@ __all__ = [
 
 SOURCES = ("restart", "reference")
 GLOBAL_METHODS = frozenset({"pod"})  # one basis for the whole run
-
-
-@dataclass(frozen=True)
-class TimeGrid:
-    """Uniform output grid ``t_j = t0 + j * step``, ``j = 0 ... samples``.
-
-    Parameters
-    ----------
-    step : float
-        Sample spacing (s), > 0.
-    samples : int
-        Number of intervals, >= 1 (``samples + 1`` times).
-    t0 : float
-        First time (s).
-    """
-
-    step: float
-    samples: int
-    t0: float = 0.0
-
-    def __post_init__(self) -> None:
-        if not (np.isfinite(self.step) and self.step > 0):
-            raise ValueError(f"step must be a positive number, got {self.step}")
-        if int(self.samples) != self.samples or self.samples < 1:
-            raise ValueError(f"samples must be a positive integer, got {self.samples}")
-        if not np.isfinite(self.t0):
-            raise ValueError(f"t0 must be finite, got {self.t0}")
-
-    @property
-    def times(self) -> np.ndarray:
-        """The ``samples + 1`` grid times (s)."""
-        return self.t0 + self.step * np.arange(int(self.samples) + 1)
-
-    def count(self, duration: float, name: str) -> int:
-        """``duration / step`` as an integer; ``ValueError`` unless whole.
-
-        Examples
-        --------
-        >>> TimeGrid(0.005, 400).count(0.4, "T")
-        80
-        """
-        if not np.isfinite(duration) or duration < 0:
-            raise ValueError(f"{name} must be a non-negative number, got {duration}")
-        ratio = duration / self.step
-        whole = int(round(ratio))
-        if abs(ratio - whole) > 1e-9 * max(1.0, ratio):
-            raise ValueError(
-                f"{name} must be a whole multiple of the grid step {self.step} s, got {duration}"
-            )
-        return whole
 
 
 @dataclass(frozen=True)

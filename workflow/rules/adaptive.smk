@@ -9,7 +9,7 @@ ADAPTIVE_STUDIES = [study for study in ("spring_mass", "crane") if study in conf
 rule adaptive:
     input:
         nb=f"notebooks/{ADAPTIVE_NB}.ipynb",
-        src=PACKAGE_SOURCES,
+        src=notebook_sources(f"notebooks/{ADAPTIVE_NB}.ipynb"),
     output:
         **notebook_outputs(ADAPTIVE_NB),
         tables=expand("results/tables/adaptive_{study}.csv", study=ADAPTIVE_STUDIES),

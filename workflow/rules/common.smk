@@ -1,8 +1,10 @@
-# Helpers shared by the study rules. Included first by the Snakefile.
+# Helpers shared by the study rules. Included first by the Snakefile; rule
+# files hold rules only, their helpers live here.
 #
-# Every study rule follows the same pattern (see taylor.smk, copy it):
-#   input:   the source notebook, plus PACKAGE_SOURCES so that a change to the
-#            package reruns every notebook that imports it;
+# The study rules share one pattern (taylor.smk is the template to copy).
+#   input:   the source notebook, plus notebook_sources(...): the package
+#            modules the notebook imports, directly or through other modules,
+#            so that a change to one study's code reruns only that study;
 #   output:  the executed notebook and its HTML under results/notebooks/, the
 #            data files under results/data/, figures (wrapped in report()) under
 #            results/figures/;
@@ -10,15 +12,85 @@
 #   log:     results/logs/<notebook>.log (papermill and nbconvert output);
 #   shell:   notebook_shell(...) with one papermill parameter option per value.
 
-import shlex
+import ast
+import json
 from pathlib import Path
 
 import yaml
 
-# The package's sources, relative to the working directory (the repository).
-PACKAGE_SOURCES = sorted(
-    str(path) for path in Path("src/reducedbasis").rglob("*.py")
-)
+# Threads of the timing rules: every core given with --cores, so that nothing
+# runs beside them; 1 where no core count is given (--report, --lint, -n).
+ALL_CORES = workflow.resource_settings.cores or 1
+
+# Top-level packages whose modules are tracked as rule inputs (under src/).
+PACKAGES = ("reducedbasis", "reducedbasis_studies")
+
+
+def _module_file(module):
+    """The source file of a module of PACKAGES (``None`` if it is not a module there)."""
+    base = Path("src", *module.split("."))
+    if (base / "__init__.py").is_file():
+        return base / "__init__.py"
+    if base.with_suffix(".py").is_file():
+        return base.with_suffix(".py")
+    return None
+
+
+def _imported_modules(source, module=None):
+    """Absolute names of the PACKAGES modules that Python ``source`` imports.
+
+    ``module`` is the importing module's own name, for relative imports.
+    ``from package import name`` counts ``package.name`` when it is a module.
+    """
+    found = set()
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            candidates = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                package = module.split(".")
+                if _module_file(module).name != "__init__.py":
+                    package = package[:-1]
+                package = package[: len(package) - (node.level - 1)]
+                base = ".".join(package + ([node.module] if node.module else []))
+            else:
+                base = node.module
+            candidates = [base] + [f"{base}.{alias.name}" for alias in node.names]
+        else:
+            continue
+        for name in candidates:
+            parts = name.split(".")
+            if parts[0] not in PACKAGES:
+                continue
+            # importing a.b.c runs a/__init__.py and a/b/__init__.py too
+            found.update(".".join(parts[:k]) for k in range(1, len(parts) + 1))
+    return {name for name in found if _module_file(name) is not None}
+
+
+def _closure(modules):
+    """Source files of ``modules`` and of everything they import, sorted."""
+    seen, queue = set(), list(modules)
+    while queue:
+        name = queue.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        queue.extend(_imported_modules(_module_file(name).read_text(), name) - seen)
+    return sorted(str(_module_file(name)) for name in seen)
+
+
+def notebook_sources(notebook):
+    """Package sources a notebook's code cells import (directly or not)."""
+    cells = json.loads(Path(notebook).read_text())["cells"]
+    code = "\n".join(
+        "".join(cell["source"]) for cell in cells if cell["cell_type"] == "code"
+    )
+    return _closure(_imported_modules(code))
+
+
+def script_sources(script):
+    """Package sources a Python script imports (directly or not)."""
+    return _closure(_imported_modules(Path(script).read_text()))
 
 
 def notebook_outputs(name):
@@ -42,6 +114,24 @@ def yaml_param(name, value):
     return yaml.safe_dump({name: value}, default_flow_style=True, width=10**6).strip()
 
 
+def paper_figures(stem, sizes, offset, extension):
+    """Paths of the paper's numbered figures: ``fig{m + offset:02d}_{stem}_m{m}.{extension}``.
+
+    The paper numbers Figs. 4-8 for the chain's m = 2-6 (offset 2) and
+    Figs. 11-14 for the crane's m = 4-7 (offset 7).
+    """
+    return [f"results/figures/fig{m + offset:02d}_{stem}_m{m}.{extension}" for m in sizes]
+
+
+def study_settings(config, study, with_summary=False):
+    """The config sections a script needs, as one JSON argument."""
+    settings = {"grid": config["grid"], "study": config[study]}
+    if with_summary:
+        settings["summary"] = config["summary"]
+        settings["adaptive"] = config["adaptive"]
+    return json.dumps(settings, sort_keys=True)
+
+
 def notebook_shell(*parameter_options):
     """Shell command: run `{input.nb}` with papermill, then render it to HTML.
 
@@ -56,10 +146,10 @@ def notebook_shell(*parameter_options):
         "export OMP_NUM_THREADS={threads} OPENBLAS_NUM_THREADS={threads}"
         " MKL_NUM_THREADS={threads}; "
     )
+    options = " ".join(parameter_options)
     papermill = (
         "papermill {input.nb:q} {output.nb:q} -k python3 --no-progress-bar --log-output "
-        + " ".join(parameter_options)
-        + " > {log:q} 2>&1"
+        f"{options} > {{log:q}} 2>&1"
     )
     nbconvert = "jupyter nbconvert --to html {output.nb:q} >> {log:q} 2>&1"
-    return threads + papermill + " && " + nbconvert
+    return f"{threads}{papermill} && {nbconvert}"

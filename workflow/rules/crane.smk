@@ -10,31 +10,20 @@ CRANE_TABLES = ["errors", "jumps", "forms", "cost", "tolerance", "integration", 
 CRANE_EXTRA_FIGURES = ["lab_forces", "truss", "frames", "jumps"]
 
 
-def crane_figures(extension):
-    """Figure paths, fig11 for m = 4 (the paper numbers Figs. 11-14 for m = 4-7)."""
-    return expand(
-        "results/figures/fig{number:02d}_crane_m{m}.{ext}",
-        zip,
-        number=[m + 7 for m in CRANE["m"]],
-        m=CRANE["m"],
-        ext=[extension] * len(CRANE["m"]),
-    )
-
-
 rule crane:
     input:
         nb=f"notebooks/{CRANE_NB}.ipynb",
-        src=PACKAGE_SOURCES,
+        src=notebook_sources(f"notebooks/{CRANE_NB}.ipynb"),
     output:
         **notebook_outputs(CRANE_NB),
         csv="results/data/crane.csv",
         **{f"table_{name}": f"results/tables/crane_{name}.csv" for name in CRANE_TABLES},
         figs=report(
-            crane_figures("png"),
+            paper_figures("crane", CRANE["m"], 7, "png"),
             caption="../report/crane.rst",
             category="Crane (Figs. 11-14)",
         ),
-        pdfs=crane_figures("pdf"),
+        pdfs=paper_figures("crane", CRANE["m"], 7, "pdf"),
         fig_lab_forces=report(
             "results/figures/crane_lab_forces.png",
             caption="../report/crane_lab_forces.rst",

@@ -1,11 +1,11 @@
 # Large cranes (issue 6): how the unreduced and the reduced solvers scale with
 # the crane size n = 4N, on the family CraneParameters.scaled(N). One notebook
 # times every solver on every size: the wall times are the result, so the job
-# runs alone (threads: workflow.cores) with one BLAS thread (OMP_NUM_THREADS=1).
+# runs alone (threads: ALL_CORES) with one BLAS thread (OMP_NUM_THREADS=1).
 # The whole sweep of config/config.yaml (N up to 1000) takes 3-4 minutes on
 # the 2-core development machine; config/test.yaml runs N = 2, 3 only.
 
-from reducedbasis.scaling import settings_from_config
+from reducedbasis_studies.scaling import settings_from_config
 
 SCALING_NB = "05_scaling"
 SCALING = config["scaling"]
@@ -15,7 +15,7 @@ settings_from_config(config)  # cross-field checks (steps divide grid.step, ...)
 rule scaling:
     input:
         nb=f"notebooks/{SCALING_NB}.ipynb",
-        src=PACKAGE_SOURCES,
+        src=notebook_sources(f"notebooks/{SCALING_NB}.ipynb"),
     output:
         **notebook_outputs(SCALING_NB),
         csv="results/tables/scaling.csv",
@@ -35,7 +35,7 @@ rule scaling:
         ),
     log:
         log_path(SCALING_NB),
-    threads: workflow.cores  # alone on the machine: the wall times are measured here
+    threads: ALL_CORES  # alone on the machine: the wall times are measured here
     shell:
         # One BLAS thread whatever the job's threads (notebook_shell exports {threads}).
         notebook_shell(

@@ -6,31 +6,20 @@ SPRING_NB = "02_spring_mass"
 SPRING = config["spring_mass"]
 
 
-def spring_mass_figures(extension):
-    """Figure paths, fig04 for m = 2 (the paper numbers Figs. 4-8 for m = 2-6)."""
-    return expand(
-        "results/figures/fig{number:02d}_spring_mass_m{m}.{ext}",
-        zip,
-        number=[m + 2 for m in SPRING["m"]],
-        m=SPRING["m"],
-        ext=[extension] * len(SPRING["m"]),
-    )
-
-
 rule spring_mass:
     input:
         nb=f"notebooks/{SPRING_NB}.ipynb",
-        src=PACKAGE_SOURCES,
+        src=notebook_sources(f"notebooks/{SPRING_NB}.ipynb"),
     output:
         **notebook_outputs(SPRING_NB),
         csv="results/data/spring_mass.csv",
         errors="results/tables/spring_mass_errors.csv",
         figs=report(
-            spring_mass_figures("png"),
+            paper_figures("spring_mass", SPRING["m"], 2, "png"),
             caption="../report/spring_mass.rst",
             category="Spring-mass chain (Figs. 4-8)",
         ),
-        pdfs=spring_mass_figures("pdf"),
+        pdfs=paper_figures("spring_mass", SPRING["m"], 2, "pdf"),
     params:
         n=SPRING["n"],
         mass=SPRING["mass"],

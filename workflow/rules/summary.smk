@@ -8,20 +8,9 @@
 #   summary       the notebook: summary.csv/.md, the error-versus-cost figure
 #                 and the sweep heat maps
 
-import json
-
 SUMMARY_NB = "04_summary"
 SUMMARY_STUDIES = [study for study in ("spring_mass", "crane") if study in config]
 SWEEP = config["sweep"]
-
-
-def study_settings(study, with_summary=False):
-    """The config sections a script needs, as one JSON argument."""
-    settings = {"grid": config["grid"], "study": config[study]}
-    if with_summary:
-        settings["summary"] = config["summary"]
-        settings["adaptive"] = config["adaptive"]
-    return json.dumps(settings, sort_keys=True)
 
 
 SWEEP_FILES = expand(
@@ -33,14 +22,14 @@ SWEEP_FILES = expand(
 rule summary_runs:
     input:
         script="workflow/scripts/summary_runs.py",
-        src=PACKAGE_SOURCES,
+        src=script_sources("workflow/scripts/summary_runs.py"),
     output:
         csv="results/tables/summary_runs_{study}.csv",
     params:
-        settings=lambda wildcards: study_settings(wildcards.study, with_summary=True),
+        settings=lambda wildcards: study_settings(config, wildcards.study, with_summary=True),
     log:
         "results/logs/summary_runs_{study}.log",
-    threads: workflow.cores  # alone on the machine: the wall times are measured here
+    threads: ALL_CORES  # alone on the machine: the wall times are measured here
     shell:
         "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 "
         "python {input.script:q} {wildcards.study} {params.settings:q} {output.csv:q} > {log:q} 2>&1"
@@ -49,14 +38,14 @@ rule summary_runs:
 rule sweep_point:
     input:
         script="workflow/scripts/sweep_point.py",
-        src=PACKAGE_SOURCES,
+        src=script_sources("workflow/scripts/sweep_point.py"),
     output:
         csv="results/sweeps/{study}/T{T}_dt{dt}.csv",
     wildcard_constraints:
         T=r"[0-9.eE+-]+",
         dt=r"[0-9.eE+-]+",
     params:
-        settings=lambda wildcards: study_settings(wildcards.study),
+        settings=lambda wildcards: study_settings(config, wildcards.study),
         m=lambda wildcards: SWEEP["m"][wildcards.study],
     log:
         "results/logs/sweeps/{study}_T{T}_dt{dt}.log",
@@ -69,7 +58,7 @@ rule sweep_point:
 rule summary:
     input:
         nb=f"notebooks/{SUMMARY_NB}.ipynb",
-        src=PACKAGE_SOURCES,
+        src=notebook_sources(f"notebooks/{SUMMARY_NB}.ipynb"),
         runs=expand("results/tables/summary_runs_{study}.csv", study=SUMMARY_STUDIES),
         data=[f"results/data/{study}.csv" for study in SUMMARY_STUDIES],
         sweeps=SWEEP_FILES,

@@ -8,7 +8,7 @@ TAYLOR_NB = "01_taylor_coefficients"
 rule taylor_coefficients:
     input:
         nb=f"notebooks/{TAYLOR_NB}.ipynb",
-        src=PACKAGE_SOURCES,
+        src=notebook_sources(f"notebooks/{TAYLOR_NB}.ipynb"),
     output:
         **notebook_outputs(TAYLOR_NB),
         csv="results/data/taylor_coefficients.csv",

@@ -12,9 +12,10 @@ import json
 import sys
 
 from reducedbasis.io import write_csv
-from reducedbasis.studies import RunSpec
-from reducedbasis.summary import measure_runs, study_setup
-from reducedbasis.windows import TimeGrid
+from reducedbasis_studies.runs import RunSpec
+from reducedbasis_studies.setups import study_setup
+from reducedbasis_studies.summary import measure_runs
+from reducedbasis.grid import TimeGrid
 
 study, settings_json, out_csv = sys.argv[1:4]
 settings = json.loads(settings_json)

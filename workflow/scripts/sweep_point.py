@@ -10,8 +10,9 @@ import json
 import sys
 
 from reducedbasis.io import write_csv
-from reducedbasis.summary import study_setup, sweep_point
-from reducedbasis.windows import TimeGrid
+from reducedbasis_studies.setups import study_setup
+from reducedbasis_studies.summary import sweep_point
+from reducedbasis.grid import TimeGrid
 
 study, settings_json, m, period, spacing, out_csv = sys.argv[1:7]
 settings = json.loads(settings_json)

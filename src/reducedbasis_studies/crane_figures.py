@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .models.crane import Crane
-from .plotting import mark_updates, method_style, new_figure, paper_style
+from reducedbasis.models.crane import Crane
+from reducedbasis.plotting import mark_updates, method_style, new_figure, paper_style
 
 __all__ = [
     "REDUCED_STYLE",

@@ -10,31 +10,25 @@ failure (rank deficiency, blow-up) as a status instead of dropping it.
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
 
-from .adaptive import simulate_adaptive
-from .bases import BasisRankError
-from .flops import FlopCounter
-from .metrics import err_max, err_rms, norm_over_time, traj_err_rel
-from .crane_study import REDUCED_RTOL, crane_parameters, crane_run_options
-from .models.crane import Crane
-from .models.spring_mass import spring_mass_system
-from .studies import RunSpec
-from .systems import SecondOrderSystem
-from .windows import TimeGrid, simulate_full, simulate_reduced
+from reducedbasis.adaptive import simulate_adaptive
+from reducedbasis.bases import BasisRankError
+from reducedbasis.flops import FlopCounter
+from reducedbasis.grid import TimeGrid
+from reducedbasis.metrics import err_max
+from reducedbasis.windows import simulate_full
+
+from .runs import RunSpec, error_row, run_reduced, timed
+from .setups import StudySetup
 
 __all__ = [
     "ADAPTIVE_SUFFIX",
     "KEY_COLUMNS",
     "SUMMARY_COLUMNS",
-    "StudySetup",
-    "study_setup",
-    "median_wall_time",
     "measure_runs",
     "best_methods",
     "summary_markdown",
@@ -52,62 +46,6 @@ ADAPTIVE_SUFFIX = "_adaptive"
 SWEEP_COLUMNS = ["study", "method", "m", "T", "dt", "status", "err_max", "total_flops", "detail"]
 #: A run whose plotted quantity exceeds this multiple of the unreduced peak is "unstable".
 BLOW_UP_FACTOR = 10.0
-
-
-@dataclass(frozen=True)
-class StudySetup:
-    """What a study's runs need: the unreduced system and the plotted quantity.
-
-    Attributes
-    ----------
-    study : str
-    system : SecondOrderSystem
-    quantity : callable
-        ``(n, n_t)`` deflections -> ``(n_t,)`` plotted quantity (``||u||``
-        for the spring-mass chain, the tip displacement for the crane).
-    options : mapping
-        Tolerances passed to every reduced run (``simulate_reduced``,
-        ``simulate_adaptive``); the crane's are those of its data file
-        (:func:`~reducedbasis.crane_study.crane_run_options`).
-    """
-
-    study: str
-    system: SecondOrderSystem
-    quantity: Callable[[np.ndarray], np.ndarray]
-    options: Mapping[str, float] = field(default_factory=dict)
-
-
-def study_setup(study: str, settings: Mapping) -> StudySetup:
-    """The system and plotted quantity of ``study`` from its config section.
-
-    Parameters
-    ----------
-    study : {"spring_mass", "crane"}
-    settings : mapping
-        The study's config section (``n``, ``mass``, ``spring`` for the
-        chain; ``n_sections`` (2 if absent) and the reduced-integration
-        ``rtol`` for the crane).
-    """
-    if study == "spring_mass":
-        system = spring_mass_system(settings["n"], settings["mass"], settings["spring"])
-        return StudySetup(study, system, norm_over_time)
-    if study == "crane":
-        crane = Crane(crane_parameters(int(settings.get("n_sections", 2))))
-        return StudySetup(study, crane.system(), crane.tip_displacement,
-                          crane_run_options(float(settings.get("rtol", REDUCED_RTOL))))
-    raise ValueError(f"study must be 'spring_mass' or 'crane', got {study!r}")
-
-
-def median_wall_time(call: Callable[[], object], repeats: int) -> tuple[float, object]:
-    """Median wall time (s) of ``repeats`` calls, and the last call's result."""
-    if int(repeats) != repeats or repeats < 1:
-        raise ValueError(f"repeats must be a positive integer, got {repeats}")
-    times, result = [], None
-    for _ in range(int(repeats)):
-        start = time.perf_counter()
-        result = call()
-        times.append(time.perf_counter() - start)
-    return float(np.median(times)), result
 
 
 def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
@@ -141,37 +79,24 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
     counter = FlopCounter()
     simulate_full(setup.system, grid, counter=counter)
     full_flops = counter["full"]
-    wall_full, full = median_wall_time(lambda: simulate_full(setup.system, grid), repeats)
+    full, wall_full, _ = timed(lambda: simulate_full(setup.system, grid), repeats)
     full_quantity = setup.quantity(full.u)
 
-    def row(spec: RunSpec, method: str, period: float, wall: float, reduced, tolerance: float):
-        reduced_quantity = setup.quantity(reduced.u)
-        return {
-            "study": setup.study, "method": method, "form": spec.form, "m": spec.m,
-            "T": period, "dt": spec.dt, "b": reduced.backtrack, "source": reduced.source,
-            "err_max": err_max(reduced_quantity, full_quantity),
-            "err_rms": err_rms(reduced_quantity, full_quantity),
-            "traj_err_rel": traj_err_rel(reduced.u, full.u),
-            "basis_flops": reduced.basis_flops, "solve_flops": reduced.solve_flops,
-            "full_flops": full_flops, "wall_s": wall, "wall_s_full": wall_full,
-            "updates": len(reduced.windows) - 1, "tolerance": tolerance,
-        }
+    def row(spec: RunSpec, reduced, wall: float, tolerance: float, adaptive_run: bool = False):
+        keys = {"method": spec.method + ADAPTIVE_SUFFIX, "T": float(adaptive["t_min"])} if adaptive_run else {}
+        return {**error_row(setup.study, spec, reduced, full, full_flops, setup.quantity, full_quantity,
+                            **keys),
+                "wall_s": wall, "wall_s_full": wall_full, "updates": len(reduced.windows) - 1,
+                "tolerance": tolerance}
 
     rows = []
     for spec in specs:
-        options = {"snapshot_matrix": full.u} if spec.method == "pod" else None
-
-        def run(spec=spec, options=options):
-            return simulate_reduced(
-                setup.system, spec.method, spec.m, grid, T=spec.T, dt=spec.dt, form=spec.form,
-                backtrack=spec.backtrack, source=spec.source,
-                reference=full if spec.source == "reference" else None, basis_options=options,
-                **setup.options,
-            )
-
-        wall, reduced = median_wall_time(run, repeats)
-        rows.append(row(spec, spec.method, spec.T, wall, reduced, np.nan))
+        reduced, wall, _ = timed(lambda spec=spec: run_reduced(setup.system, grid, spec, full,
+                                                               **setup.options), repeats)
+        rows.append(row(spec, reduced, wall, np.nan))
         if adaptive is not None:
+            options = {"snapshot_matrix": full.u} if spec.method == "pod" else None
+
             def run_adaptive(spec=spec, options=options):
                 return simulate_adaptive(
                     setup.system, spec.method, spec.m, grid, tolerance=adaptive["tolerance"],
@@ -179,9 +104,8 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
                     form=spec.form, basis_options=options, **setup.options,
                 ).run
 
-            wall, reduced = median_wall_time(run_adaptive, repeats)
-            rows.append(row(spec, spec.method + ADAPTIVE_SUFFIX, float(adaptive["t_min"]), wall,
-                            reduced, float(adaptive["tolerance"])))
+            reduced, wall, _ = timed(run_adaptive, repeats)
+            rows.append(row(spec, reduced, wall, float(adaptive["tolerance"]), adaptive_run=True))
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
 
 
@@ -284,7 +208,7 @@ def sweep_point(setup: StudySetup, grid: TimeGrid, method: str, m: int, T: float
     row = {"study": setup.study, "method": method, "m": int(m), "T": float(T), "dt": float(dt),
            "status": "ok", "err_max": np.nan, "total_flops": np.nan, "detail": ""}
     try:
-        run = simulate_reduced(setup.system, method, m, grid, T=T, dt=dt, **setup.options)
+        run = run_reduced(setup.system, grid, RunSpec(method, int(m), T=T, dt=dt), full, **setup.options)
     except BasisRankError as error:
         row.update(status="rank_deficient", detail=str(error))
     except (FloatingPointError, RuntimeError) as error:

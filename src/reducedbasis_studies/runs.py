@@ -1,33 +1,39 @@
 """Studies: one unreduced run and a set of reduced runs on the same grid.
 
-A study is what a notebook of the pipeline calls: :func:`run_study` makes the
-runs, :func:`tidy_frame` turns them into the long tables of ``outputs.md``
-(``method, m, t, <quantities>``), :func:`error_summary` into one row of
-errors and costs per run. :func:`spring_mass_study` is the paper's Study 1.
+The run machinery every study shares: :class:`RunSpec` (the key columns of
+one reduced run), :func:`run_reduced` (a specification becomes a run),
+:func:`error_row` (a run becomes an error-and-cost row), :func:`timed`
+(median wall times); :func:`run_study` makes the unreduced run and a set of
+reduced runs on one grid, :func:`tidy_frame` turns them into the long data
+tables (``method, m, t, <quantities>``) and :func:`error_summary` into one
+row per run.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
-from .flops import FlopCounter
-from .integrators import Trajectory
-from .metrics import err_max, err_rms, norm_over_time, traj_err_rel
-from .models.spring_mass import spring_mass_system
-from .systems import SecondOrderSystem
-from .windows import ReducedRun, TimeGrid, simulate_full, simulate_reduced
+from reducedbasis.flops import FlopCounter
+from reducedbasis.grid import TimeGrid
+from reducedbasis.integrators import Trajectory
+from reducedbasis.metrics import err_max, err_rms, traj_err_rel
+from reducedbasis.systems import SecondOrderSystem
+from reducedbasis.windows import ReducedRun, simulate_full, simulate_reduced
 
 __all__ = [
     "RunSpec",
     "StudyResult",
+    "run_reduced",
     "run_study",
+    "error_row",
+    "timed",
     "tidy_frame",
     "error_summary",
-    "spring_mass_study",
     "METHOD_ORDER",
     "TIME_DECIMALS",
 ]
@@ -108,27 +114,95 @@ class StudyResult:
         raise KeyError(f"no run with method={method!r}, m={m}, {settings}")
 
 
+def run_reduced(system: SecondOrderSystem, grid: TimeGrid, spec: RunSpec, full: Trajectory,
+                **options) -> ReducedRun:
+    """The reduced run of ``spec``: the one place a run specification becomes a run.
+
+    ``full`` (the unreduced run on ``grid``) is the snapshot matrix of
+    ``pod`` (an a-posteriori basis) and the reference of
+    ``source="reference"`` runs. ``options`` go to
+    :func:`~reducedbasis.windows.simulate_reduced` (tolerances, integrators).
+    """
+    basis_options = {"snapshot_matrix": full.u} if spec.method == "pod" else None
+    return simulate_reduced(
+        system, spec.method, spec.m, grid, T=spec.T, dt=spec.dt, form=spec.form,
+        backtrack=spec.backtrack, source=spec.source,
+        reference=full if spec.source == "reference" else None,
+        basis_options=basis_options, **options,
+    )
+
+
 def run_study(study: str, system: SecondOrderSystem, grid: TimeGrid,
               specs: Sequence[RunSpec], **options) -> StudyResult:
-    """Run the unreduced system and every reduced run of ``specs``.
+    """Run the unreduced system and every reduced run of ``specs`` (:func:`run_reduced`).
 
-    The unreduced run is the reference for ``source="reference"`` snapshots
-    and the snapshot matrix of ``pod`` (an a-posteriori basis).
     ``options`` go to :func:`~reducedbasis.windows.simulate_reduced`.
     """
     counter = FlopCounter()
     full = simulate_full(system, grid, counter=counter)
-    runs = []
-    for spec in specs:
-        basis_options = {"snapshot_matrix": full.u} if spec.method == "pod" else None
-        run = simulate_reduced(
-            system, spec.method, spec.m, grid, T=spec.T, dt=spec.dt, form=spec.form,
-            backtrack=spec.backtrack, source=spec.source,
-            reference=full if spec.source == "reference" else None,
-            basis_options=basis_options, **options,
-        )
-        runs.append((spec, run))
-    return StudyResult(study, system, grid, full, counter["full"], tuple(runs))
+    runs = tuple((spec, run_reduced(system, grid, spec, full, **options)) for spec in specs)
+    return StudyResult(study, system, grid, full, counter["full"], runs)
+
+
+def error_row(study: str, spec: RunSpec, run: ReducedRun, full: Trajectory, full_flops: float,
+              quantity: Quantity, full_quantity: np.ndarray | None = None, *,
+              method: str | None = None, T: float | None = None) -> dict:
+    """The key, error and cost columns of one reduced run (the summary table's).
+
+    Parameters
+    ----------
+    study : str
+    spec : RunSpec
+        The run's settings (the key columns).
+    run : ReducedRun
+    full : Trajectory
+        The unreduced run on the same grid, and ``full_flops`` its cost.
+    quantity : callable
+        ``(n, n_t)`` deflections -> ``(n_t,)`` plotted quantity;
+        ``full_quantity`` its values for ``full`` when already computed.
+    method, T : optional
+        Key values that differ from ``spec``'s (adaptive schedules).
+
+    Returns
+    -------
+    dict
+        ``study, method, form, m, T, dt, b, source, err_max, err_rms,
+        traj_err_rel, basis_flops, solve_flops, full_flops``.
+    """
+    if full_quantity is None:
+        full_quantity = quantity(full.u)
+    reduced_quantity = quantity(run.u)
+    return {
+        "study": study,
+        "method": spec.method if method is None else method,
+        "form": spec.form,
+        "m": spec.m,
+        "T": spec.T if T is None else T,
+        "dt": spec.dt if spec.dt is not None else np.nan,
+        "b": spec.backtrack,
+        "source": spec.source,
+        "err_max": err_max(reduced_quantity, full_quantity),
+        "err_rms": err_rms(reduced_quantity, full_quantity),
+        "traj_err_rel": traj_err_rel(run.u, full.u),
+        "basis_flops": run.basis_flops,
+        "solve_flops": run.solve_flops,
+        "full_flops": full_flops,
+    }
+
+
+def timed(call: Callable[[], object], repeats: int) -> tuple[object, float, list[float]]:
+    """Call ``call`` ``repeats`` times: the last result, the median wall time (s), all times.
+
+    The one timing helper of the studies (medians, as noisy machines need).
+    """
+    if isinstance(repeats, bool) or int(repeats) != repeats or repeats < 1:
+        raise ValueError(f"repeats must be a positive integer, got {repeats}")
+    walls, result = [], None
+    for _ in range(int(repeats)):
+        start = time.perf_counter()
+        result = call()
+        walls.append(time.perf_counter() - start)
+    return result, float(np.median(walls)), walls
 
 
 def _method_rank(method: str) -> int:
@@ -169,69 +243,5 @@ def error_summary(result: StudyResult, quantity: Quantity) -> pd.DataFrame:
     traj_err_rel, basis_flops, solve_flops, full_flops`` (``outputs.md``).
     """
     full_quantity = quantity(result.full.u)
-    rows = []
-    for spec, run in result.runs:
-        reduced_quantity = quantity(run.u)
-        rows.append({
-            "study": result.study,
-            "method": spec.method,
-            "form": spec.form,
-            "m": spec.m,
-            "T": spec.T,
-            "dt": spec.dt if spec.dt is not None else np.nan,
-            "b": spec.backtrack,
-            "source": spec.source,
-            "err_max": err_max(reduced_quantity, full_quantity),
-            "err_rms": err_rms(reduced_quantity, full_quantity),
-            "traj_err_rel": traj_err_rel(run.u, result.full.u),
-            "basis_flops": run.basis_flops,
-            "solve_flops": run.solve_flops,
-            "full_flops": result.full_flops,
-        })
-    return pd.DataFrame(rows)
-
-
-def spring_mass_study(
-    methods: Sequence[str] = ("path_derivatives", "snapshots"),
-    sizes: Sequence[int] = (2, 3, 4, 5, 6),
-    T: float = 0.4,
-    dt: float = 0.005,
-    form: str = "standard",
-    backtrack: float = 0.0,
-    n: int = 7,
-    mass: float = 1.0,
-    spring: float = 50.0,
-    grid: TimeGrid = TimeGrid(0.005, 400),
-    sources: Sequence[str] = ("restart",),
-) -> StudyResult:
-    """The paper's Study 1 (Figs. 4-8): the chain in free vibration from ``e1, e3``.
-
-    Parameters
-    ----------
-    methods : sequence of str
-        Basis methods, each run for every ``m`` of ``sizes``.
-    sizes : sequence of int
-        Basis sizes ``m``.
-    T, dt, form, backtrack :
-        Update interval (s), snapshot spacing (s), Galerkin form, backtrack (s).
-    n, mass, spring :
-        Chain size, masses (kg), spring stiffness (N/m).
-    grid : TimeGrid
-        Output grid (the paper's: 0.005 s, 0 to 2 s).
-    sources : sequence of str
-        Snapshot sources to run (``"restart"``, ``"reference"``); other
-        methods always run with ``"restart"``.
-
-    Examples
-    --------
-    >>> result = spring_mass_study(methods=["snapshots"], sizes=[3])
-    >>> frame = tidy_frame(result, {"norm_u": norm_over_time})
-    >>> list(frame.columns), len(frame)
-    (['method', 'm', 't', 'norm_u'], 802)
-    """
-    system = spring_mass_system(n, mass, spring)
-    specs = [RunSpec(method, int(m), T=T, dt=dt, form=form, backtrack=backtrack, source=source)
-             for method in methods
-             for source in (sources if method == "snapshots" else ("restart",))
-             for m in sizes]
-    return run_study("spring_mass", system, grid, specs)
+    return pd.DataFrame([error_row(result.study, spec, run, result.full, result.full_flops, quantity,
+                                   full_quantity) for spec, run in result.runs])

@@ -17,12 +17,9 @@ import numbers
 from collections.abc import Mapping
 from typing import Any
 
+from reducedbasis.grid import whole_multiple
+
 __all__ = ["grid_multiple", "validate_config"]
-
-#: Relative tolerance for "whole multiple of the grid step" (0.4/0.005 is
-#: 80.00000000000001 in floating point).
-MULTIPLE_RTOL = 1e-9
-
 
 def _fail(key: str, value: object, reason: str) -> None:
     raise ValueError(f"config key {key} = {value!r}: {reason}")
@@ -53,40 +50,20 @@ def _positive(key: str, value: object, *, allow_zero: bool = False) -> float:
 
 
 def grid_multiple(value: float, step: float, key: str = "value") -> int:
-    """Number of grid steps in ``value``; it must be a whole multiple of ``step``.
-
-    Parameters
-    ----------
-    value : float
-        A duration, s (``>= 0``).
-    step : float
-        The output grid step, s (``> 0``).
-    key : str
-        Name used in the error message.
-
-    Returns
-    -------
-    int
-        ``round(value / step)``.
-
-    Raises
-    ------
-    ValueError
-        Naming ``key`` and the value if ``value / step`` is not an integer
-        within a relative tolerance of 1e-9.
+    """Number of grid steps in ``value``: :func:`reducedbasis.grid.whole_multiple`
+    with the message naming the config ``key``.
 
     Examples
     --------
     >>> grid_multiple(0.4, 0.005, "spring_mass.T")
     80
     """
-    value_f = _positive(key, value, allow_zero=True)
-    step_f = _positive("grid.step", step)
-    ratio = value_f / step_f
-    count = round(ratio)
-    if abs(ratio - count) > MULTIPLE_RTOL * max(1.0, abs(ratio)):
-        _fail(key, value, f"must be a whole multiple of grid.step = {step!r} (ratio {ratio!r})")
-    return int(count)
+    _positive(key, value, allow_zero=True)
+    _positive("grid.step", step)
+    try:
+        return whole_multiple(value, step, key, step_name="grid.step")
+    except ValueError as error:
+        raise ValueError(f"config key {error}") from None
 
 
 def validate_config(config: Mapping[str, Any]) -> None:
@@ -181,7 +158,7 @@ def _validate_studies_of(config: Mapping[str, Any], name: str, step: float) -> N
     section = _section(config, name)
     for study, m in (section.get("m") or {}).items():
         if study not in config:
-            _fail(f"{name}.m.{study}", m, f"names a study that is not configured")
+            _fail(f"{name}.m.{study}", m, "names a study that is not configured")
         _integer(f"{name}.m.{study}", m, 1)
         if m > _study_size(config, study):
             _fail(f"{name}.m.{study}", m, f"exceeds the size of {study}, {_study_size(config, study)}")

@@ -1,0 +1,73 @@
+"""Residual-triggered updates against fixed update intervals (notebook 06)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from reducedbasis.adaptive import simulate_adaptive
+from reducedbasis.grid import TimeGrid
+from reducedbasis.metrics import err_max, norm_over_time
+from reducedbasis.systems import SecondOrderSystem
+from reducedbasis.windows import simulate_full, simulate_reduced
+
+__all__ = ["adaptive_study"]
+
+
+def adaptive_study(system: SecondOrderSystem, quantity, grid: TimeGrid, method: str, m: int,
+                   tolerance: float, t_min: float, t_check: float, tolerances, periods,
+                   dt: float | None = None, form: str = "standard"):
+    """Adaptive schedules over ``tolerances`` against fixed schedules over ``periods``.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+    quantity : callable
+        ``(n, n_t)`` deflections -> ``(n_t,)`` plotted quantity.
+    grid : TimeGrid
+    method, m, dt, form :
+        Basis method, size, snapshot spacing (s) and Galerkin form.
+    tolerance, t_min, t_check : float
+        The documented adaptive settings (one run, whose traces are returned).
+    tolerances : sequence of float
+        Tolerances of the adaptive scan (``t_min``, ``t_check`` as above).
+    periods : sequence of float
+        Update intervals ``T`` (s) of the fixed schedules.
+
+    Returns
+    -------
+    table : pandas.DataFrame
+        One row per run: ``schedule`` (``fixed``/``adaptive``/``chosen``),
+        ``T``, ``tolerance``, ``updates``, ``err_max``, ``total_flops``.
+    traces : pandas.DataFrame
+        For the chosen run: ``t``, ``error`` (``||u_red - u_full|| / max ||u_full||``)
+        at every sample, ``indicator`` where it was checked (empty elsewhere),
+        ``updated`` (1 at the updates).
+    """
+    full = simulate_full(system, grid)
+    reference = quantity(full.u)
+    rows = []
+    for period in periods:
+        run = simulate_reduced(system, method, m, grid, T=period, dt=dt, form=form)
+        rows.append({"schedule": "fixed", "T": float(period), "tolerance": np.nan,
+                     "updates": len(run.windows) - 1, "err_max": err_max(quantity(run.u), reference),
+                     "total_flops": run.total_flops})
+    chosen = None
+    for value in sorted(set(map(float, tolerances)) | {float(tolerance)}):
+        result = simulate_adaptive(system, method, m, grid, tolerance=value, t_min=t_min,
+                                   t_check=t_check, dt=dt, form=form)
+        is_chosen = value == float(tolerance)
+        if is_chosen:
+            chosen = result
+        rows.append({"schedule": "chosen" if is_chosen else "adaptive", "T": float(t_min),
+                     "tolerance": value, "updates": result.updates,
+                     "err_max": err_max(quantity(result.run.u), reference),
+                     "total_flops": result.run.total_flops})
+    error = norm_over_time(chosen.run.u - full.u) / np.max(norm_over_time(full.u))
+    indicator = np.full(grid.times.size, np.nan)
+    indicator[np.searchsorted(grid.times, chosen.indicator_times - 1e-12 * grid.step)] = chosen.indicator
+    update = np.isin(np.arange(grid.times.size),
+                     np.searchsorted(grid.times, np.array(chosen.update_times) - 1e-12 * grid.step))
+    traces = pd.DataFrame({"t": np.round(grid.times, 10), "error": error, "indicator": indicator,
+                           "updated": update.astype(np.int64)})
+    return pd.DataFrame(rows), traces
