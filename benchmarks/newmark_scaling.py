@@ -17,7 +17,7 @@ import time
 import numpy as np
 import pandas as pd
 
-from reducedbasis.integrators import newmark
+from reducedbasis.fixed_step import newmark
 from reducedbasis.io import write_csv
 from reducedbasis.models.spring_mass import spring_mass_system
 from reducedbasis.systems import SecondOrderSystem

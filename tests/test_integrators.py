@@ -4,7 +4,8 @@ import scipy.sparse as sp
 from hypothesis import given, settings
 
 from reducedbasis.flops import FlopCounter
-from reducedbasis.integrators import integrate_adaptive, newmark, propagate_exact
+from reducedbasis.fixed_step import newmark
+from reducedbasis.integrators import integrate_adaptive, propagate_exact
 from reducedbasis.systems import SecondOrderSystem
 
 from strategies import small_systems

@@ -20,7 +20,7 @@ from scipy.integrate import solve_ivp
 
 from reducedbasis.affine import ActiveSetSolver, WoodburySolver
 from reducedbasis.flops import FlopCounter
-from reducedbasis.genalpha import generalized_alpha, generalized_alpha_parameters
+from reducedbasis.fixed_step import generalized_alpha, generalized_alpha_parameters
 from reducedbasis.models.crane import Crane, CraneParameters
 from reducedbasis.models.crane_affine import changing_bars, crane_affine_system
 from reducedbasis_studies.figures import plot_scaling

@@ -32,11 +32,9 @@ from . import flops
 from .bases import DEFAULT_TOL
 from .flops import FlopCounter
 from .integrators import Trajectory, march, relative_atol
-from .projection import ReducedModel, project
+from .projection import ReducedModel
 from .systems import SecondOrderSystem
-from .windows import (
-    ReducedRun, TimeGrid, WindowRecord, _check_common, _check_written, basis_builder,
-)
+from .windows import ReducedRun, TimeGrid, basis_builder, check_run_arguments, run_windows
 
 __all__ = ["ResidualIndicator", "residual_indicator", "simulate_adaptive", "AdaptiveRun",
 ]
@@ -253,7 +251,7 @@ def simulate_adaptive(
     >>> result.updates
     0
     """
-    _check_common(system, method, m, grid, form, "restart", dt, None)
+    check_run_arguments(system, method, m, grid, form, "restart", dt, None)
     if np.isnan(tolerance) or tolerance < 0:
         raise ValueError(f"tolerance must be >= 0, got {tolerance}")
     min_samples = grid.count(t_min, "t_min")
@@ -268,26 +266,19 @@ def simulate_adaptive(
                           snapshot_rtol=snapshot_rtol, snapshot_atol_relative=snapshot_atol_relative)
     times = grid.times
     last = int(grid.samples)
-    u_out = np.full((system.n, last + 1), np.nan)  # every sample must be written below
-    v_out = np.full_like(u_out, np.nan)
     checked_at: list[int] = []
     checked_eta: list[float] = []
-    records: list[WindowRecord] = []
-    u_start, v_start = system.u0, system.v0
-    before: tuple[np.ndarray, np.ndarray] | None = None
     atol = None
-    first = 0
-    while first < last:
-        counter = FlopCounter()
-        t0 = float(times[first])
-        selection = build(len(records), t0, t0, u_start, v_start, counter)
-        model = project(system, selection.orthonormal(counter), form, u0=u_start, v0=v_start, t0=t0,
-                        counter=counter)
+
+    def integrate_window(index: int, first: int, start: int, model: ReducedModel,
+                         counter: FlopCounter):
+        nonlocal atol
         exact = model.system.time_invariant and model.system.load_free
         if atol is None and not exact:  # sized once, on the first window's first t_min
             atol = relative_atol(model.system, float(times[first + min_samples]), atol_relative,
                                  counter, "solve")
-        end = None
+        u_window = np.full((system.n, last + 1 - first), np.nan)
+        v_window = np.full_like(u_window, np.nan)
         indicator = ResidualIndicator(system, model, counter)
         for piece in march(model.system, times[first:], rtol, atol, counter, "solve",
                            batch=check_samples):
@@ -308,24 +299,15 @@ def simulate_adaptive(
                     cut = int(samples[due][keep_checks - 1])
             keep = samples <= cut if cut is not None else np.ones(samples.size, bool)
             span = samples[keep]
-            u_out[:, span] = model.reconstruct(piece.u[:, keep])
-            v_out[:, span] = model.reconstruct(piece.v[:, keep])
+            u_window[:, span - first] = model.reconstruct(piece.u[:, keep])
+            v_window[:, span - first] = model.reconstruct(piece.v[:, keep])
             counter.add("solve", 2 * flops.dense_matmat(system.n, m, span.size))
             if cut is not None or span[-1] == last:
                 end = int(span[-1])
-                break
-        after = (u_out[:, first].copy(), v_out[:, first].copy())
-        u_start, v_start = u_out[:, end].copy(), v_out[:, end].copy()
-        records.append(WindowRecord(
-            index=len(records), t0=t0, t_start=t0, selection=selection, basis=model.basis,
-            u_before=None if before is None else before[0],
-            v_before=None if before is None else before[1],
-            u_after=after[0], v_after=after[1],
-            basis_flops=counter["basis"], solve_flops=counter["solve"],
-        ))
-        before = (u_start, v_start)
-        first = end
-    _check_written(u_out, v_out, method)
+                return end, u_window[:, : end - first + 1], v_window[:, : end - first + 1]
+        raise RuntimeError("the reduced integration stopped before the end of the run")
+
+    u_out, v_out, records = run_windows(system, grid, form, build, integrate_window, 0, method)
     # At an update time the indicator belongs to the new window (its last value wins).
     values = dict(zip(checked_at, checked_eta))
     indices = np.array(sorted(values), dtype=int)

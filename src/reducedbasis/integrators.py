@@ -27,11 +27,11 @@ from scipy.integrate import DOP853, solve_ivp
 
 from . import flops
 from .flops import FlopCounter
-from .linalg import as_dense, factorize, symmetry_defect
+from .linalg import as_dense, symmetry_defect
 from .systems import SecondOrderSystem
 
 __all__ = ["Trajectory", "ExactPropagator", "propagate_exact", "march", "relative_atol",
-           "integrate", "check_fixed_step", "newmark", "integrate_adaptive", "check_times"]
+           "integrate", "integrate_adaptive", "check_times"]
 
 
 @dataclass(frozen=True)
@@ -225,100 +225,6 @@ def _modal_closed_form(eigenvalues, eta0, eta_dot0, elapsed, scale):
 def _check_finite(u, v, method: str) -> None:
     if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
         raise FloatingPointError(f"{method}: the response is not finite (the run blew up)")
-
-
-def check_fixed_step(step: float, n_steps: int, output_every: int) -> None:
-    """Validate the arguments of a fixed-step integrator (``ValueError`` naming each)."""
-    if not (np.isfinite(step) and step > 0):
-        raise ValueError(f"step must be a positive number, got {step}")
-    if int(n_steps) != n_steps or n_steps < 1:
-        raise ValueError(f"n_steps must be a positive integer, got {n_steps}")
-    if int(output_every) != output_every or output_every < 1 or n_steps % output_every:
-        raise ValueError(
-            f"output_every must be a positive integer dividing n_steps={n_steps}, got {output_every}"
-        )
-
-
-def newmark(
-    system: SecondOrderSystem,
-    step: float,
-    n_steps: int,
-    output_every: int = 1,
-    beta: float = 0.25,
-    gamma: float = 0.5,
-    counter: FlopCounter | None = None,
-    category: str = "full",
-) -> Trajectory:
-    """Newmark integration with a fixed step (average acceleration by default).
-
-    Each step solves ``(M + beta h^2 K_{k+1}) a_{k+1} = p_{k+1} - K_{k+1} u~``
-    with the predictor ``u~ = u_k + h v_k + h^2 (1/2 - beta) a_k``. Sparse
-    matrices stay sparse; for constant ``K`` the effective matrix is
-    factorised once, for time-varying ``K`` at every step. Average
-    acceleration (``beta = 1/4, gamma = 1/2``) is unconditionally stable and
-    second-order accurate.
-
-    Parameters
-    ----------
-    system : SecondOrderSystem
-        Starts at ``system.t0`` from ``system.u0``, ``system.v0``.
-    step : float
-        Time step ``h`` (s), > 0.
-    n_steps : int
-        Number of steps, >= 1.
-    output_every : int, optional
-        Keep every ``output_every``-th step (and the initial state).
-    beta, gamma : float, optional
-        Newmark parameters.
-
-    Returns
-    -------
-    Trajectory
-        At ``t0 + k * output_every * step``, with accelerations.
-    """
-    check_fixed_step(step, n_steps, output_every)
-    if not (0 < beta <= 0.5 and 0 < gamma <= 1):
-        raise ValueError(f"beta, gamma must satisfy 0 < beta <= 1/2, 0 < gamma <= 1, got {beta}, {gamma}")
-    n_steps, output_every = int(n_steps), int(output_every)
-    n, h = system.n, float(step)
-    work = 0.0
-    mass_factor = system.mass_factor
-    work += mass_factor.factor_flops
-
-    def effective(t):
-        return system.mass + (beta * h * h) * system.stiffness_at(t)
-
-    constant_factor = factorize(effective(system.t0)) if system.time_invariant else None
-    if constant_factor is not None:
-        work += constant_factor.factor_flops
-    n_out = n_steps // output_every + 1
-    times = system.t0 + h * np.arange(0, n_steps + 1, output_every)
-    # One row per output time while stepping (contiguous writes), transposed at the end.
-    u_out, v_out, a_out = (np.empty((n_out, n)) for _ in range(3))
-    u, v = system.u0.copy(), system.v0.copy()
-    a = system.acceleration(system.t0, u)
-    work += system.acceleration_flops()
-    u_out[0], v_out[0], a_out[0] = u, v, a
-    per_step_vector_work = flops.vector_op(n, 8)
-    for k in range(1, n_steps + 1):
-        t = system.t0 + k * h
-        stiffness = system.stiffness_at(t)
-        u_pred = u + h * v + (h * h * (0.5 - beta)) * a
-        v_pred = v + (h * (1.0 - gamma)) * a
-        factor = constant_factor if constant_factor is not None else factorize(effective(t))
-        if constant_factor is None:
-            work += factor.factor_flops
-        a = factor.solve(system.load_at(t) - stiffness @ u_pred)
-        u = u_pred + (beta * h * h) * a
-        v = v_pred + (gamma * h) * a
-        work += flops.matvec(stiffness) + factor.solve_flops() + per_step_vector_work
-        if k % output_every == 0:
-            j = k // output_every
-            u_out[j], v_out[j], a_out[j] = u, v, a
-    u_out, v_out, a_out = (np.ascontiguousarray(x.T) for x in (u_out, v_out, a_out))
-    _check_finite(u_out, v_out, "newmark")
-    _charge(counter, category, work)
-    return Trajectory(times, u_out, v_out, a_out, "newmark", work)
 
 
 def _jacobian(system: SecondOrderSystem):

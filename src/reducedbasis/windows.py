@@ -34,7 +34,7 @@ from .bases import BASIS_METHODS, DEFAULT_TOL, BasisSelection
 from .flops import FlopCounter
 from .grid import TimeGrid
 from .integrators import Trajectory, integrate
-from .projection import FORMS, project
+from .projection import FORMS, ReducedModel, project
 from .systems import SecondOrderSystem
 
 __all__ = [
@@ -46,6 +46,8 @@ __all__ = [
     "simulate_full",
     "simulate_reduced",
     "basis_builder",
+    "check_run_arguments",
+    "run_windows",
 ]
 
 SOURCES = ("restart", "reference")
@@ -192,15 +194,9 @@ def _integrate_reduced(system: SecondOrderSystem, times: np.ndarray, rtol: float
                      category="solve")
 
 
-def _check_written(u: np.ndarray, v: np.ndarray, method: str) -> None:
-    """Every output sample was written and is finite (else the run blew up)."""
-    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
-        raise FloatingPointError(f"method {method}: the reduced response is not finite")
-
-
-def _check_common(system: SecondOrderSystem, method: str, m: int, grid: TimeGrid, form: str,
+def check_run_arguments(system: SecondOrderSystem, method: str, m: int, grid: TimeGrid, form: str,
                   source: str, dt: float | None, reference: Trajectory | None) -> None:
-    """Validation shared by the fixed and the adaptive schedules."""
+    """Validate the arguments the fixed and the adaptive schedules share (``ValueError``)."""
     if method not in BASIS_METHODS:
         raise ValueError(f"method must be one of {tuple(BASIS_METHODS)}, got {method!r}")
     if isinstance(m, bool) or int(m) != m or not 1 <= m <= system.n:
@@ -255,6 +251,79 @@ def basis_builder(system: SecondOrderSystem, method: str, m: int, *, dt: float |
         return selection
 
     return build
+
+
+WindowIntegrator = Callable[[int, int, int, ReducedModel, FlopCounter],
+                            tuple[int, np.ndarray, np.ndarray]]
+
+
+def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
+                build: Callable[..., BasisSelection], integrate_window: WindowIntegrator,
+                back_samples: int = 0, method: str = "reduced",
+                ) -> tuple[np.ndarray, np.ndarray, list[WindowRecord]]:
+    """The window loop every schedule shares (fixed ``T``, residual-triggered).
+
+    Window ``w`` starts at grid sample ``first`` (0 for the first window,
+    afterwards the previous window's ``end``). Its reduced solution starts
+    ``back_samples`` earlier (``start = first - back_samples``, 0 for the
+    first window) from the previous window's reconstructed state there (the
+    initial conditions for the first window); ``build`` makes the basis from
+    that state (:func:`basis_builder`), which is projected in ``form``. Then
+    ``integrate_window(index, first, start, model, counter)`` returns ``end``
+    (the sample the next window starts at; ``grid.samples`` for the last
+    window) and the reconstructed ``u``, ``v`` at samples ``start ... end``.
+    The window owns the output samples ``first ... end - 1`` (the last window
+    also ``end``).
+
+    Returns
+    -------
+    u, v : ndarray, shape (n, samples + 1)
+        The reconstructed response on the grid (m, m/s).
+    records : list of WindowRecord
+    """
+    times = grid.times
+    last = int(grid.samples)
+    u_out = np.full((system.n, last + 1), np.nan)  # every sample must be written below
+    v_out = np.full_like(u_out, np.nan)
+    records: list[WindowRecord] = []
+    previous = None  # (start index, reconstructed u, v of the previous window)
+    first = 0
+    while first < last:
+        index = len(records)
+        start = first - back_samples if index else 0
+        if previous is None:
+            u_start, v_start = system.u0, system.v0
+        else:
+            offset = start - previous[0]
+            # A view, not a copy: BLAS rounds strided and contiguous vectors differently,
+            # and the data files were computed with this layout.
+            u_start, v_start = previous[1][:, offset], previous[2][:, offset]
+        t_start = float(times[start])
+        counter = FlopCounter()
+        selection = build(index, float(times[first]), t_start, u_start, v_start, counter)
+        model = project(system, selection.orthonormal(counter), form, u0=u_start, v0=v_start,
+                        t0=t_start, counter=counter)
+        end, u_window, v_window = integrate_window(index, first, start, model, counter)
+        stop = end + 1 if end == last else end
+        local = slice(first - start, stop - start)
+        u_out[:, first:stop] = u_window[:, local]
+        v_out[:, first:stop] = v_window[:, local]
+        if previous is None:
+            before_u = before_v = None
+        else:
+            before_u = previous[1][:, first - previous[0]]
+            before_v = previous[2][:, first - previous[0]]
+        records.append(WindowRecord(
+            index=index, t0=float(times[first]), t_start=t_start, selection=selection,
+            basis=model.basis, u_before=before_u, v_before=before_v,
+            u_after=u_window[:, first - start], v_after=v_window[:, first - start],
+            basis_flops=counter["basis"], solve_flops=counter["solve"],
+        ))
+        previous = (start, u_window, v_window)
+        first = end
+    if not (np.all(np.isfinite(u_out)) and np.all(np.isfinite(v_out))):
+        raise FloatingPointError(f"method {method}: the reduced response is not finite")
+    return u_out, v_out, records
 
 
 def simulate_reduced(
@@ -345,7 +414,7 @@ def simulate_reduced(
     >>> len(run.windows), run.u.shape
     (5, (7, 401))
     """
-    _check_common(system, method, m, grid, form, source, dt, reference)
+    check_run_arguments(system, method, m, grid, form, source, dt, reference)
     window_samples = grid.count(T, "T")
     if window_samples < 1:
         raise ValueError(f"T must be positive, got {T}")
@@ -357,27 +426,13 @@ def simulate_reduced(
                           basis_options=basis_options, snapshot_rtol=snapshot_rtol,
                           snapshot_atol_relative=snapshot_atol_relative,
                           snapshot_integrator=segment_integrator)
-
     times = grid.times
     last = int(grid.samples)
-    u_out = np.full((system.n, last + 1), np.nan)  # every sample must be written below
-    v_out = np.full_like(u_out, np.nan)
-    records: list[WindowRecord] = []
-    previous = None  # (start index, reduced trajectory reconstructed: u, v)
     scale: tuple[float, float] | None = None  # largest |c|, |c'| so far
-    for index, first in enumerate(range(0, last, window_samples)):
+
+    def integrate_window(index: int, first: int, start: int, model, counter: FlopCounter):
+        nonlocal scale
         end = min(first + window_samples, last)
-        start = first - back_samples if index else 0
-        if previous is None:
-            u_start, v_start = system.u0, system.v0
-        else:
-            offset = start - previous[0]
-            u_start, v_start = previous[1][:, offset], previous[2][:, offset]
-        t_start = float(times[start])
-        counter = FlopCounter()
-        selection = build(index, float(times[first]), t_start, u_start, v_start, counter)
-        model = project(system, selection.orthonormal(counter), form, u0=u_start, v0=v_start,
-                        t0=t_start, counter=counter)
         if reduced_integrator is not None:
             reduced = reduced_integrator(model, times[start:end + 1], counter)
         else:
@@ -388,23 +443,10 @@ def simulate_reduced(
         u_window = model.reconstruct(reduced.u)
         v_window = model.reconstruct(reduced.v)
         counter.add("solve", 2 * flops.dense_matmat(system.n, m, reduced.t.size))
-        stop = end + 1 if end == last else end
-        local = slice(first - start, stop - start)
-        u_out[:, first:stop] = u_window[:, local]
-        v_out[:, first:stop] = v_window[:, local]
-        if previous is None:
-            before_u = before_v = None
-        else:
-            before_u = previous[1][:, first - previous[0]]
-            before_v = previous[2][:, first - previous[0]]
-        records.append(WindowRecord(
-            index=index, t0=float(times[first]), t_start=t_start, selection=selection,
-            basis=model.basis, u_before=before_u, v_before=before_v,
-            u_after=u_window[:, first - start], v_after=v_window[:, first - start],
-            basis_flops=counter["basis"], solve_flops=counter["solve"],
-        ))
-        previous = (start, u_window, v_window)
-    _check_written(u_out, v_out, method)
+        return end, u_window, v_window
+
+    u_out, v_out, records = run_windows(system, grid, form, build, integrate_window,
+                                        back_samples, method)
     return ReducedRun(
         t=times, u=u_out, v=v_out, windows=tuple(records), method=method, m=m, form=form,
         T=float(T), dt=None if dt is None else float(dt), backtrack=float(backtrack),

@@ -80,7 +80,7 @@ from reducedbasis import flops
 from reducedbasis.affine import AffineSystem
 from reducedbasis.bases import pod_modes
 from reducedbasis.flops import FlopCounter
-from reducedbasis.genalpha import generalized_alpha
+from reducedbasis.fixed_step import generalized_alpha
 from reducedbasis.grid import TimeGrid, whole_multiple
 from reducedbasis.integrators import Trajectory
 from reducedbasis.mass_matrix_ivp import MassMatrixBDF, MassMatrixRadau, first_order_problem

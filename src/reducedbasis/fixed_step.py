@@ -1,4 +1,8 @@
-"""The generalized-alpha method of Chung & Hulbert (1993), fixed step.
+"""Fixed-step integrators of the Newmark family: Newmark and generalized-alpha.
+
+One stepping loop (:func:`_step_family`) serves both: Newmark's method is
+the member with ``alpha_m = alpha_f = 0``, generalized-alpha (Chung &
+Hulbert 1993) the one whose four parameters follow from ``rho_inf``.
 
 For ``M u'' + K(t) u = p(t)`` the step from ``t_k`` to ``t_{k+1} = t_k + h``
 solves the balance at the intermediate points
@@ -39,11 +43,23 @@ import numpy as np
 
 from . import flops
 from .flops import FlopCounter
-from .integrators import Trajectory, check_fixed_step
+from .integrators import Trajectory
 from .linalg import factorize
 from .systems import SecondOrderSystem
 
-__all__ = ["generalized_alpha", "generalized_alpha_parameters"]
+__all__ = ["check_fixed_step", "generalized_alpha", "generalized_alpha_parameters", "newmark"]
+
+
+def check_fixed_step(step: float, n_steps: int, output_every: int) -> None:
+    """Validate the arguments of a fixed-step integrator (``ValueError`` naming each)."""
+    if not (np.isfinite(step) and step > 0):
+        raise ValueError(f"step must be a positive number, got {step}")
+    if int(n_steps) != n_steps or n_steps < 1:
+        raise ValueError(f"n_steps must be a positive integer, got {n_steps}")
+    if int(output_every) != output_every or output_every < 1 or n_steps % output_every:
+        raise ValueError(
+            f"output_every must be a positive integer dividing n_steps={n_steps}, got {output_every}"
+        )
 
 
 def generalized_alpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
@@ -200,8 +216,70 @@ def generalized_alpha(
     >>> round(float(run.u[0, -1]), 4)  # cos(2 t) at t = pi / 2
     -1.0
     """
-    check_fixed_step(step, n_steps, output_every)
     alpha_m, alpha_f, beta, gamma = generalized_alpha_parameters(rho_inf)
+    return _step_family(system, step, n_steps, alpha_m, alpha_f, beta, gamma, output_every, a0,
+                        counter, category, "generalized_alpha")
+
+
+def newmark(
+    system,
+    step: float,
+    n_steps: int,
+    output_every: int = 1,
+    beta: float = 0.25,
+    gamma: float = 0.5,
+    counter: FlopCounter | None = None,
+    category: str = "full",
+) -> Trajectory:
+    """Newmark integration with a fixed step (average acceleration by default).
+
+    Each step solves ``(M + beta h^2 K_{k+1}) a_{k+1} = p_{k+1} - K_{k+1} u~``
+    with the predictor ``u~ = u_k + h v_k + h^2 (1/2 - beta) a_k``: the member
+    ``alpha_m = alpha_f = 0`` of the family of :func:`generalized_alpha`.
+    Sparse matrices stay sparse; for constant ``K`` the effective matrix is
+    factorised once, for time-varying ``K`` at every step. Average
+    acceleration (``beta = 1/4, gamma = 1/2``) is unconditionally stable and
+    second-order accurate.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem or AffineSystem
+        Starts at ``system.t0`` from ``system.u0``, ``system.v0``.
+    step : float
+        Time step ``h`` (s), > 0.
+    n_steps : int
+        Number of steps, >= 1.
+    output_every : int, optional
+        Keep every ``output_every``-th step (and the initial state).
+    beta, gamma : float, optional
+        Newmark parameters.
+    counter : FlopCounter, optional
+        Charged under ``category``.
+
+    Returns
+    -------
+    Trajectory
+        At ``t0 + k * output_every * step``, with accelerations; method ``"newmark"``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> system = SecondOrderSystem(np.eye(1), np.array([[4.0]]), u0=[1.0])
+    >>> run = newmark(system, np.pi / 400, 200)
+    >>> round(float(run.u[0, -1]), 4)  # cos(2 t) at t = pi / 2
+    -1.0
+    """
+    if not (0 < beta <= 0.5 and 0 < gamma <= 1):
+        raise ValueError(f"beta, gamma must satisfy 0 < beta <= 1/2, 0 < gamma <= 1, got {beta}, {gamma}")
+    return _step_family(system, step, n_steps, 0.0, 0.0, beta, gamma, output_every, None,
+                        counter, category, "newmark")
+
+
+def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: float, beta: float,
+                 gamma: float, output_every: int, a0, counter: FlopCounter | None, category: str,
+                 name: str) -> Trajectory:
+    """The stepping loop of the Newmark family (module docstring); ``name`` labels the run."""
+    check_fixed_step(step, n_steps, output_every)
     ops = _operators(system)
     n_steps, output_every = int(n_steps), int(output_every)
     dtype = np.dtype(ops.dtype)
@@ -229,8 +307,9 @@ def generalized_alpha(
         a = np.asarray(a0, dtype=dtype)
         if a.shape != (n,) or not np.all(np.isfinite(a)):
             raise ValueError(f"a0 must be a finite vector of shape ({n},), got shape {a.shape}")
-    mass_a = ops.mass_apply(a)
-    work += ops.mass_apply_flops
+    interpolated = alpha_m != 0 or alpha_f != 0  # Newmark's method needs no interpolation
+    mass_a = ops.mass_apply(a) if interpolated else None
+    work += ops.mass_apply_flops if interpolated else 0.0
 
     n_out = n_steps // output_every + 1
     u_out, v_out, a_out = (np.empty((n_out, n), dtype=dtype) for _ in range(3))
@@ -243,23 +322,27 @@ def generalized_alpha(
         u_pred = u + h * v + c_u * a
         v_pred = v + c_v * a
         load = ops.load(t)
-        rhs = w_new * (load - ops.stiffness_apply(t, u_pred)) + w_old * force - w_mass * mass_a
+        rhs = load - ops.stiffness_apply(t, u_pred)
+        if interpolated:
+            rhs = w_new * rhs + w_old * force - w_mass * mass_a
         a = np.asarray(solver.solve(t, rhs), dtype=dtype)
         u = u_pred + c_ua * a
         v = v_pred + c_va * a
-        force = load - ops.stiffness_apply(t, u)
-        mass_a = ops.mass_apply(a)
+        if interpolated:
+            force = load - ops.stiffness_apply(t, u)
+            mass_a = ops.mass_apply(a)
         if k % output_every == 0:
             j = k // output_every
             u_out[j], v_out[j], a_out[j] = u, v, a
-    work += n_steps * (
-        2 * ops.stiffness_apply_flops + ops.mass_apply_flops + ops.load_flops
-        + solver.solve_flops() + per_time + flops.vector_op(n, 12)
-    )
+    if interpolated:
+        per_step = (2 * ops.stiffness_apply_flops + ops.mass_apply_flops + flops.vector_op(n, 12))
+    else:
+        per_step = ops.stiffness_apply_flops + flops.vector_op(n, 8)
+    work += n_steps * (per_step + ops.load_flops + solver.solve_flops() + per_time)
     if not (np.all(np.isfinite(u_out)) and np.all(np.isfinite(v_out))):
-        raise FloatingPointError("generalized_alpha: the response is not finite (the run blew up)")
+        raise FloatingPointError(f"{name}: the response is not finite (the run blew up)")
     times = float(ops.t0) + float(step) * np.arange(0, n_steps + 1, output_every)
     u_out, v_out, a_out = u_out.T, v_out.T, a_out.T  # (n, n_t) views, time last
     if counter is not None:
         counter.add(category, work)
-    return Trajectory(times, u_out, v_out, a_out, "generalized_alpha", work)
+    return Trajectory(times, u_out, v_out, a_out, name, work)
