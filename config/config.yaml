@@ -21,12 +21,12 @@ spring_mass:                # Study 1, Figs. 4-8: seven-DOF spring-mass chain
   form: standard            # standard (Eq. 5) or mass_normalized (Eq. 24)
   backtrack: 0.0            # a whole multiple of grid.step, <= T
 
-crane:                      # Study 2, Figs. 11-14: the planar adaptive crane of shared/design/crane-model.md
+crane:                      # Study 2, Figs. 11-14: the planar adaptive crane of docs/models.md
   n_sections: 2             # N sections, n = 4N DOF (2: the paper's crane; larger: the scaled family)
   methods: [snapshots]      # rows of crane.csv besides full; of: path_derivatives, snapshots, ritz, modal, guyan, pod
   m: [4, 5, 6, 7]           # basis sizes, each <= 4 n_sections (Figs. 11-14)
   T: 0.4                    # basis update interval, a whole multiple of grid.step
-  dt: 0.01                  # snapshot spacing (crane-model.md: why not 0.005); a multiple of grid.step
+  dt: 0.01                  # snapshot spacing (docs/models.md: why not 0.005); a multiple of grid.step
   rtol: 1.0e-12             # reduced integration (DOP853); measured: its share of the tip error < 1e-7 m
   compared: [path_derivatives, snapshots]   # accuracy against cost, and both Galerkin forms
   backtracks: [0.0, 0.01, 0.02]             # jumps at updates, restart and reference snapshots

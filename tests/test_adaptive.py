@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from reducedbasis.adaptive import ResidualIndicator, residual_indicator, simulate_adaptive
-from reducedbasis_studies.adaptive import adaptive_study
+from reducedbasis_studies.adaptive import compare_schedules
 from reducedbasis.integrators import integrate_adaptive, propagate_exact
 from reducedbasis.metrics import norm_over_time
 from reducedbasis.projection import project
@@ -74,8 +74,8 @@ def test_updates_follow_the_indicator(chain):
     assert np.max(norm_over_time(result.run.u - full.u)) < np.max(norm_over_time(fixed.u - full.u))
 
 
-def test_adaptive_study_tables(chain):
-    table, traces = adaptive_study(chain, norm_over_time, GRID, "modal", 3, tolerance=0.3, t_min=0.1,
+def test_compare_schedules_tables(chain):
+    table, traces = compare_schedules(chain, norm_over_time, GRID, "modal", 3, tolerance=0.3, t_min=0.1,
                                    t_check=0.05, tolerances=[0.1], periods=[0.5])
     assert list(table.schedule) == ["fixed", "adaptive", "chosen"]
     assert len(traces) == GRID.times.size and traces.updated.sum() == table.updates.iloc[-1]

@@ -1,7 +1,7 @@
 """Tests of the planar crane model (``models/crane.py``, ``crane_exact.py``, ``series.py``).
 
 The reference computations here are written independently of the package,
-straight from ``shared/design/crane-model.md``: a plain per-bar loop assembly
+straight from ``docs/models.md``: a plain per-bar loop assembly
 and a per-section loop for the rigid kinematics, both written so that they
 also accept complex time (for Cauchy-integral derivatives).
 """
@@ -33,7 +33,7 @@ TIMES = (0.0, 0.23, 0.5, 1.14, 1.71)
 
 # ------------------------------------------------------ reference model (loops)
 def reference_node_positions(params: CraneParameters, q) -> dict[str, np.ndarray]:
-    """Node coordinates (2, ...) by the recursion of crane-model.md, from angles
+    """Node coordinates (2, ...) by the recursion of docs/models.md, from angles
     ``q`` of shape (N, ...) (real or complex)."""
     a, h = params.bay_length, params.depth
     q = np.asarray(q)

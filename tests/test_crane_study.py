@@ -26,6 +26,7 @@ from reducedbasis_studies.crane_checks import (
     exact_vs_linear, integration_check, snapshot_tolerance_table,
 )
 from reducedbasis_studies.crane_cost import EvaluationMeter, evaluation_costs
+from reducedbasis_studies.settings import CraneSettings
 from reducedbasis.metrics import traj_err_rel
 from reducedbasis.models.crane import Crane, CraneParameters
 from reducedbasis.grid import TimeGrid
@@ -38,9 +39,9 @@ SHORT = TimeGrid(0.005, 160)  # 0 to 0.8 s: two windows of T = 0.4 s
 
 @pytest.fixture(scope="module")
 def study():
-    return crane_study(methods=["snapshots"], sizes=[4, 8], compared=["path_derivatives", "snapshots"],
-                       forms=["standard"], sources=["restart", "reference"], backtracks=[0.0, 0.02],
-                       grid=SHORT)
+    settings = CraneSettings(methods=("snapshots",), m=(4, 8), compared=("path_derivatives", "snapshots"),
+                             backtracks=(0.0, 0.02))
+    return crane_study(settings, SHORT, forms=["standard"], sources=["restart", "reference"])
 
 
 def test_frame_follows_the_output_contract(study):
@@ -199,7 +200,7 @@ def test_parameters_and_validation():
     with pytest.raises(ValueError, match="n_sections"):
         crane_parameters(1)
     with pytest.raises(ValueError, match="methods"):
-        crane_study(methods=["snapshot"], grid=SHORT)
+        crane_study(CraneSettings(methods=("snapshot",)), SHORT)
     crane = Crane()
     quantities = crane_quantities(crane, SHORT.times)
     assert list(quantities) == ["tip", "tau_1", "tau_2"]

@@ -20,6 +20,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import jupytext
 import pandas as pd
 import papermill
 import pytest
@@ -66,8 +67,10 @@ def papermill_calls(workdir: Path, configfile: str) -> list[dict]:
         if not line.startswith("Shell command:") or "papermill" not in line:
             continue
         words = shlex.split(line.removeprefix("Shell command:"))
+        # jupytext --to ipynb --output - <source> 2> <log> | papermill - <output> ...
+        source = words[words.index("jupytext") + 5]
         start = words.index("papermill")
-        call = {"notebook": words[start + 1], "p": {}, "r": {}, "y": {}}
+        call = {"notebook": source, "p": {}, "r": {}, "y": {}}
         index = start + 3
         while index < len(words) and words[index] not in {">", "&&", ";", "|"}:
             option = words[index]
@@ -136,12 +139,11 @@ def load_config(workdir: Path, configfile: str) -> dict:
 
 
 @pytest.mark.parametrize("configfile", CONFIGS)
-def test_rule_parameters_exist_in_notebooks(workflow_copy, configfile):
+def test_rule_parameters_exist_in_notebooks(workflow_copy, configfile, tmp_path):
     calls = papermill_calls(workflow_copy, configfile)
     assert calls, "the dry run shows no papermill call"
     for call in calls:
-        notebook = workflow_copy / call["notebook"]
-        declared = set(papermill.inspect_notebook(str(notebook)))
+        declared = set(notebook_parameters(workflow_copy / call["notebook"], tmp_path))
         passed = set(call["p"]) | set(call["r"]) | set(call["y"])
         assert passed <= declared, (
             f"{call['notebook']}: passed but not in its parameters cell: "
@@ -158,19 +160,21 @@ def test_rule_parameters_exist_in_notebooks(workflow_copy, configfile):
             assert value, f"{call['notebook']}: empty -r {name}"
 
 
-def test_every_notebook_has_a_tagged_parameters_cell_and_no_outputs():
-    import nbformat
+def notebook_parameters(source: Path, scratch: Path) -> dict:
+    """The parameters papermill finds in a jupytext notebook source."""
+    converted = scratch / (source.stem + ".ipynb")
+    jupytext.write(jupytext.read(source), converted)
+    return papermill.inspect_notebook(str(converted))
 
-    notebooks = sorted((REPO / "notebooks").glob("*.ipynb"))
-    assert notebooks
-    for path in notebooks:
-        notebook = nbformat.read(path, as_version=4)
+
+def test_every_notebook_source_has_one_tagged_parameters_cell():
+    sources = sorted((REPO / "notebooks").glob("*.py"))
+    assert sources, "no notebook sources"
+    assert not list((REPO / "notebooks").glob("*.ipynb")), "notebooks are kept as jupytext sources"
+    for path in sources:
+        notebook = jupytext.read(path)
         tagged = [c for c in notebook.cells if "parameters" in c.metadata.get("tags", [])]
         assert len(tagged) == 1, f"{path.name}: needs exactly one cell tagged 'parameters'"
-        for cell in notebook.cells:
-            if cell.cell_type == "code":
-                assert not cell.outputs, f"{path.name}: committed with outputs"
-                assert cell.execution_count is None, f"{path.name}: committed executed"
 
 
 # -- (b) the workflow runs ---------------------------------------------------

@@ -3,13 +3,14 @@ import pytest
 
 from reducedbasis.metrics import norm_over_time
 from reducedbasis_studies.runs import RunSpec, error_summary, run_study, tidy_frame
+from reducedbasis_studies.settings import SpringMassSettings
 from reducedbasis_studies.spring_mass import spring_mass_study
 from reducedbasis.grid import TimeGrid
 
 
 @pytest.fixture(scope="module")
 def study():
-    return spring_mass_study(methods=["snapshots", "path_derivatives"], sizes=[3, 2])
+    return spring_mass_study(SpringMassSettings(methods=("snapshots", "path_derivatives"), m=(3, 2)))
 
 
 def test_tidy_frame_layout_follows_the_output_contract(study):

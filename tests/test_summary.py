@@ -4,6 +4,7 @@ import pytest
 
 from reducedbasis.metrics import norm_over_time
 from reducedbasis_studies.runs import RunSpec, error_summary, run_study, timed
+from reducedbasis_studies.settings import SpringMassSettings
 from reducedbasis_studies.setups import StudySetup, study_setup
 from reducedbasis_studies.summary import (
     SUMMARY_COLUMNS, best_methods, measure_runs, summary_markdown, sweep_point,
@@ -12,12 +13,12 @@ from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.grid import TimeGrid
 
 GRID = TimeGrid(0.005, 120)
-SETTINGS = {"n": 7, "mass": 1.0, "spring": 50.0}
+SETTINGS = SpringMassSettings()
 
 
 @pytest.fixture(scope="module")
 def measured():
-    setup = study_setup("spring_mass", SETTINGS)
+    setup = study_setup(SETTINGS)
     specs = [RunSpec(method, m, T=0.2, dt=0.005, form=form)
              for method in ("path_derivatives", "snapshots", "modal") for form in ("standard", "mass_normalized")
              for m in (2, 4)]
@@ -51,7 +52,7 @@ def test_markdown_names_best_methods_and_holds_every_row(measured):
 
 
 def test_sweep_point_reports_failures_instead_of_dropping_them():
-    setup = study_setup("spring_mass", SETTINGS)
+    setup = study_setup(SETTINGS)
     ok = sweep_point(setup, GRID, "snapshots", 3, T=0.2, dt=0.005)
     assert ok.status.iloc[0] == "ok" and ok.err_max.iloc[0] > 0 and ok.total_flops.iloc[0] > 0
     single_mode = StudySetup("one_mode", SecondOrderSystem(np.eye(3), np.eye(3), u0=[1.0, 0, 0]), norm_over_time)
@@ -61,7 +62,7 @@ def test_sweep_point_reports_failures_instead_of_dropping_them():
 
 
 def test_bad_arguments():
-    with pytest.raises(ValueError, match="study"):
-        study_setup("bridge", {})
+    with pytest.raises(ValueError, match="settings"):
+        study_setup({"n": 7})
     with pytest.raises(ValueError, match="repeats"):
         timed(lambda: None, 0)

@@ -35,6 +35,9 @@ from .integrators import Trajectory, march, relative_atol
 from .projection import ReducedModel
 from .systems import SecondOrderSystem
 from .windows import ReducedRun, TimeGrid, basis_builder, check_run_arguments, run_windows
+from .tolerances import (
+    REDUCED_ATOL_RELATIVE, REDUCED_RTOL, SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL,
+)
 
 __all__ = ["ResidualIndicator", "residual_indicator", "simulate_adaptive", "AdaptiveRun",
 ]
@@ -209,10 +212,10 @@ def simulate_adaptive(
     form: str = "standard",
     tol: float = DEFAULT_TOL,
     basis_options: dict | None = None,
-    rtol: float = 1e-11,
-    atol_relative: float = 1e-10,
-    snapshot_rtol: float = 1e-12,
-    snapshot_atol_relative: float = 1e-8,
+    rtol: float = REDUCED_RTOL,
+    atol_relative: float = REDUCED_ATOL_RELATIVE,
+    snapshot_rtol: float = SNAPSHOT_RTOL,
+    snapshot_atol_relative: float = SNAPSHOT_ATOL_RELATIVE,
 ) -> AdaptiveRun:
     """Reduced run whose basis is rebuilt when the residual indicator says so.
 

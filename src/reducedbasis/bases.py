@@ -2,7 +2,7 @@
 
 Every method produces candidate vectors in its own order and hands them to
 :class:`IndependentSetSelector`, which keeps the first ``m`` linearly
-independent ones by the rule of ``outputs.md`` ("Candidates and rank"):
+independent ones by the rule of ``docs/methods.md`` ("Candidates and rank"):
 
 - ``S`` is the largest candidate norm seen so far in this selection (the
   current candidate included);
@@ -38,6 +38,7 @@ from .flops import FlopCounter
 from .integrators import Trajectory, integrate
 from .linalg import as_dense, factorize
 from .systems import SecondOrderSystem
+from .tolerances import SELECTOR_TOL, SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL
 
 __all__ = [
     "BasisRankError",
@@ -56,7 +57,7 @@ __all__ = [
     "DEFAULT_TOL",
 ]
 
-DEFAULT_TOL = 1e-12
+DEFAULT_TOL = SELECTOR_TOL
 KEPT, DEPENDENT, ZERO = "kept", "dependent", "zero"
 
 
@@ -342,8 +343,8 @@ def _snapshot_candidates(system, t0, u, v, dt, chunk, counter, rtol, atol_relati
 
 
 def snapshots(system: SecondOrderSystem, m: int, dt: float, t0: float | None = None, u=None, v=None,
-              *, reference: Trajectory | None = None, rtol: float = 1e-12,
-              atol_relative: float = 1e-8, counter: FlopCounter | None = None,
+              *, reference: Trajectory | None = None, rtol: float = SNAPSHOT_RTOL,
+              atol_relative: float = SNAPSHOT_ATOL_RELATIVE, counter: FlopCounter | None = None,
               integrator: Callable[..., Trajectory] | None = None,
               **options) -> BasisSelection:
     """The paper's suggested basis: deflections ``u(t0 + i dt)``, ``i = 0, 1, ...``.
@@ -352,7 +353,7 @@ def snapshots(system: SecondOrderSystem, m: int, dt: float, t0: float | None = N
     at ``t0`` and integrated for the few ``dt`` needed: exactly for a
     constant load-free system, otherwise with DOP853 at ``rtol`` and an
     absolute tolerance ``atol_relative`` times the segment's largest
-    ``|u|`` (``crane-model.md``). With ``reference`` the snapshots are read
+    ``|u|`` (``docs/methods.md``, "Error control of restarted segments"). With ``reference`` the snapshots are read
     from that (unreduced) trajectory instead, at times that must lie on its
     grid.
 

@@ -2,7 +2,7 @@
 
 Every operation count the package reports comes from the functions of this
 module, so that all methods are charged by the same rules
-(``outputs.md``, "Flop model"):
+(``docs/flops.md``):
 
 ===============================================  ==================
 operation                                        flops

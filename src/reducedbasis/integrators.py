@@ -29,6 +29,7 @@ from . import flops
 from .flops import FlopCounter
 from .linalg import as_dense, symmetry_defect
 from .systems import SecondOrderSystem
+from .tolerances import IVP_ATOL_RELATIVE, IVP_RTOL, REDUCED_RTOL
 
 __all__ = ["Trajectory", "ExactPropagator", "propagate_exact", "march", "relative_atol",
            "integrate", "integrate_adaptive", "check_times"]
@@ -248,9 +249,9 @@ def integrate_adaptive(
     system: SecondOrderSystem,
     times,
     method: str = "DOP853",
-    rtol: float = 1e-10,
+    rtol: float = IVP_RTOL,
     atol: float | None = None,
-    atol_relative: float = 1e-8,
+    atol_relative: float = IVP_ATOL_RELATIVE,
     dense_output: bool = False,
     counter: FlopCounter | None = None,
     category: str = "full",
@@ -274,7 +275,7 @@ def integrate_adaptive(
         solution*: ``atol_relative`` times the largest ``|u|`` (for the
         displacement components) and the largest ``|v|`` (for the
         velocities) found by a first pass at ``rtol = 1e-6``. This is the
-        error control ``crane-model.md`` asks of snapshot segments, whose
+        error control ``docs/methods.md`` asks of snapshot segments, whose
         magnitude is not known in advance (1e-5 m from rest).
     atol_relative : float
         See ``atol``.
@@ -389,7 +390,7 @@ def _relative_atol(system, rhs, t_span, times, method, options, atol_relative, n
     return atol_vector, int(first.nfev)
 
 
-def relative_atol(system: SecondOrderSystem, t_end: float, atol_relative: float = 1e-8,
+def relative_atol(system: SecondOrderSystem, t_end: float, atol_relative: float = IVP_ATOL_RELATIVE,
                   counter: FlopCounter | None = None, category: str = "full") -> np.ndarray:
     """Absolute tolerances sized to the solution, from a loose first pass to ``t_end``.
 
@@ -409,7 +410,7 @@ def relative_atol(system: SecondOrderSystem, t_end: float, atol_relative: float 
     return atol_vector
 
 
-def march(system: SecondOrderSystem, times, rtol: float = 1e-11, atol=None,
+def march(system: SecondOrderSystem, times, rtol: float = REDUCED_RTOL, atol=None,
           counter: FlopCounter | None = None, category: str = "solve", batch: int = 1):
     """Step through the output ``times``, yielding the samples as they are reached.
 

@@ -1,7 +1,7 @@
 """Writing results: tidy CSV files and figures, atomically.
 
 Everything the pipeline leaves under ``results/`` goes through this module so
-that the output contract (``outputs.md``) holds in one place:
+that the output contract (``docs/outputs.md``) holds in one place:
 
 * CSV: comma-separated, header row, no index column, ``\\n`` line endings;
   floats in the shortest representation that round-trips (Python's

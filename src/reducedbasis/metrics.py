@@ -1,4 +1,4 @@
-"""Error measures of a reduced run against the unreduced one (``outputs.md``)."""
+"""Error measures of a reduced run against the unreduced one (``docs/methods.md``, "Errors")."""
 
 from __future__ import annotations
 

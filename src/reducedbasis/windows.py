@@ -1,4 +1,4 @@
-"""The basis-updating reduced simulation (paper section 3, ``outputs.md``).
+"""The basis-updating reduced simulation (paper section 3, ``docs/methods.md``).
 
 The output grid is ``t_j = t0 + j * step``, ``j = 0 ... samples``. All window
 arithmetic is in integer sample indices: the update interval ``T`` and the
@@ -36,6 +36,10 @@ from .grid import TimeGrid
 from .integrators import Trajectory, integrate
 from .projection import FORMS, ReducedModel, project
 from .systems import SecondOrderSystem
+from .tolerances import (
+    FULL_ATOL_RELATIVE, FULL_RTOL, REDUCED_ATOL_RELATIVE, REDUCED_RTOL, SNAPSHOT_ATOL_RELATIVE,
+    SNAPSHOT_RTOL,
+)
 
 __all__ = [
     "TimeGrid",
@@ -159,8 +163,8 @@ class ReducedRun:
         return self.basis_flops + self.solve_flops
 
 
-def simulate_full(system: SecondOrderSystem, grid: TimeGrid, rtol: float = 1e-12,
-                  atol_relative: float = 1e-10, counter: FlopCounter | None = None) -> Trajectory:
+def simulate_full(system: SecondOrderSystem, grid: TimeGrid, rtol: float = FULL_RTOL,
+                  atol_relative: float = FULL_ATOL_RELATIVE, counter: FlopCounter | None = None) -> Trajectory:
     """The unreduced ("actual") response on ``grid``.
 
     Exact propagation for a constant load-free system, otherwise DOP853 at
@@ -221,7 +225,8 @@ def check_run_arguments(system: SecondOrderSystem, method: str, m: int, grid: Ti
 def basis_builder(system: SecondOrderSystem, method: str, m: int, *, dt: float | None = None,
                   source: str = "restart", reference: Trajectory | None = None,
                   tol: float = DEFAULT_TOL, basis_options: dict | None = None,
-                  snapshot_rtol: float = 1e-12, snapshot_atol_relative: float = 1e-8,
+                  snapshot_rtol: float = SNAPSHOT_RTOL,
+                  snapshot_atol_relative: float = SNAPSHOT_ATOL_RELATIVE,
                   snapshot_integrator: Callable[..., Trajectory] | None = None,
                   ) -> Callable[..., BasisSelection]:
     """The per-window basis construction of a schedule.
@@ -339,10 +344,10 @@ def simulate_reduced(
     reference: Trajectory | None = None,
     tol: float = DEFAULT_TOL,
     basis_options: dict | None = None,
-    rtol: float = 1e-11,
-    atol_relative: float = 1e-10,
-    snapshot_rtol: float = 1e-12,
-    snapshot_atol_relative: float = 1e-8,
+    rtol: float = REDUCED_RTOL,
+    atol_relative: float = REDUCED_ATOL_RELATIVE,
+    snapshot_rtol: float = SNAPSHOT_RTOL,
+    snapshot_atol_relative: float = SNAPSHOT_ATOL_RELATIVE,
     segment_integrator: Callable[..., Trajectory] | None = None,
     reduced_integrator: Callable[..., Trajectory] | None = None,
 ) -> ReducedRun:
@@ -374,7 +379,7 @@ def simulate_reduced(
     reference : Trajectory, optional
         Unreduced trajectory for ``source="reference"``.
     tol : float
-        Selector tolerance (``outputs.md``).
+        Selector tolerance (``docs/methods.md``, "Candidates and rank").
     basis_options : dict, optional
         Extra keyword arguments of the basis method (``snapshot_matrix`` for
         ``pod``, ``masters`` for ``guyan``).

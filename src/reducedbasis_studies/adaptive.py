@@ -11,10 +11,13 @@ from reducedbasis.metrics import err_max, norm_over_time
 from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.windows import simulate_full, simulate_reduced
 
-__all__ = ["adaptive_study"]
+from .settings import AdaptiveSettings, CraneSettings, SpringMassSettings
+from .setups import StudySetup
+
+__all__ = ["adaptive_study", "compare_schedules"]
 
 
-def adaptive_study(system: SecondOrderSystem, quantity, grid: TimeGrid, method: str, m: int,
+def compare_schedules(system: SecondOrderSystem, quantity, grid: TimeGrid, method: str, m: int,
                    tolerance: float, t_min: float, t_check: float, tolerances, periods,
                    dt: float | None = None, form: str = "standard"):
     """Adaptive schedules over ``tolerances`` against fixed schedules over ``periods``.
@@ -71,3 +74,24 @@ def adaptive_study(system: SecondOrderSystem, quantity, grid: TimeGrid, method: 
     traces = pd.DataFrame({"t": np.round(grid.times, 10), "error": error, "indicator": indicator,
                            "updated": update.astype(np.int64)})
     return pd.DataFrame(rows), traces
+
+
+def adaptive_study(setup: StudySetup, grid: TimeGrid, adaptive: AdaptiveSettings,
+                   study: SpringMassSettings | CraneSettings):
+    """Notebook 06 for one study: :func:`compare_schedules` with the configured settings.
+
+    The adaptive runs use ``adaptive.method`` with ``adaptive.m[setup.study]``
+    and the study's snapshot spacing ``dt``; the fixed schedules run every
+    ``adaptive.periods`` and the study's own ``T``. The runs use the
+    library's default tolerances (not ``setup.options``).
+
+    Returns
+    -------
+    table, traces : pandas.DataFrame
+        As :func:`compare_schedules`.
+    """
+    periods = sorted(set(adaptive.periods) | {study.T})
+    return compare_schedules(
+        setup.system, setup.quantity, grid, adaptive.method, adaptive.m[setup.study],
+        tolerance=adaptive.tolerance, t_min=adaptive.t_min, t_check=adaptive.t_check,
+        tolerances=adaptive.tolerances, periods=periods, dt=study.dt)

@@ -3,7 +3,7 @@
 The Snakefile first validates ``config`` against
 ``workflow/schemas/config.schema.yaml`` (types, ranges, enums, unknown keys)
 and then calls :func:`validate_config` for the cross-field rules of
-``outputs.md``: basis sizes not above the system size, and update and
+``docs/methods.md``: basis sizes not above the system size, and update and
 backtrack times that are whole multiples of the output grid step (windows are
 indexed by integer grid samples, never by floating-point times).  Both run
 before any job, so a bad configuration stops the workflow with a message
@@ -177,7 +177,7 @@ def _sizes(key: str, sizes: object, n: int, limit: str) -> None:
 
 
 def _validate_crane(crane: Mapping[str, Any], step: float) -> None:
-    """Cross-field rules of the crane section (``crane-model.md``, ``outputs.md``)."""
+    """Cross-field rules of the crane section (``docs/models.md``, ``docs/methods.md``)."""
     sections = _integer("crane.n_sections", crane.get("n_sections"), 2)
     n = 4 * sections
     limit = "4 crane.n_sections"

@@ -10,7 +10,7 @@ returns a :class:`CraneStudy` whose methods turn them into the tables of the
 pipeline:
 
 - :meth:`CraneStudy.frame` -- ``method, m, t, tip, tau_1, ..., tau_N``
-  (``outputs.md``);
+  (``docs/outputs.md``);
 - :meth:`CraneStudy.errors` -- one row per run: errors against the
   unreduced run, operation counts of the package's flop model, operation
   counts of the crane's own evaluations (below), wall time;
@@ -44,6 +44,7 @@ from reducedbasis.windows import ReducedRun, TimeGrid, simulate_full
 
 from .crane_cost import EvaluationMeter, MeteredSystem, ModelEvaluations
 from .runs import RunSpec, StudyResult, error_summary, run_reduced, tidy_frame, timed
+from .settings import CraneSettings
 
 __all__ = [
     "PAPER_GRID",
@@ -71,7 +72,7 @@ PAPER_GRID = TimeGrid(0.005, 400)
 REDUCED_RTOL = 1e-12
 #: Absolute tolerance of the reduced integration, relative to the response.
 REDUCED_ATOL_RELATIVE = 1e-11
-#: Error control of restarted snapshot segments. ``crane-model.md`` asks for
+#: Error control of restarted snapshot segments. The first specification asked for
 #: rtol <= 1e-12 and atol <= 1e-8 times the segment's largest ``|u|``; the
 #: bound on atol is not tight enough: measured on the paper case (dt = 0.01,
 #: m = 6), atol_relative 1e-8 moves the reduced tip by 1.6e-3 m against
@@ -83,7 +84,7 @@ SNAPSHOT_ATOL_RELATIVE = 1e-14
 
 
 def crane_parameters(n_sections: int = 2) -> CraneParameters:
-    """The crane of ``crane-model.md`` with ``n_sections`` sections.
+    """The crane of ``docs/models.md`` with ``n_sections`` sections.
 
     ``n_sections = 2`` is the paper's crane; larger ``N`` the "large crane"
     family of :meth:`~reducedbasis.models.crane.CraneParameters.scaled`
@@ -213,7 +214,7 @@ class CraneStudy:
         """The data file ``crane.csv``: ``method, m, t, tip, tau_1 .. tau_N``.
 
         ``full`` (m = n) and the data methods for every size: standard form,
-        restart snapshots, b = 0 (``outputs.md``).
+        restart snapshots, b = 0 (``docs/outputs.md``).
         """
         result = self.result
         data_runs = tuple((spec, run) for spec, run in result.runs
@@ -294,7 +295,7 @@ class CraneStudy:
         return wide.drop(columns="_rank").reset_index(drop=True)
 
     def jumps(self) -> pd.DataFrame:
-        """The jumps at basis updates of every run (``outputs.md``: new minus previous value at t0).
+        """The jumps at basis updates of every run (``docs/methods.md``: new minus previous value at t0).
 
         One row per update (window >= 1) of every run: keys ``method, form,
         source, b, m, window`` (the window the update starts), ``t`` and the jumps of the tip (m), ``||u||``
@@ -363,51 +364,34 @@ def _check_names(values, allowed, name: str) -> tuple[str, ...]:
 
 
 def crane_study(
-    methods: Sequence[str] = ("snapshots",),
-    sizes: Sequence[int] = (4, 5, 6, 7),
-    T: float = 0.4,
-    dt: float = 0.01,
+    settings: CraneSettings = CraneSettings(),
+    grid: TimeGrid = PAPER_GRID,
     *,
-    compared: Sequence[str] = ("path_derivatives", "snapshots"),
     forms: Sequence[str] = ("standard", "mass_normalized"),
     sources: Sequence[str] = ("restart", "reference"),
-    backtracks: Sequence[float] = (0.0, 0.01, 0.02),
-    n_sections: int = 2,
-    grid: TimeGrid = PAPER_GRID,
-    rtol: float = REDUCED_RTOL,
-    atol_relative: float = REDUCED_ATOL_RELATIVE,
-    snapshot_rtol: float = SNAPSHOT_RTOL,
-    snapshot_atol_relative: float = SNAPSHOT_ATOL_RELATIVE,
 ) -> CraneStudy:
     """The paper's Study 2 (Figs. 11-14) and its extensions, in one set of runs.
 
     Runs, each once (duplicates are made once):
 
-    1. ``methods`` x ``sizes`` -- the data file: standard form, restart, b = 0;
-    2. ``compared`` x ``forms`` x ``sizes`` -- accuracy, cost and the forms;
-    3. ``snapshots`` x ``sources`` x ``backtracks`` x ``sizes`` (standard)
-       -- the jumps at updates.
+    1. ``settings.methods`` x ``settings.m`` -- the data file: standard form,
+       restart, b = 0;
+    2. ``settings.compared`` x ``forms`` x ``settings.m`` -- accuracy, cost
+       and the forms;
+    3. ``snapshots`` x ``sources`` x ``settings.backtracks`` x ``settings.m``
+       (standard) -- the jumps at updates.
 
     Parameters
     ----------
-    methods : sequence of str
-        Basis methods of the data file (``crane.csv``), besides ``full``.
-    sizes : sequence of int
-        Basis sizes ``m`` (each <= 4 n_sections).
-    T, dt : float
-        Update interval and snapshot spacing (s).
-    compared, forms, sources, backtracks :
-        Methods compared for cost and form; Galerkin forms; snapshot
-        sources and backtrack times (s) of the jumps study.
-    n_sections : int
-        Number of crane sections (2: the paper's crane); see
-        :func:`crane_parameters`.
+    settings : CraneSettings
+        The crane (``n_sections``), the update interval ``T`` and snapshot
+        spacing ``dt`` (s), the methods, basis sizes, backtrack times (s) and
+        the reduced integration's ``rtol`` (with the absolute and snapshot
+        tolerances of :func:`crane_run_options`).
     grid : TimeGrid
         Output grid (the paper's: 0.005 s, 0 to 2 s).
-    rtol, atol_relative : float
-        Error control of the reduced integration (see :data:`REDUCED_RTOL`).
-    snapshot_rtol, snapshot_atol_relative : float
-        Error control of restarted snapshot segments.
+    forms, sources : sequence of str
+        Galerkin forms of the comparison; snapshot sources of the jumps study.
 
     Returns
     -------
@@ -415,7 +399,8 @@ def crane_study(
 
     Examples
     --------
-    >>> study = crane_study(sizes=[8], compared=[], sources=[], grid=TimeGrid(0.005, 80))
+    >>> settings = CraneSettings(m=(8,), compared=())
+    >>> study = crane_study(settings, TimeGrid(0.005, 80), sources=())
     >>> frame = study.frame()
     >>> list(frame.columns), len(frame)
     (['method', 'm', 't', 'tip', 'tau_1', 'tau_2'], 162)
@@ -424,18 +409,18 @@ def crane_study(
     from reducedbasis.projection import FORMS
     from reducedbasis.windows import SOURCES
 
-    methods = _check_names(methods, BASIS_METHODS, "methods")
-    compared = _check_names(compared, BASIS_METHODS, "compared")
+    methods = _check_names(settings.methods, BASIS_METHODS, "methods")
+    compared = _check_names(settings.compared, BASIS_METHODS, "compared")
     forms = _check_names(forms, FORMS, "forms")
     sources = _check_names(sources, SOURCES, "sources")
-    sizes = tuple(int(m) for m in sizes)
+    sizes = tuple(int(m) for m in settings.m)
     if not sizes:
-        raise ValueError("sizes must hold at least one basis size")
-    crane = Crane(crane_parameters(n_sections))
+        raise ValueError("m must hold at least one basis size")
+    T, dt = settings.T, settings.dt
+    crane = Crane(crane_parameters(settings.n_sections))
     meter = EvaluationMeter(crane)
     system = meter.system()
-    options = {"rtol": rtol, "atol_relative": atol_relative, "snapshot_rtol": snapshot_rtol,
-               "snapshot_atol_relative": snapshot_atol_relative}
+    options = crane_run_options(settings.rtol)
 
     counter = FlopCounter()
     meter.reset()
@@ -444,7 +429,7 @@ def crane_study(
     full_evaluations = meter.counts["full"]
 
     records = []
-    for spec in _specs(methods, sizes, T, dt, compared, forms, sources, tuple(backtracks)):
+    for spec in _specs(methods, sizes, T, dt, compared, forms, sources, tuple(settings.backtracks)):
         meter.reset()
         meter.phase = "solve"
         run, wall, _ = timed(lambda spec=spec: run_reduced(system, grid, spec, full, **options), 1)

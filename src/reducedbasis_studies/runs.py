@@ -38,7 +38,7 @@ __all__ = [
     "TIME_DECIMALS",
 ]
 
-#: Order of method groups in the data files (``outputs.md``), others after.
+#: Order of method groups in the data files (``docs/outputs.md``), others after.
 METHOD_ORDER = ("full", "path_derivatives", "snapshots", "ritz", "modal", "guyan", "pod")
 #: Times are written rounded to this many decimals.
 TIME_DECIMALS = 10
@@ -240,7 +240,7 @@ def error_summary(result: StudyResult, quantity: Quantity) -> pd.DataFrame:
     """One row per reduced run: key settings, errors against ``full``, operation counts.
 
     Columns: ``study, method, form, m, T, dt, b, source, err_max, err_rms,
-    traj_err_rel, basis_flops, solve_flops, full_flops`` (``outputs.md``).
+    traj_err_rel, basis_flops, solve_flops, full_flops`` (``docs/outputs.md``).
     """
     full_quantity = quantity(result.full.u)
     return pd.DataFrame([error_row(result.study, spec, run, result.full, result.full_flops, quantity,

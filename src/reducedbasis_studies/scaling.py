@@ -346,6 +346,9 @@ def profile_run(function: Callable[[], object], top: int = 12) -> pd.DataFrame:
 # ----------------------------------------------------------- config, targets
 #: Keys of the ``scaling:`` config section that are not ScalingSettings fields.
 CONFIG_ONLY = ("sizes", "slope_range")
+#: Defaults of the two keys of the ``scaling:`` section that are not ScalingSettings.
+DEFAULT_SIZES = (2, 5, 10, 20, 50, 100, 200, 500, 1000)
+DEFAULT_SLOPE_RANGE = (400, 4000)
 
 
 def settings_from_config(config: dict) -> tuple[list[int], ScalingSettings, tuple[int, int]]:
@@ -357,9 +360,9 @@ def settings_from_config(config: dict) -> tuple[list[int], ScalingSettings, tupl
         Naming ``config key scaling.<name>`` for a value the settings reject
         (e.g. a step that does not divide ``grid.step``).
     """
-    section = dict(config["scaling"])
-    sizes = [int(size) for size in section.pop("sizes")]
-    low, high = (int(x) for x in section.pop("slope_range"))
+    section = dict(config.get("scaling") or {})
+    sizes = [int(size) for size in section.pop("sizes", DEFAULT_SIZES)]
+    low, high = (int(x) for x in section.pop("slope_range", DEFAULT_SLOPE_RANGE))
     if any(size < 2 for size in sizes) or len(set(sizes)) != len(sizes):
         raise ValueError(f"config key scaling.sizes = {sizes!r}: distinct integers >= 2 expected")
     if not 0 < low < high:

@@ -12,9 +12,10 @@ from reducedbasis.models.crane import Crane
 from reducedbasis.models.spring_mass import spring_mass_system
 from reducedbasis.systems import SecondOrderSystem
 
-from .crane import REDUCED_RTOL, crane_parameters, crane_run_options
+from .crane import crane_parameters, crane_run_options
+from .settings import CraneSettings, SpringMassSettings
 
-__all__ = ["StudySetup", "study_setup"]
+__all__ = ["STUDY_SETTINGS", "StudySetup", "study_setup"]
 
 
 @dataclass(frozen=True)
@@ -31,7 +32,7 @@ class StudySetup:
     options : mapping
         Tolerances passed to every reduced run (``simulate_reduced``,
         ``simulate_adaptive``); the crane's are those of its data file
-        (:func:`~reducedbasis.crane_study.crane_run_options`).
+        (:func:`~reducedbasis_studies.crane.crane_run_options`).
     """
 
     study: str
@@ -40,24 +41,30 @@ class StudySetup:
     options: Mapping[str, float] = field(default_factory=dict)
 
 
-def study_setup(study: str, settings: Mapping) -> StudySetup:
-    """The system and plotted quantity of ``study`` from its config section.
+def study_setup(settings: SpringMassSettings | CraneSettings) -> StudySetup:
+    """The system, plotted quantity and run tolerances of a study, from its settings.
 
     Parameters
     ----------
-    study : {"spring_mass", "crane"}
-    settings : mapping
-        The study's config section (``n``, ``mass``, ``spring`` for the
-        chain; ``n_sections`` (2 if absent) and the reduced-integration
-        ``rtol`` for the crane).
+    settings : SpringMassSettings or CraneSettings
+        The chain (``n``, ``mass``, ``spring``), or the crane (``n_sections``
+        and the reduced integration's ``rtol``, see
+        :func:`~reducedbasis_studies.crane.crane_run_options`).
+
+    Examples
+    --------
+    >>> study_setup(SpringMassSettings()).system.n
+    7
     """
-    if study == "spring_mass":
-        system = spring_mass_system(settings["n"], settings["mass"], settings["spring"])
-        return StudySetup(study, system, norm_over_time)
-    if study == "crane":
-        crane = Crane(crane_parameters(int(settings.get("n_sections", 2))))
-        return StudySetup(study, crane.system(), crane.tip_displacement,
-                          crane_run_options(float(settings.get("rtol", REDUCED_RTOL))))
-    raise ValueError(f"study must be 'spring_mass' or 'crane', got {study!r}")
+    if isinstance(settings, SpringMassSettings):
+        system = spring_mass_system(settings.n, settings.mass, settings.spring)
+        return StudySetup("spring_mass", system, norm_over_time)
+    if isinstance(settings, CraneSettings):
+        crane = Crane(crane_parameters(settings.n_sections))
+        return StudySetup("crane", crane.system(), crane.tip_displacement,
+                          crane_run_options(settings.rtol))
+    raise ValueError(f"settings must be SpringMassSettings or CraneSettings, got {type(settings).__name__}")
 
 
+#: The settings class of each study the summary, the sweeps and notebook 06 know.
+STUDY_SETTINGS = {"spring_mass": SpringMassSettings, "crane": CraneSettings}

@@ -1,4 +1,4 @@
-"""Error versus cost over every basis method (``outputs.md``, summary table).
+"""Error versus cost over every basis method (``docs/outputs.md``, summary table).
 
 :func:`measure_runs` makes the runs of one study -- every method, form and
 basis size -- and records their errors against the unreduced run, their
@@ -10,7 +10,7 @@ failure (rank deficiency, blow-up) as a status instead of dropping it.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
@@ -23,6 +23,7 @@ from reducedbasis.metrics import err_max
 from reducedbasis.windows import simulate_full
 
 from .runs import RunSpec, error_row, run_reduced, timed
+from .settings import AdaptiveSettings
 from .setups import StudySetup
 
 __all__ = [
@@ -49,7 +50,7 @@ BLOW_UP_FACTOR = 10.0
 
 
 def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
-                 repeats: int = 5, adaptive: Mapping | None = None) -> pd.DataFrame:
+                 repeats: int = 5, adaptive: AdaptiveSettings | None = None) -> pd.DataFrame:
     """Errors, operation counts and median wall times of every run of ``specs``.
 
     The unreduced run is timed the same way and is the reference of the
@@ -64,8 +65,8 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
     specs : sequence of RunSpec
     repeats : int
         Wall times are medians of this many runs.
-    adaptive : mapping, optional
-        ``tolerance``, ``t_min``, ``t_check`` (s): each spec is also run with
+    adaptive : AdaptiveSettings, optional
+        Its ``tolerance``, ``t_min``, ``t_check`` (s): each spec is also run with
         the residual-triggered schedule (:func:`reducedbasis.adaptive.simulate_adaptive`),
         as method ``<method>_adaptive`` with ``T = t_min``.
 
@@ -83,7 +84,7 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
     full_quantity = setup.quantity(full.u)
 
     def row(spec: RunSpec, reduced, wall: float, tolerance: float, adaptive_run: bool = False):
-        keys = {"method": spec.method + ADAPTIVE_SUFFIX, "T": float(adaptive["t_min"])} if adaptive_run else {}
+        keys = {"method": spec.method + ADAPTIVE_SUFFIX, "T": float(adaptive.t_min)} if adaptive_run else {}
         return {**error_row(setup.study, spec, reduced, full, full_flops, setup.quantity, full_quantity,
                             **keys),
                 "wall_s": wall, "wall_s_full": wall_full, "updates": len(reduced.windows) - 1,
@@ -99,13 +100,13 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
 
             def run_adaptive(spec=spec, options=options):
                 return simulate_adaptive(
-                    setup.system, spec.method, spec.m, grid, tolerance=adaptive["tolerance"],
-                    t_min=adaptive["t_min"], t_check=adaptive["t_check"], dt=spec.dt,
+                    setup.system, spec.method, spec.m, grid, tolerance=adaptive.tolerance,
+                    t_min=adaptive.t_min, t_check=adaptive.t_check, dt=spec.dt,
                     form=spec.form, basis_options=options, **setup.options,
                 ).run
 
             reduced, wall, _ = timed(run_adaptive, repeats)
-            rows.append(row(spec, reduced, wall, float(adaptive["tolerance"]), adaptive_run=True))
+            rows.append(row(spec, reduced, wall, float(adaptive.tolerance), adaptive_run=True))
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
 
 

@@ -8,8 +8,8 @@ ADAPTIVE_STUDIES = [study for study in ("spring_mass", "crane") if study in conf
 
 rule adaptive:
     input:
-        nb=f"notebooks/{ADAPTIVE_NB}.ipynb",
-        src=notebook_sources(f"notebooks/{ADAPTIVE_NB}.ipynb"),
+        nb=f"notebooks/{ADAPTIVE_NB}.py",
+        src=notebook_sources(f"notebooks/{ADAPTIVE_NB}.py"),
     output:
         **notebook_outputs(ADAPTIVE_NB),
         tables=expand("results/tables/adaptive_{study}.csv", study=ADAPTIVE_STUDIES),
@@ -25,10 +25,10 @@ rule adaptive:
         ),
     params:
         studies=yaml_param("studies", ADAPTIVE_STUDIES),
-        settings=yaml_param("settings", {study: config[study] for study in ADAPTIVE_STUDIES}),
+        grid=yaml_param("grid", config["grid"]),
+        spring_mass=yaml_param("spring_mass", config.get("spring_mass", {})),
+        crane=yaml_param("crane", config.get("crane", {})),
         adaptive=yaml_param("adaptive", ADAPTIVE),
-        step=config["grid"]["step"],
-        samples=config["grid"]["samples"],
         tables=lambda wildcards, output: yaml_param("tables", list(output.tables)),
         indicator=lambda wildcards, output: yaml_param("indicator_figs", list(output.indicator)),
         comparison=lambda wildcards, output: yaml_param("comparison_figs", list(output.comparison)),
@@ -38,10 +38,10 @@ rule adaptive:
     shell:
         notebook_shell(
             "-y {params.studies:q}",
-            "-y {params.settings:q}",
+            "-y {params.grid:q}",
+            "-y {params.spring_mass:q}",
+            "-y {params.crane:q}",
             "-y {params.adaptive:q}",
-            "-p grid_step {params.step}",
-            "-p grid_samples {params.samples}",
             "-y {params.tables:q}",
             "-y {params.indicator:q}",
             "-y {params.comparison:q}",

@@ -80,12 +80,12 @@ def _closure(modules):
 
 
 def notebook_sources(notebook):
-    """Package sources a notebook's code cells import (directly or not)."""
-    cells = json.loads(Path(notebook).read_text())["cells"]
-    code = "\n".join(
-        "".join(cell["source"]) for cell in cells if cell["cell_type"] == "code"
-    )
-    return _closure(_imported_modules(code))
+    """Package sources a notebook's code imports (directly or not).
+
+    The notebook sources are jupytext percent scripts: Python files whose
+    Markdown cells are comments, so their imports parse as a script's.
+    """
+    return script_sources(notebook)
 
 
 def script_sources(script):
@@ -133,14 +133,17 @@ def study_settings(config, study, with_summary=False):
 
 
 def notebook_shell(*parameter_options):
-    """Shell command: run `{input.nb}` with papermill, then render it to HTML.
+    """Shell command: run the notebook source ``{input.nb}`` with papermill, render HTML.
 
-    `parameter_options` are papermill options with Snakemake placeholders, one
-    per notebook parameter: `-p name {params.x}` for numbers, `-r name
-    {output.csv:q}` for strings and paths, `-y {params.list:q}` for lists (see
-    `yaml_param`). The rule must define input.nb, output.nb, log and threads.
-    The executed notebook is written to {output.nb}; nbconvert writes the
-    HTML beside it with the same name ({output.html}).
+    The source is a jupytext percent-format script (``notebooks/*.py``, a
+    diff that reads as code); jupytext turns it into a notebook on the fly and
+    papermill reads that from standard input. ``parameter_options`` are
+    papermill options with Snakemake placeholders, one per notebook
+    parameter: ``-y {params.section:q}`` for a config section or a list (see
+    ``yaml_param``), ``-r name {output.csv:q}`` for strings and paths, ``-p
+    name {params.x}`` for numbers. The rule must define input.nb, output.nb,
+    log and threads. The executed notebook is written to {output.nb};
+    nbconvert writes the HTML beside it with the same name ({output.html}).
     """
     threads = (
         "export OMP_NUM_THREADS={threads} OPENBLAS_NUM_THREADS={threads}"
@@ -148,8 +151,9 @@ def notebook_shell(*parameter_options):
     )
     options = " ".join(parameter_options)
     papermill = (
-        "papermill {input.nb:q} {output.nb:q} -k python3 --no-progress-bar --log-output "
-        f"{options} > {{log:q}} 2>&1"
+        "jupytext --to ipynb --output - {input.nb:q} 2> {log:q} | "
+        "papermill - {output.nb:q} -k python3 --no-progress-bar --log-output "
+        f"{options} >> {{log:q}} 2>&1"
     )
     nbconvert = "jupyter nbconvert --to html {output.nb:q} >> {log:q} 2>&1"
     return f"{threads}{papermill} && {nbconvert}"

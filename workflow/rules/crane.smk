@@ -1,4 +1,4 @@
-# Study 2, Figs. 11-14: the planar adaptive crane of shared/design/crane-model.md.
+# Study 2, Figs. 11-14: the planar adaptive crane of docs/models.md.
 # One notebook makes every run of the study (the data file's, path derivatives
 # and both forms, restart/reference snapshots with backtracking, the tolerance
 # and integration checks, the exact model): about a second per run, so one
@@ -12,8 +12,8 @@ CRANE_EXTRA_FIGURES = ["lab_forces", "truss", "frames", "jumps"]
 
 rule crane:
     input:
-        nb=f"notebooks/{CRANE_NB}.ipynb",
-        src=notebook_sources(f"notebooks/{CRANE_NB}.ipynb"),
+        nb=f"notebooks/{CRANE_NB}.py",
+        src=notebook_sources(f"notebooks/{CRANE_NB}.py"),
     output:
         **notebook_outputs(CRANE_NB),
         csv="results/data/crane.csv",
@@ -46,38 +46,16 @@ rule crane:
         ),
         extra_pdfs=[f"results/figures/crane_{name}.pdf" for name in CRANE_EXTRA_FIGURES],
     params:
-        n_sections=CRANE["n_sections"],
-        T=CRANE["T"],
-        dt=CRANE["dt"],
-        rtol=CRANE["rtol"],
-        step=config["grid"]["step"],
-        samples=config["grid"]["samples"],
-        methods=yaml_param("methods", CRANE["methods"]),
-        m=yaml_param("m", CRANE["m"]),
-        compared=yaml_param("compared", CRANE["compared"]),
-        backtracks=yaml_param("backtracks", CRANE["backtracks"]),
-        tolerance_dt=yaml_param("tolerance_dt", CRANE["tolerance"]["dt"]),
-        tolerance_m=yaml_param("tolerance_m", CRANE["tolerance"]["m"]),
-        tolerance_atol=yaml_param("tolerance_atol", CRANE["tolerance"]["atol_relative"]),
+        grid=yaml_param("grid", config["grid"]),
+        crane=yaml_param("crane", CRANE),
         figs=lambda wildcards, output: yaml_param("figs", list(output.figs)),
     log:
         log_path(CRANE_NB),
     threads: 1
     shell:
         notebook_shell(
-            "-p n_sections {params.n_sections}",
-            "-p T {params.T}",
-            "-p dt {params.dt}",
-            "-p rtol {params.rtol}",
-            "-p grid_step {params.step}",
-            "-p grid_samples {params.samples}",
-            "-y {params.methods:q}",
-            "-y {params.m:q}",
-            "-y {params.compared:q}",
-            "-y {params.backtracks:q}",
-            "-y {params.tolerance_dt:q}",
-            "-y {params.tolerance_m:q}",
-            "-y {params.tolerance_atol:q}",
+            "-y {params.grid:q}",
+            "-y {params.crane:q}",
             "-y {params.figs:q}",
             "-r out_csv {output.csv:q}",
             *[f"-r out_{name} {{output.table_{name}:q}}" for name in CRANE_TABLES],

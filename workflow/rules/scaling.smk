@@ -14,8 +14,8 @@ settings_from_config(config)  # cross-field checks (steps divide grid.step, ...)
 
 rule scaling:
     input:
-        nb=f"notebooks/{SCALING_NB}.ipynb",
-        src=notebook_sources(f"notebooks/{SCALING_NB}.ipynb"),
+        nb=f"notebooks/{SCALING_NB}.py",
+        src=notebook_sources(f"notebooks/{SCALING_NB}.py"),
     output:
         **notebook_outputs(SCALING_NB),
         csv="results/tables/scaling.csv",
@@ -27,22 +27,16 @@ rule scaling:
         ),
         pdf="results/figures/scaling.pdf",
     params:
-        step=config["grid"]["step"],
-        samples=config["grid"]["samples"],
-        sizes=yaml_param("sizes", SCALING["sizes"]),
-        settings=yaml_param(
-            "settings", {key: value for key, value in SCALING.items() if key != "sizes"}
-        ),
+        grid=yaml_param("grid", config["grid"]),
+        scaling=yaml_param("scaling", SCALING),
     log:
         log_path(SCALING_NB),
     threads: ALL_CORES  # alone on the machine: the wall times are measured here
     shell:
         # One BLAS thread whatever the job's threads (notebook_shell exports {threads}).
         notebook_shell(
-            "-p grid_step {params.step}",
-            "-p grid_samples {params.samples}",
-            "-y {params.sizes:q}",
-            "-y {params.settings:q}",
+            "-y {params.grid:q}",
+            "-y {params.scaling:q}",
             "-r out_csv {output.csv:q}",
             "-r out_targets {output.targets:q}",
             "-r out_fig {output.fig:q}",

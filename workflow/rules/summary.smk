@@ -57,8 +57,8 @@ rule sweep_point:
 
 rule summary:
     input:
-        nb=f"notebooks/{SUMMARY_NB}.ipynb",
-        src=notebook_sources(f"notebooks/{SUMMARY_NB}.ipynb"),
+        nb=f"notebooks/{SUMMARY_NB}.py",
+        src=notebook_sources(f"notebooks/{SUMMARY_NB}.py"),
         runs=expand("results/tables/summary_runs_{study}.csv", study=SUMMARY_STUDIES),
         data=[f"results/data/{study}.csv" for study in SUMMARY_STUDIES],
         sweeps=SWEEP_FILES,

@@ -7,8 +7,8 @@ TAYLOR_NB = "01_taylor_coefficients"
 
 rule taylor_coefficients:
     input:
-        nb=f"notebooks/{TAYLOR_NB}.ipynb",
-        src=notebook_sources(f"notebooks/{TAYLOR_NB}.ipynb"),
+        nb=f"notebooks/{TAYLOR_NB}.py",
+        src=notebook_sources(f"notebooks/{TAYLOR_NB}.py"),
     output:
         **notebook_outputs(TAYLOR_NB),
         csv="results/data/taylor_coefficients.csv",
@@ -19,17 +19,13 @@ rule taylor_coefficients:
         ),
         pdf="results/figures/fig02_taylor.pdf",
     params:
-        m=config["taylor"]["m"],
-        max_derivative=config["taylor"]["max_derivative"],
-        k=yaml_param("k", config["taylor"]["k"]),
+        taylor=yaml_param("taylor", config["taylor"]),
     log:
         log_path(TAYLOR_NB),
     threads: 1
     shell:
         notebook_shell(
-            "-p m {params.m}",
-            "-p max_derivative {params.max_derivative}",
-            "-y {params.k:q}",
+            "-y {params.taylor:q}",
             "-r out_csv {output.csv:q}",
             "-r out_fig {output.fig:q}",
         )

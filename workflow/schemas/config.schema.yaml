@@ -99,7 +99,7 @@ properties:
 
   crane:
     description: >
-      Study 2, the planar adaptive crane (Figs. 11-14; shared/design/crane-model.md).
+      Study 2, the planar adaptive crane (Figs. 11-14; docs/models.md).
       Cross-field rules (validate_config): every m <= 4 n_sections; T, dt and the
       backtracks whole multiples of grid.step; backtracks < T.
     type: object

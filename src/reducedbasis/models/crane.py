@@ -1,6 +1,6 @@
 """The planar adaptive space crane of Das, Utku & Wada (1990), linearised.
 
-The model is the project's (``shared/design/crane-model.md``): N triangular
+The model is the project's (``docs/models.md``): N triangular
 truss sections hinged at the bottom nodes, one length-adjustable bar (LAB) per
 section on the top chord, equal bar mass and stiffness, no gravity, no
 damping. The section angles ``q(t)`` are prescribed; the flexible deflection

@@ -9,7 +9,7 @@ matrix ``M`` as the linear model, and bar forces ``k_b (l_b(x) - L_b)``
     x(0) = x_r(q(0)),  x'(0) = x_r'(0).
 
 ``x(t) - x_r(q(t))`` agrees with the linear deflection ``u`` to first order in
-the angle amplitudes (``shared/design/crane-model.md``, "Validation model").
+the angle amplitudes (``docs/models.md``, "Geometrically exact validation model").
 
 Examples
 --------
@@ -29,6 +29,7 @@ from scipy.integrate import solve_ivp
 
 from ..linalg import factorize
 from .crane import Crane
+from ..tolerances import EXACT_MODEL_RTOL
 
 __all__ = ["ExactResponse", "exact_internal_force", "simulate_exact"]
 
@@ -98,7 +99,7 @@ def simulate_exact(
     crane: Crane,
     t_eval,
     *,
-    rtol: float = 1e-11,
+    rtol: float = EXACT_MODEL_RTOL,
     atol: float | None = None,
     method: str = "DOP853",
 ) -> ExactResponse:

@@ -2,7 +2,7 @@
 
 ``n`` masses in a chain; spring 1 ties mass 1 to the inertial base, spring
 ``i`` ties mass ``i - 1`` to mass ``i``. The stiffness, with the signs the
-OCR lost restored (``paper-notes.md`` section 5)::
+OCR lost restored (``docs/models.md``, "Study 1")::
 
     k_ii = K_i + K_{i+1}   (i < n),    k_nn = K_n,
     k_{i,i+1} = k_{i+1,i} = -K_{i+1}.

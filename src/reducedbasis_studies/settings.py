@@ -1,0 +1,312 @@
+"""The settings of every study: one frozen dataclass per config section.
+
+These classes are the only home of the studies' defaults (the paper's
+settings). ``config/config.yaml`` spells the same values out for the user to
+edit, and a test checks that it agrees with the defaults here. Field names are
+the config keys, so a value has one name from the config through the rule and
+the notebook to the function that uses it: a rule passes its whole section, the
+notebook builds the settings with :meth:`Settings.from_config`, the study
+function takes the settings object.
+
+The large-crane benchmark's settings are
+:class:`reducedbasis_studies.scaling_solvers.ScalingSettings`, built from the
+``grid`` and ``scaling`` sections by
+:func:`reducedbasis_studies.scaling.settings_from_config`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+from reducedbasis.grid import TimeGrid
+
+__all__ = [
+    "Settings",
+    "GridSettings",
+    "TaylorSettings",
+    "SpringMassSettings",
+    "CraneToleranceSettings",
+    "CraneSettings",
+    "SummarySettings",
+    "SweepSettings",
+    "AdaptiveSettings",
+    "BASIS_METHOD_NAMES",
+]
+
+#: Every basis method of the comparison, in the order of the data files.
+BASIS_METHOD_NAMES = ("path_derivatives", "snapshots", "ritz", "modal", "guyan", "pod")
+
+
+def _coerce(value: Any, default: Any, key: str) -> Any:
+    """``value`` in the shape of ``default``: tuples for lists, settings for mappings."""
+    if isinstance(default, Settings):
+        return type(default).from_config(value, key)
+    if isinstance(default, tuple):
+        if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+            raise ValueError(f"{key} = {value!r}: must be a list")
+        items = tuple(value)
+        if default and isinstance(default[0], float):
+            items = tuple(float(item) for item in items)
+        return items
+    if isinstance(default, dict):
+        if not isinstance(value, Mapping):
+            raise ValueError(f"{key} = {value!r}: must be a mapping")
+        return dict(value)
+    if isinstance(default, bool) or isinstance(default, str):
+        return value
+    if isinstance(default, float) and not isinstance(value, bool):
+        return float(value)
+    return value
+
+
+class Settings:
+    """Mixin of the settings dataclasses: construction from a config section."""
+
+    @classmethod
+    def from_config(cls, section: Mapping[str, Any] | None = None, name: str | None = None):
+        """The settings of a config ``section``; keys it leaves out keep their defaults.
+
+        Parameters
+        ----------
+        section : mapping, optional
+            The section as read from the config (lists become tuples, nested
+            sections nested settings). ``None`` or ``{}``: all defaults.
+        name : str, optional
+            The section's name in error messages (the class's by default).
+
+        Raises
+        ------
+        ValueError
+            For a key the section may not hold, named with its value.
+
+        Examples
+        --------
+        >>> SpringMassSettings.from_config({"m": [2, 3], "T": 0.2}).m
+        (2, 3)
+        """
+        name = name or cls.__name__
+        section = {} if section is None else section
+        if not isinstance(section, Mapping):
+            raise ValueError(f"{name} = {section!r}: must be a mapping")
+        defaults = cls()
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(section) - known)
+        if unknown:
+            raise ValueError(f"{name}: unknown key(s) {unknown}; known: {sorted(known)}")
+        values = {key: _coerce(value, getattr(defaults, key), f"{name}.{key}")
+                  for key, value in section.items()}
+        return cls(**values)
+
+    def to_config(self) -> dict[str, Any]:
+        """The settings as a config section (tuples as lists), e.g. for a rule's parameters."""
+        section = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, Settings):
+                value = value.to_config()
+            elif isinstance(value, tuple):
+                value = list(value)
+            section[f.name] = value
+        return section
+
+
+@dataclass(frozen=True)
+class GridSettings(Settings):
+    """The output grid (``grid:``): ``t_j = step j``, ``j = 0 ... samples``.
+
+    Attributes
+    ----------
+    step : float
+        Sample spacing (s).
+    samples : int
+        Number of intervals (0 to 2 s by default).
+    """
+
+    step: float = 0.005
+    samples: int = 400
+
+    @property
+    def grid(self) -> TimeGrid:
+        """The :class:`~reducedbasis.grid.TimeGrid`."""
+        return TimeGrid(self.step, self.samples)
+
+
+@dataclass(frozen=True)
+class TaylorSettings(Settings):
+    """Fig. 2 (``taylor:``): Taylor coefficients kept by a snapshot basis (Eq. 27).
+
+    Attributes
+    ----------
+    m : int
+        Snapshots in the basis.
+    k : tuple of float
+        Evaluation points ``t0 + k dt``, in snapshot spacings.
+    max_derivative : int
+        Highest derivative order tabulated.
+    """
+
+    m: int = 3
+    k: tuple[int, ...] = (4, 5, 6, 8, 10, 20)
+    max_derivative: int = 8
+
+
+@dataclass(frozen=True)
+class SpringMassSettings(Settings):
+    """Study 1 (``spring_mass:``): the paper's chain, Figs. 4-8.
+
+    Attributes
+    ----------
+    n : int
+        Number of masses (DOF).
+    mass : float
+        Each mass (kg).
+    spring : float
+        Each spring's stiffness (N/m).
+    methods : tuple of str
+        Basis methods run (Figs. 4-8 plot path derivatives and snapshots).
+    m : tuple of int
+        Basis sizes.
+    T : float
+        Update interval (s), a whole multiple of ``grid.step``.
+    dt : float
+        Snapshot spacing (s).
+    form : {"standard", "mass_normalized"}
+        Galerkin form (Eq. 5 or Eq. 24).
+    backtrack : float
+        Backtrack time ``b`` (s), ``0 <= b < T``.
+    """
+
+    n: int = 7
+    mass: float = 1.0
+    spring: float = 50.0
+    methods: tuple[str, ...] = BASIS_METHOD_NAMES
+    m: tuple[int, ...] = (2, 3, 4, 5, 6)
+    T: float = 0.4
+    dt: float = 0.005
+    form: str = "standard"
+    backtrack: float = 0.0
+
+
+@dataclass(frozen=True)
+class CraneToleranceSettings(Settings):
+    """How the crane's tip moves with the snapshot segments' absolute tolerance.
+
+    Attributes
+    ----------
+    dt : tuple of float
+        Snapshot spacings (s).
+    m : tuple of int
+        Basis sizes.
+    atol_relative : tuple of float
+        Absolute tolerances of the segments, times each segment's largest ``|u|``.
+    """
+
+    dt: tuple[float, ...] = (0.005, 0.01)
+    m: tuple[int, ...] = (6, 7)
+    atol_relative: tuple[float, ...] = (1e-8, 1e-11, 1e-14, 1e-17)
+
+
+@dataclass(frozen=True)
+class CraneSettings(Settings):
+    """Study 2 (``crane:``): the planar crane, Figs. 11-14, and its checks.
+
+    Attributes
+    ----------
+    n_sections : int
+        Sections N (n = 4N DOF; 2 is the paper's crane).
+    methods : tuple of str
+        Methods of the data file besides ``full``.
+    m : tuple of int
+        Basis sizes (Figs. 11-14: 4 to 7).
+    T : float
+        Update interval (s).
+    dt : float
+        Snapshot spacing (s), a whole multiple of ``grid.step``.
+    rtol : float
+        Relative tolerance of the reduced integration (DOP853).
+    compared : tuple of str
+        Methods compared in accuracy, cost and Galerkin form.
+    backtracks : tuple of float
+        Backtrack times (s) of the jumps study.
+    tolerance : CraneToleranceSettings
+        The snapshot-tolerance sensitivity.
+    """
+
+    n_sections: int = 2
+    methods: tuple[str, ...] = ("snapshots",)
+    m: tuple[int, ...] = (4, 5, 6, 7)
+    T: float = 0.4
+    dt: float = 0.01
+    rtol: float = 1e-12
+    compared: tuple[str, ...] = ("path_derivatives", "snapshots")
+    backtracks: tuple[float, ...] = (0.0, 0.01, 0.02)
+    tolerance: CraneToleranceSettings = field(default_factory=CraneToleranceSettings)
+
+
+@dataclass(frozen=True)
+class SummarySettings(Settings):
+    """Error versus cost (``summary:``): every method, form and basis size.
+
+    Attributes
+    ----------
+    methods : tuple of str
+    forms : tuple of str
+    repeats : int
+        Wall times are medians of this many runs.
+    """
+
+    methods: tuple[str, ...] = BASIS_METHOD_NAMES
+    forms: tuple[str, ...] = ("standard", "mass_normalized")
+    repeats: int = 5
+
+
+@dataclass(frozen=True)
+class SweepSettings(Settings):
+    """The snapshot method over update interval and snapshot spacing (``sweep:``).
+
+    Attributes
+    ----------
+    T : tuple of float
+        Update intervals (s).
+    dt : tuple of float
+        Snapshot spacings (s).
+    m : dict
+        Basis size per study name.
+    """
+
+    T: tuple[float, ...] = (0.1, 0.2, 0.4, 0.8, 2.0)
+    dt: tuple[float, ...] = (0.001, 0.005, 0.02)
+    m: dict[str, int] = field(default_factory=lambda: {"spring_mass": 4, "crane": 5})
+
+
+@dataclass(frozen=True)
+class AdaptiveSettings(Settings):
+    """Residual-triggered updates (``adaptive:``).
+
+    Attributes
+    ----------
+    tolerance : float
+        Update when the relative residual exceeds this ...
+    t_min : float
+        ... at least this long after the last update (s).
+    t_check : float
+        The residual is checked this often (s); divides ``t_min``.
+    tolerances : tuple of float
+        The tolerance scan of notebook 06.
+    periods : tuple of float
+        Fixed update intervals it is compared with (s).
+    method : str
+        Basis method of notebook 06.
+    m : dict
+        Basis size per study name.
+    """
+
+    tolerance: float = 0.7
+    t_min: float = 0.1
+    t_check: float = 0.05
+    tolerances: tuple[float, ...] = (0.1, 0.2, 0.3, 0.5, 1.0)
+    periods: tuple[float, ...] = (0.1, 0.2, 0.4, 0.8, 2.0)
+    method: str = "snapshots"
+    m: dict[str, int] = field(default_factory=lambda: {"spring_mass": 4, "crane": 5})
