@@ -94,3 +94,101 @@ def test_bad_form(chain):
 def test_bad_state_shape(chain):
     with pytest.raises(ValueError, match="u0"):
         project(chain, np.eye(7)[:, :2], u0=np.ones(6))
+
+
+# ------------------------------------------------------------ AffineSystem
+def _crane_affine():
+    from reducedbasis.models.crane import Crane, CraneParameters
+    from reducedbasis.models.crane_affine import crane_affine_system
+
+    return crane_affine_system(Crane(CraneParameters.scaled(3)))
+
+
+def test_project_of_an_affine_system_equals_the_piece_by_piece_projection():
+    """Q^T M Q, Q^T K_c Q (symmetrised), Q^T R, Q^T P, the same k, g(t), phi(t),
+    c0 = Q^T u0, c0' = Q^T v0, and the documented offline cost under "solve"."""
+    from reducedbasis import flops
+    from reducedbasis.affine import AffineSystem
+    from reducedbasis.flops import FlopCounter
+
+    affine = _crane_affine()
+    rng = np.random.default_rng(4)
+    n, m = affine.n, 4
+    q = orthonormalize(rng.standard_normal((n, m)))
+    u0, v0 = rng.standard_normal(n), rng.standard_normal(n)
+    counter = FlopCounter()
+    model = project(affine, q, u0=u0, v0=v0, t0=0.3, counter=counter)
+    reduced = model.system
+    assert isinstance(reduced, AffineSystem) and not reduced.sparse and reduced.n == m
+    assert model.form == "standard" and model.basis is q and reduced.t0 == 0.3
+
+    mass = q.T @ (affine.mass @ q)
+    stiffness = q.T @ (affine.stiffness_constant @ q)
+    np.testing.assert_allclose(reduced.mass, 0.5 * (mass + mass.T), rtol=1e-14, atol=0)
+    np.testing.assert_allclose(reduced.stiffness_constant, 0.5 * (stiffness + stiffness.T), rtol=1e-13,
+                               atol=1e-13 * np.abs(stiffness).max())
+    np.testing.assert_allclose(reduced.stiffness_vectors, q.T @ affine.stiffness_vectors, rtol=1e-13,
+                               atol=1e-15)
+    np.testing.assert_array_equal(reduced.stiffness_weights, affine.stiffness_weights)
+    np.testing.assert_allclose(reduced.load_vectors, q.T @ affine.load_vectors, rtol=1e-13,
+                               atol=1e-13 * np.abs(affine.load_vectors).max())
+    assert reduced.directions is affine.directions and reduced.load_weights is affine.load_weights
+    np.testing.assert_allclose(reduced.u0, q.T @ u0, rtol=1e-13, atol=1e-14)
+    np.testing.assert_allclose(reduced.v0, q.T @ v0, rtol=1e-13, atol=1e-14)
+    for t in (0.0, 0.45, 1.3):  # the reduced operators are Q^T (.) Q of the full ones
+        full_k = affine.stiffness(t)
+        np.testing.assert_allclose(reduced.stiffness(t), q.T @ (full_k @ q), rtol=0,
+                                   atol=1e-12 * np.abs(full_k).max())
+        np.testing.assert_allclose(reduced.load(t), q.T @ affine.load(t), rtol=0,
+                                   atol=1e-13 * np.abs(affine.load(t)).max())
+
+    n_a, jd, loads = affine.active.size, affine.stiffness_vectors.shape[1], affine.load_vectors.shape[1]
+    cost = (flops.matvec(affine.mass, m) + flops.matvec(affine.stiffness_constant, m)
+            + 2 * flops.dense_matmat(m, n, m) + flops.dense_matmat(m, n_a, jd)
+            + flops.dense_matmat(m, n, loads) + 2 * flops.dense_matvec(m, n))
+    assert counter.totals == {"solve": pytest.approx(cost, rel=1e-15)}
+
+
+def test_project_of_an_affine_system_orthonormalises_and_defaults_to_its_state():
+    from reducedbasis import flops
+    from reducedbasis.flops import FlopCounter
+
+    affine = _crane_affine()
+    rng = np.random.default_rng(6)
+    q = orthonormalize(rng.standard_normal((affine.n, 3)))
+    mixed = q @ np.array([[2.0, 1.0, 0.5], [0.0, 1.0, -1.0], [0.0, 0.0, 3.0]])  # same span
+    moving = affine.with_state(rng.standard_normal(affine.n), rng.standard_normal(affine.n), 0.2)
+    plain_counter, mixed_counter = FlopCounter(), FlopCounter()
+    plain = project(moving, q, counter=plain_counter)
+    other = project(moving, mixed, counter=mixed_counter)
+    np.testing.assert_allclose(other.basis.T @ other.basis, np.eye(3), atol=1e-14)
+    assert other.system.t0 == plain.system.t0 == 0.2
+    np.testing.assert_allclose(other.reconstruct(other.system.u0), plain.reconstruct(plain.system.u0),
+                               atol=1e-13)
+    for t in (0.2, 0.9):
+        np.testing.assert_allclose(other.basis @ other.system.stiffness(t) @ other.basis.T,
+                                   plain.basis @ plain.system.stiffness(t) @ plain.basis.T,
+                                   atol=1e-11 * np.abs(plain.system.stiffness(t)).max())
+    assert mixed_counter["solve"] == pytest.approx(plain_counter["solve"] + flops.thin_qr(affine.n, 3))
+
+
+def test_project_of_an_affine_system_rejects_the_mass_normalized_form():
+    affine = _crane_affine()
+    with pytest.raises(ValueError, match="form.*AffineSystem.*'mass_normalized'"):
+        project(affine, np.eye(affine.n)[:, :2], form="mass_normalized")
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(basis=np.eye(5)[:, :2]), "basis"),
+    (dict(basis=np.zeros((12, 0))), "basis"),
+    (dict(basis=np.eye(12)[:, :2], u0=np.ones(5)), "u0"),
+    (dict(basis=np.eye(12)[:, :2], v0=np.full(12, np.nan)), "v0"),
+])
+def test_project_of_an_affine_system_checks_its_arguments(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        project(_crane_affine(), **kwargs)
+
+
+def test_project_rejects_what_is_not_a_system():
+    with pytest.raises(ValueError, match="system must be a SecondOrderSystem or an AffineSystem, got ndarray"):
+        project(np.eye(3), np.eye(3)[:, :1])

@@ -18,7 +18,6 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.integrate import solve_ivp
 
-from reducedbasis.affine import ActiveSetSolver, WoodburySolver
 from reducedbasis.flops import FlopCounter
 from reducedbasis.fixed_step import generalized_alpha, generalized_alpha_parameters
 from reducedbasis.models.crane import Crane, CraneParameters
@@ -33,6 +32,7 @@ from reducedbasis_studies.scaling_solvers import (
 )
 from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.grid import TimeGrid
+from reducedbasis.linalg import ActiveSetSolver, WoodburySolver
 from reducedbasis.windows import simulate_reduced
 
 from test_crane import (
@@ -242,7 +242,7 @@ def test_generalized_alpha_validates_arguments(chain):
         generalized_alpha(chain, 0.01, 10, output_every=3)
     with pytest.raises(ValueError, match="a0"):
         generalized_alpha(chain, 0.01, 10, a0=np.zeros(3))
-    with pytest.raises(ValueError, match="operator interface"):
+    with pytest.raises(ValueError, match="system must implement the operator interface.*got object"):
         generalized_alpha(object(), 0.01, 10)
 
 
@@ -331,8 +331,9 @@ def test_offline_online_model_equals_the_plain_projection():
     affine = case.affine
     full = full_run(case, 0.0025, keep_states=True).extra["trajectory"]
     basis = orthonormalize(np.asarray(full.u)[:, 40::60][:, :5])
-    reduced, cost = affine.project(basis)
-    assert cost > 0 and reduced.n == 5 and not reduced.sparse
+    counter = FlopCounter()
+    reduced = project(affine, basis, counter=counter).system
+    assert counter["solve"] > 0 and reduced.n == 5 and not reduced.sparse
     plain = project(affine.second_order_system(), basis)
     for t in TIMES:
         np.testing.assert_allclose(reduced.stiffness(t), plain.system.stiffness_at(t),

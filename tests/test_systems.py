@@ -61,3 +61,51 @@ def test_missing_derivatives_are_an_error():
         system.load_derivative_at(0.0, 1)
     with pytest.raises(ValueError, match="stiffness_derivative"):
         system.stiffness_derivative_at(0.0, 1)
+
+
+def test_operator_interface_of_a_second_order_system():
+    from reducedbasis import flops
+
+    mass = np.array([[2.0, 0.5], [0.5, 1.0]])
+    system = SecondOrderSystem(mass, lambda t: np.array([[4.0 + t, -1.0], [-1.0, 2.0]]),
+                               load=lambda t: np.array([np.sin(t), 1.0]))
+    u = np.array([0.3, -0.7])
+    np.testing.assert_array_equal(system.stiffness_apply(1.5, u), system.stiffness_at(1.5) @ u)
+    np.testing.assert_array_equal(system.mass_apply(u), mass @ u)
+    np.testing.assert_array_equal(system.load(0.4), system.load_at(0.4))
+    np.testing.assert_allclose(system.mass_solve(mass @ u), u, rtol=1e-14)
+    assert system.mass_solve_flops() == system.mass_factor.solve_flops()
+    assert system.stiffness_apply_flops == flops.matvec(system.stiffness_at(0.0))
+    assert system.mass_apply_flops == flops.matvec(mass)
+    assert system.tabulate([0.0, 0.1]) == 0.0 and system.per_time_flops == 0.0 == system.load_flops
+
+
+def test_stiffness_is_evaluated_once_per_new_time():
+    calls = []
+
+    def stiffness(t):
+        calls.append(t)
+        return (1.0 + t) * np.eye(2)
+
+    system = SecondOrderSystem(np.eye(2), stiffness)
+    calls.clear()  # (the constructor checks K(t0))
+    for t in (0.5, 0.5, 0.5, 0.75, 0.75, 0.5):
+        system.stiffness_apply(t, np.ones(2))
+    assert calls == [0.5, 0.75, 0.5]
+
+
+def test_effective_solver_factorises_once_or_per_new_time():
+    mass, base = np.diag([2.0, 1.0]), np.array([[3.0, -1.0], [-1.0, 2.0]])
+    constant = SecondOrderSystem(mass, base).effective_solver(0.5, 0.1)
+    varying_system = SecondOrderSystem(mass, lambda t: (1.0 + t) * base)
+    varying = varying_system.effective_solver(0.5, 0.1)
+    assert constant.constant and not varying.constant
+    assert constant.factor_flops == varying.factor_flops > 0
+    # A time-varying K refactorises at every new t: charged with every solve.
+    assert varying.solve_flops() == constant.solve_flops() + varying.factor_flops
+    rhs = np.array([1.0, -2.0])
+    for t in (0.0, 0.6):
+        matrix = 0.5 * mass + 0.1 * varying_system.stiffness_at(t)
+        np.testing.assert_allclose(varying.solve(t, rhs), np.linalg.solve(matrix, rhs), rtol=1e-13)
+        np.testing.assert_allclose(constant.solve(t, rhs), np.linalg.solve(0.5 * mass + 0.1 * base, rhs),
+                                   rtol=1e-13)

@@ -15,275 +15,45 @@ numbers ``g(t), phi(t)``, so
   *active* DOF (the non-zero rows of ``R``);
 * the effective matrix ``c_M M + c_K K(t)`` of an implicit step can keep its
   factorisation for the whole run: with the active DOF ordered last, only
-  the small Schur complement on them changes (:class:`ActiveSetSolver`,
-  exact block elimination, no cancellation);
-* a Galerkin projection onto a basis ``Q`` (:meth:`AffineSystem.project`) is
-  again affine, with ``m x m`` matrices ``Q^T M Q``, ``Q^T K_c Q`` and
-  ``m``-vectors ``Q^T R``, ``Q^T P``, computed once (offline); each reduced
-  evaluation then costs ``O(m^2 + m J d)``, independent of ``n``, and the
-  implicit reduced step uses the Woodbury identity on a factorisation kept
-  for the whole run (:class:`WoodburySolver`).
+  the small Schur complement on them changes
+  (:class:`~reducedbasis.linalg.ActiveSetSolver`, exact block elimination,
+  no cancellation);
+* a Galerkin projection onto a basis ``Q``
+  (:func:`reducedbasis.projection.project`) is again affine, with ``m x m``
+  matrices ``Q^T M Q``, ``Q^T K_c Q`` and ``m``-vectors ``Q^T R``, ``Q^T P``,
+  computed once (offline); each reduced evaluation then costs
+  ``O(m^2 + m J d)``, independent of ``n``, and the implicit reduced step
+  uses the Woodbury identity on a factorisation kept for the whole run
+  (:class:`~reducedbasis.linalg.WoodburySolver`).
+
+:class:`AffineSystem` implements the operator interface
+:class:`~reducedbasis.interface.StructuralSystem` of the fixed-step
+integrators; its solvers live in :mod:`reducedbasis.linalg`.
 
 Arrays may be float64 or ``np.longdouble`` (extended precision, to measure
 the round-off floor of float64 runs); sparse systems of extended precision
 are solved with the float64 factorisation and iterative refinement of the
-residual in extended precision (:class:`RefinedSolver`).
+residual in extended precision (:class:`~reducedbasis.linalg.RefinedSolver`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+
 import numpy as np
-import scipy.linalg as la
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from . import flops
+from .linalg import ActiveSetSolver, ConstantSolver, RefinedSolver, ReusedSolver, WoodburySolver
 from .systems import SecondOrderSystem
 
-__all__ = [
-    "AffineSystem",
-    "ActiveSetSolver",
-    "WoodburySolver",
-    "RefinedSolver",
-    "BandedCholesky",
-]
+__all__ = ["AffineSystem"]
 
 
 def _as_array(matrix, dtype):
     if sp.issparse(matrix):
         return sp.csr_matrix(matrix, dtype=dtype)
     return np.asarray(matrix, dtype=dtype)
-
-
-class BandedCholesky:
-    """Cholesky factorisation of a sparse SPD banded matrix (LAPACK ``pbtrf``).
-
-    Parameters
-    ----------
-    matrix : scipy.sparse matrix, shape (n, n)
-        Symmetric positive definite; only its upper triangle is read.
-
-    Attributes
-    ----------
-    n, half_band : int
-    factor_flops : float
-        ``flops.banded_factor(n, half_band)``.
-    """
-
-    def __init__(self, matrix) -> None:
-        upper = sp.triu(sp.csr_matrix(matrix, dtype=float)).tocoo()
-        self.n = matrix.shape[0]
-        self.half_band = max(1, int(np.max(upper.col - upper.row))) if upper.nnz else 1
-        band = np.zeros((self.half_band + 1, self.n))
-        band[self.half_band + upper.row - upper.col, upper.col] = upper.data
-        self._factor = la.cholesky_banded(band, lower=False, check_finite=False)
-        (self._pbtrs,) = la.get_lapack_funcs(("pbtrs",), (self._factor,))
-        self.factor_flops = flops.banded_factor(self.n, self.half_band)
-
-    def solve(self, rhs: np.ndarray) -> np.ndarray:
-        """``A^{-1} rhs`` for a vector or the columns of a matrix (float64)."""
-        x, info = self._pbtrs(self._factor, np.asarray(rhs, dtype=float), lower=0)
-        if info != 0:  # pragma: no cover - LAPACK argument error
-            raise RuntimeError(f"banded Cholesky solve failed (pbtrs info = {info})")
-        return x
-
-    def solve_flops(self, nrhs: int = 1) -> float:
-        """Flops of one solve with ``nrhs`` right-hand sides."""
-        return flops.banded_solve(self.n, self.half_band, nrhs)
-
-
-class ActiveSetSolver:
-    """Solves ``(S_c + E D(t) E^T) x = r`` for sparse ``S_c`` and a small active set.
-
-    ``E`` selects the active DOF ``A`` (the non-zero rows of the rank-one
-    terms); ``I`` are the others. With the active DOF ordered last, block
-    elimination of ``S(t) = [[S_II, S_IA], [S_AI, S_AA(t)]]`` needs the
-    factorisation of the constant ``S_II`` and ``W = S_II^{-1} S_IA``, both
-    computed once, and per solve only the ``|A| x |A|`` Schur complement
-    ``S_AA(t) - S_AI W``. This is the exact Cholesky of ``S(t)`` in that
-    order, re-using every column but the last ``|A|``: no cancellation, unlike
-    a Woodbury correction of a factorisation without the changing terms.
-
-    Parameters
-    ----------
-    constant : scipy.sparse matrix, shape (n, n)
-        ``S_c`` (SPD, float64).
-    active : ndarray of int
-        Active DOF.
-    block : callable
-        ``t -> (|A|, |A|)`` array, the time-varying part ``D(t)`` on the
-        active DOF (so ``S(t)[A, A] = S_c[A, A] + block(t)``).
-    block_flops : float
-        Flops of one ``block(t)`` evaluation.
-    """
-
-    def __init__(self, constant, active: np.ndarray, block: Callable[[float], np.ndarray],
-                 block_flops: float = 0.0) -> None:
-        constant = sp.csr_matrix(constant, dtype=float)
-        n = constant.shape[0]
-        self.n = n
-        self.active = np.asarray(active, dtype=np.int64)
-        self.inactive = np.setdiff1d(np.arange(n), self.active)
-        self._block = block
-        ii = constant[self.inactive][:, self.inactive]
-        self._s_ai = sp.csr_matrix(constant[self.active][:, self.inactive])
-        s_ia = constant[self.inactive][:, self.active].toarray()
-        self._inner = BandedCholesky(ii) if self.inactive.size else None
-        if self._inner is not None:
-            self._w = self._inner.solve(s_ia) if self.active.size else np.zeros((self.inactive.size, 0))
-            schur = constant[self.active][:, self.active].toarray() - self._s_ai @ self._w
-        else:
-            self._w = np.zeros((0, self.active.size))
-            schur = constant.toarray()
-        self._schur = schur
-        self._w_t = np.ascontiguousarray(self._w.T)
-        # S_AI touches only the neighbours of the active DOF: keep that dense block.
-        self._ai_columns = np.unique(self._s_ai.indices)
-        self._ai_block = self._s_ai[:, self._ai_columns].toarray()
-        n_a, n_i = self.active.size, self.inactive.size
-        self.factor_flops = (
-            (self._inner.factor_flops + self._inner.solve_flops(n_a) if self._inner else 0.0)
-            + flops.sparse_matvec(self._s_ai.nnz) * n_a
-        )
-        self._solve_flops = (
-            (self._inner.solve_flops() if self._inner else 0.0)
-            + flops.sparse_matvec(self._s_ai.nnz)
-            + flops.dense_matvec(n_i, n_a)
-            + block_flops
-            + flops.dense_lu(n_a) + flops.dense_solve(n_a)
-            + flops.vector_op(n)
-        )
-        self._cache_t: float | None = None
-        self._cache_schur = None
-
-    def solve_flops(self) -> float:
-        """Flops of one :meth:`solve` (the Schur complement factorised every call)."""
-        return self._solve_flops
-
-    def _schur_at(self, t: float) -> np.ndarray:
-        if self._cache_t is None or self._cache_t != t:
-            self._cache_schur = self._schur + self._block(t)
-            self._cache_t = t
-        return self._cache_schur
-
-    def solve(self, t: float, rhs: np.ndarray) -> np.ndarray:
-        """``S(t)^{-1} rhs`` (float64 vector)."""
-        rhs = np.asarray(rhs, dtype=float)
-        out = np.empty(self.n)
-        if self._inner is None:
-            out[self.active] = np.linalg.solve(self._schur_at(t), rhs[self.active])
-            return out
-        y = self._inner.solve(rhs[self.inactive])
-        x_a = np.linalg.solve(self._schur_at(t),
-                              rhs[self.active] - self._ai_block @ y[self._ai_columns])
-        out[self.inactive] = y - x_a @ self._w_t
-        out[self.active] = x_a
-        return out
-
-
-class WoodburySolver:
-    """Solves ``(S_c + c Z(t) D Z(t)^T) x = r`` for a small dense ``S_c`` (Woodbury).
-
-    ``Z(t)`` is ``m x J`` (column ``j``: ``R_j g_j(t)``), ``D = diag(k)``. With
-    ``S_c^{-1}`` stored (computed once),
-
-        x = y - H (C^{-1} Z^T y),  y = S_c^{-1} r,  H = S_c^{-1} Z,
-        C = (c D)^{-1} + Z^T H   (J x J),
-
-    i.e. ``O(m^2 J)`` per new ``t`` and ``O(m^2)`` per solve, never
-    ``O(m^3)``: the online cost of a reduced step does not grow with ``n``,
-    and only like ``m^2`` with the basis size.
-
-    Parameters
-    ----------
-    constant : ndarray, shape (m, m)
-        ``S_c``, symmetric positive definite.
-    weights : ndarray, shape (J,)
-        ``c k_j`` (> 0).
-    columns : callable
-        ``t -> Z(t)``, shape (m, J).
-    """
-
-    def __init__(self, constant: np.ndarray, weights: np.ndarray,
-                 columns: Callable[[float], np.ndarray]) -> None:
-        constant = np.asarray(constant, dtype=float)
-        m = constant.shape[0]
-        self.n = m
-        cho = la.cho_factor(0.5 * (constant + constant.T))
-        inverse = la.cho_solve(cho, np.eye(m))
-        self._inverse = 0.5 * (inverse + inverse.T)
-        self._inverse_weights = np.diag(1.0 / np.asarray(weights, dtype=float))
-        self._j = int(np.size(weights))
-        self._columns = columns
-        self._cache_t = None
-        self._cache = None
-        self.factor_flops = flops.dense_cholesky(m) + flops.dense_solve(m, m)
-        j = self._j
-        self._update_flops = (flops.dense_matmat(m, m, j) + flops.dense_matmat(j, m, j)
-                              + flops.dense_lu(j))
-        self._solve_flops = (2 * flops.dense_matvec(m, m) if j == 0 else
-                             flops.dense_matvec(m, m) + 2 * flops.dense_matvec(m, j)
-                             + flops.dense_solve(j) + flops.vector_op(m))
-
-    def solve_flops(self) -> float:
-        """Flops of one :meth:`solve` at a new ``t`` (capacitance included)."""
-        return self._solve_flops + self._update_flops
-
-    def solve(self, t: float, rhs: np.ndarray) -> np.ndarray:
-        """``S(t)^{-1} rhs``."""
-        y = self._inverse @ np.asarray(rhs, dtype=float)
-        if self._j == 0:
-            return y
-        if self._cache_t is None or self._cache_t != t:
-            z = np.asarray(self._columns(t), dtype=float)
-            h = self._inverse @ z
-            self._cache = (z, h, self._inverse_weights + z.T @ h)
-            self._cache_t = t
-        z, h, capacitance = self._cache
-        return y - h @ np.linalg.solve(capacitance, z.T @ y)
-
-
-class RefinedSolver:
-    """Extended-precision solves by iterative refinement of a float64 solver.
-
-    ``x <- x + S^{-1}_{64} (r - S x)`` with the residual in the system's
-    precision, until the correction is below that precision's epsilon
-    relative to ``x`` (at most ``max_iterations``).
-    """
-
-    def __init__(self, inner, apply: Callable[[float, np.ndarray], np.ndarray], dtype,
-                 apply_flops: float, max_iterations: int = 4) -> None:
-        self._inner = inner
-        self._apply = apply
-        self.dtype = dtype
-        self.factor_flops = inner.factor_flops
-        self._eps = float(np.finfo(dtype).eps)
-        self._max = max_iterations
-        self._apply_flops = apply_flops
-        self.iterations = 0
-
-    def solve_flops(self) -> float:
-        """Flops of one solve with three refinement steps (a model)."""
-        return 4 * self._inner.solve_flops() + 3 * self._apply_flops
-
-    def solve(self, t: float, rhs: np.ndarray) -> np.ndarray:
-        """``S(t)^{-1} rhs`` to (about) the extended precision."""
-        rhs = np.asarray(rhs, dtype=self.dtype)
-        x = self._inner.solve(t, rhs.astype(float)).astype(self.dtype)
-        previous = np.inf
-        for _ in range(self._max):
-            residual = rhs - self._apply(t, x)
-            correction = self._inner.solve(t, residual.astype(float)).astype(self.dtype)
-            x = x + correction
-            self.iterations += 1
-            size = float(np.max(np.abs(correction)))
-            # Stop at the extended precision, or when refinement stagnates
-            # (the residual's own round-off, about cond * eps, is reached).
-            if size <= 4 * self._eps * float(np.max(np.abs(x))) or size > 0.25 * previous:
-                break
-            previous = size
-        return x
 
 
 class AffineSystem:
@@ -317,6 +87,27 @@ class AffineSystem:
         ``np.float64`` (default) or ``np.longdouble``.
     directions_flops, load_weights_flops : float
         Flops of one evaluation of ``directions`` and ``load_weights`` (one time).
+
+    Attributes
+    ----------
+    n : int
+        Number of degrees of freedom.
+    sparse : bool
+        Whether ``M`` is stored sparse (an unreduced system).
+    active : ndarray of int
+        The active DOF: rows of ``R`` with a non-zero entry.
+    stiffness_apply_flops, mass_apply_flops, load_flops : float
+        Flops of one :meth:`stiffness_apply`, :meth:`mass_apply`, :meth:`load`.
+    per_time_flops : float
+        Flops once per new time point (``Z(t)`` from ``g(t)``).
+
+    Notes
+    -----
+    Implements :class:`~reducedbasis.interface.StructuralSystem`, so
+    :func:`~reducedbasis.fixed_step.newmark` and
+    :func:`~reducedbasis.fixed_step.generalized_alpha` accept it;
+    :func:`reducedbasis.projection.project` projects it (standard form) onto
+    a reduced, dense ``AffineSystem``.
 
     Examples
     --------
@@ -401,15 +192,16 @@ class AffineSystem:
         copy._shared = {"solvers": {}, "mass_solver": None, "directions": {}, "load": {}}
         return copy  # (no "pattern": rebuilt on first use)
 
-    def with_state(self, u0, v0, t0: float) -> "AffineSystem":
-        """The same equations from another state at ``t0`` (factorisations shared)."""
+    def with_state(self, u0, v0, t0: float | None = None) -> "AffineSystem":
+        """The same equations from another state (m, m/s) at ``t0`` (s; default: the
+        system's), factorisations and tables shared."""
         copy = object.__new__(AffineSystem)
         copy.__dict__.update(self.__dict__)
         copy.u0 = np.array(u0, dtype=self.dtype)
         copy.v0 = np.array(v0, dtype=self.dtype)
         if copy.u0.shape != (self.n,) or copy.v0.shape != (self.n,):
             raise ValueError(f"u0 and v0 must have shape ({self.n},), got {copy.u0.shape}, {copy.v0.shape}")
-        copy.t0 = float(t0)
+        copy.t0 = self.t0 if t0 is None else float(t0)
         copy._z_cache = (None, None)
         return copy
 
@@ -501,8 +293,8 @@ class AffineSystem:
         return out
 
     def stiffness_apply(self, t, u: np.ndarray) -> np.ndarray:
-        """``K(t) u`` for a vector ``u``, without assembling ``K(t)``:
-        ``K_c u + Z (k * (Z^T u))`` on the active DOF."""
+        """``K(t) u`` (N) for a displacement ``u`` (m) at ``t`` (s), without assembling
+        ``K(t)``: ``K_c u + Z (k * (Z^T u))`` on the active DOF."""
         out = self.stiffness_constant @ u
         if self.n_terms:
             z = self._z(t)
@@ -513,7 +305,7 @@ class AffineSystem:
         return out
 
     def mass_apply(self, x: np.ndarray) -> np.ndarray:
-        """``M x``."""
+        """``M x`` (N) for an acceleration ``x`` (m/s^2)."""
         return self.mass @ x
 
     def load(self, t) -> np.ndarray:
@@ -522,10 +314,11 @@ class AffineSystem:
 
     # --------------------------------------------------------------- solves
     def mass_solve(self, rhs: np.ndarray) -> np.ndarray:
-        """``M^{-1} rhs`` (factorised on first use; refined for extended precision)."""
+        """``M^{-1} rhs`` (m/s^2) for a force ``rhs`` (N); factorised on first use,
+        refined for extended precision."""
         solver = self._shared["mass_solver"]
         if solver is None:
-            solver = _ConstantSolver(self.mass)
+            solver = ConstantSolver(self.mass)
             if self.dtype != np.float64:
                 solver = RefinedSolver(solver, lambda t, x: self.mass @ x, self.dtype,
                                        self.mass_apply_flops)
@@ -541,18 +334,30 @@ class AffineSystem:
     def effective_solver(self, c_mass: float, c_stiffness: float):
         """A solver of ``(c_mass M + c_stiffness K(t)) x = r``, kept for the whole run.
 
-        Sparse systems: :class:`ActiveSetSolver` (exact block elimination with
-        the active DOF last). Dense (reduced) systems: :class:`WoodburySolver`.
-        Extended precision: the float64 solver with iterative refinement
-        (:class:`RefinedSolver`). Solvers are cached per ``(c_mass,
-        c_stiffness)`` and shared by :meth:`with_state` copies; the first
-        request carries the factorisation flops (``factor_flops``), later
-        ones none.
+        Parameters
+        ----------
+        c_mass : float
+            Weight of ``M`` (dimensionless).
+        c_stiffness : float
+            Weight of ``K`` (s^2).
+
+        Returns
+        -------
+        EffectiveSolver
+            Sparse systems: :class:`~reducedbasis.linalg.ActiveSetSolver`
+            (exact block elimination with the active DOF last). Dense
+            (reduced) systems: :class:`~reducedbasis.linalg.WoodburySolver`.
+            Extended precision: the float64 solver with iterative refinement
+            (:class:`~reducedbasis.linalg.RefinedSolver`). Solvers are cached
+            per ``(c_mass, c_stiffness)`` and shared by :meth:`with_state`
+            copies; the first request carries the factorisation flops
+            (``factor_flops``), later ones none
+            (:class:`~reducedbasis.linalg.ReusedSolver`).
         """
         key = (float(c_mass), float(c_stiffness))
         cache = self._shared["solvers"]
         if key in cache:
-            return _Reused(cache[key])
+            return ReusedSolver(cache[key])
         c_mass, c_stiffness = key
         constant = c_mass * self.mass + c_stiffness * self.stiffness_constant
         weights = c_stiffness * np.asarray(self.stiffness_weights, dtype=float)
@@ -577,16 +382,18 @@ class AffineSystem:
         return inner
 
     # ----------------------------------------------------------- projection
-    def project(self, basis, u0=None, v0=None, t0: float | None = None) -> tuple["AffineSystem", float]:
+    def _project(self, basis, u0=None, v0=None, t0: float | None = None) -> tuple["AffineSystem", float]:
         """Galerkin projection (standard form, Eq. 5) onto an orthonormal ``basis``.
+
+        The affine branch of :func:`reducedbasis.projection.project`, which
+        checks the arguments and orthonormalises the basis; call that.
 
         Parameters
         ----------
         basis : ndarray, shape (n, m)
-            Euclidean-orthonormal ``Q`` (e.g. from
-            :func:`reducedbasis.projection.orthonormalize`).
+            Euclidean-orthonormal ``Q``.
         u0, v0 : array_like, shape (n,), optional
-            State to transfer by ``c = Q^T u`` (Eq. 6); the system's by default.
+            State (m, m/s) to transfer by ``c = Q^T u`` (Eq. 6); the system's by default.
         t0 : float, optional
             Start time of the reduced system (s); the system's by default.
 
@@ -648,40 +455,3 @@ def _positions(matrix: sp.csr_matrix, rows: np.ndarray, cols: np.ndarray) -> np.
     n = np.int64(matrix.shape[1])
     stored = np.repeat(np.arange(matrix.shape[0], dtype=np.int64), np.diff(matrix.indptr)) * n + matrix.indices
     return np.searchsorted(stored, np.asarray(rows, dtype=np.int64) * n + np.asarray(cols, dtype=np.int64))
-
-
-class _Reused:
-    """A cached solver handed out again: its factorisation costs nothing more."""
-
-    factor_flops = 0.0
-
-    def __init__(self, solver) -> None:
-        self._solver = solver
-
-    def solve(self, t, rhs):
-        return self._solver.solve(t, rhs)
-
-    def solve_flops(self) -> float:
-        return self._solver.solve_flops()
-
-
-class _ConstantSolver:
-    """Factorisation of a constant matrix with the ``solve(t, rhs)`` interface."""
-
-    def __init__(self, matrix) -> None:
-        if sp.issparse(matrix):
-            self._lu = spla.splu(sp.csc_matrix(matrix, dtype=float))
-            self._dense = None
-        else:
-            self._lu = None
-            self._dense = la.cho_factor(np.asarray(matrix, dtype=float))
-        self.factor_flops = 0.0
-
-    def solve(self, t, rhs):
-        rhs = np.asarray(rhs, dtype=float)
-        if self._lu is not None:
-            return self._lu.solve(rhs)
-        return la.cho_solve(self._dense, rhs)
-
-    def solve_flops(self) -> float:
-        return 0.0

@@ -29,12 +29,15 @@ modes are damped out within a few steps instead of ringing, undamped and
 with the wrong frequency, for the whole run.
 
 Each step solves once with ``S_{k+1} = (1 - alpha_m) M + (1 - alpha_f) beta h^2 K(t_{k+1})``.
-The system supplies how (see :func:`generalized_alpha`): a
+The integrators accept any :class:`~reducedbasis.interface.StructuralSystem`
+and leave how to the system (its ``effective_solver``): a
 :class:`~reducedbasis.systems.SecondOrderSystem` factorises ``S`` once for
-constant ``K`` and at every step otherwise; an
+constant ``K`` and at every step otherwise
+(:class:`~reducedbasis.linalg.RefactorisingSolver`); an
 :class:`~reducedbasis.affine.AffineSystem` keeps one factorisation for the
-whole run and updates a small Schur complement (sparse) or uses the Woodbury
-identity (reduced, dense).
+whole run and updates a small Schur complement (sparse,
+:class:`~reducedbasis.linalg.ActiveSetSolver`) or uses the Woodbury identity
+(reduced, dense, :class:`~reducedbasis.linalg.WoodburySolver`).
 """
 
 from __future__ import annotations
@@ -44,8 +47,7 @@ import numpy as np
 from . import flops
 from .flops import FlopCounter
 from .integrators import Trajectory
-from .linalg import factorize
-from .systems import SecondOrderSystem
+from .interface import StructuralSystem, missing_members
 
 __all__ = ["check_fixed_step", "generalized_alpha", "generalized_alpha_parameters", "newmark"]
 
@@ -85,88 +87,18 @@ def generalized_alpha_parameters(rho_inf: float) -> tuple[float, float, float, f
     return alpha_m, alpha_f, beta, gamma
 
 
-class _SystemOperators:
-    """The operator interface of :func:`generalized_alpha` for a SecondOrderSystem."""
-
-    def __init__(self, system: SecondOrderSystem) -> None:
-        self.system = system
-        self.n = system.n
-        self.t0, self.u0, self.v0 = system.t0, system.u0, system.v0
-        self.dtype = np.dtype(np.float64)
-        self._t: float | None = None
-        self._k = None
-        stiffness = system.stiffness_at(system.t0)
-        self.stiffness_apply_flops = flops.matvec(stiffness)
-        self.mass_apply_flops = flops.matvec(system.mass)
-        self.load_flops = 0.0  # evaluations of K(t), p(t) are not counted (systems.py)
-
-    def _stiffness(self, t: float):
-        if self._t != t:
-            self._k, self._t = self.system.stiffness_at(t), t
-        return self._k
-
-    def stiffness_apply(self, t: float, u: np.ndarray) -> np.ndarray:
-        return self._stiffness(t) @ u
-
-    def mass_apply(self, x: np.ndarray) -> np.ndarray:
-        return self.system.mass @ x
-
-    def load(self, t: float) -> np.ndarray:
-        return self.system.load_at(t)
-
-    def mass_solve(self, rhs: np.ndarray) -> np.ndarray:
-        return self.system.mass_factor.solve(rhs)
-
-    def mass_solve_flops(self) -> float:
-        return self.system.mass_factor.solve_flops()
-
-    def effective_solver(self, c_mass: float, c_stiffness: float):
-        return _RefactorisingSolver(self, c_mass, c_stiffness)
-
-
-class _RefactorisingSolver:
-    """``(c_M M + c_K K(t))^{-1}``: factorised once (constant K) or per new t."""
-
-    def __init__(self, ops: _SystemOperators, c_mass: float, c_stiffness: float) -> None:
-        self._ops, self._c_mass, self._c_stiffness = ops, c_mass, c_stiffness
-        self._t: float | None = None
-        self._factor = None
-        self.constant = ops.system.time_invariant
-        first = self._factorize(ops.t0)
-        self.factor_flops = first.factor_flops
-        self._solve = first.solve_flops()
-        self._refactor = 0.0 if self.constant else first.factor_flops
-
-    def _factorize(self, t: float):
-        matrix = self._c_mass * self._ops.system.mass + self._c_stiffness * self._ops._stiffness(t)
-        self._factor, self._t = factorize(matrix), t
-        return self._factor
-
-    def solve_flops(self) -> float:
-        return self._solve + self._refactor
-
-    def solve(self, t: float, rhs: np.ndarray) -> np.ndarray:
-        if not self.constant and self._t != t:
-            self._factorize(t)
-        return self._factor.solve(rhs)
-
-
-def _operators(system):
-    if isinstance(system, SecondOrderSystem):
-        return _SystemOperators(system)
-    required = ("n", "t0", "u0", "v0", "dtype", "stiffness_apply", "mass_apply", "load",
-                "mass_solve", "effective_solver")
-    missing = [name for name in required if not hasattr(system, name)]
-    if missing:
+def _check_system(system) -> None:
+    """``ValueError`` naming ``system`` and its type unless it is a :class:`StructuralSystem`."""
+    if not isinstance(system, StructuralSystem):
         raise ValueError(
-            "system must be a SecondOrderSystem or provide the operator interface "
-            f"(missing {missing}), got {type(system).__name__}"
+            "system must implement the operator interface reducedbasis.interface.StructuralSystem "
+            f"(e.g. a SecondOrderSystem or an AffineSystem), got {type(system).__name__} "
+            f"(missing {missing_members(system)})"
         )
-    return system
 
 
 def generalized_alpha(
-    system,
+    system: StructuralSystem,
     step: float,
     n_steps: int,
     rho_inf: float = 0.9,
@@ -179,12 +111,12 @@ def generalized_alpha(
 
     Parameters
     ----------
-    system : SecondOrderSystem or AffineSystem
-        Starts at ``system.t0`` from ``system.u0``, ``system.v0``. Any object
-        with the same operator interface (``stiffness_apply(t, u)``,
-        ``mass_apply``, ``load(t)``, ``mass_solve``, ``effective_solver(c_M, c_K)``
-        and the flop attributes of :class:`~reducedbasis.affine.AffineSystem`)
-        is accepted; its precision (``dtype``) is kept throughout.
+    system : StructuralSystem
+        E.g. a :class:`~reducedbasis.systems.SecondOrderSystem` or an
+        :class:`~reducedbasis.affine.AffineSystem`: any object with the
+        operator interface :class:`~reducedbasis.interface.StructuralSystem`.
+        Starts at ``system.t0`` (s) from ``system.u0`` (m), ``system.v0``
+        (m/s); its precision (``dtype``) is kept throughout.
     step : float
         Time step ``h`` (s), > 0.
     n_steps : int
@@ -208,9 +140,16 @@ def generalized_alpha(
         ``"generalized_alpha"``; ``flops`` from the flop model (setup,
         factorisations and every step).
 
+    Raises
+    ------
+    ValueError
+        Naming the argument: ``system`` not a ``StructuralSystem``, or a bad
+        ``step``, ``n_steps``, ``output_every``, ``rho_inf`` or ``a0``.
+
     Examples
     --------
     >>> import numpy as np
+    >>> from reducedbasis.systems import SecondOrderSystem
     >>> system = SecondOrderSystem(np.eye(1), np.array([[4.0]]), u0=[1.0])
     >>> run = generalized_alpha(system, np.pi / 400, 200, rho_inf=1.0)
     >>> round(float(run.u[0, -1]), 4)  # cos(2 t) at t = pi / 2
@@ -222,7 +161,7 @@ def generalized_alpha(
 
 
 def newmark(
-    system,
+    system: StructuralSystem,
     step: float,
     n_steps: int,
     output_every: int = 1,
@@ -243,8 +182,10 @@ def newmark(
 
     Parameters
     ----------
-    system : SecondOrderSystem or AffineSystem
-        Starts at ``system.t0`` from ``system.u0``, ``system.v0``.
+    system : StructuralSystem
+        E.g. a :class:`~reducedbasis.systems.SecondOrderSystem` or an
+        :class:`~reducedbasis.affine.AffineSystem`; starts at ``system.t0``
+        (s) from ``system.u0`` (m), ``system.v0`` (m/s).
     step : float
         Time step ``h`` (s), > 0.
     n_steps : int
@@ -261,9 +202,16 @@ def newmark(
     Trajectory
         At ``t0 + k * output_every * step``, with accelerations; method ``"newmark"``.
 
+    Raises
+    ------
+    ValueError
+        Naming the argument: ``system`` not a ``StructuralSystem``, or a bad
+        ``step``, ``n_steps``, ``output_every``, ``beta`` or ``gamma``.
+
     Examples
     --------
     >>> import numpy as np
+    >>> from reducedbasis.systems import SecondOrderSystem
     >>> system = SecondOrderSystem(np.eye(1), np.array([[4.0]]), u0=[1.0])
     >>> run = newmark(system, np.pi / 400, 200)
     >>> round(float(run.u[0, -1]), 4)  # cos(2 t) at t = pi / 2
@@ -279,37 +227,36 @@ def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: flo
                  gamma: float, output_every: int, a0, counter: FlopCounter | None, category: str,
                  name: str) -> Trajectory:
     """The stepping loop of the Newmark family (module docstring); ``name`` labels the run."""
+    _check_system(system)
     check_fixed_step(step, n_steps, output_every)
-    ops = _operators(system)
     n_steps, output_every = int(n_steps), int(output_every)
-    dtype = np.dtype(ops.dtype)
-    n = ops.n
+    dtype = np.dtype(system.dtype)
+    n = system.n
     real = dtype.type
     h = real(step)
-    t0 = real(ops.t0)
-    solver = ops.effective_solver(1.0 - alpha_m, (1.0 - alpha_f) * beta * float(step) ** 2)
+    t0 = real(system.t0)
+    solver = system.effective_solver(1.0 - alpha_m, (1.0 - alpha_f) * beta * float(step) ** 2)
     work = solver.factor_flops
     # Step times, computed once: the same values reach every evaluation, so a
     # system may tabulate its scalar functions of time for all of them at once.
     step_times = [t0 + k * h for k in range(n_steps + 1)]
-    if hasattr(ops, "tabulate"):
-        work += ops.tabulate(step_times)
-    per_time = getattr(ops, "per_time_flops", 0.0)
+    work += system.tabulate(step_times)
+    per_time = system.per_time_flops
 
-    u = np.array(ops.u0, dtype=dtype)
-    v = np.array(ops.v0, dtype=dtype)
-    force = ops.load(step_times[0]) - ops.stiffness_apply(step_times[0], u)  # p - K u
-    work += ops.load_flops + ops.stiffness_apply_flops + flops.vector_op(n)
+    u = np.array(system.u0, dtype=dtype)
+    v = np.array(system.v0, dtype=dtype)
+    force = system.load(step_times[0]) - system.stiffness_apply(step_times[0], u)  # p - K u
+    work += system.load_flops + system.stiffness_apply_flops + flops.vector_op(n)
     if a0 is None:
-        a = np.asarray(ops.mass_solve(force), dtype=dtype)
-        work += ops.mass_solve_flops()
+        a = np.asarray(system.mass_solve(force), dtype=dtype)
+        work += system.mass_solve_flops()
     else:
         a = np.asarray(a0, dtype=dtype)
         if a.shape != (n,) or not np.all(np.isfinite(a)):
             raise ValueError(f"a0 must be a finite vector of shape ({n},), got shape {a.shape}")
     interpolated = alpha_m != 0 or alpha_f != 0  # Newmark's method needs no interpolation
-    mass_a = ops.mass_apply(a) if interpolated else None
-    work += ops.mass_apply_flops if interpolated else 0.0
+    mass_a = system.mass_apply(a) if interpolated else None
+    work += system.mass_apply_flops if interpolated else 0.0
 
     n_out = n_steps // output_every + 1
     u_out, v_out, a_out = (np.empty((n_out, n), dtype=dtype) for _ in range(3))
@@ -321,27 +268,27 @@ def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: flo
         t = step_times[k]
         u_pred = u + h * v + c_u * a
         v_pred = v + c_v * a
-        load = ops.load(t)
-        rhs = load - ops.stiffness_apply(t, u_pred)
+        load = system.load(t)
+        rhs = load - system.stiffness_apply(t, u_pred)
         if interpolated:
             rhs = w_new * rhs + w_old * force - w_mass * mass_a
         a = np.asarray(solver.solve(t, rhs), dtype=dtype)
         u = u_pred + c_ua * a
         v = v_pred + c_va * a
         if interpolated:
-            force = load - ops.stiffness_apply(t, u)
-            mass_a = ops.mass_apply(a)
+            force = load - system.stiffness_apply(t, u)
+            mass_a = system.mass_apply(a)
         if k % output_every == 0:
             j = k // output_every
             u_out[j], v_out[j], a_out[j] = u, v, a
     if interpolated:
-        per_step = (2 * ops.stiffness_apply_flops + ops.mass_apply_flops + flops.vector_op(n, 12))
+        per_step = (2 * system.stiffness_apply_flops + system.mass_apply_flops + flops.vector_op(n, 12))
     else:
-        per_step = ops.stiffness_apply_flops + flops.vector_op(n, 8)
-    work += n_steps * (per_step + ops.load_flops + solver.solve_flops() + per_time)
+        per_step = system.stiffness_apply_flops + flops.vector_op(n, 8)
+    work += n_steps * (per_step + system.load_flops + solver.solve_flops() + per_time)
     if not (np.all(np.isfinite(u_out)) and np.all(np.isfinite(v_out))):
         raise FloatingPointError(f"{name}: the response is not finite (the run blew up)")
-    times = float(ops.t0) + float(step) * np.arange(0, n_steps + 1, output_every)
+    times = float(system.t0) + float(step) * np.arange(0, n_steps + 1, output_every)
     u_out, v_out, a_out = u_out.T, v_out.T, a_out.T  # (n, n_t) views, time last
     if counter is not None:
         counter.add(category, work)

@@ -17,7 +17,8 @@ from scipy.integrate._ivp.bdf import BDF
 from scipy.integrate._ivp.radau import Radau
 
 from . import flops
-from .affine import AffineSystem, BandedCholesky
+from .affine import AffineSystem
+from .linalg import BandedCholesky
 
 __all__ = ["MassMatrixBDF", "MassMatrixRadau", "first_order_problem"]
 

@@ -11,6 +11,11 @@ snapshots):
 
 Initial conditions (Eqs. 6, 25) are the Euclidean projection
 ``c0 = Q^T u0``, ``c0' = Q^T v0`` for every basis.
+
+:func:`project` is the one entry point, for a
+:class:`~reducedbasis.systems.SecondOrderSystem` (both forms) and for an
+:class:`~reducedbasis.affine.AffineSystem` (standard form: the projection of
+an affine system is again affine, computed once, offline).
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ import numpy as np
 import scipy.linalg as la
 
 from . import flops
+from .affine import AffineSystem
 from .flops import FlopCounter
 from .systems import SecondOrderSystem, as_vector
 
@@ -57,15 +63,17 @@ class ReducedModel:
 
     Attributes
     ----------
-    system : SecondOrderSystem
-        The reduced ``m``-dimensional system, initial state projected.
+    system : SecondOrderSystem or AffineSystem
+        The reduced ``m``-dimensional system, initial state projected; of
+        the type of the unreduced system (a projected ``AffineSystem`` is a
+        dense ``AffineSystem``).
     basis : ndarray, shape (n, m)
-        Euclidean-orthonormal basis ``Q``; ``u ~ Q c``.
+        Euclidean-orthonormal basis ``Q`` (dimensionless); ``u ~ Q c``.
     form : str
         ``"standard"`` or ``"mass_normalized"``.
     """
 
-    system: SecondOrderSystem
+    system: SecondOrderSystem | AffineSystem
     basis: np.ndarray
     form: str
 
@@ -74,28 +82,44 @@ class ReducedModel:
         return self.basis @ coordinates
 
 
-def project(system: SecondOrderSystem, basis, form: str = "standard", u0=None, v0=None,
-            t0: float | None = None, counter: FlopCounter | None = None) -> ReducedModel:
+def project(system: SecondOrderSystem | AffineSystem, basis, form: str = "standard", u0=None,
+            v0=None, t0: float | None = None, counter: FlopCounter | None = None) -> ReducedModel:
     """Project ``system`` onto ``span(basis)``.
 
     Parameters
     ----------
-    system : SecondOrderSystem
+    system : SecondOrderSystem or AffineSystem
         The unreduced system.
     basis : array_like, shape (n, m)
-        Any basis of the subspace; orthonormalised here (unless it already
-        is, to round-off).
+        Any basis of the subspace (dimensionless); orthonormalised here
+        (unless it already is, to 1e-12), the QR charged to ``counter``.
     form : {"standard", "mass_normalized"}
-    u0, v0 : array_like, optional
-        State to transfer (default: the system's), at ``t0`` (default:
-        ``system.t0``).
+        ``"standard"`` only for an ``AffineSystem``.
+    u0, v0 : array_like, shape (n,), optional
+        State to transfer (m, m/s; default: the system's), at ``t0`` (s;
+        default: ``system.t0``).
     counter : FlopCounter, optional
-        Charged under ``"solve"`` for the projection and for every later
-        evaluation of the reduced stiffness and load.
+        Charged under ``"solve"`` for the projection; for a
+        ``SecondOrderSystem`` also for every later evaluation of the reduced
+        stiffness and load (a reduced ``AffineSystem`` reports those costs
+        through its flop attributes instead).
 
     Returns
     -------
     ReducedModel
+        ``system`` is a ``SecondOrderSystem`` for a ``SecondOrderSystem``,
+        and the dense, ``m``-dimensional ``AffineSystem`` of ``Q^T M Q``,
+        ``Q^T K_c Q``, ``Q^T R``, the same ``k``, ``Q^T P`` and the same
+        scalar functions of time for an ``AffineSystem`` (float64; cost
+        ``O(nnz m + n m^2)``).
+
+    Raises
+    ------
+    ValueError
+        Naming the argument: an unknown ``form`` (or ``"mass_normalized"``
+        for an ``AffineSystem``), a ``system`` of another type, a ``basis``
+        of the wrong shape, not finite or rank deficient, a state of the
+        wrong shape.
 
     Examples
     --------
@@ -108,6 +132,12 @@ def project(system: SecondOrderSystem, basis, form: str = "standard", u0=None, v
     """
     if form not in FORMS:
         raise ValueError(f"form must be one of {FORMS}, got {form!r}")
+    if isinstance(system, AffineSystem):
+        return _project_affine(system, basis, form, u0, v0, t0, counter)
+    if not isinstance(system, SecondOrderSystem):
+        raise ValueError(
+            f"system must be a SecondOrderSystem or an AffineSystem, got {type(system).__name__}"
+        )
     basis = np.asarray(basis, dtype=float)
     if basis.ndim != 2 or basis.shape[0] != system.n:
         raise ValueError(f"basis must have {system.n} rows, got shape {basis.shape}")
@@ -155,6 +185,28 @@ def project(system: SecondOrderSystem, basis, form: str = "standard", u0=None, v
     c0, c_dot0 = q.T @ u0, q.T @ v0
     charge(2 * flops.dense_matvec(m, n))
     reduced = SecondOrderSystem(reduced_mass, stiffness, load, u0=c0, v0=c_dot0, t0=t0)
+    return ReducedModel(reduced, q, form)
+
+
+def _project_affine(system: AffineSystem, basis, form: str, u0, v0, t0: float | None,
+                    counter: FlopCounter | None) -> ReducedModel:
+    """The :class:`AffineSystem` branch of :func:`project` (standard form)."""
+    if form != "standard":
+        raise ValueError(
+            f"form must be 'standard' for an AffineSystem (its projection is affine only in "
+            f"the standard form), got form={form!r}"
+        )
+    basis = np.asarray(basis, dtype=float)
+    if basis.ndim != 2 or basis.shape[0] != system.n or not 1 <= basis.shape[1] <= system.n:
+        raise ValueError(
+            f"basis must have shape ({system.n}, m) with 1 <= m <= {system.n}, got shape {basis.shape}"
+        )
+    q = basis if _is_orthonormal(basis) else orthonormalize(basis, counter)
+    u0 = None if u0 is None else as_vector(u0, system.n, "u0")
+    v0 = None if v0 is None else as_vector(v0, system.n, "v0")
+    reduced, cost = system._project(q, u0, v0, t0)
+    if counter is not None:
+        counter.add("solve", cost)
     return ReducedModel(reduced, q, form)
 
 

@@ -4,7 +4,9 @@ The paper's unreduced system (Eq. 3) and every reduced system derived from it
 are instances of :class:`SecondOrderSystem`: a constant symmetric positive
 definite mass matrix, a stiffness that is constant or a function of time, a
 load that is zero, constant or a function of time, and the initial state
-``u(t0) = u0``, ``u'(t0) = v0``.
+``u(t0) = u0``, ``u'(t0) = v0``. It implements the operator interface
+:class:`~reducedbasis.interface.StructuralSystem` of the fixed-step
+integrators.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from . import flops
-from .linalg import Factorization, factorize, symmetry_defect
+from .linalg import Factorization, RefactorisingSolver, factorize, symmetry_defect
 
 __all__ = ["SecondOrderSystem", "as_vector"]
 
@@ -111,9 +113,23 @@ class SecondOrderSystem:
 
     Attributes
     ----------
+    n : int
+        Number of degrees of freedom.
     mass_factor : Factorization
         Factorisation of ``M``, computed once and shared with
         :meth:`with_state` copies.
+    dtype : numpy dtype
+        ``float64`` (always).
+    load_flops, per_time_flops : float
+        0: evaluations of ``K(t)`` and ``p(t)`` are not counted.
+
+    Notes
+    -----
+    Implements :class:`~reducedbasis.interface.StructuralSystem`
+    (:meth:`stiffness_apply`, :meth:`mass_apply`, :meth:`load`,
+    :meth:`mass_solve`, :meth:`effective_solver`, :meth:`tabulate`, ...), so
+    :func:`~reducedbasis.fixed_step.newmark` and
+    :func:`~reducedbasis.fixed_step.generalized_alpha` accept it.
 
     Raises
     ------
@@ -129,6 +145,13 @@ class SecondOrderSystem:
     >>> system.n, system.time_invariant, system.load_free
     (2, True, True)
     """
+
+    #: Precision of the state and operators.
+    dtype = np.dtype(np.float64)
+    #: Flops of one :meth:`load` (user functions of time are not counted).
+    load_flops = 0.0
+    #: Flops once per new time point (none).
+    per_time_flops = 0.0
 
     def __init__(
         self,
@@ -177,6 +200,8 @@ class SecondOrderSystem:
         self._stiffness_derivative = stiffness_derivative
         # Factorising M validates it (symmetric positive definite) at construction.
         self.mass_factor = _factorize_spd(self.mass) if _mass_factor is None else _mass_factor
+        # One-entry cache of K(t) at the last t asked by the operator interface.
+        self._k_cache: tuple = (None, None)
 
     # ------------------------------------------------------------------ kind
     @property
@@ -268,6 +293,70 @@ class SecondOrderSystem:
             + self.mass_factor.solve_flops(nvec)
         )
 
+    # ---------------------------------------------- operator interface
+    # (reducedbasis.interface.StructuralSystem, for the fixed-step integrators)
+    def _stiffness_cached(self, t: float) -> Matrix:
+        """``K(t)``, re-used while ``t`` is the last time asked for."""
+        cached_t, stiffness = self._k_cache
+        if cached_t != t:
+            stiffness = self.stiffness_at(t)
+            self._k_cache = (t, stiffness)
+        return stiffness
+
+    @property
+    def stiffness_apply_flops(self) -> float:
+        """Flops of one :meth:`stiffness_apply` (``K(t0)``'s product with a vector)."""
+        return self._stiffness_matvec_flops
+
+    @cached_property
+    def mass_apply_flops(self) -> float:
+        """Flops of one :meth:`mass_apply`."""
+        return flops.matvec(self.mass)
+
+    def stiffness_apply(self, t: float, u: np.ndarray) -> np.ndarray:
+        """``K(t) u`` (N) for a displacement ``u`` (m) at time ``t`` (s)."""
+        return self._stiffness_cached(t) @ u
+
+    def mass_apply(self, x: np.ndarray) -> np.ndarray:
+        """``M x`` (N) for an acceleration ``x`` (m/s^2)."""
+        return self.mass @ x
+
+    def load(self, t: float) -> np.ndarray:
+        """``p(t)`` (N); the same as :meth:`load_at`."""
+        return self.load_at(t)
+
+    def mass_solve(self, rhs: np.ndarray) -> np.ndarray:
+        """``M^{-1} rhs`` (m/s^2) for a force ``rhs`` (N), by :attr:`mass_factor`."""
+        return self.mass_factor.solve(rhs)
+
+    def mass_solve_flops(self) -> float:
+        """Flops of one :meth:`mass_solve`."""
+        return self.mass_factor.solve_flops()
+
+    def effective_solver(self, c_mass: float, c_stiffness: float) -> RefactorisingSolver:
+        """A solver of ``(c_mass M + c_stiffness K(t)) x = r``.
+
+        Parameters
+        ----------
+        c_mass : float
+            Weight of ``M`` (dimensionless).
+        c_stiffness : float
+            Weight of ``K`` (s^2).
+
+        Returns
+        -------
+        RefactorisingSolver
+            Factorised at ``t0`` (its ``factor_flops``); once for constant
+            ``K``, again at every new time otherwise (charged per solve).
+        """
+        return RefactorisingSolver(self.mass, self._stiffness_cached, c_mass, c_stiffness, self.t0,
+                                   self.time_invariant)
+
+    def tabulate(self, times) -> float:
+        """Nothing to prepare: ``K(t)`` and ``p(t)`` are evaluated when asked; 0 flops."""
+        return 0.0
+
+    # ------------------------------------------------------------ copies
     def with_state(self, u0, v0, t0: float | None = None) -> "SecondOrderSystem":
         """The same equations with another initial state (and time)."""
         return SecondOrderSystem(

@@ -86,6 +86,7 @@ from reducedbasis.integrators import Trajectory
 from reducedbasis.mass_matrix_ivp import MassMatrixBDF, MassMatrixRadau, first_order_problem
 from reducedbasis.models.crane import Crane, CraneParameters
 from reducedbasis.models.crane_affine import crane_affine_system
+from reducedbasis.projection import project
 from reducedbasis.windows import simulate_reduced
 
 
@@ -482,8 +483,8 @@ def _reduced_integrator(system: AffineSystem, step: float, rho_inf: float, clock
 
     def integrate(model, times, counter):
         begin = time.perf_counter()
-        reduced, cost = system.project(model.basis)
-        counter.add("solve", cost)
+        # model.basis is orthonormal (project's own output): no QR here.
+        reduced = project(system, model.basis, counter=counter).system
         reduced = reduced.with_state(model.system.u0, model.system.v0, float(times[0]))
         clock["projection"] += time.perf_counter() - begin
         begin = time.perf_counter()
@@ -583,7 +584,10 @@ def global_offline(case: CraneCase, m: int, step: float, training: CraneCase | N
     else:
         left, pod_flops, steps = pod
     basis = np.ascontiguousarray(left[:, : int(m)])
-    reduced, projection_flops = case.affine.project(basis)
+    counter = FlopCounter()
+    # POD modes are orthonormal: project charges the projection only (no QR).
+    reduced = project(case.affine, basis, counter=counter).system
+    projection_flops = counter["solve"]
     tip_rows = np.ascontiguousarray(basis[-2:])
     wall = time.perf_counter() - start
     model = GlobalReducedModel(reduced, tip_rows, int(m))
