@@ -1,7 +1,13 @@
 # Reproduction of Das, Utku & Wada (1990): entry point only.
 #   snakemake -c2                                   # the paper's settings
 #   snakemake -c2 --configfile config/test.yaml     # a quick run
-# Rules live in workflow/rules/*.smk; outputs are described in README.md.
+# Rules live in workflow/rules/*.smk; outputs are described in docs/outputs.md.
+#
+# snakemake --lint: the one finding left is "Specify a conda environment or
+# container for each rule". It does not apply: every rule runs in the single
+# pip environment of environment.txt, which the README's set-up step installs
+# (the machines this runs on have no conda). .ci/run checks that it is the
+# only finding.
 
 from snakemake.utils import min_version, validate
 

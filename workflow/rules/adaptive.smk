@@ -14,15 +14,23 @@ rule adaptive:
         **notebook_outputs(ADAPTIVE_NB),
         tables=expand("results/tables/adaptive_{study}.csv", study=ADAPTIVE_STUDIES),
         indicator=report(
-            expand("results/figures/indicator_vs_error_{study}.png", study=ADAPTIVE_STUDIES),
+            expand(
+                "results/figures/indicator_vs_error_{study}.png",
+                study=ADAPTIVE_STUDIES,
+            ),
             caption="../report/adaptive.rst",
             category="Residual-triggered updates",
         ),
         comparison=report(
-            expand("results/figures/adaptive_vs_fixed_{study}.png", study=ADAPTIVE_STUDIES),
+            expand(
+                "results/figures/adaptive_vs_fixed_{study}.png", study=ADAPTIVE_STUDIES
+            ),
             caption="../report/adaptive.rst",
             category="Residual-triggered updates",
         ),
+    log:
+        log_path(ADAPTIVE_NB),
+    threads: 1
     params:
         studies=yaml_param("studies", ADAPTIVE_STUDIES),
         grid=yaml_param("grid", config["grid"]),
@@ -30,11 +38,12 @@ rule adaptive:
         crane=yaml_param("crane", config.get("crane", {})),
         adaptive=yaml_param("adaptive", ADAPTIVE),
         tables=lambda wildcards, output: yaml_param("tables", list(output.tables)),
-        indicator=lambda wildcards, output: yaml_param("indicator_figs", list(output.indicator)),
-        comparison=lambda wildcards, output: yaml_param("comparison_figs", list(output.comparison)),
-    log:
-        log_path(ADAPTIVE_NB),
-    threads: 1
+        indicator=lambda wildcards, output: yaml_param(
+            "indicator_figs", list(output.indicator)
+        ),
+        comparison=lambda wildcards, output: yaml_param(
+            "comparison_figs", list(output.comparison)
+        ),
     shell:
         notebook_shell(
             "-y {params.studies:q}",

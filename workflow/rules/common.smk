@@ -120,7 +120,9 @@ def paper_figures(stem, sizes, offset, extension):
     The paper numbers Figs. 4-8 for the chain's m = 2-6 (offset 2) and
     Figs. 11-14 for the crane's m = 4-7 (offset 7).
     """
-    return [f"results/figures/fig{m + offset:02d}_{stem}_m{m}.{extension}" for m in sizes]
+    return [
+        f"results/figures/fig{m + offset:02d}_{stem}_m{m}.{extension}" for m in sizes
+    ]
 
 
 def study_settings(config, study, with_summary=False):

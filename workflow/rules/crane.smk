@@ -16,8 +16,8 @@ rule crane:
         src=notebook_sources(f"notebooks/{CRANE_NB}.py"),
     output:
         **notebook_outputs(CRANE_NB),
-        csv="results/data/crane.csv",
         **{f"table_{name}": f"results/tables/crane_{name}.csv" for name in CRANE_TABLES},
+        csv="results/data/crane.csv",
         figs=report(
             paper_figures("crane", CRANE["m"], 7, "png"),
             caption="../report/crane.rst",
@@ -45,13 +45,13 @@ rule crane:
             category="Crane (Figs. 11-14)",
         ),
         extra_pdfs=[f"results/figures/crane_{name}.pdf" for name in CRANE_EXTRA_FIGURES],
+    log:
+        log_path(CRANE_NB),
+    threads: 1
     params:
         grid=yaml_param("grid", config["grid"]),
         crane=yaml_param("crane", CRANE),
         figs=lambda wildcards, output: yaml_param("figs", list(output.figs)),
-    log:
-        log_path(CRANE_NB),
-    threads: 1
     shell:
         notebook_shell(
             "-y {params.grid:q}",

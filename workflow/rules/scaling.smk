@@ -9,7 +9,9 @@ from reducedbasis_studies.scaling import settings_from_config
 
 SCALING_NB = "05_scaling"
 SCALING = config["scaling"]
-settings_from_config(config)  # cross-field checks (steps divide grid.step, ...) before any job
+settings_from_config(
+    config
+)  # cross-field checks (steps divide grid.step, ...) before any job
 
 
 rule scaling:
@@ -26,12 +28,12 @@ rule scaling:
             category="Large cranes (scaling)",
         ),
         pdf="results/figures/scaling.pdf",
-    params:
-        grid=yaml_param("grid", config["grid"]),
-        scaling=yaml_param("scaling", SCALING),
     log:
         log_path(SCALING_NB),
     threads: ALL_CORES  # alone on the machine: the wall times are measured here
+    params:
+        grid=yaml_param("grid", config["grid"]),
+        scaling=yaml_param("scaling", SCALING),
     shell:
         # One BLAS thread whatever the job's threads (notebook_shell exports {threads}).
         notebook_shell(

@@ -20,13 +20,13 @@ rule spring_mass:
             category="Spring-mass chain (Figs. 4-8)",
         ),
         pdfs=paper_figures("spring_mass", SPRING["m"], 2, "pdf"),
+    log:
+        log_path(SPRING_NB),
+    threads: 1
     params:
         grid=yaml_param("grid", config["grid"]),
         spring_mass=yaml_param("spring_mass", SPRING),
         figs=lambda wildcards, output: yaml_param("figs", list(output.figs)),
-    log:
-        log_path(SPRING_NB),
-    threads: 1
     shell:
         notebook_shell(
             "-y {params.grid:q}",

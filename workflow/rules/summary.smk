@@ -15,7 +15,9 @@ SWEEP = config["sweep"]
 
 SWEEP_FILES = expand(
     "results/sweeps/{study}/T{T}_dt{dt}.csv",
-    study=SUMMARY_STUDIES, T=SWEEP["T"], dt=SWEEP["dt"],
+    study=SUMMARY_STUDIES,
+    T=SWEEP["T"],
+    dt=SWEEP["dt"],
 )
 
 
@@ -25,11 +27,13 @@ rule summary_runs:
         src=script_sources("workflow/scripts/summary_runs.py"),
     output:
         csv="results/tables/summary_runs_{study}.csv",
-    params:
-        settings=lambda wildcards: study_settings(config, wildcards.study, with_summary=True),
     log:
         "results/logs/summary_runs_{study}.log",
     threads: ALL_CORES  # alone on the machine: the wall times are measured here
+    params:
+        settings=lambda wildcards: study_settings(
+            config, wildcards.study, with_summary=True
+        ),
     shell:
         "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 "
         "python {input.script:q} {wildcards.study} {params.settings:q} {output.csv:q} > {log:q} 2>&1"
@@ -41,15 +45,15 @@ rule sweep_point:
         src=script_sources("workflow/scripts/sweep_point.py"),
     output:
         csv="results/sweeps/{study}/T{T}_dt{dt}.csv",
+    log:
+        "results/logs/sweeps/{study}_T{T}_dt{dt}.log",
     wildcard_constraints:
         T=r"[0-9.eE+-]+",
         dt=r"[0-9.eE+-]+",
+    threads: 1
     params:
         settings=lambda wildcards: study_settings(config, wildcards.study),
         m=lambda wildcards: SWEEP["m"][wildcards.study],
-    log:
-        "results/logs/sweeps/{study}_T{T}_dt{dt}.log",
-    threads: 1
     shell:
         "OMP_NUM_THREADS={threads} python {input.script:q} {wildcards.study} {params.settings:q} "
         "{params.m} {wildcards.T} {wildcards.dt} {output.csv:q} > {log:q} 2>&1"
@@ -76,15 +80,17 @@ rule summary:
             caption="../report/sweep.rst",
             category="Error versus cost",
         ),
+    log:
+        log_path(SUMMARY_NB),
+    threads: 1
     params:
         studies=yaml_param("studies", SUMMARY_STUDIES),
         runs=lambda wildcards, input: yaml_param("runs", list(input.runs)),
         data=lambda wildcards, input: yaml_param("data", list(input.data)),
         sweeps=lambda wildcards, input: yaml_param("sweeps", list(input.sweeps)),
-        sweep_figs=lambda wildcards, output: yaml_param("sweep_figs", list(output.sweep_figs)),
-    log:
-        log_path(SUMMARY_NB),
-    threads: 1
+        sweep_figs=lambda wildcards, output: yaml_param(
+            "sweep_figs", list(output.sweep_figs)
+        ),
     shell:
         notebook_shell(
             "-y {params.studies:q}",

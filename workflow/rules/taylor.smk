@@ -18,11 +18,11 @@ rule taylor_coefficients:
             category="Taylor coefficients (Fig. 2)",
         ),
         pdf="results/figures/fig02_taylor.pdf",
-    params:
-        taylor=yaml_param("taylor", config["taylor"]),
     log:
         log_path(TAYLOR_NB),
     threads: 1
+    params:
+        taylor=yaml_param("taylor", config["taylor"]),
     shell:
         notebook_shell(
             "-y {params.taylor:q}",
