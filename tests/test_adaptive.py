@@ -2,13 +2,13 @@ import numpy as np
 import pytest
 
 from reducedbasis.adaptive import ResidualIndicator, residual_indicator, simulate_adaptive
-from reducedbasis_studies.adaptive import compare_schedules
+from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import integrate_adaptive, propagate_exact
 from reducedbasis.metrics import norm_over_time
 from reducedbasis.projection import project
 from reducedbasis.systems import SecondOrderSystem
-from reducedbasis.grid import TimeGrid
 from reducedbasis.windows import simulate_full, simulate_reduced
+from reducedbasis_studies.adaptive import compare_schedules
 
 GRID = TimeGrid(0.005, 200)
 

@@ -5,12 +5,20 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from reducedbasis.bases import (
-    BASIS_METHODS, BasisRankError, IndependentSetSelector, guyan, guyan_masters, modal,
-    path_derivatives, pod, ritz, select_basis, snapshots,
+    BASIS_METHODS,
+    BasisRankError,
+    IndependentSetSelector,
+    guyan,
+    guyan_masters,
+    modal,
+    path_derivatives,
+    pod,
+    ritz,
+    select_basis,
+    snapshots,
 )
 from reducedbasis.integrators import propagate_exact
 from reducedbasis.systems import SecondOrderSystem
-
 from strategies import small_systems
 
 
@@ -70,7 +78,7 @@ def test_path_derivatives_of_the_chain_skip_the_dependent_one(chain):
 
 
 def test_path_derivatives_follow_the_leibniz_recursion():
-    """u'' = -(1 + t) u from u = 1, u' = 0: u''' = -u - (1 + t) u'."""
+    """For u'' = -(1 + t) u from u = 1, u' = 0: u''' = -u - (1 + t) u'."""
     system = SecondOrderSystem(
         np.eye(2), lambda t: np.diag([1 + t, 2.0]),
         stiffness_derivative=lambda t, j: np.diag([1.0 if j == 1 else 0.0, 0.0]),
@@ -101,7 +109,8 @@ def test_snapshots_from_reference_read_the_grid(chain):
 
 
 def test_snapshots_of_a_forced_system_from_rest_skip_the_zero_state():
-    system = SecondOrderSystem(np.eye(3), np.diag([1.0, 4.0, 9.0]), load=lambda t: np.array([1.0, 1.0, 1.0]) * np.cos(t),
+    system = SecondOrderSystem(np.eye(3), np.diag([1.0, 4.0, 9.0]),
+                               load=lambda t: np.array([1.0, 1.0, 1.0]) * np.cos(t),
                                load_derivative=lambda t, j: np.cos(t + j * np.pi / 2) * np.ones(3))
     selection = snapshots(system, 2, 0.1)
     assert selection.statuses[0] == "zero"

@@ -33,8 +33,10 @@ TIMES = (0.0, 0.23, 0.5, 1.14, 1.71)
 
 # ------------------------------------------------------ reference model (loops)
 def reference_node_positions(params: CraneParameters, q) -> dict[str, np.ndarray]:
-    """Node coordinates (2, ...) by the recursion of docs/models.md, from angles
-    ``q`` of shape (N, ...) (real or complex)."""
+    """Node coordinates (2, ...) by the recursion of docs/models.md.
+
+    From angles ``q`` of shape (N, ...) (real or complex).
+    """
     a, h = params.bay_length, params.depth
     q = np.asarray(q)
     shape = q.shape[1:]
@@ -125,9 +127,10 @@ def reference_mass(params: CraneParameters) -> np.ndarray:
 
 
 def cauchy_derivatives(function, t0: float, orders, radius: float = 0.4, points: int = 256):
-    """``f^(j)(t0)`` from the Cauchy integral on a circle in complex time
-    (trapezoidal rule = FFT); ``function`` maps a complex t array (points,)
-    to an array (..., points)."""
+    """``f^(j)(t0)`` from the Cauchy integral on a circle in complex time (trapezoidal rule = FFT).
+
+    ``function`` maps a complex t array (points,) to an array (..., points).
+    """
     phi = 2 * np.pi * np.arange(points) / points
     values = function(t0 + radius * np.exp(1j * phi))
     out = []
@@ -459,7 +462,8 @@ def test_low_order_derivatives_match_finite_differences(params):
     model = Crane(params)
     t0, step = 0.61, 1e-4
     for j in range(1, 4):
-        fd_K = (model.stiffness_derivative(t0 + step, j - 1) - model.stiffness_derivative(t0 - step, j - 1)) / (2 * step)
+        fd_K = (model.stiffness_derivative(t0 + step, j - 1)
+                - model.stiffness_derivative(t0 - step, j - 1)) / (2 * step)
         assert relative(fd_K, model.stiffness_derivative(t0, j)) <= 1e-6
         fd_p = (model.load_derivative(t0 + step, j - 1) - model.load_derivative(t0 - step, j - 1)) / (2 * step)
         assert relative(fd_p, model.load_derivative(t0, j)) <= 1e-6

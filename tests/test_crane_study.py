@@ -18,19 +18,25 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from reducedbasis.bases import _path_derivative_candidates, path_derivatives
-from reducedbasis_studies.crane_figures import (
-    draw_truss, plot_backtracking, plot_deformed_frames, plot_lab_forces, plot_tip,
-)
-from reducedbasis_studies.crane import crane_parameters, crane_quantities, crane_study
-from reducedbasis_studies.crane_checks import (
-    exact_vs_linear, integration_check, snapshot_tolerance_table,
-)
-from reducedbasis_studies.crane_cost import EvaluationMeter, evaluation_costs
-from reducedbasis_studies.settings import CraneSettings
+from reducedbasis.grid import TimeGrid
 from reducedbasis.metrics import traj_err_rel
 from reducedbasis.models.crane import Crane, CraneParameters
-from reducedbasis.grid import TimeGrid
 from reducedbasis.windows import simulate_reduced
+from reducedbasis_studies.crane import crane_parameters, crane_quantities, crane_study
+from reducedbasis_studies.crane_checks import (
+    exact_vs_linear,
+    integration_check,
+    snapshot_tolerance_table,
+)
+from reducedbasis_studies.crane_cost import EvaluationMeter, evaluation_costs
+from reducedbasis_studies.crane_figures import (
+    draw_truss,
+    plot_backtracking,
+    plot_deformed_frames,
+    plot_lab_forces,
+    plot_tip,
+)
+from reducedbasis_studies.settings import CraneSettings
 
 matplotlib.use("Agg")
 

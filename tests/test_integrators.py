@@ -3,11 +3,10 @@ import pytest
 import scipy.sparse as sp
 from hypothesis import given, settings
 
-from reducedbasis.flops import FlopCounter
 from reducedbasis.fixed_step import newmark
+from reducedbasis.flops import FlopCounter
 from reducedbasis.integrators import integrate_adaptive, propagate_exact
 from reducedbasis.systems import SecondOrderSystem
-
 from strategies import small_systems
 
 TIMES = np.linspace(0.0, 2.0, 81)

@@ -1,5 +1,7 @@
-"""The declared system interface (reducedbasis.interface) and the fixed-step
-integrators on every system that implements it."""
+"""The declared system interface and the fixed-step integrators on every system that implements it.
+
+The interface is declared in reducedbasis.interface.
+"""
 
 from __future__ import annotations
 
@@ -189,8 +191,10 @@ def _constant_systems():
 
 @pytest.mark.parametrize("name", ["free", "loaded", "sparse"])
 def test_newmark_average_acceleration_is_generalized_alpha_with_rho_inf_one(name):
-    """alpha_m = alpha_f = 1/2 averages two equilibria: from a consistent a0 both
-    schemes satisfy M a_k + K u_k = p_k at every step, with the same updates."""
+    """With alpha_m = alpha_f = 1/2, generalized-alpha averages two equilibria.
+
+    From a consistent a0 both schemes satisfy M a_k + K u_k = p_k at every step, with the same updates.
+    """
     system = _constant_systems()[name]
     trapezoidal = newmark(system, 0.01, 2000, output_every=10, beta=0.25, gamma=0.5)
     alpha = generalized_alpha(system, 0.01, 2000, rho_inf=1.0, output_every=10)  # a0 consistent

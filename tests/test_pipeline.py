@@ -291,6 +291,11 @@ def test_workflow_runs_on_test_config(workflow_copy):
     for name, content in before.items():
         assert (workflow_copy / name).read_bytes() == content, f"{name} changed between runs"
 
+    # The README's report command, after the quick run.
+    report = run_snakemake(workflow_copy, "--report", "results/report.html", "--configfile", "config/test.yaml")
+    assert report.returncode == 0, report.stdout + report.stderr
+    assert (workflow_copy / "results/report.html").stat().st_size > 100_000
+
     # Editing one study's module reruns only the rules whose notebooks import it.
     scaling = workflow_copy / "src/reducedbasis_studies/scaling.py"
     original = scaling.read_text()
@@ -338,3 +343,23 @@ def test_bad_config_fails_before_any_job(workflow_copy, tmp_path, case, override
     assert named in output, output
     assert "Building DAG" not in output, output
     assert results_snapshot(workflow_copy) == before, "a job ran despite the bad config"
+
+
+@pytest.mark.slow
+def test_readme_commands_run(workflow_copy, tmp_path):
+    """The README's commands that tests/test_readme.py says are run here."""
+    for command in (["-c2", "-n"], ["-n"], ["-c2", "scaling", "-n"]):  # the long runs: dry runs
+        result = run_snakemake(workflow_copy, *command)
+        assert result.returncode == 0, (command, result.stdout + result.stderr)
+    env = dict(os.environ, PYTHONPATH=str(workflow_copy / "src"))
+    for arguments in ([], ["-m", "not slow"]):
+        collected = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", *arguments],
+                                   cwd=workflow_copy, env=env, capture_output=True, text=True, timeout=300)
+        assert collected.returncode == 0 and "tests collected" in collected.stdout, collected.stdout
+    syntax = subprocess.run(["bash", "-n", ".ci/run"], cwd=workflow_copy, capture_output=True, text=True)
+    assert syntax.returncode == 0, syntax.stderr
+    table = tmp_path / "newmark.csv"
+    benchmark = subprocess.run([sys.executable, "benchmarks/newmark_scaling.py", str(table)], cwd=workflow_copy,
+                               env=env, capture_output=True, text=True, timeout=300)
+    assert benchmark.returncode == 0, benchmark.stdout + benchmark.stderr
+    assert len(pd.read_csv(table)) > 0

@@ -6,7 +6,6 @@ from hypothesis import strategies as st
 from reducedbasis.integrators import integrate_adaptive, propagate_exact
 from reducedbasis.projection import orthonormalize, project
 from reducedbasis.systems import SecondOrderSystem
-
 from strategies import random_spd, small_systems
 
 TIMES = np.linspace(0.0, 1.5, 31)
@@ -64,7 +63,9 @@ def test_mass_normalized_form_is_the_projection_of_the_scaled_equations():
 
 
 def test_time_varying_projection_evaluates_k_of_t():
-    stiffness = lambda t: np.diag([1 + t, 2.0, 3.0])
+    def stiffness(t):
+        return np.diag([1 + t, 2.0, 3.0])
+
     system = SecondOrderSystem(np.eye(3), stiffness, load=lambda t: np.array([t, 0, 0]), u0=[1.0, 0, 0])
     model = project(system, np.eye(3)[:, :2])
     np.testing.assert_allclose(model.system.stiffness_at(2.0), np.diag([3.0, 2.0]))
@@ -105,8 +106,11 @@ def _crane_affine():
 
 
 def test_project_of_an_affine_system_equals_the_piece_by_piece_projection():
-    """Q^T M Q, Q^T K_c Q (symmetrised), Q^T R, Q^T P, the same k, g(t), phi(t),
-    c0 = Q^T u0, c0' = Q^T v0, and the documented offline cost under "solve"."""
+    """The projected affine system has the piece-by-piece projected parts and the documented cost.
+
+    Q^T M Q, Q^T K_c Q (symmetrised), Q^T R, Q^T P, the same k, g(t), phi(t),
+    c0 = Q^T u0, c0' = Q^T v0, and the documented offline cost under "solve".
+    """
     from reducedbasis import flops
     from reducedbasis.affine import AffineSystem
     from reducedbasis.flops import FlopCounter

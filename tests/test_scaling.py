@@ -18,23 +18,33 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.integrate import solve_ivp
 
-from reducedbasis.flops import FlopCounter
 from reducedbasis.fixed_step import generalized_alpha, generalized_alpha_parameters
-from reducedbasis.models.crane import Crane, CraneParameters
-from reducedbasis.models.crane_affine import changing_bars, crane_affine_system
-from reducedbasis_studies.figures import plot_scaling
-from reducedbasis.projection import orthonormalize, project
-from reducedbasis_studies.scaling import (
-    ScalingSettings, scaling_study, settings_from_config, slopes,
-)
-from reducedbasis_studies.scaling_solvers import (
-    CraneCase, full_run, global_offline, global_online, reference_run, roundoff_floor, snapshot_run, solve_ivp_run, tip_error,
-)
-from reducedbasis.systems import SecondOrderSystem
+from reducedbasis.flops import FlopCounter
 from reducedbasis.grid import TimeGrid
 from reducedbasis.linalg import ActiveSetSolver, WoodburySolver
+from reducedbasis.models.crane import Crane, CraneParameters
+from reducedbasis.models.crane_affine import changing_bars, crane_affine_system
+from reducedbasis.projection import orthonormalize, project
+from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.windows import simulate_reduced
-
+from reducedbasis_studies.figures import plot_scaling
+from reducedbasis_studies.scaling import (
+    ScalingSettings,
+    scaling_study,
+    settings_from_config,
+    slopes,
+)
+from reducedbasis_studies.scaling_solvers import (
+    CraneCase,
+    full_run,
+    global_offline,
+    global_online,
+    reference_run,
+    roundoff_floor,
+    snapshot_run,
+    solve_ivp_run,
+    tip_error,
+)
 from test_crane import (
     FIVE,
     cauchy_derivatives,
@@ -58,8 +68,10 @@ def close_figures():
 # --------------------------------------------------- assembly = per-bar loop
 @pytest.mark.parametrize("params", FAMILY + [FIVE], ids=["N2", "N5", "five_general"])
 def test_large_n_assembly_equals_the_per_bar_loop(params):
-    """The affine assembly (the code path of every large-N solver) equals the
-    plain per-bar loop on N = 2 and N = 5 to 1e-12 relative."""
+    """The affine assembly equals the plain per-bar loop on N = 2 and N = 5 to 1e-12 relative.
+
+    The affine assembly is the code path of every large-N solver.
+    """
     crane = Crane(params)
     affine = crane_affine_system(crane)
     np.testing.assert_allclose(affine.mass.toarray(), reference_mass(params), rtol=1e-15, atol=0)
@@ -94,8 +106,11 @@ def test_family_changes_in_five_bars_on_six_dof(n_sections):
 
 
 def test_decomposition_terms_are_what_they_claim():
-    """K(t) - K_c is the sum of k_b (R_b g_b)(R_b g_b)^T of the changing bars,
-    p(t) = P phi(t), and the constant part does not move."""
+    """The affine decomposition of the crane's stiffness and load holds term by term.
+
+    K(t) - K_c is the sum of k_b (R_b g_b)(R_b g_b)^T of the changing bars,
+    p(t) = P phi(t), and the constant part does not move.
+    """
     crane = Crane(CraneParameters.scaled(4))
     affine = crane_affine_system(crane)
     k_b = crane.parameters.bar_stiffness
@@ -183,8 +198,10 @@ def test_generalized_alpha_parameters():
 
 
 def _amplification(omega_h: float, rho_inf: float) -> np.ndarray:
-    """One step of a unit-mass oscillator (omega h given, h = 1) from the unit
-    states (u, h v, h^2 a): the amplification matrix."""
+    """The amplification matrix of one step of a unit-mass oscillator (omega h given, h = 1).
+
+    Its columns are the steps from the unit states (u, h v, h^2 a).
+    """
     system = SecondOrderSystem(np.eye(1), np.eye(1) * omega_h**2)
     columns = []
     for state in np.eye(3):
@@ -292,7 +309,7 @@ def test_roundoff_floor_is_tiny_at_small_n(case):
 
 
 def test_snapshot_run_with_a_full_basis_reproduces_full(case, reference):
-    """m = n: the windowed method with the fixed-step integrators is the full solution."""
+    """With m = n, the windowed method with the fixed-step integrators is the full solution."""
     run = snapshot_run(case, case.n, 0.0025)
     full = full_run(case, 0.0025)
     assert tip_error(run.tip, full.tip) <= 2e-3  # reduced steps 0.0025 s as well; state transfer exact

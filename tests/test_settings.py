@@ -8,8 +8,14 @@ import yaml
 from reducedbasis_studies.scaling import DEFAULT_SIZES, DEFAULT_SLOPE_RANGE, settings_from_config
 from reducedbasis_studies.scaling_solvers import ScalingSettings
 from reducedbasis_studies.settings import (
-    AdaptiveSettings, CraneSettings, CraneToleranceSettings, GridSettings, SpringMassSettings,
-    SummarySettings, SweepSettings, TaylorSettings,
+    AdaptiveSettings,
+    CraneSettings,
+    CraneToleranceSettings,
+    GridSettings,
+    SpringMassSettings,
+    SummarySettings,
+    SweepSettings,
+    TaylorSettings,
 )
 
 REPO = Path(__file__).resolve().parents[1]

@@ -1,11 +1,11 @@
 import numpy as np
 import pytest
 
+from reducedbasis.grid import TimeGrid
 from reducedbasis.metrics import norm_over_time
 from reducedbasis_studies.runs import RunSpec, error_summary, run_study, tidy_frame
 from reducedbasis_studies.settings import SpringMassSettings
 from reducedbasis_studies.spring_mass import spring_mass_study
-from reducedbasis.grid import TimeGrid
 
 
 @pytest.fixture(scope="module")

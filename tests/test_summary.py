@@ -2,15 +2,19 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from reducedbasis.grid import TimeGrid
 from reducedbasis.metrics import norm_over_time
+from reducedbasis.systems import SecondOrderSystem
 from reducedbasis_studies.runs import RunSpec, error_summary, run_study, timed
 from reducedbasis_studies.settings import SpringMassSettings
 from reducedbasis_studies.setups import StudySetup, study_setup
 from reducedbasis_studies.summary import (
-    SUMMARY_COLUMNS, best_methods, measure_runs, summary_markdown, sweep_point,
+    SUMMARY_COLUMNS,
+    best_methods,
+    measure_runs,
+    summary_markdown,
+    sweep_point,
 )
-from reducedbasis.systems import SecondOrderSystem
-from reducedbasis.grid import TimeGrid
 
 GRID = TimeGrid(0.005, 120)
 SETTINGS = SpringMassSettings()

@@ -11,7 +11,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from reducedbasis_studies.taylor import (
-    lagrange_weights, taylor_coefficient_percent, taylor_coefficient_table,
+    lagrange_weights,
+    taylor_coefficient_percent,
+    taylor_coefficient_table,
 )
 
 

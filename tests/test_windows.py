@@ -2,11 +2,11 @@ import numpy as np
 import pytest
 
 from reducedbasis.bases import BASIS_METHODS, BasisRankError
+from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import propagate_exact
 from reducedbasis.metrics import traj_err_rel
 from reducedbasis.projection import project
 from reducedbasis.systems import SecondOrderSystem
-from reducedbasis.grid import TimeGrid
 from reducedbasis.windows import simulate_full, simulate_reduced
 
 GRID = TimeGrid(0.005, 400)

@@ -34,10 +34,13 @@ from .flops import FlopCounter
 from .integrators import Trajectory, march, relative_atol
 from .projection import ReducedModel
 from .systems import SecondOrderSystem
-from .windows import ReducedRun, TimeGrid, basis_builder, check_run_arguments, run_windows
 from .tolerances import (
-    REDUCED_ATOL_RELATIVE, REDUCED_RTOL, SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL,
+    REDUCED_ATOL_RELATIVE,
+    REDUCED_RTOL,
+    SNAPSHOT_ATOL_RELATIVE,
+    SNAPSHOT_RTOL,
 )
+from .windows import ReducedRun, TimeGrid, basis_builder, check_run_arguments, run_windows
 
 __all__ = ["ResidualIndicator", "residual_indicator", "simulate_adaptive", "AdaptiveRun",
 ]

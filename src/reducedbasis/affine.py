@@ -57,8 +57,9 @@ def _as_array(matrix, dtype):
 
 
 class AffineSystem:
-    """``M u'' + K(t) u = p(t)`` with ``K(t) = K_c + sum_j k_j z_j z_j^T``,
-    ``z_j = R_j g_j(t)``, and ``p(t) = P phi(t)``.
+    """An affine second-order system ``M u'' + K(t) u = p(t)``.
+
+    ``K(t) = K_c + sum_j k_j z_j z_j^T`` with ``z_j = R_j g_j(t)``, and ``p(t) = P phi(t)``.
 
     Parameters
     ----------
@@ -193,8 +194,10 @@ class AffineSystem:
         return copy  # (no "pattern": rebuilt on first use)
 
     def with_state(self, u0, v0, t0: float | None = None) -> "AffineSystem":
-        """The same equations from another state (m, m/s) at ``t0`` (s; default: the
-        system's), factorisations and tables shared."""
+        """The same equations from another state ``u0`` (m), ``v0`` (m/s) at ``t0`` (s).
+
+        ``t0`` defaults to the system's; factorisations and tables are shared.
+        """
         copy = object.__new__(AffineSystem)
         copy.__dict__.update(self.__dict__)
         copy.u0 = np.array(u0, dtype=self.dtype)
@@ -293,8 +296,10 @@ class AffineSystem:
         return out
 
     def stiffness_apply(self, t, u: np.ndarray) -> np.ndarray:
-        """``K(t) u`` (N) for a displacement ``u`` (m) at ``t`` (s), without assembling
-        ``K(t)``: ``K_c u + Z (k * (Z^T u))`` on the active DOF."""
+        """``K(t) u`` (N) for a displacement ``u`` (m) at ``t`` (s), without assembling ``K(t)``.
+
+        Computed as ``K_c u + Z (k * (Z^T u))`` on the active DOF.
+        """
         out = self.stiffness_constant @ u
         if self.n_terms:
             z = self._z(t)
@@ -314,8 +319,10 @@ class AffineSystem:
 
     # --------------------------------------------------------------- solves
     def mass_solve(self, rhs: np.ndarray) -> np.ndarray:
-        """``M^{-1} rhs`` (m/s^2) for a force ``rhs`` (N); factorised on first use,
-        refined for extended precision."""
+        """``M^{-1} rhs`` (m/s^2) for a force ``rhs`` (N).
+
+        ``M`` is factorised on first use; the solve is refined for extended precision.
+        """
         solver = self._shared["mass_solver"]
         if solver is None:
             solver = ConstantSolver(self.mass)

@@ -202,7 +202,8 @@ class IndependentSetSelector:
             weighted = basis if self.inner is None else self.inner @ basis
             for _ in range(2):  # classical Gram-Schmidt, twice
                 residual = residual - basis @ (weighted.T @ residual)
-            self._charge(2 * (2 * flops.dense_matvec(self.n, k)) + (0.0 if self.inner is None else flops.matvec(self.inner, k)))
+            self._charge(2 * (2 * flops.dense_matvec(self.n, k))
+                         + (0.0 if self.inner is None else flops.matvec(self.inner, k)))
         residual_norm = self._norm(residual)
         self._charge(flops.vector_op(self.n, 2) + inner_cost)
         if residual_norm > threshold:
@@ -549,6 +550,7 @@ def pod_modes(snapshot_matrix: np.ndarray, counter: FlopCounter | None = None,
 
     Examples
     --------
+    >>> import numpy as np
     >>> left, singular = pod_modes(np.diag([3.0, 1.0, 2.0]))
     >>> singular.tolist()
     [3.0, 2.0, 1.0]

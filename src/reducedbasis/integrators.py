@@ -477,9 +477,12 @@ def march(system: SecondOrderSystem, times, rtol: float = REDUCED_RTOL, atol=Non
 
 def integrate(system: SecondOrderSystem, times, rtol: float, atol_relative: float, atol=None,
               counter: FlopCounter | None = None, category: str = "full") -> Trajectory:
-    """The most accurate integrator that applies: exact propagation for a
-    constant load-free system, otherwise DOP853 at ``rtol`` (absolute
-    tolerance ``atol``, or ``atol_relative`` times the solution's size)."""
+    """The most accurate integrator that applies to ``system``.
+
+    Exact propagation for a constant load-free system, otherwise DOP853 at
+    ``rtol`` (absolute tolerance ``atol``, or ``atol_relative`` times the
+    solution's size).
+    """
     if system.time_invariant and system.load_free:
         return propagate_exact(system, times, counter=counter, category=category)
     return integrate_adaptive(system, times, method="DOP853", rtol=rtol, atol=atol,

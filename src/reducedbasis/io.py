@@ -1,9 +1,9 @@
-"""Writing results: tidy CSV files and figures, atomically.
+r"""Writing results: tidy CSV files and figures, atomically.
 
 Everything the pipeline leaves under ``results/`` goes through this module so
 that the output contract (``docs/outputs.md``) holds in one place:
 
-* CSV: comma-separated, header row, no index column, ``\\n`` line endings;
+* CSV: comma-separated, header row, no index column, ``\n`` line endings;
   floats in the shortest representation that round-trips (Python's
   ``repr``), ``-0.0`` written as ``0.0``, missing values as empty fields;
   integer columns as integers.
@@ -131,7 +131,7 @@ def _formatted(frame: pd.DataFrame) -> pd.DataFrame:
 
 
 def write_csv(frame: pd.DataFrame, path: PathLike) -> Path:
-    """Write ``frame`` as a contract CSV file, atomically.
+    r"""Write ``frame`` as a contract CSV file, atomically.
 
     Parameters
     ----------
@@ -155,10 +155,11 @@ def write_csv(frame: pd.DataFrame, path: PathLike) -> Path:
     Examples
     --------
     >>> import pandas as pd, tempfile, pathlib
-    >>> target = pathlib.Path(tempfile.mkdtemp()) / "x.csv"
-    >>> _ = write_csv(pd.DataFrame({"m": [3], "v": [-0.0]}), target)
-    >>> target.read_text()
-    'm,v\\n3,0.0\\n'
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     target = pathlib.Path(folder) / "x.csv"
+    ...     _ = write_csv(pd.DataFrame({"m": [3], "v": [-0.0]}), target)
+    ...     target.read_text()
+    'm,v\n3,0.0\n'
     """
     if not isinstance(frame, pd.DataFrame):
         raise ValueError(f"frame must be a pandas DataFrame, got {type(frame).__name__}")

@@ -24,8 +24,9 @@ __all__ = ["MassMatrixBDF", "MassMatrixRadau", "first_order_problem"]
 
 
 class _MassMatrixMixin:
-    """Turns a scipy implicit solver for ``y' = F(t, y)`` into one for
-    ``B y' = f(t, y)`` with ``F = B^{-1} f``, given ``jac`` = ``df/dy`` (sparse).
+    """Turns a scipy implicit solver for ``y' = F(t, y)`` into one for ``B y' = f(t, y)``.
+
+    Here ``F = B^{-1} f``, and ``jac`` = ``df/dy`` (sparse) is given.
 
     scipy's BDF and Radau factorise ``shift I - J`` (``J = dF/dy``) and solve
     with it; with ``J = B^{-1} J_f`` that is ``B^{-1} (shift B - J_f)``, so

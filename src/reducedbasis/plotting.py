@@ -124,12 +124,35 @@ def new_figure(
 
 
 def apply_axes_style(ax: Any) -> None:
+    """Give ``ax`` the paper's axes style in place: inward ticks on all four sides, paper spine width.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes to style.
+    """
     ax.tick_params(direction="in", top=True, right=True)
     for spine in ax.spines.values():
         spine.set_linewidth(PAPER_RC["axes.linewidth"])
 
 
 def require_columns(frame: pd.DataFrame, columns: Iterable[str], name: str) -> None:
+    """Check that ``frame`` has every one of ``columns``.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        The table to check.
+    columns : iterable of str
+        The required column names.
+    name : str
+        What to call ``frame`` in the error message.
+
+    Raises
+    ------
+    ValueError
+        If a column is missing.
+    """
     missing = [c for c in columns if c not in frame.columns]
     if missing:
         raise ValueError(f"{name} lacks columns {missing}; has {list(frame.columns)}")

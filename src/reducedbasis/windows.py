@@ -37,7 +37,11 @@ from .integrators import Trajectory, integrate
 from .projection import FORMS, ReducedModel, project
 from .systems import SecondOrderSystem
 from .tolerances import (
-    FULL_ATOL_RELATIVE, FULL_RTOL, REDUCED_ATOL_RELATIVE, REDUCED_RTOL, SNAPSHOT_ATOL_RELATIVE,
+    FULL_ATOL_RELATIVE,
+    FULL_RTOL,
+    REDUCED_ATOL_RELATIVE,
+    REDUCED_RTOL,
+    SNAPSHOT_ATOL_RELATIVE,
     SNAPSHOT_RTOL,
 )
 

@@ -50,8 +50,9 @@ def _positive(key: str, value: object, *, allow_zero: bool = False) -> float:
 
 
 def grid_multiple(value: float, step: float, key: str = "value") -> int:
-    """Number of grid steps in ``value``: :func:`reducedbasis.grid.whole_multiple`
-    with the message naming the config ``key``.
+    """Number of grid steps of size ``step`` (s) in the duration ``value`` (s).
+
+    :func:`reducedbasis.grid.whole_multiple` with the message naming the config ``key``.
 
     Examples
     --------

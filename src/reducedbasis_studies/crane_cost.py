@@ -210,12 +210,18 @@ class MeteredSystem(SecondOrderSystem):
         )
 
     def stiffness_derivative_at(self, t: float, order: int):
+        """``d^order K / dt^order`` at ``t`` (s) in N/(m s^order), counted under ``"basis"``."""
         return self.meter.stiffness_derivative(t, order)
 
     def load_derivative_at(self, t: float, order: int) -> np.ndarray:
+        """``d^order p / dt^order`` at ``t`` (s) in N/s^order, counted under ``"basis"``."""
         return np.asarray(self.meter.load_derivative(t, order), dtype=float)
 
     def with_state(self, u0, v0, t0: float | None = None) -> SecondOrderSystem:
+        """The same equations from ``u0`` (m), ``v0`` (m/s) at ``t0`` (s; default: this system's).
+
+        Every evaluation of the copy is counted under ``"basis"``.
+        """
         meter = self.meter
         return SecondOrderSystem(
             self.mass,

@@ -27,11 +27,21 @@ import pandas as pd
 
 from reducedbasis.bases import BasisRankError
 
-from .scaling_solvers import (
-    CraneCase, ScalingSettings, SolverRun, full_run, global_offline, global_online, reference_run, roundoff_floor,
-    snapshot_run, solve_ivp_run, tip_error, training_pod,
-)
 from .runs import timed
+from .scaling_solvers import (
+    CraneCase,
+    ScalingSettings,
+    SolverRun,
+    full_run,
+    global_offline,
+    global_online,
+    reference_run,
+    roundoff_floor,
+    snapshot_run,
+    solve_ivp_run,
+    tip_error,
+    training_pod,
+)
 
 __all__ = [
     "SOLVERS",
@@ -68,9 +78,10 @@ def _row(run: SolverRun, wall: float, error: float, note: str = "") -> dict:
 
 
 def _smallest_m(trial: Callable[[int], float], max_m: int, tol: float) -> tuple[int, float, dict]:
-    """Smallest m in 1..max_m with ``trial(m) <= tol`` (else the most accurate), and
-    every error tried (``inf`` where the basis has fewer than m independent vectors
-    or the run blew up)."""
+    """Smallest m in 1..max_m with ``trial(m) <= tol`` (else the most accurate), and every error tried.
+
+    An error is ``inf`` where the basis has fewer than m independent vectors or the run blew up.
+    """
     errors = {}
     for m in range(1, max_m + 1):
         try:
@@ -313,8 +324,10 @@ def fit_slope(n: Sequence[float], values: Sequence[float]) -> float:
 
 def slopes(table: pd.DataFrame, n_min: int = 400, n_max: int = 4000,
            column: str = "wall_per_sim_s") -> dict[str, float]:
-    """Fitted log-log slope of ``column`` against n per solver, over ``n_min <= n <= n_max``
-    (all sizes if fewer than two lie in that range)."""
+    """Fitted log-log slope of ``column`` against n per solver, over ``n_min <= n <= n_max``.
+
+    All sizes are used if fewer than two lie in that range.
+    """
     out = {}
     for solver, group in table.groupby("solver", sort=False):
         inside = group[(group.n >= n_min) & (group.n <= n_max)]
@@ -324,7 +337,7 @@ def slopes(table: pd.DataFrame, n_min: int = 400, n_max: int = 4000,
 
 
 def profile_run(function: Callable[[], object], top: int = 12) -> pd.DataFrame:
-    """cProfile of ``function()``: the ``top`` functions by own time.
+    """Profile ``function()`` with cProfile: the ``top`` functions by own time.
 
     Returns a frame with columns ``function, calls, own_s, cumulative_s``.
     """

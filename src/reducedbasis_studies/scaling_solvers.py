@@ -79,8 +79,8 @@ from scipy.integrate import solve_ivp
 from reducedbasis import flops
 from reducedbasis.affine import AffineSystem
 from reducedbasis.bases import pod_modes
-from reducedbasis.flops import FlopCounter
 from reducedbasis.fixed_step import generalized_alpha
+from reducedbasis.flops import FlopCounter
 from reducedbasis.grid import TimeGrid, whole_multiple
 from reducedbasis.integrators import Trajectory
 from reducedbasis.mass_matrix_ivp import MassMatrixBDF, MassMatrixRadau, first_order_problem
@@ -88,7 +88,6 @@ from reducedbasis.models.crane import Crane, CraneParameters
 from reducedbasis.models.crane_affine import crane_affine_system
 from reducedbasis.projection import project
 from reducedbasis.windows import simulate_reduced
-
 
 __all__ = [
     "ScalingSettings",

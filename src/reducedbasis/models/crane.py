@@ -141,8 +141,9 @@ class CraneParameters:
 
     @classmethod
     def scaled(cls, n_sections: int, **overrides) -> "CraneParameters":
-        """The "large crane" family: ``alpha = (0.1, -0.1, 0, ..., 0)``,
-        ``k_b = 1500 (N / 2)^4`` N/m, other values as the paper case.
+        """The "large crane" family with ``n_sections`` sections.
+
+        ``alpha = (0.1, -0.1, 0, ..., 0)``, ``k_b = 1500 (N / 2)^4`` N/m, other values as the paper case.
 
         Parameters
         ----------
@@ -385,8 +386,10 @@ class Crane:
         return angles(t, self._alpha, order)
 
     def _rigid_nodes(self, t: np.ndarray, order: int, straight: bool = False) -> np.ndarray:
-        """Complex node coordinates ``x + i y`` of all 2N + 2 nodes, or their
-        first or second time derivative, by the rigid-rotation recursion.
+        """Complex node coordinates ``x + i y`` of all 2N + 2 nodes, or a time derivative of them.
+
+        ``order`` 0, 1 or 2: the coordinates or their first or second time derivative, by the
+        rigid-rotation recursion.
 
         Shape (2N + 2,) + t.shape; node ``B_k`` is row ``2k``, ``T_k`` row ``2k+1``.
         """
@@ -453,15 +456,18 @@ class Crane:
         return self._node_dofs(self._rigid_nodes(_as_time(t), 1))
 
     def rigid_accelerations(self, t) -> np.ndarray:
-        """Rigid accelerations ``d^2x_r/dt^2`` (m/s^2), by the recursion
-        ``a_node = a_joint + theta''_k J r - theta'_k^2 r``. Shapes as
-        :meth:`rigid_positions`.
+        """Rigid accelerations ``d^2x_r/dt^2`` (m/s^2).
+
+        Computed by the recursion ``a_node = a_joint + theta''_k J r - theta'_k^2 r``.
+        Shapes as :meth:`rigid_positions`.
         """
         return self._node_dofs(self._rigid_nodes(_as_time(t), 2))
 
     def _rigid_series(self, t: float, order: int) -> np.ndarray:
-        """Normalised Taylor coefficients of the complex node coordinates
-        about ``t``, shape (order + 1, 2N + 2)."""
+        """Normalised Taylor coefficients of the complex node coordinates about ``t``.
+
+        Shape (order + 1, 2N + 2).
+        """
         cached = self._series_cache.get("nodes")
         if cached is not None and cached[0] == t and cached[1] >= order:
             return cached[2][: order + 1]
@@ -519,9 +525,11 @@ class Crane:
         return jacobian
 
     def _jacobian_transpose_apply(self, nodes: np.ndarray, force: np.ndarray) -> np.ndarray:
-        """``R^T f`` without forming R: minus the moments about each joint of
-        the forces on the outboard nodes. ``nodes`` complex (2N+2, ...),
-        ``force`` DOF array (n, ...); returns (N, ...)."""
+        """``R^T f`` without forming R.
+
+        Minus the moments about each joint of the forces on the outboard nodes.
+        ``nodes`` complex (2N+2, ...), ``force`` DOF array (n, ...); returns (N, ...).
+        """
         f = self._dof_nodes(force)
         z = nodes[2:]
         moment = np.imag(np.conj(z) * f)
@@ -679,8 +687,10 @@ class Crane:
 
     # ------------------------------------------------------------ LAB forces
     def lab_matrix(self, t: float) -> sp.csr_matrix:
-        """``G``: the LAB rows ``g_{LAB k}^T`` of the compatibility matrix,
-        shape (N, n), sparse CSR (dimensionless)."""
+        """``G``: the LAB rows ``g_{LAB k}^T`` of the compatibility matrix.
+
+        Shape (N, n), sparse CSR (dimensionless).
+        """
         t = np.asarray(_as_scalar_time(t))
         nodes = self._rigid_nodes(t, 0)
         d = nodes[self._bar_end[self.lab_bars]] - nodes[self._bar_start[self.lab_bars]]
@@ -736,8 +746,9 @@ class Crane:
         return self.parameters.bar_stiffness * stretch
 
     def lab_forces_from_upper(self, t, acceleration) -> np.ndarray:
-        """LAB forces from the upper partition (moment balance about the joints):
-        ``(G R)^T tau = -R^T M (u'' + x_r'')``, G R diagonal (N).
+        """LAB forces from the upper partition (moment balance about the joints).
+
+        Solves ``(G R)^T tau = -R^T M (u'' + x_r'')``, G R diagonal (N).
 
         Parameters
         ----------
@@ -797,8 +808,9 @@ class Crane:
 
 
 def crane_system(parameters: CraneParameters | None = None) -> SecondOrderSystem:
-    """The lower-partition :class:`~reducedbasis.systems.SecondOrderSystem` of
-    the crane with ``parameters`` (the paper case by default).
+    """The lower-partition :class:`~reducedbasis.systems.SecondOrderSystem` of the crane.
+
+    The crane has ``parameters`` (the paper case by default).
 
     Use :class:`Crane` directly to also get LAB forces and tip displacements.
     """

@@ -48,8 +48,10 @@ __all__ = ["crane_affine_system", "changing_bars"]
 
 
 def _groups(crane: Crane) -> tuple[np.ndarray, np.ndarray]:
-    """Distinct cumulative amplitudes (index 0: the zero group) and each
-    section's group index (section k -> entry k; entry 0 is the base, A = 0)."""
+    """Distinct cumulative amplitudes (index 0: the zero group) and each section's group index.
+
+    Section k is entry k of the group indices; entry 0 is the base, A = 0.
+    """
     cumulative = np.concatenate([[0.0], np.cumsum(crane.parameters.amplitudes)])
     nonzero = sorted({float(a) for a in cumulative if a != 0.0})
     values = np.array([0.0] + nonzero)

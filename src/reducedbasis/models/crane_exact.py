@@ -28,8 +28,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..linalg import factorize
-from .crane import Crane
 from ..tolerances import EXACT_MODEL_RTOL
+from .crane import Crane
 
 __all__ = ["ExactResponse", "exact_internal_force", "simulate_exact"]
 
@@ -103,8 +103,9 @@ def simulate_exact(
     atol: float | None = None,
     method: str = "DOP853",
 ) -> ExactResponse:
-    """Integrate the geometrically exact crane from rest in the rigid
-    configuration at t = 0 and return ``x(t) - x_r(q(t))``.
+    """Integrate the geometrically exact crane and return ``x(t) - x_r(q(t))``.
+
+    The motion starts from rest in the rigid configuration at t = 0.
 
     Parameters
     ----------

@@ -70,7 +70,7 @@ def spring_mass_system(n: int = 7, mass=1.0, spring=50.0, u0=None, v0=None,
     Examples
     --------
     >>> system = spring_mass_system()
-    >>> system.n, system.u0[0], system.v0[2]
+    >>> system.n, float(system.u0[0]), float(system.v0[2])
     (7, 1.0, 1.0)
     """
     M, K = spring_mass_matrices(n, mass, spring, sparse=sparse)

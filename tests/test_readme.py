@@ -1,0 +1,66 @@
+"""Every command the README shows is run by a test, as written or as a dry run.
+
+``README_COMMANDS`` says how each command is exercised; a command added to
+the README without an entry here fails :func:`test_every_readme_command_is_covered`.
+The runs themselves are in ``tests/test_pipeline.py`` (they need the workflow
+copy and, for the report, a finished run).
+"""
+
+import re
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+COMMAND_WORDS = ("snakemake", "pytest", "pip", "python", "bash", "ruff", "snakefmt")
+
+#: README command -> how the tests exercise it.
+README_COMMANDS = {
+    "pip install -r environment.txt && snakemake -c2": "install: .ci/run; snakemake -c2: dry run",
+    "pytest": "collected (pytest --collect-only)",
+    "snakemake -c2": "dry run (the full run takes 10-20 minutes)",
+    "snakemake -c2 --configfile config/test.yaml": "run (test_workflow_runs_on_test_config)",
+    "snakemake -n": "run",
+    "snakemake --report results/report.html": "run with --configfile config/test.yaml after the quick run",
+    "snakemake --report results/report.html --configfile config/test.yaml": "run after the quick run",
+    "pip install snakemake-executor-plugin-slurm": "not run: optional cluster plugin, not a dependency",
+    "snakemake --executor slurm -j 50 --default-resources slurm_account=<acct> runtime=30 mem_mb=2000":
+        "not run: needs a Slurm cluster",
+    'pytest -m "not slow"': "collected (pytest --collect-only)",
+    "bash .ci/run": "syntax-checked (bash -n); CI runs it",
+    "snakemake --lint": "run by .ci/run",
+    "ruff check .": "run by .ci/run",
+    "snakefmt --check workflow Snakefile": "run by .ci/run",
+    "snakemake -c2 scaling": "dry run",
+    "python benchmarks/newmark_scaling.py [out.csv]": "run with an output path",
+}
+
+
+def readme_commands(text: str) -> set[str]:
+    """Commands in inline code spans and ``bash`` blocks of the README."""
+    commands = set()
+    for block in re.findall(r"```bash\n(.*?)```", text, flags=re.S):
+        for line in block.splitlines():
+            line = line.split("#")[0].strip()
+            if line:
+                commands.add(line)
+    text = re.sub(r"```.*?```", "", text, flags=re.S)
+    for span in re.findall(r"`([^`\n]+)`", text.replace("\n", " ")):
+        if span.split()[0] in COMMAND_WORDS:
+            commands.add(span.strip())
+    return commands
+
+
+def test_every_readme_command_is_covered():
+    found = readme_commands((REPO / "README.md").read_text())
+    assert found, "no command found in the README"
+    assert found == set(README_COMMANDS), (
+        f"README commands without a test: {sorted(found - set(README_COMMANDS))}; "
+        f"listed but gone from the README: {sorted(set(README_COMMANDS) - found)}"
+    )
+
+
+def test_the_readme_python_example_runs(tmp_path, monkeypatch):
+    blocks = re.findall(r"```python\n(.*?)```", (REPO / "README.md").read_text(), flags=re.S)
+    assert blocks, "the README has no Python example"
+    monkeypatch.chdir(tmp_path)
+    for block in blocks:
+        exec(compile(block, "README.md", "exec"), {})
