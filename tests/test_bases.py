@@ -6,18 +6,16 @@ from hypothesis import strategies as st
 
 from reducedbasis.bases import (
     BASIS_METHODS,
-    BasisRankError,
-    IndependentSetSelector,
     guyan,
     guyan_masters,
     modal,
     path_derivatives,
     pod,
     ritz,
-    select_basis,
     snapshots,
 )
 from reducedbasis.integrators import propagate_exact
+from reducedbasis.selector import BasisRankError, IndependentSetSelector, select_basis
 from reducedbasis.systems import SecondOrderSystem
 from strategies import small_systems
 

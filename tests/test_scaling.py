@@ -29,7 +29,6 @@ from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.windows import simulate_reduced
 from reducedbasis_studies.figures import plot_scaling
 from reducedbasis_studies.scaling import (
-    ScalingSettings,
     scaling_study,
     settings_from_config,
     slopes,
@@ -45,6 +44,7 @@ from reducedbasis_studies.scaling_solvers import (
     solve_ivp_run,
     tip_error,
 )
+from reducedbasis_studies.settings import ScalingSettings
 from test_crane import (
     FIVE,
     cauchy_derivatives,

@@ -6,12 +6,12 @@ import pytest
 import yaml
 
 from reducedbasis_studies.scaling import DEFAULT_SIZES, DEFAULT_SLOPE_RANGE, settings_from_config
-from reducedbasis_studies.scaling_solvers import ScalingSettings
 from reducedbasis_studies.settings import (
     AdaptiveSettings,
     CraneSettings,
     CraneToleranceSettings,
     GridSettings,
+    ScalingSettings,
     SpringMassSettings,
     SummarySettings,
     SweepSettings,

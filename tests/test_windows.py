@@ -1,11 +1,12 @@
 import numpy as np
 import pytest
 
-from reducedbasis.bases import BASIS_METHODS, BasisRankError
+from reducedbasis.bases import BASIS_METHODS
 from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import propagate_exact
 from reducedbasis.metrics import traj_err_rel
 from reducedbasis.projection import project
+from reducedbasis.selector import BasisRankError
 from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.windows import simulate_full, simulate_reduced
 

@@ -29,10 +29,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import flops
-from .bases import DEFAULT_TOL
 from .flops import FlopCounter
 from .integrators import Trajectory, march, relative_atol
 from .projection import ReducedModel
+from .selector import DEFAULT_TOL
 from .systems import SecondOrderSystem
 from .tolerances import (
     REDUCED_ATOL_RELATIVE,

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["MULTIPLE_RTOL", "TimeGrid", "whole_multiple"]
+__all__ = ["MULTIPLE_RTOL", "TimeGrid", "steps_in", "whole_multiple"]
 
 #: Relative tolerance of "whole multiple": ``|value / step - round(value / step)|``
 #: may be at most this times ``max(1, value / step)``.
@@ -72,6 +72,17 @@ def whole_multiple(value: float, step: float, name: str = "value", *,
     if count < minimum:
         raise ValueError(f"{name} = {value!r}: must be at least {minimum} x {step_name} = {step!r}")
     return int(count)
+
+
+def steps_in(span: float, step: float, name: str) -> int:
+    """How many steps ``step`` (named ``name``) make ``span``: a whole number, at least one.
+
+    Examples
+    --------
+    >>> steps_in(2.0, 0.0025, "reduced_step")
+    800
+    """
+    return whole_multiple(span, step, f"the span {span!r} s", step_name=name, minimum=1)
 
 
 @dataclass(frozen=True)

@@ -30,11 +30,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import flops
-from .bases import BASIS_METHODS, DEFAULT_TOL, BasisSelection
+from .bases import BASIS_METHODS
 from .flops import FlopCounter
 from .grid import TimeGrid
 from .integrators import Trajectory, integrate
 from .projection import FORMS, ReducedModel, project
+from .selector import DEFAULT_TOL, BasisSelection
 from .systems import SecondOrderSystem
 from .tolerances import (
     FULL_ATOL_RELATIVE,

@@ -15,11 +15,11 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 
-from reducedbasis.bases import KEPT
 from reducedbasis.grid import TimeGrid
 from reducedbasis.metrics import err_max, err_rms, norm_over_time, traj_err_rel
 from reducedbasis.models.crane import Crane
 from reducedbasis.models.crane_exact import simulate_exact
+from reducedbasis.selector import KEPT
 from reducedbasis.windows import ReducedRun, simulate_full, simulate_reduced
 
 from .crane import PAPER_GRID, CraneStudy, crane_parameters

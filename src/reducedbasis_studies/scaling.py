@@ -25,12 +25,11 @@ from dataclasses import replace
 import numpy as np
 import pandas as pd
 
-from reducedbasis.bases import BasisRankError
+from reducedbasis.selector import BasisRankError
 
 from .runs import timed
 from .scaling_solvers import (
     CraneCase,
-    ScalingSettings,
     SolverRun,
     full_run,
     global_offline,
@@ -42,10 +41,10 @@ from .scaling_solvers import (
     tip_error,
     training_pod,
 )
+from .settings import ScalingSettings
 
 __all__ = [
     "SOLVERS",
-    "ScalingSettings",
     "scaling_study",
     "fit_slope",
     "slopes",

@@ -81,7 +81,7 @@ from reducedbasis.affine import AffineSystem
 from reducedbasis.bases import pod_modes
 from reducedbasis.fixed_step import generalized_alpha
 from reducedbasis.flops import FlopCounter
-from reducedbasis.grid import TimeGrid, whole_multiple
+from reducedbasis.grid import steps_in
 from reducedbasis.integrators import Trajectory
 from reducedbasis.mass_matrix_ivp import MassMatrixBDF, MassMatrixRadau, first_order_problem
 from reducedbasis.models.crane import Crane, CraneParameters
@@ -89,8 +89,9 @@ from reducedbasis.models.crane_affine import crane_affine_system
 from reducedbasis.projection import project
 from reducedbasis.windows import simulate_reduced
 
+from .settings import ScalingSettings
+
 __all__ = [
-    "ScalingSettings",
     "CraneCase",
     "SolverRun",
     "GlobalReducedModel",
@@ -102,114 +103,8 @@ __all__ = [
     "global_online",
     "roundoff_floor",
     "tip_error",
-    "steps_per",
     "training_pod",
 ]
-
-
-def steps_per(span: float, step: float, name: str) -> int:
-    """How many ``step`` (named ``name``) make ``span``: at least one, a whole number."""
-    return whole_multiple(span, step, f"the span {span!r} s", step_name=name, minimum=1)
-
-
-@dataclass(frozen=True)
-class ScalingSettings:
-    """Settings of the scaling study (the ``scaling:`` section of the config).
-
-    Attributes
-    ----------
-    grid_step : float
-        Output grid spacing (s); ``samples`` intervals.
-    samples : int
-    rho_inf : float
-        Generalized-alpha spectral radius at infinity (all fixed-step runs).
-    steps : tuple of float
-        Candidate steps of ``full`` (s), each dividing ``grid_step``.
-    full_tol, reduced_tol : float
-        Tip-error targets of the unreduced and the reduced solvers.
-    reference_step : float
-        Step of the reference run (s); halving check at twice it.
-    reference_tol : float
-        Accuracy wanted of the reference tip.
-    extended_reference : {"auto", "always", "never"}
-        Integrate the reference in extended precision; ``"auto"``: when the
-        measured round-off floor exceeds a tenth of ``reference_tol``.
-    T, dt : float
-        Update interval and snapshot spacing of ``reduced_snapshots`` (s).
-    max_m : int
-        Largest basis size tried.
-    reduced_step : float
-        Step of every reduced integration (s), dividing ``grid_step``.
-    training_scale : float
-        ``reduced_global`` trains on the amplitudes times this factor.
-    ivp_rtols : tuple of float
-        ``rtol`` candidates of the solve_ivp runs, loosest first.
-    ivp_full_span_max_sections : int
-        BDF runs the whole span up to this N, a short span above.
-    ivp_span : float
-        That short span (s), a whole multiple of ``grid_step``.
-    radau : bool
-        Also run ``full_solve_ivp_radau``.
-    floor : bool
-        Measure the round-off floor (extended precision) at every size.
-    repeats : int
-        Timed runs per solver (median), >= 1.
-    """
-
-    grid_step: float = 0.005
-    samples: int = 400
-    rho_inf: float = 0.8
-    steps: tuple[float, ...] = (0.005, 0.0025, 0.00125, 0.001, 0.0005, 0.00025)
-    full_tol: float = 1e-3
-    reduced_tol: float = 1e-2
-    reference_step: float = 1e-4
-    reference_tol: float = 1e-4
-    extended_reference: str = "auto"
-    T: float = 0.4
-    dt: float = 0.01
-    max_m: int = 16
-    reduced_step: float = 0.0025
-    training_scale: float = 0.5
-    ivp_rtols: tuple[float, ...] = (1e-3, 3e-4, 1e-4, 3e-5, 1e-5)
-    ivp_full_span_max_sections: int = 20
-    ivp_span: float = 0.05
-    radau: bool = True
-    floor: bool = True
-    repeats: int = 3
-
-    def __post_init__(self) -> None:
-        for name in ("grid_step", "full_tol", "reduced_tol", "reference_step", "reference_tol", "T", "dt",
-                     "reduced_step", "training_scale", "ivp_span"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a positive number, got {value!r}")
-        if self.extended_reference not in ("auto", "always", "never"):
-            raise ValueError(f"extended_reference must be auto, always or never, got {self.extended_reference!r}")
-        if not 0.0 <= self.rho_inf <= 1.0:
-            raise ValueError(f"rho_inf must be in [0, 1], got {self.rho_inf}")
-        for name in ("samples", "max_m", "repeats", "ivp_full_span_max_sections"):
-            value = getattr(self, name)
-            if int(value) != value or value < 1:
-                raise ValueError(f"{name} must be a positive integer, got {value!r}")
-        object.__setattr__(self, "steps", tuple(sorted((float(s) for s in self.steps), reverse=True)))
-        object.__setattr__(self, "ivp_rtols", tuple(sorted((float(r) for r in self.ivp_rtols), reverse=True)))
-        if not self.steps or not self.ivp_rtols:
-            raise ValueError("steps and ivp_rtols must not be empty")
-        for name, value in [("steps", s) for s in self.steps] + [
-                ("reference_step", self.reference_step), ("reduced_step", self.reduced_step)]:
-            steps_per(self.grid_step, value, name)
-        steps_per(self.T, self.grid_step, "T")
-        steps_per(self.ivp_span, self.grid_step, "ivp_span")
-
-    @property
-    def grid(self) -> TimeGrid:
-        """The output grid."""
-        return TimeGrid(self.grid_step, int(self.samples))
-
-    @property
-    def duration(self) -> float:
-        """Simulated span (s)."""
-        return self.grid_step * int(self.samples)
 
 
 class CraneCase:
@@ -292,8 +187,8 @@ def tip_error(tip: np.ndarray, reference: np.ndarray) -> float:
 # -------------------------------------------------------------------- full
 def _full_trajectory(system: AffineSystem, step: float, span: float, grid_step: float,
                      rho_inf: float) -> Trajectory:
-    n_steps = steps_per(span, step, "step")
-    every = steps_per(grid_step, step, "step")
+    n_steps = steps_in(span, step, "step")
+    every = steps_in(grid_step, step, "step")
     return generalized_alpha(system, step, n_steps, rho_inf=rho_inf, output_every=every)
 
 
@@ -317,7 +212,7 @@ def full_run(case: CraneCase, step: float, *, solver: str = "full", system: Affi
     run = _full_trajectory(system, step, settings.duration, settings.grid_step, settings.rho_inf)
     wall = time.perf_counter() - start
     extra = {"trajectory": run} if keep_states else {}
-    return SolverRun(solver, case.n_sections, case.n, case.n, steps_per(settings.duration, step, "step"),
+    return SolverRun(solver, case.n_sections, case.n, case.n, steps_in(settings.duration, step, "step"),
                      run.flops, case.tip(run.u), wall, settings.duration, step, extra)
 
 
@@ -422,7 +317,7 @@ def solve_ivp_run(case: CraneCase, method: str, rtol: float, scale: tuple[float,
         raise ValueError(f"method must be one of {tuple(classes)}, got {method!r}")
     settings = case.settings
     span = settings.duration if span is None else float(span)
-    samples = steps_per(span, settings.grid_step, "span")
+    samples = steps_in(span, settings.grid_step, "span")
     times = settings.grid_step * np.arange(samples + 1)
     system = case.affine.fresh()
     n = case.n
@@ -466,7 +361,7 @@ def _segment_integrator(system: AffineSystem, step: float, rho_inf: float, clock
         begin = time.perf_counter()
         start = float(segment.t0)
         spacing = float(times[0]) - start
-        every = steps_per(spacing, step, "segment step")
+        every = steps_in(spacing, step, "segment step")
         n_steps = every * len(times)
         run = generalized_alpha(system.with_state(segment.u0, segment.v0, start), step, n_steps,
                                 rho_inf=rho_inf, output_every=every, counter=counter, category="basis")
@@ -487,7 +382,7 @@ def _reduced_integrator(system: AffineSystem, step: float, rho_inf: float, clock
         reduced = reduced.with_state(model.system.u0, model.system.v0, float(times[0]))
         clock["projection"] += time.perf_counter() - begin
         begin = time.perf_counter()
-        every = steps_per(float(times[1] - times[0]), step, "reduced_step")
+        every = steps_in(float(times[1] - times[0]), step, "reduced_step")
         n_steps = every * (len(times) - 1)
         run = generalized_alpha(reduced, step, n_steps, rho_inf=rho_inf, output_every=every,
                                 counter=counter, category="solve")
@@ -612,5 +507,5 @@ def global_online(case: CraneCase, model: GlobalReducedModel) -> SolverRun:
     wall = time.perf_counter() - start
     work = run.flops + flops.dense_matmat(2, model.m, run.t.size) + flops.vector_op(run.t.size, 2)
     return SolverRun("reduced_global", case.n_sections, case.n, model.m,
-                     steps_per(settings.duration, settings.reduced_step, "reduced_step"), work, tip,
+                     steps_in(settings.duration, settings.reduced_step, "reduced_step"), work, tip,
                      wall, settings.duration, settings.reduced_step)

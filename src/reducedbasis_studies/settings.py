@@ -8,10 +8,10 @@ the notebook to the function that uses it: a rule passes its whole section, the
 notebook builds the settings with :meth:`Settings.from_config`, the study
 function takes the settings object.
 
-The large-crane benchmark's settings are
-:class:`reducedbasis_studies.scaling_solvers.ScalingSettings`, built from the
+The large-crane benchmark's :class:`ScalingSettings` is built from the
 ``grid`` and ``scaling`` sections by
-:func:`reducedbasis_studies.scaling.settings_from_config`.
+:func:`reducedbasis_studies.scaling.settings_from_config` (two keys of that
+section, ``sizes`` and ``slope_range``, are not settings of one run).
 """
 
 from __future__ import annotations
@@ -20,7 +20,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from typing import Any
 
-from reducedbasis.grid import TimeGrid
+import numpy as np
+
+from reducedbasis.grid import TimeGrid, steps_in
 
 __all__ = [
     "Settings",
@@ -32,6 +34,7 @@ __all__ = [
     "SummarySettings",
     "SweepSettings",
     "AdaptiveSettings",
+    "ScalingSettings",
     "BASIS_METHOD_NAMES",
 ]
 
@@ -310,3 +313,103 @@ class AdaptiveSettings(Settings):
     periods: tuple[float, ...] = (0.1, 0.2, 0.4, 0.8, 2.0)
     method: str = "snapshots"
     m: dict[str, int] = field(default_factory=lambda: {"spring_mass": 4, "crane": 5})
+
+
+@dataclass(frozen=True)
+class ScalingSettings:
+    """Settings of the scaling study (the ``scaling:`` section of the config).
+
+    Attributes
+    ----------
+    grid_step : float
+        Output grid spacing (s); ``samples`` intervals.
+    samples : int
+    rho_inf : float
+        Generalized-alpha spectral radius at infinity (all fixed-step runs).
+    steps : tuple of float
+        Candidate steps of ``full`` (s), each dividing ``grid_step``.
+    full_tol, reduced_tol : float
+        Tip-error targets of the unreduced and the reduced solvers.
+    reference_step : float
+        Step of the reference run (s); halving check at twice it.
+    reference_tol : float
+        Accuracy wanted of the reference tip.
+    extended_reference : {"auto", "always", "never"}
+        Integrate the reference in extended precision; ``"auto"``: when the
+        measured round-off floor exceeds a tenth of ``reference_tol``.
+    T, dt : float
+        Update interval and snapshot spacing of ``reduced_snapshots`` (s).
+    max_m : int
+        Largest basis size tried.
+    reduced_step : float
+        Step of every reduced integration (s), dividing ``grid_step``.
+    training_scale : float
+        ``reduced_global`` trains on the amplitudes times this factor.
+    ivp_rtols : tuple of float
+        ``rtol`` candidates of the solve_ivp runs, loosest first.
+    ivp_full_span_max_sections : int
+        BDF runs the whole span up to this N, a short span above.
+    ivp_span : float
+        That short span (s), a whole multiple of ``grid_step``.
+    radau : bool
+        Also run ``full_solve_ivp_radau``.
+    floor : bool
+        Measure the round-off floor (extended precision) at every size.
+    repeats : int
+        Timed runs per solver (median), >= 1.
+    """
+
+    grid_step: float = 0.005
+    samples: int = 400
+    rho_inf: float = 0.8
+    steps: tuple[float, ...] = (0.005, 0.0025, 0.00125, 0.001, 0.0005, 0.00025)
+    full_tol: float = 1e-3
+    reduced_tol: float = 1e-2
+    reference_step: float = 1e-4
+    reference_tol: float = 1e-4
+    extended_reference: str = "auto"
+    T: float = 0.4
+    dt: float = 0.01
+    max_m: int = 16
+    reduced_step: float = 0.0025
+    training_scale: float = 0.5
+    ivp_rtols: tuple[float, ...] = (1e-3, 3e-4, 1e-4, 3e-5, 1e-5)
+    ivp_full_span_max_sections: int = 20
+    ivp_span: float = 0.05
+    radau: bool = True
+    floor: bool = True
+    repeats: int = 3
+
+    def __post_init__(self) -> None:
+        for name in ("grid_step", "full_tol", "reduced_tol", "reference_step", "reference_tol", "T", "dt",
+                     "reduced_step", "training_scale", "ivp_span"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive number, got {value!r}")
+        if self.extended_reference not in ("auto", "always", "never"):
+            raise ValueError(f"extended_reference must be auto, always or never, got {self.extended_reference!r}")
+        if not 0.0 <= self.rho_inf <= 1.0:
+            raise ValueError(f"rho_inf must be in [0, 1], got {self.rho_inf}")
+        for name in ("samples", "max_m", "repeats", "ivp_full_span_max_sections"):
+            value = getattr(self, name)
+            if int(value) != value or value < 1:
+                raise ValueError(f"{name} must be a positive integer, got {value!r}")
+        object.__setattr__(self, "steps", tuple(sorted((float(s) for s in self.steps), reverse=True)))
+        object.__setattr__(self, "ivp_rtols", tuple(sorted((float(r) for r in self.ivp_rtols), reverse=True)))
+        if not self.steps or not self.ivp_rtols:
+            raise ValueError("steps and ivp_rtols must not be empty")
+        for name, value in [("steps", s) for s in self.steps] + [
+                ("reference_step", self.reference_step), ("reduced_step", self.reduced_step)]:
+            steps_in(self.grid_step, value, name)
+        steps_in(self.T, self.grid_step, "T")
+        steps_in(self.ivp_span, self.grid_step, "ivp_span")
+
+    @property
+    def grid(self) -> TimeGrid:
+        """The output grid."""
+        return TimeGrid(self.grid_step, int(self.samples))
+
+    @property
+    def duration(self) -> float:
+        """Simulated span (s)."""
+        return self.grid_step * int(self.samples)

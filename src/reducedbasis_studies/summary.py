@@ -16,10 +16,10 @@ import numpy as np
 import pandas as pd
 
 from reducedbasis.adaptive import simulate_adaptive
-from reducedbasis.bases import BasisRankError
 from reducedbasis.flops import FlopCounter
 from reducedbasis.grid import TimeGrid
 from reducedbasis.metrics import err_max
+from reducedbasis.selector import BasisRankError
 from reducedbasis.windows import simulate_full
 
 from .runs import RunSpec, error_row, run_reduced, timed
