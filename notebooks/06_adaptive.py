@@ -43,9 +43,11 @@ comparison_figs = ["../results/manual/adaptive_vs_fixed_spring_mass.png",
 import numpy as np
 from IPython.display import Markdown, display
 
-from reducedbasis_studies.adaptive import adaptive_study
 from reducedbasis.io import save_figure, write_csv
 from reducedbasis.plotting import mark_updates, new_figure
+from reducedbasis_studies.adaptive import adaptive_study
+from reducedbasis_studies.adaptive_findings import adaptive_findings, checked_samples, schedule_groups
+from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.settings import AdaptiveSettings, GridSettings
 from reducedbasis_studies.setups import STUDY_SETTINGS, study_setup
 
@@ -70,7 +72,7 @@ for study, table_path in zip(studies, tables):
 for study, path in zip(studies, indicator_figs):
     table, traces = results[study]
     fig, ax = new_figure()
-    checked = traces.dropna(subset=["indicator"])
+    checked = checked_samples(traces)
     ax.semilogy(traces.t, np.maximum(traces.error, 1e-16), color="black", label="true error (relative)")
     ax.semilogy(checked.t, np.maximum(checked.indicator, 1e-16), "o-", color="tab:red", markersize=3,
                 label="residual indicator η")
@@ -87,60 +89,40 @@ for study, path in zip(studies, indicator_figs):
 for study, path in zip(studies, comparison_figs):
     table, _ = results[study]
     fig, ax = new_figure()
-    fixed = table[table.schedule == "fixed"]
-    scan = table[table.schedule != "fixed"].sort_values("tolerance")
+    fixed, scan, chosen = schedule_groups(table)
     ax.loglog(fixed.total_flops, fixed.err_max, "s-", color="black", label="fixed T")
     for row in fixed.itertuples():
-        ax.annotate(f"T = {row.T:g}", (row.total_flops, row.err_max), textcoords="offset points", xytext=(4, 3), fontsize=7)
+        ax.annotate(f"T = {row.T:g}", (row.total_flops, row.err_max), textcoords="offset points",
+                    xytext=(4, 3), fontsize=7)
     ax.loglog(scan.total_flops, scan.err_max, "o--", color="tab:red", label="adaptive (tolerance scan)")
     for row in scan.itertuples():
-        ax.annotate(f"{row.tolerance:g}", (row.total_flops, row.err_max), textcoords="offset points", xytext=(4, -9),
-                    fontsize=7, color="tab:red")
-    chosen = scan[scan.schedule == "chosen"]
-    ax.loglog(chosen.total_flops, chosen.err_max, "*", color="tab:red", markersize=14, label="chosen settings")
+        ax.annotate(f"{row.tolerance:g}", (row.total_flops, row.err_max), textcoords="offset points",
+                    xytext=(4, -9), fontsize=7, color="tab:red")
+    ax.loglog(chosen.total_flops, chosen.err_max, "*", color="tab:red", markersize=14,
+              label="chosen settings")
     ax.set(xlabel="total operations, flops", ylabel="err_max", title=f"{study}, {adaptive.method}")
     ax.legend(loc="best")
     save_figure(fig, path)
 
 # %% [markdown]
 # ## Does the documented setting beat the fixed T of the paper? (computed)
+#
+# Per study, from the comparison table and the chosen run's traces
+# (`reducedbasis_studies.adaptive_findings`): whether the chosen settings beat
+# the study's own fixed `T` (lower err_max *and* fewer flops; marked *holds* or
+# *does not hold*), how closely the indicator follows the error, and which
+# adaptive runs of the scan a fixed schedule dominates.
 
 # %%
-lines = [f"Settings: tolerance = {adaptive.tolerance:g}, t_min = {adaptive.t_min:g} s, "
-         f"t_check = {adaptive.t_check:g} s, method {adaptive.method}."]
-for study in studies:
-    table, traces = results[study]
-    T = settings[study].T
-    fixed = table[(table.schedule == "fixed") & np.isclose(table["T"], T)].iloc[0]
-    chosen = table[table.schedule == "chosen"].iloc[0]
-    wins = chosen.err_max < fixed.err_max and chosen.total_flops < fixed.total_flops
-    correlation = np.corrcoef(np.log(traces.dropna().indicator + 1e-300),
-                              np.log(traces.dropna().error + 1e-300))[0, 1]
-    lines.append(
-        f"- **{study}**: adaptive err_max {chosen.err_max:.3g} with {int(chosen.updates)} updates and "
-        f"{chosen.total_flops:.3g} flops, against fixed T = {T:g} s: err_max {fixed.err_max:.3g}, "
-        f"{int(fixed.updates)} updates, {fixed.total_flops:.3g} flops -> goal "
-        + ("**met** (lower error and fewer flops)." if wins else "**not met**.")
-        + f" Correlation of log indicator and log error at the checked samples: {correlation:.2f}.")
-    if chosen.updates == 0:
-        lines.append(f"  The indicator never exceeded the tolerance after the first basis: the run is a single "
-                     f"window; it wins only if one basis for the whole run beats updating every {T:g} s.")
-    best_fixed = table[table.schedule == "fixed"].err_max.min()
-    scan = table[table.schedule != "fixed"]
-    dominated = [f"{row.tolerance:g}" for row in scan.itertuples()
-                 if ((table.schedule == "fixed") & (table.err_max <= row.err_max)
-                     & (table.total_flops <= row.total_flops)).any()]
-    lines.append(f"  Adaptive runs dominated by a fixed schedule (no better in error and no cheaper): "
-                 f"tolerances {dominated or 'none'}; best fixed err_max {best_fixed:.3g}.")
-Markdown("\n".join(lines))
+Markdown(to_markdown(adaptive_findings(results, adaptive, settings)))
 
 # %% [markdown]
-# **Reading.** The settings were chosen from a scan on these two problems
-# (snapshots, m = 4 and 5), so the check above is not an independent test; the
-# summary table (`summary.csv`, methods `<method>_adaptive`) applies the same
-# settings to every method, form and m, which is. The flop counts include the
-# indicator (`solve_flops`). For the spring-mass chain most of a run's
-# operations are spent reconstructing `Q c` on the output grid, which every
-# schedule pays, so an adaptive schedule can only save the few basis
+# **Reading.** The documented settings were chosen from a scan on these two
+# problems (snapshots, m = 4 and 5), so the check above is not an independent
+# test; the summary table (`summary.csv`, methods
+# `<method>_adaptive`) applies the same settings to every method, form and m,
+# which is. The flop counts include the indicator (`solve_flops`). Every
+# schedule pays for reconstructing `Q c` and `Q c'` on the whole output grid
+# (`docs/flops.md`), so an adaptive schedule can only save the basis
 # constructions it skips, and must spend less than that on the indicator —
 # hence the coarse `t_check`.
