@@ -10,13 +10,13 @@
 # # Large cranes: how the solvers scale with n (issue 6)
 #
 # The family of `CraneParameters.scaled(N)`: N sections of the paper's bay,
-# n = 4N DOF, every bar `k_b = 1500 (N/2)^4` N/m (first frequency near 9 rad/s
-# for every N, highest ~ N²), `alpha = (0.1, -0.1, 0, …)`: section 1 swings,
-# the rest of the boom translates and whips. Every solver produces the tip
-# displacement on the grid `t_j = 0.005 j` (0 to 2 s) and is compared with a
+# n = 4N DOF, every bar `k_b = 1500 (N/2)^4` N/m, `alpha = (0.1, -0.1, 0, …)`:
+# section 1 swings, the rest of the boom translates and whips (its lowest and
+# highest frequencies per N are measured below). Every solver produces the tip
+# displacement on the output grid of the `grid` settings and is compared with a
 # reference run; `tip_err_rel` is max |tip − tip_ref| / max |tip_ref|.
 #
-# The solvers (all in `reducedbasis.scaling`, see its docstring):
+# The solvers (all in `reducedbasis_studies.scaling_solvers`, see its docstring):
 #
 # * **full** — generalized-α (Chung–Hulbert, `rho_inf`) on the affine form of
 #   `K(q(t))`: in this family only five bars change direction (section 1's three
@@ -29,16 +29,20 @@
 #   mass-matrix form (`MassMatrixBDF`: Newton matrix `diag(I, M) − c[[0, I], [−K, 0]]`,
 #   right-hand sides times `diag(I, M)`; exact Newton, sparse throughout).
 #   **full_solve_ivp_radau**: the same with Radau IIA.
-# * **reduced_snapshots** — the paper's windowed snapshot method (T = 0.4 s,
-#   Δt = 0.01 s), through `simulate_reduced` with a fixed-step generalized-α
-#   segment integrator and a reduced integrator that projects the affine pieces
-#   once per window; every cost included.
+# * **reduced_snapshots** — the paper's windowed snapshot method (update
+#   interval `T` and snapshot spacing `dt` of the settings), through
+#   `simulate_reduced` with a fixed-step generalized-α segment integrator and a
+#   reduced integrator that projects the affine pieces once per window; every
+#   cost included.
 # * **reduced_global** — offline: a training run on another manoeuvre, its POD,
 #   and the projected pieces (m × m matrices, m-vectors); online: O(m²) steps,
 #   nothing of size n. **reduced_global_offline** is the offline cost.
 # * **reference**, **roundoff_floor** — the reference run (accuracy by step
 #   halving) and the float64 round-off floor (the `full` run against the same run
 #   in extended precision, `np.longdouble`).
+#
+# Every statement under "What the measurements show" is computed from the
+# tables below by `reducedbasis_studies.scaling_findings`.
 
 # %% tags=["parameters"]
 # Parameters (papermill replaces them). Keys left out take the defaults of
@@ -52,17 +56,18 @@ out_fig = "../results/manual/scaling.png"
 # %%
 import time
 
-import numpy as np
 import pandas as pd
-from IPython.display import Markdown, display
+from IPython.display import Markdown
 
 from reducedbasis.io import save_figure, write_csv
 from reducedbasis.plotting import new_figure
 from reducedbasis_studies.figures import plot_scaling
-from reducedbasis_studies.scaling import (
-    evaluate_targets, profile_run, scaling_study, settings_from_config, slopes,
+from reducedbasis_studies.findings import to_markdown
+from reducedbasis_studies.scaling import evaluate_targets, scaling_study, settings_from_config, slopes
+from reducedbasis_studies.scaling_findings import (
+    accuracy_findings, accuracy_table, breakdown_seconds, family_findings, frequency_table, reduced_findings,
+    run_findings, small_size_findings, target_findings, time_profiles, unreduced_findings,
 )
-from reducedbasis_studies.scaling_solvers import CraneCase, full_run, snapshot_run
 from reducedbasis_studies.settings import GridSettings
 
 pd.set_option("display.width", 200)
@@ -80,7 +85,6 @@ started = time.perf_counter()
 table, details = scaling_study(sizes, study_settings, log=print)
 elapsed = time.perf_counter() - started
 write_csv(table, out_csv)
-print(f"sweep: {elapsed:.1f} s")
 table.drop(columns="note")
 
 # %% [markdown]
@@ -90,8 +94,8 @@ table.drop(columns="note")
 fitted = slopes(table, *slope_range)
 fig, ax = new_figure(7.6, 5.2)
 plot_scaling(table, ax=ax, slopes=fitted)
-ax.set_title(f"large cranes: medians of {study_settings.repeats} runs, slopes over n = {slope_range[0]}..{slope_range[1]}",
-             fontsize=10)
+ax.set_title(f"large cranes: medians of {study_settings.repeats} runs, "
+             f"slopes over n = {slope_range[0]}..{slope_range[1]}", fontsize=10)
 save_figure(fig, out_fig)
 
 # %% [markdown]
@@ -106,138 +110,126 @@ targets
 # ## Reference accuracy and round-off floor, per size
 
 # %%
-accuracy = pd.DataFrame([{
-    "N": d["N"], "n": 4 * d["N"], "reference_step": d["reference"]["step"],
-    "extended_precision": d["reference"]["extended_precision"],
-    "halving_difference": d["reference"]["halving_difference"],
-    "estimated_error": d["reference"]["estimated_error"],
-    "floor": d.get("floor", {}).get("total", np.nan),
-    "floor_arithmetic_only": d.get("floor", {}).get("arithmetic", np.nan),
-    "peak_tip_m": d["reference"]["peak_tip"], "peak_time_s": d["reference"]["peak_time"],
-    "full_step": min(s for s, e in d["full_trials"].items() if e <= study_settings.full_tol)
-                 if any(e <= study_settings.full_tol for e in d["full_trials"].values()) else np.nan,
-    "m_snapshots": max(d["snapshot_trials"]), "m_global": max(d["global_trials"]),
-} for d in details])
+accuracy = accuracy_table(details, study_settings.full_tol)
 accuracy
 
 # %% [markdown]
-# ## Where the time goes (largest size)
+# ## Lowest and highest frequency, per size
+#
+# Eigenvalues of `K(q(0)) x = ω² M x` (rad/s); `stiffness_ratio` is (ω_max/ω_1)².
 
 # %%
-largest = details[-1]
-N_max = largest["N"]
-case = CraneCase(N_max, study_settings)
-row = table[(table.N == N_max) & (table.solver == "full")].iloc[0]
-full_profile = profile_run(lambda: full_run(case, float(row.step_s)))
-m_snap = int(table[(table.N == N_max) & (table.solver == "reduced_snapshots")].m.iloc[0])
-snapshot_profile = profile_run(lambda: snapshot_run(case, m_snap, float(row.step_s)))
-breakdown = pd.Series(largest["snapshot_breakdown"]).drop(["steps", "unreduced_steps"])
-print(f"full, N = {N_max}: top functions by own time")
-display(full_profile)
-print(f"reduced_snapshots, N = {N_max}, m = {m_snap}: wall time by part (s)")
-display(breakdown.to_frame("s"))
-display(snapshot_profile)
+frequencies = frequency_table(sizes)
+frequencies
+
+# %% [markdown]
+# ## Where the time goes (largest size)
+#
+# One `full` and one `reduced_snapshots` run at the largest size, with the step
+# and m of the table, under cProfile.
+
+# %%
+profiles = time_profiles(table, study_settings)
+
+# %% [markdown]
+# `full`: the top functions by own time.
+
+# %%
+profiles.full.head(12)
+
+# %% [markdown]
+# `reduced_snapshots` (timed run of the sweep): wall time by part (s).
+
+# %%
+breakdown_seconds(details[-1]["snapshot_breakdown"]).to_frame("s")
+
+# %% [markdown]
+# `reduced_snapshots`: the top functions by own time.
+
+# %%
+profiles.snapshots.head(12)
 
 # %% [markdown]
 # ## What the measurements show (computed from the tables above)
+#
+# ### The sweep and the crane family
 
 # %%
-n_max = int(table.n.max())
-at = table[table.n == n_max].set_index("solver")
-lines = [f"Sweep over N = {', '.join(str(d['N']) for d in details)} (n up to {n_max}) in {elapsed:.0f} s; "
-         f"wall times are medians of {study_settings.repeats} runs."]
-lines.append("")
-lines.append("**Targets.**")
-for t in targets.itertuples():
-    if not np.isfinite(t.threshold):
-        lines.append(f"- {t.target}: {t.measured:.3g} ({t.note}).")
-        continue
-    verdict = "met" if t.met else "**missed**"
-    how = (f"{t.factor:.2f}x inside the threshold" if t.met else f"off by a factor {1 / t.factor:.2f}")
-    lines.append(f"- {t.target}: {t.measured:.3g} against {t.threshold:g} -> {verdict} ({how})"
-                 + (f"; {t.note}" if t.note else "") + ".")
-lines.append("")
-full = at.loc["full"]
-lines.append(f"**full** at n = {n_max}: step {full.step_s:g} s ({int(full.steps)} steps), "
-             f"{full.wall_per_step_s * 1e6:.0f} µs per step, {full.wall_s:.3f} s for the 2 s, tip error "
-             f"{full.tip_err_rel:.1e}. Per step: one banded Cholesky solve of the constant inactive block, two "
-             "products with the constant K_c (plus the rank-5 term), one with M and a 6 x 6 solve; the profile "
-             "above shows the banded solve and the sparse products on top, no factorisation inside the loop.")
-bdf = at.loc["full_solve_ivp"] if "full_solve_ivp" in at.index else None
-glob_online = at.loc["reduced_global"].wall_s
-if bdf is not None:
-    measured = table[(table.solver == "full_solve_ivp") & ~table.extrapolated]
-    rate = fit_rate = np.nan
-    if len(measured) >= 2:
-        last = measured.tail(2)
-        fit_rate = np.log(last.steps.iloc[1] / last.steps.iloc[0]) / np.log(last.N.iloc[1] / last.N.iloc[0])
-    lines.append("")
-    lines.append(f"**solve_ivp BDF** needs {int(measured.steps.iloc[-1])} steps at N = {int(measured.N.iloc[-1])}"
-                 f" (growing like N^{fit_rate:.2f} between the two largest fully measured sizes): BDF of order 3-5 "
-                 "is not A-stable, and an undamped truss has eigenvalues ±iω up to ω_max ~ N²; scipy's order "
-                 "and step control keeps ω_max h small. "
-                 + (f"At n = {n_max} it was run over the first {study_settings.ivp_span:g} s only and its 2 s cost "
-                    f"extrapolated: {bdf.wall_s:.3g} s ({bdf.wall_s / 3600:.2g} h; lower bound, one right-hand "
-                    f"side per step: {largest['bdf_extrapolation']['lower_bound_s']:.3g} s, "
-                    f"{largest['bdf_extrapolation']['lower_bound_s'] / glob_online:.2g}x the reduced_global "
-                    "online time)." if bool(bdf.extrapolated) else f"At n = {n_max}: {bdf.wall_s:.3g} s."))
-if "full_solve_ivp_radau" in at.index:
-    radau = at.loc["full_solve_ivp_radau"]
-    lines.append(f"Radau IIA (L-stable) with the same mass-matrix trick needs only {int(radau.steps)} steps at "
-                 f"n = {n_max}: {radau.wall_s:.3g} s, {radau.wall_s / full.wall_s:.1f}x the cost of full "
-                 "(its LU factorisations of the 2n x 2n real and complex Newton matrices dominate).")
-snap = at.loc["reduced_snapshots"]
-bound = study_settings.T / (max(int(snap.m) - 1, 1) * study_settings.dt)
-parts = pd.Series(largest["snapshot_breakdown"]).drop(["steps", "unreduced_steps"])
-share = (parts / parts.sum() * 100).round(0).astype(int)
-lines.append("")
-lines.append(f"**reduced_snapshots** at n = {n_max}: m = {int(snap.m)}, tip error {snap.tip_err_rel:.1e}, "
-             f"{snap.wall_s:.3f} s, {full.wall_s / snap.wall_s:.2g}x faster than full; the bound "
-             f"T/((m-1)Δt) = {bound:.1f} counts only the unreduced segments. Of its time: "
-             + ", ".join(f"{name} {value}%" for name, value in share.items())
-             + f" (segments: {int(snap.unreduced_steps)} unreduced steps; 'other' is simulate_reduced's own work: "
-             "the plain projection, snapshot selection, reconstruction of u on the grid).")
-glob = at.loc["reduced_global"]
-off = at.loc["reduced_global_offline"]
-gain = full.wall_s - glob.wall_s
-lines.append("")
-lines.append(f"**reduced_global** at n = {n_max}: m = {int(glob.m)}, tip error {glob.tip_err_rel:.1e} (trained at "
-             f"{study_settings.training_scale:g} x the amplitudes), online {glob.wall_s * 1e3:.1f} ms "
-             f"({glob.wall_per_step_s * 1e6:.0f} µs per step, the same at every n: Python overhead of a few small "
-             f"matrix products per step), {full.wall_s / glob.wall_s:.3g}x faster than full. Offline "
-             f"{off.wall_s:.3f} s (training run, SVD, projection): repaid after "
-             f"{off.wall_s / gain:.1f} online runs." if gain > 0 else "")
-worst_ref = accuracy.estimated_error.max()
-lines.append("")
-floors = accuracy.dropna(subset=["floor"])
-if len(floors):
-    big = floors.iloc[-1]
-    lines.append(f"**Accuracy.** Reference: estimated tip error (step halving) at most {worst_ref:.1e}"
-                 + (f"; integrated in extended precision for N = {', '.join(str(int(x)) for x in accuracy[accuracy.extended_precision].N)}"
-                    if accuracy.extended_precision.any() else "")
-                 + f". The float64 round-off floor grows steeply with N: "
-                 + ", ".join(f"{f:.1g} (N = {int(n)})" for n, f in zip(floors.N, floors.floor))
-                 + f". At N = {int(big.N)} the arithmetic alone contributes {big.floor_arithmetic_only:.1g}: the floor is "
-                 "the rounding of K, M and p to float64 (the stiffness ratio ω_max²/ω_1² grows like N⁴, ~6e12 at "
-                 "N = 1000, and turns relative perturbations of 1e-16 of the entries into errors of the slow "
-                 "response that grow with it), not the solver — every "
-                 "float64 method shares it; the targets (1e-3, 1e-2) sit above it.")
-Markdown("\n".join(lines))
+Markdown(to_markdown(run_findings(table, details, study_settings, elapsed) + family_findings(frequencies)))
+
+# %% [markdown]
+# ### Targets
+#
+# How far inside (or outside) its threshold each measurement lies; speed-ups
+# and errors are read at the largest n.
+
+# %%
+Markdown(to_markdown(target_findings(targets)))
+
+# %% [markdown]
+# ### The unreduced solvers
+#
+# Per step, **full** does one banded Cholesky solve with the constant inactive
+# block, two products with the constant K_c (plus the rank-one terms of the
+# moving bars), one with M and a 6 × 6 solve on the active DOF; no
+# factorisation belongs inside its step loop (checked on the profile below).
+# **solve_ivp BDF**: BDF of order 3–5 is not A-stable, and an undamped truss has
+# eigenvalues ±iω up to ω_max (above), so scipy's order and step control must
+# keep ω_max h small; above `ivp_full_span_max_sections` it runs over a short
+# span only and its cost is extrapolated (steps per simulated second from the
+# fully measured sizes, cost per step measured). **Radau IIA** is L-stable; its
+# Newton iterations use LU factorisations of a real and a complex 2n × 2n
+# matrix, redone whenever the step size changes.
+
+# %%
+Markdown(to_markdown(unreduced_findings(table, details, study_settings, profiles.full)))
+
+# %% [markdown]
+# ### The reduced solvers
+#
+# In the time of **reduced_snapshots**, `segments` are the unreduced
+# integrations that give the snapshots, `projection` the projection of the
+# affine pieces once per window, `reduced_steps` the reduced integration, and
+# `other` is `simulate_reduced`'s own work: the plain projection, snapshot
+# selection and the reconstruction of u on the grid. Online, **reduced_global**
+# does a few products of m × m matrices and m-vectors per step, nothing of
+# size n; offline it pays for a training run, an SVD and the projection.
+
+# %%
+Markdown(to_markdown(reduced_findings(table, details, study_settings)))
+
+# %% [markdown]
+# ### Small sizes
+#
+# Cost per step, steps taken and the log-log slope of the wall time per
+# simulated second of the fixed-step solvers, at the small sizes.
+
+# %%
+Markdown(to_markdown(small_size_findings(table)))
+
+# %% [markdown]
+# ### Accuracy and round-off
+#
+# The round-off floor compares `full` in float64 with the same run in extended
+# precision; its arithmetic-only part runs extended arithmetic on the
+# float64-rounded data, so the rest is the rounding of K, M and p themselves.
+
+# %%
+Markdown(to_markdown(accuracy_findings(accuracy, study_settings, frequencies)))
 
 # %% [markdown]
 # **Reading the figure.** Slopes are fitted over the range named in the
-# legend's title. Below n ≈ 100 every fixed-step solver is dominated by the
-# per-step Python overhead (tens of µs), so the curves are flat there; the
-# reduced online cost stays flat for all n because nothing of size n is touched
-# online. BDF's points above its full-span limit are extrapolations (open
-# markers, dashed): the cost per step is measured, the number of steps is
-# extrapolated from the fully measured sizes.
+# title. Where the cost per step is per-step overhead rather than work of size
+# n (see "Small sizes"), a fixed-step curve follows the number of steps, not n;
+# the reduced online cost touches nothing of size n at any n. BDF's points
+# above its full-span limit are extrapolations (open markers, dashed): the cost
+# per step is measured, the number of steps is extrapolated from the fully
+# measured sizes.
 #
 # **How the unresolved modes are handled.** The prescribed acceleration starts
-# with a step at t = 0, which excites every mode, up to ω_max ~ 10⁷ rad/s at
-# N = 1000. Generalized-α with `rho_inf` < 1 damps the modes with ωh ≫ 1 by
+# with a step at t = 0, which excites every mode, up to ω_max (see "The crane
+# family"). Generalized-α with `rho_inf` < 1 damps the modes with ωh ≫ 1 by
 # `rho_inf` per step (they carry tiny displacements, p_i/ω_i², but would ring for
 # the whole run with the trapezoidal rule) while the resolved ones lose only
-# O((ωh)³) per step; with ρ∞ = 0.8 the tip error at a given step is within a few
-# per cent of ρ∞ = 1. Radau damps them too (L-stable); BDF 3–5 cannot, which is
-# why it crawls.
+# O((ωh)³) per step. Radau damps them too (L-stable); BDF 3–5 cannot, which is
+# why its step count grows with ω_max.

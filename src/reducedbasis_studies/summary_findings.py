@@ -1,0 +1,411 @@
+"""What ``notebooks/04_summary`` states, computed from its tables.
+
+The summary notebook reads the tables of the ``summary_runs`` rule (one per
+study, columns :data:`~reducedbasis_studies.summary.SUMMARY_COLUMNS`), the
+study data files (``results/data/<study>.csv``) and the points of the (T, Δt)
+sweep (columns :data:`~reducedbasis_studies.summary.SWEEP_COLUMNS`). This
+module reads them (:func:`read_summary`, :func:`read_data`,
+:func:`read_sweep`), checks that the summary agrees with the data files
+(:func:`data_agreement`, which raises on disagreement) and turns the tables
+into :class:`~reducedbasis_studies.findings.Finding` records:
+:func:`table_findings` (best and cheapest method per m, snapshots against
+path derivatives, the two Galerkin forms) and :func:`sweep_findings`.
+
+Errors (``err_max``) are in the unit of the study's plotted quantity
+(``||u||`` in m for the spring-mass chain, the tip displacement in m for the
+crane); operation counts in flops; times in s.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from os import PathLike
+
+import numpy as np
+import pandas as pd
+
+from reducedbasis.metrics import err_max, err_rms
+
+from .findings import Finding
+from .summary import SUMMARY_COLUMNS, SWEEP_COLUMNS, best_methods
+
+__all__ = [
+    "QUANTITY",
+    "AGREEMENT_TOLERANCE",
+    "COINCIDE_RTOL",
+    "read_summary",
+    "summary_view",
+    "read_data",
+    "read_sweep",
+    "recomputation_differences",
+    "data_agreement",
+    "best_method_findings",
+    "snapshots_vs_path_derivatives",
+    "form_findings",
+    "table_findings",
+    "sweep_findings",
+]
+
+#: Column of ``results/data/<study>.csv`` holding the plotted quantity of each study.
+QUANTITY = {"spring_mass": "norm_u", "crane": "tip"}
+#: Largest accepted difference between the summary's errors and their recomputation.
+AGREEMENT_TOLERANCE = 1e-12
+#: Relative tolerance under which the two Galerkin forms count as giving the same err_max.
+COINCIDE_RTOL = 1e-9
+
+
+# ------------------------------------------------------------------ tables
+def read_summary(paths: Sequence[str | PathLike]) -> pd.DataFrame:
+    """The summary table: the ``summary_runs_<study>.csv`` tables, concatenated.
+
+    Parameters
+    ----------
+    paths : sequence of path-like
+        One table per study, columns at least :data:`SUMMARY_COLUMNS`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns :data:`SUMMARY_COLUMNS`, the rows of the tables in order.
+    """
+    return pd.concat([pd.read_csv(path) for path in paths], ignore_index=True)[SUMMARY_COLUMNS]
+
+
+def summary_view(summary: pd.DataFrame) -> pd.DataFrame:
+    """The columns of the summary worth reading, with ``total_flops`` = basis + solve flops.
+
+    Parameters
+    ----------
+    summary : pandas.DataFrame
+        The summary table (:data:`SUMMARY_COLUMNS`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``study, method, form, m, err_max, err_rms, traj_err_rel, total_flops,
+        wall_s, wall_s_full`` (errors in the unit of the plotted quantity,
+        wall times in s).
+    """
+    return summary.assign(total_flops=summary.basis_flops + summary.solve_flops)[
+        ["study", "method", "form", "m", "err_max", "err_rms", "traj_err_rel", "total_flops", "wall_s",
+         "wall_s_full"]]
+
+
+def read_data(studies: Sequence[str], paths: Sequence[str | PathLike]) -> dict[str, pd.DataFrame]:
+    """The study data files (``results/data/<study>.csv``) by study, paired in order.
+
+    Parameters
+    ----------
+    studies : sequence of str
+    paths : sequence of path-like
+        One data file per study, in the same order.
+
+    Returns
+    -------
+    dict of str to pandas.DataFrame
+
+    Raises
+    ------
+    ValueError
+        If the two sequences differ in length.
+    """
+    if len(studies) != len(paths):
+        raise ValueError(f"{len(studies)} studies but {len(paths)} data files")
+    return {study: pd.read_csv(path) for study, path in zip(studies, paths)}
+
+
+def read_sweep(paths: Sequence[str | PathLike]) -> pd.DataFrame:
+    """The points of the (T, Δt) sweep, concatenated.
+
+    Parameters
+    ----------
+    paths : sequence of path-like
+        One CSV file per point (``results/sweeps/<study>/T<T>_dt<dt>.csv``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns :data:`SWEEP_COLUMNS`; empty if ``paths`` is.
+
+    Examples
+    --------
+    >>> read_sweep([]).empty
+    True
+    """
+    if not paths:
+        return pd.DataFrame(columns=SWEEP_COLUMNS)
+    return pd.concat([pd.read_csv(path) for path in paths], ignore_index=True)
+
+
+# --------------------------------------------------- agreement with the data
+def recomputation_differences(summary: pd.DataFrame, data: Mapping[str, pd.DataFrame]) -> list[float]:
+    """err_max and err_rms of every standard-form summary row, recomputed from the data files.
+
+    Parameters
+    ----------
+    summary : pandas.DataFrame
+        The summary table (:data:`SUMMARY_COLUMNS`).
+    data : mapping of str to pandas.DataFrame
+        Per study its data file: columns ``method``, ``m`` and the plotted
+        quantity :data:`QUANTITY` ``[study]``, the unreduced run as method
+        ``full``.
+
+    Returns
+    -------
+    list of float
+        Per recomputed row, ``max(|err_max - recomputed|, |err_rms - recomputed|)``
+        (unit of the plotted quantity). Rows whose method and m the data file
+        does not hold (the study notebook was not configured to write them)
+        are skipped.
+    """
+    differences = []
+    for study, frame in data.items():
+        column = QUANTITY[study]
+        full = frame[frame.method == "full"][column].to_numpy()
+        rows = summary[(summary.study == study) & (summary.form == "standard")]
+        for row in rows.itertuples():
+            reduced = frame[(frame.method == row.method) & (frame.m == row.m)][column].to_numpy()
+            if reduced.size == 0:
+                continue
+            differences.append(max(abs(err_max(reduced, full) - row.err_max),
+                                   abs(err_rms(reduced, full) - row.err_rms)))
+    return differences
+
+
+def data_agreement(summary: pd.DataFrame, data: Mapping[str, pd.DataFrame],
+                   tolerance: float = AGREEMENT_TOLERANCE) -> list[Finding]:
+    """Check that the summary's errors are those of the data files.
+
+    Parameters
+    ----------
+    summary, data
+        As for :func:`recomputation_differences`.
+    tolerance : float
+        Largest accepted difference (unit of the plotted quantity).
+
+    Returns
+    -------
+    list of Finding
+        One finding: how many rows were recomputed and the largest difference.
+
+    Raises
+    ------
+    ValueError
+        ``summary and data files disagree: largest difference <d>`` when a
+        difference exceeds ``tolerance``, or when no row could be recomputed
+        (``nan``).
+    """
+    differences = recomputation_differences(summary, data)
+    worst = max(differences) if differences else float("nan")
+    if not worst <= tolerance:
+        raise ValueError(f"summary and data files disagree: largest difference {worst:.3e}")
+    return [Finding(
+        "agreement with the data files",
+        f"{len(differences)} standard-form rows recomputed from the plotted quantity in the data files: "
+        f"largest difference in err_max or err_rms {worst:.1e} (accepted: {tolerance:g}).",
+        holds=True, values={"rows": len(differences), "largest_difference": worst, "tolerance": tolerance},
+    )]
+
+
+# ------------------------------------------------------ what the table shows
+def _m_list(values) -> str:
+    return ", ".join(str(int(m)) for m in values)
+
+
+def best_method_findings(summary: pd.DataFrame, study: str, within: float = 0.10) -> list[Finding]:
+    """The most accurate run at each m, and the cheapest run nearly as accurate.
+
+    Parameters
+    ----------
+    summary : pandas.DataFrame
+        The summary table (every method and form).
+    study : str
+    within : float
+        The cheapest run (least basis + solve flops) among those whose
+        err_max is at most ``(1 + within)`` times the best
+        (:func:`~reducedbasis_studies.summary.best_methods`).
+
+    Returns
+    -------
+    list of Finding
+        Two findings (topic ``study``); ``values`` maps each m to
+        ``(method, form, err_max)`` (best) or ``(method, form, err_max, flops)``
+        (cheapest). Empty if the study has no rows.
+    """
+    best = best_methods(summary[summary.study == study], within=within)
+    if best.empty:
+        return []
+    most_accurate = {int(r.m): (r.best_method, r.best_form, float(r.best_err_max)) for r in best.itertuples()}
+    cheapest = {int(r.m): (r.cheapest_method, r.cheapest_form, float(r.cheapest_err_max),
+                           float(r.cheapest_flops)) for r in best.itertuples()}
+    return [
+        Finding(study, "Most accurate run at each m (method, form, err_max): " + ", ".join(
+            f"m = {m}: {method} ({form}, {error:.3g})" for m, (method, form, error) in most_accurate.items())
+            + ".", values={"best": most_accurate}),
+        Finding(study, f"Cheapest run (basis + solve flops) within {within:.0%} of the best err_max: "
+                + ", ".join(f"m = {m}: {method} ({form})" for m, (method, form, _, _) in cheapest.items())
+                + ".", values={"cheapest": cheapest, "within": within}),
+    ]
+
+
+def snapshots_vs_path_derivatives(summary: pd.DataFrame, study: str) -> list[Finding]:
+    """Standard form: where the snapshot basis beats path derivatives, and what its basis costs.
+
+    Parameters
+    ----------
+    summary : pandas.DataFrame
+        The summary table (err_max in the unit of the plotted quantity,
+        ``basis_flops`` in flops).
+    study : str
+
+    Returns
+    -------
+    list of Finding
+        One finding (topic ``study``) if the study ran both methods in the
+        standard form, else none. ``values``: ``m`` (the sizes both ran),
+        ``better_m`` (those where snapshots have the smaller err_max) and
+        ``basis_flops_ratio`` (snapshot over path-derivative basis flops,
+        summed over ``m``).
+    """
+    std = summary[(summary.study == study) & (summary.form == "standard")]
+    if not {"snapshots", "path_derivatives"} <= set(std.method):
+        return []
+    snap = std[std.method == "snapshots"].set_index("m")
+    path = std[std.method == "path_derivatives"].set_index("m")
+    common = [m for m in snap.index if m in path.index]
+    better = [int(m) for m in common if snap.loc[m, "err_max"] < path.loc[m, "err_max"]]
+    ratio = float(snap.loc[common, "basis_flops"].sum() / path.loc[common, "basis_flops"].sum())
+    where = f"at m = {_m_list(better)}" if better else "at no m"
+    return [Finding(
+        study,
+        f"Standard form: snapshots have a smaller err_max than path derivatives {where} "
+        f"(of m = {_m_list(common)}); their bases cost {ratio:.3g}x the flops of the path-derivative bases, "
+        "summed over these m.",
+        values={"m": [int(m) for m in common], "better_m": better, "basis_flops_ratio": ratio},
+    )]
+
+
+def form_findings(summary: pd.DataFrame, study: str, method: str = "path_derivatives",
+                  rtol: float = COINCIDE_RTOL) -> list[Finding]:
+    """Mass-normalised (Eq. 24) against standard form (Eq. 5) for one method.
+
+    Parameters
+    ----------
+    summary : pandas.DataFrame
+    study : str
+    method : str
+        The basis method compared (path derivatives in the notebook).
+    rtol : float
+        The forms *coincide* when their err_max agree to this relative
+        tolerance at every m.
+
+    Returns
+    -------
+    list of Finding
+        None if the study did not run both forms of ``method``. Else the
+        ratio ``err_max(mass_normalized) / err_max(standard)`` per m, rounded
+        to three decimals (``values["ratio"]``; the form *helps* where the
+        rounded ratio is below 1, ``values["helped_m"]``), and, when the two
+        forms coincide, a second finding saying so.
+    """
+    rows = summary[(summary.study == study) & (summary.method == method)]
+    if not {"standard", "mass_normalized"} <= set(rows.form):
+        return []
+    standard = rows[rows.form == "standard"].set_index("m").err_max
+    normalised = rows[rows.form == "mass_normalized"].set_index("m").err_max
+    common = [m for m in standard.index if m in normalised.index]
+    standard, normalised = standard.loc[common], normalised.loc[common]
+    ratio = (normalised / standard).round(3)
+    helped = [int(m) for m in ratio.index if ratio[m] < 1]
+    label = method.replace("_", " ")
+    findings = [Finding(
+        study,
+        f"{label.capitalize()}, err_max of the mass-normalised form over the standard form: "
+        + ", ".join(f"m = {int(m)}: {ratio[m]:g}" for m in ratio.index)
+        + "; the mass-normalised form is more accurate (ratio below 1 to three decimals) "
+        + (f"at m = {_m_list(helped)}." if helped else "at no m."),
+        values={"ratio": {int(m): float(ratio[m]) for m in ratio.index}, "helped_m": helped},
+    )]
+    if np.allclose(normalised.values, standard.values, rtol=rtol, atol=0):
+        findings.append(Finding(
+            study,
+            f"The two forms give the same err_max for {label} at every m (to a relative {rtol:g}), "
+            "as they must when M is the identity.",
+            values={"coincide": True, "rtol": rtol},
+        ))
+    return findings
+
+
+def table_findings(summary: pd.DataFrame, studies: Sequence[str]) -> list[Finding]:
+    """Everything the notebook states about the summary table, study by study.
+
+    Parameters
+    ----------
+    summary : pandas.DataFrame
+        The summary table (:data:`SUMMARY_COLUMNS`).
+    studies : sequence of str
+        The studies, in the order stated.
+
+    Returns
+    -------
+    list of Finding
+        Per study (the topic): :func:`best_method_findings`,
+        :func:`snapshots_vs_path_derivatives` and :func:`form_findings`.
+    """
+    findings: list[Finding] = []
+    for study in studies:
+        findings += best_method_findings(summary, study)
+        findings += snapshots_vs_path_derivatives(summary, study)
+        findings += form_findings(summary, study)
+    return findings
+
+
+# -------------------------------------------------------------------- sweep
+def sweep_findings(sweep: pd.DataFrame, studies: Sequence[str]) -> list[Finding]:
+    """The (T, Δt) sweep of the snapshot method, per study.
+
+    Parameters
+    ----------
+    sweep : pandas.DataFrame
+        Columns :data:`SWEEP_COLUMNS`: ``T``, ``dt`` in s, ``status``
+        ``"ok"`` or why the point failed, ``err_max`` (unit of the plotted
+        quantity), ``total_flops``.
+    studies : sequence of str
+
+    Returns
+    -------
+    list of Finding
+        Per study with points (topic ``"<study>"``): the smallest err_max of
+        the ``ok`` points with its T, Δt and flops, and the median err_max
+        per T (``values``: ``err_max, T, dt, total_flops, median_by_T``);
+        then the points that failed or were unstable (``values["failed"]``:
+        ``(T, dt, status)``), or that none did.
+    """
+    findings: list[Finding] = []
+    for study in studies:
+        points = sweep[sweep.study == study]
+        if points.empty:
+            continue
+        ok = points[points.status == "ok"]
+        failed = points[points.status != "ok"]
+        if len(ok):
+            best = ok.loc[ok.err_max.idxmin()]
+            by_T = ok.groupby("T").err_max.median()
+            findings.append(Finding(
+                study,
+                f"Snapshot method, m = {int(points.m.iloc[0])}: smallest err_max {best.err_max:.3g} at "
+                f"T = {best['T']:g} s, Δt = {best['dt']:g} s ({best.total_flops:.3g} flops); median err_max "
+                "by T: " + ", ".join(f"{T:g} s: {value:.3g}" for T, value in by_T.items()) + ".",
+                values={"err_max": float(best.err_max), "T": float(best["T"]), "dt": float(best["dt"]),
+                        "total_flops": float(best.total_flops),
+                        "median_by_T": {float(T): float(v) for T, v in by_T.items()}},
+            ))
+        failures = [(float(r.T), float(r.dt), str(r.status)) for r in failed.itertuples()]
+        if failures:
+            text = (f"{len(failures)} of {len(points)} point(s) failed or were unstable: "
+                    + ", ".join(f"(T = {T:g} s, Δt = {dt:g} s: {status})" for T, dt, status in failures)
+                    + ".")
+        else:
+            text = f"No point of the {len(points)} failed or was unstable."
+        findings.append(Finding(study, text, values={"failed": failures, "points": len(points)}))
+    return findings

@@ -1,0 +1,151 @@
+import numpy as np
+import pandas as pd
+import pytest
+
+from reducedbasis.grid import TimeGrid
+from reducedbasis.metrics import norm_over_time
+from reducedbasis_studies.findings import to_markdown
+from reducedbasis_studies.runs import RunSpec, run_study, tidy_frame
+from reducedbasis_studies.settings import SpringMassSettings
+from reducedbasis_studies.setups import study_setup
+from reducedbasis_studies.summary import SUMMARY_COLUMNS, SWEEP_COLUMNS, measure_runs
+from reducedbasis_studies.summary_findings import (
+    best_method_findings, data_agreement, form_findings, read_summary, read_sweep, recomputation_differences,
+    snapshots_vs_path_derivatives, sweep_findings, table_findings,
+)
+
+
+def summary_table(rows):
+    """A summary table from (study, method, form, m, err_max, basis_flops, solve_flops) tuples."""
+    columns = ["study", "method", "form", "m", "err_max", "basis_flops", "solve_flops"]
+    frame = pd.DataFrame(rows, columns=columns)
+    frame = frame.assign(T=0.4, dt=0.005, b=0.0, source="restart", err_rms=frame.err_max / 2,
+                         traj_err_rel=0.1, full_flops=1e6, wall_s=0.1, wall_s_full=0.2, updates=4,
+                         tolerance=np.nan)
+    return frame[SUMMARY_COLUMNS]
+
+
+# Hand-built: at m = 2 snapshots win; at m = 4 path derivatives win, but modal
+# is cheaper and within 10 % of them. Mass-normalised path derivatives help at
+# m = 2 (ratio 0.5) and hurt at m = 4 (ratio 2).
+TABLE = summary_table([
+    ("s", "path_derivatives", "standard", 2, 0.4, 10.0, 5.0),
+    ("s", "snapshots", "standard", 2, 0.2, 30.0, 5.0),
+    ("s", "path_derivatives", "mass_normalized", 2, 0.2 * 1.0, 10.0, 6.0),
+    ("s", "path_derivatives", "standard", 4, 0.10, 20.0, 5.0),
+    ("s", "snapshots", "standard", 4, 0.30, 60.0, 5.0),
+    ("s", "modal", "standard", 4, 0.105, 1.0, 5.0),
+    ("s", "path_derivatives", "mass_normalized", 4, 0.20, 20.0, 6.0),
+])
+
+
+def test_best_and_cheapest_method_per_m():
+    best, cheapest = best_method_findings(TABLE, "s")
+    # m = 2: the mass-normalised path derivatives tie snapshots at 0.2; idxmin keeps the first.
+    assert best.values["best"][2] == ("snapshots", "standard", 0.2)
+    assert best.values["best"][4] == ("path_derivatives", "standard", 0.10)
+    assert cheapest.values["cheapest"][4][:2] == ("modal", "standard")  # 6 flops, err 0.105 <= 0.11
+    assert cheapest.values["cheapest"][2][:2] == ("path_derivatives", "mass_normalized")  # 16 < 35 flops
+    assert "m = 4: path_derivatives (standard, 0.1)" in best.text
+    assert "within 10% of the best" in cheapest.text and best.holds is None
+    assert best_method_findings(TABLE, "no such study") == []
+
+
+def test_snapshots_beat_path_derivatives_at_some_m():
+    (finding,) = snapshots_vs_path_derivatives(TABLE, "s")
+    assert finding.values["better_m"] == [2] and finding.values["m"] == [2, 4]
+    assert finding.values["basis_flops_ratio"] == pytest.approx(90.0 / 30.0)
+    assert "at m = 2 (of m = 2, 4)" in finding.text and "3x the flops" in finding.text
+    never = TABLE.assign(err_max=np.where(TABLE.method == "snapshots", 1.0, TABLE.err_max))
+    assert "at no m" in snapshots_vs_path_derivatives(never, "s")[0].text
+    assert snapshots_vs_path_derivatives(TABLE[TABLE.method != "snapshots"], "s") == []
+
+
+def test_mass_normalised_ratio_per_m():
+    findings = form_findings(TABLE, "s")
+    assert len(findings) == 1  # the forms differ: no "coincide" statement
+    assert findings[0].values == {"ratio": {2: 0.5, 4: 2.0}, "helped_m": [2]}
+    assert "m = 2: 0.5, m = 4: 2" in findings[0].text and findings[0].text.endswith("at m = 2.")
+    assert form_findings(TABLE[TABLE.form == "standard"], "s") == []
+
+
+def test_forms_coincide_when_the_errors_agree_as_with_m_identity():
+    same = TABLE.copy()
+    normalised = (same.method == "path_derivatives") & (same.form == "mass_normalized")
+    same.loc[normalised, "err_max"] = [0.4 * (1 + 1e-12), 0.10]
+    ratio, coincide = form_findings(same, "s")
+    assert ratio.values["helped_m"] == [] and ratio.text.endswith("at no m.")
+    assert coincide.values["coincide"] and "M is the identity" in coincide.text
+    # A ratio that rounds to 1 is not "coinciding" unless it agrees to rtol.
+    close = same.copy()
+    close.loc[normalised, "err_max"] = [0.4 * (1 + 1e-4), 0.10]
+    assert len(form_findings(close, "s")) == 1
+
+
+def sweep_table(rows):
+    return pd.DataFrame([{"study": study, "method": "snapshots", "m": 4, "T": T, "dt": dt, "status": status,
+                          "err_max": error, "total_flops": flops, "detail": ""}
+                         for study, T, dt, status, error, flops in rows], columns=SWEEP_COLUMNS)
+
+
+def test_sweep_with_a_failed_point():
+    sweep = sweep_table([
+        ("a", 0.2, 0.005, "ok", 0.3, 1e5), ("a", 0.2, 0.01, "ok", 0.1, 2e5),
+        ("a", 0.4, 0.005, "ok", 0.5, 3e5), ("a", 0.4, 0.01, "rank_deficient", np.nan, np.nan),
+        ("b", 0.2, 0.005, "ok", 0.01, 1e6),
+    ])
+    best_a, failed_a, best_b, failed_b = sweep_findings(sweep, ["a", "b", "c"])
+    assert best_a.values["err_max"] == 0.1 and best_a.values["T"] == 0.2 and best_a.values["dt"] == 0.01
+    assert best_a.values["median_by_T"] == {0.2: pytest.approx(0.2), 0.4: 0.5}
+    assert "smallest err_max 0.1 at T = 0.2 s, Δt = 0.01 s (2e+05 flops)" in best_a.text
+    assert failed_a.values["failed"] == [(0.4, 0.01, "rank_deficient")]
+    assert failed_a.text.startswith("1 of 4 point(s) failed") and "rank_deficient" in failed_a.text
+    assert failed_b.values["failed"] == [] and "No point" in failed_b.text
+    assert best_b.topic == "b"
+    # Every point failed: no best point, but the failures are still stated.
+    (only,) = sweep_findings(sweep_table([("a", 0.2, 0.005, "failed", np.nan, np.nan)]), ["a"])
+    assert only.values["failed"] == [(0.2, 0.005, "failed")]
+    assert sweep_findings(read_sweep([]), ["a"]) == []
+
+
+# ------------------------------------------------- a real small run (spring-mass chain)
+GRID = TimeGrid(0.005, 120)
+
+
+@pytest.fixture(scope="module")
+def real_run():
+    setup = study_setup(SpringMassSettings())
+    specs = [RunSpec(method, m, T=0.2, dt=0.005, form=form)
+             for method in ("path_derivatives", "snapshots") for form in ("standard", "mass_normalized")
+             for m in (2, 4)]
+    summary = measure_runs(setup, GRID, specs, repeats=1)
+    standard = [spec for spec in specs if spec.form == "standard"]
+    data = tidy_frame(run_study("spring_mass", setup.system, GRID, standard), {"norm_u": norm_over_time})
+    return summary, {"spring_mass": data}
+
+
+def test_real_run_agrees_with_its_data_and_forms_coincide(real_run, tmp_path):
+    summary, data = real_run
+    path = tmp_path / "runs.csv"
+    summary.to_csv(path, index=False)
+    assert read_summary([path]).shape == summary.shape
+    (agreement,) = data_agreement(summary, data)
+    assert agreement.holds and agreement.values["rows"] == 4
+    assert agreement.values["largest_difference"] <= 1e-12
+    findings = table_findings(summary, ["spring_mass"])
+    # The chain's M is the identity: the two forms give the same errors.
+    assert any(f.values.get("coincide") for f in findings)
+    assert set(snapshots_vs_path_derivatives(summary, "spring_mass")[0].values["m"]) == {2, 4}
+    assert to_markdown(findings).startswith("**spring_mass**")
+
+
+def test_recomputation_check_raises_on_a_perturbed_table(real_run):
+    summary, data = real_run
+    perturbed = summary.copy()
+    perturbed.loc[0, "err_max"] += 1e-6
+    assert max(recomputation_differences(perturbed, data)) == pytest.approx(1e-6, rel=1e-3)
+    with pytest.raises(ValueError, match=r"summary and data files disagree: largest difference 1\.000e-06"):
+        data_agreement(perturbed, data)
+    other = summary.assign(study="crane")  # no row of the data files' study: nothing recomputed
+    with pytest.raises(ValueError, match="largest difference nan"):
+        data_agreement(other, data)
