@@ -43,7 +43,13 @@ from reducedbasis_studies.figures import plot_error_vs_cost, plot_sweep
 from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.summary import summary_markdown
 from reducedbasis_studies.summary_findings import (
-    data_agreement, read_data, read_summary, read_sweep, summary_view, sweep_findings, table_findings,
+    data_agreement,
+    read_data,
+    read_summary,
+    read_sweep,
+    summary_view,
+    sweep_findings,
+    table_findings,
 )
 
 # %% [markdown]

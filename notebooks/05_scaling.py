@@ -65,8 +65,17 @@ from reducedbasis_studies.figures import plot_scaling
 from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.scaling import evaluate_targets, scaling_study, settings_from_config, slopes
 from reducedbasis_studies.scaling_findings import (
-    accuracy_findings, accuracy_table, breakdown_seconds, family_findings, frequency_table, reduced_findings,
-    run_findings, small_size_findings, target_findings, time_profiles, unreduced_findings,
+    accuracy_findings,
+    accuracy_table,
+    breakdown_seconds,
+    family_findings,
+    frequency_table,
+    reduced_findings,
+    run_findings,
+    small_size_findings,
+    target_findings,
+    time_profiles,
+    unreduced_findings,
 )
 from reducedbasis_studies.settings import GridSettings
 

@@ -5,9 +5,21 @@ import pytest
 from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.scaling import TABLE_COLUMNS, evaluate_targets, scaling_study
 from reducedbasis_studies.scaling_findings import (
-    accuracy_findings, accuracy_table, bdf_step_growth, breakdown_seconds, family_findings, frequency_table,
-    profile_findings, reduced_findings, run_findings, scaling_findings, small_size_findings, target_findings,
-    time_profiles, time_shares, unreduced_findings,
+    accuracy_findings,
+    accuracy_table,
+    bdf_step_growth,
+    breakdown_seconds,
+    family_findings,
+    frequency_table,
+    profile_findings,
+    reduced_findings,
+    run_findings,
+    scaling_findings,
+    small_size_findings,
+    target_findings,
+    time_profiles,
+    time_shares,
+    unreduced_findings,
 )
 from reducedbasis_studies.settings import ScalingSettings
 

@@ -10,8 +10,15 @@ from reducedbasis_studies.settings import SpringMassSettings
 from reducedbasis_studies.setups import study_setup
 from reducedbasis_studies.summary import SUMMARY_COLUMNS, SWEEP_COLUMNS, measure_runs
 from reducedbasis_studies.summary_findings import (
-    best_method_findings, data_agreement, form_findings, read_summary, read_sweep, recomputation_differences,
-    snapshots_vs_path_derivatives, sweep_findings, table_findings,
+    best_method_findings,
+    data_agreement,
+    form_findings,
+    read_summary,
+    read_sweep,
+    recomputation_differences,
+    snapshots_vs_path_derivatives,
+    sweep_findings,
+    table_findings,
 )
 
 
