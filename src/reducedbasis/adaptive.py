@@ -213,6 +213,9 @@ def simulate_adaptive(
     t_check: float | None = None,
     dt: float | None = None,
     form: str = "standard",
+    source: str = "restart",
+    reference: Trajectory | None = None,
+    start: str = "reduced",
     tol: float = DEFAULT_TOL,
     basis_options: dict | None = None,
     rtol: float = REDUCED_RTOL,
@@ -233,7 +236,7 @@ def simulate_adaptive(
 
     Parameters
     ----------
-    system, method, m, grid, dt, form, tol, basis_options, rtol, atol_relative,
+    system, method, m, grid, dt, form, source, reference, start, tol, basis_options, rtol, atol_relative,
     snapshot_rtol, snapshot_atol_relative :
         As for :func:`~reducedbasis.windows.simulate_reduced`.
     tolerance : float
@@ -257,7 +260,7 @@ def simulate_adaptive(
     >>> result.updates
     0
     """
-    check_run_arguments(system, method, m, grid, form, "restart", dt, None)
+    check_run_arguments(system, method, m, grid, form, source, dt, reference, start)
     if np.isnan(tolerance) or tolerance < 0:
         raise ValueError(f"tolerance must be >= 0, got {tolerance}")
     min_samples = grid.count(t_min, "t_min")
@@ -268,7 +271,8 @@ def simulate_adaptive(
     if check_samples < 1 or min_samples % check_samples:
         raise ValueError(f"t_check must be positive and divide t_min = {t_min}, got {t_check}")
     m = int(m)
-    build = basis_builder(system, method, m, dt=dt, tol=tol, basis_options=basis_options,
+    build = basis_builder(system, method, m, dt=dt, source=source, reference=reference, tol=tol,
+                          basis_options=basis_options,
                           snapshot_rtol=snapshot_rtol, snapshot_atol_relative=snapshot_atol_relative)
     times = grid.times
     last = int(grid.samples)
@@ -313,15 +317,16 @@ def simulate_adaptive(
                 return end, u_window[:, : end - first + 1], v_window[:, : end - first + 1]
         raise RuntimeError("the reduced integration stopped before the end of the run")
 
-    u_out, v_out, records = run_windows(system, grid, form, build, integrate_window, 0, method)
+    u_out, v_out, records = run_windows(system, grid, form, build, integrate_window, 0, method,
+                                        start=start, source=source, reference=reference)
     # At an update time the indicator belongs to the new window (its last value wins).
     values = dict(zip(checked_at, checked_eta))
     indices = np.array(sorted(values), dtype=int)
     run = ReducedRun(
         t=times, u=u_out, v=v_out, windows=tuple(records), method=method, m=m, form=form,
-        T=float(t_min), dt=None if dt is None else float(dt), backtrack=0.0, source="restart",
+        T=float(t_min), dt=None if dt is None else float(dt), backtrack=0.0, source=source,
         basis_flops=sum(r.basis_flops for r in records),
-        solve_flops=sum(r.solve_flops for r in records),
+        solve_flops=sum(r.solve_flops for r in records), start=start,
     )
     return AdaptiveRun(run, times[indices], np.array([values[i] for i in indices]),
                        float(tolerance), float(t_min), float(t_check))

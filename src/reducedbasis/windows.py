@@ -51,6 +51,7 @@ __all__ = [
     "WindowRecord",
     "ReducedRun",
     "SOURCES",
+    "STARTS",
     "GLOBAL_METHODS",
     "simulate_full",
     "simulate_reduced",
@@ -60,6 +61,8 @@ __all__ = [
 ]
 
 SOURCES = ("restart", "reference")
+#: The state a window's reduced solution starts from (``docs/methods.md``, "Readings").
+STARTS = ("reduced", "unreduced")
 GLOBAL_METHODS = frozenset({"pod"})  # one basis for the whole run
 
 
@@ -140,6 +143,9 @@ class ReducedRun:
         Reconstructed deflections ``Q c`` (m) and velocities (m/s).
     windows : tuple of WindowRecord
     method, form, source : str
+        Basis method, Galerkin form, and the state each basis is built from
+        (``"restart"``: the carried reduced state; ``"reference"``: the
+        unreduced solution).
     m : int
     T, dt, backtrack : float
         Update interval, snapshot spacing (None when not given), backtrack
@@ -161,6 +167,7 @@ class ReducedRun:
     source: str
     basis_flops: float
     solve_flops: float
+    start: str = "reduced"
 
     @property
     def total_flops(self) -> float:
@@ -204,7 +211,8 @@ def _integrate_reduced(system: SecondOrderSystem, times: np.ndarray, rtol: float
 
 
 def check_run_arguments(system: SecondOrderSystem, method: str, m: int, grid: TimeGrid, form: str,
-                  source: str, dt: float | None, reference: Trajectory | None) -> None:
+                        source: str, dt: float | None, reference: Trajectory | None,
+                        start: str = "reduced") -> None:
     """Validate the arguments the fixed and the adaptive schedules share (``ValueError``)."""
     if method not in BASIS_METHODS:
         raise ValueError(f"method must be one of {tuple(BASIS_METHODS)}, got {method!r}")
@@ -218,13 +226,22 @@ def check_run_arguments(system: SecondOrderSystem, method: str, m: int, grid: Ti
         raise ValueError(f"dt must be a positive number for snapshots, got {dt}")
     if dt is not None and not (np.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a positive number, got {dt}")
-    if source == "reference" and reference is None:
-        raise ValueError("reference is required when source='reference'")
-    if source == "restart" and reference is not None:
-        raise ValueError("reference is only used with source='reference'; got source='restart'")
-    if source == "reference" and method != "snapshots":
-        raise ValueError(f"source='reference' applies to snapshots only, got method {method!r}")
+    if start not in STARTS:
+        raise ValueError(f"start must be one of {STARTS}, got {start!r}")
+    needed = source == "reference" or start == "unreduced"
+    if needed and reference is None:
+        raise ValueError(f"reference is required when source={source!r}, start={start!r}")
+    if not needed and reference is not None:
+        raise ValueError("reference is only used with source='reference' or start='unreduced'; "
+                         f"got source={source!r}, start={start!r}")
     _check_grid_start(system, grid)
+    if reference is not None:
+        times = grid.times
+        shape_ok = reference.u.shape == (system.n, times.size) and reference.v.shape == reference.u.shape
+        if not (shape_ok and reference.t.shape == times.shape
+                and np.allclose(reference.t, times, rtol=0, atol=1e-9 * grid.step)):
+            raise ValueError(f"reference must be the unreduced run on the grid: (n, n_t) = "
+                             f"({system.n}, {times.size}) samples at grid.times, got u {reference.u.shape}")
 
 
 def basis_builder(system: SecondOrderSystem, method: str, m: int, *, dt: float | None = None,
@@ -241,7 +258,11 @@ def basis_builder(system: SecondOrderSystem, method: str, m: int, *, dt: float |
     from the state ``(u, v)`` at ``t_start``. A global method
     (:data:`GLOBAL_METHODS`) is built once and reused by every window.
     ``snapshot_integrator`` is the ``integrator`` of
-    :func:`~reducedbasis.bases.snapshots` (restarted segments).
+    :func:`~reducedbasis.bases.snapshots` (restarted segments). With
+    ``source="reference"`` snapshots are read from ``reference`` from the
+    second window on; the first window starts from the initial conditions in
+    every reading, so its snapshots are restarted there, as with
+    ``source="restart"``.
     """
     options = dict(basis_options or {})
     if method == "snapshots":
@@ -255,8 +276,11 @@ def basis_builder(system: SecondOrderSystem, method: str, m: int, *, dt: float |
     def build(index: int, t0: float, t_start: float, u, v, counter: FlopCounter) -> BasisSelection:
         if built and method in GLOBAL_METHODS:
             return built[0]
+        window_options = options
+        if index == 0 and options.get("reference") is not None:
+            window_options = {**options, "reference": None}
         selection = method_function(system, m, t0=t_start, u=u, v=v, counter=counter, tol=tol,
-                                    context=f"window {index} (t0 = {t0:.10g} s)", **options)
+                                    context=f"window {index} (t0 = {t0:.10g} s)", **window_options)
         built[:] = [selection]
         return selection
 
@@ -269,16 +293,27 @@ WindowIntegrator = Callable[[int, int, int, ReducedModel, FlopCounter],
 
 def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
                 build: Callable[..., BasisSelection], integrate_window: WindowIntegrator,
-                back_samples: int = 0, method: str = "reduced",
+                back_samples: int = 0, method: str = "reduced", *, start: str = "reduced",
+                source: str = "restart", reference: Trajectory | None = None,
                 ) -> tuple[np.ndarray, np.ndarray, list[WindowRecord]]:
     """The window loop every schedule shares (fixed ``T``, residual-triggered).
 
     Window ``w`` starts at grid sample ``first`` (0 for the first window,
     afterwards the previous window's ``end``). Its reduced solution starts
     ``back_samples`` earlier (``start = first - back_samples``, 0 for the
-    first window) from the previous window's reconstructed state there (the
-    initial conditions for the first window); ``build`` makes the basis from
-    that state (:func:`basis_builder`), which is projected in ``form``. Then
+    first window). Two choices make the four readings of the paper
+    (``docs/methods.md``, "Readings"); the first window starts from the
+    initial conditions in all of them:
+
+    - ``start``: the reduced solution starts from the previous window's
+      reconstructed state there (``"reduced"``, the only choice available in
+      real use) or from the unreduced solution ``reference`` there
+      (``"unreduced"``, an error-analysis device: each window's own error);
+    - ``source``: ``build`` (:func:`basis_builder`) makes the basis from the
+      carried reduced state (``"restart"``) or from the unreduced state
+      (``"reference"``).
+
+    The basis is projected in ``form`` and the start state transferred. Then
     ``integrate_window(index, first, start, model, counter)`` returns ``end``
     (the sample the next window starts at; ``grid.samples`` for the last
     window) and the reconstructed ``u``, ``v`` at samples ``start ... end``.
@@ -300,22 +335,25 @@ def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
     first = 0
     while first < last:
         index = len(records)
-        start = first - back_samples if index else 0
+        begin = first - back_samples if index else 0
         if previous is None:
-            u_start, v_start = system.u0, system.v0
+            carried = unreduced = (system.u0, system.v0)
         else:
-            offset = start - previous[0]
+            offset = begin - previous[0]
             # A view, not a copy: BLAS rounds strided and contiguous vectors differently,
             # and the data files were computed with this layout.
-            u_start, v_start = previous[1][:, offset], previous[2][:, offset]
-        t_start = float(times[start])
+            carried = (previous[1][:, offset], previous[2][:, offset])
+            unreduced = None if reference is None else (reference.u[:, begin], reference.v[:, begin])
+        u_basis, v_basis = carried if source == "restart" else unreduced
+        u_start, v_start = carried if start == "reduced" else unreduced
+        t_start = float(times[begin])
         counter = FlopCounter()
-        selection = build(index, float(times[first]), t_start, u_start, v_start, counter)
+        selection = build(index, float(times[first]), t_start, u_basis, v_basis, counter)
         model = project(system, selection.orthonormal(counter), form, u0=u_start, v0=v_start,
                         t0=t_start, counter=counter)
-        end, u_window, v_window = integrate_window(index, first, start, model, counter)
+        end, u_window, v_window = integrate_window(index, first, begin, model, counter)
         stop = end + 1 if end == last else end
-        local = slice(first - start, stop - start)
+        local = slice(first - begin, stop - begin)
         u_out[:, first:stop] = u_window[:, local]
         v_out[:, first:stop] = v_window[:, local]
         if previous is None:
@@ -326,10 +364,10 @@ def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
         records.append(WindowRecord(
             index=index, t0=float(times[first]), t_start=t_start, selection=selection,
             basis=model.basis, u_before=before_u, v_before=before_v,
-            u_after=u_window[:, first - start], v_after=v_window[:, first - start],
+            u_after=u_window[:, first - begin], v_after=v_window[:, first - begin],
             basis_flops=counter["basis"], solve_flops=counter["solve"],
         ))
-        previous = (start, u_window, v_window)
+        previous = (begin, u_window, v_window)
         first = end
     if not (np.all(np.isfinite(u_out)) and np.all(np.isfinite(v_out))):
         raise FloatingPointError(f"method {method}: the reduced response is not finite")
@@ -347,6 +385,7 @@ def simulate_reduced(
     backtrack: float = 0.0,
     source: str = "restart",
     reference: Trajectory | None = None,
+    start: str = "reduced",
     tol: float = DEFAULT_TOL,
     basis_options: dict | None = None,
     rtol: float = REDUCED_RTOL,
@@ -379,10 +418,19 @@ def simulate_reduced(
         new basis is built from the previous window's state at ``t0 - b``
         and the new reduced solution starts there.
     source : {"restart", "reference"}
-        Where snapshots come from: the unreduced system restarted at the
-        current reduced state, or ``reference``.
+        The state each new basis is built from: the carried reduced state
+        (snapshots: the unreduced system restarted there), or the unreduced
+        solution ``reference`` (snapshots are read from it; path derivatives
+        are evaluated at its state).
     reference : Trajectory, optional
-        Unreduced trajectory for ``source="reference"``.
+        The unreduced run on ``grid`` (:func:`simulate_full`), required for
+        ``source="reference"`` or ``start="unreduced"``.
+    start : {"reduced", "unreduced"}
+        The state each new window's reduced solution starts from: the
+        previous window's reduced state (the only choice in real use), or
+        the unreduced solution (each window's own error, as the paper
+        measures it). The first window starts from the initial conditions
+        in every case.
     tol : float
         Selector tolerance (``docs/methods.md``, "Candidates and rank").
     basis_options : dict, optional
@@ -424,7 +472,7 @@ def simulate_reduced(
     >>> len(run.windows), run.u.shape
     (5, (7, 401))
     """
-    check_run_arguments(system, method, m, grid, form, source, dt, reference)
+    check_run_arguments(system, method, m, grid, form, source, dt, reference, start)
     window_samples = grid.count(T, "T")
     if window_samples < 1:
         raise ValueError(f"T must be positive, got {T}")
@@ -456,10 +504,11 @@ def simulate_reduced(
         return end, u_window, v_window
 
     u_out, v_out, records = run_windows(system, grid, form, build, integrate_window,
-                                        back_samples, method)
+                                        back_samples, method, start=start, source=source,
+                                        reference=reference)
     return ReducedRun(
         t=times, u=u_out, v=v_out, windows=tuple(records), method=method, m=m, form=form,
         T=float(T), dt=None if dt is None else float(dt), backtrack=float(backtrack),
         source=source, basis_flops=sum(r.basis_flops for r in records),
-        solve_flops=sum(r.solve_flops for r in records),
+        solve_flops=sum(r.solve_flops for r in records), start=start,
     )
