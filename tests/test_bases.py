@@ -232,3 +232,24 @@ def test_mass_orthonormal_bases_charge_their_orthonormalisation(chain):
 def test_size_is_validated_before_any_work(chain, method):
     with pytest.raises(ValueError, match="m must be"):
         method(chain, 0)
+
+
+@pytest.mark.parametrize("scale", [1e160, 1e-160, 1e-300, 1e300])
+def test_the_selector_neither_overflows_nor_underflows(scale):
+    """Only the relative rule decides: a common scale of the candidates changes nothing."""
+    e = np.eye(3)
+    candidates = [scale * e[0], scale * (e[0] + 1e-14 * e[1]), scale * e[1], scale * (e[0] + e[2])]
+    selection = select_basis(candidates, 3, 3)
+    reference = select_basis([c / scale for c in candidates], 3, 3)
+    assert selection.statuses == reference.statuses == ("kept", "dependent", "kept", "kept")
+    np.testing.assert_allclose(selection.residual_ratios, reference.residual_ratios, rtol=1e-12)
+    np.testing.assert_allclose(selection.basis, reference.basis, atol=1e-15)
+    mass = sp.diags([1.0, 2.0, 3.0]).tocsr()
+    weighted = select_basis(candidates, 3, 3, inner=mass)
+    assert weighted.statuses == select_basis([c / scale for c in candidates], 3, 3, inner=mass).statuses
+
+
+def test_a_huge_candidate_does_not_make_later_ones_zero():
+    e = np.eye(2)
+    selection = select_basis([1e160 * e[0], 1e150 * e[1]], 2, 2)
+    assert selection.statuses == ("kept", "kept")

@@ -42,6 +42,9 @@ __all__ = [
 
 DEFAULT_TOL = SELECTOR_TOL
 KEPT, DEPENDENT, ZERO = "kept", "dependent", "zero"
+# Norms whose square neither overflows nor underflows (with digits to spare) are
+# computed directly; outside this range the vector is scaled by its largest entry.
+_SMALLEST_SAFE_NORM, _LARGEST_SAFE_NORM = 1e-150, 1e150
 
 
 class BasisRankError(ValueError):
@@ -152,6 +155,17 @@ class IndependentSetSelector:
         return list(self._kept)
 
     def _norm(self, vector: np.ndarray) -> float:
+        """Euclidean or ``inner`` norm, without overflow or underflow of the square."""
+        with np.errstate(over="ignore", under="ignore"):
+            norm = self._plain_norm(vector)
+        if _SMALLEST_SAFE_NORM < norm < _LARGEST_SAFE_NORM:
+            return norm
+        scale = float(np.max(np.abs(vector)))
+        if scale == 0.0:
+            return 0.0
+        return scale * self._plain_norm(vector / scale)
+
+    def _plain_norm(self, vector: np.ndarray) -> float:
         if self.inner is None:
             return float(np.linalg.norm(vector))
         return float(np.sqrt(max(vector @ (self.inner @ vector), 0.0)))
