@@ -198,7 +198,7 @@ EXPECTED_DATA = {
 # Tables that hold wall times: checked for layout, exempt from byte-identity.
 SUMMARY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source", "err_max", "err_rms",
                    "traj_err_rel", "basis_flops", "solve_flops", "full_flops", "wall_s", "wall_s_full",
-                   "updates", "tolerance"]
+                   "updates", "tolerance", "growing_windows"]
 SUMMARY_STUDIES = ("spring_mass", "crane")
 
 

@@ -196,3 +196,12 @@ def test_project_of_an_affine_system_checks_its_arguments(kwargs, name):
 def test_project_rejects_what_is_not_a_system():
     with pytest.raises(ValueError, match="system must be a SecondOrderSystem or an AffineSystem, got ndarray"):
         project(np.eye(3), np.eye(3)[:, :1])
+
+
+def test_growing_modes_are_those_of_the_reduced_pencil():
+    from reducedbasis.projection import has_growing_modes
+
+    assert not has_growing_modes(np.diag([1.0, 9.0]), np.eye(2))
+    assert has_growing_modes(np.diag([-1.0, 9.0]), np.eye(2))  # a negative stiffness
+    assert has_growing_modes(np.array([[1.0, 3.0], [-3.0, 1.0]]), np.eye(2))  # complex pair
+    assert not has_growing_modes(np.diag([1.0, 1e-12]), np.eye(2))  # small but positive

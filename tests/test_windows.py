@@ -148,3 +148,24 @@ def test_bad_arguments(chain, kwargs, name):
 def test_bad_grid(kwargs, name):
     with pytest.raises(ValueError, match=name):
         TimeGrid(**kwargs)
+
+
+def test_the_crane_in_the_mass_normalized_form_warns_of_a_growing_mode_once():
+    """Snapshots, m = 7, T = 0.4 s: the window starting at 0.4 s can grow (the standard form cannot)."""
+    import warnings
+
+    from reducedbasis.models.crane import Crane
+    from reducedbasis.windows import GrowingModeWarning
+
+    crane = Crane().system()
+    grid = TimeGrid(0.005, 160)
+    options = dict(T=0.4, dt=0.01, rtol=1e-12, atol_relative=1e-11, snapshot_rtol=1e-12,
+                   snapshot_atol_relative=1e-14)
+    with pytest.warns(GrowingModeWarning, match="1 of 2 windows, the first at t0 = 0.4 s") as caught:
+        run = simulate_reduced(crane, "snapshots", 7, grid, form="mass_normalized", **options)
+    assert len(caught) == 1
+    assert [w.growing_modes for w in run.windows] == [False, True] and run.growing_windows == 1
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        standard = simulate_reduced(crane, "snapshots", 7, grid, **options)
+    assert standard.growing_windows == 0

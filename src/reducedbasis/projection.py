@@ -30,7 +30,7 @@ from .affine import AffineSystem
 from .flops import FlopCounter
 from .systems import SecondOrderSystem, as_vector
 
-__all__ = ["FORMS", "ReducedModel", "project", "orthonormalize"]
+__all__ = ["FORMS", "GROWTH_TOL", "ReducedModel", "has_growing_modes", "project", "orthonormalize"]
 
 FORMS = ("standard", "mass_normalized")
 
@@ -71,11 +71,20 @@ class ReducedModel:
         Euclidean-orthonormal basis ``Q`` (dimensionless); ``u ~ Q c``.
     form : str
         ``"standard"`` or ``"mass_normalized"``.
+    growing_modes : bool
+        Whether the reduced pencil ``(K_r(t0), M_r)`` at the start time has a
+        complex or negative eigenvalue, i.e. a mode that grows instead of
+        oscillating. The standard form of a symmetric ``K`` never has one;
+        the mass-normalised form (Eq. 24, ``K_r = Q^T M^{-1} K Q``, not
+        symmetric) can. Checked at ``t0`` only (for a time-varying ``K`` the
+        pencil moves within the window); a diagnostic, not charged to any
+        counter.
     """
 
     system: SecondOrderSystem | AffineSystem
     basis: np.ndarray
     form: str
+    growing_modes: bool = False
 
     def reconstruct(self, coordinates: np.ndarray) -> np.ndarray:
         """``Q c`` for one or many (columns) reduced vectors."""
@@ -160,7 +169,8 @@ def project(system: SecondOrderSystem | AffineSystem, basis, form: str = "standa
         reduced_mass = q.T @ q
         charge(system.mass_factor.solve_flops(m) + flops.dense_matmat(m, n, m))
     reduced_mass = 0.5 * (reduced_mass + reduced_mass.T)
-    stiffness_cost = flops.matvec(system.stiffness_at(t0), m) + flops.dense_matmat(m, n, m)
+    stiffness_start = system.stiffness_at(t0)
+    stiffness_cost = flops.matvec(stiffness_start, m) + flops.dense_matmat(m, n, m)
 
     def reduced_stiffness_at(t):
         charge(stiffness_cost)
@@ -185,7 +195,38 @@ def project(system: SecondOrderSystem | AffineSystem, basis, form: str = "standa
     c0, c_dot0 = q.T @ u0, q.T @ v0
     charge(2 * flops.dense_matvec(m, n))
     reduced = SecondOrderSystem(reduced_mass, stiffness, load, u0=c0, v0=c_dot0, t0=t0)
-    return ReducedModel(reduced, q, form)
+    growing = False
+    if form == "mass_normalized":
+        reduced_start = stiffness if system.time_invariant else left.T @ (stiffness_start @ q)
+        growing = has_growing_modes(reduced_start, reduced_mass)
+    return ReducedModel(reduced, q, form, growing)
+
+
+#: Relative size (to the largest eigenvalue) of an imaginary part or a negative
+#: real part that counts as a growing mode rather than round-off.
+GROWTH_TOL = 1e-9
+
+
+def has_growing_modes(stiffness: np.ndarray, mass: np.ndarray) -> bool:
+    """Whether ``K x = lambda M x`` has a complex or a negative eigenvalue.
+
+    A mode with ``lambda = omega^2 > 0`` oscillates; any other ``lambda``
+    gives a solution that grows in time. Parts below :data:`GROWTH_TOL`
+    times the largest ``|lambda|`` are round-off.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rotation = np.array([[1.0, 2.0], [-2.0, 1.0]])  # eigenvalues 1 +- 2i
+    >>> has_growing_modes(np.diag([1.0, 4.0]), np.eye(2)), has_growing_modes(rotation, np.eye(2))
+    (False, True)
+    """
+    eigenvalues = la.eigvals(np.asarray(stiffness, dtype=float), np.asarray(mass, dtype=float))
+    size = float(np.max(np.abs(eigenvalues))) if eigenvalues.size else 0.0
+    if not np.all(np.isfinite(eigenvalues)):
+        return True
+    limit = GROWTH_TOL * size
+    return bool(np.any(np.abs(eigenvalues.imag) > limit) or np.any(eigenvalues.real < -limit))
 
 
 def _project_affine(system: AffineSystem, basis, form: str, u0, v0, t0: float | None,

@@ -24,6 +24,7 @@ window's value at ``t0``.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -50,6 +51,7 @@ __all__ = [
     "TimeGrid",
     "WindowRecord",
     "ReducedRun",
+    "GrowingModeWarning",
     "SOURCES",
     "STARTS",
     "GLOBAL_METHODS",
@@ -59,6 +61,10 @@ __all__ = [
     "check_run_arguments",
     "run_windows",
 ]
+
+class GrowingModeWarning(RuntimeWarning):
+    """A window's projected system can grow instead of oscillating (warned once per run)."""
+
 
 SOURCES = ("restart", "reference")
 #: The state a window's reduced solution starts from (``docs/methods.md``, "Readings").
@@ -88,6 +94,10 @@ class WindowRecord:
         This window's state at ``t0``.
     basis_flops, solve_flops : float
         Operations spent in this window on the basis and on the reduced solve.
+    growing_modes : bool
+        Whether the window's projected system had a growing mode at its start
+        (:func:`~reducedbasis.projection.has_growing_modes`; the
+        mass-normalised form only).
     """
 
     index: int
@@ -101,6 +111,7 @@ class WindowRecord:
     v_after: np.ndarray
     basis_flops: float
     solve_flops: float
+    growing_modes: bool = False
 
     @property
     def rank(self) -> int:
@@ -173,6 +184,11 @@ class ReducedRun:
     def total_flops(self) -> float:
         """Basis plus solve operations."""
         return self.basis_flops + self.solve_flops
+
+    @property
+    def growing_windows(self) -> int:
+        """Number of windows whose projected system had a growing mode."""
+        return sum(window.growing_modes for window in self.windows)
 
 
 def simulate_full(system: SecondOrderSystem, grid: TimeGrid, rtol: float = FULL_RTOL,
@@ -366,9 +382,16 @@ def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
             basis=model.basis, u_before=before_u, v_before=before_v,
             u_after=u_window[:, first - begin], v_after=v_window[:, first - begin],
             basis_flops=counter["basis"], solve_flops=counter["solve"],
+            growing_modes=model.growing_modes,
         ))
         previous = (begin, u_window, v_window)
         first = end
+    growing = [record for record in records if record.growing_modes]
+    if growing:
+        warnings.warn(GrowingModeWarning(
+            f"method {method}, {form} form: the projected system has a growing mode (a complex or "
+            f"negative eigenvalue) in {len(growing)} of {len(records)} windows, the first at "
+            f"t0 = {growing[0].t0:.10g} s"), stacklevel=3)
     if not (np.all(np.isfinite(u_out)) and np.all(np.isfinite(v_out))):
         raise FloatingPointError(f"method {method}: the reduced response is not finite")
     return u_out, v_out, records

@@ -252,7 +252,8 @@ class CraneStudy:
                 "wall_s": record.wall_s,
                 "wall_s_full": self.full_wall_s,
             })
-        return pd.concat([summary, pd.DataFrame(rows)], axis=1)
+        table = pd.concat([summary, pd.DataFrame(rows)], axis=1)
+        return table[[c for c in table.columns if c != "growing_windows"] + ["growing_windows"]]
 
     def costs(self) -> pd.DataFrame:
         """Accuracy against cost of the compared methods (standard form, restart, b = 0).

@@ -240,8 +240,10 @@ def error_summary(result: StudyResult, quantity: Quantity) -> pd.DataFrame:
     """One row per reduced run: key settings, errors against ``full``, operation counts.
 
     Columns: ``study, method, form, m, T, dt, b, source, err_max, err_rms,
-    traj_err_rel, basis_flops, solve_flops, full_flops`` (``docs/outputs.md``).
+    traj_err_rel, basis_flops, solve_flops, full_flops`` (``docs/outputs.md``), then
+    ``growing_windows`` (windows whose projected system had a growing mode).
     """
     full_quantity = quantity(result.full.u)
-    return pd.DataFrame([error_row(result.study, spec, run, result.full, result.full_flops, quantity,
-                                   full_quantity) for spec, run in result.runs])
+    return pd.DataFrame([{**error_row(result.study, spec, run, result.full, result.full_flops, quantity,
+                                      full_quantity), "growing_windows": run.growing_windows}
+                         for spec, run in result.runs])

@@ -40,7 +40,7 @@ __all__ = [
 KEY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source"]
 SUMMARY_COLUMNS = KEY_COLUMNS + [
     "err_max", "err_rms", "traj_err_rel", "basis_flops", "solve_flops", "full_flops",
-    "wall_s", "wall_s_full", "updates", "tolerance",
+    "wall_s", "wall_s_full", "updates", "tolerance", "growing_windows",
 ]
 #: Suffix of the method names of adaptively scheduled runs.
 ADAPTIVE_SUFFIX = "_adaptive"
@@ -88,7 +88,7 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
         return {**error_row(setup.study, spec, reduced, full, full_flops, setup.quantity, full_quantity,
                             **keys),
                 "wall_s": wall, "wall_s_full": wall_full, "updates": len(reduced.windows) - 1,
-                "tolerance": tolerance}
+                "tolerance": tolerance, "growing_windows": reduced.growing_windows}
 
     rows = []
     for spec in specs:
@@ -154,7 +154,8 @@ project's flop model (`reducedbasis.flops`): `basis_flops` builds the bases
 (snapshot segments included), `solve_flops` projects and integrates the
 reduced system, `full_flops` is the unreduced run. `wall_s`, `wall_s_full`:
 median wall times of at least 5 repeats, measured alone on the build machine.
-`updates`: basis updates after the first. Methods suffixed `_adaptive` rebuild
+`updates`: basis updates after the first; `growing_windows`: windows whose
+projected system had a growing mode (mass-normalised form). Methods suffixed `_adaptive` rebuild
 the basis when the residual indicator exceeds `tolerance` (at least `T` =
 t_min apart) instead of every `T`.
 `pod` is built from the unreduced run itself: an a-posteriori best case, not
