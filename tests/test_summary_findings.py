@@ -28,7 +28,7 @@ def summary_table(rows):
     frame = pd.DataFrame(rows, columns=columns)
     frame = frame.assign(T=0.4, dt=0.005, b=0.0, source="restart", err_rms=frame.err_max / 2,
                          traj_err_rel=0.1, full_flops=1e6, wall_s=0.1, wall_s_full=0.2, updates=4,
-                         tolerance=np.nan)
+                         tolerance=np.nan, growing_windows=0)
     return frame[SUMMARY_COLUMNS]
 
 

@@ -25,9 +25,14 @@ FULL_ATOL_RELATIVE = 1e-10
 #: Each window's reduced integration when it is not exact (DOP853).
 REDUCED_RTOL = 1e-11
 REDUCED_ATOL_RELATIVE = 1e-10
-#: Restarted snapshot segments (the unreduced system over m spacings).
+#: Restarted snapshot segments (the unreduced system over m spacings). The
+#: absolute tolerance must be tight: measured on the crane's paper case
+#: (dt = 0.01 s, m = 6), 1e-8 times the segment's largest |u| moves the reduced
+#: tip by 1.6e-3 m against 1e-17, 1e-11 by 4e-6 m, 1e-14 by 1e-8 m (the first
+#: window starts from rest, where the first snapshots are small against the
+#: segment's peak and the last kept direction has a residual ratio near 1e-6).
 SNAPSHOT_RTOL = 1e-12
-SNAPSHOT_ATOL_RELATIVE = 1e-8
+SNAPSHOT_ATOL_RELATIVE = 1e-14
 #: A plain ``integrate_adaptive`` call (solve_ivp).
 IVP_RTOL = 1e-10
 IVP_ATOL_RELATIVE = 1e-8

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 import pandas as pd
 
@@ -19,7 +21,7 @@ __all__ = ["adaptive_study", "compare_schedules"]
 
 def compare_schedules(system: SecondOrderSystem, quantity, grid: TimeGrid, method: str, m: int,
                    tolerance: float, t_min: float, t_check: float, tolerances, periods,
-                   dt: float | None = None, form: str = "standard"):
+                   dt: float | None = None, form: str = "standard", options: Mapping | None = None):
     """Adaptive schedules over ``tolerances`` against fixed schedules over ``periods``.
 
     Parameters
@@ -36,6 +38,9 @@ def compare_schedules(system: SecondOrderSystem, quantity, grid: TimeGrid, metho
         Tolerances of the adaptive scan (``t_min``, ``t_check`` as above).
     periods : sequence of float
         Update intervals ``T`` (s) of the fixed schedules.
+    options : mapping, optional
+        Tolerances of every reduced run (``rtol``, ``atol_relative``,
+        ``snapshot_rtol``, ``snapshot_atol_relative``); the library's by default.
 
     Returns
     -------
@@ -47,18 +52,19 @@ def compare_schedules(system: SecondOrderSystem, quantity, grid: TimeGrid, metho
         at every sample, ``indicator`` where it was checked (empty elsewhere),
         ``updated`` (1 at the updates).
     """
+    options = dict(options or {})
     full = simulate_full(system, grid)
     reference = quantity(full.u)
     rows = []
     for period in periods:
-        run = simulate_reduced(system, method, m, grid, T=period, dt=dt, form=form)
+        run = simulate_reduced(system, method, m, grid, T=period, dt=dt, form=form, **options)
         rows.append({"schedule": "fixed", "T": float(period), "tolerance": np.nan,
                      "updates": len(run.windows) - 1, "err_max": err_max(quantity(run.u), reference),
                      "total_flops": run.total_flops})
     chosen = None
     for value in sorted(set(map(float, tolerances)) | {float(tolerance)}):
         result = simulate_adaptive(system, method, m, grid, tolerance=value, t_min=t_min,
-                                   t_check=t_check, dt=dt, form=form)
+                                   t_check=t_check, dt=dt, form=form, **options)
         is_chosen = value == float(tolerance)
         if is_chosen:
             chosen = result
@@ -82,8 +88,9 @@ def adaptive_study(setup: StudySetup, grid: TimeGrid, adaptive: AdaptiveSettings
 
     The adaptive runs use ``adaptive.method`` with ``adaptive.m[setup.study]``
     and the study's snapshot spacing ``dt``; the fixed schedules run every
-    ``adaptive.periods`` and the study's own ``T``. The runs use the
-    library's default tolerances (not ``setup.options``).
+    ``adaptive.periods`` and the study's own ``T``. Every run uses the
+    study's tolerances (``setup.options``: for the crane those of its data
+    file), as the summary's adaptive rows do.
 
     Returns
     -------
@@ -94,4 +101,4 @@ def adaptive_study(setup: StudySetup, grid: TimeGrid, adaptive: AdaptiveSettings
     return compare_schedules(
         setup.system, setup.quantity, grid, adaptive.method, adaptive.m[setup.study],
         tolerance=adaptive.tolerance, t_min=adaptive.t_min, t_check=adaptive.t_check,
-        tolerances=adaptive.tolerances, periods=periods, dt=study.dt)
+        tolerances=adaptive.tolerances, periods=periods, dt=study.dt, options=setup.options)

@@ -34,6 +34,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
+from reducedbasis import tolerances
 from reducedbasis.flops import FlopCounter
 from reducedbasis.integrators import Trajectory
 from reducedbasis.metrics import err_max
@@ -72,15 +73,11 @@ PAPER_GRID = TimeGrid(0.005, 400)
 REDUCED_RTOL = 1e-12
 #: Absolute tolerance of the reduced integration, relative to the response.
 REDUCED_ATOL_RELATIVE = 1e-11
-#: Error control of restarted snapshot segments. The first specification asked for
-#: rtol <= 1e-12 and atol <= 1e-8 times the segment's largest ``|u|``; the
-#: bound on atol is not tight enough: measured on the paper case (dt = 0.01,
-#: m = 6), atol_relative 1e-8 moves the reduced tip by 1.6e-3 m against
-#: 1e-17, 1e-11 by 4e-6 m, 1e-14 by 1e-8 m (the first window starts from
-#: rest, where the first snapshots are 1/m^2 of the segment's peak and the
-#: last kept direction has a residual ratio near 1e-6).
-SNAPSHOT_RTOL = 1e-12
-SNAPSHOT_ATOL_RELATIVE = 1e-14
+#: Error control of restarted snapshot segments: the library's defaults
+#: (reducedbasis.tolerances says why the absolute one is 1e-14; the first
+#: specification's 1e-8 moves the m = 6 tip by 1.6e-3 m).
+SNAPSHOT_RTOL = tolerances.SNAPSHOT_RTOL
+SNAPSHOT_ATOL_RELATIVE = tolerances.SNAPSHOT_ATOL_RELATIVE
 
 
 def crane_parameters(n_sections: int = 2) -> CraneParameters:
