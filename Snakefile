@@ -35,6 +35,7 @@ include: "workflow/rules/crane.smk"
 include: "workflow/rules/summary.smk"
 include: "workflow/rules/adaptive.smk"
 include: "workflow/rules/scaling.smk"
+include: "workflow/rules/readings.smk"
 
 
 rule all:
@@ -46,3 +47,4 @@ rule all:
         rules.summary.output,
         rules.adaptive.output,
         rules.scaling.output,  # 3-4 minutes alone with config/config.yaml (N up to 1000)
+        rules.readings.output,

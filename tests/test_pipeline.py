@@ -240,6 +240,11 @@ EXPECTED_FILES = [
     "results/figures/scaling.png",
     "results/figures/scaling.pdf",
     "results/notebooks/05_scaling.html",
+    "results/tables/readings.csv",
+    "results/tables/readings_verdicts.csv",
+    "results/figures/readings_err_max_spring_mass.png",
+    "results/figures/readings_err_max_crane.png",
+    "results/notebooks/07_readings.html",
 ]
 # The scaling table holds wall times: layout checked, exempt from byte-identity.
 SCALING_COLUMNS = ["solver", "N", "n", "m", "steps", "wall_s", "wall_per_step_s", "flops", "tip_err_rel"]
@@ -274,6 +279,10 @@ def test_workflow_runs_on_test_config(workflow_copy):
     assert set(scaling.solver) == SCALING_SOLVERS
     assert len(scaling) == len(SCALING_SOLVERS) * len(config["scaling"]["sizes"])
     assert (scaling.wall_s > 0).all() and scaling.tip_err_rel.notna().all()
+    readings = pd.read_csv(workflow_copy / "results/tables/readings.csv")
+    per_reading = 2 * (len(config["spring_mass"]["m"]) + len(config["crane"]["m"]) * len(config["crane"]["backtracks"]))
+    assert len(readings) == 4 * per_reading
+    assert readings.groupby(["start", "source"]).paper_reading.all().sum() == 1  # exactly one reading marked
     taylor = pd.read_csv(workflow_copy / "results/data/taylor_coefficients.csv")
     assert taylor["m"].dtype.kind == "i" and taylor["derivative"].dtype.kind == "i"
     below_m = taylor[taylor["derivative"] < taylor["m"]]

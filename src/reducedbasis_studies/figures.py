@@ -14,7 +14,7 @@ import pandas as pd
 
 from reducedbasis.plotting import method_label, method_style, new_figure, paper_style, require_columns
 
-__all__ = ["COST_MARKERS", "SCALING_STYLES", "plot_error_vs_cost", "plot_scaling", "plot_sweep",
+__all__ = ["COST_MARKERS", "SCALING_STYLES", "plot_error_vs_cost", "plot_readings", "plot_scaling", "plot_sweep",
            "plot_taylor_coefficients"]
 
 
@@ -195,3 +195,24 @@ def plot_scaling(table: pd.DataFrame, ax: Any = None, slopes: Mapping[str, float
         ax.grid(True, which="major", color="0.85", linewidth=0.6)
         ax.legend(loc="best", fontsize=8)
     return ax
+
+
+def plot_readings(table: pd.DataFrame, study: str, axes: Sequence[Any]) -> Sequence[Any]:
+    """err_max against m, one line per reading, one panel per method (b = 0).
+
+    ``table`` is ``readings.csv``; the paper's reading (``paper_reading``) is
+    drawn solid and labelled so.
+    """
+    require_columns(table, ["study", "method", "m", "start", "source", "b", "err_max", "paper_reading"], "table")
+    rows = table[(table.study == study) & (table.b == 0)]
+    with paper_style():
+        for ax, method in zip(axes, ("path_derivatives", "snapshots")):
+            for (start, source), group in rows[rows.method == method].groupby(["start", "source"], sort=False):
+                group = group.sort_values("m")
+                paper = bool(group.paper_reading.any())
+                ax.semilogy(group.m, group.err_max, "o-" if paper else "s--", linewidth=1.6 if paper else 0.9,
+                            label=f"{start}, {source}" + (" (the paper's)" if paper else ""))
+            ax.set(xlabel="basis size m", ylabel="err_max", title=f"{study}: {method_label(method)}",
+                   xticks=sorted(set(rows.m)))
+            ax.legend(fontsize=7)
+    return axes

@@ -66,7 +66,11 @@ class RunSpec:
     backtrack : float
         Backtrack time ``b`` (s).
     source : str
-        ``"restart"`` or ``"reference"``.
+        The state each basis is built from: ``"restart"`` (the carried reduced
+        state) or ``"reference"`` (the unreduced solution).
+    start : str
+        The state each window starts from: ``"reduced"`` or ``"unreduced"``
+        (``docs/methods.md``, "Readings").
     """
 
     method: str
@@ -76,6 +80,7 @@ class RunSpec:
     form: str = "standard"
     backtrack: float = 0.0
     source: str = "restart"
+    start: str = "reduced"
 
 
 @dataclass(frozen=True)
@@ -126,8 +131,8 @@ def run_reduced(system: SecondOrderSystem, grid: TimeGrid, spec: RunSpec, full: 
     basis_options = {"snapshot_matrix": full.u} if spec.method == "pod" else None
     return simulate_reduced(
         system, spec.method, spec.m, grid, T=spec.T, dt=spec.dt, form=spec.form,
-        backtrack=spec.backtrack, source=spec.source,
-        reference=full if spec.source == "reference" else None,
+        backtrack=spec.backtrack, source=spec.source, start=spec.start,
+        reference=full if spec.source == "reference" or spec.start == "unreduced" else None,
         basis_options=basis_options, **options,
     )
 

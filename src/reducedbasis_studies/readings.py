@@ -1,0 +1,233 @@
+"""Which window-start reading the paper's figures use, measured from its own material.
+
+The paper leaves open where a window's state comes from ("from the reduced
+basis simulation for t < t0, from the simulation of the unreduced equation
+set, or as initial conditions"). :data:`READINGS` are the four combinations of
+``start`` and ``source`` (``docs/methods.md``, "Readings"). For each study,
+:func:`reading_study` runs path derivatives and snapshots at every basis size
+under every reading, :func:`readings_table` measures each run
+(``results/tables/readings.csv``), :func:`reading_verdicts` tests the paper's
+statements per reading, and :func:`select_paper_reading` picks, by the rule
+written there, the reading under which the paper's figures and statements come
+out.
+
+The evidence is the paper's: the printed y-axis ranges of Figs. 4-8
+(:data:`PRINTED_AXES`, the spring-mass chain), and, for the crane, whose
+figures give no discriminating axes, its text: increasing m betters the
+solution; "small jump discontinuities ... occur at time points where the
+reduced basis is updated"; backtracking (b = 0.01, 0.02 s) "was the most we
+could do to minimize such discontinuities".
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from reducedbasis.grid import TimeGrid
+from reducedbasis.metrics import err_max, err_rms
+from reducedbasis.systems import SecondOrderSystem
+
+from .findings import falls_monotonically
+from .runs import RunSpec, StudyResult, run_study
+
+__all__ = [
+    "READINGS",
+    "PAPER_METHODS",
+    "PRINTED_AXES",
+    "READINGS_COLUMNS",
+    "JUMP_FLOOR",
+    "reading_specs",
+    "reading_study",
+    "readings_table",
+    "reading_verdicts",
+    "select_paper_reading",
+    "mark_paper_reading",
+]
+
+#: (start, source) of the four readings; the first is the one a user can run.
+READINGS = (("reduced", "restart"), ("reduced", "reference"), ("unreduced", "reference"),
+            ("unreduced", "restart"))
+#: The methods the paper's figures compare.
+PAPER_METHODS = ("path_derivatives", "snapshots")
+#: Printed y-axis range of ||u|| (m) in the paper's Figs. 4-8, by basis size m.
+PRINTED_AXES = {2: (0.0, 1.0), 3: (0.2, 1.0), 4: (0.3, 1.2), 5: (0.4, 1.0), 6: (0.4, 1.0)}
+#: Columns of readings.csv.
+READINGS_COLUMNS = ["study", "method", "m", "start", "source", "b", "err_max", "err_rms", "reduced_min",
+                    "reduced_max", "jump_max", "jump_max_relative", "within_axes", "paper_reading"]
+#: A jump of the plotted quantity below this fraction of its peak is round-off, not a jump.
+JUMP_FLOOR = 1e-9
+#: Slack of the axis test: a curve touching an axis limit is inside (m).
+AXIS_SLACK = 1e-9
+
+Quantity = Callable[[np.ndarray], np.ndarray]
+
+
+def reading_specs(sizes: Sequence[int], T: float, dt: float, backtracks: Sequence[float] = (0.0,),
+                  methods: Sequence[str] = PAPER_METHODS) -> list[RunSpec]:
+    """Every method x basis size x reading x backtrack time, standard form.
+
+    Examples
+    --------
+    >>> len(reading_specs([2, 3], 0.4, 0.005))
+    16
+    """
+    return [RunSpec(method, int(m), T=T, dt=dt, backtrack=float(b), source=source, start=start)
+            for method in methods for start, source in READINGS for b in backtracks for m in sizes]
+
+
+def reading_study(study: str, system: SecondOrderSystem, grid: TimeGrid, sizes: Sequence[int], T: float,
+                  dt: float, backtracks: Sequence[float] = (0.0,), **options) -> StudyResult:
+    """The unreduced run and every run of :func:`reading_specs` (``options``: tolerances)."""
+    return run_study(study, system, grid, reading_specs(sizes, T, dt, backtracks), **options)
+
+
+def _state_quantity(quantity: Quantity, state: np.ndarray) -> float:
+    return float(np.asarray(quantity(np.asarray(state)[:, None])).reshape(-1)[0])
+
+
+def readings_table(result: StudyResult, quantity: Quantity,
+                   axes: Mapping[int, tuple[float, float]] | None = None) -> pd.DataFrame:
+    """One row per run of ``result``: errors, range and jumps of the plotted quantity.
+
+    Parameters
+    ----------
+    result : StudyResult
+        From :func:`reading_study`.
+    quantity : callable
+        ``(n, n_t)`` deflections -> ``(n_t,)`` plotted quantity (m).
+    axes : mapping, optional
+        Printed y-axis range per basis size; ``within_axes`` says whether the
+        unreduced and the reduced curve both lie inside it (empty without).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns :data:`READINGS_COLUMNS`: ``err_max``, ``err_rms`` of the
+        plotted quantity (m); ``reduced_min``, ``reduced_max``: its range over
+        time (m); ``jump_max``: largest ``|jump|`` of it at an update (m), and
+        relative to the unreduced peak; ``paper_reading`` False (see
+        :func:`mark_paper_reading`).
+    """
+    full = quantity(result.full.u)
+    peak = float(np.max(np.abs(full)))
+    rows = []
+    for spec, run in result.runs:
+        reduced = quantity(run.u)
+        jumps = [abs(_state_quantity(quantity, w.u_after) - _state_quantity(quantity, w.u_before))
+                 for w in run.windows[1:]]
+        jump = max(jumps, default=0.0)
+        within = None
+        if axes is not None and spec.m in axes:
+            low, high = axes[spec.m]
+            within = bool(min(full.min(), reduced.min()) >= low - AXIS_SLACK
+                          and max(full.max(), reduced.max()) <= high + AXIS_SLACK)
+        rows.append({
+            "study": result.study, "method": spec.method, "m": spec.m, "start": spec.start,
+            "source": spec.source, "b": spec.backtrack, "err_max": err_max(reduced, full),
+            "err_rms": err_rms(reduced, full), "reduced_min": float(reduced.min()),
+            "reduced_max": float(reduced.max()), "jump_max": jump, "jump_max_relative": jump / peak,
+            "within_axes": within, "paper_reading": False,
+        })
+    return pd.DataFrame(rows, columns=READINGS_COLUMNS)
+
+
+def reading_verdicts(table: pd.DataFrame) -> pd.DataFrame:
+    """The paper's statements tested per reading (b = 0, and backtracking against b = 0).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (study, start, source): ``falls_<method>`` (err_max
+        falls monotonically with m), ``suggested_better`` (sizes at which
+        snapshots have the smaller err_max) and ``sizes``; ``within_axes``
+        (every curve of both methods inside the printed axes; empty without
+        axes); ``jumps_appear`` (some update jumps by more than
+        :data:`JUMP_FLOOR` of the peak, i.e. more than round-off),
+        ``jump_relative`` (largest, b = 0), ``backtracking_reduces``
+        (sizes at which the largest backtracked jump is below the b = 0 one)
+        and ``backtracked_sizes``.
+    """
+    rows = []
+    for (study, start, source), group in table.groupby(["study", "start", "source"], sort=False):
+        plain = group[group.b == 0]
+        row = {"study": study, "start": start, "source": source}
+        for method in PAPER_METHODS:
+            errors = plain[plain.method == method].sort_values("m").err_max
+            row[f"falls_{method}"] = falls_monotonically(errors.to_numpy())
+        paths = plain[plain.method == "path_derivatives"].set_index("m").err_max
+        snaps = plain[plain.method == "snapshots"].set_index("m").err_max
+        common = [m for m in snaps.index if m in paths.index]
+        row["suggested_better"] = int(sum(snaps[m] < paths[m] for m in common))
+        row["sizes"] = len(common)
+        within = plain.within_axes.dropna()
+        row["within_axes"] = bool(within.all()) if len(within) == len(plain) and len(plain) else None
+        row["jump_relative"] = float(plain.jump_max_relative.max()) if len(plain) else np.nan
+        row["jumps_appear"] = bool(row["jump_relative"] > JUMP_FLOOR)
+        backtracked = group[group.b > 0]
+        reduced, sizes = 0, 0
+        for (method, m), runs in backtracked.groupby(["method", "m"]):
+            base = plain[(plain.method == method) & (plain.m == m)]
+            if len(base):
+                sizes += 1
+                reduced += int(runs.jump_max.max() < base.jump_max.iloc[0])
+        row["backtracking_reduces"], row["backtracked_sizes"] = reduced, sizes
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def select_paper_reading(verdicts: pd.DataFrame) -> tuple[str, str]:
+    """The one reading under which the paper's figures and statements come out, by a fixed rule.
+
+    The paper used one procedure for both studies, so one reading is chosen
+    from all of them. Each reading is scored by these criteria, in this
+    order (higher first); the best-scoring reading wins, ties going to the
+    earlier reading of :data:`READINGS`:
+
+    1. every curve inside the paper's printed axes, in every study that has
+       them (the spring-mass chain's Figs. 4-8): the only evidence that can
+       tell the readings apart number by number;
+    2. err_max falls monotonically with m, counted over methods and studies
+       ("increasing m betters the solution");
+    3. jumps appear at the updates of the studies without printed axes (the
+       crane: "small jump discontinuities ... occur at time points where the
+       reduced basis is updated");
+    4. backtracking makes the jumps smaller at more sizes ("the most we
+       could do to minimize such discontinuities");
+    5. snapshots better at more sizes ("only marginally better in most cases").
+
+    No threshold is chosen here: each criterion is a yes/no or a count.
+
+    Returns
+    -------
+    (start, source)
+
+    Raises
+    ------
+    ValueError
+        If ``verdicts`` is empty.
+    """
+    if verdicts.empty:
+        raise ValueError("verdicts hold no reading")
+    order = {reading: index for index, reading in enumerate(READINGS)}
+    scores = {}
+    for (start, source), rows in verdicts.groupby(["start", "source"], sort=False):
+        with_axes = rows[rows.within_axes.notna()]
+        without_axes = rows[rows.within_axes.isna()]
+        scores[(start, source)] = (
+            bool(len(with_axes)) and bool(with_axes.within_axes.astype(bool).all()),
+            int(sum(rows[f"falls_{method}"].astype(bool).sum() for method in PAPER_METHODS)),
+            bool(len(without_axes)) and bool(without_axes.jumps_appear.astype(bool).all()),
+            int(rows.backtracking_reduces.sum()),
+            int(rows.suggested_better.sum()),
+            -order[(start, source)],
+        )
+    return max(scores, key=scores.get)
+
+
+def mark_paper_reading(table: pd.DataFrame, reading: tuple[str, str]) -> pd.DataFrame:
+    """``table`` with ``paper_reading`` True exactly on the rows of ``reading``."""
+    start, source = reading
+    return table.assign(paper_reading=(table.start == start) & (table.source == source))

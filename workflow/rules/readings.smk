@@ -1,0 +1,40 @@
+# Which window-start reading the paper's figures use: path derivatives and
+# snapshots under the four (start, source) readings in both studies, measured
+# and judged against the paper's printed axes and text.
+
+READINGS_NB = "07_readings"
+
+
+rule readings:
+    input:
+        nb=f"notebooks/{READINGS_NB}.py",
+        src=notebook_sources(f"notebooks/{READINGS_NB}.py"),
+    output:
+        **notebook_outputs(READINGS_NB),
+        csv="results/tables/readings.csv",
+        verdicts="results/tables/readings_verdicts.csv",
+        figs=report(
+            expand(
+                "results/figures/readings_err_max_{study}.png",
+                study=["spring_mass", "crane"],
+            ),
+            caption="../report/readings.rst",
+            category="Window-start readings",
+        ),
+    log:
+        log_path(READINGS_NB),
+    threads: 1
+    params:
+        grid=yaml_param("grid", config["grid"]),
+        spring_mass=yaml_param("spring_mass", config["spring_mass"]),
+        crane=yaml_param("crane", config["crane"]),
+        figs=lambda wildcards, output: yaml_param("figs", list(output.figs)),
+    shell:
+        notebook_shell(
+            "-y {params.grid:q}",
+            "-y {params.spring_mass:q}",
+            "-y {params.crane:q}",
+            "-y {params.figs:q}",
+            "-r out_csv {output.csv:q}",
+            "-r out_verdicts {output.verdicts:q}",
+        )
