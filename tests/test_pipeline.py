@@ -196,16 +196,17 @@ EXPECTED_DATA = {
     ),
 }
 # Tables that hold wall times: checked for layout, exempt from byte-identity.
-SUMMARY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source", "err_max", "err_rms",
+SUMMARY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source", "start", "err_max", "err_rms",
                    "traj_err_rel", "basis_flops", "solve_flops", "full_flops", "wall_s", "wall_s_full",
-                   "updates", "tolerance", "growing_windows"]
+                   "updates", "tolerance", "growing_windows", "a_posteriori", "unreduced_charged"]
 SUMMARY_STUDIES = ("spring_mass", "crane")
 
 
 def summary_rows(config):
     summary = config["summary"]
-    return 2 * sum(len(summary["methods"]) * len(summary["forms"]) * len(config[study]["m"])
-                   for study in SUMMARY_STUDIES if study in config)  # fixed and adaptive
+    readings = [method for method in summary["methods"] if method in ("path_derivatives", "snapshots")]
+    return sum((2 * len(summary["methods"]) + len(readings)) * len(summary["forms"]) * len(config[study]["m"])
+               for study in SUMMARY_STUDIES if study in config)  # fixed, adaptive; the paper's reading
 
 
 EXPECTED_FILES = [
@@ -269,8 +270,9 @@ def test_workflow_runs_on_test_config(workflow_copy):
     # err_max of a few rows, recomputed from the data file, matches the table.
     springs = pd.read_csv(workflow_copy / "results/data/spring_mass.csv")
     full = springs[springs.method == "full"].norm_u.to_numpy()
-    standard = summary[(summary.study == "spring_mass") & (summary.form == "standard")
+    standard = summary[(summary.study == "spring_mass") & (summary.form == "standard") & (summary.start == "reduced")
                        & ~summary.method.str.endswith("_adaptive")]  # fixed schedules: in the data file
+    assert (summary.a_posteriori == ((summary.start == "unreduced") | (summary.method == "pod"))).all()
     for row in standard.head(4).itertuples():
         reduced = springs[(springs.method == row.method) & (springs.m == row.m)].norm_u.to_numpy()
         assert row.err_max == pytest.approx(abs(reduced - full).max(), rel=1e-12, abs=0)

@@ -6,12 +6,13 @@ from reducedbasis.grid import TimeGrid
 from reducedbasis.metrics import norm_over_time
 from reducedbasis.systems import SecondOrderSystem
 from reducedbasis_studies.runs import RunSpec, error_summary, run_study, timed
-from reducedbasis_studies.settings import SpringMassSettings
+from reducedbasis_studies.settings import AdaptiveSettings, SpringMassSettings
 from reducedbasis_studies.setups import StudySetup, study_setup
 from reducedbasis_studies.summary import (
     SUMMARY_COLUMNS,
     best_methods,
     measure_runs,
+    needs_unreduced,
     summary_markdown,
     sweep_point,
 )
@@ -70,3 +71,17 @@ def test_bad_arguments():
         study_setup({"n": 7})
     with pytest.raises(ValueError, match="repeats"):
         timed(lambda: None, 0)
+
+
+def test_the_papers_reading_rows_are_a_posteriori_and_do_not_compete(measured):
+    setup, _, _ = measured
+    specs = [RunSpec("snapshots", 3, T=0.2, dt=0.005),
+             RunSpec("snapshots", 3, T=0.2, dt=0.005, source="reference", start="unreduced")]
+    table = measure_runs(setup, GRID, specs, repeats=1, adaptive=AdaptiveSettings())
+    assert list(table.method) == ["snapshots", "snapshots_adaptive", "snapshots"]  # no adaptive twin
+    assert list(table.start) == ["reduced", "reduced", "unreduced"]
+    assert list(table.a_posteriori) == [False, False, True] and not table.unreduced_charged.any()
+    assert table.err_max.iloc[2] < table.err_max.iloc[0]  # each window from the unreduced state
+    best = best_methods(table)
+    assert best.best_err_max.iloc[0] == table[table.start == "reduced"].err_max.min()
+    assert needs_unreduced(RunSpec("pod", 2, T=0.4)) and not needs_unreduced(RunSpec("modal", 2, T=0.4))

@@ -28,7 +28,8 @@ def summary_table(rows):
     frame = pd.DataFrame(rows, columns=columns)
     frame = frame.assign(T=0.4, dt=0.005, b=0.0, source="restart", err_rms=frame.err_max / 2,
                          traj_err_rel=0.1, full_flops=1e6, wall_s=0.1, wall_s_full=0.2, updates=4,
-                         tolerance=np.nan, growing_windows=0)
+                         tolerance=np.nan, growing_windows=0, start="reduced", a_posteriori=False,
+                         unreduced_charged=False)
     return frame[SUMMARY_COLUMNS]
 
 
@@ -156,3 +157,14 @@ def test_recomputation_check_raises_on_a_perturbed_table(real_run):
     other = summary.assign(study="crane")  # no row of the data files' study: nothing recomputed
     with pytest.raises(ValueError, match="largest difference nan"):
         data_agreement(other, data)
+
+
+def test_reading_findings_compare_the_carried_runs_with_the_papers_reading():
+    from reducedbasis_studies.summary_findings import reading_findings
+
+    table = summary_table([("spring_mass", "snapshots", "standard", 2, 0.6, 1.0, 1.0),
+                           ("spring_mass", "snapshots", "standard", 2, 0.2, 1.0, 1.0)])
+    table.loc[1, ["start", "source", "a_posteriori"]] = ["unreduced", "reference", True]
+    [finding] = reading_findings(table, "spring_mass")
+    assert finding.values["ratios"] == {"snapshots": {2: pytest.approx(3.0)}}
+    assert reading_findings(table.iloc[:1], "spring_mass") == []

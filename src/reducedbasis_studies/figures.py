@@ -71,11 +71,15 @@ def plot_error_vs_cost(summary: pd.DataFrame, ax: Any, study: str) -> Any:
     """err_max against total flops (log-log) for one study of the summary table.
 
     One marker shape per method, filled for the standard form and open for the
-    mass-normalised one, with ``m`` written beside each point.
+    mass-normalised one, with ``m`` written beside each point. Rows of the
+    a-posteriori reading ``start = unreduced`` are left out (they measure each
+    window's own error, not a run a user can make).
     """
     require_columns(summary, ["study", "method", "form", "m", "err_max", "basis_flops", "solve_flops"],
                      "summary")
     rows = summary[summary["study"] == study]
+    if "start" in rows:
+        rows = rows[rows["start"] == "reduced"]
     if rows.empty:
         raise ValueError(f"study {study!r} has no rows in summary")
     with paper_style():

@@ -171,7 +171,7 @@ def error_row(study: str, spec: RunSpec, run: ReducedRun, full: Trajectory, full
     Returns
     -------
     dict
-        ``study, method, form, m, T, dt, b, source, err_max, err_rms,
+        ``study, method, form, m, T, dt, b, source, start, err_max, err_rms,
         traj_err_rel, basis_flops, solve_flops, full_flops``.
     """
     if full_quantity is None:
@@ -186,6 +186,7 @@ def error_row(study: str, spec: RunSpec, run: ReducedRun, full: Trajectory, full
         "dt": spec.dt if spec.dt is not None else np.nan,
         "b": spec.backtrack,
         "source": spec.source,
+        "start": spec.start,
         "err_max": err_max(reduced_quantity, full_quantity),
         "err_rms": err_rms(reduced_quantity, full_quantity),
         "traj_err_rel": traj_err_rel(run.u, full.u),

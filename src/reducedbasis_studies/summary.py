@@ -34,14 +34,20 @@ __all__ = [
     "best_methods",
     "summary_markdown",
     "sweep_point",
+    "needs_unreduced",
+    "carried",
+    "READING_METHODS",
     "SWEEP_COLUMNS",
 ]
 
-KEY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source"]
+KEY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source", "start"]
 SUMMARY_COLUMNS = KEY_COLUMNS + [
     "err_max", "err_rms", "traj_err_rel", "basis_flops", "solve_flops", "full_flops",
-    "wall_s", "wall_s_full", "updates", "tolerance", "growing_windows",
+    "wall_s", "wall_s_full", "updates", "tolerance", "growing_windows", "a_posteriori",
+    "unreduced_charged",
 ]
+#: Methods whose basis can be built from the unreduced state (rows with start = unreduced).
+READING_METHODS = ("path_derivatives", "snapshots")
 #: Suffix of the method names of adaptively scheduled runs.
 ADAPTIVE_SUFFIX = "_adaptive"
 SWEEP_COLUMNS = ["study", "method", "m", "T", "dt", "status", "err_max", "total_flops", "detail"]
@@ -74,8 +80,12 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
     -------
     pandas.DataFrame
         Columns :data:`SUMMARY_COLUMNS`, one row per spec (then its adaptive
-        twin), in order; ``updates`` counts basis updates after the first,
-        ``tolerance`` is empty for fixed schedules.
+        twin, for specs a user can run: not for a-posteriori readings), in
+        order; ``updates`` counts basis updates after the first,
+        ``tolerance`` is empty for fixed schedules; ``a_posteriori``: the run
+        needs the unreduced run (``pod``, ``source="reference"``,
+        ``start="unreduced"``), and ``unreduced_charged`` says whether that
+        run is in its cost columns (it is not).
     """
     counter = FlopCounter()
     simulate_full(setup.system, grid, counter=counter)
@@ -88,14 +98,15 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
         return {**error_row(setup.study, spec, reduced, full, full_flops, setup.quantity, full_quantity,
                             **keys),
                 "wall_s": wall, "wall_s_full": wall_full, "updates": len(reduced.windows) - 1,
-                "tolerance": tolerance, "growing_windows": reduced.growing_windows}
+                "tolerance": tolerance, "growing_windows": reduced.growing_windows,
+                "a_posteriori": needs_unreduced(spec), "unreduced_charged": False}
 
     rows = []
     for spec in specs:
         reduced, wall, _ = timed(lambda spec=spec: run_reduced(setup.system, grid, spec, full,
                                                                **setup.options), repeats)
         rows.append(row(spec, reduced, wall, np.nan))
-        if adaptive is not None:
+        if adaptive is not None and not needs_unreduced(spec):
             options = {"snapshot_matrix": full.u} if spec.method == "pod" else None
 
             def run_adaptive(spec=spec, options=options):
@@ -110,12 +121,30 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
 
 
+def needs_unreduced(spec: RunSpec) -> bool:
+    """Whether a run needs the unreduced run: an a-posteriori case, not a method a user can run ahead."""
+    return spec.method == "pod" or spec.source == "reference" or spec.start == "unreduced"
+
+
+def carried(summary: pd.DataFrame) -> pd.DataFrame:
+    """The rows whose windows start from the carried reduced state (``start == "reduced"``).
+
+    Rows with ``start = unreduced`` measure each window's own error and are not
+    compared with them. A table without the column (written before it
+    existed) holds carried runs only.
+    """
+    if "start" not in summary:
+        return summary
+    return summary[summary.start == "reduced"]
+
+
 def best_methods(summary: pd.DataFrame, within: float = 0.10) -> pd.DataFrame:
     """Per study and ``m``: the most accurate run, and the cheapest nearly as accurate.
 
     The *best* run has the smallest ``err_max``; the *cheapest* is the run of
     least total flops (basis + solve) whose ``err_max`` is at most
-    ``(1 + within)`` times the best.
+    ``(1 + within)`` times the best. Only rows that start each window from the
+    carried state (:func:`carried`) compete.
 
     Returns
     -------
@@ -124,6 +153,7 @@ def best_methods(summary: pd.DataFrame, within: float = 0.10) -> pd.DataFrame:
         cheapest_method, cheapest_form, cheapest_err_max, cheapest_flops``.
     """
     rows = []
+    summary = carried(summary)
     table = summary.assign(total_flops=summary.basis_flops + summary.solve_flops)
     for (study, m), group in table.groupby(["study", "m"], sort=False):
         best = group.loc[group.err_max.idxmin()]
@@ -144,8 +174,12 @@ LEGEND = """\
 One row per reduced run of the pipeline. Keys: `study`, `method` (basis),
 `form` (`standard` Galerkin form, Eq. 5, or `mass_normalized`, Eq. 24), `m`
 (basis size), `T` (update interval, s), `dt` (snapshot spacing, s; used by
-`snapshots` only), `b` (backtrack, s), `source` (`restart`: snapshots of the
-unreduced system restarted at the reduced state). `err_max`, `err_rms`:
+`snapshots` only), `b` (backtrack, s), `source` (the state each basis is built
+from: `restart`, the carried reduced state; `reference`, the unreduced
+solution), `start` (the state each window starts from: `reduced`, carried over,
+the only choice in real use; `unreduced`, the unreduced solution, which
+measures each window's own error: the reading the paper's figures use,
+docs/methods.md "Readings"). `err_max`, `err_rms`:
 maximum and RMS over the output grid of the error of the plotted quantity
 (`||u||` for the spring-mass chain, tip displacement in m for the crane)
 against the unreduced run; `traj_err_rel`: largest error of the whole
@@ -158,8 +192,11 @@ median wall times of at least 5 repeats, measured alone on the build machine.
 projected system had a growing mode (mass-normalised form). Methods suffixed `_adaptive` rebuild
 the basis when the residual indicator exceeds `tolerance` (at least `T` =
 t_min apart) instead of every `T`.
-`pod` is built from the unreduced run itself: an a-posteriori best case, not
-a method one could run ahead of time (its training run is not charged).
+`a_posteriori`: the run needs the unreduced run (`pod`, built from it; rows
+with `source = reference` or `start = unreduced`): a measurement device, not a
+method one could run ahead of time; `unreduced_charged`: whether that run is in
+the row's cost columns (it is not, anywhere). Only rows with `start = reduced`
+compete for "best" and "cheapest" below.
 """
 
 

@@ -27,7 +27,7 @@ import pandas as pd
 from reducedbasis.metrics import err_max, err_rms
 
 from .findings import Finding
-from .summary import SUMMARY_COLUMNS, SWEEP_COLUMNS, best_methods
+from .summary import ADAPTIVE_SUFFIX, SUMMARY_COLUMNS, SWEEP_COLUMNS, best_methods
 
 __all__ = [
     "QUANTITY",
@@ -162,7 +162,8 @@ def recomputation_differences(summary: pd.DataFrame, data: Mapping[str, pd.DataF
     for study, frame in data.items():
         column = QUANTITY[study]
         full = frame[frame.method == "full"][column].to_numpy()
-        rows = summary[(summary.study == study) & (summary.form == "standard")]
+        rows = summary[(summary.study == study) & (summary.form == "standard") & (summary.start == "reduced")
+                       & (summary.source == "restart")]
         for row in rows.itertuples():
             reduced = frame[(frame.method == row.method) & (frame.m == row.m)][column].to_numpy()
             if reduced.size == 0:
@@ -267,7 +268,7 @@ def snapshots_vs_path_derivatives(summary: pd.DataFrame, study: str) -> list[Fin
         ``basis_flops_ratio`` (snapshot over path-derivative basis flops,
         summed over ``m``).
     """
-    std = summary[(summary.study == study) & (summary.form == "standard")]
+    std = summary[(summary.study == study) & (summary.form == "standard") & (summary.start == "reduced")]
     if not {"snapshots", "path_derivatives"} <= set(std.method):
         return []
     snap = std[std.method == "snapshots"].set_index("m")
@@ -308,7 +309,7 @@ def form_findings(summary: pd.DataFrame, study: str, method: str = "path_derivat
         rounded ratio is below 1, ``values["helped_m"]``), and, when the two
         forms coincide, a second finding saying so.
     """
-    rows = summary[(summary.study == study) & (summary.method == method)]
+    rows = summary[(summary.study == study) & (summary.method == method) & (summary.start == "reduced")]
     if not {"standard", "mass_normalized"} <= set(rows.form):
         return []
     standard = rows[rows.form == "standard"].set_index("m").err_max
@@ -350,14 +351,41 @@ def table_findings(summary: pd.DataFrame, studies: Sequence[str]) -> list[Findin
     -------
     list of Finding
         Per study (the topic): :func:`best_method_findings`,
-        :func:`snapshots_vs_path_derivatives` and :func:`form_findings`.
+        :func:`snapshots_vs_path_derivatives`, :func:`form_findings` and
+        :func:`reading_findings`.
     """
     findings: list[Finding] = []
     for study in studies:
         findings += best_method_findings(summary, study)
         findings += snapshots_vs_path_derivatives(summary, study)
         findings += form_findings(summary, study)
+        findings += reading_findings(summary, study)
     return findings
+
+
+def reading_findings(summary: pd.DataFrame, study: str) -> list[Finding]:
+    """The paper's reading (each window from the unreduced solution) against the carried runs.
+
+    For every method with both readings in the standard form: err_max with
+    ``start = reduced, source = restart`` over err_max with ``start =
+    unreduced, source = reference``, per m. ``values``: ``ratios`` by method.
+    """
+    rows = summary[(summary.study == study) & (summary.form == "standard")
+                   & ~summary.method.str.endswith(ADAPTIVE_SUFFIX)]
+    carried_rows = rows[(rows.start == "reduced") & (rows.source == "restart")].set_index(["method", "m"])
+    paper_rows = rows[(rows.start == "unreduced") & (rows.source == "reference")].set_index(["method", "m"])
+    common = carried_rows.index.intersection(paper_rows.index)
+    if common.empty:
+        return []
+    ratio = carried_rows.loc[common, "err_max"] / paper_rows.loc[common, "err_max"]
+    parts, values = [], {}
+    for method in dict.fromkeys(common.get_level_values(0)):
+        series = ratio.loc[method]
+        values[method] = {int(m): float(r) for m, r in series.items()}
+        parts.append(f"{method} " + ", ".join(f"m = {m}: {r:.3g}" for m, r in series.items()))
+    return [Finding(study, "err_max of the carried runs (start = reduced) over that of the paper's reading "
+                    "(start = unreduced, source = reference; a-posteriori, the unreduced run not charged): "
+                    + "; ".join(parts) + ".", values={"ratios": values})]
 
 
 # -------------------------------------------------------------------- sweep
