@@ -2,7 +2,7 @@
 
 No timing assertions: the benchmark lives in the pipeline (rule ``scaling``).
 The per-bar loop references come from ``tests/test_crane.py`` (written
-straight from ``crane-model.md``, independently of the package).
+straight from ``docs/models.md``, independently of the package).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Galerkin projection of ``M u'' + K(t) u = p(t)`` onto ``u ~ X c``.
 
-Two forms (``paper-notes.md`` section 1), both for a basis ``X`` that is
+Two forms (``docs/methods.md``, "Galerkin projection"), both for a basis ``X`` that is
 orthonormalised first (the result depends only on ``span(X)``, and an
 orthonormal basis avoids the raw ``(X^T X)^{-1}`` of nearly collinear
 snapshots):

@@ -1,6 +1,6 @@
 """Large cranes: the solvers of the scaling benchmark, one crane at a time.
 
-The family (``crane-model.md``, :meth:`CraneParameters.scaled`): N sections,
+The family (``docs/models.md``, :meth:`CraneParameters.scaled`): N sections,
 n = 4N DOF, ``k_b = 1500 (N/2)^4``, ``alpha = (0.1, -0.1, 0, ...)``. Every
 solver produces the tip displacement on the output grid ``t_j = 0.005 j``,
 j = 0..400, and is compared with a reference run of the same (unreduced)

@@ -1,6 +1,6 @@
 """The crane's ``K(q(t))`` and ``p(t)`` as an :class:`~reducedbasis.affine.AffineSystem`.
 
-Derivation (``crane-model.md``; complex node coordinates ``z = x + i y``).
+Derivation (``docs/models.md``, "Affine decomposition"; complex node coordinates ``z = x + i y``).
 Section ``k`` turns by ``theta_k(t) = -A_k (1 - cos pi t)`` with the
 cumulative amplitude ``A_k = alpha_1 + ... + alpha_k`` (``A_0 = 0``). The
 recursion ``B_k = B_{k-1} + a e^{i theta_k}``, ``T_k = B_{k-1} + (a + i h) e^{i theta_k}``
