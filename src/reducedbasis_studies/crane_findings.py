@@ -33,7 +33,7 @@ from reducedbasis.grid import TimeGrid
 
 from .crane import SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL, CraneStudy
 from .findings import Finding, falls_monotonically, fmt
-from .settings import CraneSettings
+from .settings import PAPER_METHODS, CraneSettings
 
 __all__ = [
     "Reference",
@@ -154,7 +154,6 @@ ROUND_OFF_RELATIVE = 1e-12
 JUMP_KEYS = ["method", "form", "source", "b", "m"]
 
 _SNAPSHOTS, _STANDARD = "snapshots", "standard"
-_COMPARED = ("path_derivatives", "snapshots")
 
 
 # --------------------------------------------------------------- helpers
@@ -533,7 +532,7 @@ def form_findings(forms: pd.DataFrame, compared: Sequence[str]) -> list[Finding]
 
 def _cost_rows(costs: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame, list[int]] | None:
     """Path-derivative and snapshot rows of the cost table by m, and their common sizes."""
-    if not set(_COMPARED) <= set(costs.method):
+    if not set(PAPER_METHODS) <= set(costs.method):
         return None
     path = costs[costs.method == "path_derivatives"].set_index("m")
     snap = costs[costs.method == _SNAPSHOTS].set_index("m")

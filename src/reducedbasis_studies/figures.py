@@ -14,6 +14,8 @@ import pandas as pd
 
 from reducedbasis.plotting import method_label, method_style, new_figure, paper_style, require_columns
 
+from .settings import PAPER_METHODS
+
 __all__ = ["COST_MARKERS", "SCALING_STYLES", "plot_error_vs_cost", "plot_readings", "plot_scaling", "plot_sweep",
            "plot_taylor_coefficients"]
 
@@ -210,7 +212,7 @@ def plot_readings(table: pd.DataFrame, study: str, axes: Sequence[Any]) -> Seque
     require_columns(table, ["study", "method", "m", "start", "source", "b", "err_max", "paper_reading"], "table")
     rows = table[(table.study == study) & (table.b == 0)]
     with paper_style():
-        for ax, method in zip(axes, ("path_derivatives", "snapshots")):
+        for ax, method in zip(axes, PAPER_METHODS):
             for (start, source), group in rows[rows.method == method].groupby(["start", "source"], sort=False):
                 group = group.sort_values("m")
                 paper = bool(group.paper_reading.any())

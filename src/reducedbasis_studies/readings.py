@@ -32,6 +32,7 @@ from reducedbasis.systems import SecondOrderSystem
 
 from .findings import falls_monotonically
 from .runs import RunSpec, StudyResult, run_study
+from .settings import PAPER_METHODS
 
 __all__ = [
     "READINGS",
@@ -50,8 +51,6 @@ __all__ = [
 #: (start, source) of the four readings; the first is the one a user can run.
 READINGS = (("reduced", "restart"), ("reduced", "reference"), ("unreduced", "reference"),
             ("unreduced", "restart"))
-#: The methods the paper's figures compare.
-PAPER_METHODS = ("path_derivatives", "snapshots")
 #: Printed y-axis range of ||u|| (m) in the paper's Figs. 4-8, by basis size m.
 PRINTED_AXES = {2: (0.0, 1.0), 3: (0.2, 1.0), 4: (0.3, 1.2), 5: (0.4, 1.0), 6: (0.4, 1.0)}
 #: Columns of readings.csv.
@@ -116,8 +115,7 @@ def readings_table(result: StudyResult, quantity: Quantity,
     rows = []
     for spec, run in result.runs:
         reduced = quantity(run.u)
-        jumps = [abs(_state_quantity(quantity, w.u_after) - _state_quantity(quantity, w.u_before))
-                 for w in run.windows[1:]]
+        jumps = [abs(w.jump(lambda state: _state_quantity(quantity, state))) for w in run.windows[1:]]
         jump = max(jumps, default=0.0)
         within = None
         if axes is not None and spec.m in axes:

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from reducedbasis.adaptive import simulate_adaptive
 from reducedbasis.flops import FlopCounter
 from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import Trajectory
@@ -29,6 +30,7 @@ __all__ = [
     "RunSpec",
     "StudyResult",
     "run_reduced",
+    "run_adaptive",
     "run_study",
     "error_row",
     "timed",
@@ -128,13 +130,30 @@ def run_reduced(system: SecondOrderSystem, grid: TimeGrid, spec: RunSpec, full: 
     ``source="reference"`` runs. ``options`` go to
     :func:`~reducedbasis.windows.simulate_reduced` (tolerances, integrators).
     """
-    basis_options = {"snapshot_matrix": full.u} if spec.method == "pod" else None
     return simulate_reduced(
         system, spec.method, spec.m, grid, T=spec.T, dt=spec.dt, form=spec.form,
-        backtrack=spec.backtrack, source=spec.source, start=spec.start,
-        reference=full if spec.source == "reference" or spec.start == "unreduced" else None,
-        basis_options=basis_options, **options,
+        backtrack=spec.backtrack, **_unreduced_inputs(spec, full), **options,
     )
+
+
+def run_adaptive(system: SecondOrderSystem, grid: TimeGrid, spec: RunSpec, full: Trajectory,
+                 adaptive, **options) -> ReducedRun:
+    """The residual-triggered twin of :func:`run_reduced` (``spec.T`` unused; ``adaptive``'s settings).
+
+    ``adaptive`` holds ``tolerance``, ``t_min`` and ``t_check`` (s), e.g. an
+    :class:`~reducedbasis_studies.settings.AdaptiveSettings`.
+    """
+    return simulate_adaptive(
+        system, spec.method, spec.m, grid, tolerance=adaptive.tolerance, t_min=adaptive.t_min,
+        t_check=adaptive.t_check, dt=spec.dt, form=spec.form, **_unreduced_inputs(spec, full), **options,
+    ).run
+
+
+def _unreduced_inputs(spec: RunSpec, full: Trajectory) -> dict:
+    """What a run takes from the unreduced run: ``pod``'s snapshots, the reference of a reading."""
+    needs_reference = spec.source == "reference" or spec.start == "unreduced"
+    return {"source": spec.source, "start": spec.start, "reference": full if needs_reference else None,
+            "basis_options": {"snapshot_matrix": full.u} if spec.method == "pod" else None}
 
 
 def run_study(study: str, system: SecondOrderSystem, grid: TimeGrid,

@@ -36,10 +36,13 @@ __all__ = [
     "AdaptiveSettings",
     "ScalingSettings",
     "BASIS_METHOD_NAMES",
+    "PAPER_METHODS",
 ]
 
 #: Every basis method of the comparison, in the order of the data files.
 BASIS_METHOD_NAMES = ("path_derivatives", "snapshots", "ritz", "modal", "guyan", "pod")
+#: The two methods the paper's figures compare: Noor's path derivatives and the suggested snapshots.
+PAPER_METHODS = ("path_derivatives", "snapshots")
 
 
 def _coerce(value: Any, default: Any, key: str) -> Any:
@@ -243,7 +246,7 @@ class CraneSettings(Settings):
     T: float = 0.4
     dt: float = 0.01
     rtol: float = 1e-12
-    compared: tuple[str, ...] = ("path_derivatives", "snapshots")
+    compared: tuple[str, ...] = PAPER_METHODS
     backtracks: tuple[float, ...] = (0.0, 0.01, 0.02)
     tolerance: CraneToleranceSettings = field(default_factory=CraneToleranceSettings)
 

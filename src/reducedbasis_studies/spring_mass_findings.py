@@ -23,10 +23,9 @@ import pandas as pd
 
 from .findings import Finding, falls_monotonically, fmt
 from .runs import StudyResult
-from .settings import SpringMassSettings
+from .settings import PAPER_METHODS, SpringMassSettings
 
 __all__ = [
-    "PAPER_METHODS",
     "PEAK_EXCESS",
     "spring_mass_findings",
     "compare_methods",
@@ -38,7 +37,6 @@ __all__ = [
 ]
 
 #: The two bases of the paper's Figs. 4-8: Noor's path derivatives and the suggested method.
-PAPER_METHODS = ("path_derivatives", "snapshots")
 #: A reduced ``max ‖u‖`` counts as exceeding the unreduced one only above ``(1 + PEAK_EXCESS)`` times it
 #: (runs whose peak is the initial state ``u0`` itself agree with it to round-off).
 PEAK_EXCESS = 1e-9

@@ -15,14 +15,13 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from reducedbasis.adaptive import simulate_adaptive
 from reducedbasis.flops import FlopCounter
 from reducedbasis.grid import TimeGrid
 from reducedbasis.metrics import err_max
 from reducedbasis.selector import BasisRankError
 from reducedbasis.windows import simulate_full
 
-from .runs import RunSpec, error_row, run_reduced, timed
+from .runs import RunSpec, error_row, run_adaptive, run_reduced, timed
 from .settings import AdaptiveSettings
 from .setups import StudySetup
 
@@ -36,7 +35,6 @@ __all__ = [
     "sweep_point",
     "needs_unreduced",
     "carried",
-    "READING_METHODS",
     "SWEEP_COLUMNS",
 ]
 
@@ -46,8 +44,7 @@ SUMMARY_COLUMNS = KEY_COLUMNS + [
     "wall_s", "wall_s_full", "updates", "tolerance", "growing_windows", "a_posteriori",
     "unreduced_charged",
 ]
-#: Methods whose basis can be built from the unreduced state (rows with start = unreduced).
-READING_METHODS = ("path_derivatives", "snapshots")
+
 #: Suffix of the method names of adaptively scheduled runs.
 ADAPTIVE_SUFFIX = "_adaptive"
 SWEEP_COLUMNS = ["study", "method", "m", "T", "dt", "status", "err_max", "total_flops", "detail"]
@@ -107,16 +104,8 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
                                                                **setup.options), repeats)
         rows.append(row(spec, reduced, wall, np.nan))
         if adaptive is not None and not needs_unreduced(spec):
-            options = {"snapshot_matrix": full.u} if spec.method == "pod" else None
-
-            def run_adaptive(spec=spec, options=options):
-                return simulate_adaptive(
-                    setup.system, spec.method, spec.m, grid, tolerance=adaptive.tolerance,
-                    t_min=adaptive.t_min, t_check=adaptive.t_check, dt=spec.dt,
-                    form=spec.form, basis_options=options, **setup.options,
-                ).run
-
-            reduced, wall, _ = timed(run_adaptive, repeats)
+            reduced, wall, _ = timed(lambda spec=spec: run_adaptive(setup.system, grid, spec, full, adaptive,
+                                                                    **setup.options), repeats)
             rows.append(row(spec, reduced, wall, float(adaptive.tolerance), adaptive_run=True))
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
 

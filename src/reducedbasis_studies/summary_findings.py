@@ -27,7 +27,7 @@ import pandas as pd
 from reducedbasis.metrics import err_max, err_rms
 
 from .findings import Finding
-from .summary import ADAPTIVE_SUFFIX, SUMMARY_COLUMNS, SWEEP_COLUMNS, best_methods
+from .summary import ADAPTIVE_SUFFIX, SUMMARY_COLUMNS, SWEEP_COLUMNS, best_methods, carried
 
 __all__ = [
     "QUANTITY",
@@ -162,8 +162,8 @@ def recomputation_differences(summary: pd.DataFrame, data: Mapping[str, pd.DataF
     for study, frame in data.items():
         column = QUANTITY[study]
         full = frame[frame.method == "full"][column].to_numpy()
-        rows = summary[(summary.study == study) & (summary.form == "standard") & (summary.start == "reduced")
-                       & (summary.source == "restart")]
+        rows = carried(summary)
+        rows = rows[(rows.study == study) & (rows.form == "standard") & (rows.source == "restart")]
         for row in rows.itertuples():
             reduced = frame[(frame.method == row.method) & (frame.m == row.m)][column].to_numpy()
             if reduced.size == 0:
@@ -268,7 +268,8 @@ def snapshots_vs_path_derivatives(summary: pd.DataFrame, study: str) -> list[Fin
         ``basis_flops_ratio`` (snapshot over path-derivative basis flops,
         summed over ``m``).
     """
-    std = summary[(summary.study == study) & (summary.form == "standard") & (summary.start == "reduced")]
+    std = carried(summary)
+    std = std[(std.study == study) & (std.form == "standard")]
     if not {"snapshots", "path_derivatives"} <= set(std.method):
         return []
     snap = std[std.method == "snapshots"].set_index("m")
@@ -309,7 +310,8 @@ def form_findings(summary: pd.DataFrame, study: str, method: str = "path_derivat
         rounded ratio is below 1, ``values["helped_m"]``), and, when the two
         forms coincide, a second finding saying so.
     """
-    rows = summary[(summary.study == study) & (summary.method == method) & (summary.start == "reduced")]
+    rows = carried(summary)
+    rows = rows[(rows.study == study) & (rows.method == method)]
     if not {"standard", "mass_normalized"} <= set(rows.form):
         return []
     standard = rows[rows.form == "standard"].set_index("m").err_max

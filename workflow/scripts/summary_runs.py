@@ -13,9 +13,9 @@ import sys
 
 from reducedbasis.io import write_csv
 from reducedbasis_studies.runs import RunSpec
-from reducedbasis_studies.settings import AdaptiveSettings, GridSettings, SummarySettings
+from reducedbasis_studies.settings import PAPER_METHODS, AdaptiveSettings, GridSettings, SummarySettings
 from reducedbasis_studies.setups import STUDY_SETTINGS, study_setup
-from reducedbasis_studies.summary import READING_METHODS, measure_runs
+from reducedbasis_studies.summary import measure_runs
 
 study, settings_json, out_csv = sys.argv[1:4]
 sections = json.loads(settings_json)
@@ -31,7 +31,7 @@ specs = [
 # The paper's reading (each window from the unreduced solution), a-posteriori rows.
 specs += [
     RunSpec(method, int(m), T=settings.T, dt=settings.dt, form=form, source="reference", start="unreduced")
-    for method in summary.methods if method in READING_METHODS
+    for method in summary.methods if method in PAPER_METHODS
     for form in summary.forms
     for m in settings.m
 ]
