@@ -20,10 +20,13 @@ spring_mass:                # Study 1, Figs. 4-8: seven-DOF spring-mass chain
   dt: 0.005                 # snapshot spacing
   form: standard            # standard (Eq. 5) or mass_normalized (Eq. 24)
   backtrack: 0.0            # a whole multiple of grid.step, <= T
+  reading: paper            # window-start reading of Figs. 4-8: paper (the one the readings rule selects)
+                            # or [start, source], start: reduced|unreduced, source: restart|reference
 
 crane:                      # Study 2, Figs. 11-14: the planar adaptive crane of docs/models.md
   n_sections: 2             # N sections, n = 4N DOF (2: the paper's crane; larger: the scaled family)
-  methods: [snapshots]      # rows of crane.csv besides full; of: path_derivatives, snapshots, ritz, modal, guyan, pod
+  methods: [path_derivatives, snapshots]   # rows of crane.csv besides full and of Figs. 11-14; of: path_derivatives,
+                                           # snapshots (both under every reading), ritz, modal, guyan, pod
   m: [4, 5, 6, 7]           # basis sizes, each <= 4 n_sections (Figs. 11-14)
   T: 0.4                    # basis update interval, a whole multiple of grid.step
   dt: 0.01                  # snapshot spacing (docs/models.md: why not 0.005); a multiple of grid.step
@@ -34,6 +37,7 @@ crane:                      # Study 2, Figs. 11-14: the planar adaptive crane of
     dt: [0.005, 0.01]
     m: [6, 7]
     atol_relative: [1.0e-8, 1.0e-11, 1.0e-14, 1.0e-17]   # times each segment's largest |u|
+  reading: paper            # window-start reading of Figs. 11-14 (as spring_mass.reading)
 
 summary:                    # Error versus cost over every method (results/tables/summary.csv)
   methods: [path_derivatives, snapshots, ritz, modal, guyan, pod]

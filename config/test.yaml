@@ -21,10 +21,11 @@ spring_mass:
   dt: 0.005
   form: standard
   backtrack: 0.0
+  reading: paper
 
 crane:
   n_sections: 2
-  methods: [snapshots]
+  methods: [path_derivatives, snapshots]
   m: [4, 7]
   T: 0.4
   dt: 0.01
@@ -35,6 +36,7 @@ crane:
     dt: [0.005, 0.01]
     m: [7]
     atol_relative: [1.0e-8, 1.0e-14]
+  reading: paper
 
 summary:
   methods: [path_derivatives, snapshots, modal]

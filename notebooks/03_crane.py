@@ -38,8 +38,15 @@
 # for $K(t)$, whose derivatives $K^{(i)}$ and $p^{(j)}$ come exactly from
 # truncated Taylor-series arithmetic.
 #
-# Outputs: `out_csv` (`method, m, t, tip, tau_1, tau_2`), Figs. 11–14 (`figs`,
-# one per `m`), the LAB forces, a drawing of the truss and a strip of deformed
+# **Readings.** Path derivatives and snapshots run under all four window-start
+# readings `(start, source)` (notebook 02 explains them); Figs. 11–14 are
+# drawn under the reading `crane.reading` names (`paper`: the one the readings
+# study, notebook 07, selects). The jumps, forms, cost, tolerance and
+# integration tables are those of the reading a user can run, `(reduced, restart)`,
+# plus `reference` snapshots for the jumps.
+#
+# Outputs: `out_csv` (`method, m, start, source, t, tip, tau_1, tau_2`), Figs. 11–14 (`figs`,
+# one per `m`), every reading (`fig_readings`), the LAB forces, a drawing of the truss and a strip of deformed
 # frames, and the tables of the jumps at updates, both forms, path derivatives
 # against snapshots (accuracy and operation counts), the snapshot-tolerance
 # sensitivity, the integration check and the exact-versus-linear comparison.
@@ -47,9 +54,12 @@
 # %% tags=["parameters"]
 # Parameters (papermill replaces them). A config section left empty takes the
 # defaults of reducedbasis_studies.settings (the paper's case); figs empty:
-# one figure per basis size under ../results/manual/.
+# one figure per basis size under ../results/manual/. verdicts: the readings
+# study's verdicts (results/tables/readings_verdicts.csv), read when
+# crane.reading is "paper".
 grid = {}
 crane = {}
+verdicts = "../results/tables/readings_verdicts.csv"
 out_csv = "../results/manual/crane.csv"
 out_errors = "../results/manual/crane_errors.csv"
 out_jumps = "../results/manual/crane_jumps.csv"
@@ -59,6 +69,7 @@ out_tolerance = "../results/manual/crane_tolerance.csv"
 out_integration = "../results/manual/crane_integration.csv"
 out_exact = "../results/manual/crane_exact.csv"
 figs = []
+fig_readings = "../results/manual/crane_readings.png"
 fig_lab_forces = "../results/manual/crane_lab_forces.png"
 fig_truss = "../results/manual/crane_truss.png"
 fig_frames = "../results/manual/crane_frames.png"
@@ -91,8 +102,10 @@ from reducedbasis_studies.crane_findings import (
     tip_figure_paths,
     update_times,
 )
+from reducedbasis_studies.figures import plot_reading_panels
 from reducedbasis_studies.findings import to_markdown
-from reducedbasis_studies.settings import CraneSettings, GridSettings
+from reducedbasis_studies.readings import PAPER_READING, figure_reading, reading_frame, reading_label
+from reducedbasis_studies.settings import PAPER_METHODS, CraneSettings, GridSettings
 
 pd.set_option("display.precision", 4)
 pd.set_option("display.width", 200)
@@ -101,37 +114,60 @@ pd.set_option("display.width", 200)
 settings = CraneSettings.from_config(crane, "crane")
 time_grid = GridSettings.from_config(grid, "grid").grid
 figs = tip_figure_paths(figs, settings.m)
-# Every run of the study: the data file's, path derivatives and both forms for the
-# comparison, restart and reference snapshots with each backtrack time for the jumps.
+reading = figure_reading(settings.reading, pd.read_csv(verdicts) if settings.reading == PAPER_READING else None)
+chosen = ("selected by the readings study (notebook 07) from the paper's figures and text"
+          if settings.reading == PAPER_READING else "set by crane.reading")
+Markdown(f"Figs. 11–14 are drawn under the reading **{reading_label(reading)}**, {chosen}.")
+
+# %%
+# Every run of the study: the data file's (path derivatives and snapshots under
+# every reading), both forms for the comparison, restart and reference
+# snapshots with each backtrack time for the jumps.
 study = crane_study(settings, time_grid, sources=["restart", "reference"])
 frame = study.frame()
 errors = study.errors()
 write_csv(frame, out_csv)
 write_csv(errors, out_errors)
-errors[["method", "form", "source", "b", "m", "err_max", "err_rms", "traj_err_rel", "tau_err_max", "wall_s"]]
+errors[["method", "form", "start", "source", "b", "m", "err_max", "err_rms", "traj_err_rel", "tau_err_max",
+        "wall_s"]]
 
 # %% [markdown]
 # ## Tip displacement: actual against the reduced system (Figs. 11–14)
 #
-# As in the paper: the unreduced solution solid, the reduced system `+`
-# (the methods of `methods`, restart snapshots, standard form, no backtracking).
-# Dotted vertical lines mark the basis updates (every `T`).
+# As in the paper: the unreduced solution solid, the reduced systems marked
+# (the methods of `methods`, standard form, no backtracking), under the
+# figures' reading, which each title names. Dotted vertical lines mark the
+# basis updates (every `T`).
 
 # %%
 updates = update_times(study, settings.methods[0], settings.m[0])
 for size, path in zip(settings.m, figs):
-    ax = plot_tip(frame, size, methods=settings.methods, update_times=updates)
+    ax = plot_tip(reading_frame(frame, reading, size), size, methods=settings.methods, update_times=updates)
+    ax.set_title(f"m = {size}, reading {reading_label(reading)}")
     save_figure(ax.figure, path)
+
+# %% [markdown]
+# ## Every reading
+#
+# One row per basis size, one column per reading `(start, source)`, path
+# derivatives and snapshots; the column of the figures' reading is titled so.
+
+# %%
+paper_methods = [method for method in PAPER_METHODS if method in settings.methods] or list(settings.methods)
+axes = plot_reading_panels(frame, "tip", settings.m, paper_methods, "tip displacement (m)", reading, updates)
+save_figure(axes[0, 0].figure, fig_readings)
 
 # %% [markdown]
 # ## LAB forces (the inverse-dynamics output)
 #
 # $\tau_k = k_b g_{\mathrm{LAB}\,k}^T u$ of the unreduced deflection and of the
-# reconstructed deflection of the smallest and largest basis.
+# reconstructed deflection of the smallest and largest basis, under the
+# figures' reading.
 
 # %%
 lab_sizes = sorted({min(settings.m), max(settings.m)})
-axes = plot_lab_forces(frame, lab_sizes, method=settings.methods[0], update_times=updates)
+lab_method = "snapshots" if "snapshots" in settings.methods else settings.methods[0]
+axes = plot_lab_forces(reading_frame(frame, reading), lab_sizes, method=lab_method, update_times=updates)
 save_figure(axes[0].figure, fig_lab_forces)
 
 # %% [markdown]
@@ -265,7 +301,7 @@ exact
 
 # %%
 Markdown(to_markdown(crane_findings(frame, errors, jumps, forms, costs, tolerance, integration, exact,
-                                    settings)))
+                                    settings, reading)))
 
 # %% [markdown]
 # ## Against `docs/models.md` and the paper (computed)
@@ -281,4 +317,5 @@ Markdown(to_markdown(crane_findings(frame, errors, jumps, forms, costs, toleranc
 # named constant of `reducedbasis_studies.crane_findings`.
 
 # %%
-Markdown(to_markdown(reference_findings(frame, errors, jumps, costs, tolerance, exact, settings, time_grid)))
+Markdown(to_markdown(reference_findings(frame, errors, jumps, costs, tolerance, exact, settings, time_grid,
+                                        reading)))

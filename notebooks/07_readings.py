@@ -23,7 +23,10 @@
 # measured (`results/tables/readings.csv`), each reading is judged against the
 # paper's own material — the printed y-axes of Figs. 4–8 for the chain, the
 # text for the crane — and one reading is selected by the rule of
-# `reducedbasis_studies.readings.select_paper_reading`.
+# `reducedbasis_studies.readings.select_paper_reading`. The verdicts table it
+# writes is what the spring-mass and crane notebooks read to draw Figs. 4–8
+# and 11–14 under the selected reading (`reading: paper` in their config
+# sections).
 
 # %% tags=["parameters"]
 # Parameters (papermill replaces them). A config section left empty takes the

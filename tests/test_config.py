@@ -130,6 +130,11 @@ def test_schema_requires_sections_and_keys():
         ({"grid": {"step": 0.003}}, "spring_mass.T = 0.4: must be a whole multiple of grid.step"),
         ({"taylor": {"m": True}}, "taylor.m = True"),
         ({"spring_mass": {"m": [2.0]}}, "spring_mass.m = 2.0"),
+        ({"spring_mass": {"dt": 0.0025}}, "spring_mass.dt = 0.0025: must be a whole multiple of grid.step"),
+        ({"spring_mass": {"reading": ["reduced", "restrat"]}},
+         "spring_mass.reading = ['reduced', 'restrat']: must be 'paper' or [start, source]"),
+        ({"spring_mass": {"reading": "papers"}}, "spring_mass.reading = 'papers'"),
+        ({"spring_mass": {"reading": ["unreduced"]}}, "spring_mass.reading = ['unreduced']"),
     ],
 )
 def test_validate_config_names_key_and_value(override, message):
@@ -167,6 +172,7 @@ def test_validate_config_rejects_non_mapping():
         ({"dt": 0.0075}, "crane.dt = 0.0075: must be a whole multiple of grid.step"),
         ({"backtracks": [0.0, 0.0025]}, "crane.backtracks = 0.0025: must be a whole multiple"),
         ({"backtracks": [0.0, 0.4]}, "crane.backtracks = 0.4: must be smaller than crane.T"),
+        ({"reading": ["reference", "reduced"]}, "crane.reading = ['reference', 'reduced']"),
     ],
 )
 def test_validate_config_checks_the_crane_section(override, message):
@@ -185,6 +191,8 @@ def test_validate_config_checks_the_crane_section(override, message):
         ({"rtol": 1e-3}, ["crane", "rtol"]),
         ({"extra": 1}, ["crane"]),
         ({"tolerance": {"dt": [0.01], "m": [6], "atol_relative": [1e-8]}}, ["crane", "tolerance", "atol_relative"]),
+        ({"reading": ["unreduced", "restrat"]}, ["crane", "reading"]),
+        ({"reading": ["unreduced", "restart", "reference"]}, ["crane", "reading"]),
     ],
 )
 def test_schema_checks_the_crane_section(override, path):
@@ -198,5 +206,14 @@ def test_schema_checks_the_crane_section(override, path):
 
 def test_paper_crane_settings():
     crane = PAPER["crane"]
-    assert crane["n_sections"] == 2 and crane["m"] == [4, 5, 6, 7] and crane["methods"] == ["snapshots"]
+    assert crane["n_sections"] == 2 and crane["m"] == [4, 5, 6, 7]
+    assert crane["methods"] == ["path_derivatives", "snapshots"]
     assert (crane["T"], crane["dt"]) == (0.4, 0.01)
+
+
+@pytest.mark.parametrize("reading", ["paper", ["reduced", "restart"], ["unreduced", "reference"],
+                                     ["reduced", "reference"], ["unreduced", "restart"]])
+def test_every_reading_is_accepted_by_schema_and_checks(reading):
+    config = with_override(PAPER, {"spring_mass": {"reading": reading}, "crane": {"reading": reading}})
+    assert not schema_errors(config)
+    validate_config(config)

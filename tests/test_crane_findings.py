@@ -34,9 +34,10 @@ def make_frame(tip_peak=0.0868, t_peak=1.14, tau_peaks=(21.7, 7.5)):
     return frame
 
 
-def make_errors(err_max, method="snapshots", sizes=None, source="restart", b=0.0, form="standard"):
+def make_errors(err_max, method="snapshots", sizes=None, source="restart", b=0.0, form="standard",
+                start="reduced"):
     sizes = sizes or [4 + i for i in range(len(err_max))]
-    return pd.DataFrame({"method": method, "form": form, "source": source, "b": b, "m": sizes,
+    return pd.DataFrame({"method": method, "form": form, "start": start, "source": source, "b": b, "m": sizes,
                          "err_max": err_max, "tau_err_max": [10 * e for e in err_max],
                          "traj_err_rel": [5 * e for e in err_max]})
 
@@ -46,7 +47,8 @@ def make_jumps(values):
     rows = []
     for (source, b, m), (tip, norm_u, norm_v) in values.items():
         for window, sign in ((1, 1.0), (2, -0.5)):
-            rows.append({"method": "snapshots", "form": "standard", "source": source, "b": b, "m": m,
+            rows.append({"method": "snapshots", "form": "standard", "start": "reduced", "source": source,
+                         "b": b, "m": m,
                          "window": window, "t": 0.4 * window, "jump_tip": sign * tip,
                          "jump_norm_u": sign * norm_u, "jump_norm_v": sign * norm_v,
                          "jump_norm_a": sign * 2.0,
@@ -279,15 +281,15 @@ def test_the_findings_of_a_real_study_report_its_tables(tables):
     assert unreduced.values["tau_peaks"] == {"tau_1": full.tau_1.abs().max(), "tau_2": full.tau_2.abs().max()}
     assert unreduced.values["n"] == 8
 
-    data = errors[(errors.method == "snapshots") & (errors.form == "standard") & (errors.source == "restart")
-                  & (errors.b == 0)].sort_values("m")
-    accuracy = [f for f in findings if f.topic.startswith("Accuracy")]
+    data = errors[(errors.method == "snapshots") & (errors.form == "standard") & (errors.start == "reduced")
+                  & (errors.source == "restart") & (errors.b == 0)].sort_values("m")
+    accuracy = [f for f in findings if f.topic.startswith("Accuracy") and f.values.get("method") == "snapshots"]
     assert accuracy[0].values["err_max"] == data.err_max.tolist()
     assert accuracy[0].values["tau_err_max"] == data.tau_err_max.tolist()
     assert accuracy[1].holds == bool(np.all(np.diff(data.err_max) < 0))
     assert accuracy[1].holds is True  # m = 8 = n reproduces the unreduced run
 
-    snap = jumps[(jumps.method == "snapshots") & (jumps.form == "standard")]
+    snap = jumps[(jumps.method == "snapshots") & (jumps.form == "standard") & (jumps.start == "reduced")]
     for source in ("restart", "reference"):
         for b in (0.0, 0.02):
             rows = snap[(snap.source == source) & (snap.b == b)]
@@ -338,6 +340,7 @@ def test_backtracking_tips_are_the_runs_tips(tables):
     tips = cf.backtracking_tips(study, 4, settings.backtracks)
     assert list(tips) == ["reference, b = 0 s", "reference, b = 0.02 s", "restart, b = 0 s"]
     frame = tables["frame"]
+    practical = frame[(frame.start == "reduced") & (frame.source == "restart")]
     np.testing.assert_array_equal(tips["restart, b = 0 s"],
-                                  frame[(frame.method == "snapshots") & (frame.m == 4)].tip.to_numpy())
+                                  practical[(practical.method == "snapshots") & (practical.m == 4)].tip.to_numpy())
     assert cf.update_times(study, "snapshots", 4) == [0.4]

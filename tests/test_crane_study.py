@@ -36,7 +36,9 @@ from reducedbasis_studies.crane_figures import (
     plot_lab_forces,
     plot_tip,
 )
-from reducedbasis_studies.settings import CraneSettings
+from reducedbasis_studies.figures import plot_reading_panels
+from reducedbasis_studies.readings import reading_frame
+from reducedbasis_studies.settings import READINGS, CraneSettings
 
 matplotlib.use("Agg")
 
@@ -52,10 +54,11 @@ def study():
 
 def test_frame_follows_the_output_contract(study):
     frame = study.frame()
-    assert list(frame.columns) == ["method", "m", "t", "tip", "tau_1", "tau_2"]
-    groups = list(dict.fromkeys(zip(frame.method, frame.m)))
-    assert groups == [("full", 8), ("snapshots", 4), ("snapshots", 8)]
-    assert frame.m.dtype == np.int64 and len(frame) == 3 * 161
+    assert list(frame.columns) == ["method", "m", "start", "source", "t", "tip", "tau_1", "tau_2"]
+    groups = list(dict.fromkeys(zip(frame.method, frame.m, frame.start, frame.source)))
+    assert groups == [("full", 8, "none", "none")] + [("snapshots", m, *reading) for m in (4, 8)
+                                                      for reading in READINGS]
+    assert frame.m.dtype == np.int64 and len(frame) == 9 * 161
     full = frame[frame.method == "full"]
     assert full.t.is_monotonic_increasing and full.t.iloc[80] == 0.4 and full.t.iloc[-1] == 0.8
     assert full.tip.iloc[0] == 0.0 and full.tau_1.iloc[0] == 0.0  # starts at rest, unstressed
@@ -65,7 +68,8 @@ def test_lab_forces_of_the_frame_are_k_b_G_u(study):
     frame = study.frame()
     crane = study.crane
     for method, m, u in [("full", 8, study.full.u), ("snapshots", 4, study.run("snapshots", 4).u)]:
-        rows = frame[(frame.method == method) & (frame.m == m)]
+        rows = frame[(frame.method == method) & (frame.m == m) & frame.start.isin(["none", "reduced"])
+                     & frame.source.isin(["none", "restart"])]
         for j in (0, 37, 80, 160):
             tau = crane.parameters.bar_stiffness * (crane.lab_matrix(study.grid.times[j]) @ u[:, j])
             np.testing.assert_allclose(rows[["tau_1", "tau_2"]].to_numpy()[j], tau, rtol=1e-12, atol=1e-12)
@@ -214,11 +218,20 @@ def test_parameters_and_validation():
 
 def test_figures_draw(study):
     frame = study.frame()
-    ax = plot_tip(frame, 4, update_times=[0.4])
+    with pytest.raises(ValueError, match="several readings"):
+        plot_tip(frame, 4)  # four readings of each run: the caller picks one
+    practical = reading_frame(frame, READINGS[0])
+    ax = plot_tip(practical, 4, update_times=[0.4])
     assert ax.get_xlabel() == "time (sec)" and "tip displacement" in ax.get_ylabel()
     assert [line.get_label() for line in ax.get_lines()[:2]] == ["actual", "reduced system (suggested method)"]
-    axes = plot_lab_forces(frame, [4, 8])
+    expected = study.crane.tip_displacement(study.run("snapshots", 4).u)
+    np.testing.assert_array_equal(ax.get_lines()[1].get_ydata(), expected)
+    axes = plot_lab_forces(practical, [4, 8])
     assert len(axes) == 2
+    panels = plot_reading_panels(frame, "tip", [4, 8], ["snapshots"], "tip (m)", READINGS[2], [0.4])
+    assert panels.shape == (2, 4) and "the figures'" in panels[0, 2].get_title()
+    assert panels[1, 3].get_title().startswith("m = 8: (unreduced, restart)")
+    assert len(panels[0, 1].get_lines()) == 3  # actual, snapshots, the update line
     ax = draw_truss(study.crane)
     assert len(ax.get_lines()) >= study.crane.n_bars
     axes = plot_deformed_frames(study.crane, [0.4, 0.8], study.full.u[:, [80, 160]], scale=3.0)

@@ -180,10 +180,15 @@ def test_every_notebook_source_has_one_tagged_parameters_cell():
 # -- (b) the workflow runs ---------------------------------------------------
 
 # Data files of the test run: path -> (columns, expected row count from config).
+def data_runs(methods):
+    """Runs per basis size in a data file: four readings for the paper's two methods, one for the others."""
+    return sum(4 if method in ("path_derivatives", "snapshots") else 1 for method in methods)
+
+
 EXPECTED_DATA = {
     "results/data/spring_mass.csv": (
-        ["method", "m", "t", "norm_u"],
-        lambda c: (1 + len(c["spring_mass"]["methods"]) * len(c["spring_mass"]["m"]))
+        ["method", "m", "start", "source", "t", "norm_u"],
+        lambda c: (1 + data_runs(c["spring_mass"]["methods"]) * len(c["spring_mass"]["m"]))
         * (c["grid"]["samples"] + 1),
     ),
     "results/data/taylor_coefficients.csv": (
@@ -191,8 +196,8 @@ EXPECTED_DATA = {
         lambda c: len(c["taylor"]["k"]) * (c["taylor"]["max_derivative"] + 1),
     ),
     "results/data/crane.csv": (
-        ["method", "m", "t", "tip", "tau_1", "tau_2"],
-        lambda c: (1 + len(c["crane"]["methods"]) * len(c["crane"]["m"])) * (c["grid"]["samples"] + 1),
+        ["method", "m", "start", "source", "t", "tip", "tau_1", "tau_2"],
+        lambda c: (1 + data_runs(c["crane"]["methods"]) * len(c["crane"]["m"])) * (c["grid"]["samples"] + 1),
     ),
 }
 # Tables that hold wall times: checked for layout, exempt from byte-identity.
@@ -217,6 +222,8 @@ EXPECTED_FILES = [
     "results/logs/01_taylor_coefficients.log",
     "results/figures/fig04_spring_mass_m2.png",
     "results/figures/fig06_spring_mass_m4.png",
+    "results/figures/spring_mass_readings.png",
+    "results/figures/crane_readings.png",
     "results/tables/spring_mass_errors.csv",
     "results/notebooks/02_spring_mass.html",
     "results/tables/summary.md",
@@ -267,14 +274,17 @@ def test_workflow_runs_on_test_config(workflow_copy):
         assert len(frame) == rows(config), relative
     summary = pd.read_csv(workflow_copy / "results/tables/summary.csv")
     assert list(summary.columns) == SUMMARY_COLUMNS and len(summary) == summary_rows(config)
-    # err_max of a few rows, recomputed from the data file, matches the table.
+    # err_max of the summary's rows, recomputed from the data file, matches the table
+    # (the carried rows and those of the paper's reading, start = unreduced).
     springs = pd.read_csv(workflow_copy / "results/data/spring_mass.csv")
     full = springs[springs.method == "full"].norm_u.to_numpy()
-    standard = summary[(summary.study == "spring_mass") & (summary.form == "standard") & (summary.start == "reduced")
-                       & ~summary.method.str.endswith("_adaptive")]  # fixed schedules: in the data file
+    standard = summary[(summary.study == "spring_mass") & (summary.form == "standard")
+                       & summary.method.isin(config["spring_mass"]["methods"])]  # fixed schedules of the data file
     assert (summary.a_posteriori == ((summary.start == "unreduced") | (summary.method == "pod"))).all()
-    for row in standard.head(4).itertuples():
-        reduced = springs[(springs.method == row.method) & (springs.m == row.m)].norm_u.to_numpy()
+    assert set(standard.start) == {"reduced", "unreduced"}
+    for row in standard.itertuples():
+        reduced = springs[(springs.method == row.method) & (springs.m == row.m) & (springs.start == row.start)
+                          & (springs.source == row.source)].norm_u.to_numpy()
         assert row.err_max == pytest.approx(abs(reduced - full).max(), rel=1e-12, abs=0)
     scaling = pd.read_csv(workflow_copy / "results/tables/scaling.csv")
     assert list(scaling.columns[: len(SCALING_COLUMNS)]) == SCALING_COLUMNS
@@ -285,6 +295,11 @@ def test_workflow_runs_on_test_config(workflow_copy):
     per_reading = 2 * (len(config["spring_mass"]["m"]) + len(config["crane"]["m"]) * len(config["crane"]["backtracks"]))
     assert len(readings) == 4 * per_reading
     assert readings.groupby(["start", "source"]).paper_reading.all().sum() == 1  # exactly one reading marked
+    # Both studies draw their figures under the reading the readings rule marked, and say so.
+    marked = readings[readings.paper_reading].iloc[0]
+    for notebook in ("02_spring_mass", "03_crane"):
+        text = (workflow_copy / f"results/notebooks/{notebook}.ipynb").read_text()
+        assert f"drawn under the reading **({marked.start}, {marked.source})**" in text, notebook
     taylor = pd.read_csv(workflow_copy / "results/data/taylor_coefficients.csv")
     assert taylor["m"].dtype.kind == "i" and taylor["derivative"].dtype.kind == "i"
     below_m = taylor[taylor["derivative"] < taylor["m"]]
@@ -339,6 +354,7 @@ BAD_CONFIGS = [
     ("unknown key", {"taylor": {"kk": [4]}}, "'kk' was unexpected"),
     ("m = 0", {"taylor": {"m": 0}}, "['taylor']['m']"),
     ("m > n", {"spring_mass": {"m": [2, 8]}}, "spring_mass.m = 8"),
+    ("unknown reading", {"crane": {"reading": ["unreduced", "restrat"]}}, "['crane']['properties']['reading']"),
 ]
 
 

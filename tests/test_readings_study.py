@@ -10,7 +10,9 @@ from reducedbasis_studies.readings import (
     PRINTED_AXES,
     READINGS,
     READINGS_COLUMNS,
+    figure_reading,
     mark_paper_reading,
+    reading_frame,
     reading_study,
     reading_verdicts,
     readings_table,
@@ -47,6 +49,23 @@ def test_ties_go_to_the_earlier_reading_and_nothing_to_judge_is_an_error():
     assert select_paper_reading(pd.DataFrame(rows)) == READINGS[0]
     with pytest.raises(ValueError, match="no reading"):
         select_paper_reading(pd.DataFrame())
+
+
+def test_the_figures_take_the_selected_reading_or_the_configured_one():
+    rows = [verdict("spring_mass", *reading, within=reading == READINGS[3]) for reading in READINGS]
+    assert figure_reading("paper", pd.DataFrame(rows)) == READINGS[3]
+    assert figure_reading(("reduced", "reference"), None) == ("reduced", "reference")
+    with pytest.raises(ValueError, match="verdicts are needed"):
+        figure_reading("paper", None)
+
+
+def test_reading_frame_keeps_the_unreduced_run_and_one_reading():
+    frame = pd.DataFrame({"method": ["full", "snapshots", "snapshots", "snapshots"], "m": [7, 2, 2, 3],
+                          "start": ["none", "reduced", "unreduced", "unreduced"],
+                          "source": ["none", "restart", "reference", "reference"]})
+    picked = reading_frame(frame, ("unreduced", "reference"), m=2)
+    assert list(zip(picked.method, picked.m, picked.start)) == [("full", 7, "none"), ("snapshots", 2, "unreduced")]
+    assert len(reading_frame(frame, ("unreduced", "reference"))) == 3
 
 
 def table_row(**values):

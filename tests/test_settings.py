@@ -7,6 +7,7 @@ import yaml
 
 from reducedbasis_studies.scaling import DEFAULT_SIZES, DEFAULT_SLOPE_RANGE, settings_from_config
 from reducedbasis_studies.settings import (
+    READINGS,
     AdaptiveSettings,
     CraneSettings,
     CraneToleranceSettings,
@@ -16,6 +17,7 @@ from reducedbasis_studies.settings import (
     SummarySettings,
     SweepSettings,
     TaylorSettings,
+    reading_setting,
 )
 
 REPO = Path(__file__).resolve().parents[1]
@@ -71,3 +73,14 @@ def test_bad_sections_are_named(section, message):
 def test_nested_sections_are_named():
     with pytest.raises(ValueError, match=r"crane.tolerance: unknown key\(s\) \['atol'\]"):
         CraneSettings.from_config({"tolerance": {"atol": [1e-8]}}, "crane")
+
+
+def test_a_reading_setting_is_paper_or_one_of_the_four():
+    assert SpringMassSettings.from_config({"reading": ["unreduced", "reference"]}).reading == READINGS[2]
+    assert CraneSettings().reading == "paper"
+    assert SpringMassSettings(reading=READINGS[1]).to_config()["reading"] == list(READINGS[1])
+    for bad in (["reduced", "restrat"], "Paper", ["reduced"], None, {"start": "reduced"}):
+        with pytest.raises(ValueError, match="reading"):
+            reading_setting(bad, "spring_mass.reading")
+    with pytest.raises(ValueError, match="crane.reading = 'auto'"):
+        CraneSettings(reading="auto")

@@ -4,7 +4,7 @@ import pytest
 from reducedbasis.grid import TimeGrid
 from reducedbasis.metrics import norm_over_time
 from reducedbasis_studies.runs import RunSpec, error_summary, run_study, tidy_frame
-from reducedbasis_studies.settings import SpringMassSettings
+from reducedbasis_studies.settings import READINGS, SpringMassSettings
 from reducedbasis_studies.spring_mass import spring_mass_study
 
 
@@ -15,9 +15,12 @@ def study():
 
 def test_tidy_frame_layout_follows_the_output_contract(study):
     frame = tidy_frame(study, {"norm_u": norm_over_time})
-    groups = list(dict.fromkeys(zip(frame.method, frame.m)))
-    assert groups == [("full", 7), ("path_derivatives", 2), ("path_derivatives", 3), ("snapshots", 2), ("snapshots", 3)]
-    assert len(frame) == 5 * 401 and frame.m.dtype == np.int64
+    assert list(frame.columns) == ["method", "m", "start", "source", "t", "norm_u"]
+    groups = list(dict.fromkeys(zip(frame.method, frame.m, frame.start, frame.source)))
+    reduced = [(method, m, *reading) for method in ("path_derivatives", "snapshots") for m in (2, 3)
+               for reading in READINGS]
+    assert groups == [("full", 7, "none", "none"), *reduced]
+    assert len(frame) == 17 * 401 and frame.m.dtype == np.int64
     first = frame[frame.method == "full"]
     assert first.t.is_monotonic_increasing and first.t.iloc[-1] == 2.0 and first.t.iloc[80] == 0.4
 
@@ -27,7 +30,8 @@ def test_error_summary_is_recomputable_from_the_tidy_frame(study):
     errors = error_summary(study, norm_over_time)
     full = frame[frame.method == "full"].norm_u.to_numpy()
     for row in errors.itertuples():
-        reduced = frame[(frame.method == row.method) & (frame.m == row.m)].norm_u.to_numpy()
+        reduced = frame[(frame.method == row.method) & (frame.m == row.m) & (frame.start == row.start)
+                        & (frame.source == row.source)].norm_u.to_numpy()
         assert row.err_max == np.max(np.abs(reduced - full))
         assert row.err_rms == pytest.approx(np.sqrt(np.mean((reduced - full) ** 2)), rel=1e-14)
     assert (errors.full_flops > 0).all() and (errors.basis_flops > 0).all()
@@ -41,4 +45,9 @@ def test_pod_and_reference_runs_use_the_full_run(chain):
     assert result.run("snapshots", 3, source="reference").source == "reference"
     with pytest.raises(KeyError):
         result.run("modal", 3)
-    assert len(tidy_frame(result, {"norm_u": norm_over_time})) == 2 * 101  # reference runs are not plotted
+    frame = tidy_frame(result, {"norm_u": norm_over_time})
+    assert list(dict.fromkeys(zip(frame.method, frame.source))) == [("full", "none"), ("snapshots", "reference"),
+                                                                  ("pod", "restart")]
+    twice = run_study("spring_mass", chain, grid, [RunSpec("pod", 7, T=0.25), RunSpec("pod", 7, T=0.5)])
+    with pytest.raises(ValueError, match="twice"):
+        tidy_frame(twice, {"norm_u": norm_over_time})

@@ -3,9 +3,10 @@
 The Snakefile first validates ``config`` against
 ``workflow/schemas/config.schema.yaml`` (types, ranges, enums, unknown keys)
 and then calls :func:`validate_config` for the cross-field rules of
-``docs/methods.md``: basis sizes not above the system size, and update and
-backtrack times that are whole multiples of the output grid step (windows are
-indexed by integer grid samples, never by floating-point times).  Both run
+``docs/methods.md``: basis sizes not above the system size, update, backtrack
+and snapshot times that are whole multiples of the output grid step (windows
+are indexed by integer grid samples, never by floating-point times), and the
+figures' window-start ``reading``.  Both run
 before any job, so a bad configuration stops the workflow with a message
 naming the key and its value.
 """
@@ -18,6 +19,8 @@ from collections.abc import Mapping
 from typing import Any
 
 from reducedbasis.grid import whole_multiple
+
+from .settings import reading_setting
 
 __all__ = ["grid_multiple", "validate_config"]
 
@@ -47,6 +50,13 @@ def _positive(key: str, value: object, *, allow_zero: bool = False) -> float:
     if not math.isfinite(number) or number < 0 or (number == 0 and not allow_zero):
         _fail(key, value, "must be a finite number " + (">= 0" if allow_zero else "> 0"))
     return number
+
+
+def _reading(key: str, value: object) -> None:
+    try:
+        reading_setting(value, key)
+    except ValueError as error:
+        raise ValueError(f"config key {error}") from None
 
 
 def grid_multiple(value: float, step: float, key: str = "value") -> int:
@@ -127,6 +137,10 @@ def validate_config(config: Mapping[str, Any]) -> None:
         if float(backtrack) >= float(period):
             _fail("spring_mass.backtrack", backtrack,
                   f"must be smaller than spring_mass.T = {period!r}")
+        # Snapshots of the reference readings are read from the unreduced run on the grid.
+        if "dt" in spring and grid_multiple(spring.get("dt"), step, "spring_mass.dt") < 1:
+            _fail("spring_mass.dt", spring.get("dt"), "must be > 0")
+        _reading("spring_mass.reading", spring.get("reading", "paper"))
 
     if "crane" in config:
         _validate_crane(_section(config, "crane"), step)
@@ -193,6 +207,7 @@ def _validate_crane(crane: Mapping[str, Any], step: float) -> None:
     # Reference snapshots (the jumps study) are read from the unreduced run on the grid.
     if grid_multiple(crane.get("dt"), step, "crane.dt") < 1:
         _fail("crane.dt", crane.get("dt"), "must be > 0")
+    _reading("crane.reading", crane.get("reading", "paper"))
     backtracks = crane.get("backtracks")
     if not isinstance(backtracks, list) or not backtracks:
         _fail("crane.backtracks", backtracks, "must be a non-empty list of numbers >= 0")

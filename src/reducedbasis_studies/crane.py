@@ -2,14 +2,15 @@
 
 What the crane notebook calls. :func:`crane_study` makes every run of the
 study on one time grid -- the unreduced ("actual") run, the runs of the data
-file (``results/data/crane.csv``: snapshots for m = 4..7, T = 0.4 s,
-dt = 0.01 s, standard form, restart), the path-derivative runs and both
-Galerkin forms for the cost comparison, and the restart/reference snapshot
-runs with and without backtracking for the jumps at basis updates -- and
+file (``results/data/crane.csv``: path derivatives and snapshots for
+m = 4..7 under the four window-start readings, T = 0.4 s, dt = 0.01 s,
+standard form), both Galerkin forms for the cost comparison, and the
+restart/reference snapshot runs with and without backtracking for the jumps
+at basis updates -- and
 returns a :class:`CraneStudy` whose methods turn them into the tables of the
 pipeline:
 
-- :meth:`CraneStudy.frame` -- ``method, m, t, tip, tau_1, ..., tau_N``
+- :meth:`CraneStudy.frame` -- ``method, m, start, source, t, tip, tau_1, ..., tau_N``
   (``docs/outputs.md``);
 - :meth:`CraneStudy.errors` -- one row per run: errors against the
   unreduced run, operation counts of the package's flop model, operation
@@ -45,7 +46,7 @@ from reducedbasis.windows import ReducedRun, TimeGrid, simulate_full
 
 from .crane_cost import EvaluationMeter, MeteredSystem, ModelEvaluations
 from .runs import RunSpec, StudyResult, error_summary, run_reduced, tidy_frame, timed
-from .settings import CraneSettings
+from .settings import CraneSettings, method_readings
 
 __all__ = [
     "PAPER_GRID",
@@ -203,19 +204,21 @@ class CraneStudy:
         return crane_quantities(self.crane, self.grid.times)
 
     def run(self, method: str, m: int, **settings) -> ReducedRun:
-        """The run of ``method`` and ``m`` (standard form, restart, b = 0 unless given)."""
-        settings = {"form": "standard", "source": "restart", "backtrack": 0.0, **settings}
+        """The run of ``method`` and ``m`` (standard form, reduced start, restart, b = 0 unless given)."""
+        settings = {"form": "standard", "start": "reduced", "source": "restart", "backtrack": 0.0, **settings}
         return self.result.run(method, m, **settings)
 
     def frame(self) -> pd.DataFrame:
-        """The data file ``crane.csv``: ``method, m, t, tip, tau_1 .. tau_N``.
+        """The data file ``crane.csv``: ``method, m, start, source, t, tip, tau_1 .. tau_N``.
 
-        ``full`` (m = n) and the data methods for every size: standard form,
-        restart snapshots, b = 0 (``docs/outputs.md``).
+        ``full`` (m = n) and the data methods for every size, standard form,
+        b = 0: path derivatives and snapshots under every reading, the others
+        under ``(reduced, restart)`` (``docs/outputs.md``).
         """
         result = self.result
         data_runs = tuple((spec, run) for spec, run in result.runs
-                          if spec.method in self.data_methods)
+                          if spec.method in self.data_methods and spec.form == "standard" and spec.backtrack == 0
+                          and (spec.start, spec.source) in method_readings(spec.method))
         return tidy_frame(replace(result, runs=data_runs), self.quantities())
 
     def errors(self) -> pd.DataFrame:
@@ -253,13 +256,13 @@ class CraneStudy:
         return table[[c for c in table.columns if c != "growing_windows"] + ["growing_windows"]]
 
     def costs(self) -> pd.DataFrame:
-        """Accuracy against cost of the compared methods (standard form, restart, b = 0).
+        """Accuracy against cost of the compared methods (standard form, reduced start, restart, b = 0).
 
         ``basis_total_flops = basis_flops + basis_eval_flops`` and likewise
         for the solve; ``total_flops`` is their sum.
         """
         errors = self.errors()
-        rows = errors[errors.method.isin(self.compared) & (errors.form == "standard")
+        rows = errors[errors.method.isin(self.compared) & (errors.form == "standard") & (errors.start == "reduced")
                       & (errors.source == "restart") & (errors.b == 0)].copy()
         rows["basis_total_flops"] = rows.basis_flops + rows.basis_eval_flops
         rows["solve_total_flops"] = rows.solve_flops + rows.solve_eval_flops
@@ -276,14 +279,14 @@ class CraneStudy:
         return rows[columns].reset_index(drop=True)
 
     def forms(self) -> pd.DataFrame:
-        """Both Galerkin forms side by side for the compared methods (restart, b = 0).
+        """Both Galerkin forms side by side for the compared methods (reduced start, restart, b = 0).
 
         Columns ``method, m, err_max_standard, err_max_mass_normalized,
         traj_err_rel_standard, traj_err_rel_mass_normalized``.
         """
         errors = self.errors()
-        rows = errors[errors.method.isin(self.compared) & (errors.source == "restart")
-                      & (errors.b == 0)]
+        rows = errors[errors.method.isin(self.compared) & (errors.start == "reduced")
+                      & (errors.source == "restart") & (errors.b == 0)]
         wide = rows.pivot_table(index=["method", "m"], columns="form",
                                 values=["err_max", "traj_err_rel"], aggfunc="first")
         wide.columns = [f"{value}_{form}" for value, form in wide.columns]
@@ -296,7 +299,7 @@ class CraneStudy:
         """The jumps at basis updates of every run (``docs/methods.md``: new minus previous value at t0).
 
         One row per update (window >= 1) of every run: keys ``method, form,
-        source, b, m, window`` (the window the update starts), ``t`` and the jumps of the tip (m), ``||u||``
+        start, source, b, m, window`` (the window the update starts), ``t`` and the jumps of the tip (m), ``||u||``
         (m), ``||u'||`` (m/s), ``||u''||`` (m/s^2), the constitutive LAB
         forces ``tau_k = k_b g^T u`` and the LAB forces of the upper partition
         ``tau_k_upper`` (from the reduced acceleration, ``(G R)^T tau =
@@ -317,7 +320,7 @@ class CraneStudy:
                     }
                     values = {key: _update_values(crane, system, spec.form, window.t0, *state)
                               for key, state in states.items()}
-                    row = {"method": spec.method, "form": spec.form, "source": spec.source,
+                    row = {"method": spec.method, "form": spec.form, "start": spec.start, "source": spec.source,
                            "b": spec.backtrack, "m": spec.m, "window": window.index,
                            "t": round(window.t0, 10)}
                     for name in values["after"]:
@@ -345,7 +348,8 @@ def _update_values(crane: Crane, system: SecondOrderSystem, form: str, t0: float
 
 
 def _specs(methods, sizes, T, dt, compared, forms, sources, backtracks) -> list[RunSpec]:
-    specs = [RunSpec(method, m, T=T, dt=dt) for method in methods for m in sizes]
+    specs = [RunSpec(method, m, T=T, dt=dt, start=start, source=source)
+             for method in methods for m in sizes for start, source in method_readings(method)]
     specs += [RunSpec(method, m, T=T, dt=dt, form=form)
               for method in compared for form in forms for m in sizes]
     specs += [RunSpec("snapshots", m, T=T, dt=dt, backtrack=b, source=source)
@@ -373,7 +377,9 @@ def crane_study(
     Runs, each once (duplicates are made once):
 
     1. ``settings.methods`` x ``settings.m`` -- the data file: standard form,
-       restart, b = 0;
+       b = 0, path derivatives and snapshots under every reading of
+       :data:`~reducedbasis_studies.settings.READINGS`, other methods under
+       ``(reduced, restart)``;
     2. ``settings.compared`` x ``forms`` x ``settings.m`` -- accuracy, cost
        and the forms;
     3. ``snapshots`` x ``sources`` x ``settings.backtracks`` x ``settings.m``
@@ -401,7 +407,7 @@ def crane_study(
     >>> study = crane_study(settings, TimeGrid(0.005, 80), sources=())
     >>> frame = study.frame()
     >>> list(frame.columns), len(frame)
-    (['method', 'm', 't', 'tip', 'tau_1', 'tau_2'], 162)
+    (['method', 'm', 'start', 'source', 't', 'tip', 'tau_1', 'tau_2'], 729)
     """
     from reducedbasis.bases import BASIS_METHODS
     from reducedbasis.projection import FORMS

@@ -56,6 +56,9 @@ def _rows(frame: pd.DataFrame, method: str, m: int | None) -> pd.DataFrame:
         rows = rows[rows["m"] == m]
     if rows.empty:
         raise ValueError(f"frame holds no rows of method {method!r}" + ("" if m is None else f", m = {m}"))
+    if {"start", "source"} <= set(rows.columns) and len(rows.groupby(["start", "source"])) > 1:
+        raise ValueError(f"frame holds several readings of method {method!r}"
+                         + ("" if m is None else f", m = {m}") + "; select one (readings.reading_frame)")
     return rows.sort_values("t")
 
 
@@ -66,7 +69,7 @@ def plot_tip(frame: pd.DataFrame, m: int, methods: Sequence[str] = ("snapshots",
     Parameters
     ----------
     frame : pandas.DataFrame
-        The crane data file (``method, m, t, tip, ...``).
+        The crane data file (``method, m, start, source, t, tip, ...``; one reading).
     m : int
         Basis size of the reduced runs drawn.
     methods : sequence of str

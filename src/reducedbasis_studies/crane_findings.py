@@ -33,6 +33,8 @@ from reducedbasis.grid import TimeGrid
 
 from .crane import SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL, CraneStudy
 from .findings import Finding, falls_monotonically, fmt
+from .readings import PRACTICAL_READING, reading_label, reading_rows
+from .readings_findings import per_reading_findings
 from .settings import PAPER_METHODS, CraneSettings
 
 __all__ = [
@@ -151,7 +153,7 @@ FIRST_SPEC_SNAPSHOT_ATOL_RELATIVE = 1e-8
 #: ``tests/test_crane_study.py`` for the continuity of restart snapshots).
 ROUND_OFF_RELATIVE = 1e-12
 #: Keys of a run in the jumps table.
-JUMP_KEYS = ["method", "form", "source", "b", "m"]
+JUMP_KEYS = ["method", "form", "start", "source", "b", "m"]
 
 _SNAPSHOTS, _STANDARD = "snapshots", "standard"
 
@@ -190,16 +192,17 @@ def _tip_peak(frame: pd.DataFrame) -> tuple[float, float]:
     return float(peak.tip), float(peak.t)
 
 
-def largest_jumps(jumps: pd.DataFrame, method: str | None = None, form: str | None = None) -> pd.DataFrame:
+def largest_jumps(jumps: pd.DataFrame, method: str | None = None, form: str | None = None,
+                  start: str | None = None) -> pd.DataFrame:
     """The largest jump at the updates of every run: ``|jump|`` maximised over the updates.
 
     Parameters
     ----------
     jumps : pandas.DataFrame
         The jumps table (:meth:`~reducedbasis_studies.crane.CraneStudy.jumps`): keys
-        ``method, form, source, b, m`` and ``jump_*`` columns (m, m/s, m/s^2, N).
-    method, form : str, optional
-        Keep only the runs of this basis method and Galerkin form.
+        ``method, form, start, source, b, m`` and ``jump_*`` columns (m, m/s, m/s^2, N).
+    method, form, start : str, optional
+        Keep only the runs of this basis method, Galerkin form and window start.
 
     Returns
     -------
@@ -221,6 +224,8 @@ def largest_jumps(jumps: pd.DataFrame, method: str | None = None, form: str | No
         largest = largest[largest.method == method]
     if form is not None:
         largest = largest[largest.form == form]
+    if start is not None:
+        largest = largest[largest.start == start]
     return largest
 
 
@@ -319,7 +324,7 @@ def unreduced_findings(frame: pd.DataFrame) -> list[Finding]:
     Parameters
     ----------
     frame : pandas.DataFrame
-        The data file (``method, m, t, tip, tau_1 .. tau_N``), with ``method == "full"`` rows.
+        The data file (``method, m, start, source, t, tip, tau_1 .. tau_N``), with ``method == "full"`` rows.
     """
     full = frame[frame.method == "full"]
     tip, t = _tip_peak(frame)
@@ -335,9 +340,9 @@ def unreduced_findings(frame: pd.DataFrame) -> list[Finding]:
 
 
 def _data_rows(errors: pd.DataFrame, method: str) -> pd.DataFrame:
-    """The runs of the data file: standard form, restart, b = 0, by m."""
-    rows = errors[(errors.form == _STANDARD) & (errors.source == "restart") & (errors.b == 0)
-                  & (errors.method == method)]
+    """The runs of the data file under the practical reading: standard form, (reduced, restart), b = 0, by m."""
+    rows = errors[(errors.form == _STANDARD) & (errors.start == "reduced") & (errors.source == "restart")
+                  & (errors.b == 0) & (errors.method == method)]
     return rows.sort_values("m")
 
 
@@ -353,7 +358,7 @@ def _monotone_finding(topic: str, method: str, rows: pd.DataFrame, prefix: str =
 
 
 def accuracy_findings(frame: pd.DataFrame, errors: pd.DataFrame, methods: Sequence[str]) -> list[Finding]:
-    """Errors of the data runs (standard form, restart, b = 0) and whether they fall with m.
+    """Errors of the data runs (standard form, reading (reduced, restart), b = 0) and whether they fall with m.
 
     Parameters
     ----------
@@ -372,7 +377,7 @@ def accuracy_findings(frame: pd.DataFrame, errors: pd.DataFrame, methods: Sequen
         in N, whole vector relative), then the claim that the tip err_max falls
         monotonically with m (:func:`~reducedbasis_studies.findings.falls_monotonically`).
     """
-    topic = "Accuracy of the data runs (standard form, restart snapshots, no backtracking)"
+    topic = "Accuracy of the data runs (standard form, reading (reduced, restart), no backtracking)"
     tip, _ = _tip_peak(frame)
     findings = []
     for method in methods:
@@ -397,7 +402,7 @@ def _upper_columns(rows: pd.DataFrame) -> list[str]:
 
 def jump_findings(frame: pd.DataFrame, errors: pd.DataFrame, jumps: pd.DataFrame,
                   backtracks: Sequence[float]) -> list[Finding]:
-    """Jumps at the updates of the snapshot runs (standard form), with and without backtracking.
+    """Jumps at the updates of the snapshot runs (standard form, reduced start), with and without backtracking.
 
     Parameters
     ----------
@@ -423,9 +428,9 @@ def jump_findings(frame: pd.DataFrame, errors: pd.DataFrame, jumps: pd.DataFrame
         restart, tip for reference snapshots) smaller at every size; holds only
         if it does at all sizes.
     """
-    topic = "Jumps at the updates (largest over the updates, snapshots, standard form)"
+    topic = "Jumps at the updates (largest over the updates, snapshots, standard form, reduced start)"
     tip_peak, _ = _tip_peak(frame)
-    snap = largest_jumps(jumps, _SNAPSHOTS, _STANDARD)
+    snap = largest_jumps(jumps, _SNAPSHOTS, _STANDARD, "reduced")
     findings = []
     for source in ("restart", "reference"):
         for b in backtracks:
@@ -465,7 +470,7 @@ def jump_findings(frame: pd.DataFrame, errors: pd.DataFrame, jumps: pd.DataFrame
     for source in ("restart", "reference"):
         base = snap[(snap.source == source) & (snap.b == 0)].set_index("m")
         base_err = errors[(errors.method == _SNAPSHOTS) & (errors.form == _STANDARD)
-                          & (errors.source == source)]
+                          & (errors.start == "reduced") & (errors.source == source)]
         for b in [b for b in backtracks if b > 0]:
             other = snap[(snap.source == source) & _close(snap.b, b)].set_index("m")
             if base.empty or other.empty:
@@ -706,7 +711,8 @@ def linearisation_findings(exact: pd.DataFrame) -> list[Finding]:
 
 def crane_findings(frame: pd.DataFrame, errors: pd.DataFrame, jumps: pd.DataFrame, forms: pd.DataFrame,
                    costs: pd.DataFrame, tolerance: pd.DataFrame, integration: pd.DataFrame,
-                   exact: pd.DataFrame, settings: CraneSettings) -> list[Finding]:
+                   exact: pd.DataFrame, settings: CraneSettings,
+                   figures: tuple[str, str] = PRACTICAL_READING) -> list[Finding]:
     """What the crane runs show, computed from the notebook's tables.
 
     Parameters
@@ -717,18 +723,25 @@ def crane_findings(frame: pd.DataFrame, errors: pd.DataFrame, jumps: pd.DataFram
     settings : CraneSettings
         The study's settings (data methods, compared methods, backtrack times
         in s, reduced rtol).
+    figures : (start, source)
+        The reading Figs. 11-14 are drawn under.
 
     Returns
     -------
     list of Finding
-        :func:`unreduced_findings`, :func:`accuracy_findings`,
-        :func:`jump_findings`, :func:`form_findings`, :func:`cost_findings`,
+        :func:`unreduced_findings`, :func:`accuracy_findings`, the paper's
+        statements per reading
+        (:func:`~reducedbasis_studies.readings_findings.per_reading_findings`
+        of the tip err_max, standard form, b = 0), :func:`jump_findings`, :func:`form_findings`, :func:`cost_findings`,
         :func:`tolerance_findings`, :func:`integration_findings`,
         :func:`linearisation_findings`, in this order.
     """
     n = int(frame[frame.method == "full"].m.iloc[0])
     return [*unreduced_findings(frame),
             *accuracy_findings(frame, errors, settings.methods),
+            *per_reading_findings(errors[(errors.form == _STANDARD) & (errors.b == 0)],
+                                  [method for method in PAPER_METHODS if method in settings.methods],
+                                  settings.m, figures),
             *jump_findings(frame, errors, jumps, settings.backtracks),
             *form_findings(forms, settings.compared),
             *cost_findings(costs, n),
@@ -825,7 +838,7 @@ def snapshot_tolerance_expectations(frame: pd.DataFrame, tolerance: pd.DataFrame
 
 
 def paper_findings(frame: pd.DataFrame, errors: pd.DataFrame, jumps: pd.DataFrame, costs: pd.DataFrame,
-                   methods: Sequence[str]) -> list[Finding]:
+                   methods: Sequence[str], figures: tuple[str, str] = PRACTICAL_READING) -> list[Finding]:
     """The paper's statements about the crane, against the runs.
 
     Parameters
@@ -834,14 +847,18 @@ def paper_findings(frame: pd.DataFrame, errors: pd.DataFrame, jumps: pd.DataFram
         The data file and the errors, jumps and cost tables.
     methods : sequence of str
         The data file's methods.
+    figures : (start, source)
+        The reading Figs. 11-14 are drawn under.
 
     Returns
     -------
     list of Finding
         The tip peak (m) against the paper's 0.08 m (stated, not judged); the
-        paper's "accuracy improves with m" per data method; its jumps at the
-        updates (holds if restart snapshots keep the tip continuous to round-off
-        and reference snapshots make it jump); its argument that path
+        paper's "accuracy improves with m" per data method (reading
+        (reduced, restart)); its jumps at the updates (holds if restart
+        snapshots keep the tip continuous to round-off and reference snapshots
+        make it jump), and under the figures' reading (holds if the tip jumps
+        beyond round-off there); its argument that path
         derivatives are expensive for the crane (holds if the path-derivative
         basis costs at least as much as the snapshot basis at some size).
     """
@@ -854,7 +871,7 @@ def paper_findings(frame: pd.DataFrame, errors: pd.DataFrame, jumps: pd.DataFram
         rows = _data_rows(errors, method)
         if len(rows):
             findings.append(_monotone_finding(topic, method, rows, "The paper: accuracy improves with m. "))
-    snap = largest_jumps(jumps, _SNAPSHOTS, _STANDARD)
+    snap = largest_jumps(jumps, _SNAPSHOTS, _STANDARD, "reduced")
     restart = snap[(snap.source == "restart") & (snap.b == 0)]
     reference = snap[(snap.source == "reference") & (snap.b == 0)]
     if len(restart) and len(reference):
@@ -862,12 +879,23 @@ def paper_findings(frame: pd.DataFrame, errors: pd.DataFrame, jumps: pd.DataFram
         jump_restart, jump_reference = float(restart.jump_tip.max()), float(reference.jump_tip.max())
         findings.append(Finding(
             topic, f"The paper's Figs. 11–14 show small jumps of the tip at the updates. Restart snapshots "
-            f"(the data file's setting) show none beyond round-off (largest tip jump {jump_restart:.2g} m, "
+            f"(the reading a user can run) show none beyond round-off (largest tip jump {jump_restart:.2g} m, "
             f"bound {bound:.1g} m); snapshots taken from the unreduced trajectory (`reference`) do "
             f"(largest {jump_reference:.2g} m, {100 * jump_reference / tip_peak:.2g} % of the tip peak), as "
             f"docs/methods.md (Jumps at updates) describes.",
             bool(jump_restart <= bound < jump_reference),
             {"jump_tip_restart": jump_restart, "jump_tip_reference": jump_reference, "bound": bound}))
+    drawn = reading_rows(largest_jumps(jumps, form=_STANDARD), figures)
+    drawn = drawn[(drawn.b == 0) & drawn.method.isin(methods)]
+    if len(drawn):
+        bound = ROUND_OFF_RELATIVE * tip_peak
+        largest = drawn.groupby("method", sort=False).jump_tip.max()
+        parts = "; ".join(f"{method} {value:.2g} m ({100 * value / tip_peak:.2g} % of the tip peak)"
+                          for method, value in largest.items())
+        findings.append(Finding(
+            topic, f"Under the figures' reading {reading_label(figures)} the tip jumps at the updates by up to: "
+            f"{parts} (round-off bound {bound:.1g} m).", bool((largest > bound).all()),
+            {"start": figures[0], "source": figures[1], "jump_tip": _floats(largest), "bound": bound}))
     rows = _cost_rows(costs)
     if rows is not None:
         path, snap_costs, common = rows
@@ -887,7 +915,7 @@ def paper_findings(frame: pd.DataFrame, errors: pd.DataFrame, jumps: pd.DataFram
 
 def reference_findings(frame: pd.DataFrame, errors: pd.DataFrame, jumps: pd.DataFrame, costs: pd.DataFrame,
                        tolerance: pd.DataFrame, exact: pd.DataFrame, settings: CraneSettings,
-                       grid: TimeGrid) -> list[Finding]:
+                       grid: TimeGrid, figures: tuple[str, str] = PRACTICAL_READING) -> list[Finding]:
     """The runs against the reference numbers of ``docs/models.md`` and the paper's statements.
 
     Parameters
@@ -898,6 +926,8 @@ def reference_findings(frame: pd.DataFrame, errors: pd.DataFrame, jumps: pd.Data
         The study's settings (sections, data methods, snapshot spacing in s).
     grid : TimeGrid
         The output grid: the reference numbers are for 0 to 2 s.
+    figures : (start, source)
+        The reading Figs. 11-14 are drawn under (for :func:`paper_findings`).
 
     Returns
     -------
@@ -939,4 +969,4 @@ def reference_findings(frame: pd.DataFrame, errors: pd.DataFrame, jumps: pd.Data
             {"n_sections": settings.n_sections, "t_end": float(grid.times[-1])}))
     return [*findings,
             *snapshot_tolerance_expectations(frame, tolerance, settings.dt),
-            *paper_findings(frame, errors, jumps, costs, settings.methods)]
+            *paper_findings(frame, errors, jumps, costs, settings.methods, figures)]

@@ -1,4 +1,4 @@
-"""The figures of the studies: Fig. 2, error against cost, the sweep, the scaling.
+"""The figures of the studies: Fig. 2, error against cost, the sweep, the scaling, the readings.
 
 Built on the paper-like style of :mod:`reducedbasis.plotting`.
 """
@@ -9,12 +9,23 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import matplotlib as mpl
+import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from reducedbasis.plotting import method_label, method_style, new_figure, paper_style, require_columns
+from reducedbasis.plotting import (
+    apply_axes_style,
+    mark_updates,
+    method_label,
+    method_style,
+    new_figure,
+    paper_style,
+    plot_methods,
+    require_columns,
+)
 
-from .settings import PAPER_METHODS
+from .readings import reading_label, reading_rows
+from .settings import PAPER_METHODS, READINGS
 
 __all__ = ["COST_MARKERS", "SCALING_STYLES", "plot_error_vs_cost", "plot_readings", "plot_scaling", "plot_sweep",
            "plot_taylor_coefficients"]
@@ -221,4 +232,53 @@ def plot_readings(table: pd.DataFrame, study: str, axes: Sequence[Any]) -> Seque
             ax.set(xlabel="basis size m", ylabel="err_max", title=f"{study}: {method_label(method)}",
                    xticks=sorted(set(rows.m)))
             ax.legend(fontsize=7)
+    return axes
+
+
+def plot_reading_panels(frame: pd.DataFrame, column: str, sizes: Sequence[int], methods: Sequence[str],
+                        ylabel: str, figures: tuple[str, str] | None = None,
+                        update_times: Sequence[float] = ()) -> Any:
+    """One panel per basis size (rows) and reading (columns): ``column`` of ``full`` and of ``methods``.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        A study data file (``method, m, start, source, t, <column>``).
+    column : str
+        The plotted quantity, labelled ``ylabel``.
+    sizes : sequence of int
+        Basis sizes, one row of panels each.
+    methods : sequence of str
+        Reduced methods drawn in every panel.
+    figures : (start, source), optional
+        The reading of the paper's figures: its column title says so.
+    update_times : sequence of float
+        Basis-update times (s), dotted.
+
+    Returns
+    -------
+    numpy.ndarray of matplotlib Axes
+        Shape ``(len(sizes), len(READINGS))``.
+    """
+    require_columns(frame, ["method", "m", "start", "source", "t", column], "frame")
+    full = frame[frame.method == "full"]
+    with paper_style():
+        _, axes = plt.subplots(len(sizes), len(READINGS), sharex=True, sharey="row", squeeze=False,
+                                        figsize=(3.2 * len(READINGS), 2.2 * len(sizes)), layout="constrained")
+        for i, size in enumerate(sizes):
+            for j, reading in enumerate(READINGS):
+                ax = axes[i, j]
+                apply_axes_style(ax)
+                rows = reading_rows(frame[(frame.m == size) & frame.method.isin(methods)], reading)
+                plot_methods(pd.concat([full, rows]), y=column, methods=["full", *dict.fromkeys(rows.method)],
+                             ax=ax, markevery=8)
+                mark_updates(ax, update_times)
+                if (i, j) != (0, 0):  # one legend: the first panel's
+                    ax.get_legend().remove()
+                title = reading_label(reading) + (" -- the figures'" if reading == figures else "")
+                ax.set_title(f"m = {size}: {title}", fontsize=8)
+        for ax in axes[-1]:
+            ax.set_xlabel("time (s)")
+        for ax in axes[:, 0]:
+            ax.set_ylabel(ylabel)
     return axes

@@ -32,7 +32,7 @@ from reducedbasis.systems import SecondOrderSystem
 
 from .findings import falls_monotonically
 from .runs import RunSpec, StudyResult, run_study
-from .settings import PAPER_METHODS
+from .settings import PAPER_METHODS, PAPER_READING, READINGS
 
 __all__ = [
     "READINGS",
@@ -46,11 +46,15 @@ __all__ = [
     "reading_verdicts",
     "select_paper_reading",
     "mark_paper_reading",
+    "PRACTICAL_READING",
+    "reading_rows",
+    "reading_label",
+    "reading_frame",
+    "figure_reading",
 ]
 
-#: (start, source) of the four readings; the first is the one a user can run.
-READINGS = (("reduced", "restart"), ("reduced", "reference"), ("unreduced", "reference"),
-            ("unreduced", "restart"))
+#: The reading a user can run: each window from the reduced state reached, its basis built there.
+PRACTICAL_READING = READINGS[0]
 #: Printed y-axis range of ||u|| (m) in the paper's Figs. 4-8, by basis size m.
 PRINTED_AXES = {2: (0.0, 1.0), 3: (0.2, 1.0), 4: (0.3, 1.2), 5: (0.4, 1.0), 6: (0.4, 1.0)}
 #: Columns of readings.csv.
@@ -229,3 +233,56 @@ def mark_paper_reading(table: pd.DataFrame, reading: tuple[str, str]) -> pd.Data
     """``table`` with ``paper_reading`` True exactly on the rows of ``reading``."""
     start, source = reading
     return table.assign(paper_reading=(table.start == start) & (table.source == source))
+
+
+def reading_rows(table: pd.DataFrame, reading: tuple[str, str]) -> pd.DataFrame:
+    """The rows of ``table`` (columns ``start``, ``source``) of one ``(start, source)`` reading."""
+    start, source = reading
+    return table[(table.start == start) & (table.source == source)]
+
+
+def reading_frame(frame: pd.DataFrame, reading: tuple[str, str], m: int | None = None) -> pd.DataFrame:
+    """A study data file's ``full`` rows and the rows of one reading (of basis size ``m`` if given)."""
+    rows = reading_rows(frame, reading)
+    if m is not None:
+        rows = rows[rows.m == m]
+    return pd.concat([frame[frame.method == "full"], rows])
+
+
+def reading_label(reading: tuple[str, str]) -> str:
+    """``"(start, source)"``, as the notebooks and figure titles name a reading.
+
+    Examples
+    --------
+    >>> reading_label(("unreduced", "reference"))
+    '(unreduced, reference)'
+    """
+    return "({}, {})".format(*reading)
+
+
+def figure_reading(setting: str | tuple[str, str], verdicts: pd.DataFrame | None) -> tuple[str, str]:
+    """The reading a study's figures are drawn under.
+
+    Parameters
+    ----------
+    setting : "paper" or (start, source)
+        The study's ``reading`` setting
+        (:func:`~reducedbasis_studies.settings.reading_setting`).
+    verdicts : pandas.DataFrame or None
+        ``readings_verdicts.csv`` (:func:`reading_verdicts`); needed for ``"paper"``.
+
+    Returns
+    -------
+    (start, source)
+        ``setting`` itself, or for ``"paper"`` :func:`select_paper_reading` of ``verdicts``.
+
+    Raises
+    ------
+    ValueError
+        For ``"paper"`` without verdicts.
+    """
+    if setting != PAPER_READING:
+        return tuple(setting)  # type: ignore[return-value]
+    if verdicts is None:
+        raise ValueError("verdicts are needed for reading = 'paper' (results/tables/readings_verdicts.csv)")
+    return select_paper_reading(verdicts)

@@ -5,7 +5,7 @@ one reduced run), :func:`run_reduced` (a specification becomes a run),
 :func:`error_row` (a run becomes an error-and-cost row), :func:`timed`
 (median wall times); :func:`run_study` makes the unreduced run and a set of
 reduced runs on one grid, :func:`tidy_frame` turns them into the long data
-tables (``method, m, t, <quantities>``) and :func:`error_summary` into one
+tables (``method, m, start, source, t, <quantities>``) and :func:`error_summary` into one
 row per run.
 """
 
@@ -26,6 +26,8 @@ from reducedbasis.metrics import err_max, err_rms, traj_err_rel
 from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.windows import ReducedRun, simulate_full, simulate_reduced
 
+from .settings import READINGS
+
 __all__ = [
     "RunSpec",
     "StudyResult",
@@ -38,12 +40,15 @@ __all__ = [
     "error_summary",
     "METHOD_ORDER",
     "TIME_DECIMALS",
+    "NO_READING",
 ]
 
 #: Order of method groups in the data files (``docs/outputs.md``), others after.
 METHOD_ORDER = ("full", "path_derivatives", "snapshots", "ritz", "modal", "guyan", "pod")
 #: Times are written rounded to this many decimals.
 TIME_DECIMALS = 10
+#: ``start`` and ``source`` of the unreduced run in the data files.
+NO_READING = "none"
 
 Quantity = Callable[[np.ndarray], np.ndarray]  # (n, n_t) deflections -> (n_t,) values
 
@@ -234,27 +239,40 @@ def _method_rank(method: str) -> int:
     return METHOD_ORDER.index(method) if method in METHOD_ORDER else len(METHOD_ORDER)
 
 
-def tidy_frame(result: StudyResult, quantities: Mapping[str, Quantity]) -> pd.DataFrame:
-    """Long table ``method, m, t, <quantities>`` of the full and reduced runs.
+def _reading_rank(spec: RunSpec) -> int:
+    reading = (spec.start, spec.source)
+    return READINGS.index(reading) if reading in READINGS else len(READINGS)
 
-    Rows are grouped by (method, m): ``full`` first (with ``m = n``), then
-    the methods in :data:`METHOD_ORDER` order, ``m`` ascending, ``t``
-    ascending. Only standard-form, restart, ``b = 0`` runs are listed (the
-    runs the data files hold); each (method, m) at most once.
+
+def tidy_frame(result: StudyResult, quantities: Mapping[str, Quantity]) -> pd.DataFrame:
+    """Long table ``method, m, start, source, t, <quantities>`` of the full and every reduced run of ``result``.
+
+    Rows are grouped by run: ``full`` first (``m = n``, ``start`` and
+    ``source`` ``"none"``), then the methods in :data:`METHOD_ORDER` order,
+    ``m`` ascending, the readings in :data:`~reducedbasis_studies.settings.READINGS`
+    order, ``t`` ascending. The caller chooses the runs (the data files hold one
+    form and one backtrack time); each (method, m, start, source) at most once.
+
+    Raises
+    ------
+    ValueError
+        If two runs share method, m, start and source.
     """
     times = np.round(result.grid.times, TIME_DECIMALS)
-    blocks = [("full", result.system.n, result.full.u)]
+    blocks = [("full", result.system.n, NO_READING, NO_READING, result.full.u)]
     seen = set()
-    plotted = [(spec, run) for spec, run in result.runs
-               if spec.form == "standard" and spec.source == "restart" and spec.backtrack == 0]
-    for spec, run in sorted(plotted, key=lambda item: (_method_rank(item[0].method), item[0].m)):
-        if (spec.method, spec.m) in seen:
-            raise ValueError(f"runs hold method {spec.method!r}, m = {spec.m} twice")
-        seen.add((spec.method, spec.m))
-        blocks.append((spec.method, spec.m, run.u))
+    order = sorted(result.runs, key=lambda item: (_method_rank(item[0].method), item[0].m, _reading_rank(item[0])))
+    for spec, run in order:
+        key = (spec.method, spec.m, spec.start, spec.source)
+        if key in seen:
+            raise ValueError(f"runs hold method {spec.method!r}, m = {spec.m}, start {spec.start!r}, "
+                             f"source {spec.source!r} twice")
+        seen.add(key)
+        blocks.append((*key, run.u))
     frames = []
-    for method, m, u in blocks:
-        columns = {"method": method, "m": np.full(times.size, m, dtype=np.int64), "t": times}
+    for method, m, start, source, u in blocks:
+        columns = {"method": method, "m": np.full(times.size, m, dtype=np.int64), "start": start,
+                   "source": source, "t": times}
         for name, quantity in quantities.items():
             columns[name] = np.asarray(quantity(u), dtype=float)
         frames.append(pd.DataFrame(columns))
@@ -264,7 +282,7 @@ def tidy_frame(result: StudyResult, quantities: Mapping[str, Quantity]) -> pd.Da
 def error_summary(result: StudyResult, quantity: Quantity) -> pd.DataFrame:
     """One row per reduced run: key settings, errors against ``full``, operation counts.
 
-    Columns: ``study, method, form, m, T, dt, b, source, err_max, err_rms,
+    Columns: ``study, method, form, m, T, dt, b, source, start, err_max, err_rms,
     traj_err_rel, basis_flops, solve_flops, full_flops`` (``docs/outputs.md``), then
     ``growing_windows`` (windows whose projected system had a growing mode).
     """

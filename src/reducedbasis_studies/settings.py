@@ -37,12 +37,61 @@ __all__ = [
     "ScalingSettings",
     "BASIS_METHOD_NAMES",
     "PAPER_METHODS",
+    "READINGS",
+    "PAPER_READING",
+    "reading_setting",
+    "method_readings",
 ]
 
 #: Every basis method of the comparison, in the order of the data files.
 BASIS_METHOD_NAMES = ("path_derivatives", "snapshots", "ritz", "modal", "guyan", "pod")
 #: The two methods the paper's figures compare: Noor's path derivatives and the suggested snapshots.
 PAPER_METHODS = ("path_derivatives", "snapshots")
+#: (start, source) of the four window-start readings (``docs/methods.md``, "Readings"); the first
+#: is the one a user can run, and the reading of every method outside :data:`PAPER_METHODS`.
+READINGS = (("reduced", "restart"), ("reduced", "reference"), ("unreduced", "reference"),
+            ("unreduced", "restart"))
+#: The value of a ``reading`` setting that means "the reading the readings study selects".
+PAPER_READING = "paper"
+
+
+def reading_setting(value: Any, key: str = "reading") -> str | tuple[str, str]:
+    """A ``reading`` setting: :data:`PAPER_READING`, or one ``(start, source)`` of :data:`READINGS`.
+
+    Raises
+    ------
+    ValueError
+        Naming ``key`` and ``value`` when it is neither.
+
+    Examples
+    --------
+    >>> reading_setting(["reduced", "restart"])
+    ('reduced', 'restart')
+    >>> reading_setting("paper")
+    'paper'
+    """
+    if isinstance(value, str):
+        if value == PAPER_READING:
+            return value
+    elif hasattr(value, "__iter__") and not isinstance(value, (bytes, Mapping)):
+        pair = tuple(value)
+        if pair in READINGS:
+            return pair  # type: ignore[return-value]
+    starts = sorted({start for start, _ in READINGS})
+    sources = sorted({source for _, source in READINGS})
+    raise ValueError(f"{key} = {value!r}: must be {PAPER_READING!r} or [start, source] with start one of "
+                     f"{starts} and source one of {sources}")
+
+
+def method_readings(method: str) -> tuple[tuple[str, str], ...]:
+    """The readings a study's data file holds for ``method``: all four for the paper's two, else the first.
+
+    Examples
+    --------
+    >>> method_readings("modal")
+    (('reduced', 'restart'),)
+    """
+    return READINGS if method in PAPER_METHODS else READINGS[:1]
 
 
 def _coerce(value: Any, default: Any, key: str) -> Any:
@@ -182,6 +231,10 @@ class SpringMassSettings(Settings):
         Galerkin form (Eq. 5 or Eq. 24).
     backtrack : float
         Backtrack time ``b`` (s), ``0 <= b < T``.
+    reading : "paper" or (start, source)
+        Window-start reading of Figs. 4-8: ``"paper"``, the one the readings
+        study selects (:func:`reducedbasis_studies.readings.select_paper_reading`),
+        or one of :data:`READINGS`. The data file holds all four either way.
     """
 
     n: int = 7
@@ -193,6 +246,10 @@ class SpringMassSettings(Settings):
     dt: float = 0.005
     form: str = "standard"
     backtrack: float = 0.0
+    reading: str | tuple[str, str] = PAPER_READING
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "reading", reading_setting(self.reading, "spring_mass.reading"))
 
 
 @dataclass(frozen=True)
@@ -223,7 +280,9 @@ class CraneSettings(Settings):
     n_sections : int
         Sections N (n = 4N DOF; 2 is the paper's crane).
     methods : tuple of str
-        Methods of the data file besides ``full``.
+        Methods of the data file besides ``full`` and of Figs. 11-14 (path
+        derivatives and snapshots under every reading, others under
+        ``(reduced, restart)``).
     m : tuple of int
         Basis sizes (Figs. 11-14: 4 to 7).
     T : float
@@ -238,10 +297,12 @@ class CraneSettings(Settings):
         Backtrack times (s) of the jumps study.
     tolerance : CraneToleranceSettings
         The snapshot-tolerance sensitivity.
+    reading : "paper" or (start, source)
+        Window-start reading of Figs. 11-14, as :class:`SpringMassSettings`'s.
     """
 
     n_sections: int = 2
-    methods: tuple[str, ...] = ("snapshots",)
+    methods: tuple[str, ...] = PAPER_METHODS
     m: tuple[int, ...] = (4, 5, 6, 7)
     T: float = 0.4
     dt: float = 0.01
@@ -249,6 +310,10 @@ class CraneSettings(Settings):
     compared: tuple[str, ...] = PAPER_METHODS
     backtracks: tuple[float, ...] = (0.0, 0.01, 0.02)
     tolerance: CraneToleranceSettings = field(default_factory=CraneToleranceSettings)
+    reading: str | tuple[str, str] = PAPER_READING
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "reading", reading_setting(self.reading, "crane.reading"))
 
 
 @dataclass(frozen=True)

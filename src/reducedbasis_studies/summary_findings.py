@@ -146,15 +146,15 @@ def recomputation_differences(summary: pd.DataFrame, data: Mapping[str, pd.DataF
     summary : pandas.DataFrame
         The summary table (:data:`SUMMARY_COLUMNS`).
     data : mapping of str to pandas.DataFrame
-        Per study its data file: columns ``method``, ``m`` and the plotted
-        quantity :data:`QUANTITY` ``[study]``, the unreduced run as method
-        ``full``.
+        Per study its data file: columns ``method``, ``m``, ``start``,
+        ``source`` and the plotted quantity :data:`QUANTITY` ``[study]``, the
+        unreduced run as method ``full``.
 
     Returns
     -------
     list of float
         Per recomputed row, ``max(|err_max - recomputed|, |err_rms - recomputed|)``
-        (unit of the plotted quantity). Rows whose method and m the data file
+        (unit of the plotted quantity). Rows whose method, m and reading the data file
         does not hold (the study notebook was not configured to write them)
         are skipped.
     """
@@ -162,10 +162,10 @@ def recomputation_differences(summary: pd.DataFrame, data: Mapping[str, pd.DataF
     for study, frame in data.items():
         column = QUANTITY[study]
         full = frame[frame.method == "full"][column].to_numpy()
-        rows = carried(summary)
-        rows = rows[(rows.study == study) & (rows.form == "standard") & (rows.source == "restart")]
+        rows = summary[(summary.study == study) & (summary.form == "standard")]
         for row in rows.itertuples():
-            reduced = frame[(frame.method == row.method) & (frame.m == row.m)][column].to_numpy()
+            reduced = frame[(frame.method == row.method) & (frame.m == row.m) & (frame.start == row.start)
+                            & (frame.source == row.source)][column].to_numpy()
             if reduced.size == 0:
                 continue
             differences.append(max(abs(err_max(reduced, full) - row.err_max),

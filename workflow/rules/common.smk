@@ -125,6 +125,28 @@ def paper_figures(stem, sizes, offset, extension):
     ]
 
 
+READINGS_VERDICTS = "results/tables/readings_verdicts.csv"
+
+
+def reading_inputs(section):
+    """The readings study's verdicts when a study's figures take the paper's reading.
+
+    ``reading: paper`` (the default) draws the figures under the reading the
+    readings rule selects, so the study rule waits for its verdicts; an
+    explicit ``[start, source]`` needs nothing.
+    """
+    return (
+        {"verdicts": READINGS_VERDICTS}
+        if section.get("reading", "paper") == "paper"
+        else {}
+    )
+
+
+def reading_option(section):
+    """The papermill option naming the verdicts file (``-r verdicts ...``), or none."""
+    return ["-r verdicts {input.verdicts:q}"] if reading_inputs(section) else []
+
+
 def study_settings(config, study, with_summary=False):
     """The config sections a script needs, as one JSON argument."""
     settings = {"grid": config["grid"], "study": config[study]}

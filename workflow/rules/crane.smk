@@ -2,16 +2,18 @@
 # One notebook makes every run of the study (the data file's, path derivatives
 # and both forms, restart/reference snapshots with backtracking, the tolerance
 # and integration checks, the exact model): about a second per run, so one
-# kernel does it faster than a sweep of jobs would.
+# kernel does it faster than a sweep of jobs would. With reading: paper the
+# figures wait for the readings rule's verdicts.
 
 CRANE_NB = "03_crane"
 CRANE = config["crane"]
 CRANE_TABLES = ["errors", "jumps", "forms", "cost", "tolerance", "integration", "exact"]
-CRANE_EXTRA_FIGURES = ["lab_forces", "truss", "frames", "jumps"]
+CRANE_EXTRA_FIGURES = ["readings", "lab_forces", "truss", "frames", "jumps"]
 
 
 rule crane:
     input:
+        **reading_inputs(CRANE),
         nb=f"notebooks/{CRANE_NB}.py",
         src=notebook_sources(f"notebooks/{CRANE_NB}.py"),
     output:
@@ -24,6 +26,11 @@ rule crane:
             category="Crane (Figs. 11-14)",
         ),
         pdfs=paper_figures("crane", CRANE["m"], 7, "pdf"),
+        fig_readings=report(
+            "results/figures/crane_readings.png",
+            caption="../report/crane_readings.rst",
+            category="Crane (Figs. 11-14)",
+        ),
         fig_lab_forces=report(
             "results/figures/crane_lab_forces.png",
             caption="../report/crane_lab_forces.rst",
@@ -63,4 +70,6 @@ rule crane:
             "-r fig_truss {output.fig_truss:q}",
             "-r fig_frames {output.fig_frames:q}",
             "-r fig_jumps {output.fig_jumps:q}",
+            "-r fig_readings {output.fig_readings:q}",
+            *reading_option(CRANE),
         )

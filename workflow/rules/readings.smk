@@ -12,7 +12,7 @@ rule readings:
     output:
         **notebook_outputs(READINGS_NB),
         csv="results/tables/readings.csv",
-        verdicts="results/tables/readings_verdicts.csv",
+        verdicts=READINGS_VERDICTS,
         figs=report(
             expand(
                 "results/figures/readings_err_max_{study}.png",

@@ -1,4 +1,5 @@
 # Study 1, Figs. 4-8: the seven-DOF spring-mass chain in free vibration.
+# With reading: paper the figures wait for the readings rule's verdicts.
 # One notebook runs every (method, m) of the config: the runs take well under
 # a second, so a sweep over jobs would cost more in kernel start-ups than it saves.
 
@@ -8,6 +9,7 @@ SPRING = config["spring_mass"]
 
 rule spring_mass:
     input:
+        **reading_inputs(SPRING),
         nb=f"notebooks/{SPRING_NB}.py",
         src=notebook_sources(f"notebooks/{SPRING_NB}.py"),
     output:
@@ -20,6 +22,12 @@ rule spring_mass:
             category="Spring-mass chain (Figs. 4-8)",
         ),
         pdfs=paper_figures("spring_mass", SPRING["m"], 2, "pdf"),
+        fig_readings=report(
+            "results/figures/spring_mass_readings.png",
+            caption="../report/spring_mass_readings.rst",
+            category="Spring-mass chain (Figs. 4-8)",
+        ),
+        pdf_readings="results/figures/spring_mass_readings.pdf",
     log:
         log_path(SPRING_NB),
     threads: 1
@@ -34,4 +42,6 @@ rule spring_mass:
             "-y {params.figs:q}",
             "-r out_csv {output.csv:q}",
             "-r out_errors {output.errors:q}",
+            "-r fig_readings {output.fig_readings:q}",
+            *reading_option(SPRING),
         )

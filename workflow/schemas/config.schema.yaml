@@ -50,7 +50,7 @@ properties:
     description: Study 1, the n-DOF spring-mass chain (Figs. 4-8).
     type: object
     additionalProperties: false
-    required: [n, mass, spring, methods, m, T, dt, form, backtrack]
+    required: [n, mass, spring, methods, m, T, dt, form, backtrack, reading]
     properties:
       n:
         description: Number of masses (degrees of freedom).
@@ -96,6 +96,20 @@ properties:
         description: Backtrack time b at updates, s (a whole multiple of grid.step, <= T).
         type: number
         minimum: 0
+      reading:
+        description: >
+          Window-start reading of the study's figures: "paper" (the one the
+          readings rule selects from the paper's figures and text) or
+          [start, source] with start reduced|unreduced, source restart|reference.
+        oneOf:
+          - const: paper
+          - type: array
+            prefixItems:
+              - enum: [reduced, unreduced]
+              - enum: [restart, reference]
+            minItems: 2
+            maxItems: 2
+            items: false
 
   crane:
     description: >
@@ -104,14 +118,16 @@ properties:
       backtracks whole multiples of grid.step; backtracks < T.
     type: object
     additionalProperties: false
-    required: [n_sections, methods, m, T, dt, rtol, compared, backtracks, tolerance]
+    required: [n_sections, methods, m, T, dt, rtol, compared, backtracks, tolerance, reading]
     properties:
       n_sections:
         description: Number of crane sections N (n = 4N DOF); 2 is the paper's crane.
         type: integer
         minimum: 2
       methods:
-        description: Basis methods of the data file crane.csv (besides full).
+        description: >
+          Basis methods of the data file crane.csv (besides full) and of Figs. 11-14;
+          path_derivatives and snapshots run under all four readings.
         type: array
         minItems: 1
         uniqueItems: true
@@ -184,6 +200,20 @@ properties:
             items:
               type: number
               exclusiveMinimum: 0
+      reading:
+        description: >
+          Window-start reading of Figs. 11-14: "paper" (the one the
+          readings rule selects from the paper's figures and text) or
+          [start, source] with start reduced|unreduced, source restart|reference.
+        oneOf:
+          - const: paper
+          - type: array
+            prefixItems:
+              - enum: [reduced, unreduced]
+              - enum: [restart, reference]
+            minItems: 2
+            maxItems: 2
+            items: false
 
   summary:
     description: Error-versus-cost table over every basis method and both Galerkin forms.
