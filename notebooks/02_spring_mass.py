@@ -58,11 +58,11 @@ from reducedbasis.metrics import norm_over_time
 from reducedbasis.plotting import mark_updates, new_figure, plot_methods
 from reducedbasis_studies.figures import plot_reading_panels
 from reducedbasis_studies.findings import to_markdown
-from reducedbasis_studies.readings import PAPER_READING, figure_reading, reading_label
+from reducedbasis_studies.readings import PAPER_READING, figure_methods, figure_reading, reading_label
 from reducedbasis_studies.runs import error_summary, tidy_frame
 from reducedbasis_studies.settings import GridSettings, SpringMassSettings
 from reducedbasis_studies.spring_mass import spring_mass_study
-from reducedbasis_studies.spring_mass_findings import figure_methods, figure_rows, spring_mass_findings, update_times
+from reducedbasis_studies.spring_mass_findings import figure_rows, spring_mass_findings, update_times
 
 settings = SpringMassSettings.from_config(spring_mass, "spring_mass")
 time_grid = GridSettings.from_config(grid, "grid").grid
@@ -93,7 +93,7 @@ errors[["method", "start", "source", "m", "err_max", "err_rms", "traj_err_rel", 
 # %%
 for size, path in zip(settings.m, figs):
     fig, ax = new_figure()
-    plot_methods(figure_rows(frame, size, reading), ax=ax, methods=["full", *figure_methods(settings)])
+    plot_methods(figure_rows(frame, size, reading), ax=ax, methods=["full", *figure_methods(settings, reading)])
     mark_updates(ax, update_times(result))
     ax.set(xlabel="time (seconds)", ylabel="norm of displacement n-tuple",
            xlim=(0, float(time_grid.times[-1])), title=f"m = {size}, reading {reading_label(reading)}")

@@ -41,9 +41,11 @@
 # **Readings.** Path derivatives and snapshots run under all four window-start
 # readings `(start, source)` (notebook 02 explains them); Figs. 11–14 are
 # drawn under the reading `crane.reading` names (`paper`: the one the readings
-# study, notebook 07, selects). The jumps, forms, cost, tolerance and
-# integration tables are those of the reading a user can run, `(reduced, restart)`,
-# plus `reference` snapshots for the jumps.
+# study, notebook 07, selects). The forms, cost, tolerance and integration
+# tables are those of the reading a user can run, `(reduced, restart)`; the
+# jumps table holds every run (all four readings, and restart and reference
+# snapshots with each backtrack time), its statements below those with
+# `start = reduced` unless they name the figures' reading.
 #
 # Outputs: `out_csv` (`method, m, start, source, t, tip, tau_1, tau_2`), Figs. 11–14 (`figs`,
 # one per `m`), every reading (`fig_readings`), the LAB forces, a drawing of the truss and a strip of deformed
@@ -104,7 +106,7 @@ from reducedbasis_studies.crane_findings import (
 )
 from reducedbasis_studies.figures import plot_reading_panels
 from reducedbasis_studies.findings import to_markdown
-from reducedbasis_studies.readings import PAPER_READING, figure_reading, reading_frame, reading_label
+from reducedbasis_studies.readings import PAPER_READING, figure_methods, figure_reading, reading_frame, reading_label
 from reducedbasis_studies.settings import PAPER_METHODS, CraneSettings, GridSettings
 
 pd.set_option("display.precision", 4)
@@ -141,8 +143,9 @@ errors[["method", "form", "start", "source", "b", "m", "err_max", "err_rms", "tr
 
 # %%
 updates = update_times(study, settings.methods[0], settings.m[0])
+drawn = figure_methods(settings, reading)  # methods run under the figures' reading
 for size, path in zip(settings.m, figs):
-    ax = plot_tip(reading_frame(frame, reading, size), size, methods=settings.methods, update_times=updates)
+    ax = plot_tip(reading_frame(frame, reading, size), size, methods=drawn, update_times=updates)
     ax.set_title(f"m = {size}, reading {reading_label(reading)}")
     save_figure(ax.figure, path)
 
@@ -166,7 +169,7 @@ save_figure(axes[0, 0].figure, fig_readings)
 
 # %%
 lab_sizes = sorted({min(settings.m), max(settings.m)})
-lab_method = "snapshots" if "snapshots" in settings.methods else settings.methods[0]
+lab_method = "snapshots" if "snapshots" in drawn else drawn[0]
 axes = plot_lab_forces(reading_frame(frame, reading), lab_sizes, method=lab_method, update_times=updates)
 save_figure(axes[0].figure, fig_lab_forces)
 
@@ -263,7 +266,7 @@ tolerance
 # %% [markdown]
 # ## How much of the result is the integrator's
 #
-# The data runs again at a looser and a tighter reduced-integration rtol;
+# The data runs of the reading (reduced, restart) again at a looser and a tighter reduced-integration rtol;
 # `tip_change_max` against the tightest.
 
 # %%

@@ -27,6 +27,8 @@
 studies = ["spring_mass", "crane"]
 runs = ["../results/tables/summary_runs_spring_mass.csv", "../results/tables/summary_runs_crane.csv"]
 data = ["../results/data/spring_mass.csv", "../results/data/crane.csv"]
+# form and backtrack time b (s) of the runs each data file holds (spring_mass.form, spring_mass.backtrack)
+data_runs = {"spring_mass": {"form": "standard", "b": 0.0}, "crane": {"form": "standard", "b": 0.0}}
 sweeps = []
 sweep_figs = ["../results/manual/sweep_T_dt_spring_mass.png", "../results/manual/sweep_T_dt_crane.png"]
 out_csv = "../results/manual/summary.csv"
@@ -71,7 +73,7 @@ summary_view(summary)
 # quantity in `results/data/<study>.csv` (a disagreement stops the notebook):
 
 # %%
-Markdown(to_markdown(data_agreement(summary, read_data(studies, data))))
+Markdown(to_markdown(data_agreement(summary, read_data(studies, data), data_runs=data_runs)))
 
 # %% [markdown]
 # ## Error against operations

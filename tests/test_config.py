@@ -135,6 +135,8 @@ def test_schema_requires_sections_and_keys():
          "spring_mass.reading = ['reduced', 'restrat']: must be 'paper' or [start, source]"),
         ({"spring_mass": {"reading": "papers"}}, "spring_mass.reading = 'papers'"),
         ({"spring_mass": {"reading": ["unreduced"]}}, "spring_mass.reading = ['unreduced']"),
+        ({"spring_mass": {"methods": ["modal", "pod"]}},
+         "spring_mass.reading = 'paper': only ['path_derivatives', 'snapshots'] run under every reading"),
     ],
 )
 def test_validate_config_names_key_and_value(override, message):
@@ -173,6 +175,7 @@ def test_validate_config_rejects_non_mapping():
         ({"backtracks": [0.0, 0.0025]}, "crane.backtracks = 0.0025: must be a whole multiple"),
         ({"backtracks": [0.0, 0.4]}, "crane.backtracks = 0.4: must be smaller than crane.T"),
         ({"reading": ["reference", "reduced"]}, "crane.reading = ['reference', 'reduced']"),
+        ({"methods": ["ritz"], "reading": ["unreduced", "restart"]}, "crane.methods = ['ritz'] has neither"),
     ],
 )
 def test_validate_config_checks_the_crane_section(override, message):
@@ -216,4 +219,10 @@ def test_paper_crane_settings():
 def test_every_reading_is_accepted_by_schema_and_checks(reading):
     config = with_override(PAPER, {"spring_mass": {"reading": reading}, "crane": {"reading": reading}})
     assert not schema_errors(config)
+    validate_config(config)
+
+
+def test_other_methods_alone_need_the_practical_reading():
+    config = with_override(PAPER, {"spring_mass": {"methods": ["modal"], "reading": ["reduced", "restart"]},
+                                   "crane": {"methods": ["modal", "snapshots"]}})
     validate_config(config)

@@ -344,3 +344,27 @@ def test_backtracking_tips_are_the_runs_tips(tables):
     np.testing.assert_array_equal(tips["restart, b = 0 s"],
                                   practical[(practical.method == "snapshots") & (practical.m == 4)].tip.to_numpy())
     assert cf.update_times(study, "snapshots", 4) == [0.4]
+
+
+def test_the_figures_reading_is_judged_first_and_its_jumps_reported(tables):
+    frame, errors, jumps, forms, costs = (tables[k] for k in ("frame", "errors", "jumps", "forms", "costs"))
+    tolerance, integration, exact, settings = (tables[k] for k in ("tolerance", "integration", "exact",
+                                                                   "settings"))
+    figures = ("unreduced", "reference")
+    findings = cf.crane_findings(frame, errors, jumps, forms, costs, tolerance, integration, exact, settings,
+                                 figures)
+    topics = list(dict.fromkeys(f.topic for f in findings if f.topic.startswith("reading (")))
+    assert topics[0] == "reading (unreduced, reference) -- the figures' reading" and len(topics) == 4
+    drawn = errors[(errors.start == "unreduced") & (errors.source == "reference") & (errors.b == 0)
+                   & (errors.form == "standard")]
+    for finding in [f for f in findings if f.topic == topics[0] and "method" in f.values]:
+        assert finding.values["err_max"] == drawn[drawn.method == finding.values["method"]].sort_values("m") \
+            .err_max.tolist()
+    references = cf.reference_findings(frame, errors, jumps, costs, tolerance, exact, settings, tables["grid"],
+                                       figures)
+    (under,) = [f for f in references if f.text.startswith("Under the figures' reading")]
+    rows = jumps[(jumps.start == "unreduced") & (jumps.source == "reference") & (jumps.b == 0)
+                 & (jumps.form == "standard")]
+    assert under.values["jump_tip"] == [rows[rows.method == m].jump_tip.abs().max()
+                                        for m in ("path_derivatives", "snapshots")]
+    assert under.holds is True  # the unreduced start makes the tip jump at every update

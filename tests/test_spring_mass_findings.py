@@ -7,13 +7,13 @@ import pytest
 from reducedbasis.grid import TimeGrid
 from reducedbasis.metrics import norm_over_time
 from reducedbasis_studies.findings import falls_monotonically, to_markdown
+from reducedbasis_studies.readings import figure_methods
 from reducedbasis_studies.readings_findings import compare_methods
 from reducedbasis_studies.runs import error_summary, tidy_frame
 from reducedbasis_studies.settings import READINGS, SpringMassSettings
 from reducedbasis_studies.spring_mass import spring_mass_study
 from reducedbasis_studies.spring_mass_findings import (
     best_method_per_m,
-    figure_methods,
     figure_rows,
     peak_norms,
     spring_mass_findings,

@@ -126,6 +126,7 @@ def real_run():
     specs = [RunSpec(method, m, T=0.2, dt=0.005, form=form)
              for method in ("path_derivatives", "snapshots") for form in ("standard", "mass_normalized")
              for m in (2, 4)]
+    specs += [RunSpec("snapshots", m, T=0.2, dt=0.005, source="reference", start="unreduced") for m in (2, 4)]
     summary = measure_runs(setup, GRID, specs, repeats=1)
     standard = [spec for spec in specs if spec.form == "standard"]
     data = tidy_frame(run_study("spring_mass", setup.system, GRID, standard), {"norm_u": norm_over_time})
@@ -138,8 +139,11 @@ def test_real_run_agrees_with_its_data_and_forms_coincide(real_run, tmp_path):
     summary.to_csv(path, index=False)
     assert read_summary([path]).shape == summary.shape
     (agreement,) = data_agreement(summary, data)
-    assert agreement.holds and agreement.values["rows"] == 4
+    assert agreement.holds and agreement.values["rows"] == 6  # both readings' rows matched to their own runs
     assert agreement.values["largest_difference"] <= 1e-12
+    # Summary rows of another backtrack time than the data file's are not compared with it.
+    assert recomputation_differences(summary, data, {"spring_mass": {"form": "standard", "b": 0.05}}) == []
+    assert len(recomputation_differences(summary, data, {"spring_mass": {"form": "mass_normalized", "b": 0}})) == 4
     findings = table_findings(summary, ["spring_mass"])
     # The chain's M is the identity: the two forms give the same errors.
     assert any(f.values.get("coincide") for f in findings)

@@ -20,7 +20,7 @@ from typing import Any
 
 from reducedbasis.grid import whole_multiple
 
-from .settings import reading_setting
+from .settings import PAPER_METHODS, READINGS, reading_setting
 
 __all__ = ["grid_multiple", "validate_config"]
 
@@ -52,11 +52,16 @@ def _positive(key: str, value: object, *, allow_zero: bool = False) -> float:
     return number
 
 
-def _reading(key: str, value: object) -> None:
+def _reading(key: str, value: object, methods: object) -> None:
+    """A valid reading, under which at least one of the section's methods runs."""
     try:
-        reading_setting(value, key)
+        reading = reading_setting(value, key)
     except ValueError as error:
         raise ValueError(f"config key {error}") from None
+    methods = list(methods) if isinstance(methods, list) else []
+    if reading != READINGS[0] and methods and not set(methods) & set(PAPER_METHODS):
+        _fail(key, value, f"only {list(PAPER_METHODS)} run under every reading; {key.split('.')[0]}.methods = "
+                          f"{methods} has neither (use [{', '.join(READINGS[0])}])")
 
 
 def grid_multiple(value: float, step: float, key: str = "value") -> int:
@@ -140,7 +145,7 @@ def validate_config(config: Mapping[str, Any]) -> None:
         # Snapshots of the reference readings are read from the unreduced run on the grid.
         if "dt" in spring and grid_multiple(spring.get("dt"), step, "spring_mass.dt") < 1:
             _fail("spring_mass.dt", spring.get("dt"), "must be > 0")
-        _reading("spring_mass.reading", spring.get("reading", "paper"))
+        _reading("spring_mass.reading", spring.get("reading", "paper"), spring.get("methods"))
 
     if "crane" in config:
         _validate_crane(_section(config, "crane"), step)
@@ -207,7 +212,7 @@ def _validate_crane(crane: Mapping[str, Any], step: float) -> None:
     # Reference snapshots (the jumps study) are read from the unreduced run on the grid.
     if grid_multiple(crane.get("dt"), step, "crane.dt") < 1:
         _fail("crane.dt", crane.get("dt"), "must be > 0")
-    _reading("crane.reading", crane.get("reading", "paper"))
+    _reading("crane.reading", crane.get("reading", "paper"), crane.get("methods"))
     backtracks = crane.get("backtracks")
     if not isinstance(backtracks, list) or not backtracks:
         _fail("crane.backtracks", backtracks, "must be a non-empty list of numbers >= 0")

@@ -98,7 +98,7 @@ def snapshot_tolerance_table(
 def integration_check(study: CraneStudy, rtols: Sequence[float] = (1e-11, 1e-13)) -> pd.DataFrame:
     """How much of the data runs' tip is the reduced integrator's.
 
-    Reruns every data run (``data_methods`` x sizes) at each of ``rtols``
+    Reruns every data run of the reading (reduced, restart) (``data_methods`` x sizes) at each of ``rtols``
     (``atol_relative`` scaled with rtol as in the study) and compares the tip
     with the run at the smallest rtol (the study's own included).
 

@@ -32,7 +32,7 @@ from reducedbasis.systems import SecondOrderSystem
 
 from .findings import falls_monotonically
 from .runs import RunSpec, StudyResult, run_study
-from .settings import PAPER_METHODS, PAPER_READING, READINGS
+from .settings import PAPER_METHODS, PAPER_READING, READINGS, CraneSettings, SpringMassSettings, method_readings
 
 __all__ = [
     "READINGS",
@@ -51,6 +51,7 @@ __all__ = [
     "reading_label",
     "reading_frame",
     "figure_reading",
+    "figure_methods",
 ]
 
 #: The reading a user can run: each window from the reduced state reached, its basis built there.
@@ -286,3 +287,25 @@ def figure_reading(setting: str | tuple[str, str], verdicts: pd.DataFrame | None
     if verdicts is None:
         raise ValueError("verdicts are needed for reading = 'paper' (results/tables/readings_verdicts.csv)")
     return select_paper_reading(verdicts)
+
+
+def figure_methods(settings: SpringMassSettings | CraneSettings,
+                   reading: tuple[str, str] = PRACTICAL_READING) -> list[str]:
+    """The reduced methods a figure under ``reading`` shows.
+
+    The chain's figures show the paper's two methods if run, else every
+    method run; the crane's every method of ``methods``. Only methods run
+    under ``reading`` are drawn (the others run under ``(reduced, restart)``
+    only, :func:`~reducedbasis_studies.settings.method_readings`).
+
+    Examples
+    --------
+    >>> figure_methods(SpringMassSettings()), figure_methods(SpringMassSettings(methods=("modal",)))
+    (['path_derivatives', 'snapshots'], ['modal'])
+    >>> figure_methods(CraneSettings(methods=("snapshots", "ritz")), ("unreduced", "reference"))
+    ['snapshots']
+    """
+    methods = list(settings.methods)
+    if isinstance(settings, SpringMassSettings):
+        methods = [name for name in PAPER_METHODS if name in methods] or methods
+    return [name for name in methods if reading in method_readings(name)]

@@ -14,8 +14,8 @@ first; how far the reading a user can run, ``(reduced, restart)``, is from
 the figures' one; the other methods; the most accurate method at each m;
 and the runs whose ``‖u‖`` exceeds the unreduced peak.
 
-The figure helpers (:func:`figure_methods`, :func:`figure_rows`,
-:func:`update_times`) are the data selections of the notebook's plots.
+The figure helpers (:func:`figure_rows`, :func:`update_times`; the methods
+drawn: :func:`reducedbasis_studies.readings.figure_methods`) are the data selections of the notebook's plots.
 """
 
 from __future__ import annotations
@@ -35,7 +35,6 @@ __all__ = [
     "spring_mass_findings",
     "best_method_per_m",
     "peak_norms",
-    "figure_methods",
     "figure_rows",
     "update_times",
 ]
@@ -151,17 +150,6 @@ def spring_mass_findings(frame: pd.DataFrame, errors: pd.DataFrame, settings: Sp
                                 text, None, {"m": int(row.m), "method": row.method, "err_max": float(row.err_max)}))
     findings.append(_peak_finding(frame, errors, peak_full))
     return findings
-
-
-def figure_methods(settings: SpringMassSettings) -> list[str]:
-    """The reduced methods a figure shows: the paper's two if run, else every method run.
-
-    Examples
-    --------
-    >>> figure_methods(SpringMassSettings()), figure_methods(SpringMassSettings(methods=("modal",)))
-    (['path_derivatives', 'snapshots'], ['modal'])
-    """
-    return [name for name in PAPER_METHODS if name in settings.methods] or list(settings.methods)
 
 
 def figure_rows(frame: pd.DataFrame, m: int, reading: tuple[str, str] = PRACTICAL_READING) -> pd.DataFrame:

@@ -138,8 +138,9 @@ def read_sweep(paths: Sequence[str | PathLike]) -> pd.DataFrame:
 
 
 # --------------------------------------------------- agreement with the data
-def recomputation_differences(summary: pd.DataFrame, data: Mapping[str, pd.DataFrame]) -> list[float]:
-    """err_max and err_rms of every standard-form summary row, recomputed from the data files.
+def recomputation_differences(summary: pd.DataFrame, data: Mapping[str, pd.DataFrame],
+                              data_runs: Mapping[str, Mapping[str, object]] | None = None) -> list[float]:
+    """err_max and err_rms of every summary row the data files hold, recomputed from them.
 
     Parameters
     ----------
@@ -149,6 +150,10 @@ def recomputation_differences(summary: pd.DataFrame, data: Mapping[str, pd.DataF
         Per study its data file: columns ``method``, ``m``, ``start``,
         ``source`` and the plotted quantity :data:`QUANTITY` ``[study]``, the
         unreduced run as method ``full``.
+    data_runs : mapping, optional
+        Per study the ``form`` and backtrack time ``b`` (s) of the runs its
+        data file holds (default ``standard``, 0): only summary rows of those
+        settings are recomputed.
 
     Returns
     -------
@@ -162,7 +167,9 @@ def recomputation_differences(summary: pd.DataFrame, data: Mapping[str, pd.DataF
     for study, frame in data.items():
         column = QUANTITY[study]
         full = frame[frame.method == "full"][column].to_numpy()
-        rows = summary[(summary.study == study) & (summary.form == "standard")]
+        settings = {"form": "standard", "b": 0.0, **dict((data_runs or {}).get(study, {}))}
+        rows = summary[(summary.study == study) & (summary.form == settings["form"])
+                       & np.isclose(summary.b, float(settings["b"]), rtol=0, atol=1e-12)]
         for row in rows.itertuples():
             reduced = frame[(frame.method == row.method) & (frame.m == row.m) & (frame.start == row.start)
                             & (frame.source == row.source)][column].to_numpy()
@@ -174,12 +181,13 @@ def recomputation_differences(summary: pd.DataFrame, data: Mapping[str, pd.DataF
 
 
 def data_agreement(summary: pd.DataFrame, data: Mapping[str, pd.DataFrame],
-                   tolerance: float = AGREEMENT_TOLERANCE) -> list[Finding]:
+                   tolerance: float = AGREEMENT_TOLERANCE,
+                   data_runs: Mapping[str, Mapping[str, object]] | None = None) -> list[Finding]:
     """Check that the summary's errors are those of the data files.
 
     Parameters
     ----------
-    summary, data
+    summary, data, data_runs
         As for :func:`recomputation_differences`.
     tolerance : float
         Largest accepted difference (unit of the plotted quantity).
@@ -196,13 +204,13 @@ def data_agreement(summary: pd.DataFrame, data: Mapping[str, pd.DataFrame],
         difference exceeds ``tolerance``, or when no row could be recomputed
         (``nan``).
     """
-    differences = recomputation_differences(summary, data)
+    differences = recomputation_differences(summary, data, data_runs)
     worst = max(differences) if differences else float("nan")
     if not worst <= tolerance:
         raise ValueError(f"summary and data files disagree: largest difference {worst:.3e}")
     return [Finding(
         "agreement with the data files",
-        f"{len(differences)} standard-form rows recomputed from the plotted quantity in the data files: "
+        f"{len(differences)} rows recomputed from the plotted quantity in the data files: "
         f"largest difference in err_max or err_rms {worst:.1e} (accepted: {tolerance:g}).",
         holds=True, values={"rows": len(differences), "largest_difference": worst, "tolerance": tolerance},
     )]

@@ -142,9 +142,29 @@ def reading_inputs(section):
     )
 
 
+def without_reading(section):
+    """A study section without its figures' ``reading``, which the readings study does not use.
+
+    (Changing a figure's reading then does not rerun the readings study.)
+    """
+    return {key: value for key, value in section.items() if key != "reading"}
+
+
 def reading_option(section):
     """The papermill option naming the verdicts file (``-r verdicts ...``), or none."""
     return ["-r verdicts {input.verdicts:q}"] if reading_inputs(section) else []
+
+
+def data_runs(config, studies):
+    """Per study the form and backtrack time of the runs its data file holds."""
+    settings = {"crane": {"form": "standard", "b": 0.0}}
+    if "spring_mass" in config:
+        spring = config["spring_mass"]
+        settings["spring_mass"] = {
+            "form": spring["form"],
+            "b": float(spring["backtrack"]),
+        }
+    return {study: settings[study] for study in studies}
 
 
 def study_settings(config, study, with_summary=False):

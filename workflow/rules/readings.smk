@@ -26,8 +26,8 @@ rule readings:
     threads: 1
     params:
         grid=yaml_param("grid", config["grid"]),
-        spring_mass=yaml_param("spring_mass", config["spring_mass"]),
-        crane=yaml_param("crane", config["crane"]),
+        spring_mass=yaml_param("spring_mass", without_reading(config["spring_mass"])),
+        crane=yaml_param("crane", without_reading(config["crane"])),
         figs=lambda wildcards, output: yaml_param("figs", list(output.figs)),
     shell:
         notebook_shell(

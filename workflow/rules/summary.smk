@@ -87,6 +87,7 @@ rule summary:
         studies=yaml_param("studies", SUMMARY_STUDIES),
         runs=lambda wildcards, input: yaml_param("runs", list(input.runs)),
         data=lambda wildcards, input: yaml_param("data", list(input.data)),
+        data_runs=yaml_param("data_runs", data_runs(config, SUMMARY_STUDIES)),
         sweeps=lambda wildcards, input: yaml_param("sweeps", list(input.sweeps)),
         sweep_figs=lambda wildcards, output: yaml_param(
             "sweep_figs", list(output.sweep_figs)
@@ -96,6 +97,7 @@ rule summary:
             "-y {params.studies:q}",
             "-y {params.runs:q}",
             "-y {params.data:q}",
+            "-y {params.data_runs:q}",
             "-y {params.sweeps:q}",
             "-y {params.sweep_figs:q}",
             "-r out_csv {output.csv:q}",
