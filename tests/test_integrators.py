@@ -3,6 +3,7 @@ import pytest
 import scipy.sparse as sp
 from hypothesis import given, settings
 
+from reducedbasis import flops
 from reducedbasis.fixed_step import newmark
 from reducedbasis.flops import FlopCounter
 from reducedbasis.integrators import integrate_adaptive, propagate_exact
@@ -121,12 +122,19 @@ def test_bad_arguments_raise(chain, call, name):
 
 def test_chunked_exact_propagation_costs_and_equals_one_call(chain):
     from reducedbasis.integrators import ExactPropagator
-    whole = propagate_exact(chain, TIMES)
+    whole = propagate_exact(chain.fresh(), TIMES)
     counter = FlopCounter()
-    propagator = ExactPropagator(chain, counter)
+    system = chain.fresh()
+    propagator = ExactPropagator(system, counter)
     pieces = [propagator(TIMES[j:j + 10]) for j in range(0, TIMES.size, 10)]
     np.testing.assert_allclose(np.hstack([p.u for p in pieces]), whole.u, rtol=0, atol=1e-15)
     assert counter["full"] == pytest.approx(whole.flops)
+    # A restart of the same system (another state) reuses the decomposition: not charged again.
+    again, restarted = FlopCounter(), system.with_state(whole.u[:, 5], whole.v[:, 5], float(TIMES[5]))
+    ExactPropagator(restarted, again)
+    first = FlopCounter()
+    ExactPropagator(restarted.fresh(), first)
+    assert first["full"] - again["full"] == flops.symmetric_eig(chain.n)
 
 
 def test_march_reproduces_integrate_adaptive_and_stops_early():

@@ -102,15 +102,39 @@ def test_error_falls_to_zero_as_m_reaches_n(chain):
 def test_flops_are_split_into_basis_and_solve(chain):
     run = simulate_reduced(chain, "snapshots", 3, GRID, T=0.4, dt=0.005)
     assert run.basis_flops > 0 and run.solve_flops > 0
-    # Window 1's basis cost, rebuilt by hand: restarted snapshots from its start state.
+    # Each window's basis cost, rebuilt by hand: restarted snapshots from its start state. K and M
+    # are constant, so the run decomposes them once (window 0) and every later segment reuses that.
+    from reducedbasis import flops
     from reducedbasis.bases import snapshots
     from reducedbasis.flops import FlopCounter
-    counter = FlopCounter()
-    window = run.windows[1]
-    snapshots(chain, 3, 0.005, t0=window.t_start, u=window.u_before, v=window.v_before, counter=counter)
-    assert window.basis_flops == pytest.approx(counter["basis"])
+    for index, decomposition in [(0, 0.0), (1, flops.symmetric_eig(chain.n)), (4, flops.symmetric_eig(chain.n))]:
+        counter = FlopCounter()
+        window = run.windows[index]
+        snapshots(chain.fresh(), 3, 0.005, t0=window.t_start, u=window.u_before, v=window.v_before,
+                  counter=counter)
+        assert window.basis_flops == pytest.approx(counter["basis"] - decomposition)
+    again = simulate_reduced(chain, "snapshots", 3, GRID, T=0.4, dt=0.005)
+    assert (again.basis_flops, again.solve_flops) == (run.basis_flops, run.solve_flops)  # charged per run
     more = simulate_reduced(chain, "snapshots", 5, GRID, T=0.4, dt=0.005)
     assert more.basis_flops > run.basis_flops and more.solve_flops > run.solve_flops
+
+
+def test_a_constant_system_is_decomposed_once_per_run(chain):
+    from reducedbasis import flops
+    from reducedbasis.flops import FlopCounter
+
+    counts = []
+    for _ in range(2):  # the full run is charged its decomposition every time it is made
+        counter = FlopCounter()
+        simulate_full(chain, GRID, counter=counter)
+        counts.append(counter["full"])
+    assert counts[0] == counts[1] > flops.symmetric_eig(chain.n)
+    run = simulate_reduced(chain, "modal", 3, GRID, T=0.4)
+    assert run.windows[0].basis_flops >= flops.symmetric_eig(chain.n)
+    later = {w.basis_flops for w in run.windows[1:]}  # only the orthonormal copy of the same basis
+    assert len(later) == 1 and later.pop() < flops.symmetric_eig(chain.n) / 10
+    for window in run.windows[1:]:
+        np.testing.assert_array_equal(window.basis, run.windows[0].basis)
 
 
 def test_rank_failure_names_window_and_method():

@@ -119,12 +119,14 @@ class ExactPropagator:
         stiffness = as_dense(system.stiffness_at(system.t0))
         self.symmetric = symmetry_defect(stiffness) <= 1e-12
         if self.symmetric:
-            stiffness = 0.5 * (stiffness + stiffness.T)
-            self.eigenvalues, self.modes = la.eigh(stiffness, mass)
+            symmetric = 0.5 * (stiffness + stiffness.T)
+            # K and M are constant: every restart of the same system shares one decomposition.
+            (self.eigenvalues, self.modes), computed = system.shared(
+                "generalized_eigh", lambda: la.eigh(symmetric, mass))
             self.eta0 = self.modes.T @ (mass @ system.u0)
             self.eta_dot0 = self.modes.T @ (mass @ system.v0)
             self.scale = max(np.max(np.abs(self.eigenvalues)), np.finfo(float).tiny)
-            work = flops.symmetric_eig(n) + 4 * flops.dense_matvec(n, n)
+            work = (flops.symmetric_eig(n) if computed else 0.0) + 4 * flops.dense_matvec(n, n)
         else:
             self.first_order = np.block(
                 [[np.zeros((n, n)), np.eye(n)], [-la.solve(mass, stiffness), np.zeros((n, n))]]

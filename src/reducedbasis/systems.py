@@ -164,6 +164,7 @@ class SecondOrderSystem:
         load_derivative: Callable[[float, int], np.ndarray] | None = None,
         stiffness_derivative: Callable[[float, int], Matrix] | None = None,
         _mass_factor: Factorization | None = None,
+        _shared: dict | None = None,
     ) -> None:
         self.mass = _check_matrix(mass, None, "mass")
         n = self.mass.shape[0]
@@ -202,6 +203,9 @@ class SecondOrderSystem:
         self.mass_factor = _factorize_spd(self.mass) if _mass_factor is None else _mass_factor
         # One-entry cache of K(t) at the last t asked by the operator interface.
         self._k_cache: tuple = (None, None)
+        # Work on the constant operators shared by every copy of with_state
+        # (one decomposition per run, not per window); fresh() starts anew.
+        self._shared: dict = {} if _shared is None else _shared
 
     # ------------------------------------------------------------------ kind
     @property
@@ -369,7 +373,25 @@ class SecondOrderSystem:
             load_derivative=self._load_derivative,
             stiffness_derivative=self._stiffness_derivative,
             _mass_factor=self.mass_factor,
+            _shared=self._shared,
         )
+
+    def fresh(self) -> "SecondOrderSystem":
+        """A copy that shares no decomposition with this one (one run's own work, honestly counted)."""
+        copy = self.with_state(self.u0, self.v0, self.t0)
+        copy._shared = {}
+        return copy
+
+    def shared(self, key: str, compute: Callable[[], object]) -> tuple[object, bool]:
+        """``compute()``, once for this system and all its :meth:`with_state` copies.
+
+        Returns the value and whether it was computed by this call (so that
+        its work is charged once). Only for work on constant operators.
+        """
+        if key in self._shared:
+            return self._shared[key], False
+        value = self._shared[key] = compute()
+        return value, True
 
     def __repr__(self) -> str:
         kind = "constant" if self.time_invariant else "time-varying"

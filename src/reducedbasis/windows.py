@@ -55,6 +55,7 @@ __all__ = [
     "SOURCES",
     "STARTS",
     "GLOBAL_METHODS",
+    "STATE_FREE_METHODS",
     "simulate_full",
     "simulate_reduced",
     "basis_builder",
@@ -70,6 +71,8 @@ SOURCES = ("restart", "reference")
 #: The state a window's reduced solution starts from (``docs/methods.md``, "Readings").
 STARTS = ("reduced", "unreduced")
 GLOBAL_METHODS = frozenset({"pod"})  # one basis for the whole run
+#: Methods whose basis depends only on K(t0) and M, not on the state: built once per run when K is constant.
+STATE_FREE_METHODS = frozenset({"modal", "guyan"})
 
 
 @dataclass(frozen=True)
@@ -200,7 +203,18 @@ def simulate_full(system: SecondOrderSystem, grid: TimeGrid, rtol: float = FULL_
     response. Flops are charged under ``"full"``.
     """
     _check_grid_start(system, grid)
-    return integrate(system, grid.times, rtol, atol_relative, counter=counter, category="full")
+    return integrate(_own_copy(system), grid.times, rtol, atol_relative, counter=counter, category="full")
+
+
+def _own_copy(system: SecondOrderSystem) -> SecondOrderSystem:
+    """A copy sharing no decomposition with earlier runs, so each run is charged its own.
+
+    Only constant-stiffness systems share decompositions; others are used as given
+    (a copy would evaluate K(t0) once more).
+    """
+    if isinstance(system, SecondOrderSystem) and system.time_invariant:
+        return system.fresh()
+    return system
 
 
 def _check_grid_start(system: SecondOrderSystem, grid: TimeGrid) -> None:
@@ -272,7 +286,10 @@ def basis_builder(system: SecondOrderSystem, method: str, m: int, *, dt: float |
     Returns ``build(index, t0, t_start, u, v, counter) -> BasisSelection``:
     the basis of window ``index`` (update time ``t0``, for messages) built
     from the state ``(u, v)`` at ``t_start``. A global method
-    (:data:`GLOBAL_METHODS`) is built once and reused by every window.
+    (:data:`GLOBAL_METHODS`), and a state-free one (:data:`STATE_FREE_METHODS`)
+    of a constant-stiffness system, is built once and reused by every window;
+    restarted snapshot segments of a constant system share one modal
+    decomposition per run.
     ``snapshot_integrator`` is the ``integrator`` of
     :func:`~reducedbasis.bases.snapshots` (restarted segments). With
     ``source="reference"`` snapshots are read from ``reference`` from the
@@ -288,9 +305,11 @@ def basis_builder(system: SecondOrderSystem, method: str, m: int, *, dt: float |
             options["integrator"] = snapshot_integrator
     method_function = BASIS_METHODS[method]
     built: list[BasisSelection] = []
+    system = _own_copy(system)
+    once = method in GLOBAL_METHODS or (method in STATE_FREE_METHODS and getattr(system, "time_invariant", False))
 
     def build(index: int, t0: float, t_start: float, u, v, counter: FlopCounter) -> BasisSelection:
-        if built and method in GLOBAL_METHODS:
+        if built and once:
             return built[0]
         window_options = options
         if index == 0 and options.get("reference") is not None:
