@@ -42,7 +42,9 @@ crane:                      # Study 2, Figs. 11-14: the planar adaptive crane of
 summary:                    # Error versus cost over every method (results/tables/summary.csv)
   methods: [path_derivatives, snapshots, ritz, modal, guyan, pod]
   forms: [standard, mass_normalized]
-  repeats: 5                # wall times are medians of this many runs
+  repeats: 5                # wall times are medians of at most this many runs ...
+  min_repeats: 3            # ... and at least this many, stopping once (max - min) / median <= spread
+  spread: 0.10
 
 sweep:                      # Snapshot method: update interval T x snapshot spacing dt
   T: [0.1, 0.2, 0.4, 0.8, 2.0]

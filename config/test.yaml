@@ -42,6 +42,8 @@ summary:
   methods: [path_derivatives, snapshots, modal]
   forms: [standard, mass_normalized]
   repeats: 1
+  min_repeats: 1
+  spread: 0.1
 
 sweep:
   T: [0.4, 2.0]

@@ -58,7 +58,8 @@ from reducedbasis_studies.summary_findings import (
 # ## The summary table
 #
 # The runs of every study, written as `out_csv` and, with the best methods per
-# m, as `out_md`; below the columns worth reading (total flops = basis + solve).
+# m, as `out_md`; below the columns worth reading (total flops = basis + solve,
+# the model's evaluations of K(t), p(t) and their derivatives included).
 
 # %%
 summary = read_summary(runs)

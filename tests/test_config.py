@@ -135,6 +135,7 @@ def test_schema_requires_sections_and_keys():
          "spring_mass.reading = ['reduced', 'restrat']: must be 'paper' or [start, source]"),
         ({"spring_mass": {"reading": "papers"}}, "spring_mass.reading = 'papers'"),
         ({"spring_mass": {"reading": ["unreduced"]}}, "spring_mass.reading = ['unreduced']"),
+        ({"summary": {"min_repeats": 6}}, "summary.min_repeats = 6: exceeds summary.repeats = 5"),
         ({"spring_mass": {"methods": ["modal", "pod"]}},
          "spring_mass.reading = 'paper': only ['path_derivatives', 'snapshots'] run under every reading"),
     ],

@@ -203,7 +203,8 @@ EXPECTED_DATA = {
 # Tables that hold wall times: checked for layout, exempt from byte-identity.
 SUMMARY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source", "start", "err_max", "err_rms",
                    "traj_err_rel", "basis_flops", "solve_flops", "full_flops", "wall_s", "wall_s_full",
-                   "updates", "tolerance", "growing_windows", "a_posteriori", "unreduced_charged"]
+                   "updates", "tolerance", "growing_windows", "a_posteriori", "unreduced_charged",
+                   "basis_eval_flops", "solve_eval_flops", "full_eval_flops", "wall_spread", "wall_repeats"]
 SUMMARY_STUDIES = ("spring_mass", "crane")
 
 

@@ -9,12 +9,14 @@ from reducedbasis_studies.runs import RunSpec, error_summary, run_study, timed
 from reducedbasis_studies.settings import AdaptiveSettings, SpringMassSettings
 from reducedbasis_studies.setups import StudySetup, study_setup
 from reducedbasis_studies.summary import (
+    EVALUATION_COLUMNS,
     SUMMARY_COLUMNS,
     best_methods,
     measure_runs,
     needs_unreduced,
     summary_markdown,
     sweep_point,
+    total_flops,
 )
 
 GRID = TimeGrid(0.005, 120)
@@ -37,6 +39,32 @@ def test_measured_runs_match_an_independent_study_run(measured):
     for column in ("err_max", "err_rms", "traj_err_rel", "basis_flops", "solve_flops", "full_flops"):
         np.testing.assert_array_equal(table[column], reference[column])
     assert (table.wall_s > 0).all() and (table.wall_s_full > 0).all()
+    assert (table[EVALUATION_COLUMNS] == 0.0).all().all()  # the chain's K and p are constant
+
+
+def test_the_crane_rows_charge_the_models_evaluations_as_the_crane_study_does():
+    from reducedbasis_studies.crane import crane_study
+    from reducedbasis_studies.settings import CraneSettings
+
+    grid = TimeGrid(0.005, 80)  # two windows of 0.2 s
+    settings = CraneSettings(m=(4,), T=0.2, compared=(), backtracks=(0.0,))
+    setup = study_setup(settings)
+    specs = [RunSpec(method, 4, T=0.2, dt=0.01) for method in ("path_derivatives", "snapshots")]
+    table = measure_runs(setup, grid, specs, repeats=2)
+    errors = crane_study(settings, grid, forms=["standard"], sources=()).errors()
+    errors = errors[(errors.start == "reduced") & (errors.source == "restart")].set_index("method")
+    for row in table.itertuples():  # two counts of the same evaluations, by two code paths
+        assert row.basis_eval_flops == errors.loc[row.method, "basis_eval_flops"] > 0
+        assert row.solve_eval_flops == errors.loc[row.method, "solve_eval_flops"] > 0
+        assert row.full_eval_flops == errors.loc[row.method, "full_eval_flops"] > 0
+    assert (total_flops(table) == table.basis_flops + table.solve_flops + table.basis_eval_flops
+            + table.solve_eval_flops).all()
+    # The path-derivative basis is charged its K and p derivatives (Taylor series), not only K(t0) and p(t0).
+    from reducedbasis_studies.crane_cost import evaluation_costs
+
+    costs = evaluation_costs(setup.meter.crane)
+    path = table[table.method == "path_derivatives"].iloc[0]
+    assert path.basis_eval_flops > 2 * (costs["stiffness"] + costs["load"])  # two windows
 
 
 def test_best_and_cheapest_methods():
@@ -85,3 +113,43 @@ def test_the_papers_reading_rows_are_a_posteriori_and_do_not_compete(measured):
     best = best_methods(table)
     assert best.best_err_max.iloc[0] == table[table.start == "reduced"].err_max.min()
     assert needs_unreduced(RunSpec("pod", 2, T=0.4)) and not needs_unreduced(RunSpec("modal", 2, T=0.4))
+
+
+def test_sweep_points_and_adaptive_tables_count_the_same_evaluations_as_the_summary():
+    from reducedbasis_studies.adaptive import compare_schedules
+    from reducedbasis_studies.settings import CraneSettings
+
+    grid = TimeGrid(0.005, 80)
+    setup = study_setup(CraneSettings())
+    (summary_row,) = measure_runs(setup, grid, [RunSpec("snapshots", 5, T=0.2, dt=0.01)], repeats=1).itertuples()
+    point = sweep_point(setup, grid, "snapshots", 5, 0.2, 0.01).iloc[0]
+    assert point.total_flops == total_flops(pd.DataFrame([summary_row._asdict()])).iloc[0]
+    table, _ = compare_schedules(setup.system, setup.quantity, grid, "snapshots", 5, tolerance=0.7, t_min=0.1,
+                                 t_check=0.05, tolerances=[], periods=[0.2], dt=0.01, options=setup.options,
+                                 meter=setup.meter)
+    fixed = table[table.schedule == "fixed"].iloc[0]
+    assert fixed.total_flops == point.total_flops
+    bare, _ = compare_schedules(setup.system, setup.quantity, grid, "snapshots", 5, tolerance=0.7, t_min=0.1,
+                                t_check=0.05, tolerances=[], periods=[0.2], dt=0.01, options=setup.options)
+    assert bare[bare.schedule == "fixed"].total_flops.iloc[0] == summary_row.basis_flops + summary_row.solve_flops
+
+
+def test_timing_stops_at_the_fewest_repeats_that_pin_the_median(monkeypatch):
+    import reducedbasis_studies.runs as runs_module
+
+    def clock(walls):
+        ticks = iter(np.cumsum([0.0] + [x for wall in walls for x in (wall, 0.0)]))
+        return lambda: float(next(ticks))
+
+    monkeypatch.setattr(runs_module.time, "perf_counter", clock([1.0, 1.02, 1.05, 9.0, 9.0]))
+    _, median, walls = timed(lambda: None, 5, min_repeats=3, spread=0.10)
+    assert walls == pytest.approx([1.0, 1.02, 1.05]) and median == pytest.approx(1.02)
+    monkeypatch.setattr(runs_module.time, "perf_counter", clock([1.0, 1.5, 1.0, 1.01, 3.0]))
+    _, _, walls = timed(lambda: None, 5, min_repeats=3, spread=0.10)
+    assert len(walls) == 5  # the range never fell within 10 % of the median
+    monkeypatch.setattr(runs_module.time, "perf_counter", clock([1.0, 1.0, 1.0]))
+    _, _, walls = timed(lambda: None, 3)
+    assert len(walls) == 3  # without a spread: every repeat
+    for kwargs in ({"min_repeats": 6}, {"min_repeats": 0}, {"spread": 0.0}, {"spread": float("nan")}):
+        with pytest.raises(ValueError, match="min_repeats|spread"):
+            timed(lambda: None, 5, **kwargs)

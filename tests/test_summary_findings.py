@@ -29,7 +29,8 @@ def summary_table(rows):
     frame = frame.assign(T=0.4, dt=0.005, b=0.0, source="restart", err_rms=frame.err_max / 2,
                          traj_err_rel=0.1, full_flops=1e6, wall_s=0.1, wall_s_full=0.2, updates=4,
                          tolerance=np.nan, growing_windows=0, start="reduced", a_posteriori=False,
-                         unreduced_charged=False)
+                         unreduced_charged=False, basis_eval_flops=0.0, solve_eval_flops=0.0,
+                         full_eval_flops=0.0, wall_spread=0.01, wall_repeats=3)
     return frame[SUMMARY_COLUMNS]
 
 

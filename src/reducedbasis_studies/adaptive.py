@@ -13,15 +13,17 @@ from reducedbasis.metrics import err_max, norm_over_time
 from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.windows import simulate_full, simulate_reduced
 
+from .crane_cost import EvaluationMeter
 from .settings import AdaptiveSettings, CraneSettings, SpringMassSettings
-from .setups import StudySetup
+from .setups import Evaluations, StudySetup
 
 __all__ = ["adaptive_study", "compare_schedules"]
 
 
 def compare_schedules(system: SecondOrderSystem, quantity, grid: TimeGrid, method: str, m: int,
                    tolerance: float, t_min: float, t_check: float, tolerances, periods,
-                   dt: float | None = None, form: str = "standard", options: Mapping | None = None):
+                   dt: float | None = None, form: str = "standard", options: Mapping | None = None,
+                   meter: EvaluationMeter | None = None):
     """Adaptive schedules over ``tolerances`` against fixed schedules over ``periods``.
 
     Parameters
@@ -41,6 +43,9 @@ def compare_schedules(system: SecondOrderSystem, quantity, grid: TimeGrid, metho
     options : mapping, optional
         Tolerances of every reduced run (``rtol``, ``atol_relative``,
         ``snapshot_rtol``, ``snapshot_atol_relative``); the library's by default.
+    meter : EvaluationMeter, optional
+        The meter of ``system`` (a study setup's): ``total_flops`` then
+        includes the model's evaluations of K(t), p(t) and their derivatives.
 
     Returns
     -------
@@ -56,13 +61,16 @@ def compare_schedules(system: SecondOrderSystem, quantity, grid: TimeGrid, metho
     full = simulate_full(system, grid)
     reference = quantity(full.u)
     rows = []
+    evaluations = Evaluations(meter)
     for period in periods:
+        evaluations.start("solve")
         run = simulate_reduced(system, method, m, grid, T=period, dt=dt, form=form, **options)
         rows.append({"schedule": "fixed", "T": float(period), "tolerance": np.nan,
                      "updates": len(run.windows) - 1, "err_max": err_max(quantity(run.u), reference),
-                     "total_flops": run.total_flops})
+                     "total_flops": run.total_flops + evaluations.run_flops()})
     chosen = None
     for value in sorted(set(map(float, tolerances)) | {float(tolerance)}):
+        evaluations.start("solve")
         result = simulate_adaptive(system, method, m, grid, tolerance=value, t_min=t_min,
                                    t_check=t_check, dt=dt, form=form, **options)
         is_chosen = value == float(tolerance)
@@ -71,7 +79,8 @@ def compare_schedules(system: SecondOrderSystem, quantity, grid: TimeGrid, metho
         rows.append({"schedule": "chosen" if is_chosen else "adaptive", "T": float(t_min),
                      "tolerance": value, "updates": result.updates,
                      "err_max": err_max(quantity(result.run.u), reference),
-                     "total_flops": result.run.total_flops})
+                     "total_flops": result.run.total_flops + evaluations.run_flops()})
+    evaluations.start(None)
     error = norm_over_time(chosen.run.u - full.u) / np.max(norm_over_time(full.u))
     indicator = np.full(grid.times.size, np.nan)
     indicator[np.searchsorted(grid.times, chosen.indicator_times - 1e-12 * grid.step)] = chosen.indicator
@@ -101,4 +110,4 @@ def adaptive_study(setup: StudySetup, grid: TimeGrid, adaptive: AdaptiveSettings
     return compare_schedules(
         setup.system, setup.quantity, grid, adaptive.method, adaptive.m[setup.study],
         tolerance=adaptive.tolerance, t_min=adaptive.t_min, t_check=adaptive.t_check,
-        tolerances=adaptive.tolerances, periods=periods, dt=study.dt, options=setup.options)
+        tolerances=adaptive.tolerances, periods=periods, dt=study.dt, options=setup.options, meter=setup.meter)

@@ -149,6 +149,11 @@ def validate_config(config: Mapping[str, Any]) -> None:
 
     if "crane" in config:
         _validate_crane(_section(config, "crane"), step)
+    if "summary" in config:
+        summary = _section(config, "summary")
+        repeats = _integer("summary.repeats", summary.get("repeats"), 1)
+        if "min_repeats" in summary and _integer("summary.min_repeats", summary["min_repeats"], 1) > repeats:
+            _fail("summary.min_repeats", summary["min_repeats"], f"exceeds summary.repeats = {repeats}")
     _validate_studies_of(config, "sweep", step)
     _validate_studies_of(config, "adaptive", step)
     if "adaptive" in config:

@@ -26,6 +26,7 @@ from reducedbasis.plotting import (
 
 from .readings import reading_label, reading_rows
 from .settings import PAPER_METHODS, READINGS
+from .summary import total_flops
 
 __all__ = ["COST_MARKERS", "SCALING_STYLES", "plot_error_vs_cost", "plot_readings", "plot_scaling", "plot_sweep",
            "plot_taylor_coefficients"]
@@ -97,7 +98,7 @@ def plot_error_vs_cost(summary: pd.DataFrame, ax: Any, study: str) -> Any:
         raise ValueError(f"study {study!r} has no rows in summary")
     with paper_style():
         for (method, form), group in rows.groupby(["method", "form"], sort=False):
-            total = group["basis_flops"] + group["solve_flops"]
+            total = total_flops(group)
             color = method_style(method).get("color", "black")
             filled = form == "standard"
             ax.loglog(total, group["err_max"], linestyle="none",

@@ -36,6 +36,7 @@ __all__ = [
     "run_study",
     "error_row",
     "timed",
+    "wall_spread",
     "tidy_frame",
     "error_summary",
     "METHOD_ORDER",
@@ -220,19 +221,50 @@ def error_row(study: str, spec: RunSpec, run: ReducedRun, full: Trajectory, full
     }
 
 
-def timed(call: Callable[[], object], repeats: int) -> tuple[object, float, list[float]]:
-    """Call ``call`` ``repeats`` times: the last result, the median wall time (s), all times.
+def timed(call: Callable[[], object], repeats: int, *, min_repeats: int | None = None,
+          spread: float | None = None) -> tuple[object, float, list[float]]:
+    """Call ``call`` up to ``repeats`` times: the last result, the median wall time (s), all times.
 
     The one timing helper of the studies (medians, as noisy machines need).
+    With ``min_repeats`` and ``spread`` it stops after ``min_repeats`` calls
+    as soon as :func:`wall_spread` of the times so far is at most ``spread``
+    (the fewest repeats that pin the median down); otherwise it makes all
+    ``repeats``.
+
+    Raises
+    ------
+    ValueError
+        For a ``repeats`` or ``min_repeats`` that is not a positive integer, a
+        ``min_repeats`` above ``repeats`` or a ``spread`` that is not positive.
     """
     if isinstance(repeats, bool) or int(repeats) != repeats or repeats < 1:
         raise ValueError(f"repeats must be a positive integer, got {repeats}")
+    least = int(repeats) if min_repeats is None else min_repeats
+    if isinstance(least, bool) or int(least) != least or not 1 <= least <= repeats:
+        raise ValueError(f"min_repeats must be an integer in [1, repeats = {repeats}], got {min_repeats}")
+    if spread is not None and not (np.isfinite(spread) and spread > 0):
+        raise ValueError(f"spread must be a positive number, got {spread}")
     walls, result = [], None
     for _ in range(int(repeats)):
         start = time.perf_counter()
         result = call()
         walls.append(time.perf_counter() - start)
+        if len(walls) >= least and spread is not None and wall_spread(walls) <= spread:
+            break
     return result, float(np.median(walls)), walls
+
+
+def wall_spread(walls: Sequence[float]) -> float:
+    """``(max - min) / median`` of wall times: the range the median lies in, relative (0 for one time).
+
+    Examples
+    --------
+    >>> round(wall_spread([1.0, 1.1, 0.9]), 12)
+    0.2
+    """
+    walls = np.asarray(walls, dtype=float)
+    median = float(np.median(walls))
+    return float((walls.max() - walls.min()) / median) if median > 0 else 0.0
 
 
 def _method_rank(method: str) -> int:

@@ -325,12 +325,19 @@ class SummarySettings(Settings):
     methods : tuple of str
     forms : tuple of str
     repeats : int
-        Wall times are medians of this many runs.
+        Wall times are medians of at most this many runs ...
+    min_repeats : int
+        ... and at least this many, stopping as soon as the times' range is
+        within ``spread`` of their median.
+    spread : float
+        Largest accepted ``(max - min) / median`` of the times (dimensionless).
     """
 
     methods: tuple[str, ...] = BASIS_METHOD_NAMES
     forms: tuple[str, ...] = ("standard", "mass_normalized")
     repeats: int = 5
+    min_repeats: int = 3
+    spread: float = 0.10
 
 
 @dataclass(frozen=True)

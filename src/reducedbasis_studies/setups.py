@@ -13,9 +13,10 @@ from reducedbasis.models.spring_mass import spring_mass_system
 from reducedbasis.systems import SecondOrderSystem
 
 from .crane import crane_parameters, crane_run_options
+from .crane_cost import EvaluationMeter
 from .settings import CraneSettings, SpringMassSettings
 
-__all__ = ["STUDY_SETTINGS", "StudySetup", "study_setup"]
+__all__ = ["STUDY_SETTINGS", "StudySetup", "study_setup", "Evaluations"]
 
 
 @dataclass(frozen=True)
@@ -33,12 +34,45 @@ class StudySetup:
         Tolerances passed to every reduced run (``simulate_reduced``,
         ``simulate_adaptive``); the crane's are those of its data file
         (:func:`~reducedbasis_studies.crane.crane_run_options`).
+    meter : EvaluationMeter or None
+        For a system whose ``K(t)``, ``p(t)`` cost work to evaluate (the
+        crane): ``system`` is ``meter.system()``, and the meter counts those
+        evaluations by phase (:mod:`reducedbasis_studies.crane_cost`).
+        ``None`` for constant ``K`` and ``p`` (the chain: nothing to evaluate).
     """
 
     study: str
     system: SecondOrderSystem
     quantity: Callable[[np.ndarray], np.ndarray]
     options: Mapping[str, float] = field(default_factory=dict)
+    meter: EvaluationMeter | None = None
+
+
+class Evaluations:
+    """The model's evaluation flops of one run by phase, through a meter (0 without one).
+
+    Parameters
+    ----------
+    meter : EvaluationMeter or None
+        A study setup's ``meter`` (:mod:`reducedbasis_studies.crane_cost`).
+    """
+
+    def __init__(self, meter: EvaluationMeter | None) -> None:
+        self.meter = meter
+
+    def start(self, phase: str | None) -> None:
+        """Count afresh; evaluations through the system itself go under ``phase`` (None: not counted)."""
+        if self.meter is not None:
+            self.meter.reset()
+            self.meter.phase = phase
+
+    def flops(self, phase: str) -> float:
+        """Flops of the evaluations counted under ``phase`` (``full``, ``basis``, ``solve``) since :meth:`start`."""
+        return 0.0 if self.meter is None else float(self.meter.counts[phase].flops(self.meter.crane))
+
+    def run_flops(self) -> float:
+        """Basis plus solve evaluation flops since :meth:`start`."""
+        return self.flops("basis") + self.flops("solve")
 
 
 def study_setup(settings: SpringMassSettings | CraneSettings) -> StudySetup:
@@ -61,8 +95,9 @@ def study_setup(settings: SpringMassSettings | CraneSettings) -> StudySetup:
         return StudySetup("spring_mass", system, norm_over_time)
     if isinstance(settings, CraneSettings):
         crane = Crane(crane_parameters(settings.n_sections))
-        return StudySetup("crane", crane.system(), crane.tip_displacement,
-                          crane_run_options(settings.rtol))
+        meter = EvaluationMeter(crane)
+        return StudySetup("crane", meter.system(), crane.tip_displacement,
+                          crane_run_options(settings.rtol), meter)
     raise ValueError(f"settings must be SpringMassSettings or CraneSettings, got {type(settings).__name__}")
 
 

@@ -21,9 +21,9 @@ from reducedbasis.metrics import err_max
 from reducedbasis.selector import BasisRankError
 from reducedbasis.windows import simulate_full
 
-from .runs import RunSpec, error_row, run_adaptive, run_reduced, timed
+from .runs import RunSpec, error_row, run_adaptive, run_reduced, timed, wall_spread
 from .settings import AdaptiveSettings
-from .setups import StudySetup
+from .setups import Evaluations, StudySetup
 
 __all__ = [
     "ADAPTIVE_SUFFIX",
@@ -35,6 +35,8 @@ __all__ = [
     "sweep_point",
     "needs_unreduced",
     "carried",
+    "total_flops",
+    "EVALUATION_COLUMNS",
     "SWEEP_COLUMNS",
 ]
 
@@ -42,8 +44,11 @@ KEY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source", "start"
 SUMMARY_COLUMNS = KEY_COLUMNS + [
     "err_max", "err_rms", "traj_err_rel", "basis_flops", "solve_flops", "full_flops",
     "wall_s", "wall_s_full", "updates", "tolerance", "growing_windows", "a_posteriori",
-    "unreduced_charged",
+    "unreduced_charged", "basis_eval_flops", "solve_eval_flops", "full_eval_flops", "wall_spread",
+    "wall_repeats",
 ]
+#: The model's own evaluations of K(t), p(t) and their derivatives (crane_cost's model; 0 for constant K, p).
+EVALUATION_COLUMNS = ["basis_eval_flops", "solve_eval_flops", "full_eval_flops"]
 
 #: Suffix of the method names of adaptively scheduled runs.
 ADAPTIVE_SUFFIX = "_adaptive"
@@ -53,7 +58,8 @@ BLOW_UP_FACTOR = 10.0
 
 
 def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
-                 repeats: int = 5, adaptive: AdaptiveSettings | None = None) -> pd.DataFrame:
+                 repeats: int = 5, adaptive: AdaptiveSettings | None = None, *,
+                 min_repeats: int | None = None, spread: float | None = None) -> pd.DataFrame:
     """Errors, operation counts and median wall times of every run of ``specs``.
 
     The unreduced run is timed the same way and is the reference of the
@@ -67,11 +73,15 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
     grid : TimeGrid
     specs : sequence of RunSpec
     repeats : int
-        Wall times are medians of this many runs.
+        Wall times are medians of at most this many runs ...
     adaptive : AdaptiveSettings, optional
         Its ``tolerance``, ``t_min``, ``t_check`` (s): each spec is also run with
         the residual-triggered schedule (:func:`reducedbasis.adaptive.simulate_adaptive`),
         as method ``<method>_adaptive`` with ``T = t_min``.
+    min_repeats, spread : optional
+        ... and at least ``min_repeats``, stopping once the times' range is
+        within ``spread`` of their median (:func:`~reducedbasis_studies.runs.timed`);
+        by default every run is repeated ``repeats`` times.
 
     Returns
     -------
@@ -82,32 +92,54 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
         ``tolerance`` is empty for fixed schedules; ``a_posteriori``: the run
         needs the unreduced run (``pod``, ``source="reference"``,
         ``start="unreduced"``), and ``unreduced_charged`` says whether that
-        run is in its cost columns (it is not).
+        run is in its cost columns (it is not); :data:`EVALUATION_COLUMNS`:
+        the model's own evaluations (``setup.meter``) in the last timed repeat;
+        ``wall_spread``, ``wall_repeats``: the range of the reduced run's times
+        over their median, and how many were made.
     """
+    timing = {"min_repeats": min_repeats, "spread": spread}
     counter = FlopCounter()
+    evaluations = Evaluations(setup.meter)
+    evaluations.start("full")
     simulate_full(setup.system, grid, counter=counter)
-    full_flops = counter["full"]
-    full, wall_full, _ = timed(lambda: simulate_full(setup.system, grid), repeats)
+    full_flops, full_eval = counter["full"], evaluations.flops("full")
+    full, wall_full, _ = timed(lambda: simulate_full(setup.system, grid), repeats, **timing)
     full_quantity = setup.quantity(full.u)
 
-    def row(spec: RunSpec, reduced, wall: float, tolerance: float, adaptive_run: bool = False):
+    def row(spec: RunSpec, reduced, walls: list[float], tolerance: float, adaptive_run: bool = False):
         keys = {"method": spec.method + ADAPTIVE_SUFFIX, "T": float(adaptive.t_min)} if adaptive_run else {}
         return {**error_row(setup.study, spec, reduced, full, full_flops, setup.quantity, full_quantity,
                             **keys),
-                "wall_s": wall, "wall_s_full": wall_full, "updates": len(reduced.windows) - 1,
+                "wall_s": float(np.median(walls)), "wall_s_full": wall_full, "updates": len(reduced.windows) - 1,
                 "tolerance": tolerance, "growing_windows": reduced.growing_windows,
-                "a_posteriori": needs_unreduced(spec), "unreduced_charged": False}
+                "a_posteriori": needs_unreduced(spec), "unreduced_charged": False,
+                "basis_eval_flops": evaluations.flops("basis"), "solve_eval_flops": evaluations.flops("solve"),
+                "full_eval_flops": full_eval, "wall_spread": wall_spread(walls), "wall_repeats": len(walls)}
+
+    def counted(run):
+        """``run()``, its evaluations counted afresh (each timed repeat: the last one's are kept)."""
+        evaluations.start("solve")
+        return run()
 
     rows = []
     for spec in specs:
-        reduced, wall, _ = timed(lambda spec=spec: run_reduced(setup.system, grid, spec, full,
-                                                               **setup.options), repeats)
-        rows.append(row(spec, reduced, wall, np.nan))
+        reduced, _, walls = timed(lambda spec=spec: counted(lambda: run_reduced(
+            setup.system, grid, spec, full, **setup.options)), repeats, **timing)
+        rows.append(row(spec, reduced, walls, np.nan))
         if adaptive is not None and not needs_unreduced(spec):
-            reduced, wall, _ = timed(lambda spec=spec: run_adaptive(setup.system, grid, spec, full, adaptive,
-                                                                    **setup.options), repeats)
-            rows.append(row(spec, reduced, wall, float(adaptive.tolerance), adaptive_run=True))
+            reduced, _, walls = timed(lambda spec=spec: counted(lambda: run_adaptive(
+                setup.system, grid, spec, full, adaptive, **setup.options)), repeats, **timing)
+            rows.append(row(spec, reduced, walls, float(adaptive.tolerance), adaptive_run=True))
+    evaluations.start(None)
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
+
+
+def total_flops(table: pd.DataFrame) -> pd.Series:
+    """Basis plus solve operations of each row, with the model's evaluations where the table has them."""
+    total = table.basis_flops + table.solve_flops
+    if {"basis_eval_flops", "solve_eval_flops"} <= set(table.columns):
+        total = total + table.basis_eval_flops.fillna(0.0) + table.solve_eval_flops.fillna(0.0)
+    return total
 
 
 def needs_unreduced(spec: RunSpec) -> bool:
@@ -143,7 +175,7 @@ def best_methods(summary: pd.DataFrame, within: float = 0.10) -> pd.DataFrame:
     """
     rows = []
     summary = carried(summary)
-    table = summary.assign(total_flops=summary.basis_flops + summary.solve_flops)
+    table = summary.assign(total_flops=total_flops(summary))
     for (study, m), group in table.groupby(["study", "m"], sort=False):
         best = group.loc[group.err_max.idxmin()]
         near = group[group.err_max <= (1.0 + within) * best.err_max]
@@ -175,8 +207,13 @@ against the unreduced run; `traj_err_rel`: largest error of the whole
 deflection vector relative to its largest norm. Operation counts by the
 project's flop model (`reducedbasis.flops`): `basis_flops` builds the bases
 (snapshot segments included), `solve_flops` projects and integrates the
-reduced system, `full_flops` is the unreduced run. `wall_s`, `wall_s_full`:
-median wall times of at least 5 repeats, measured alone on the build machine.
+reduced system, `full_flops` is the unreduced run; `*_eval_flops` are the
+model's own evaluations of K(t), p(t) and their derivatives in each (the
+crane's, counted as in `crane_cost.csv`; 0 for the chain, whose K and p are
+constant). Totals ("flops" below) are basis + solve + both evaluations. `wall_s`, `wall_s_full`:
+median wall times over `summary.min_repeats` to `summary.repeats` repeats (3 to 5:
+the fewest whose range is within `summary.spread`, 10 %, of the median;
+`wall_spread`, `wall_repeats`), measured alone on the build machine.
 `updates`: basis updates after the first; `growing_windows`: windows whose
 projected system had a growing mode (mass-normalised form). Methods suffixed `_adaptive` rebuild
 the basis when the residual indicator exceeds `tolerance` (at least `T` =
@@ -225,6 +262,8 @@ def sweep_point(setup: StudySetup, grid: TimeGrid, method: str, m: int, T: float
                 dt: float) -> pd.DataFrame:
     """One point of the (T, dt) sweep: error and total flops, or why it failed.
 
+    Total flops are those of :func:`total_flops`: the model's evaluations included.
+
     ``status`` is ``"ok"``, ``"unstable"`` (the plotted quantity exceeds
     ``BLOW_UP_FACTOR`` times the unreduced peak: err_max is still given),
     ``"rank_deficient"`` (a window found fewer than ``m`` independent
@@ -235,6 +274,8 @@ def sweep_point(setup: StudySetup, grid: TimeGrid, method: str, m: int, T: float
     full_quantity = setup.quantity(full.u)
     row = {"study": setup.study, "method": method, "m": int(m), "T": float(T), "dt": float(dt),
            "status": "ok", "err_max": np.nan, "total_flops": np.nan, "detail": ""}
+    evaluations = Evaluations(setup.meter)
+    evaluations.start("solve")
     try:
         run = run_reduced(setup.system, grid, RunSpec(method, int(m), T=T, dt=dt), full, **setup.options)
     except BasisRankError as error:
@@ -243,7 +284,8 @@ def sweep_point(setup: StudySetup, grid: TimeGrid, method: str, m: int, T: float
         row.update(status="failed", detail=str(error))
     else:
         reduced_quantity = setup.quantity(run.u)
-        row.update(err_max=err_max(reduced_quantity, full_quantity), total_flops=run.total_flops)
+        row.update(err_max=err_max(reduced_quantity, full_quantity),
+                   total_flops=run.total_flops + evaluations.run_flops())
         if np.max(np.abs(reduced_quantity)) > BLOW_UP_FACTOR * np.max(np.abs(full_quantity)):
             row.update(status="unstable")
     return pd.DataFrame([row], columns=SWEEP_COLUMNS)

@@ -27,7 +27,7 @@ import pandas as pd
 from reducedbasis.metrics import err_max, err_rms
 
 from .findings import Finding
-from .summary import ADAPTIVE_SUFFIX, SUMMARY_COLUMNS, SWEEP_COLUMNS, best_methods, carried
+from .summary import ADAPTIVE_SUFFIX, SUMMARY_COLUMNS, SWEEP_COLUMNS, best_methods, carried, total_flops
 
 __all__ = [
     "QUANTITY",
@@ -72,7 +72,7 @@ def read_summary(paths: Sequence[str | PathLike]) -> pd.DataFrame:
 
 
 def summary_view(summary: pd.DataFrame) -> pd.DataFrame:
-    """The columns of the summary worth reading, with ``total_flops`` = basis + solve flops.
+    """The columns of the summary worth reading, with ``total_flops`` (:func:`.summary.total_flops`).
 
     Parameters
     ----------
@@ -86,7 +86,7 @@ def summary_view(summary: pd.DataFrame) -> pd.DataFrame:
         wall_s, wall_s_full`` (errors in the unit of the plotted quantity,
         wall times in s).
     """
-    return summary.assign(total_flops=summary.basis_flops + summary.solve_flops)[
+    return summary.assign(total_flops=total_flops(summary))[
         ["study", "method", "form", "m", "err_max", "err_rms", "traj_err_rel", "total_flops", "wall_s",
          "wall_s_full"]]
 
@@ -230,7 +230,7 @@ def best_method_findings(summary: pd.DataFrame, study: str, within: float = 0.10
         The summary table (every method and form).
     study : str
     within : float
-        The cheapest run (least basis + solve flops) among those whose
+        The cheapest run (least total flops, evaluations included) among those whose
         err_max is at most ``(1 + within)`` times the best
         (:func:`~reducedbasis_studies.summary.best_methods`).
 
@@ -251,7 +251,7 @@ def best_method_findings(summary: pd.DataFrame, study: str, within: float = 0.10
         Finding(study, "Most accurate run at each m (method, form, err_max): " + ", ".join(
             f"m = {m}: {method} ({form}, {error:.3g})" for m, (method, form, error) in most_accurate.items())
             + ".", values={"best": most_accurate}),
-        Finding(study, f"Cheapest run (basis + solve flops) within {within:.0%} of the best err_max: "
+        Finding(study, f"Cheapest run (total flops) within {within:.0%} of the best err_max: "
                 + ", ".join(f"m = {m}: {method} ({form})" for m, (method, form, _, _) in cheapest.items())
                 + ".", values={"cheapest": cheapest, "within": within}),
     ]
@@ -264,7 +264,7 @@ def snapshots_vs_path_derivatives(summary: pd.DataFrame, study: str) -> list[Fin
     ----------
     summary : pandas.DataFrame
         The summary table (err_max in the unit of the plotted quantity,
-        ``basis_flops`` in flops).
+        ``basis_flops`` and ``basis_eval_flops`` in flops).
     study : str
 
     Returns
@@ -274,7 +274,7 @@ def snapshots_vs_path_derivatives(summary: pd.DataFrame, study: str) -> list[Fin
         standard form, else none. ``values``: ``m`` (the sizes both ran),
         ``better_m`` (those where snapshots have the smaller err_max) and
         ``basis_flops_ratio`` (snapshot over path-derivative basis flops,
-        summed over ``m``).
+        the model's evaluations included, summed over ``m``).
     """
     std = carried(summary)
     std = std[(std.study == study) & (std.form == "standard")]
@@ -284,7 +284,11 @@ def snapshots_vs_path_derivatives(summary: pd.DataFrame, study: str) -> list[Fin
     path = std[std.method == "path_derivatives"].set_index("m")
     common = [m for m in snap.index if m in path.index]
     better = [int(m) for m in common if snap.loc[m, "err_max"] < path.loc[m, "err_max"]]
-    ratio = float(snap.loc[common, "basis_flops"].sum() / path.loc[common, "basis_flops"].sum())
+    def basis(rows):  # the package's linear algebra and the model's evaluations of K, p and derivatives
+        evaluations = rows["basis_eval_flops"].fillna(0.0) if "basis_eval_flops" in rows else 0.0
+        return float((rows["basis_flops"] + evaluations).sum())
+
+    ratio = basis(snap.loc[common]) / basis(path.loc[common])
     where = f"at m = {_m_list(better)}" if better else "at no m"
     return [Finding(
         study,

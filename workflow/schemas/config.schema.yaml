@@ -219,7 +219,7 @@ properties:
     description: Error-versus-cost table over every basis method and both Galerkin forms.
     type: object
     additionalProperties: false
-    required: [methods, forms, repeats]
+    required: [methods, forms, repeats, min_repeats, spread]
     properties:
       methods:
         description: Basis methods run for every study and basis size.
@@ -238,9 +238,17 @@ properties:
           type: string
           enum: [standard, mass_normalized]
       repeats:
-        description: Wall times are medians of this many runs (>= 5 for the paper settings).
+        description: Wall times are medians of at most this many runs (5 for the paper settings).
         type: integer
         minimum: 1
+      min_repeats:
+        description: At least this many runs (<= repeats), stopping once (max - min) / median <= spread.
+        type: integer
+        minimum: 1
+      spread:
+        description: Largest accepted (max - min) / median of the wall times.
+        type: number
+        exclusiveMinimum: 0
 
   sweep:
     description: Snapshot method over update interval T x snapshot spacing dt.

@@ -36,5 +36,6 @@ specs += [
     for m in settings.m
 ]
 table = measure_runs(study_setup(settings), grid, specs, repeats=summary.repeats,
-                     adaptive=AdaptiveSettings.from_config(sections["adaptive"], "adaptive"))
+                     adaptive=AdaptiveSettings.from_config(sections["adaptive"], "adaptive"),
+                     min_repeats=summary.min_repeats, spread=summary.spread)
 write_csv(table, out_csv)
