@@ -227,3 +227,21 @@ def test_other_methods_alone_need_the_practical_reading():
     config = with_override(PAPER, {"spring_mass": {"methods": ["modal"], "reading": ["reduced", "restart"]},
                                    "crane": {"methods": ["modal", "snapshots"]}})
     validate_config(config)
+
+
+@pytest.mark.parametrize(("override", "key"), [
+    ({"spring_mass": {"dt": float("nan")}}, "spring_mass.dt = nan"),
+    ({"spring_mass": {"mass": float("inf")}}, "spring_mass.mass = inf"),
+    ({"spring_mass": {"spring": float("nan")}}, "spring_mass.spring = nan"),
+    ({"crane": {"rtol": float("nan")}}, "crane.rtol = nan"),
+    ({"crane": {"tolerance": {"dt": [0.01, float("nan")], "m": [6], "atol_relative": [1e-8, 1e-14]}}},
+     "crane.tolerance.dt = nan"),
+    ({"adaptive": {"tolerance": float("inf")}}, "adaptive.tolerance = inf"),
+    ({"sweep": {"dt": [float("nan")]}}, "sweep.dt = nan"),
+    ({"scaling": {"reference_step": float("nan")}}, "scaling.reference_step = nan"),
+])
+def test_non_finite_numbers_are_named_before_anything_else(override, key):
+    assert not schema_errors(with_override(PAPER, override))  # NaN and inf pass the schema's ranges
+    with pytest.raises(ValueError, match=r"^config key ") as error:
+        validate_config(with_override(PAPER, override))
+    assert f"{key}: must be a finite number" in str(error.value)

@@ -64,6 +64,18 @@ def _reading(key: str, value: object, methods: object) -> None:
                           f"{methods} has neither (use [{', '.join(READINGS[0])}])")
 
 
+def _finite_numbers(value: object, key: str = "") -> None:
+    """Every number of the configuration is finite (YAML's .nan and .inf pass the schema's ranges)."""
+    if isinstance(value, Mapping):
+        for name, item in value.items():
+            _finite_numbers(item, f"{key}.{name}" if key else str(name))
+    elif isinstance(value, list):
+        for item in value:
+            _finite_numbers(item, key)
+    elif isinstance(value, numbers.Real) and not isinstance(value, bool) and not math.isfinite(float(value)):
+        _fail(key, value, "must be a finite number")
+
+
 def grid_multiple(value: float, step: float, key: str = "value") -> int:
     """Number of grid steps of size ``step`` (s) in the duration ``value`` (s).
 
@@ -111,6 +123,7 @@ def validate_config(config: Mapping[str, Any]) -> None:
     """
     if not isinstance(config, Mapping):
         raise ValueError(f"config must be a mapping, got {type(config).__name__}")
+    _finite_numbers(config)
     grid = _section(config, "grid")
     step = _positive("grid.step", grid.get("step"))
     _integer("grid.samples", grid.get("samples"), 1)
