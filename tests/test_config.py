@@ -136,6 +136,8 @@ def test_schema_requires_sections_and_keys():
         ({"spring_mass": {"reading": "papers"}}, "spring_mass.reading = 'papers'"),
         ({"spring_mass": {"reading": ["unreduced"]}}, "spring_mass.reading = ['unreduced']"),
         ({"summary": {"min_repeats": 6}}, "summary.min_repeats = 6: exceeds summary.repeats = 5"),
+        ({"spring_mass": {"dt": 0.2}}, "spring_mass.dt = 0.2: the last window (t0 = 1.6 s) reads 6 reference"),
+        ({"grid": {"samples": 10}}, "adaptive.t_min = 0.1: exceeds the run"),
         ({"spring_mass": {"methods": ["modal", "pod"]}},
          "spring_mass.reading = 'paper': only ['path_derivatives', 'snapshots'] run under every reading"),
     ],
@@ -148,7 +150,7 @@ def test_validate_config_names_key_and_value(override, message):
 
 def test_validate_config_accepts_grid_multiples_despite_rounding():
     # 3 * 0.4 != 1.2 and 0.4 / 0.005 != 80 in floating point.
-    for period in [0.4, 1.2, 3 * 0.4, 0.1 + 0.2, 0.005, 2.0]:
+    for period in [0.4, 1.2, 3 * 0.4, 0.1 + 0.2, 0.025, 2.0]:  # (0.005 s: the last window's snapshots outrun 2 s)
         validate_config(with_override(PAPER, {"spring_mass": {"T": period}}))
     assert grid_multiple(0.4, 0.005) == 80
     assert grid_multiple(3 * 0.4, 0.005) == 240
@@ -177,6 +179,7 @@ def test_validate_config_rejects_non_mapping():
         ({"backtracks": [0.0, 0.4]}, "crane.backtracks = 0.4: must be smaller than crane.T"),
         ({"reading": ["reference", "reduced"]}, "crane.reading = ['reference', 'reduced']"),
         ({"methods": ["ritz"], "reading": ["unreduced", "restart"]}, "crane.methods = ['ritz'] has neither"),
+        ({"dt": 0.1}, "crane.dt = 0.1: the last window (t0 = 1.6 s) reads 7 reference snapshots up to 2.2 s"),
     ],
 )
 def test_validate_config_checks_the_crane_section(override, message):
@@ -196,6 +199,7 @@ def test_validate_config_checks_the_crane_section(override, message):
         ({"extra": 1}, ["crane"]),
         ({"tolerance": {"dt": [0.01], "m": [6], "atol_relative": [1e-8]}}, ["crane", "tolerance", "atol_relative"]),
         ({"reading": ["unreduced", "restrat"]}, ["crane", "reading"]),
+        ({"compared": []}, ["crane", "compared"]),
         ({"reading": ["unreduced", "restart", "reference"]}, ["crane", "reading"]),
     ],
 )
@@ -245,3 +249,10 @@ def test_non_finite_numbers_are_named_before_anything_else(override, key):
     with pytest.raises(ValueError, match=r"^config key ") as error:
         validate_config(with_override(PAPER, override))
     assert f"{key}: must be a finite number" in str(error.value)
+
+
+def test_one_window_reads_no_reference_snapshots():
+    validate_config(with_override(PAPER, {"spring_mass": {"dt": 0.2, "T": 2.0}}))  # one window: restarted
+    validate_config(with_override(PAPER, {"spring_mass": {"dt": 0.2, "T": 1.0}}))  # 1.0 + 5 x 0.2: the end
+    with pytest.raises(ValueError, match="spring_mass.dt = 0.2: the last window .t0 = 1.2 s. reads 6"):
+        validate_config(with_override(PAPER, {"spring_mass": {"dt": 0.2, "T": 1.2}}))

@@ -126,7 +126,7 @@ def validate_config(config: Mapping[str, Any]) -> None:
     _finite_numbers(config)
     grid = _section(config, "grid")
     step = _positive("grid.step", grid.get("step"))
-    _integer("grid.samples", grid.get("samples"), 1)
+    samples = _integer("grid.samples", grid.get("samples"), 1)
 
     taylor = _section(config, "taylor")
     _integer("taylor.m", taylor.get("m"), 1)
@@ -158,10 +158,12 @@ def validate_config(config: Mapping[str, Any]) -> None:
         # Snapshots of the reference readings are read from the unreduced run on the grid.
         if "dt" in spring and grid_multiple(spring.get("dt"), step, "spring_mass.dt") < 1:
             _fail("spring_mass.dt", spring.get("dt"), "must be > 0")
+        if "dt" in spring:
+            _reference_span("spring_mass", spring, max(sizes), samples, step)
         _reading("spring_mass.reading", spring.get("reading", "paper"), spring.get("methods"))
 
     if "crane" in config:
-        _validate_crane(_section(config, "crane"), step)
+        _validate_crane(_section(config, "crane"), step, samples)
     if "summary" in config:
         summary = _section(config, "summary")
         repeats = _integer("summary.repeats", summary.get("repeats"), 1)
@@ -175,6 +177,9 @@ def validate_config(config: Mapping[str, Any]) -> None:
         t_check = grid_multiple(adaptive.get("t_check"), step, "adaptive.t_check")
         if t_min < 1:
             _fail("adaptive.t_min", adaptive.get("t_min"), "must be > 0")
+        if t_min > samples:
+            _fail("adaptive.t_min", adaptive.get("t_min"),
+                  f"exceeds the run, grid.step x grid.samples = {step * samples:g} s")
         if t_check < 1 or t_min % t_check:
             _fail("adaptive.t_check", adaptive.get("t_check"),
                   f"must be > 0 and divide adaptive.t_min = {adaptive.get('t_min')!r}")
@@ -214,7 +219,24 @@ def _sizes(key: str, sizes: object, n: int, limit: str) -> None:
             _fail(key, m, f"exceeds {limit} = {n}")
 
 
-def _validate_crane(crane: Mapping[str, Any], step: float) -> None:
+def _reference_span(name: str, section: Mapping[str, Any], m: int, samples: int, step: float) -> None:
+    """The reference snapshots of the last window (read from the unreduced run) lie inside the run.
+
+    Window w >= 1 reads ``u(t0 + k dt)``, k = 0 ... m - 1 at least, from the
+    unreduced run on the grid, which ends at ``step * samples``.
+    """
+    window = grid_multiple(section.get("T"), step, f"{name}.T")
+    if window >= samples:
+        return  # one window: its snapshots are restarted, never read
+    last = (samples - 1) // window * window  # samples before the last window's start
+    need = (m - 1) * grid_multiple(section.get("dt"), step, f"{name}.dt")
+    if last + need > samples:
+        _fail(f"{name}.dt", section.get("dt"),
+              f"the last window (t0 = {last * step:g} s) reads {m} reference snapshots up to "
+              f"{(last + need) * step:g} s, after the run's end at {samples * step:g} s")
+
+
+def _validate_crane(crane: Mapping[str, Any], step: float, samples: int) -> None:
     """Cross-field rules of the crane section (``docs/models.md``, ``docs/methods.md``)."""
     sections = _integer("crane.n_sections", crane.get("n_sections"), 2)
     n = 4 * sections
@@ -230,6 +252,7 @@ def _validate_crane(crane: Mapping[str, Any], step: float) -> None:
     # Reference snapshots (the jumps study) are read from the unreduced run on the grid.
     if grid_multiple(crane.get("dt"), step, "crane.dt") < 1:
         _fail("crane.dt", crane.get("dt"), "must be > 0")
+    _reference_span("crane", crane, max(crane.get("m")), samples, step)
     _reading("crane.reading", crane.get("reading", "paper"), crane.get("methods"))
     backtracks = crane.get("backtracks")
     if not isinstance(backtracks, list) or not backtracks:

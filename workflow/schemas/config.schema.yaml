@@ -156,8 +156,9 @@ properties:
         exclusiveMinimum: 0
         maximum: 1.0e-6
       compared:
-        description: Basis methods compared for accuracy, cost and Galerkin form.
+        description: Basis methods compared for accuracy, cost and Galerkin form (at least one).
         type: array
+        minItems: 1
         uniqueItems: true
         items:
           type: string
