@@ -193,3 +193,22 @@ def test_the_crane_in_the_mass_normalized_form_warns_of_a_growing_mode_once():
         warnings.simplefilter("error")
         standard = simulate_reduced(crane, "snapshots", 7, grid, **options)
     assert standard.growing_windows == 0
+
+
+@pytest.mark.parametrize("form", ["standard", "mass_normalized"])
+def test_a_non_symmetric_stiffness_is_projected_as_it_is(chain, form):
+    # Issue 14, case 4: the standard form used to symmetrise K, so with K[0, 1] += 5 a
+    # complete basis missed the unreduced run by 4.8 %.
+    stiffness = np.array(chain.stiffness_at(0.0), dtype=float, copy=True)
+    stiffness[0, 1] += 5.0
+    skew = SecondOrderSystem(chain.mass, stiffness, u0=chain.u0, v0=chain.v0)
+    full = simulate_full(skew, GRID)
+    run = simulate_reduced(skew, "path_derivatives", skew.n, GRID, T=0.4, form=form)
+    assert traj_err_rel(run.u, full.u) < 1e-9
+    model = project(skew, np.linalg.qr(np.random.default_rng(0).standard_normal((skew.n, 3)))[0], form)
+    reduced = np.asarray(model.system.stiffness_at(0.0))
+    assert np.max(np.abs(reduced - reduced.T)) > 1e-3  # not symmetrised
+    symmetric = project(chain, np.eye(chain.n)[:, :3], "standard").system.stiffness_at(0.0)
+    np.testing.assert_array_equal(symmetric, np.asarray(symmetric).T)  # round-off is still removed
+    with pytest.raises(ValueError, match="modal: K.* is not symmetric"):
+        simulate_reduced(skew, "modal", 3, GRID, T=0.4)  # the modal basis assumes a symmetric K

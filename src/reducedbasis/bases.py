@@ -23,10 +23,10 @@ import scipy.sparse as sp
 from . import flops
 from .flops import FlopCounter
 from .integrators import Trajectory, integrate
-from .linalg import as_dense, factorize
+from .linalg import as_dense, factorize, symmetry_defect
 from .selector import BasisSelection, IndependentSetSelector, select_basis
 from .systems import SecondOrderSystem
-from .tolerances import SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL
+from .tolerances import SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL, SYMMETRY_TOL
 
 __all__ = [
     "path_derivatives",
@@ -246,6 +246,10 @@ def modal(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=
     _check_size(system, m)
     t0 = system.t0 if t0 is None else float(t0)
     stiffness = as_dense(system.stiffness_at(t0))
+    defect = symmetry_defect(stiffness)
+    if defect > SYMMETRY_TOL:
+        raise ValueError(f"modal: K(t0 = {t0:g} s) is not symmetric (max |K - K^T| / max |K| = {defect:.2g}); "
+                         "the modal basis needs a symmetric K")
     mass = as_dense(system.mass)
     _, vectors = la.eigh(0.5 * (stiffness + stiffness.T), mass, subset_by_index=[0, min(m, system.n) - 1])
     if counter is not None:

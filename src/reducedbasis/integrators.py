@@ -29,7 +29,7 @@ from . import flops
 from .flops import FlopCounter
 from .linalg import as_dense, symmetry_defect
 from .systems import SecondOrderSystem
-from .tolerances import IVP_ATOL_RELATIVE, IVP_RTOL, REDUCED_RTOL
+from .tolerances import IVP_ATOL_RELATIVE, IVP_RTOL, REDUCED_RTOL, SYMMETRY_TOL
 
 __all__ = ["Trajectory", "ExactPropagator", "propagate_exact", "march", "relative_atol",
            "integrate", "integrate_adaptive", "check_times"]
@@ -117,7 +117,7 @@ class ExactPropagator:
         n = system.n
         mass = as_dense(system.mass)
         stiffness = as_dense(system.stiffness_at(system.t0))
-        self.symmetric = symmetry_defect(stiffness) <= 1e-12
+        self.symmetric = symmetry_defect(stiffness) <= SYMMETRY_TOL
         if self.symmetric:
             symmetric = 0.5 * (stiffness + stiffness.T)
             # K and M are constant: every restart of the same system shares one decomposition.

@@ -28,7 +28,9 @@ import scipy.linalg as la
 from . import flops
 from .affine import AffineSystem
 from .flops import FlopCounter
+from .linalg import symmetry_defect
 from .systems import SecondOrderSystem, as_vector
+from .tolerances import SYMMETRY_TOL
 
 __all__ = ["FORMS", "GROWTH_TOL", "ReducedModel", "has_growing_modes", "project", "orthonormalize"]
 
@@ -180,9 +182,10 @@ def project(system: SecondOrderSystem | AffineSystem, basis, form: str = "standa
         charge(flops.dense_matvec(m, n))
         return left.T @ system.load_at(t)
 
+    symmetric = symmetry_defect(stiffness_start) <= SYMMETRY_TOL
     if system.time_invariant:
         stiffness = reduced_stiffness_at(t0)
-        if form == "standard":
+        if form == "standard" and symmetric:  # remove round-off only; a non-symmetric K is kept: Q^T K Q
             stiffness = 0.5 * (stiffness + stiffness.T)
     else:
         stiffness = reduced_stiffness_at
@@ -196,7 +199,7 @@ def project(system: SecondOrderSystem | AffineSystem, basis, form: str = "standa
     charge(2 * flops.dense_matvec(m, n))
     reduced = SecondOrderSystem(reduced_mass, stiffness, load, u0=c0, v0=c_dot0, t0=t0)
     growing = False
-    if form == "mass_normalized":
+    if form == "mass_normalized" or not symmetric:
         reduced_start = stiffness if system.time_invariant else left.T @ (stiffness_start @ q)
         growing = has_growing_modes(reduced_start, reduced_mass)
     return ReducedModel(reduced, q, form, growing)

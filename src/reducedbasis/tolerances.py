@@ -14,6 +14,7 @@ __all__ = [
     "SNAPSHOT_RTOL", "SNAPSHOT_ATOL_RELATIVE",
     "IVP_RTOL", "IVP_ATOL_RELATIVE",
     "EXACT_MODEL_RTOL",
+    "SYMMETRY_TOL",
 ]
 
 #: Candidate selector: a residual below this times the largest candidate norm
@@ -38,3 +39,7 @@ IVP_RTOL = 1e-10
 IVP_ATOL_RELATIVE = 1e-8
 #: The geometrically exact crane model (DOP853).
 EXACT_MODEL_RTOL = 1e-11
+#: Largest ``max |K - K^T| / max |K|`` that is round-off: below it K counts as
+#: symmetric (exact modal propagation, the standard form's symmetrised reduced K,
+#: the modal basis); above it K is handled as non-symmetric or refused.
+SYMMETRY_TOL = 1e-12
