@@ -19,7 +19,7 @@ spring_mass:                # Study 1, Figs. 4-8: seven-DOF spring-mass chain
   T: 0.4                    # basis update interval, a whole multiple of grid.step
   dt: 0.005                 # snapshot spacing
   form: standard            # standard (Eq. 5) or mass_normalized (Eq. 24)
-  backtrack: 0.0            # a whole multiple of grid.step, <= T
+  backtrack: 0.0            # a whole multiple of grid.step, < T
   reading: paper            # window-start reading of Figs. 4-8: paper (the one the readings rule selects)
                             # or [start, source], start: reduced|unreduced, source: restart|reference
 

@@ -93,7 +93,7 @@ properties:
         type: string
         enum: [standard, mass_normalized]
       backtrack:
-        description: Backtrack time b at updates, s (a whole multiple of grid.step, <= T).
+        description: Backtrack time b at updates, s (a whole multiple of grid.step, < T).
         type: number
         minimum: 0
       reading:
