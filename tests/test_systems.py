@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
+from reducedbasis.integrators import integrate_adaptive
 from reducedbasis.systems import SecondOrderSystem
 
 
@@ -109,3 +110,20 @@ def test_effective_solver_factorises_once_or_per_new_time():
         np.testing.assert_allclose(varying.solve(t, rhs), np.linalg.solve(matrix, rhs), rtol=1e-13)
         np.testing.assert_allclose(constant.solve(t, rhs), np.linalg.solve(0.5 * mass + 0.1 * base, rhs),
                                    rtol=1e-13)
+
+
+@pytest.mark.parametrize(("stiffness", "load", "message"), [
+    (lambda t: np.eye(2) * (np.nan if t > 0.5 else 1.0), None, r"stiffness\(t\) at t = 0.6 s returned non-finite"),
+    (lambda t: np.eye(3 if t > 0.5 else 2), None, r"stiffness\(t\) at t = 0.6 s returned shape \(3, 3\)"),
+    (np.eye(2), lambda t: np.full(2, np.inf if t > 0.5 else 0.0), r"load\(t\) at t = 0.6 s returned non-finite"),
+    (np.eye(2), lambda t: np.zeros(3 if t > 0.5 else 2), r"load\(t\) at t = 0.6 s returned shape \(3,\)"),
+])
+def test_callables_are_checked_where_they_are_evaluated(stiffness, load, message):
+    # Issue 14, case 5: a K(t) or p(t) that goes bad after t0 used to surface deep inside a
+    # factorisation or an integrator ('array must not contain infs or NaNs', 'operands could not be
+    # broadcast'); the error now names the callable and the time.
+    system = SecondOrderSystem(np.eye(2), stiffness, load)
+    with pytest.raises(ValueError, match=message):
+        system.acceleration(0.6, np.zeros(2)) if load is None else system.load_at(0.6)
+    with pytest.raises(ValueError, match=message.split(" at")[0]):
+        integrate_adaptive(system, np.linspace(0.0, 1.0, 11), rtol=1e-8, atol=1e-10)

@@ -212,3 +212,13 @@ def test_a_non_symmetric_stiffness_is_projected_as_it_is(chain, form):
     np.testing.assert_array_equal(symmetric, np.asarray(symmetric).T)  # round-off is still removed
     with pytest.raises(ValueError, match="modal: K.* is not symmetric"):
         simulate_reduced(skew, "modal", 3, GRID, T=0.4)  # the modal basis assumes a symmetric K
+
+
+@pytest.mark.parametrize("method", ["snapshots", "modal", "path_derivatives"])
+def test_a_blow_up_is_reported_as_one_in_every_method(chain, method):
+    # Issue 14, case 6: with K - 1e6 I (modes growing like e^(1000 t)) snapshots used to report a rank
+    # deficiency; every method must say that the run blew up, before any rank check.
+    unstable = SecondOrderSystem(chain.mass, np.asarray(chain.stiffness_at(0.0)) - 1e6 * np.eye(chain.n),
+                                 u0=chain.u0, v0=chain.v0)
+    with np.errstate(over="ignore", invalid="ignore"), pytest.raises(FloatingPointError, match="blew up"):
+        simulate_reduced(unstable, method, 4, GRID, T=0.4, dt=0.005)

@@ -21,11 +21,11 @@ import scipy.sparse.linalg as spla
 
 from . import flops
 from .linalg import Factorization, RefactorisingSolver, factorize, symmetry_defect
+from .tolerances import SYMMETRY_TOL
 
 __all__ = ["SecondOrderSystem", "as_vector"]
 
 Matrix = Any  # ndarray or scipy.sparse matrix
-SYMMETRY_TOL = 1e-12
 
 
 def as_vector(value, n: int, name: str) -> np.ndarray:
@@ -230,15 +230,41 @@ class SecondOrderSystem:
 
     # ------------------------------------------------------------ evaluation
     def stiffness_at(self, t: float) -> Matrix:
-        """``K(t)`` (N/m)."""
+        """``K(t)`` (N/m).
+
+        Raises
+        ------
+        ValueError
+            If the stiffness callable returns a matrix of another shape or
+            with a non-finite entry, naming the time.
+        """
         if self._stiffness_fn is None:
             return self._stiffness
-        return self._stiffness_fn(t)
+        value = self._stiffness_fn(t)
+        shape = getattr(value, "shape", None)
+        data = value.data if sp.issparse(value) else np.asarray(value)
+        if shape != (self.n, self.n) or not np.all(np.isfinite(data)):
+            what = "non-finite entries" if shape == (self.n, self.n) else f"shape {shape}"
+            raise ValueError(f"stiffness(t) at t = {float(t):.10g} s returned {what}; "
+                             f"expected a finite ({self.n}, {self.n}) matrix")
+        return value
 
     def load_at(self, t: float) -> np.ndarray:
-        """``p(t)`` (N)."""
+        """``p(t)`` (N).
+
+        Raises
+        ------
+        ValueError
+            If the load callable returns a vector of another shape or a
+            non-finite entry, naming the time.
+        """
         if self._load_fn is not None:
-            return np.asarray(self._load_fn(t), dtype=float)
+            value = np.asarray(self._load_fn(t), dtype=float)
+            if value.shape != (self.n,) or not np.all(np.isfinite(value)):
+                what = "non-finite entries" if value.shape == (self.n,) else f"shape {value.shape}"
+                raise ValueError(f"load(t) at t = {float(t):.10g} s returned {what}; "
+                                 f"expected a finite vector of length {self.n}")
+            return value
         if self._load is not None:
             return self._load
         return np.zeros(self.n)
