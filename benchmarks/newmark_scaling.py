@@ -21,6 +21,7 @@ from reducedbasis.fixed_step import newmark
 from reducedbasis.io import write_csv
 from reducedbasis.models.spring_mass import spring_mass_system
 from reducedbasis.systems import SecondOrderSystem
+from reducedbasis_studies.machine import with_machine
 
 SIZES = (1_000, 3_000, 10_000, 30_000, 100_000)
 STEPS = 100
@@ -50,7 +51,7 @@ def main(output: str) -> pd.DataFrame:
             "constant_K_s_per_step": _time_per_step(constant, STEPS),
             "varying_K_s_per_step": _time_per_step(varying, STEPS // 4),
         })
-    table = pd.DataFrame(rows)
+    table = with_machine(pd.DataFrame(rows))
     for column in ("constant_K_s_per_step", "varying_K_s_per_step"):
         slope = np.polyfit(np.log(table["n"]), np.log(table[column]), 1)[0]
         table[column.replace("_s_per_step", "_slope")] = slope

@@ -63,6 +63,7 @@ from reducedbasis.io import save_figure, write_csv
 from reducedbasis.plotting import new_figure
 from reducedbasis_studies.figures import plot_scaling
 from reducedbasis_studies.findings import to_markdown
+from reducedbasis_studies.machine import with_machine
 from reducedbasis_studies.scaling import evaluate_targets, scaling_study, settings_from_config, slopes
 from reducedbasis_studies.scaling_findings import (
     accuracy_findings,
@@ -93,7 +94,7 @@ sizes, study_settings, slope_range = settings_from_config(config)
 started = time.perf_counter()
 table, details = scaling_study(sizes, study_settings, log=print)
 elapsed = time.perf_counter() - started
-write_csv(table, out_csv)
+write_csv(with_machine(table), out_csv)  # the machine beside its numbers
 table.drop(columns="note")
 
 # %% [markdown]
@@ -112,7 +113,7 @@ save_figure(fig, out_fig)
 
 # %%
 targets = evaluate_targets(table, slope_range, study_settings.full_tol, study_settings.reduced_tol)
-write_csv(targets, out_targets)
+write_csv(with_machine(targets), out_targets)
 targets
 
 # %% [markdown]

@@ -401,3 +401,18 @@ def test_settings_from_config_checks_cross_field_rules():
     config["scaling"]["sizes"] = [1]
     with pytest.raises(ValueError, match="scaling.sizes"):
         settings_from_config(config)
+
+
+def test_benchmark_tables_record_their_machine():
+    import os
+
+    import pandas as pd
+
+    from reducedbasis_studies.machine import MACHINE_COLUMNS, machine_info, with_machine
+
+    info = machine_info()
+    assert info["machine_cores"] == os.cpu_count() and info["machine_cpu"]
+    assert info["machine_blas"] != "unknown" and info["machine_blas_threads"] >= 1  # numpy always loads a BLAS
+    table = with_machine(pd.DataFrame({"wall_s": [1.0, 2.0]}), info)
+    assert list(table.columns) == ["wall_s", *MACHINE_COLUMNS]
+    assert (table.machine_blas == info["machine_blas"]).all()
