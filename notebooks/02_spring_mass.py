@@ -50,7 +50,6 @@ figs = []
 fig_readings = "../results/manual/spring_mass_readings.png"
 
 # %%
-import pandas as pd
 from IPython.display import Markdown
 
 from reducedbasis.io import save_figure, write_csv
@@ -58,7 +57,7 @@ from reducedbasis.metrics import norm_over_time
 from reducedbasis.plotting import mark_updates, new_figure, plot_methods
 from reducedbasis_studies.figures import plot_reading_panels
 from reducedbasis_studies.findings import to_markdown
-from reducedbasis_studies.readings import PAPER_READING, figure_methods, figure_reading, reading_label
+from reducedbasis_studies.readings import drawn_reading, figure_methods, reading_label
 from reducedbasis_studies.runs import error_summary, tidy_frame
 from reducedbasis_studies.settings import GridSettings, SpringMassSettings
 from reducedbasis_studies.spring_mass import spring_mass_study
@@ -67,10 +66,8 @@ from reducedbasis_studies.spring_mass_findings import figure_rows, spring_mass_f
 settings = SpringMassSettings.from_config(spring_mass, "spring_mass")
 time_grid = GridSettings.from_config(grid, "grid").grid
 figs = figs or [f"../results/manual/fig{size + 2:02d}_spring_mass_m{size}.png" for size in settings.m]
-reading = figure_reading(settings.reading, pd.read_csv(verdicts) if settings.reading == PAPER_READING else None)
-chosen = ("selected by the readings study (notebook 07) from the paper's figures and text"
-          if settings.reading == PAPER_READING else "set by spring_mass.reading")
-Markdown(f"Figs. 4–8 are drawn under the reading **{reading_label(reading)}**, {chosen}.")
+reading, sentence = drawn_reading(settings.reading, verdicts, "spring_mass.reading", "Figs. 4–8")
+Markdown(sentence)
 
 # %%
 if len(figs) != len(settings.m):

@@ -106,7 +106,7 @@ from reducedbasis_studies.crane_findings import (
 )
 from reducedbasis_studies.figures import plot_reading_panels
 from reducedbasis_studies.findings import to_markdown
-from reducedbasis_studies.readings import PAPER_READING, figure_methods, figure_reading, reading_frame, reading_label
+from reducedbasis_studies.readings import drawn_reading, figure_methods, reading_frame, reading_label
 from reducedbasis_studies.settings import PAPER_METHODS, CraneSettings, GridSettings
 
 pd.set_option("display.precision", 4)
@@ -116,10 +116,8 @@ pd.set_option("display.width", 200)
 settings = CraneSettings.from_config(crane, "crane")
 time_grid = GridSettings.from_config(grid, "grid").grid
 figs = tip_figure_paths(figs, settings.m)
-reading = figure_reading(settings.reading, pd.read_csv(verdicts) if settings.reading == PAPER_READING else None)
-chosen = ("selected by the readings study (notebook 07) from the paper's figures and text"
-          if settings.reading == PAPER_READING else "set by crane.reading")
-Markdown(f"Figs. 11–14 are drawn under the reading **{reading_label(reading)}**, {chosen}.")
+reading, sentence = drawn_reading(settings.reading, verdicts, "crane.reading", "Figs. 11–14")
+Markdown(sentence)
 
 # %%
 # Every run of the study: the data file's (path derivatives and snapshots under

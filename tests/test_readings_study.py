@@ -59,6 +59,18 @@ def test_the_figures_take_the_selected_reading_or_the_configured_one():
         figure_reading("paper", None)
 
 
+def test_the_notebooks_sentence_names_the_drawn_reading(tmp_path):
+    from reducedbasis_studies.readings import drawn_reading
+
+    path = tmp_path / "verdicts.csv"
+    pd.DataFrame([verdict("spring_mass", *reading, within=reading == READINGS[2]) for reading in READINGS]).to_csv(
+        path, index=False)
+    reading, sentence = drawn_reading("paper", path, "spring_mass.reading", "Figs. 4–8")
+    assert reading == READINGS[2] and "drawn under the reading **(unreduced, reference)**, selected" in sentence
+    reading, sentence = drawn_reading(READINGS[1], tmp_path / "absent.csv", "crane.reading", "Figs. 11–14")
+    assert reading == READINGS[1] and sentence.endswith("set by crane.reading.")  # no file read
+
+
 def test_reading_frame_keeps_the_unreduced_run_and_one_reading():
     frame = pd.DataFrame({"method": ["full", "snapshots", "snapshots", "snapshots"], "m": [7, 2, 2, 3],
                           "start": ["none", "reduced", "unreduced", "unreduced"],

@@ -51,6 +51,7 @@ __all__ = [
     "reading_label",
     "reading_frame",
     "figure_reading",
+    "drawn_reading",
     "figure_methods",
 ]
 
@@ -287,6 +288,21 @@ def figure_reading(setting: str | tuple[str, str], verdicts: pd.DataFrame | None
     if verdicts is None:
         raise ValueError("verdicts are needed for reading = 'paper' (results/tables/readings_verdicts.csv)")
     return select_paper_reading(verdicts)
+
+
+def drawn_reading(setting: str | tuple[str, str], verdicts_path, key: str,
+                  figures: str) -> tuple[tuple[str, str], str]:
+    """A study notebook's figures' reading (:func:`figure_reading`) and the sentence that names it.
+
+    ``verdicts_path`` (``readings_verdicts.csv``) is read only for ``"paper"``;
+    ``key`` is the config key of the setting, ``figures`` what the notebook
+    draws (e.g. ``"Figs. 4–8"``).
+    """
+    paper = setting == PAPER_READING
+    reading = figure_reading(setting, pd.read_csv(verdicts_path) if paper else None)
+    chosen = ("selected by the readings study (notebook 07) from the paper's figures and text" if paper
+              else f"set by {key}")
+    return reading, f"{figures} are drawn under the reading **{reading_label(reading)}**, {chosen}."
 
 
 def figure_methods(settings: SpringMassSettings | CraneSettings,

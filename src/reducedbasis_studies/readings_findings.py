@@ -29,10 +29,6 @@ _MIXED = "mixed"
 Extra = Callable[[str, Sequence[int], tuple[str, str]], str]
 
 
-def _name(start: str, source: str) -> str:
-    return f"(start = {start}, source = {source})"
-
-
 def _sizes(rows: pd.DataFrame) -> list[int]:
     return [int(value) for value in rows.m]
 
@@ -221,7 +217,7 @@ def readings_findings(table: pd.DataFrame, verdicts: pd.DataFrame, selected: tup
     selected : (str, str)
         The reading :func:`~reducedbasis_studies.readings.select_paper_reading` chose.
     """
-    findings = [Finding("the paper's reading", f"The rule selects {_name(*selected)}: the reading under which "
+    findings = [Finding("the paper's reading", f"The rule selects {reading_label(selected)}: the reading under which "
                         "the paper's figures and statements come out best (criteria in "
                         "`reducedbasis_studies.readings.select_paper_reading`).",
                         values={"start": selected[0], "source": selected[1]})]
@@ -235,7 +231,7 @@ def readings_findings(table: pd.DataFrame, verdicts: pd.DataFrame, selected: tup
             falls = bool(getattr(row, f"falls_{method}"))
             parts.append(f"{_LABEL[method]} err_max {fmt(rows.err_max)} m "
                          f"({'falls' if falls else 'does not fall'} with m)")
-        text = f"{row.study}, {_name(*reading)}: " + "; ".join(parts)
+        text = f"{row.study}, {reading_label(reading)}: " + "; ".join(parts)
         text += f"; snapshots better at {row.suggested_better} of {row.sizes} sizes"
         if isinstance(row.within_axes, bool) or row.within_axes in (True, False):
             text += ("; every curve inside the printed axes of Figs. 4-8" if row.within_axes
@@ -255,7 +251,7 @@ def readings_findings(table: pd.DataFrame, verdicts: pd.DataFrame, selected: tup
             common = paper.index.intersection(used.index)
             ratio = (used[common] / paper[common]).to_numpy()
             findings.append(Finding(
-                "the reading a user can run", f"{study}: the practical reading {_name(*practical)} has "
+                "the reading a user can run", f"{study}: the practical reading {reading_label(practical)} has "
                 f"{fmt([ratio.min()], '.2g')} to {fmt([ratio.max()], '.2g')} times the err_max of the paper's "
                 f"reading over the methods and sizes run.", values={"study": study, "ratio_min": float(ratio.min()),
                                                                   "ratio_max": float(ratio.max())}))
