@@ -38,6 +38,9 @@ family). Every formula is evaluated in the requested precision (float64 or
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -72,6 +75,21 @@ def changing_bars(crane: Crane) -> np.ndarray:
     return np.array(sorted(bars), dtype=np.int64)
 
 
+@dataclass(frozen=True)
+class _Pieces:
+    """The matrices and scalar functions of the affine form, in one precision."""
+
+    mass: sp.csr_matrix
+    stiffness_constant: sp.csr_matrix
+    stiffness_vectors: sp.csc_matrix
+    stiffness_weights: np.ndarray
+    directions: Callable
+    load_vectors: np.ndarray
+    load_weights: Callable
+    directions_flops: float
+    load_weights_flops: float
+
+
 def crane_affine_system(crane: Crane, dtype=np.float64) -> AffineSystem:
     """The lower partition of ``crane`` as an affine system (see the module notes).
 
@@ -96,6 +114,16 @@ def crane_affine_system(crane: Crane, dtype=np.float64) -> AffineSystem:
     >>> affine.n, affine.n_terms, affine.active.size, affine.load_vectors.shape[1]
     (4000, 5, 6, 2)
     """
+    pieces = _affine_pieces(crane, dtype)
+    return AffineSystem(
+        pieces.mass, pieces.stiffness_constant, pieces.stiffness_vectors, pieces.stiffness_weights,
+        pieces.directions, pieces.load_vectors, pieces.load_weights, dtype=dtype,
+        directions_flops=pieces.directions_flops, load_weights_flops=pieces.load_weights_flops,
+    )
+
+
+def _affine_pieces(crane: Crane, dtype) -> _Pieces:
+    """Every matrix and function of the affine form of ``crane`` in precision ``dtype``."""
     dtype = np.dtype(dtype)
     complex_dtype = np.result_type(dtype, np.complex64)
     params = crane.parameters
@@ -188,9 +216,9 @@ def crane_affine_system(crane: Crane, dtype=np.float64) -> AffineSystem:
             np.cos(theta) + complex_dtype.type(1j) * np.sin(theta))
         return np.concatenate([f.real, f.imag]).T
 
-    return AffineSystem(
+    return _Pieces(
         mass, stiffness_constant, r_changing, np.full(changing.size, k_b, dtype=dtype),
-        directions, load_vectors, load_weights, dtype=dtype,
+        directions, load_vectors, load_weights,
         directions_flops=20.0 * changing.size + 10.0 * amplitudes.size,
         load_weights_flops=20.0 * n_groups,
     )
