@@ -229,12 +229,13 @@ forms
 # `basis_flops`, `solve_flops`: the package's flop model (linear algebra:
 # products with $K(t)$ and $M$, solves, Gram–Schmidt, projections; a snapshot
 # segment's adaptive steps count their right-hand sides). `*_eval_flops`: the
-# crane's own evaluations, which the package does not count — assembling
-# $K(q(t))$ and $p(t)$ at every right-hand side, and the Taylor series of the
-# rigid nodes and of $K$ from which path derivatives take $K^{(i)}$, $p^{(j)}$
-# (model in `reducedbasis_studies.crane_cost`: each real operation one flop, the
-# series to the highest order needed at each update time). `basis_K_evals`:
-# assemblies of $K$ by the basis (snapshot segments); `basis_derivatives`:
+# crane's own evaluations, which the package does not count — the scalar
+# functions of time of the affine $K(q(t))$ and $p(t)$ at every right-hand side,
+# $K(t_0)$ formed as a matrix, and the Taylor series from which path derivatives
+# take $K^{(i)}$, $p^{(j)}$ (model in `reducedbasis_studies.crane_cost`: each
+# real operation one flop, the series to the highest order needed at each update
+# time). `basis_K_evals`: evaluations of $K$ by the basis (one per time;
+# snapshot segments: one per right-hand side); `basis_derivatives`:
 # $K^{(i)}$, $p^{(j)}$ taken; `max_derivative_order`: the highest order needed.
 
 # %%

@@ -500,13 +500,32 @@ def test_system_wires_the_model(crane):
     system = crane.system()
     assert isinstance(system, SecondOrderSystem)
     assert system.n == 8 and not system.time_invariant and not system.load_constant
+    assert system.affine_stiffness is not None and system.affine_load is not None
     np.testing.assert_array_equal(system.u0, 0.0)
     np.testing.assert_array_equal(system.v0, 0.0)
     assert system.t0 == 0.0
-    assert relative(system.stiffness_derivative_at(0.3, 4), crane.stiffness_derivative(0.3, 4)) == 0.0
-    np.testing.assert_array_equal(system.load_derivative_at(0.3, 4), crane.load_derivative(0.3, 4))
-    np.testing.assert_array_equal(system.load_at(0.3), crane.load(0.3))
     assert crane_system().n == 8
+
+
+@pytest.mark.parametrize("parameters", [CraneParameters(), CraneParameters(n_sections=3, amplitudes=(0.1, -0.25, 0.2))],
+                         ids=["paper", "three_sections"])
+def test_affine_evaluation_agrees_with_the_bar_by_bar_assembly(parameters):
+    # Two independent computations: the system's affine terms (constant bars,
+    # five changing directions, two load weights) and the model's assembly
+    # over every bar, with its own Taylor series of the node coordinates.
+    crane = Crane(parameters)
+    system = crane.system()
+    rng = np.random.default_rng(3)
+    u = rng.standard_normal((crane.n, 2))
+    for t in (0.13, 0.37, 1.23, 1.81):  # (odd derivatives vanish at 0 and 1 s)
+        assert relative(system.stiffness_at(t), crane.stiffness(t)) <= 1e-14
+        assert relative(system.load_at(t), crane.load(t)) <= 1e-14
+        assert relative(system.stiffness_apply(t, u), crane.stiffness(t) @ u) <= 1e-14
+        expected = spla.spsolve(crane.mass.tocsc(), crane.load(t)[:, None] - crane.stiffness(t) @ u)
+        assert relative(system.acceleration(t, u), expected) <= 1e-13
+        for order in range(1, 9):
+            assert relative(system.stiffness_derivative_at(t, order), crane.stiffness_derivative(t, order)) <= 1e-13
+            assert relative(system.load_derivative_at(t, order), crane.load_derivative(t, order)) <= 1e-13
 
 
 # ---------------------------------------------------------------- series

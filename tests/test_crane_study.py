@@ -159,16 +159,48 @@ def test_the_meter_changes_no_result_and_charges_the_right_phase():
         np.testing.assert_array_equal(ours.u, plain.u)
         basis, solve = meter.counts["basis"], meter.counts["solve"]
         assert solve.stiffness > 100 and solve.stiffness_derivatives == 0 and not solve.series
+        # the reduced right-hand sides evaluate g(t), phi(t) and never assemble K(t)
+        assert solve.load == solve.stiffness and solve.assemblies == solve.load_vectors == 0
         if method == "path_derivatives":
-            # one K(t0), one p(t0) per window; derivatives from one series per window
-            assert basis.stiffness == len(ours.windows) == basis.load == 2
+            # one K(t0), one p(t0) per window, each one g(t0) and phi(t0);
+            # derivatives from one series per window
+            assert basis.assemblies == basis.load_vectors == len(ours.windows) == 2
+            assert basis.stiffness == basis.load == 2
             assert len(basis.series) == 2 and basis.stiffness_derivatives > 0
         else:
-            assert basis.stiffness > 100 and basis.series == {}
+            # restarted segments: g and phi at every right-hand side, no assembly, no series
+            assert basis.stiffness > 100 and basis.series == {} and basis.assemblies == 0
         assert meter.counts["full"].stiffness == 0
         assert basis.flops(crane) > 0 and solve.flops(crane) > 0
     costs = evaluation_costs(crane)
-    assert costs["stiffness"] > costs["stiffness_derivative"] > 0
+    # a K(t) matrix costs more than its scalar functions, which cost more than phi(t)
+    assert costs["assembly"] > costs["stiffness"] > costs["load"] > 0
+
+
+def test_evaluation_costs_by_hand_on_a_two_window_path_derivative_run():
+    # Paper crane: J = 5 changing bars on |A| = 6 active DOF, G = 1 amplitude group,
+    # L = 2 load weights, n = 8, nnz(K_c) = 22 (docs/flops.md, "Crane evaluation costs").
+    crane = Crane()
+    assert evaluation_costs(crane) == {
+        "stiffness": 20 * 5 + 10 * 2, "load": 20 * 1, "assembly": 22 + 2 * 6 * 5 * (2 + 6),
+        "load_vector": 2 * 8 * 2, "stiffness_derivative": 5 * (8 * 6 + 4 * 36), "load_derivative": 2 * 8 * 2,
+    }
+    meter = EvaluationMeter(crane)
+    system = meter.system()
+    meter.phase = "solve"
+    simulate_reduced(system, "path_derivatives", 4, TimeGrid(0.005, 80), T=0.2)
+    basis = meter.counts["basis"]
+    # Window 0 starts at rest (u = v = 0 are rejected): derivatives to order 6 at t = 0;
+    # window 1 needs K' and p' at t = 0.2 s. One K(t0), p(t0), g(t0), phi(t0) per window.
+    assert (basis.assemblies, basis.load_vectors, basis.stiffness, basis.load) == (2, 2, 2, 2)
+    assert (basis.stiffness_derivatives, basis.load_derivatives) == (7, 7)
+    assert basis.series == {0.0: [8, 6], 0.2: [3, 1]}
+    # Series at t = 0: exponentials to order 8 (9 coefficients, G + 1 = 2 series),
+    # g g^T to order 6, phi to order 6; at t = 0.2: exponentials to 3, g g^T to 1, phi to 1.
+    series_0 = (9 + 2 * (9 + 4 * 8 * 9)) + (8 * 7 * 5 * 2 + 5 * (4 * 6 * 7 + 13 * 7)) + 4 * 7
+    series_1 = (4 + 2 * (4 + 4 * 3 * 4)) + (8 * 2 * 5 * 2 + 5 * (4 * 1 * 2 + 13 * 2)) + 4 * 2
+    per_window = 120 + 20 + 502 + 32
+    assert basis.flops(crane) == 2 * per_window + 7 * 960 + 7 * 32 + series_0 + series_1
 
 
 def test_errors_costs_and_forms_tables(study):

@@ -123,10 +123,9 @@ class ResidualIndicator:
             displacement = basis @ reduced.u
             elastic = np.empty((n, k))
             work = 0.0
-            for j, t in enumerate(reduced.t):
-                stiffness = system.stiffness_at(float(t))
-                elastic[:, j] = stiffness @ displacement[:, j]
-                work += flops.matvec(stiffness)
+            for j, t in enumerate(reduced.t):  # (affine terms: K(t) Q c without assembling K(t))
+                elastic[:, j] = system.stiffness_apply(float(t), displacement[:, j])
+            work += k * system.stiffness_apply_flops
             load = np.column_stack([system.load_at(float(t)) for t in reduced.t])
             residual = load - self.mass_basis @ reduced.a - elastic
             weighted = factor.solve(np.hstack([residual, load, elastic]))

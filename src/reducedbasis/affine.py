@@ -44,6 +44,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import flops
+from .affine_terms import _positions
 from .linalg import ActiveSetSolver, ConstantSolver, RefinedSolver, ReusedSolver, WoodburySolver
 from .systems import SecondOrderSystem
 
@@ -455,10 +456,3 @@ class AffineSystem:
         kind = "sparse" if self.sparse else "dense"
         return (f"AffineSystem(n={self.n}, {kind}, J={self.n_terms}, active={self.active.size}, "
                 f"L={self.load_vectors.shape[1]}, dtype={self.dtype.name})")
-
-
-def _positions(matrix: sp.csr_matrix, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-    """Indices into ``matrix.data`` (sorted CSR) of the entries ``(rows, cols)``."""
-    n = np.int64(matrix.shape[1])
-    stored = np.repeat(np.arange(matrix.shape[0], dtype=np.int64), np.diff(matrix.indptr)) * n + matrix.indices
-    return np.searchsorted(stored, np.asarray(rows, dtype=np.int64) * n + np.asarray(cols, dtype=np.int64))

@@ -171,6 +171,8 @@ def project(system: SecondOrderSystem | AffineSystem, basis, form: str = "standa
         reduced_mass = q.T @ q
         charge(system.mass_factor.solve_flops(m) + flops.dense_matmat(m, n, m))
     reduced_mass = 0.5 * (reduced_mass + reduced_mass.T)
+    if system.affine_stiffness is not None:
+        return _project_terms(system, q, left, reduced_mass, form, u0, v0, t0, charge)
     stiffness_start = system.stiffness_at(t0)
     stiffness_cost = flops.matvec(stiffness_start, m) + flops.dense_matmat(m, n, m)
 
@@ -202,6 +204,36 @@ def project(system: SecondOrderSystem | AffineSystem, basis, form: str = "standa
     if form == "mass_normalized" or not symmetric:
         reduced_start = stiffness if system.time_invariant else left.T @ (stiffness_start @ q)
         growing = has_growing_modes(reduced_start, reduced_mass)
+    return ReducedModel(reduced, q, form, growing)
+
+
+def _project_terms(system: SecondOrderSystem, q: np.ndarray, left: np.ndarray, reduced_mass: np.ndarray,
+                   form: str, u0: np.ndarray, v0: np.ndarray, t0: float, charge) -> ReducedModel:
+    """The projection of a system with affine stiffness: affine terms, projected once.
+
+    ``left^T K(t) Q`` keeps the rank-one structure (``left = Q`` in the
+    standard form, ``M^{-1} Q`` in the mass-normalised one), so every later
+    evaluation costs ``O(m^2 + m J d)`` and no ``n``-sized work.
+    """
+    n, m = q.shape
+    stiffness, cost = system.affine_stiffness.project(left, q)
+    charge(cost)
+    if system.affine_load is not None:
+        load, cost = system.affine_load.project(left)
+        charge(cost)
+    elif system.load_free:
+        load = None
+    elif system.load_constant:
+        load = left.T @ system.load_at(t0)
+        charge(flops.dense_matvec(m, n))
+    else:
+        def load(t):
+            charge(flops.dense_matvec(m, n))
+            return left.T @ system.load_at(t)
+    c0, c_dot0 = q.T @ u0, q.T @ v0
+    charge(2 * flops.dense_matvec(m, n))
+    reduced = SecondOrderSystem(reduced_mass, stiffness, load, u0=c0, v0=c_dot0, t0=t0)
+    growing = not stiffness.symmetric and has_growing_modes(stiffness(t0), reduced_mass)
     return ReducedModel(reduced, q, form, growing)
 
 

@@ -20,12 +20,19 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from . import flops
+from .affine_terms import AffineAcceleration, AffineLoad, AffineStiffness
 from .linalg import Factorization, RefactorisingSolver, factorize, symmetry_defect
 from .tolerances import SYMMETRY_TOL
 
-__all__ = ["SecondOrderSystem", "as_vector"]
+__all__ = ["SecondOrderSystem", "as_vector", "PREMULTIPLIED_MAX_N"]
 
 Matrix = Any  # ndarray or scipy.sparse matrix
+
+#: Sparse systems with affine terms up to this order apply ``M^{-1}`` to the
+#: pieces once (:class:`~reducedbasis.affine_terms.AffineAcceleration`); dense
+#: systems always do. Beyond it an n x n dense ``M^{-1} K_c`` would cost more than
+#: the sparse product and solve it replaces.
+PREMULTIPLIED_MAX_N = 64
 
 
 def as_vector(value, n: int, name: str) -> np.ndarray:
@@ -95,11 +102,17 @@ class SecondOrderSystem:
     mass : ndarray or scipy.sparse matrix, shape (n, n)
         Constant mass matrix ``M``, symmetric positive definite (kg).
     stiffness : matrix or callable
-        ``K`` (N/m), either a constant (n, n) matrix, dense or sparse, or a
-        function ``t -> K(t)`` returning one.
+        ``K`` (N/m), either a constant (n, n) matrix, dense or sparse, a
+        function ``t -> K(t)`` returning one, or an
+        :class:`~reducedbasis.affine_terms.AffineStiffness` (then ``K(t) u``
+        is applied without assembling ``K(t)``, a projection is affine again
+        and the derivatives are the terms' own unless ``stiffness_derivative``
+        is given).
     load : None, array_like or callable, optional
-        ``p`` (N): ``None`` for free vibration, a constant (n,) vector, or a
-        function ``t -> p(t)``.
+        ``p`` (N): ``None`` for free vibration, a constant (n,) vector, a
+        function ``t -> p(t)``, or an
+        :class:`~reducedbasis.affine_terms.AffineLoad` (its derivatives as
+        for the stiffness).
     u0, v0 : array_like, shape (n,), optional
         Initial displacement (m) and velocity (m/s); zero by default.
     t0 : float, optional
@@ -175,6 +188,13 @@ class SecondOrderSystem:
         self.u0 = np.zeros(n) if u0 is None else as_vector(u0, n, "u0")
         self.v0 = np.zeros(n) if v0 is None else as_vector(v0, n, "v0")
 
+        self.affine_stiffness = stiffness if isinstance(stiffness, AffineStiffness) else None
+        self.affine_load = load if isinstance(load, AffineLoad) else None
+        for name, terms in (("stiffness", self.affine_stiffness), ("load", self.affine_load)):
+            if terms is not None and terms.n != n:
+                raise ValueError(f"{name} has {terms.n} rows, expected n = {n}")
+        if self.affine_load is not None:
+            self.load_flops = self.affine_load.evaluate_flops
         if callable(stiffness):
             self._stiffness_fn = stiffness
             self._stiffness = None
@@ -258,6 +278,8 @@ class SecondOrderSystem:
             If the load callable returns a vector of another shape or a
             non-finite entry, naming the time.
         """
+        if self.affine_load is not None:
+            return self.affine_load(t)  # its shape is checked by the terms; finiteness by the run
         if self._load_fn is not None:
             value = np.asarray(self._load_fn(t), dtype=float)
             if value.shape != (self.n,) or not np.all(np.isfinite(value)):
@@ -281,6 +303,8 @@ class SecondOrderSystem:
             return self.load_at(t)
         if self._load_fn is None:
             return np.zeros(self.n)
+        if self._load_derivative is None and self.affine_load is not None:
+            return self.affine_load.derivative(t, order)
         if self._load_derivative is None:
             raise ValueError(
                 "load_derivative is required for derivatives of a time-varying load"
@@ -299,6 +323,8 @@ class SecondOrderSystem:
             return self.stiffness_at(t)
         if self._stiffness_fn is None:
             return sp.csr_matrix((self.n, self.n)) if self.sparse else np.zeros((self.n, self.n))
+        if self._stiffness_derivative is None and self.affine_stiffness is not None:
+            return self.affine_stiffness.derivative(t, order)
         if self._stiffness_derivative is None:
             raise ValueError(
                 "stiffness_derivative is required for derivatives of a time-varying stiffness"
@@ -307,18 +333,44 @@ class SecondOrderSystem:
 
     @cached_property
     def _stiffness_matvec_flops(self) -> float:
+        if self.affine_stiffness is not None:
+            return self.affine_stiffness.apply_flops
         return flops.matvec(self.stiffness_at(self.t0))
+
+    @cached_property
+    def _premultiplied(self) -> AffineAcceleration | None:
+        """The acceleration with ``M^{-1}`` applied to the affine pieces once, where that pays."""
+        if self.affine_stiffness is None or (self.sparse and self.n > PREMULTIPLIED_MAX_N):
+            return None
+        if self.affine_load is None and self._load_fn is not None:
+            return None
+        return AffineAcceleration(self.mass_factor.solve, self.affine_stiffness,
+                                  self.affine_load if self.affine_load is not None else self._load)
 
     def acceleration(self, t: float, u: np.ndarray) -> np.ndarray:
         """``M^{-1} (p(t) - K(t) u)`` (m/s^2); ``u`` may hold one state per column."""
-        load = self.load_at(t)
-        rhs = (load if u.ndim == 1 else load[:, None]) - self.stiffness_at(t) @ u
+        if self._premultiplied is not None:
+            return self._premultiplied(t, u)
+        load = self.affine_load(t) if self.affine_load is not None else self.load_at(t)
+        if self.affine_stiffness is not None:
+            restoring = self.affine_stiffness.apply(t, u)
+        else:
+            restoring = self.stiffness_at(t) @ u
+        rhs = (load if u.ndim == 1 else load[:, None]) - restoring
         return self.mass_factor.solve(rhs)
 
     def acceleration_flops(self, nvec: int = 1) -> float:
-        """Flops of :meth:`acceleration` for ``nvec`` states (K evaluation not counted)."""
+        """Flops of :meth:`acceleration` for ``nvec`` states.
+
+        The evaluation of ``K(t)`` and ``p(t)`` is not counted; for affine
+        terms the products with their pieces are (``P phi`` as
+        :attr:`load_flops`), the scalar functions ``g(t)``, ``phi(t)`` are not.
+        """
+        if self._premultiplied is not None:
+            return self._premultiplied.flops * nvec
         return (
             self._stiffness_matvec_flops * nvec
+            + self.load_flops
             + flops.vector_op(self.n, nvec)
             + self.mass_factor.solve_flops(nvec)
         )
@@ -345,6 +397,8 @@ class SecondOrderSystem:
 
     def stiffness_apply(self, t: float, u: np.ndarray) -> np.ndarray:
         """``K(t) u`` (N) for a displacement ``u`` (m) at time ``t`` (s)."""
+        if self.affine_stiffness is not None:
+            return self.affine_stiffness.apply(t, u)
         return self._stiffness_cached(t) @ u
 
     def mass_apply(self, x: np.ndarray) -> np.ndarray:

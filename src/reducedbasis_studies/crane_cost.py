@@ -1,48 +1,61 @@
 """The crane's own evaluation costs: ``K(q(t))``, ``p(t)`` and their derivatives.
 
+The crane system evaluates ``K(q(t))`` and ``p(t)`` through their affine
+decomposition (:func:`~reducedbasis.models.crane_affine.crane_affine_terms`):
+``K(t) = K_c + sum_b k_b (R_b g_b(t))(R_b g_b(t))^T``, ``p(t) = P phi(t)``.
 The package's counters (``basis_flops``, ``solve_flops``) charge the linear
-algebra: products with ``K(t)`` and ``M``, solves, Gram-Schmidt, projections.
-They do not charge *building* ``K(q(t))``, ``p(t)`` or their time
-derivatives, which is where path derivatives and snapshots differ most for a
-time-varying system. Every run of this module therefore goes through a
-metered copy of the crane that counts each evaluation and the phase it
-belongs to -- ``basis`` (snapshot segments, ``K(t0)``, ``p(t0)`` and every
-derivative a basis asks for), ``solve`` (the reduced system's projected
-``K(t)``, ``p(t)``) or ``full`` (the unreduced run) -- and charges it by the
-model below, counting each real addition, multiplication, division, square
-root, sine or cosine as one flop (a complex product 6, a complex sum 2):
+algebra -- products with the affine pieces, solves, Gram-Schmidt,
+projections. They do not charge evaluating the model's scalar functions
+``g(t)``, ``phi(t)``, assembling ``K(t)`` as a matrix, or the Taylor series
+behind ``K^(i)(t0)`` and ``p^(j)(t0)``, which is where path derivatives and
+snapshots differ most for a time-varying system. Every run of this module
+therefore goes through a metered copy of the crane that counts each of those
+and the phase it belongs to -- ``basis`` (snapshot segments, ``K(t0)``,
+``p(t0)`` and every derivative a basis asks for), ``solve`` (the reduced
+system's ``g(t)``, ``phi(t)``) or ``full`` (the unreduced run) -- and charges
+it by the model below, counting each real addition, multiplication,
+division, square root, sine or cosine as one flop (a complex product 6, a
+complex sum 2). ``J`` changing bars on ``|A|`` active DOF, ``G`` distinct
+non-zero amplitudes, ``L = 2G`` load weights:
 
 =========================================  ===================================
 evaluation                                 flops
 =========================================  ===================================
-``K(q(t))`` (rigid nodes, bar directions,  ``15 N + 11 n_bars + 2 s``
-``g g^T``, scatter into CSR)               (``s`` = entries scattered,
-                                           ``sum_b (free DOF of bar b)^2``)
-``p(t) = -M x_r''(t)``                     ``30 N + 2 nnz(M) + n``
-Taylor series of the rigid nodes to        ``(J+1)(1 + 9 N) + 5 N J (J+1)``
-order J (complex ``exp`` of ``i theta``)
-Taylor series of ``K`` to order J          ``n_bars (4 J (J+1) + 13 (J+1))
-(bar vectors, ``d / conj(d)``, scatter)    + 2 s (J+1)``
-one ``K^(i)`` from the series              ``nnz(K)``
-one ``p^(j)`` from the series              ``2 nnz(M) + 2 n``
+``g(t)``: ``e^{i theta_g}``, the changing  ``20 J + 10 (G + 1)``
+bars' unit directions
+``phi(t)``: ``(e^{i theta_g})''``          ``20 G``
+``K(t)`` assembled as a matrix (beyond     ``nnz(K_c) + 2 |A| J (2 + |A|)``
+``g``): copy ``K_c``, add the active block
+``p(t)`` formed as a vector (beyond phi)   ``2 n L``
+Taylor series of ``e^{i theta_g}`` to      ``(J'+1) + (G+1)((J'+1) + 4 J'(J'+1))``
+order ``J'``
+Taylor series of ``g g^T`` to order J'     ``8 (J'+1) J (G+1) + J (4 J'(J'+1) + 13 (J'+1))``
+(``w = d / conj(d)``)
+Taylor series of ``phi`` to order J'       ``4 (J'+1) G``
+one ``K^(i)`` from the series              ``J (8 |A| + 4 |A|^2)``
+one ``p^(j)`` from the series              ``2 n L``
 =========================================  ===================================
 
 The series are computed once per expansion time, to the highest order asked
-there (nodes: the load's order + 2 and the stiffness's order), and shared by
-all the derivatives taken at that time; that is what an implementation needs,
-whatever order the model's cache computes ahead. Evaluations that ``ritz``,
-``modal`` and ``guyan`` make of ``K(t0)`` (one per window) are counted as
-``solve``, since they go through the system itself; every other attribution
-is exact.
+there (the exponentials to ``max(load order + 2, stiffness order)``), and
+shared by all the derivatives taken at that time; that is what an
+implementation needs, whatever order the model's cache computes ahead.
+Assemblies of ``K(t0)`` that ``ritz``, ``modal`` and ``guyan`` make (one per
+window) are counted as ``solve``, since they go through the system itself;
+every other attribution is exact.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
+from reducedbasis import flops
+from reducedbasis.affine_terms import AffineLoad, AffineStiffness
 from reducedbasis.models.crane import Crane
+from reducedbasis.models.crane_affine import crane_affine_terms
 from reducedbasis.systems import SecondOrderSystem
 
 __all__ = ["PHASES", "ModelEvaluations", "evaluation_costs", "EvaluationMeter", "MeteredSystem"]
@@ -58,16 +71,21 @@ class ModelEvaluations:
     Attributes
     ----------
     stiffness, load : int
-        Evaluations of ``K(q(t))`` and ``p(t)``.
+        Evaluations of ``K``'s scalar functions ``g(t)`` and of ``p``'s
+        ``phi(t)`` (one per time).
+    assemblies, load_vectors : int
+        ``K(t)`` assembled as a matrix, ``p(t)`` formed as a vector (bases).
     stiffness_derivatives, load_derivatives : int
         Derivatives ``K^(i)`` (i >= 1) and ``p^(j)`` (j >= 1) taken.
     series : dict
-        Per expansion time: ``[highest node order, highest stiffness order]``
+        Per expansion time: ``[highest exponential order, highest stiffness order]``
         of the Taylor series needed there.
     """
 
     stiffness: int = 0
     load: int = 0
+    assemblies: int = 0
+    load_vectors: int = 0
     stiffness_derivatives: int = 0
     load_derivatives: int = 0
     series: dict[float, list[int]] = field(default_factory=dict)
@@ -82,43 +100,61 @@ class ModelEvaluations:
         """Operations of these evaluations by the model of the module docstring."""
         costs = evaluation_costs(crane)
         total = (self.stiffness * costs["stiffness"] + self.load * costs["load"]
+                 + self.assemblies * costs["assembly"] + self.load_vectors * costs["load_vector"]
                  + self.stiffness_derivatives * costs["stiffness_derivative"]
                  + self.load_derivatives * costs["load_derivative"])
-        for nodes_order, stiffness_order in self.series.values():
-            total += _node_series_flops(crane, max(nodes_order, stiffness_order))
-            if stiffness_order > 0:
-                total += _stiffness_series_flops(crane, stiffness_order)
+        for exponential_order, stiffness_order in self.series.values():
+            total += _series_flops(crane, exponential_order, stiffness_order)
         return float(total)
 
 
-def _scattered_entries(crane: Crane) -> int:
-    """``sum_b (free DOF of bar b)^2``: entries of ``k_b g g^T`` blocks on free DOF."""
-    per_bar = np.diff(crane.incidence.tocsc().indptr).reshape(-1, 2).sum(axis=1)
-    return int(np.sum(per_bar**2))
+def _shape(crane: Crane) -> tuple[int, int, int, int]:
+    """``(J, |A|, G, L)`` of the crane's affine terms."""
+    stiffness, load = _terms(crane)
+    groups = load.vectors.shape[1] // 2
+    return stiffness.n_terms, stiffness.active.size, groups, load.vectors.shape[1]
+
+
+@lru_cache(maxsize=8)
+def _terms(crane: Crane) -> tuple[AffineStiffness, AffineLoad]:
+    """The crane's affine terms, built once per crane (uncounted functions)."""
+    return crane_affine_terms(crane)
 
 
 def evaluation_costs(crane: Crane) -> dict[str, float]:
-    """Flops of one ``K(t)``, one ``p(t)``, and one derivative taken from a series."""
-    n_sections, n_bars, n = crane.n_sections, crane.n_bars, crane.n
-    scattered = _scattered_entries(crane)
-    stiffness_nnz = crane.stiffness(0.0).nnz
-    mass_nnz = crane.mass.nnz
+    """Flops of one evaluation of each kind (module docstring), from the crane's affine terms."""
+    stiffness, load = _terms(crane)
+    j, active, _, weights = _shape(crane)
     return {
-        "stiffness": 15.0 * n_sections + 11.0 * n_bars + 2.0 * scattered,
-        "load": 30.0 * n_sections + 2.0 * mass_nnz + n,
-        "stiffness_derivative": float(stiffness_nnz),
-        "load_derivative": 2.0 * mass_nnz + 2.0 * n,
+        "stiffness": stiffness.directions_flops,
+        "load": load.weights_flops,
+        "assembly": float(stiffness.constant.nnz) + 2.0 * active * j * (2 + active),
+        "load_vector": flops.dense_matvec(crane.n, weights),
+        "stiffness_derivative": j * (8.0 * active + 4.0 * active**2),
+        "load_derivative": flops.dense_matvec(crane.n, weights),
     }
 
 
-def _node_series_flops(crane: Crane, order: int) -> float:
-    terms = order + 1
-    return terms * (1.0 + 9.0 * crane.n_sections) + 5.0 * crane.n_sections * order * terms
+def series_exp_flops(terms: int, count: int) -> float:
+    """Flops of ``count`` complex Taylor series ``e^{i theta}`` with ``terms`` coefficients.
+
+    The ``cos(pi t)`` series (``terms``) and, per series, the exponential
+    recurrence: coefficient ``j`` costs ``j`` complex products and sums (8 flops).
+    """
+    return float(terms + count * (terms + 8.0 * terms * (terms - 1) / 2))
 
 
-def _stiffness_series_flops(crane: Crane, order: int) -> float:
-    terms = order + 1
-    return crane.n_bars * (4.0 * order * terms + 13.0 * terms) + 2.0 * _scattered_entries(crane) * terms
+def _series_flops(crane: Crane, exponential_order: int, stiffness_order: int) -> float:
+    """Flops of the Taylor series needed at one expansion time."""
+    j, _, groups, _ = _shape(crane)
+    order = max(exponential_order, stiffness_order)
+    total = series_exp_flops(order + 1, groups + 1)
+    if stiffness_order > 0:
+        terms = stiffness_order + 1
+        total += 8.0 * terms * j * (groups + 1) + j * (4.0 * stiffness_order * terms + 13.0 * terms)
+    if exponential_order > 2:
+        total += 4.0 * (exponential_order - 1) * groups
+    return total
 
 
 class EvaluationMeter:
@@ -140,6 +176,8 @@ class EvaluationMeter:
         self.crane = crane
         self.phase: str | None = None
         self.reset()
+        stiffness, load = _terms(crane)
+        self._stiffness, self._load = stiffness, load
 
     def reset(self) -> None:
         """Start counting afresh."""
@@ -148,42 +186,56 @@ class EvaluationMeter:
     def _current(self, phase: str | None) -> ModelEvaluations | None:
         return None if phase is None else self.counts[phase]
 
-    def stiffness(self, t, phase: str | None = "current"):
-        """``K(q(t))``, counted under ``phase`` (the meter's current one by default)."""
-        counts = self._current(self.phase if phase == "current" else phase)
-        if counts is not None:
-            counts.stiffness += 1
-        return self.crane.stiffness(t)
-
-    def load(self, t, phase: str | None = "current"):
-        """``p(t)``, counted under ``phase`` (the meter's current one by default)."""
-        counts = self._current(self.phase if phase == "current" else phase)
-        if counts is not None:
-            counts.load += 1
-        return self.crane.load(t)
-
-    def _need(self, counts: ModelEvaluations, t: float, nodes: int, stiffness: int) -> None:
+    def _need(self, counts: ModelEvaluations, t: float, exponentials: int, stiffness: int) -> None:
         orders = counts.series.setdefault(float(t), [0, 0])
-        orders[0] = max(orders[0], nodes)
+        orders[0] = max(orders[0], exponentials)
         orders[1] = max(orders[1], stiffness)
 
-    def stiffness_derivative(self, t, order: int):
-        """``K^(order)(t)``, counted under ``"basis"`` (with the series it needs)."""
-        if order == 0:
-            return self.stiffness(t, "basis")
-        counts = self.counts["basis"]
-        counts.stiffness_derivatives += 1
-        self._need(counts, t, 0, int(order))
-        return self.crane.stiffness_derivative(t, order)
+    def terms(self, phase: str | None = "current") -> tuple[AffineStiffness, AffineLoad]:
+        """The crane's affine terms, their scalar functions counted under ``phase``.
 
-    def load_derivative(self, t, order: int):
-        """``p^(order)(t)``, counted under ``"basis"`` (with the series it needs)."""
-        if order == 0:
-            return self.load(t, "basis")
-        counts = self.counts["basis"]
-        counts.load_derivatives += 1
-        self._need(counts, t, int(order) + 2, 0)
-        return self.crane.load_derivative(t, order)
+        ``"current"`` (the default) follows the meter's :attr:`phase` at each
+        evaluation; derivatives are always counted under ``"basis"``.
+        """
+        def counts() -> ModelEvaluations | None:
+            return self._current(self.phase if phase == "current" else phase)
+
+        directions, weights = self._stiffness.directions, self._load.weights
+        outer_series, weight_series = self._stiffness.outer_series, self._load.weight_series
+
+        def counted_directions(t):
+            if (c := counts()) is not None:
+                c.stiffness += 1
+            return directions(t)
+
+        def counted_weights(t):
+            if (c := counts()) is not None:
+                c.load += 1
+            return weights(t)
+
+        def counted_outer(t, order):
+            basis = self.counts["basis"]
+            basis.stiffness_derivatives += 1
+            self._need(basis, t, 0, int(order))
+            return outer_series(t, order)
+
+        def counted_weight_series(t, order):
+            basis = self.counts["basis"]
+            basis.load_derivatives += 1
+            self._need(basis, t, int(order) + 2, 0)
+            return weight_series(t, order)
+
+        return (self._stiffness.with_functions(counted_directions, counted_outer),
+                self._load.with_functions(counted_weights, counted_weight_series))
+
+    def count_assembly(self, phase: str | None, stiffness: bool) -> None:
+        """Count one ``K(t)`` matrix (``stiffness``) or ``p(t)`` vector formed under ``phase``."""
+        counts = self._current(self.phase if phase == "current" else phase)
+        if counts is not None:
+            if stiffness:
+                counts.assemblies += 1
+            else:
+                counts.load_vectors += 1
 
     def system(self) -> "MeteredSystem":
         """The crane's lower-partition system, evaluated through this meter."""
@@ -193,42 +245,60 @@ class EvaluationMeter:
 class MeteredSystem(SecondOrderSystem):
     """``crane.system()`` whose evaluations an :class:`EvaluationMeter` counts.
 
-    Evaluations made through the system (``stiffness_at``, ``load_at``,
-    ``acceleration``) go to the meter's current phase; derivatives
-    (``stiffness_derivative_at``, ``load_derivative_at``, order 0 included)
-    and every evaluation of a copy made by :meth:`with_state` (the restarted
-    snapshot segments) go to ``"basis"``.
+    Evaluations made through the system (the scalar functions in every
+    right-hand side, ``stiffness_at``, ``load_at``) go to the meter's current
+    phase; derivatives (``stiffness_derivative_at``, ``load_derivative_at``,
+    order 0 included) and every evaluation of a copy made by
+    :meth:`with_state` (the restarted snapshot segments) go to ``"basis"``.
     """
 
-    def __init__(self, meter: EvaluationMeter) -> None:
+    def __init__(self, meter: EvaluationMeter, phase: str | None = "current", t0: float = 0.0,
+                 u0=None, v0=None, _mass_factor=None) -> None:
         self.meter = meter
+        self._phase = phase
         crane = meter.crane
-        super().__init__(
-            crane.mass, meter.stiffness, meter.load, u0=np.zeros(crane.n), v0=np.zeros(crane.n),
-            t0=0.0, load_derivative=meter.load_derivative,
-            stiffness_derivative=meter.stiffness_derivative,
-        )
+        stiffness, load = meter.terms(phase)
+        super().__init__(crane.mass, stiffness, load, u0=np.zeros(crane.n) if u0 is None else u0,
+                         v0=np.zeros(crane.n) if v0 is None else v0, t0=t0, _mass_factor=_mass_factor)
+
+    def stiffness_at(self, t: float):
+        """``K(q(t))`` (N/m) as a matrix, counted as one assembly."""
+        self.meter.count_assembly(self._phase, stiffness=True)
+        return super().stiffness_at(t)
+
+    def load_at(self, t: float) -> np.ndarray:
+        """``p(t)`` (N) as a vector, counted as one formed load."""
+        self.meter.count_assembly(self._phase, stiffness=False)
+        return super().load_at(t)
 
     def stiffness_derivative_at(self, t: float, order: int):
         """``d^order K / dt^order`` at ``t`` (s) in N/(m s^order), counted under ``"basis"``."""
-        return self.meter.stiffness_derivative(t, order)
+        if order == 0:
+            self.meter.count_assembly("basis", stiffness=True)
+            return self._basis_terms()[0](t)
+        return super().stiffness_derivative_at(t, order)
 
     def load_derivative_at(self, t: float, order: int) -> np.ndarray:
         """``d^order p / dt^order`` at ``t`` (s) in N/s^order, counted under ``"basis"``."""
-        return np.asarray(self.meter.load_derivative(t, order), dtype=float)
+        if order == 0:
+            self.meter.count_assembly("basis", stiffness=False)
+            return self._basis_terms()[1](t)
+        return super().load_derivative_at(t, order)
+
+    def _basis_terms(self) -> tuple[AffineStiffness, AffineLoad]:
+        """The terms with every evaluation counted under ``"basis"`` (for ``K(t0)``, ``p(t0)``)."""
+        if "basis_terms" not in self.__dict__:
+            self.__dict__["basis_terms"] = self.meter.terms("basis")
+        return self.__dict__["basis_terms"]
 
     def with_state(self, u0, v0, t0: float | None = None) -> SecondOrderSystem:
         """The same equations from ``u0`` (m), ``v0`` (m/s) at ``t0`` (s; default: this system's).
 
         Every evaluation of the copy is counted under ``"basis"``.
         """
-        meter = self.meter
-        return SecondOrderSystem(
-            self.mass,
-            lambda t: meter.stiffness(t, "basis"),
-            lambda t: meter.load(t, "basis"),
-            u0=u0, v0=v0, t0=self.t0 if t0 is None else t0,
-            load_derivative=meter.load_derivative,
-            stiffness_derivative=meter.stiffness_derivative,
-            _mass_factor=self.mass_factor,
-        )
+        return MeteredSystem(self.meter, "basis", self.t0 if t0 is None else t0, u0=u0, v0=v0,
+                             _mass_factor=self.mass_factor)
+
+    def fresh(self) -> "MeteredSystem":
+        """A copy counted like this one, sharing no cached work."""
+        return MeteredSystem(self.meter, self._phase, self.t0, u0=self.u0, v0=self.v0)

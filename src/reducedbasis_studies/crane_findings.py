@@ -560,7 +560,7 @@ def cost_findings(costs: pd.DataFrame, n: int) -> list[Finding]:
     list of Finding
         The basis cost of both methods (flops, their ratio, the path-derivative
         basis's share of the crane's evaluations, the highest derivative order,
-        the snapshot segments' assemblies of K); the solve cost against the basis
+        the snapshot segments' evaluations of K); the solve cost against the basis
         cost and the total ratio; the unreduced run against the reduced runs;
         the accuracy of both. Empty unless the table has both methods.
     """
@@ -578,7 +578,7 @@ def cost_findings(costs: pd.DataFrame, n: int) -> list[Finding]:
         f"{fmt(path.basis_total_flops)} flops, snapshots {fmt(snap.basis_total_flops)}; ratio "
         f"snapshots/path derivatives {fmt(ratio, '.2g')}. Of the path-derivative basis, "
         f"{fmt(share, '.2g')} % is the crane's evaluations of K, p and their derivatives (Taylor series "
-        f"to order {orders}); the snapshot segments assemble K {evaluations} times.", None,
+        f"to order {orders}); the snapshot segments evaluate K {evaluations} times.", None,
         {"m": common, "basis_total_flops_path": _floats(path.basis_total_flops),
          "basis_total_flops_snapshots": _floats(snap.basis_total_flops), "basis_ratio": _floats(ratio),
          "eval_share_percent": _floats(share), "max_derivative_order": orders,
@@ -595,14 +595,16 @@ def cost_findings(costs: pd.DataFrame, n: int) -> list[Finding]:
     full = float(costs.full_total_flops.iloc[0])
     dearer = int((costs.total_flops > costs.full_total_flops).sum())
     text = f"The unreduced run costs {full:.3g} flops; "
+    solve_share = costs.solve_total_flops / costs.full_total_flops
     if dearer == len(costs):
-        text += (f"for n = {n} every reduced run ({dearer} of {len(costs)}) costs more than the unreduced "
-                 "one (each right-hand side assembles the full K(t) and projects it, and each window "
-                 "restarts the integrator).")
+        text += f"for n = {n} every reduced run ({dearer} of {len(costs)}) costs more than the unreduced one"
     else:
-        text += f"{dearer} of {len(costs)} reduced runs cost more than the unreduced one (n = {n})."
+        text += f"{dearer} of {len(costs)} reduced runs cost more than the unreduced one (n = {n})"
+    text += (f"; the reduced solve alone costs {fmt([solve_share.min()], '.2g')} to "
+             f"{fmt([solve_share.max()], '.2g')} times the unreduced run.")
     findings.append(Finding(topic, text, None,
-                            {"full_total_flops": full, "dearer": dearer, "runs": len(costs), "n": int(n)}))
+                            {"full_total_flops": full, "dearer": dearer, "runs": len(costs), "n": int(n),
+                             "solve_to_full": _floats(solve_share)}))
     more_accurate = int((snap.err_max < path.err_max).sum())
     findings.append(Finding(
         topic, f"Accuracy (tip err_max): path derivatives {fmt(path.err_max)} m, snapshots "

@@ -623,17 +623,19 @@ class Crane:
         return float(tip) if u.ndim == 1 else tip
 
     def system(self) -> SecondOrderSystem:
-        """The lower-partition system ``M u'' + K(q(t)) u = p(t)``, at rest at t = 0."""
-        return SecondOrderSystem(
-            mass=self.mass,
-            stiffness=self.stiffness,
-            load=self.load,
-            u0=np.zeros(self.n),
-            v0=np.zeros(self.n),
-            t0=0.0,
-            load_derivative=self.load_derivative,
-            stiffness_derivative=self.stiffness_derivative,
-        )
+        """The lower-partition system ``M u'' + K(q(t)) u = p(t)``, at rest at t = 0.
+
+        ``K(q(t))`` and ``p(t)`` are evaluated through their affine
+        decomposition (:func:`~reducedbasis.models.crane_affine.crane_affine_terms`):
+        a right-hand side costs ``O(nnz + changing bars)`` and a projection
+        is computed once per basis. :meth:`stiffness` and :meth:`load`, the
+        bar-by-bar assembly, are the independent check.
+        """
+        from .crane_affine import crane_affine_terms  # crane_affine builds on this module
+
+        stiffness, load = crane_affine_terms(self)
+        return SecondOrderSystem(mass=self.mass, stiffness=stiffness, load=load,
+                                 u0=np.zeros(self.n), v0=np.zeros(self.n), t0=0.0)
 
     def __repr__(self) -> str:
         return f"Crane(n_sections={self.n_sections}, n={self.n})"

@@ -38,6 +38,8 @@ family). Every formula is evaluated in the requested precision (float64 or
 
 from __future__ import annotations
 
+import cmath
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -45,9 +47,14 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..affine import AffineSystem
+from ..affine_terms import AffineLoad, AffineStiffness
+from . import series
 from .crane import Crane
 
-__all__ = ["crane_affine_system", "changing_bars"]
+__all__ = ["crane_affine_system", "crane_affine_terms", "changing_bars", "MIN_SERIES_ORDER"]
+
+#: Taylor series are computed to at least this order (cached per expansion time).
+MIN_SERIES_ORDER = 12
 
 
 def _groups(crane: Crane) -> tuple[np.ndarray, np.ndarray]:
@@ -88,6 +95,9 @@ class _Pieces:
     load_weights: Callable
     directions_flops: float
     load_weights_flops: float
+    # for the float64 evaluators and Taylor series (crane_affine_terms)
+    amplitudes: np.ndarray
+    bar_coefficients: np.ndarray
 
 
 def crane_affine_system(crane: Crane, dtype=np.float64) -> AffineSystem:
@@ -216,12 +226,112 @@ def _affine_pieces(crane: Crane, dtype) -> _Pieces:
             np.cos(theta) + complex_dtype.type(1j) * np.sin(theta))
         return np.concatenate([f.real, f.imag]).T
 
+    # d_b = sum_g C[b, g] e^{i theta_g}: the changing bars' vectors as one product.
+    bar_coefficients = np.zeros((changing.size, amplitudes.size), dtype=complex_dtype)
+    np.add.at(bar_coefficients, (np.arange(changing.size), gs), cs)
+    np.add.at(bar_coefficients, (np.arange(changing.size), gp), cp)
     return _Pieces(
         mass, stiffness_constant, r_changing, np.full(changing.size, k_b, dtype=dtype),
         directions, load_vectors, load_weights,
         directions_flops=20.0 * changing.size + 10.0 * amplitudes.size,
         load_weights_flops=20.0 * n_groups,
+        amplitudes=amplitudes, bar_coefficients=bar_coefficients,
     )
+
+
+def crane_affine_terms(crane: Crane) -> tuple[AffineStiffness, AffineLoad]:
+    """``K(q(t))`` and ``p(t)`` of ``crane`` as affine terms, with exact derivatives (float64).
+
+    The terms of :func:`crane_affine_system` for a
+    :class:`~reducedbasis.systems.SecondOrderSystem` (``Crane.system``):
+    scalar-time evaluators of ``g(t)`` and ``phi(t)`` that share
+    ``e^{i theta_g(t)}``, and the Taylor series of ``g_b g_b^T`` (from
+    ``w = d / conj(d)``: ``g_x^2 = (1 + Re w)/2``, ``g_x g_y = Im w / 2``,
+    ``g_y^2 = (1 - Re w)/2``) and of ``phi`` (from ``(e^{i theta})''``), each
+    computed once per expansion time to at least :data:`MIN_SERIES_ORDER`.
+
+    Returns
+    -------
+    (AffineStiffness, AffineLoad)
+        Sparse ``K_c`` on the free DOF; ``stiffness(t)`` equals
+        ``crane.stiffness(t)`` and ``load(t)`` equals ``crane.load(t)`` to
+        round-off, and so do their derivatives.
+    """
+    pieces = _affine_pieces(crane, np.float64)
+    amplitudes = pieces.amplitudes
+    coefficients = pieces.bar_coefficients
+    n_bars = coefficients.shape[0]
+    amplitude_list = [float(a) for a in amplitudes]
+    last: list = [None, None]  # t, e^{i theta_g(t)}
+
+    # Scalar arithmetic (math, cmath) on the few groups: on arrays this small
+    # NumPy's per-call overhead would dominate every right-hand side.
+    def exponentials(t: float) -> np.ndarray:
+        if last[0] != t:
+            cosine = math.cos(math.pi * t) - 1.0
+            last[:] = [t, np.array([cmath.exp(1j * a * cosine) for a in amplitude_list])]
+        return last[1]
+
+    def directions(t) -> np.ndarray:
+        d = coefficients @ exponentials(float(t))
+        return (d / np.abs(d)).view(float).reshape(n_bars, 2)
+
+    def load_weights(t) -> np.ndarray:
+        t = float(t)
+        rate = -math.pi * math.sin(math.pi * t)           # theta_g' / A_g
+        curvature = -math.pi**2 * math.cos(math.pi * t)   # theta_g'' / A_g
+        e = exponentials(t)
+        f = [(1j * curvature * a - (rate * a) ** 2) * complex(e[g + 1])   # (i theta'' - theta'^2) e^{i theta}
+             for g, a in enumerate(amplitude_list[1:])]
+        return np.array([z.real for z in f] + [z.imag for z in f])
+
+    cache: dict[str, tuple[float, int, np.ndarray]] = {}
+
+    def exponential_series(t: float, terms: int) -> np.ndarray:
+        """Normalised Taylor coefficients of ``e^{i theta_g}`` about ``t``: (terms + 1, G + 1)."""
+        cached = cache.get("exp")
+        if cached is not None and cached[0] == t and cached[1] >= terms:
+            return cached[2][: terms + 1]
+        cosine = series.cos_pi_series(t, terms)
+        theta = amplitudes[None, :] * cosine[:, None]
+        theta[0] = -amplitudes * (1.0 - cosine[0])
+        value = series.exp(1j * theta)
+        cache["exp"] = (t, terms, value)
+        return value
+
+    def outer_series(t, order: int) -> np.ndarray:
+        t = float(t)
+        cached = cache.get("outer")
+        if cached is None or cached[0] != t or cached[1] < order:
+            terms = max(int(order), MIN_SERIES_ORDER)
+            d = exponential_series(t, terms) @ coefficients.T          # (terms + 1, J)
+            w = series.div(d, np.conj(d))
+            values = np.empty((terms + 1, n_bars, 2, 2))
+            values[:, :, 0, 0] = 0.5 * w.real
+            values[:, :, 0, 1] = values[:, :, 1, 0] = 0.5 * w.imag
+            values[:, :, 1, 1] = -0.5 * w.real
+            values[0, :, 0, 0] += 0.5
+            values[0, :, 1, 1] += 0.5
+            cached = cache["outer"] = (t, terms, values)
+        return cached[2][: order + 1]
+
+    def weight_series(t, order: int) -> np.ndarray:
+        t = float(t)
+        cached = cache.get("weights")
+        if cached is None or cached[0] != t or cached[1] < order:
+            terms = max(int(order), MIN_SERIES_ORDER)
+            e = exponential_series(t, terms + 2)[:, 1:]
+            k = np.arange(terms + 1)[:, None]
+            f = (k + 2) * (k + 1) * e[2:]                                # series of (e^{i theta})''
+            cached = cache["weights"] = (t, terms, np.concatenate([f.real, f.imag], axis=1))
+        return cached[2][: order + 1]
+
+    stiffness = AffineStiffness(
+        pieces.stiffness_constant, pieces.stiffness_vectors, pieces.stiffness_weights, directions,
+        outer_series=outer_series, directions_flops=pieces.directions_flops)
+    load = AffineLoad(pieces.load_vectors, load_weights, weight_series=weight_series,
+                      weights_flops=pieces.load_weights_flops)
+    return stiffness, load
 
 
 def _mass(crane: Crane, dtype, m_b) -> sp.csr_matrix:

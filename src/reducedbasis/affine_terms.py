@@ -1,0 +1,423 @@
+"""Stiffness and load whose time dependence is a few scalar functions.
+
+A :class:`~reducedbasis.systems.SecondOrderSystem` may be given, in place of
+the callables ``t -> K(t)`` and ``t -> p(t)``, the affine terms
+
+    K(t) = K_c + sum_j k_j (A_j g_j(t)) (B_j g_j(t))^T,     p(t) = P phi(t),
+
+``K_c`` a constant matrix, ``A_j``, ``B_j`` fixed ``n x d`` blocks (``B = A``
+for a symmetric stiffness; for a truss, ``A_j = B_j = R_j`` the incidence of
+bar ``j`` and ``g_j`` its unit direction, ``d = 2``), ``k_j`` weights (N/m) and
+``P`` a fixed ``n x L`` matrix. Everything that changes in time is the
+``J d + L`` numbers ``g(t)``, ``phi(t)``; so
+
+* ``K(t) u`` costs one product with ``K_c`` and ``O(|A| J d)`` on the few
+  *active* rows (those where ``A`` or ``B`` is non-zero), without assembling
+  ``K(t)`` (:meth:`AffineStiffness.apply`);
+* a Galerkin projection ``W^T K(t) V`` is again affine, with ``W^T K_c V``,
+  ``W^T A`` and ``V^T B``, computed once (:meth:`AffineStiffness.project`):
+  each reduced evaluation then costs ``O(m^2 + m J d)``, independent of ``n``;
+* the time derivatives are those of the scalar functions:
+  ``K^(i)(t) = sum_j k_j A_j S_j^(i)(t) B_j^T`` with ``S_j = g_j g_j^T``, and
+  ``p^(i)(t) = P phi^(i)(t)``, from their Taylor series when the model gives
+  them (``outer_series``, ``weight_series``).
+
+:class:`~reducedbasis.affine.AffineSystem` is the same decomposition behind
+the operator interface of the fixed-step integrators (large cranes).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from math import factorial
+
+import numpy as np
+import scipy.sparse as sp
+
+from . import flops
+
+__all__ = ["AffineStiffness", "AffineLoad", "AffineAcceleration", "rank_one_apply"]
+
+
+def _dense(matrix) -> np.ndarray:
+    return np.asarray(matrix.toarray() if sp.issparse(matrix) else matrix, dtype=float)
+
+
+class AffineStiffness:
+    """``K(t) = K_c + sum_j k_j (A_j g_j(t)) (B_j g_j(t))^T`` (N/m).
+
+    Parameters
+    ----------
+    constant : ndarray or sparse matrix, shape (n, n)
+        ``K_c`` (N/m).
+    vectors : ndarray or sparse matrix, shape (n, J d)
+        ``A`` (dimensionless); columns ``j d ... j d + d - 1`` are ``A_j``.
+    weights : array_like, shape (J,)
+        ``k_j`` (N/m), finite.
+    directions : callable
+        ``t -> g(t)``, shape (J, d) (dimensionless).
+    right_vectors : ndarray or sparse matrix, shape (n, J d), optional
+        ``B``; ``A`` by default (a symmetric ``K``).
+    outer_series : callable, optional
+        ``(t, order) -> S``, shape (order + 1, J, d, d): the normalised
+        Taylor coefficients of ``g_j g_j^T`` about ``t``
+        (:mod:`reducedbasis.models.series`); needed for :meth:`derivative`.
+    directions_flops : float
+        Flops of one evaluation of ``directions``.
+
+    Attributes
+    ----------
+    n, n_terms, d : int
+    active : ndarray of int
+        Rows where ``A`` or ``B`` has a non-zero entry.
+    apply_flops : float
+        Flops of one :meth:`apply` to a vector (products with the pieces; the
+        model's ``directions`` themselves are ``directions_flops``, not included).
+    assemble_flops : float
+        Flops of one :meth:`__call__` beyond ``g``: copying ``K_c`` and adding
+        the active block.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> k = AffineStiffness(np.diag([1.0, 0.0]), np.eye(2), [2.0],
+    ...                     lambda t: np.array([[np.cos(t), np.sin(t)]]))
+    >>> k(0.0)
+    array([[3., 0.],
+           [0., 0.]])
+    >>> k.apply(0.0, np.array([1.0, 1.0]))
+    array([3., 0.])
+    """
+
+    def __init__(self, constant, vectors, weights, directions: Callable, *, right_vectors=None,
+                 outer_series: Callable | None = None, directions_flops: float = 0.0) -> None:
+        self.sparse = sp.issparse(constant)
+        self.constant = sp.csr_matrix(constant, dtype=float) if self.sparse else _dense(constant)
+        n = self.constant.shape[0]
+        if self.constant.shape != (n, n):
+            raise ValueError(f"constant must be square, got shape {self.constant.shape}")
+        self.n = n
+        weights = np.asarray(weights, dtype=float).reshape(-1)
+        if not np.all(np.isfinite(weights)):
+            raise ValueError(f"weights must be finite, got {weights}")
+        self.weights = weights
+        left = _dense(vectors)
+        right = left if right_vectors is None else _dense(right_vectors)
+        for name, array in (("vectors", left), ("right_vectors", right)):
+            if array.ndim != 2 or array.shape[0] != n or (weights.size and array.shape[1] % weights.size):
+                raise ValueError(f"{name} must have shape ({n}, J d) with J = {weights.size}, "
+                                 f"got {array.shape}")
+        if right.shape != left.shape:
+            raise ValueError(f"right_vectors must have the shape of vectors {left.shape}, got {right.shape}")
+        self.symmetric = right_vectors is None
+        self.d = left.shape[1] // weights.size if weights.size else 0
+        self.active = np.flatnonzero(np.any(left != 0, axis=1) | np.any(right != 0, axis=1))
+        j, d = weights.size, self.d
+        self._left = np.ascontiguousarray(left[self.active].reshape(self.active.size, j, d))
+        self._right = self._left if self.symmetric else np.ascontiguousarray(
+            right[self.active].reshape(self.active.size, j, d))
+        self._all_rows = self.active.size == n
+        self.directions = directions
+        self.outer_series = outer_series
+        self.directions_flops = float(directions_flops)
+        self._cache: tuple = (None, None, None)
+        self._pattern: tuple | None = None
+        n_a = self.active.size
+        self.apply_flops = (flops.matvec(self.constant) + 2 * flops.dense_matvec(n_a, j * d)
+                            + flops.vector_op(j * d, 2))
+        self.assemble_flops = (float(self.constant.nnz if self.sparse else n * n)
+                               + flops.dense_matmat(n_a, j, n_a))
+
+    # ------------------------------------------------------------- structure
+    @property
+    def n_terms(self) -> int:
+        """Number ``J`` of rank-one terms."""
+        return int(self.weights.size)
+
+    def with_functions(self, directions: Callable | None = None,
+                       outer_series: Callable | None = None) -> "AffineStiffness":
+        """The same matrices with other scalar functions (e.g. counting wrappers)."""
+        copy = object.__new__(AffineStiffness)
+        copy.__dict__.update(self.__dict__)
+        copy.directions = self.directions if directions is None else directions
+        copy.outer_series = self.outer_series if outer_series is None else outer_series
+        copy._cache = (None, None, None)
+        return copy
+
+    # ------------------------------------------------------------ evaluation
+    def _z(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """``A_j g_j(t)`` and ``B_j g_j(t)`` on the active rows, each (|A|, J)."""
+        g = self.directions_at(t)
+        left = np.einsum("ajc,jc->aj", self._left, g)
+        right = left if self.symmetric else np.einsum("ajc,jc->aj", self._right, g)
+        return left, right
+
+    def _block(self, left: np.ndarray, right: np.ndarray) -> np.ndarray:
+        return (left * self.weights) @ right.T
+
+    def apply(self, t, u: np.ndarray) -> np.ndarray:
+        """``K(t) u`` (N) for ``u`` (m), shape (n,) or (n, k), without assembling ``K(t)``.
+
+        ``K_c u + sum_j k_j (A_j g_j)(g_j . B_j^T u)``: products with the
+        fixed ``A``, ``B`` on the active rows and ``O(J d)`` work with ``g(t)``.
+        """
+        out = self.constant @ u
+        if self.n_terms:
+            g = self.directions_at(t)
+            part = u if self._all_rows else u[self.active]
+            out_part = rank_one_apply(self._left, self._right, self.weights, g, part)
+            if self._all_rows:
+                out += out_part
+            else:
+                out[self.active] += out_part
+        return out
+
+    def directions_at(self, t) -> np.ndarray:
+        """``g(t)``, shape (J, d), kept for the last ``t`` asked."""
+        cached_t, g = self._cache[0], self._cache[1]
+        if cached_t is None or cached_t != t:
+            g = np.asarray(self.directions(t), dtype=float)
+            if g.shape != (self.n_terms, self.d):
+                raise ValueError(f"directions(t) at t = {float(t):.10g} s returned shape {g.shape}; "
+                                 f"expected ({self.n_terms}, {self.d})")
+            self._cache = (t, g, None)
+        return g
+
+    def __call__(self, t):
+        """``K(t)`` (N/m): sparse CSR for a sparse ``K_c``, else a dense array."""
+        if not self.n_terms:
+            return self.constant.copy()
+        return self._matrix(self._block(*self._z(t)), with_constant=True)
+
+    def _matrix(self, block: np.ndarray, with_constant: bool):
+        """``K_c`` (or zero) plus ``block`` on the active rows and columns."""
+        if not self.sparse:
+            out = np.array(self.constant) if with_constant else np.zeros((self.n, self.n))
+            if self._all_rows:
+                out += block
+            else:
+                out[np.ix_(self.active, self.active)] += block
+            return out
+        if self._pattern is None:
+            rows = np.repeat(self.active, self.active.size)
+            cols = np.tile(self.active, self.active.size)
+            marker = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(self.n, self.n))
+            base = (abs(self.constant) + marker).tocsr()
+            base.sort_indices()
+            coo = self.constant.tocoo()
+            data = np.zeros(base.nnz)
+            np.add.at(data, _positions(base, coo.row, coo.col), coo.data)
+            self._pattern = (base.indices, base.indptr, data, _positions(base, rows, cols))
+        indices, indptr, data, positions = self._pattern
+        values = data.copy() if with_constant else np.zeros_like(data)
+        values[positions] += block.ravel()
+        return sp.csr_matrix((values, indices.copy(), indptr.copy()), shape=(self.n, self.n))
+
+    def derivative(self, t, order: int):
+        """``d^order K / dt^order`` at ``t`` (N/(m s^order)), exact, from ``outer_series``.
+
+        Same storage (and, when sparse, the same pattern) as :meth:`__call__`.
+        """
+        if order == 0:
+            return self(t)
+        if self.outer_series is None:
+            raise ValueError("outer_series is required for derivatives of an affine stiffness")
+        coefficient = np.asarray(self.outer_series(t, order), dtype=float)[order] * float(factorial(order))
+        block = np.einsum("ajc,jcd,bjd->ab", self._left, coefficient * self.weights[:, None, None],
+                          self._right)
+        return self._matrix(block, with_constant=False)
+
+    # ------------------------------------------------------------ projection
+    def project(self, left_basis: np.ndarray, right_basis: np.ndarray) -> tuple["AffineStiffness", float]:
+        """``W^T K(t) V`` as a dense affine stiffness (``W`` = ``left_basis``, ``V`` = ``right_basis``).
+
+        Returns the reduced terms and the flops of computing them once.
+        """
+        w = np.asarray(left_basis, dtype=float)
+        v = np.asarray(right_basis, dtype=float)
+        m = v.shape[1]
+        constant = w.T @ (self.constant @ v)
+        j, d = self.n_terms, self.d
+        left = w[self.active].T @ self._left.reshape(self.active.size, j * d)
+        same = self.symmetric and (w is v or np.array_equal(w, v))
+        right = None if same else v[self.active].T @ self._right.reshape(self.active.size, j * d)
+        if same:
+            constant = 0.5 * (constant + constant.T)
+        cost = (flops.matvec(self.constant, m) + flops.dense_matmat(m, self.n, m)
+                + flops.dense_matmat(m, self.active.size, j * d) * (1 if same else 2))
+        reduced = AffineStiffness(constant, left, self.weights, self.directions, right_vectors=right,
+                                  outer_series=self.outer_series, directions_flops=self.directions_flops)
+        return reduced, cost
+
+    def __repr__(self) -> str:
+        kind = "sparse" if self.sparse else "dense"
+        return f"AffineStiffness(n={self.n}, {kind}, J={self.n_terms}, active={self.active.size})"
+
+
+class AffineLoad:
+    """``p(t) = P phi(t)`` (N).
+
+    Parameters
+    ----------
+    vectors : ndarray or sparse matrix, shape (n, L)
+        ``P`` (N per unit weight).
+    weights : callable
+        ``t -> phi(t)``, shape (L,).
+    weight_series : callable, optional
+        ``(t, order) -> c``, shape (order + 1, L): normalised Taylor
+        coefficients of ``phi`` about ``t``; needed for :meth:`derivative`.
+    weights_flops : float
+        Flops of one evaluation of ``weights``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> p = AffineLoad(np.ones((3, 1)), lambda t: np.array([t]))
+    >>> p(2.0)
+    array([2., 2., 2.])
+    """
+
+    def __init__(self, vectors, weights: Callable, *, weight_series: Callable | None = None,
+                 weights_flops: float = 0.0) -> None:
+        self.vectors = _dense(vectors)
+        if self.vectors.ndim != 2:
+            raise ValueError(f"vectors must have shape (n, L), got {self.vectors.shape}")
+        self.n = self.vectors.shape[0]
+        self.weights = weights
+        self.weight_series = weight_series
+        self.weights_flops = float(weights_flops)
+        self._cache: tuple = (None, None)
+        #: Flops of ``P phi`` (the model's ``weights`` themselves are ``weights_flops``).
+        self.evaluate_flops = flops.dense_matvec(*self.vectors.shape)
+
+    def with_functions(self, weights: Callable | None = None,
+                       weight_series: Callable | None = None) -> "AffineLoad":
+        """The same vectors with other scalar functions (e.g. counting wrappers)."""
+        copy = object.__new__(AffineLoad)
+        copy.__dict__.update(self.__dict__)
+        copy.weights = self.weights if weights is None else weights
+        copy.weight_series = self.weight_series if weight_series is None else weight_series
+        copy._cache = (None, None)
+        return copy
+
+    def _phi(self, t) -> np.ndarray:
+        """``phi(t)``, kept for the last ``t`` asked."""
+        if self._cache[0] is not None and self._cache[0] == t:
+            return self._cache[1]
+        phi = np.asarray(self.weights(t), dtype=float)
+        if phi.shape != (self.vectors.shape[1],):
+            raise ValueError(f"weights(t) at t = {float(t):.10g} s returned shape {phi.shape}; "
+                             f"expected ({self.vectors.shape[1]},)")
+        self._cache = (t, phi)
+        return phi
+
+    def __call__(self, t) -> np.ndarray:
+        """``p(t)`` (N)."""
+        return self.vectors @ self._phi(t)
+
+    def derivative(self, t, order: int) -> np.ndarray:
+        """``d^order p / dt^order`` at ``t`` (N/s^order), exact, from ``weight_series``."""
+        if order == 0:
+            return self(t)
+        if self.weight_series is None:
+            raise ValueError("weight_series is required for derivatives of an affine load")
+        coefficient = np.asarray(self.weight_series(t, order), dtype=float)[order]
+        return self.vectors @ (coefficient * float(factorial(order)))
+
+    def project(self, left_basis: np.ndarray) -> tuple["AffineLoad", float]:
+        """``W^T p(t)`` as an affine load, and the flops of computing it once."""
+        w = np.asarray(left_basis, dtype=float)
+        reduced = AffineLoad(w.T @ self.vectors, self.weights, weight_series=self.weight_series,
+                             weights_flops=self.weights_flops)
+        return reduced, flops.dense_matmat(w.shape[1], self.n, self.vectors.shape[1])
+
+    def __repr__(self) -> str:
+        return f"AffineLoad(n={self.n}, L={self.vectors.shape[1]})"
+
+
+def rank_one_apply(left: np.ndarray, right: np.ndarray, weights: np.ndarray, g: np.ndarray,
+                   u: np.ndarray) -> np.ndarray:
+    """``sum_j k_j (L_j g_j)(g_j . R_j^T u)`` for ``L``, ``R`` of shape (rows, J, d), ``u`` (rows,) or (rows, k)."""
+    rows, j, d = right.shape
+    projected = right.reshape(rows, j * d).T @ u                   # R_j^T u, stacked
+    if u.ndim == 1:
+        coefficients = weights * np.sum(projected.reshape(j, d) * g, axis=1)
+        return left.reshape(-1, j * d) @ (g * coefficients[:, None]).ravel()
+    coefficients = weights[:, None] * np.sum(projected.reshape(j, d, -1) * g[:, :, None], axis=1)
+    return left.reshape(-1, j * d) @ (g[:, :, None] * coefficients[:, None, :]).reshape(j * d, -1)
+
+
+class AffineAcceleration:
+    """``u -> M^{-1}(p(t) - K(t) u)`` with ``M^{-1}`` applied once to the affine pieces.
+
+    ``M^{-1} K_c``, ``M^{-1} A`` and ``M^{-1} P`` are dense ``n``-row arrays,
+    computed at construction (``O(n^2 (n + J d + L))``): meant for reduced
+    systems and small unreduced ones. Each call then costs three dense
+    products and ``O(n J d)`` with ``g(t)``, ``phi(t)``.
+
+    Parameters
+    ----------
+    mass_solve : callable
+        ``X -> M^{-1} X`` for an (n, k) array.
+    stiffness : AffineStiffness
+    load : AffineLoad, ndarray of shape (n,), or None
+        Affine, constant or no load.
+    """
+
+    def __init__(self, mass_solve: Callable, stiffness: AffineStiffness, load) -> None:
+        n, j, d = stiffness.n, stiffness.n_terms, stiffness.d
+        self.stiffness = stiffness
+        self._constant = np.asarray(mass_solve(_dense(stiffness.constant)))
+        left = np.zeros((n, j * d))
+        left[stiffness.active] = stiffness._left.reshape(-1, j * d)
+        self._left = np.asarray(mass_solve(left)).reshape(n, j, d)
+        right = np.zeros((n, j * d))
+        right[stiffness.active] = stiffness._right.reshape(-1, j * d)
+        self._right = right.reshape(n, j, d)
+        # g(t) as a block-diagonal (J d, J) matrix: A g, B g for all j in one product each.
+        self._left_2d, self._right_2d = self._left.reshape(n, j * d), right
+        self._directions = np.zeros((j * d, j))
+        self._block_rows, self._block_cols = np.arange(j * d), np.repeat(np.arange(j), d)
+        self._z_cache: tuple = (None, None, None)
+        self.load = load if isinstance(load, AffineLoad) else None
+        if self.load is not None:
+            self._load = np.asarray(mass_solve(self.load.vectors))
+        else:
+            self._load = None if load is None else np.asarray(mass_solve(np.asarray(load)[:, None]))[:, 0]
+        #: Flops of one call for one state (the model's ``g``, ``phi`` not included).
+        self.flops = (flops.dense_matvec(n, n) + 2 * flops.dense_matvec(n, j * d)
+                      + flops.vector_op(j * d, 2) + flops.vector_op(n))
+        if self.load is not None:
+            self.flops += flops.dense_matvec(n, self._load.shape[1])
+
+    def __call__(self, t, u: np.ndarray) -> np.ndarray:
+        """``M^{-1}(p(t) - K(t) u)`` (m/s^2) for ``u`` (m), shape (n,) or (n, k)."""
+        out = -(self._constant @ u)
+        if self.stiffness.n_terms:
+            if u.ndim == 1:
+                left, right = self._z(t)
+                out -= left @ (self.stiffness.weights * (u @ right))
+            else:
+                g = self.stiffness.directions_at(t)
+                out -= rank_one_apply(self._left, self._right, self.stiffness.weights, g, u)
+        if self.load is not None:
+            force = self._load @ self.load._phi(t)
+            out += force if u.ndim == 1 else force[:, None]
+        elif self._load is not None:
+            out += self._load if u.ndim == 1 else self._load[:, None]
+        return out
+
+    def _z(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """``M^{-1} A_j g_j`` and ``B_j g_j`` at ``t``, each (n, J), by one block product."""
+        if self._z_cache[0] is None or self._z_cache[0] != t:
+            g = self.stiffness.directions_at(t)
+            self._directions[self._block_rows, self._block_cols] = g.ravel()
+            self._z_cache = (t, self._left_2d @ self._directions, self._right_2d @ self._directions)
+        return self._z_cache[1], self._z_cache[2]
+
+
+def _positions(matrix: sp.csr_matrix, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """Indices into ``matrix.data`` (sorted CSR) of the entries ``(rows, cols)``."""
+    n = np.int64(matrix.shape[1])
+    stored = np.repeat(np.arange(matrix.shape[0], dtype=np.int64), np.diff(matrix.indptr)) * n + matrix.indices
+    return np.searchsorted(stored, np.asarray(rows, dtype=np.int64) * n + np.asarray(cols, dtype=np.int64))
