@@ -37,7 +37,10 @@ constant ``K`` and at every step otherwise
 :class:`~reducedbasis.affine.AffineSystem` keeps one factorisation for the
 whole run and updates a small Schur complement (sparse,
 :class:`~reducedbasis.linalg.ActiveSetSolver`) or uses the Woodbury identity
-(reduced, dense, :class:`~reducedbasis.linalg.WoodburySolver`).
+(reduced, dense, :class:`~reducedbasis.linalg.WoodburySolver`). A dense
+float64 ``AffineSystem`` (a reduced window) is stepped by precomputed affine
+step maps instead (:mod:`reducedbasis.step_maps`): the same scheme, one small
+matrix product per step.
 """
 
 from __future__ import annotations
@@ -48,6 +51,8 @@ from . import flops
 from .flops import FlopCounter
 from .integrators import Trajectory
 from .interface import StructuralSystem, missing_members
+from .step_maps import applies as step_maps_apply
+from .step_maps import step_maps
 
 __all__ = ["check_fixed_step", "generalized_alpha", "generalized_alpha_parameters", "newmark"]
 
@@ -230,6 +235,18 @@ def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: flo
     _check_system(system)
     check_fixed_step(step, n_steps, output_every)
     n_steps, output_every = int(n_steps), int(output_every)
+    if a0 is not None:
+        a0 = np.asarray(a0, dtype=np.dtype(system.dtype))
+        if a0.shape != (system.n,) or not np.all(np.isfinite(a0)):
+            raise ValueError(f"a0 must be a finite vector of shape ({system.n},), got shape {a0.shape}")
+    if step_maps_apply(system):  # small dense affine systems: batched step maps, same scheme
+        times, u_out, v_out, a_out, work = step_maps(system, step, n_steps, alpha_m, alpha_f, beta, gamma,
+                                                     output_every, a0)
+        if not (np.all(np.isfinite(u_out)) and np.all(np.isfinite(v_out))):
+            raise FloatingPointError(f"{name}: the response is not finite (the run blew up)")
+        if counter is not None:
+            counter.add(category, work)
+        return Trajectory(times, u_out, v_out, a_out, name, work)
     dtype = np.dtype(system.dtype)
     n = system.n
     real = dtype.type
@@ -251,9 +268,7 @@ def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: flo
         a = np.asarray(system.mass_solve(force), dtype=dtype)
         work += system.mass_solve_flops()
     else:
-        a = np.asarray(a0, dtype=dtype)
-        if a.shape != (n,) or not np.all(np.isfinite(a)):
-            raise ValueError(f"a0 must be a finite vector of shape ({n},), got shape {a.shape}")
+        a = a0
     interpolated = alpha_m != 0 or alpha_f != 0  # Newmark's method needs no interpolation
     mass_a = system.mass_apply(a) if interpolated else None
     work += system.mass_apply_flops if interpolated else 0.0
