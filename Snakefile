@@ -9,9 +9,11 @@
 # (the machines this runs on have no conda). .ci/run checks that it is the
 # only finding.
 
+import os
+
 from snakemake.utils import min_version, validate
 
-from reducedbasis_studies.config import validate_config
+from reducedbasis_studies.config import check_schema, validate_config
 
 min_version("9.0")
 
@@ -20,8 +22,11 @@ configfile: "config/config.yaml"
 
 
 # Stop before any job if the configuration is wrong (unknown keys, ranges,
-# enums: the schema; m <= n and whole multiples of grid.step: validate_config).
-validate(config, "workflow/schemas/config.schema.yaml")
+# enums: the schema, one short line per problem; m <= n and whole multiples of
+# grid.step: validate_config). Snakemake's validate then finds nothing left.
+SCHEMA = os.path.join(workflow.basedir, "workflow/schemas/config.schema.yaml")
+check_schema(config, SCHEMA)
+validate(config, SCHEMA)
 validate_config(config)
 
 

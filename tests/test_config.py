@@ -9,7 +9,8 @@ import jsonschema
 import pytest
 import yaml
 
-from reducedbasis_studies.config import grid_multiple, validate_config
+from reducedbasis_studies.config import check_schema, grid_multiple, validate_config
+from reducedbasis_studies.config import schema_errors as short_errors
 
 REPO = Path(__file__).resolve().parents[1]
 SCHEMA = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
@@ -256,3 +257,17 @@ def test_one_window_reads_no_reference_snapshots():
     validate_config(with_override(PAPER, {"spring_mass": {"dt": 0.2, "T": 1.0}}))  # 1.0 + 5 x 0.2: the end
     with pytest.raises(ValueError, match="spring_mass.dt = 0.2: the last window .t0 = 1.2 s. reads 6"):
         validate_config(with_override(PAPER, {"spring_mass": {"dt": 0.2, "T": 1.2}}))
+
+
+def test_schema_problems_are_one_short_line_each():
+    # Three problems: three lines, each naming the key and the value, no schema or config dump.
+    config = with_override(PAPER, {"spring_mass": {"T": -1.0, "bogus": 3}, "crane": {"rtol": "abc"}})
+    path = str(REPO / "workflow/schemas/config.schema.yaml")
+    lines = short_errors(config, path)
+    assert len(lines) == 3
+    assert lines[0].startswith("config key crane.rtol = 'abc': ")
+    assert "'bogus' was unexpected" in lines[1] and lines[2].startswith("config key spring_mass.T = -1.0: ")
+    with pytest.raises(ValueError) as raised:
+        check_schema(config, path)
+    assert str(raised.value).count("\n") == 3 and "properties" not in str(raised.value).split("\n")[0]
+    check_schema(PAPER, path)  # the shipped configuration passes

@@ -22,7 +22,38 @@ from reducedbasis.grid import whole_multiple
 
 from .settings import PAPER_METHODS, READINGS, reading_setting
 
-__all__ = ["grid_multiple", "validate_config"]
+__all__ = ["grid_multiple", "schema_errors", "check_schema", "validate_config"]
+
+
+def schema_errors(config: Mapping[str, Any], schema_path: str) -> list[str]:
+    """One short line per violation of the JSON schema at ``schema_path`` by ``config``.
+
+    Each line names the key (dotted path), the offending value and the
+    schema's complaint, e.g. ``config key spring_mass.T = -1: -1 is less than
+    or equal to the minimum of 0`` -- without the schema and config dumps of
+    Snakemake's own ``validate``.
+    """
+    import jsonschema
+    import yaml
+
+    with open(schema_path, encoding="utf-8") as handle:
+        schema = yaml.safe_load(handle)
+    validator = jsonschema.validators.validator_for(schema)(schema)
+    lines = []
+    for error in sorted(validator.iter_errors(dict(config)), key=lambda e: [str(p) for p in e.absolute_path]):
+        key = ".".join(str(part) for part in error.absolute_path) or "(top level)"
+        value = error.instance
+        shown = repr(value) if not isinstance(value, Mapping) else "{...}"
+        lines.append(f"config key {key} = {shown}: {error.message}")
+    return lines
+
+
+def check_schema(config: Mapping[str, Any], schema_path: str) -> None:
+    """Raise one ``ValueError`` listing every schema violation (:func:`schema_errors`), if any."""
+    lines = schema_errors(config, schema_path)
+    if lines:
+        raise ValueError("the configuration breaks its schema (" + schema_path + "):\n  "
+                         + "\n  ".join(lines))
 
 def _fail(key: str, value: object, reason: str) -> None:
     raise ValueError(f"config key {key} = {value!r}: {reason}")
