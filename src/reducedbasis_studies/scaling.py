@@ -422,8 +422,8 @@ def evaluate_targets(table: pd.DataFrame, slope_range: tuple[int, int] = (400, 4
         return float(at.loc[solver, "wall_per_sim_s"]) if solver in at.index else np.nan
 
     full = wall("full")
-    lower(f"reduced_snapshots speed-up over full at n = {n_max}", full / wall("reduced_snapshots"), 3.0)
-    lower(f"reduced_global online speed-up over full at n = {n_max}", full / wall("reduced_global"), 10.0)
+    lower(f"reduced_snapshots speed-up over full at n = {n_max}", full / wall("reduced_snapshots"), 5.0)
+    lower(f"reduced_global online speed-up over full at n = {n_max}", full / wall("reduced_global"), 40.0)
     if "full_solve_ivp" in at.index:
         extrapolated = bool(at.loc["full_solve_ivp", "extrapolated"])
         lower(f"reduced_global online speed-up over full_solve_ivp (BDF) at n = {n_max}",
