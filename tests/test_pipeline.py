@@ -391,3 +391,10 @@ def test_readme_commands_run(workflow_copy, tmp_path):
                                env=env, capture_output=True, text=True, timeout=300)
     assert benchmark.returncode == 0, benchmark.stdout + benchmark.stderr
     assert len(pd.read_csv(table)) > 0
+    table = tmp_path / "crane_runs.csv"
+    benchmark = subprocess.run([sys.executable, "benchmarks/crane_runs.py", str(table)], cwd=workflow_copy,
+                               env=env, capture_output=True, text=True, timeout=600)
+    assert benchmark.returncode == 0, benchmark.stdout + benchmark.stderr
+    runs = pd.read_csv(table)
+    assert set(runs.run) == {"full", "floor", "reduced"} and "machine_cpu" in runs
+    assert runs.tip_difference_m[runs.evaluation == "bar_by_bar"].iloc[0] < 1e-10

@@ -31,6 +31,7 @@ README_COMMANDS = {
     "snakefmt --check workflow Snakefile": "run by .ci/run",
     "snakemake -c2 scaling": "dry run",
     "python benchmarks/newmark_scaling.py [out.csv]": "run with an output path",
+    "python benchmarks/crane_runs.py [out.csv]": "run with an output path",
 }
 
 

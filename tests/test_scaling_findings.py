@@ -124,7 +124,7 @@ def test_targets_met_and_missed():
     assert [f.holds for f in findings] == [None if np.isnan(t) else bool(m)
                                            for t, m in zip(evaluated.threshold, evaluated.met)]
     speedup = findings[list(evaluated.target).index("reduced_snapshots speed-up over full at n = 200")]
-    assert speedup.holds and speedup.values["measured"] == pytest.approx(4.0)
+    assert not speedup.holds and speedup.values["measured"] == pytest.approx(4.0)  # missed: >= 5
 
 
 def test_time_shares_and_reduced_solvers():
