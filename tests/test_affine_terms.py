@@ -142,3 +142,23 @@ def test_mass_normalised_projection_of_the_crane_is_affine_and_exact():
         np.testing.assert_allclose(model.system.stiffness_at(t), left.T @ crane.stiffness(t) @ q,
                                    rtol=1e-12, atol=1e-9)
         np.testing.assert_allclose(model.system.load_at(t), left.T @ crane.load(t), rtol=1e-12, atol=1e-12)
+
+
+def test_a_non_symmetric_constant_part_is_kept_by_the_projection():
+    # B = A but K_c not symmetric: W^T K_c W must not be symmetrised.
+    rng = np.random.default_rng(8)
+    constant = 5 * np.eye(4) + np.triu(np.ones((4, 4)), 1)
+    terms = AffineStiffness(sp.csr_matrix(constant), np.eye(4)[:, :2], [1.0], lambda t: np.array([[1.0, t]]))
+    assert not terms.symmetric
+    w = rng.standard_normal((4, 3))
+    reduced, _ = terms.project(w, w)
+    np.testing.assert_allclose(reduced(0.5), w.T @ terms(0.5).toarray() @ w, rtol=1e-13, atol=1e-13)
+
+
+def test_stored_zeros_of_the_constant_part_are_harmless():
+    constant = sp.csr_matrix((np.array([2.0, 0.0]), (np.array([0, 4]), np.array([0, 4]))), shape=(5, 5))
+    vectors = np.zeros((5, 2))
+    vectors[1:3] = [[1.0, 0.0], [0.0, 1.0]]
+    terms = AffineStiffness(constant, vectors, [3.0], lambda t: np.array([[1.0, 0.0]]))
+    expected = np.diag([2.0, 3.0, 0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(terms(0.0).toarray(), expected)

@@ -276,3 +276,18 @@ def test_figures_draw(study):
     import matplotlib.pyplot as plt
 
     plt.close("all")
+
+
+def test_a_reset_meter_counts_the_first_evaluation_of_every_run():
+    # The terms keep g(t), phi(t) of the last time; after reset() a run at the same
+    # time must evaluate (and be charged for) them again.
+    meter = EvaluationMeter(Crane())
+    system = meter.system()
+    counts = []
+    for _ in range(2):
+        meter.reset()
+        system.stiffness_derivative_at(0.0, 0)
+        system.load_derivative_at(0.0, 0)
+        basis = meter.counts["basis"]
+        counts.append((basis.stiffness, basis.load, basis.assemblies, basis.load_vectors))
+    assert counts == [(1, 1, 1, 1), (1, 1, 1, 1)]

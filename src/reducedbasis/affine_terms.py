@@ -35,6 +35,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import flops
+from .linalg import symmetry_defect
+from .tolerances import SYMMETRY_TOL
 
 __all__ = ["AffineStiffness", "AffineLoad", "AffineAcceleration", "rank_one_apply"]
 
@@ -92,7 +94,11 @@ class AffineStiffness:
     def __init__(self, constant, vectors, weights, directions: Callable, *, right_vectors=None,
                  outer_series: Callable | None = None, directions_flops: float = 0.0) -> None:
         self.sparse = sp.issparse(constant)
-        self.constant = sp.csr_matrix(constant, dtype=float) if self.sparse else _dense(constant)
+        if self.sparse:
+            self.constant = sp.csr_matrix(constant, dtype=float, copy=True)
+            self.constant.eliminate_zeros()  # the pattern below holds K_c's non-zeros only
+        else:
+            self.constant = _dense(constant)
         n = self.constant.shape[0]
         if self.constant.shape != (n, n):
             raise ValueError(f"constant must be square, got shape {self.constant.shape}")
@@ -109,12 +115,13 @@ class AffineStiffness:
                                  f"got {array.shape}")
         if right.shape != left.shape:
             raise ValueError(f"right_vectors must have the shape of vectors {left.shape}, got {right.shape}")
-        self.symmetric = right_vectors is None
+        #: B = A and a symmetric K_c: K(t) is symmetric (a projection W = V keeps it so).
+        self.symmetric = right_vectors is None and symmetry_defect(self.constant) <= SYMMETRY_TOL
         self.d = left.shape[1] // weights.size if weights.size else 0
         self.active = np.flatnonzero(np.any(left != 0, axis=1) | np.any(right != 0, axis=1))
         j, d = weights.size, self.d
         self._left = np.ascontiguousarray(left[self.active].reshape(self.active.size, j, d))
-        self._right = self._left if self.symmetric else np.ascontiguousarray(
+        self._right = self._left if right_vectors is None else np.ascontiguousarray(
             right[self.active].reshape(self.active.size, j, d))
         self._all_rows = self.active.size == n
         self.directions = directions
@@ -134,6 +141,10 @@ class AffineStiffness:
         """Number ``J`` of rank-one terms."""
         return int(self.weights.size)
 
+    def clear_cache(self) -> None:
+        """Forget the ``g(t)`` kept for the last time (so that its next evaluation is made, and counted)."""
+        self._cache = (None, None, None)
+
     def with_functions(self, directions: Callable | None = None,
                        outer_series: Callable | None = None) -> "AffineStiffness":
         """The same matrices with other scalar functions (e.g. counting wrappers)."""
@@ -149,7 +160,7 @@ class AffineStiffness:
         """``A_j g_j(t)`` and ``B_j g_j(t)`` on the active rows, each (|A|, J)."""
         g = self.directions_at(t)
         left = np.einsum("ajc,jc->aj", self._left, g)
-        right = left if self.symmetric else np.einsum("ajc,jc->aj", self._right, g)
+        right = left if self._right is self._left else np.einsum("ajc,jc->aj", self._right, g)
         return left, right
 
     def _block(self, left: np.ndarray, right: np.ndarray) -> np.ndarray:
@@ -239,9 +250,9 @@ class AffineStiffness:
         constant = w.T @ (self.constant @ v)
         j, d = self.n_terms, self.d
         left = w[self.active].T @ self._left.reshape(self.active.size, j * d)
-        same = self.symmetric and (w is v or np.array_equal(w, v))
+        same = self._right is self._left and (w is v or np.array_equal(w, v))
         right = None if same else v[self.active].T @ self._right.reshape(self.active.size, j * d)
-        if same:
+        if same and self.symmetric:  # remove round-off only; a non-symmetric K_c is kept
             constant = 0.5 * (constant + constant.T)
         cost = (flops.matvec(self.constant, m) + flops.dense_matmat(m, self.n, m)
                 + flops.dense_matmat(m, self.active.size, j * d) * (1 if same else 2))
@@ -289,6 +300,10 @@ class AffineLoad:
         self._cache: tuple = (None, None)
         #: Flops of ``P phi`` (the model's ``weights`` themselves are ``weights_flops``).
         self.evaluate_flops = flops.dense_matvec(*self.vectors.shape)
+
+    def clear_cache(self) -> None:
+        """Forget the ``phi(t)`` kept for the last time."""
+        self._cache = (None, None)
 
     def with_functions(self, weights: Callable | None = None,
                        weight_series: Callable | None = None) -> "AffineLoad":
@@ -342,9 +357,9 @@ def rank_one_apply(left: np.ndarray, right: np.ndarray, weights: np.ndarray, g: 
     projected = right.reshape(rows, j * d).T @ u                   # R_j^T u, stacked
     if u.ndim == 1:
         coefficients = weights * np.sum(projected.reshape(j, d) * g, axis=1)
-        return left.reshape(-1, j * d) @ (g * coefficients[:, None]).ravel()
+        return left.reshape(left.shape[0], j * d) @ (g * coefficients[:, None]).ravel()
     coefficients = weights[:, None] * np.sum(projected.reshape(j, d, -1) * g[:, :, None], axis=1)
-    return left.reshape(-1, j * d) @ (g[:, :, None] * coefficients[:, None, :]).reshape(j * d, -1)
+    return left.reshape(left.shape[0], j * d) @ (g[:, :, None] * coefficients[:, None, :]).reshape(j * d, -1)
 
 
 class AffineAcceleration:
@@ -369,10 +384,10 @@ class AffineAcceleration:
         self.stiffness = stiffness
         self._constant = np.asarray(mass_solve(_dense(stiffness.constant)))
         left = np.zeros((n, j * d))
-        left[stiffness.active] = stiffness._left.reshape(-1, j * d)
+        left[stiffness.active] = stiffness._left.reshape(stiffness.active.size, j * d)
         self._left = np.asarray(mass_solve(left)).reshape(n, j, d)
         right = np.zeros((n, j * d))
-        right[stiffness.active] = stiffness._right.reshape(-1, j * d)
+        right[stiffness.active] = stiffness._right.reshape(stiffness.active.size, j * d)
         self._right = right.reshape(n, j, d)
         # g(t) as a block-diagonal (J d, J) matrix: A g, B g for all j in one product each.
         self._left_2d, self._right_2d = self._left.reshape(n, j * d), right
@@ -409,10 +424,10 @@ class AffineAcceleration:
 
     def _z(self, t) -> tuple[np.ndarray, np.ndarray]:
         """``M^{-1} A_j g_j`` and ``B_j g_j`` at ``t``, each (n, J), by one block product."""
-        if self._z_cache[0] is None or self._z_cache[0] != t:
-            g = self.stiffness.directions_at(t)
+        g = self.stiffness.directions_at(t)  # the terms' own one-time cache decides what is evaluated
+        if self._z_cache[0] is not g:
             self._directions[self._block_rows, self._block_cols] = g.ravel()
-            self._z_cache = (t, self._left_2d @ self._directions, self._right_2d @ self._directions)
+            self._z_cache = (g, self._left_2d @ self._directions, self._right_2d @ self._directions)
         return self._z_cache[1], self._z_cache[2]
 
 

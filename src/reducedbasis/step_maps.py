@@ -26,15 +26,20 @@ import numpy as np
 from . import flops
 from .affine import AffineSystem
 
-__all__ = ["applies", "step_maps", "CHUNK"]
+__all__ = ["applies", "step_maps", "CHUNK", "MAX_N"]
 
 #: Steps whose maps are built at once (bounds the memory to CHUNK (3m)^2 numbers).
 CHUNK = 512
+#: Largest system stepped by maps: their O(m^3) per step overtakes the loop's
+#: per-step overhead between m = 24 (maps 1.3x faster, 200-DOF crane projected,
+#: generalized-alpha, 800 steps) and m = 32 (maps 2.2x slower).
+MAX_N = 24
 
 
 def applies(system) -> bool:
-    """Whether :func:`step_maps` integrates ``system``: a dense float64 :class:`AffineSystem`."""
-    return isinstance(system, AffineSystem) and not system.sparse and system.dtype == np.float64
+    """Whether :func:`step_maps` integrates ``system``: a dense float64 :class:`AffineSystem`, n <= MAX_N."""
+    return (isinstance(system, AffineSystem) and not system.sparse and system.dtype == np.float64
+            and system.n <= MAX_N)
 
 
 def _tabulated(system: AffineSystem, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -47,6 +47,7 @@ every other attribution is exact.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -175,13 +176,16 @@ class EvaluationMeter:
     def __init__(self, crane: Crane) -> None:
         self.crane = crane
         self.phase: str | None = None
+        self._handed: weakref.WeakSet = weakref.WeakSet()  # terms given out, whose caches reset() clears
         self.reset()
         stiffness, load = _terms(crane)
         self._stiffness, self._load = stiffness, load
 
     def reset(self) -> None:
-        """Start counting afresh."""
+        """Start counting afresh; the terms forget their last ``g(t)``, ``phi(t)`` (evaluated and counted again)."""
         self.counts = {phase: ModelEvaluations() for phase in PHASES}
+        for terms in self._handed:
+            terms.clear_cache()
 
     def _current(self, phase: str | None) -> ModelEvaluations | None:
         return None if phase is None else self.counts[phase]
@@ -225,8 +229,10 @@ class EvaluationMeter:
             self._need(basis, t, int(order) + 2, 0)
             return weight_series(t, order)
 
-        return (self._stiffness.with_functions(counted_directions, counted_outer),
-                self._load.with_functions(counted_weights, counted_weight_series))
+        stiffness = self._stiffness.with_functions(counted_directions, counted_outer)
+        load = self._load.with_functions(counted_weights, counted_weight_series)
+        self._handed.update((stiffness, load))
+        return stiffness, load
 
     def count_assembly(self, phase: str | None, stiffness: bool) -> None:
         """Count one ``K(t)`` matrix (``stiffness``) or ``p(t)`` vector formed under ``phase``."""
