@@ -353,9 +353,10 @@ def planned_rules(workdir: Path, configfile: str) -> set[str]:
 # One case per kind of check; tests/test_config.py covers every rule quickly.
 BAD_CONFIGS = [
     ("unknown key", {"taylor": {"kk": [4]}}, "'kk' was unexpected"),
-    ("m = 0", {"taylor": {"m": 0}}, "['taylor']['m']"),
+    ("m = 0", {"taylor": {"m": 0}}, "config key taylor.m = 0: 0 is less than the minimum of 1"),
     ("m > n", {"spring_mass": {"m": [2, 8]}}, "spring_mass.m = 8"),
-    ("unknown reading", {"crane": {"reading": ["unreduced", "restrat"]}}, "['crane']['properties']['reading']"),
+    ("unknown reading", {"crane": {"reading": ["unreduced", "restrat"]}},
+     "config key crane.reading = ['unreduced', 'restrat']"),
 ]
 
 
