@@ -18,7 +18,7 @@ from reducedbasis_studies.config import check_schema, validate_config
 min_version("9.0")
 
 
-configfile: "config/config.yaml"
+configfile: os.path.join(workflow.basedir, "config/config.yaml")
 
 
 # Stop before any job if the configuration is wrong (unknown keys, ranges,

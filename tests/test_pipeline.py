@@ -41,7 +41,9 @@ def snakemake_executable() -> str:
     return found
 
 
-def run_snakemake(workdir: Path, *args: str, timeout: float = 600) -> subprocess.CompletedProcess:
+def run_snakemake(workdir: Path, *args: str, timeout: float = 600,
+                  cwd: Path | None = None) -> subprocess.CompletedProcess:
+    """Snakemake on the workflow copy ``workdir``, run in ``cwd`` (``workdir`` by default)."""
     env = dict(os.environ)
     # Use the copy's own package sources, ahead of the editable install.
     env["PYTHONPATH"] = os.pathsep.join(
@@ -50,7 +52,7 @@ def run_snakemake(workdir: Path, *args: str, timeout: float = 600) -> subprocess
     env["PATH"] = os.pathsep.join([str(Path(sys.executable).parent), env.get("PATH", "")])
     return subprocess.run(
         [snakemake_executable(), *args],
-        cwd=workdir,
+        cwd=workdir if cwd is None else cwd,
         env=env,
         capture_output=True,
         text=True,
@@ -348,6 +350,20 @@ def planned_rules(workdir: Path, configfile: str) -> set[str]:
             break
         rules.add(words[0])
     return rules
+
+
+def test_the_workflow_runs_from_another_directory(workflow_copy, tmp_path):
+    # Sources (config, notebooks, scripts, src/) are read beside the Snakefile;
+    # outputs go under results/ of the working directory.
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    options = ["-s", str(workflow_copy / "Snakefile"), "--configfile", str(workflow_copy / "config/test.yaml")]
+    dry = run_snakemake(workflow_copy, "-n", *options, cwd=elsewhere)
+    assert dry.returncode == 0 and "Job stats:" in dry.stdout + dry.stderr, dry.stdout + dry.stderr
+    run = run_snakemake(workflow_copy, "results/data/taylor_coefficients.csv", "-c1", *options, cwd=elsewhere)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert (elsewhere / "results/data/taylor_coefficients.csv").is_file()
+    assert (elsewhere / "results/notebooks/01_taylor_coefficients.html").is_file()
 
 
 # One case per kind of check; tests/test_config.py covers every rule quickly.

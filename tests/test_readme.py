@@ -32,6 +32,7 @@ README_COMMANDS = {
     "snakemake -c2 scaling": "dry run",
     "python benchmarks/newmark_scaling.py [out.csv]": "run with an output path",
     "python benchmarks/crane_runs.py [out.csv]": "run with an output path",
+    "snakemake -s <repo>/Snakefile -c2": "run from another directory (test_the_workflow_runs_from_another_directory)",
 }
 
 

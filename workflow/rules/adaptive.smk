@@ -8,7 +8,7 @@ ADAPTIVE_STUDIES = [study for study in ("spring_mass", "crane") if study in conf
 
 rule adaptive:
     input:
-        nb=f"notebooks/{ADAPTIVE_NB}.py",
+        nb=source(f"notebooks/{ADAPTIVE_NB}.py"),
         src=notebook_sources(f"notebooks/{ADAPTIVE_NB}.py"),
     output:
         **notebook_outputs(ADAPTIVE_NB),

@@ -25,10 +25,20 @@ ALL_CORES = workflow.resource_settings.cores or 1
 # Top-level packages whose modules are tracked as rule inputs (under src/).
 PACKAGES = ("reducedbasis", "reducedbasis_studies")
 
+# The repository: sources (notebooks, scripts, src/) are read from here, so the
+# workflow runs from any directory (snakemake -s <repo>/Snakefile); outputs go
+# under results/ of the working directory.
+REPO = Path(workflow.basedir)
+
+
+def source(path):
+    """Absolute path of a repository file given relative to the repository root."""
+    return str(REPO / path)
+
 
 def _module_file(module):
     """The source file of a module of PACKAGES (``None`` if it is not a module there)."""
-    base = Path("src", *module.split("."))
+    base = REPO.joinpath("src", *module.split("."))
     if (base / "__init__.py").is_file():
         return base / "__init__.py"
     if base.with_suffix(".py").is_file():
@@ -82,15 +92,16 @@ def _closure(modules):
 def notebook_sources(notebook):
     """Package sources a notebook's code imports (directly or not).
 
-    The notebook sources are jupytext percent scripts: Python files whose
-    Markdown cells are comments, so their imports parse as a script's.
+    ``notebook`` is relative to the repository root. The notebook sources are
+    jupytext percent scripts: Python files whose Markdown cells are comments,
+    so their imports parse as a script's.
     """
     return script_sources(notebook)
 
 
 def script_sources(script):
-    """Package sources a Python script imports (directly or not)."""
-    return _closure(_imported_modules(Path(script).read_text()))
+    """Package sources a Python script (relative to the repository root) imports, directly or not."""
+    return _closure(_imported_modules((REPO / script).read_text()))
 
 
 def notebook_outputs(name):

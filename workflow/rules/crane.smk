@@ -14,7 +14,7 @@ CRANE_EXTRA_FIGURES = ["readings", "lab_forces", "truss", "frames", "jumps"]
 rule crane:
     input:
         **reading_inputs(CRANE),
-        nb=f"notebooks/{CRANE_NB}.py",
+        nb=source(f"notebooks/{CRANE_NB}.py"),
         src=notebook_sources(f"notebooks/{CRANE_NB}.py"),
     output:
         **notebook_outputs(CRANE_NB),

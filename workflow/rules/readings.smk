@@ -7,7 +7,7 @@ READINGS_NB = "07_readings"
 
 rule readings:
     input:
-        nb=f"notebooks/{READINGS_NB}.py",
+        nb=source(f"notebooks/{READINGS_NB}.py"),
         src=notebook_sources(f"notebooks/{READINGS_NB}.py"),
     output:
         **notebook_outputs(READINGS_NB),

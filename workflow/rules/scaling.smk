@@ -16,7 +16,7 @@ settings_from_config(
 
 rule scaling:
     input:
-        nb=f"notebooks/{SCALING_NB}.py",
+        nb=source(f"notebooks/{SCALING_NB}.py"),
         src=notebook_sources(f"notebooks/{SCALING_NB}.py"),
     output:
         **notebook_outputs(SCALING_NB),

@@ -10,7 +10,7 @@ SPRING = config["spring_mass"]
 rule spring_mass:
     input:
         **reading_inputs(SPRING),
-        nb=f"notebooks/{SPRING_NB}.py",
+        nb=source(f"notebooks/{SPRING_NB}.py"),
         src=notebook_sources(f"notebooks/{SPRING_NB}.py"),
     output:
         **notebook_outputs(SPRING_NB),

@@ -23,7 +23,7 @@ SWEEP_FILES = expand(
 
 rule summary_runs:
     input:
-        script="workflow/scripts/summary_runs.py",
+        script=source("workflow/scripts/summary_runs.py"),
         src=script_sources("workflow/scripts/summary_runs.py"),
     output:
         csv="results/tables/summary_runs_{study}.csv",
@@ -41,7 +41,7 @@ rule summary_runs:
 
 rule sweep_point:
     input:
-        script="workflow/scripts/sweep_point.py",
+        script=source("workflow/scripts/sweep_point.py"),
         src=script_sources("workflow/scripts/sweep_point.py"),
     output:
         csv="results/sweeps/{study}/T{T}_dt{dt}.csv",
@@ -61,7 +61,7 @@ rule sweep_point:
 
 rule summary:
     input:
-        nb=f"notebooks/{SUMMARY_NB}.py",
+        nb=source(f"notebooks/{SUMMARY_NB}.py"),
         src=notebook_sources(f"notebooks/{SUMMARY_NB}.py"),
         runs=expand("results/tables/summary_runs_{study}.csv", study=SUMMARY_STUDIES),
         data=[f"results/data/{study}.csv" for study in SUMMARY_STUDIES],

@@ -7,7 +7,7 @@ TAYLOR_NB = "01_taylor_coefficients"
 
 rule taylor_coefficients:
     input:
-        nb=f"notebooks/{TAYLOR_NB}.py",
+        nb=source(f"notebooks/{TAYLOR_NB}.py"),
         src=notebook_sources(f"notebooks/{TAYLOR_NB}.py"),
     output:
         **notebook_outputs(TAYLOR_NB),
