@@ -389,8 +389,11 @@ class AffineAcceleration:
         right = np.zeros((n, j * d))
         right[stiffness.active] = stiffness._right.reshape(stiffness.active.size, j * d)
         self._right = right.reshape(n, j, d)
-        # g(t) as a block-diagonal (J d, J) matrix: A g, B g for all j in one product each.
-        self._left_2d, self._right_2d = self._left.reshape(n, j * d), right
+        # g(t) as a block-diagonal (J d, J) matrix: k_j M^{-1} A_j g_j and B_j g_j, stacked,
+        # in one product (one call per new time: at this size the calls, not the flops, cost).
+        self._has_terms = j > 0
+        weighted = (self._left * stiffness.weights[None, :, None]).reshape(n, j * d)
+        self._stacked = np.vstack([weighted, right])
         self._directions = np.zeros((j * d, j))
         self._block_rows, self._block_cols = np.arange(j * d), np.repeat(np.arange(j), d)
         self._z_cache: tuple = (None, None, None)
@@ -408,10 +411,10 @@ class AffineAcceleration:
     def __call__(self, t, u: np.ndarray) -> np.ndarray:
         """``M^{-1}(p(t) - K(t) u)`` (m/s^2) for ``u`` (m), shape (n,) or (n, k)."""
         out = -(self._constant @ u)
-        if self.stiffness.n_terms:
+        if self._has_terms:
             if u.ndim == 1:
-                left, right = self._z(t)
-                out -= left @ (self.stiffness.weights * (u @ right))
+                left, right = self._z(t)  # left carries the weights k_j
+                out -= left @ (u @ right)
             else:
                 g = self.stiffness.directions_at(t)
                 out -= rank_one_apply(self._left, self._right, self.stiffness.weights, g, u)
@@ -423,11 +426,13 @@ class AffineAcceleration:
         return out
 
     def _z(self, t) -> tuple[np.ndarray, np.ndarray]:
-        """``M^{-1} A_j g_j`` and ``B_j g_j`` at ``t``, each (n, J), by one block product."""
+        """``k_j M^{-1} A_j g_j`` and ``B_j g_j`` at ``t``, each (n, J), by one block product."""
         g = self.stiffness.directions_at(t)  # the terms' own one-time cache decides what is evaluated
         if self._z_cache[0] is not g:
             self._directions[self._block_rows, self._block_cols] = g.ravel()
-            self._z_cache = (g, self._left_2d @ self._directions, self._right_2d @ self._directions)
+            both = self._stacked @ self._directions
+            n = both.shape[0] // 2
+            self._z_cache = (g, both[:n], both[n:])
         return self._z_cache[1], self._z_cache[2]
 
 
