@@ -222,3 +222,26 @@ def test_a_blow_up_is_reported_as_one_in_every_method(chain, method):
                                  u0=chain.u0, v0=chain.v0)
     with np.errstate(over="ignore", invalid="ignore"), pytest.raises(FloatingPointError, match="blew up"):
         simulate_reduced(unstable, method, 4, GRID, T=0.4, dt=0.005)
+
+
+def test_output_restricted_runs_agree_with_the_full_response():
+    # C = the chain's last two masses: run.u is C Q c, equal to C @ (full run's u) to round-off,
+    # and the recorded states at updates are the same.
+    from reducedbasis.models.spring_mass import spring_mass_system
+    from reducedbasis.windows import TimeGrid as Grid
+    from reducedbasis.windows import simulate_reduced as reduced
+
+    system = spring_mass_system()
+    grid = Grid(0.005, 400)
+    rows = np.zeros((2, 7))
+    rows[0, 5] = rows[1, 6] = 1.0
+    for method, options in (("snapshots", {"dt": 0.005, "backtrack": 0.01}), ("path_derivatives", {})):
+        full = reduced(system, method, 3, grid, T=0.4, **options)
+        kept = reduced(system, method, 3, grid, T=0.4, output=rows, **options)
+        assert kept.u.shape == kept.v.shape == (2, 401)
+        np.testing.assert_allclose(kept.u, rows @ full.u, rtol=0, atol=1e-12 * np.abs(full.u).max())
+        np.testing.assert_allclose(kept.v, rows @ full.v, rtol=0, atol=1e-11 * np.abs(full.v).max())
+        for a, b in zip(full.windows, kept.windows):
+            np.testing.assert_allclose(b.u_after, a.u_after, rtol=0, atol=1e-12 * np.abs(full.u).max())
+    with pytest.raises(ValueError, match=r"output must be a finite \(k, 7\) matrix"):
+        reduced(system, "snapshots", 3, grid, T=0.4, dt=0.005, output=np.ones((2, 6)))

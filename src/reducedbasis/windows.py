@@ -61,6 +61,7 @@ __all__ = [
     "basis_builder",
     "check_run_arguments",
     "run_windows",
+    "ReducedStates",
 ]
 
 class GrowingModeWarning(RuntimeWarning):
@@ -154,7 +155,9 @@ class ReducedRun:
     t : ndarray, shape (n_t,)
         Output grid (s).
     u, v : ndarray, shape (n, n_t)
-        Reconstructed deflections ``Q c`` (m) and velocities (m/s).
+        Reconstructed deflections ``Q c`` (m) and velocities (m/s); with an
+        ``output`` matrix ``C`` (k, n) of :func:`simulate_reduced`, ``C Q c``
+        and ``C Q c'``, shape (k, n_t).
     windows : tuple of WindowRecord
     method, form, source : str
         Basis method, Galerkin form, and the state each basis is built from
@@ -322,8 +325,55 @@ def basis_builder(system: SecondOrderSystem, method: str, m: int, *, dt: float |
     return build
 
 
-WindowIntegrator = Callable[[int, int, int, ReducedModel, FlopCounter],
-                            tuple[int, np.ndarray, np.ndarray]]
+WindowIntegrator = Callable[[int, int, int, ReducedModel, FlopCounter], tuple]
+
+
+class _FullStates:
+    """A window's reconstructed states ``u``, ``v`` (n, k): every sample in full."""
+
+    def __init__(self, u: np.ndarray, v: np.ndarray) -> None:
+        self.u, self.v = u, v
+
+    def state(self, column: int) -> tuple[np.ndarray, np.ndarray]:
+        # A view, not a copy: BLAS rounds strided and contiguous vectors differently,
+        # and the data files were computed with this layout.
+        return self.u[:, column], self.v[:, column]
+
+    def outputs(self, columns: slice) -> tuple[np.ndarray, np.ndarray]:
+        return self.u[:, columns], self.v[:, columns]
+
+
+class ReducedStates:
+    """A window's reduced solution, reconstructed only where asked.
+
+    Full states ``Q c`` at single samples (the states carried to the next
+    window and recorded at updates), and the outputs ``C Q c`` at every
+    sample, with ``C Q`` formed once: no ``n x n_t`` array.
+
+    Parameters
+    ----------
+    basis : ndarray, shape (n, m)
+    output_basis : ndarray, shape (k, m)
+        ``C Q``.
+    c, c_dot : ndarray, shape (m, n_w)
+        Reduced coordinates and their rates at the window's samples.
+    """
+
+    def __init__(self, basis: np.ndarray, output_basis: np.ndarray, c: np.ndarray, c_dot: np.ndarray) -> None:
+        self.basis, self.output_basis, self.c, self.c_dot = basis, output_basis, c, c_dot
+
+    def state(self, column: int) -> tuple[np.ndarray, np.ndarray]:
+        """``Q c`` and ``Q c'`` (m, m/s) at the window's sample ``column``."""
+        return self.basis @ self.c[:, column], self.basis @ self.c_dot[:, column]
+
+    def outputs(self, columns: slice) -> tuple[np.ndarray, np.ndarray]:
+        """``C Q c`` and ``C Q c'`` at the window's samples ``columns``."""
+        return self.output_basis @ self.c[:, columns], self.output_basis @ self.c_dot[:, columns]
+
+
+def _solution(window) -> _FullStates | ReducedStates:
+    """A window integrator's states: ``ReducedStates`` as given, or ``(u, v)`` in full."""
+    return window if isinstance(window, ReducedStates) else _FullStates(*window)
 
 
 def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
@@ -351,20 +401,21 @@ def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
     The basis is projected in ``form`` and the start state transferred. Then
     ``integrate_window(index, first, start, model, counter)`` returns ``end``
     (the sample the next window starts at; ``grid.samples`` for the last
-    window) and the reconstructed ``u``, ``v`` at samples ``start ... end``.
+    window) and the reconstructed ``u``, ``v`` at samples ``start ... end``
+    -- as two arrays, or as :class:`ReducedStates` (then the response holds
+    its ``k`` outputs only).
     The window owns the output samples ``first ... end - 1`` (the last window
     also ``end``).
 
     Returns
     -------
-    u, v : ndarray, shape (n, samples + 1)
-        The reconstructed response on the grid (m, m/s).
+    u, v : ndarray, shape (n, samples + 1) or (k, samples + 1)
+        The reconstructed response (or its outputs) on the grid (m, m/s).
     records : list of WindowRecord
     """
     times = grid.times
     last = int(grid.samples)
-    u_out = np.full((system.n, last + 1), np.nan)  # every sample must be written below
-    v_out = np.full_like(u_out, np.nan)
+    u_out = v_out = None  # allocated at the first window: n rows, or the k outputs
     records: list[WindowRecord] = []
     previous = None  # (start index, reconstructed u, v of the previous window)
     first = 0
@@ -374,10 +425,7 @@ def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
         if previous is None:
             carried = unreduced = (system.u0, system.v0)
         else:
-            offset = begin - previous[0]
-            # A view, not a copy: BLAS rounds strided and contiguous vectors differently,
-            # and the data files were computed with this layout.
-            carried = (previous[1][:, offset], previous[2][:, offset])
+            carried = previous[1].state(begin - previous[0])
             unreduced = None if reference is None else (reference.u[:, begin], reference.v[:, begin])
         u_basis, v_basis = carried if source == "restart" else unreduced
         u_start, v_start = carried if start == "reduced" else unreduced
@@ -386,24 +434,28 @@ def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
         selection = build(index, float(times[first]), t_start, u_basis, v_basis, counter)
         model = project(system, selection.orthonormal(counter), form, u0=u_start, v0=v_start,
                         t0=t_start, counter=counter)
-        end, u_window, v_window = integrate_window(index, first, begin, model, counter)
+        end, *window = integrate_window(index, first, begin, model, counter)
+        solution = _solution(window[0] if len(window) == 1 else window)
         stop = end + 1 if end == last else end
-        local = slice(first - begin, stop - begin)
-        u_out[:, first:stop] = u_window[:, local]
-        v_out[:, first:stop] = v_window[:, local]
+        u_part, v_part = solution.outputs(slice(first - begin, stop - begin))
+        if u_out is None:
+            u_out = np.full((u_part.shape[0], last + 1), np.nan)  # every sample must be written below
+            v_out = np.full_like(u_out, np.nan)
+        u_out[:, first:stop] = u_part
+        v_out[:, first:stop] = v_part
         if previous is None:
             before_u = before_v = None
         else:
-            before_u = previous[1][:, first - previous[0]]
-            before_v = previous[2][:, first - previous[0]]
+            before_u, before_v = previous[1].state(first - previous[0])
+        after_u, after_v = solution.state(first - begin)
         records.append(WindowRecord(
             index=index, t0=float(times[first]), t_start=t_start, selection=selection,
             basis=model.basis, u_before=before_u, v_before=before_v,
-            u_after=u_window[:, first - begin], v_after=v_window[:, first - begin],
+            u_after=after_u, v_after=after_v,
             basis_flops=counter["basis"], solve_flops=counter["solve"],
             growing_modes=model.growing_modes,
         ))
-        previous = (begin, u_window, v_window)
+        previous = (begin, solution)
         first = end
     growing = [record for record in records if record.growing_modes]
     if growing:
@@ -436,6 +488,7 @@ def simulate_reduced(
     snapshot_atol_relative: float = SNAPSHOT_ATOL_RELATIVE,
     segment_integrator: Callable[..., Trajectory] | None = None,
     reduced_integrator: Callable[..., Trajectory] | None = None,
+    output: np.ndarray | None = None,
 ) -> ReducedRun:
     """Run the reduced system with the basis rebuilt every ``T``.
 
@@ -494,6 +547,14 @@ def simulate_reduced(
         ``"solve"``; by default exact propagation or DOP853 at ``rtol``. A
         stiff or large system passes a fixed-step integrator here (e.g. one
         that assembles the reduced matrices from precomputed pieces).
+    output : ndarray, shape (k, n), optional
+        Keep only the outputs ``C u`` and ``C v`` of the response (e.g. the
+        rows of a few DOF): ``run.u``, ``run.v`` are then (k, n_t), and the
+        full states are reconstructed only where the windows need them (the
+        state carried to the next window, the states recorded at updates).
+        The run agrees with the one without it to round-off (the carried
+        states are formed column by column); for a large system it saves
+        the ``n x n_t`` response.
 
     Returns
     -------
@@ -515,6 +576,10 @@ def simulate_reduced(
     (5, (7, 401))
     """
     check_run_arguments(system, method, m, grid, form, source, dt, reference, start)
+    if output is not None:
+        output = np.asarray(output, dtype=float)
+        if output.ndim != 2 or output.shape[1] != system.n or not np.all(np.isfinite(output)):
+            raise ValueError(f"output must be a finite (k, {system.n}) matrix, got shape {output.shape}")
     window_samples = grid.count(T, "T")
     if window_samples < 1:
         raise ValueError(f"T must be positive, got {T}")
@@ -540,6 +605,12 @@ def simulate_reduced(
                                          counter, scale)
         peaks = (float(np.max(np.abs(reduced.u))), float(np.max(np.abs(reduced.v))))
         scale = peaks if scale is None else (max(scale[0], peaks[0]), max(scale[1], peaks[1]))
+        if output is not None:
+            # C Q once, C Q c at every sample, Q c at the (at most three) samples the windows use
+            counter.add("solve", flops.dense_matmat(output.shape[0], system.n, m)
+                        + 2 * flops.dense_matmat(output.shape[0], m, reduced.t.size)
+                        + 6 * flops.dense_matvec(system.n, m))
+            return end, ReducedStates(model.basis, output @ model.basis, reduced.u, reduced.v)
         u_window = model.reconstruct(reduced.u)
         v_window = model.reconstruct(reduced.v)
         counter.add("solve", 2 * flops.dense_matmat(system.n, m, reduced.t.size))

@@ -72,6 +72,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -87,6 +88,7 @@ from reducedbasis.mass_matrix_ivp import MassMatrixBDF, MassMatrixRadau, first_o
 from reducedbasis.models.crane import Crane, CraneParameters
 from reducedbasis.models.crane_affine import crane_affine_system
 from reducedbasis.projection import project
+from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.windows import simulate_reduced
 
 from .settings import ScalingSettings
@@ -134,6 +136,15 @@ class CraneCase:
         self.crane = Crane(params)
         self.affine = crane_affine_system(self.crane)
         self.n = self.crane.n
+
+    @cached_property
+    def second_order(self) -> SecondOrderSystem:
+        """The affine form behind the ``SecondOrderSystem`` interface of ``simulate_reduced``.
+
+        Built once per case, like :attr:`affine` (the same equations; the
+        windowed solver integrates through the affine form).
+        """
+        return self.affine.second_order_system()
 
     def tip(self, u: np.ndarray) -> np.ndarray:
         """Tip displacement ``||u_{T_N}||`` (m) of deflections ``u`` (n x n_t)."""
@@ -409,18 +420,21 @@ def snapshot_run(case: CraneCase, m: int, step: float) -> SolverRun:
     segment_step = min(step, settings.dt)
     clock = {"segments": 0.0, "projection": 0.0, "reduced_steps": 0.0, "steps": 0, "unreduced_steps": 0}
     start = time.perf_counter()
+    tip_rows = np.zeros((2, case.n))
+    tip_rows[0, -2] = tip_rows[1, -1] = 1.0  # the end node's (x, y): only the tip is kept
     run = simulate_reduced(
-        system.second_order_system(), "snapshots", int(m), settings.grid, T=settings.T,
+        case.second_order, "snapshots", int(m), settings.grid, T=settings.T,
         dt=settings.dt,
         segment_integrator=_segment_integrator(system, segment_step, settings.rho_inf, clock),
         reduced_integrator=_reduced_integrator(system, settings.reduced_step, settings.rho_inf, clock),
+        output=tip_rows,
     )
     wall = time.perf_counter() - start
     clock["other"] = wall - clock["segments"] - clock["projection"] - clock["reduced_steps"]
     extra = {"unreduced_steps": clock["unreduced_steps"], "breakdown": dict(clock),
              "windows": len(run.windows)}
     return SolverRun("reduced_snapshots", case.n_sections, case.n, int(m),
-                     clock["steps"] + clock["unreduced_steps"], run.total_flops, case.tip(run.u), wall,
+                     clock["steps"] + clock["unreduced_steps"], run.total_flops, np.hypot(*run.u), wall,
                      settings.duration, settings.reduced_step, extra)
 
 
