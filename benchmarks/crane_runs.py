@@ -18,7 +18,7 @@ paper grid (0.005 s, 0-2 s):
 the unreduced affine run: round-off for the bar-by-bar run, the tip error
 ``err_max`` for a reduced run.
 
-Usage: python benchmarks/crane_runs.py [output.csv]
+Usage: python benchmarks/crane_runs.py [output.csv] [repeats]   (repeats: 7 by default)
 """
 
 from __future__ import annotations
@@ -61,13 +61,17 @@ def _median_time(run, repeats: int = REPEATS) -> tuple[float, object]:
     return float(np.median(samples)), result
 
 
-def main(output: str) -> pd.DataFrame:
+def main(output: str, repeats: int = REPEATS) -> pd.DataFrame:
+    """Write the table to ``output`` (CSV) and return it; medians of ``repeats`` runs (reduced: at most 3)."""
+    if isinstance(repeats, bool) or int(repeats) != repeats or repeats < 1:
+        raise ValueError(f"repeats must be a positive integer, got {repeats!r}")
+    repeats = int(repeats)
     crane = Crane()
     affine, assembled = crane.system(), bar_by_bar_system(crane)
     grid = PAPER_GRID
     simulate_full(affine, grid), simulate_full(assembled, grid)  # warm-up
     samples = {"affine": [], "assembled": []}
-    for _ in range(REPEATS):  # interleaved: both see the same machine
+    for _ in range(repeats):  # interleaved: both see the same machine
         for name, system in (("affine", affine), ("assembled", assembled)):
             start = time.perf_counter()
             result = simulate_full(system, grid)
@@ -96,7 +100,7 @@ def main(output: str) -> pd.DataFrame:
         return solve_ivp(lambda t, y: zero, (0.0, 2.0), zero + 1.0, method="DOP853", rtol=FULL_RTOL,
                          atol=1.0, t_eval=grid.times, first_step=2.0 / steps, max_step=2.0 / steps)
 
-    floor_s, floor_result = _median_time(floor)
+    floor_s, floor_result = _median_time(floor, repeats)
     rows.append({"run": "floor", "method": "none", "m": 0, "evaluation": "zero_cost_rhs",
                  "wall_s": floor_s, "ratio_to_full": floor_s / full_s,
                  "rhs_evaluations": int(floor_result.nfev), "tip_difference_m": np.nan})
@@ -105,7 +109,7 @@ def main(output: str) -> pd.DataFrame:
     for method in METHODS:
         for m in SIZES:
             wall, run = _median_time(lambda: simulate_reduced(affine, method, m, grid, T=T, dt=DT,
-                                                              **options), repeats=3)
+                                                              **options), repeats=min(3, repeats))
             rows.append({"run": "reduced", "method": method, "m": m, "evaluation": "affine",
                          "wall_s": wall, "ratio_to_full": wall / full_s, "rhs_evaluations": np.nan,
                          "tip_difference_m": float(np.max(np.abs(crane.tip_displacement(run.u) - tip)))})
@@ -117,4 +121,5 @@ def main(output: str) -> pd.DataFrame:
 
 if __name__ == "__main__":
     path = sys.argv[1] if len(sys.argv) > 1 else "results/benchmarks/crane_runs.csv"
-    print(main(path).to_string(index=False))
+    count = int(sys.argv[2]) if len(sys.argv) > 2 else REPEATS
+    print(main(path, count).to_string(index=False))

@@ -409,7 +409,7 @@ def test_readme_commands_run(workflow_copy, tmp_path):
     assert benchmark.returncode == 0, benchmark.stdout + benchmark.stderr
     assert len(pd.read_csv(table)) > 0
     table = tmp_path / "crane_runs.csv"
-    benchmark = subprocess.run([sys.executable, "benchmarks/crane_runs.py", str(table)], cwd=workflow_copy,
+    benchmark = subprocess.run([sys.executable, "benchmarks/crane_runs.py", str(table), "1"], cwd=workflow_copy,
                                env=env, capture_output=True, text=True, timeout=600)
     assert benchmark.returncode == 0, benchmark.stdout + benchmark.stderr
     runs = pd.read_csv(table)
