@@ -7,9 +7,11 @@ paper grid (0.005 s, 0-2 s):
 * ``full``: the unreduced run through the affine terms (``Crane.system``)
   and through the bar-by-bar assembly of ``K(q(t))`` and ``p(t)`` (the form
   every crane run used before), with the largest tip difference between them;
-* ``floor``: DOP853 on a right-hand side that costs nothing, over the same
-  number of evaluations as the affine unreduced run -- the part of its time
-  no evaluation can remove;
+* ``floor``: DOP853 on a right-hand side that costs nothing, over about as
+  many evaluations as the affine unreduced run's main pass
+  (``rhs_evaluations``; its tolerance-sizing first pass at rtol 1e-6 makes
+  1982 more on the paper crane) -- the part of its time no evaluation can
+  remove;
 * every reduced run of the data file's methods and sizes (reduced start,
   restart snapshots, standard form), affine, with its time over the
   unreduced affine run.
