@@ -51,3 +51,19 @@ def test_pod_and_reference_runs_use_the_full_run(chain):
     twice = run_study("spring_mass", chain, grid, [RunSpec("pod", 7, T=0.25), RunSpec("pod", 7, T=0.5)])
     with pytest.raises(ValueError, match="twice"):
         tidy_frame(twice, {"norm_u": norm_over_time})
+
+
+@pytest.mark.parametrize("override", [{"backtrack": 0.01}, {"form": "mass_normalized"},
+                                      {"T": 5.0, "backtrack": 3.0}],
+                         ids=["backtrack", "mass_normalized", "one_window_backtrack"])
+def test_documented_chain_settings_give_a_complete_data_frame(override):
+    # Settings config/config.yaml documents once crashed the spring_mass rule
+    # ("methods names 'path_derivatives', which frame does not hold"): the
+    # study and its data frame must hold every method, size and reading.
+    settings = SpringMassSettings(methods=("path_derivatives", "snapshots"), m=(2, 4), **override)
+    frame = tidy_frame(spring_mass_study(settings), {"norm_u": norm_over_time})
+    groups = set(zip(frame.method, frame.m, frame.start, frame.source))
+    assert groups == {("full", 7, "none", "none")} | {(method, m, *reading) for method in
+                                                     ("path_derivatives", "snapshots")
+                                                     for m in (2, 4) for reading in READINGS}
+    assert len(frame) == 17 * 401 and np.all(np.isfinite(frame.norm_u))
