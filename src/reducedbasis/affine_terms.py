@@ -227,7 +227,8 @@ class AffineStiffness:
     def derivative(self, t, order: int):
         """``d^order K / dt^order`` at ``t`` (N/(m s^order)), exact, from ``outer_series``.
 
-        Same storage (and, when sparse, the same pattern) as :meth:`__call__`.
+        Same storage as :meth:`__call__`; when sparse, only the active block
+        is stored (``K_c`` does not vary), so a product with it costs ``O(|A|^2)``.
         """
         if order == 0:
             return self(t)
@@ -236,6 +237,10 @@ class AffineStiffness:
         coefficient = np.asarray(self.outer_series(t, order), dtype=float)[order] * float(factorial(order))
         block = np.einsum("ajc,jcd,bjd->ab", self._left, coefficient * self.weights[:, None, None],
                           self._right)
+        if self.sparse:
+            rows = np.repeat(self.active, self.active.size)
+            cols = np.tile(self.active, self.active.size)
+            return sp.csr_matrix((block.ravel(), (rows, cols)), shape=(self.n, self.n))
         return self._matrix(block, with_constant=False)
 
     # ------------------------------------------------------------ projection
