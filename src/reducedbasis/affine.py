@@ -44,7 +44,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import flops
-from .affine_terms import _positions
+from .affine_terms import active_pattern
 from .linalg import ActiveSetSolver, ConstantSolver, RefinedSolver, ReusedSolver, WoodburySolver
 from .systems import SecondOrderSystem
 
@@ -224,20 +224,32 @@ class AffineSystem:
         times = list(times)
         if not times:
             return 0.0
-        array = np.array(times, dtype=self.dtype)
-        directions = self._shared["directions"]
-        loads = self._shared["load"]
-        try:
-            g = np.asarray(self.directions(array), dtype=self.dtype)
-            phi = np.asarray(self.load_weights(array), dtype=self.dtype)
-            vectorised = (g.shape == (len(times), self.n_terms, self.d)
-                          and phi.shape == (len(times), self.load_vectors.shape[1]))
-        except (TypeError, ValueError):
-            vectorised = False
-        if vectorised:
-            directions.update(zip(times, g))
-            loads.update(zip(times, phi))
+        vectorised = self._vectorised(np.array(times, dtype=self.dtype))
+        if vectorised is not None:
+            self._shared["directions"].update(zip(times, vectorised[0]))
+            self._shared["load"].update(zip(times, vectorised[1]))
         return len(times) * (self.directions_flops + self.load_weights_flops)
+
+    def time_functions(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``g(t)`` (n_t, J, d) and ``phi(t)`` (n_t, L) at every time: one call each where the functions allow."""
+        times = np.asarray(times, dtype=self.dtype)
+        vectorised = self._vectorised(times)
+        if vectorised is not None:
+            return vectorised
+        g = np.array([self._g(t) for t in times], dtype=self.dtype).reshape(times.size, self.n_terms, self.d)
+        phi = np.array([self._phi(t) for t in times], dtype=self.dtype).reshape(times.size, -1)
+        return g, phi
+
+    def _vectorised(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """``g``, ``phi`` by one call each on the array ``times``, or None if the functions do not take arrays."""
+        try:
+            g = np.asarray(self.directions(times), dtype=self.dtype)
+            phi = np.asarray(self.load_weights(times), dtype=self.dtype)
+        except (TypeError, ValueError):
+            return None
+        if g.shape == (times.size, self.n_terms, self.d) and phi.shape == (times.size, self.load_vectors.shape[1]):
+            return g, phi
+        return None
 
     def _g(self, t) -> np.ndarray:
         table = self._shared["directions"]
@@ -274,20 +286,7 @@ class AffineSystem:
             # A fixed pattern (K_c's plus the active block), built once: each
             # evaluation copies K_c's values and adds the |A| x |A| block.
             if "pattern" not in self._shared:
-                rows = np.repeat(self.active, self.active.size)
-                cols = np.tile(self.active, self.active.size)
-                marker = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(self.n, self.n))
-                base = (abs(self.stiffness_constant).astype(float) + marker).tocsr()
-                base.sort_indices()
-                pattern = sp.csr_matrix((np.zeros(base.nnz, dtype=self.dtype), base.indices, base.indptr),
-                                        shape=(self.n, self.n))
-                constant = sp.csr_matrix(self.stiffness_constant)
-                constant.sum_duplicates()
-                coo = constant.tocoo()
-                data = np.zeros(base.nnz, dtype=self.dtype)
-                data[_positions(base, coo.row, coo.col)] = coo.data
-                self._shared["pattern"] = (pattern.indices, pattern.indptr, data,
-                                           _positions(base, rows, cols))
+                self._shared["pattern"] = active_pattern(self.stiffness_constant, self.active, self.dtype)
             indices, indptr, data, positions = self._shared["pattern"]
             values = data.copy()
             values[positions] += block.ravel()

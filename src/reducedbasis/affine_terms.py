@@ -38,7 +38,8 @@ from . import flops
 from .linalg import symmetry_defect
 from .tolerances import SYMMETRY_TOL
 
-__all__ = ["AffineStiffness", "AffineLoad", "AffineAcceleration", "rank_one_apply"]
+__all__ = ["AffineStiffness", "AffineLoad", "AffineAcceleration", "rank_one_apply", "active_pattern",
+           "block_index"]
 
 
 def _dense(matrix) -> np.ndarray:
@@ -75,9 +76,6 @@ class AffineStiffness:
     apply_flops : float
         Flops of one :meth:`apply` to a vector (products with the pieces; the
         model's ``directions`` themselves are ``directions_flops``, not included).
-    assemble_flops : float
-        Flops of one :meth:`__call__` beyond ``g``: copying ``K_c`` and adding
-        the active block.
 
     Examples
     --------
@@ -95,8 +93,7 @@ class AffineStiffness:
                  outer_series: Callable | None = None, directions_flops: float = 0.0) -> None:
         self.sparse = sp.issparse(constant)
         if self.sparse:
-            self.constant = sp.csr_matrix(constant, dtype=float, copy=True)
-            self.constant.eliminate_zeros()  # the pattern below holds K_c's non-zeros only
+            self.constant = sp.csr_matrix(constant, dtype=float)
         else:
             self.constant = _dense(constant)
         n = self.constant.shape[0]
@@ -127,13 +124,11 @@ class AffineStiffness:
         self.directions = directions
         self.outer_series = outer_series
         self.directions_flops = float(directions_flops)
-        self._cache: tuple = (None, None, None)
+        self._cache: tuple = (None, None)  # (t, g(t)) of the last time asked
         self._pattern: tuple | None = None
         n_a = self.active.size
         self.apply_flops = (flops.matvec(self.constant) + 2 * flops.dense_matvec(n_a, j * d)
                             + flops.vector_op(j * d, 2))
-        self.assemble_flops = (float(self.constant.nnz if self.sparse else n * n)
-                               + flops.dense_matmat(n_a, j, n_a))
 
     # ------------------------------------------------------------- structure
     @property
@@ -143,7 +138,7 @@ class AffineStiffness:
 
     def clear_cache(self) -> None:
         """Forget the ``g(t)`` kept for the last time (so that its next evaluation is made, and counted)."""
-        self._cache = (None, None, None)
+        self._cache = (None, None)
 
     def with_functions(self, directions: Callable | None = None,
                        outer_series: Callable | None = None) -> "AffineStiffness":
@@ -152,7 +147,7 @@ class AffineStiffness:
         copy.__dict__.update(self.__dict__)
         copy.directions = self.directions if directions is None else directions
         copy.outer_series = self.outer_series if outer_series is None else outer_series
-        copy._cache = (None, None, None)
+        copy._cache = (None, None)
         return copy
 
     # ------------------------------------------------------------ evaluation
@@ -162,9 +157,6 @@ class AffineStiffness:
         left = np.einsum("ajc,jc->aj", self._left, g)
         right = left if self._right is self._left else np.einsum("ajc,jc->aj", self._right, g)
         return left, right
-
-    def _block(self, left: np.ndarray, right: np.ndarray) -> np.ndarray:
-        return (left * self.weights) @ right.T
 
     def apply(self, t, u: np.ndarray) -> np.ndarray:
         """``K(t) u`` (N) for ``u`` (m), shape (n,) or (n, k), without assembling ``K(t)``.
@@ -185,20 +177,21 @@ class AffineStiffness:
 
     def directions_at(self, t) -> np.ndarray:
         """``g(t)``, shape (J, d), kept for the last ``t`` asked."""
-        cached_t, g = self._cache[0], self._cache[1]
+        cached_t, g = self._cache
         if cached_t is None or cached_t != t:
             g = np.asarray(self.directions(t), dtype=float)
             if g.shape != (self.n_terms, self.d):
                 raise ValueError(f"directions(t) at t = {float(t):.10g} s returned shape {g.shape}; "
                                  f"expected ({self.n_terms}, {self.d})")
-            self._cache = (t, g, None)
+            self._cache = (t, g)
         return g
 
     def __call__(self, t):
         """``K(t)`` (N/m): sparse CSR for a sparse ``K_c``, else a dense array."""
         if not self.n_terms:
             return self.constant.copy()
-        return self._matrix(self._block(*self._z(t)), with_constant=True)
+        left, right = self._z(t)
+        return self._matrix((left * self.weights) @ right.T, with_constant=True)
 
     def _matrix(self, block: np.ndarray, with_constant: bool):
         """``K_c`` (or zero) plus ``block`` on the active rows and columns."""
@@ -210,15 +203,7 @@ class AffineStiffness:
                 out[np.ix_(self.active, self.active)] += block
             return out
         if self._pattern is None:
-            rows = np.repeat(self.active, self.active.size)
-            cols = np.tile(self.active, self.active.size)
-            marker = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(self.n, self.n))
-            base = (abs(self.constant) + marker).tocsr()
-            base.sort_indices()
-            coo = self.constant.tocoo()
-            data = np.zeros(base.nnz)
-            np.add.at(data, _positions(base, coo.row, coo.col), coo.data)
-            self._pattern = (base.indices, base.indptr, data, _positions(base, rows, cols))
+            self._pattern = active_pattern(self.constant, self.active)
         indices, indptr, data, positions = self._pattern
         values = data.copy() if with_constant else np.zeros_like(data)
         values[positions] += block.ravel()
@@ -238,9 +223,7 @@ class AffineStiffness:
         block = np.einsum("ajc,jcd,bjd->ab", self._left, coefficient * self.weights[:, None, None],
                           self._right)
         if self.sparse:
-            rows = np.repeat(self.active, self.active.size)
-            cols = np.tile(self.active, self.active.size)
-            return sp.csr_matrix((block.ravel(), (rows, cols)), shape=(self.n, self.n))
+            return sp.csr_matrix((block.ravel(), block_index(self.active)), shape=(self.n, self.n))
         return self._matrix(block, with_constant=False)
 
     # ------------------------------------------------------------ projection
@@ -439,6 +422,32 @@ class AffineAcceleration:
             n = both.shape[0] // 2
             self._z_cache = (g, both[:n], both[n:])
         return self._z_cache[1], self._z_cache[2]
+
+
+def block_index(active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Row and column indices of the ``|A| x |A|`` block on the rows and columns ``active``, row-major."""
+    return np.repeat(active, active.size), np.tile(active, active.size)
+
+
+def active_pattern(constant, active: np.ndarray, dtype=np.float64) -> tuple:
+    """The CSR pattern of ``K_c`` plus the active block, built once for every ``K(t)``.
+
+    Returns ``(indices, indptr, data, positions)``: ``data`` holds ``K_c``'s
+    values on the pattern (precision ``dtype``) and ``positions`` the places of
+    the block's entries (row-major), so that ``K(t)`` is ``data`` plus the
+    block scattered at ``positions``. Stored zeros of ``K_c`` are dropped.
+    """
+    constant = sp.csr_matrix(constant, dtype=dtype, copy=True)
+    constant.sum_duplicates()
+    constant.eliminate_zeros()
+    rows, cols = block_index(active)
+    marker = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=constant.shape)
+    base = (abs(constant).astype(float) + marker).tocsr()
+    base.sort_indices()
+    coo = constant.tocoo()
+    data = np.zeros(base.nnz, dtype=dtype)
+    data[_positions(base, coo.row, coo.col)] = coo.data
+    return base.indices, base.indptr, data, _positions(base, rows, cols)
 
 
 def _positions(matrix: sp.csr_matrix, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:

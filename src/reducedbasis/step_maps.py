@@ -42,21 +42,6 @@ def applies(system) -> bool:
             and system.n <= MAX_N)
 
 
-def _tabulated(system: AffineSystem, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``g(t)`` (n_t, J, d) and ``phi(t)`` (n_t, L) at every time, vectorised where the functions allow."""
-    j, d, width = system.n_terms, system.d, system.load_vectors.shape[1]
-    try:
-        g = np.asarray(system.directions(times), dtype=float)
-        phi = np.asarray(system.load_weights(times), dtype=float)
-        if g.shape == (times.size, j, d) and phi.shape == (times.size, width):
-            return g, phi
-    except (TypeError, ValueError):
-        pass
-    g = np.array([np.asarray(system.directions(t), dtype=float) for t in times]).reshape(times.size, j, d)
-    phi = np.array([np.asarray(system.load_weights(t), dtype=float) for t in times]).reshape(times.size, width)
-    return g, phi
-
-
 def step_maps(system: AffineSystem, step: float, n_steps: int, alpha_m: float, alpha_f: float, beta: float,
               gamma: float, output_every: int, a0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
     """Integrate ``system`` by the Newmark-family step (module docstring).
@@ -72,7 +57,7 @@ def step_maps(system: AffineSystem, step: float, n_steps: int, alpha_m: float, a
     m, h = system.n, float(step)
     t0 = float(system.t0)
     times = np.array([t0 + k * h for k in range(n_steps + 1)])  # the loop's step times, exactly
-    g, phi = _tabulated(system, times)
+    g, phi = system.time_functions(times)
     mass = np.asarray(system.mass, dtype=float)
     constant = np.asarray(system.stiffness_constant, dtype=float)
     active = system.active

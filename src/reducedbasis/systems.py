@@ -351,6 +351,7 @@ class SecondOrderSystem:
         """``M^{-1} (p(t) - K(t) u)`` (m/s^2); ``u`` may hold one state per column."""
         if self._premultiplied is not None:
             return self._premultiplied(t, u)
+        # Affine loads directly: their P phi is charged in load_flops, not as a formed p(t).
         load = self.affine_load(t) if self.affine_load is not None else self.load_at(t)
         if self.affine_stiffness is not None:
             restoring = self.affine_stiffness.apply(t, u)

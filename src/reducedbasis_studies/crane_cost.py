@@ -49,7 +49,7 @@ from __future__ import annotations
 
 import weakref
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -281,21 +281,20 @@ class MeteredSystem(SecondOrderSystem):
         """``d^order K / dt^order`` at ``t`` (s) in N/(m s^order), counted under ``"basis"``."""
         if order == 0:
             self.meter.count_assembly("basis", stiffness=True)
-            return self._basis_terms()[0](t)
+            return self._basis_terms[0](t)
         return super().stiffness_derivative_at(t, order)
 
     def load_derivative_at(self, t: float, order: int) -> np.ndarray:
         """``d^order p / dt^order`` at ``t`` (s) in N/s^order, counted under ``"basis"``."""
         if order == 0:
             self.meter.count_assembly("basis", stiffness=False)
-            return self._basis_terms()[1](t)
+            return self._basis_terms[1](t)
         return super().load_derivative_at(t, order)
 
+    @cached_property
     def _basis_terms(self) -> tuple[AffineStiffness, AffineLoad]:
         """The terms with every evaluation counted under ``"basis"`` (for ``K(t0)``, ``p(t0)``)."""
-        if "basis_terms" not in self.__dict__:
-            self.__dict__["basis_terms"] = self.meter.terms("basis")
-        return self.__dict__["basis_terms"]
+        return self.meter.terms("basis")
 
     def with_state(self, u0, v0, t0: float | None = None) -> SecondOrderSystem:
         """The same equations from ``u0`` (m), ``v0`` (m/s) at ``t0`` (s; default: this system's).
