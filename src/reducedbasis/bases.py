@@ -24,6 +24,7 @@ from . import flops
 from .flops import FlopCounter
 from .integrators import Trajectory, integrate
 from .linalg import as_dense, factorize, symmetry_defect
+from .pod import pod_modes
 from .selector import BasisSelection, IndependentSetSelector, select_basis
 from .systems import SecondOrderSystem
 from .tolerances import SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL, SYMMETRY_TOL
@@ -318,40 +319,6 @@ def pod(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=No
         raise ValueError(f"snapshot_matrix must be a finite ({system.n}, k) array, got shape {data.shape}")
     left, singular = pod_modes(data, counter)
     return select_basis((left * singular).T, system.n, m, method="pod", counter=counter, **options)
-
-
-def pod_modes(snapshot_matrix: np.ndarray, counter: FlopCounter | None = None,
-              category: str = "basis") -> tuple[np.ndarray, np.ndarray]:
-    """Left singular vectors and singular values of a snapshot matrix (not centred).
-
-    The one POD of the package: :func:`pod` selects its basis from these,
-    and a global reduced model may take the leading columns directly.
-
-    Parameters
-    ----------
-    snapshot_matrix : ndarray, shape (n, k)
-        Snapshots as columns (m).
-    counter : FlopCounter, optional
-        Charged the thin SVD under ``category``.
-
-    Returns
-    -------
-    left : ndarray, shape (n, min(n, k))
-    singular : ndarray, shape (min(n, k),)
-        Descending.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> left, singular = pod_modes(np.diag([3.0, 1.0, 2.0]))
-    >>> singular.tolist()
-    [3.0, 2.0, 1.0]
-    """
-    data = np.asarray(snapshot_matrix, dtype=float)
-    left, singular, _ = la.svd(data, full_matrices=False)
-    if counter is not None:
-        counter.add(category, flops.thin_svd(*data.shape))
-    return left, singular
 
 
 BasisMethod = Callable[..., BasisSelection]
