@@ -310,14 +310,19 @@ def pod(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=No
     Not centred. Candidates are ``sigma_i * U[:, i]``, so directions without
     energy are rejected as zero by the selector. ``t0``, ``u``, ``v`` are not
     used: the basis is global (built once from, e.g., the unreduced run).
+    Only the leading ``m`` modes are computed (:func:`~reducedbasis.pod.pod_modes`
+    with ``count = m``: the method of snapshots for a tall matrix); the
+    singular values are descending, so a candidate after the first zero
+    one could only be zero too.
     """
     del t0, u, v
+    _check_size(system, m)
     if snapshot_matrix is None:
         raise ValueError("snapshot_matrix is required for the pod basis")
     data = np.asarray(snapshot_matrix, dtype=float)
     if data.ndim != 2 or data.shape[0] != system.n or not np.all(np.isfinite(data)):
         raise ValueError(f"snapshot_matrix must be a finite ({system.n}, k) array, got shape {data.shape}")
-    left, singular = pod_modes(data, counter)
+    left, singular = pod_modes(data, counter, count=m)
     return select_basis((left * singular).T, system.n, m, method="pod", counter=counter, **options)
 
 

@@ -196,7 +196,7 @@ def run_size(n_sections: int, settings: ScalingSettings, log: Callable[[str], No
         settings.reduced_tol)
     details["snapshot_trials"] = snap_errors
     training = CraneCase(n_sections, settings, amplitude_scale=settings.training_scale)
-    left, singular, pod_flops, pod_steps = training_pod(case, training, chosen)
+    left, singular, pod_flops, pod_steps = training_pod(case, training, chosen, settings.max_m + 1)
     pod = (left, pod_flops, pod_steps)
     m_global, _, global_errors = _smallest_m(
         lambda m: tip_error(global_online(case, global_offline(case, m, chosen, training, pod)[0]).tip,

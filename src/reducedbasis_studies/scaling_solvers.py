@@ -456,11 +456,12 @@ class GlobalReducedModel:
     m: int
 
 
-def training_pod(case: CraneCase, training: CraneCase, step: float) -> tuple[np.ndarray, np.ndarray, float, int]:
-    """POD of a training run: left singular vectors, singular values, flops, steps."""
+def training_pod(case: CraneCase, training: CraneCase, step: float,
+                 count: int) -> tuple[np.ndarray, np.ndarray, float, int]:
+    """POD of a training run: its leading ``count`` left singular vectors, singular values, flops, steps."""
     run = full_run(training, step, keep_states=True)
     counter = FlopCounter()
-    left, singular = pod_modes(run.extra["trajectory"].u, counter)
+    left, singular = pod_modes(run.extra["trajectory"].u, counter, count=count)
     return left, singular, run.flops + counter["basis"], run.steps
 
 
@@ -488,7 +489,7 @@ def global_offline(case: CraneCase, m: int, step: float, training: CraneCase | N
         training = CraneCase(case.n_sections, settings, amplitude_scale=settings.training_scale)
     start = time.perf_counter()
     if pod is None:
-        left, _, pod_flops, steps = training_pod(case, training, step)
+        left, _, pod_flops, steps = training_pod(case, training, step, int(m))
     else:
         left, pod_flops, steps = pod
     basis = np.ascontiguousarray(left[:, : int(m)])
