@@ -86,9 +86,7 @@ def step_maps(system: AffineSystem, step: float, n_steps: int, alpha_m: float, a
     n_out = n_steps // output_every + 1
     u_out, v_out, a_out = (np.empty((n_out, m)) for _ in range(3))
     u_out[0], v_out[0], a_out[0] = u, v, a
-    size = 3 * m + 1  # homogeneous state [u, v, a, 1]: one product per step
-    state = np.concatenate([u, v, a, [1.0]])
-    identity = np.eye(m)
+    state = np.concatenate([u, v, a, [1.0]])  # homogeneous state [u, v, a, 1]: one product per step
     for first in range(0, n_steps, CHUNK):
         last = min(first + CHUNK, n_steps)
         stiff = stiffness(slice(first, last + 1))          # K_k, k = first .. last
@@ -102,16 +100,7 @@ def step_maps(system: AffineSystem, step: float, n_steps: int, alpha_m: float, a
         a_u = -(w_new * e_new + w_old * e_old)
         a_v = -(w_new * h) * e_new
         a_a = -(w_new * c_u) * e_new - w_mass * e_mass
-        maps = np.zeros((last - first, size, size))
-        maps[:, 2 * m:3 * m, :m], maps[:, 2 * m:3 * m, m:2 * m], maps[:, 2 * m:3 * m, 2 * m:3 * m] = a_u, a_v, a_a
-        maps[:, :m, :m] = identity + c_ua * a_u
-        maps[:, :m, m:2 * m] = h * identity + c_ua * a_v
-        maps[:, :m, 2 * m:3 * m] = c_u * identity + c_ua * a_a
-        maps[:, m:2 * m, :m] = c_va * a_u
-        maps[:, m:2 * m, m:2 * m] = identity + c_va * a_v
-        maps[:, m:2 * m, 2 * m:3 * m] = c_v * identity + c_va * a_a
-        maps[:, :m, -1], maps[:, m:2 * m, -1], maps[:, 2 * m:3 * m, -1] = c_ua * f, c_va * f, f
-        maps[:, -1, -1] = 1.0
+        maps = _homogeneous_maps(a_u, a_v, a_a, f, h, (c_u, c_v, c_ua, c_va))
         rows = [state]
         for step_map in list(maps):  # (ndarray.dot on listed views: the least overhead per step)
             state = step_map.dot(state)
@@ -134,3 +123,26 @@ def step_maps(system: AffineSystem, step: float, n_steps: int, alpha_m: float, a
         work += flops.dense_lu(m) + flops.dense_solve(m) + flops.dense_matvec(m, m)
     out_times = t0 + h * np.arange(0, n_steps + 1, output_every)
     return out_times, u_out.T, v_out.T, a_out.T, work
+
+
+def _homogeneous_maps(a_u: np.ndarray, a_v: np.ndarray, a_a: np.ndarray, f: np.ndarray, h: float,
+                      coefficients: tuple[float, float, float, float]) -> np.ndarray:
+    """The ``(3m + 1)``-square maps of the homogeneous state ``[u, v, a, 1]``, one per leading index.
+
+    ``a_{k+1} = a_u u + a_v v + a_a a + f`` (batched ``(steps, m, m)`` and
+    ``(steps, m)``) and Newmark's updates with ``c_u, c_v, c_ua, c_va``.
+    """
+    c_u, c_v, c_ua, c_va = coefficients
+    steps, m = f.shape
+    identity = np.eye(m)
+    maps = np.zeros((steps, 3 * m + 1, 3 * m + 1))
+    maps[:, 2 * m:3 * m, :m], maps[:, 2 * m:3 * m, m:2 * m], maps[:, 2 * m:3 * m, 2 * m:3 * m] = a_u, a_v, a_a
+    maps[:, :m, :m] = identity + c_ua * a_u
+    maps[:, :m, m:2 * m] = h * identity + c_ua * a_v
+    maps[:, :m, 2 * m:3 * m] = c_u * identity + c_ua * a_a
+    maps[:, m:2 * m, :m] = c_va * a_u
+    maps[:, m:2 * m, m:2 * m] = identity + c_va * a_v
+    maps[:, m:2 * m, 2 * m:3 * m] = c_v * identity + c_va * a_a
+    maps[:, :m, -1], maps[:, m:2 * m, -1], maps[:, 2 * m:3 * m, -1] = c_ua * f, c_va * f, f
+    maps[:, -1, -1] = 1.0
+    return maps
