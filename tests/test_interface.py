@@ -154,7 +154,7 @@ def test_any_structural_system_runs_through_the_integrators():
     inner = _time_varying()
     system = _Delegating(inner)
     assert isinstance(system, StructuralSystem)
-    for run in (lambda s: generalized_alpha(s, 0.01, 50, rho_inf=0.7), lambda s: newmark(s, 0.01, 50)):
+    for run in (lambda s: generalized_alpha(s, 0.01, 50, rho_inf=0.7, keep=("u", "v", "a")), lambda s: newmark(s, 0.01, 50, keep=("u", "v", "a"))):
         mine, plain = run(system), run(inner)
         np.testing.assert_array_equal(mine.u, plain.u)
         assert mine.flops == plain.flops
@@ -168,8 +168,8 @@ def test_generalized_alpha_on_second_order_and_affine_forms_agree(rho_inf):
     rng = np.random.default_rng(5)
     u0, v0 = 1e-3 * rng.standard_normal(affine.n), 1e-2 * rng.standard_normal(affine.n)
     for start in ((affine, plain), (affine.with_state(u0, v0, 0.1), plain.with_state(u0, v0, 0.1))):
-        fast = generalized_alpha(start[0], 0.0025, 400, rho_inf=rho_inf, output_every=4)
-        slow = generalized_alpha(start[1], 0.0025, 400, rho_inf=rho_inf, output_every=4)
+        fast = generalized_alpha(start[0], 0.0025, 400, rho_inf=rho_inf, output_every=4, keep=("u", "v", "a"))
+        slow = generalized_alpha(start[1], 0.0025, 400, rho_inf=rho_inf, output_every=4, keep=("u", "v", "a"))
         np.testing.assert_array_equal(fast.t, slow.t)
         np.testing.assert_allclose(fast.u, slow.u, rtol=0, atol=1e-12 * np.abs(slow.u).max())
         np.testing.assert_allclose(fast.v, slow.v, rtol=0, atol=1e-11 * np.abs(slow.v).max())
@@ -196,11 +196,11 @@ def test_newmark_average_acceleration_is_generalized_alpha_with_rho_inf_one(name
     From a consistent a0 both schemes satisfy M a_k + K u_k = p_k at every step, with the same updates.
     """
     system = _constant_systems()[name]
-    trapezoidal = newmark(system, 0.01, 2000, output_every=10, beta=0.25, gamma=0.5)
-    alpha = generalized_alpha(system, 0.01, 2000, rho_inf=1.0, output_every=10)  # a0 consistent
+    trapezoidal = newmark(system, 0.01, 2000, output_every=10, beta=0.25, gamma=0.5, keep=("u", "v", "a"))
+    alpha = generalized_alpha(system, 0.01, 2000, rho_inf=1.0, output_every=10, keep=("u", "v", "a"))  # a0 consistent
     for field in ("u", "v", "a"):
         reference = getattr(trapezoidal, field)
         np.testing.assert_allclose(getattr(alpha, field), reference, rtol=0,
                                    atol=1e-10 * np.abs(reference).max(), err_msg=field)
-    damped = generalized_alpha(system, 0.01, 2000, rho_inf=0.9, output_every=10)
+    damped = generalized_alpha(system, 0.01, 2000, rho_inf=0.9, output_every=10, keep=("u", "v", "a"))
     assert np.abs(damped.u - trapezoidal.u).max() > 1e-5 * np.abs(trapezoidal.u).max()  # not vacuous

@@ -206,7 +206,7 @@ def _amplification(omega_h: float, rho_inf: float) -> np.ndarray:
     columns = []
     for state in np.eye(3):
         start = system.with_state([state[0]], [state[1]])
-        run = generalized_alpha(start, 1.0, 1, rho_inf=rho_inf, a0=[state[2]])
+        run = generalized_alpha(start, 1.0, 1, rho_inf=rho_inf, a0=[state[2]], keep=("u", "v", "a"))
         columns.append([run.u[0, -1], run.v[0, -1], run.a[0, -1]])
     return np.array(columns).T
 
@@ -325,12 +325,13 @@ def test_hooks_of_simulate_reduced_are_called_with_grid_times(case):
         every = 4
         run = generalized_alpha(affine.with_state(system.u0, system.v0, system.t0), 0.0025,
                                 every * len(times), output_every=every, counter=counter,
-                                category="basis")
-        return run.__class__(run.t[1:], run.u[:, 1:], run.v[:, 1:], run.a[:, 1:], run.method, run.flops)
+                                category="basis", keep=("u", "v"))
+        return run.__class__(run.t[1:], run.u[:, 1:], run.v[:, 1:], None, run.method, run.flops)
 
     def reduced(model, times, counter):
         calls["reduced"].append(np.array(times))
-        return generalized_alpha(model.system, 0.005, len(times) - 1, counter=counter, category="solve")
+        return generalized_alpha(model.system, 0.005, len(times) - 1, counter=counter, category="solve",
+                                 keep=("u", "v"))
 
     run = simulate_reduced(affine.second_order_system(), "snapshots", 4, TimeGrid(0.005, 400), T=0.4,
                            dt=0.01, segment_integrator=segment, reduced_integrator=reduced)

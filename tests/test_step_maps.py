@@ -29,8 +29,9 @@ def test_step_maps_agree_with_the_loop_to_round_off(reduced, integrator, options
     # More steps than one chunk, every second step kept.
     assert applies(reduced) and not applies(reduced.second_order_system())
     n_steps = CHUNK + 150
-    maps = integrator(reduced, 0.0025, n_steps, output_every=2, **options)
-    loop = integrator(reduced.second_order_system(), 0.0025, n_steps, output_every=2, **options)
+    maps = integrator(reduced, 0.0025, n_steps, output_every=2, keep=("u", "v", "a"), **options)
+    loop = integrator(reduced.second_order_system(), 0.0025, n_steps, output_every=2, keep=("u", "v", "a"),
+                      **options)
     np.testing.assert_array_equal(maps.t, loop.t)
     for name in ("u", "v", "a"):
         ours, theirs = getattr(maps, name), getattr(loop, name)
@@ -40,8 +41,8 @@ def test_step_maps_agree_with_the_loop_to_round_off(reduced, integrator, options
 
 def test_a_given_initial_acceleration_is_used(reduced):
     a0 = np.full(7, 0.5)
-    maps = generalized_alpha(reduced, 0.005, 10, a0=a0)
-    loop = generalized_alpha(reduced.second_order_system(), 0.005, 10, a0=a0)
+    maps = generalized_alpha(reduced, 0.005, 10, a0=a0, keep=("u", "v", "a"))
+    loop = generalized_alpha(reduced.second_order_system(), 0.005, 10, a0=a0, keep=("u", "v", "a"))
     np.testing.assert_array_equal(maps.a[:, 0], a0)
     np.testing.assert_allclose(maps.u, loop.u, rtol=1e-12, atol=1e-15)
     with pytest.raises(ValueError, match="a0 must be a finite vector"):

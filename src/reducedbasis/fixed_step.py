@@ -45,6 +45,9 @@ matrix product per step.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Collection, Mapping
+from dataclasses import dataclass
+
 import numpy as np
 
 from . import flops
@@ -54,7 +57,9 @@ from .interface import StructuralSystem, missing_members
 from .step_maps import applies as step_maps_apply
 from .step_maps import step_maps
 
-__all__ = ["check_fixed_step", "generalized_alpha", "generalized_alpha_parameters", "newmark"]
+__all__ = ["check_fixed_step", "generalized_alpha", "generalized_alpha_parameters", "newmark", "Storage"]
+
+STATES = ("u", "v", "a")
 
 
 def check_fixed_step(step: float, n_steps: int, output_every: int) -> None:
@@ -92,6 +97,61 @@ def generalized_alpha_parameters(rho_inf: float) -> tuple[float, float, float, f
     return alpha_m, alpha_f, beta, gamma
 
 
+@dataclass(frozen=True)
+class Storage:
+    """What a fixed-step run keeps of its states, and where (``keep``, ``out``, ``on_sample`` of :func:`newmark`)."""
+
+    keep: tuple[str, ...]
+    out: Mapping[str, np.ndarray]
+    on_sample: Callable[[float, dict[str, np.ndarray]], None] | None
+
+    @classmethod
+    def of(cls, keep: Collection[str], out: Mapping[str, np.ndarray] | None,
+           on_sample: Callable | None) -> Storage:
+        """The checked options (``ValueError`` naming ``keep``, ``out`` or ``on_sample`` otherwise)."""
+        if isinstance(keep, str) or not all(isinstance(name, str) for name in keep):
+            raise ValueError(f"keep must be a collection of names among {STATES}, got {keep!r}")
+        kept = tuple(name for name in STATES if name in keep)
+        if len(kept) != len(list(keep)):
+            raise ValueError(f"keep must name each of {STATES} at most once, got {keep!r}")
+        out = dict(out or {})
+        if not set(out) <= set(kept):
+            raise ValueError(f"out may only hold arrays for the kept states {kept}, got {sorted(out)}")
+        if on_sample is not None and not callable(on_sample):
+            raise ValueError(f"on_sample must be callable, got {type(on_sample).__name__}")
+        return cls(kept, out, on_sample)
+
+    def arrays(self, n_out: int, n: int, dtype: np.dtype) -> dict[str, np.ndarray]:
+        """Per kept state its ``(n_out, n)`` sample-major array: the caller's from ``out``, or a new one."""
+        arrays = {}
+        for name in self.keep:
+            if name not in self.out:
+                arrays[name] = np.empty((n_out, n), dtype=dtype)
+                continue
+            array = self.out[name]
+            if (not isinstance(array, np.ndarray) or array.shape != (n_out, n) or array.dtype != dtype
+                    or not array.flags.writeable):
+                raise ValueError(f"out[{name!r}] must be a writable {dtype} array of shape ({n_out}, {n}), got "
+                                 f"{type(array).__name__} {getattr(array, 'shape', None)} "
+                                 f"{getattr(array, 'dtype', None)}")
+            arrays[name] = array
+        return arrays
+
+    def record(self, arrays: dict[str, np.ndarray], j: int, t: float, u, v, a) -> None:
+        """Store (and stream) output sample ``j`` at time ``t`` (s)."""
+        states = {"u": u, "v": v, "a": a}
+        for name, array in arrays.items():
+            array[j] = states[name]
+        if self.on_sample is not None:
+            self.on_sample(t, {name: states[name] for name in self.keep})
+
+    def trajectory(self, arrays: dict[str, np.ndarray], times: np.ndarray, method: str,
+                   work: float) -> Trajectory:
+        """The result: each kept state as the ``(n, n_out)`` view of its array, the others ``None``."""
+        fields = {name: (arrays[name].T if name in arrays else None) for name in STATES}
+        return Trajectory(times, fields["u"], fields["v"], fields["a"], method, work)
+
+
 def _check_system(system) -> None:
     """``ValueError`` naming ``system`` and its type unless it is a :class:`StructuralSystem`."""
     if not isinstance(system, StructuralSystem):
@@ -111,6 +171,9 @@ def generalized_alpha(
     a0=None,
     counter: FlopCounter | None = None,
     category: str = "full",
+    keep: Collection[str] = ("u",),
+    out: Mapping[str, np.ndarray] | None = None,
+    on_sample: Callable[[float, dict[str, np.ndarray]], None] | None = None,
 ) -> Trajectory:
     """Integrate ``M u'' + K(t) u = p(t)`` by the generalized-alpha method.
 
@@ -137,19 +200,32 @@ def generalized_alpha(
         ``M^{-1}(p(t0) - K(t0) u0)``.
     counter : FlopCounter, optional
         Charged under ``category``.
+    keep : collection of str
+        Which of ``"u"``, ``"v"``, ``"a"`` to store at the output times;
+        displacements only by default. The others are ``None`` in the result.
+    out : mapping of str to array, optional
+        Where to store them instead of fresh arrays: per kept name a writable
+        array of shape ``(n_out, n)`` (sample-major, e.g. an ``np.memmap`` for
+        a run larger than memory), ``n_out = n_steps // output_every + 1``;
+        the result's field is its transposed view.
+    on_sample : callable, optional
+        Called as ``on_sample(t, states)`` at each output time with a dict of
+        the kept vectors (valid only during the call): a stream instead of,
+        or beside, storage (``keep=()`` stores nothing).
 
     Returns
     -------
     Trajectory
-        ``u``, ``v``, ``a`` at ``t0 + j * output_every * step``; method
-        ``"generalized_alpha"``; ``flops`` from the flop model (setup,
-        factorisations and every step).
+        The kept ``u``, ``v``, ``a`` at ``t0 + j * output_every * step``
+        (``(n, n_out)``, time last); method ``"generalized_alpha"``;
+        ``flops`` from the flop model (setup, factorisations and every step).
 
     Raises
     ------
     ValueError
         Naming the argument: ``system`` not a ``StructuralSystem``, or a bad
-        ``step``, ``n_steps``, ``output_every``, ``rho_inf`` or ``a0``.
+        ``step``, ``n_steps``, ``output_every``, ``rho_inf``, ``a0``, ``keep``
+        or ``out``.
 
     Examples
     --------
@@ -162,7 +238,7 @@ def generalized_alpha(
     """
     alpha_m, alpha_f, beta, gamma = generalized_alpha_parameters(rho_inf)
     return _step_family(system, step, n_steps, alpha_m, alpha_f, beta, gamma, output_every, a0,
-                        counter, category, "generalized_alpha")
+                        counter, category, "generalized_alpha", Storage.of(keep, out, on_sample))
 
 
 def newmark(
@@ -174,6 +250,9 @@ def newmark(
     gamma: float = 0.5,
     counter: FlopCounter | None = None,
     category: str = "full",
+    keep: Collection[str] = ("u",),
+    out: Mapping[str, np.ndarray] | None = None,
+    on_sample: Callable[[float, dict[str, np.ndarray]], None] | None = None,
 ) -> Trajectory:
     """Newmark integration with a fixed step (average acceleration by default).
 
@@ -201,17 +280,30 @@ def newmark(
         Newmark parameters.
     counter : FlopCounter, optional
         Charged under ``category``.
+    keep : collection of str
+        Which of ``"u"``, ``"v"``, ``"a"`` to store at the output times;
+        displacements only by default. The others are ``None`` in the result.
+    out : mapping of str to array, optional
+        Where to store them instead of fresh arrays: per kept name a writable
+        array of shape ``(n_out, n)`` (sample-major, e.g. an ``np.memmap`` for
+        a run larger than memory), ``n_out = n_steps // output_every + 1``;
+        the result's field is its transposed view.
+    on_sample : callable, optional
+        Called as ``on_sample(t, states)`` at each output time with a dict of
+        the kept vectors (valid only during the call): a stream instead of,
+        or beside, storage (``keep=()`` stores nothing).
 
     Returns
     -------
     Trajectory
-        At ``t0 + k * output_every * step``, with accelerations; method ``"newmark"``.
+        The kept states at ``t0 + k * output_every * step``; method ``"newmark"``.
 
     Raises
     ------
     ValueError
         Naming the argument: ``system`` not a ``StructuralSystem``, or a bad
-        ``step``, ``n_steps``, ``output_every``, ``beta`` or ``gamma``.
+        ``step``, ``n_steps``, ``output_every``, ``beta``, ``gamma``, ``keep``
+        or ``out``.
 
     Examples
     --------
@@ -225,30 +317,34 @@ def newmark(
     if not (0 < beta <= 0.5 and 0 < gamma <= 1):
         raise ValueError(f"beta, gamma must satisfy 0 < beta <= 1/2, 0 < gamma <= 1, got {beta}, {gamma}")
     return _step_family(system, step, n_steps, 0.0, 0.0, beta, gamma, output_every, None,
-                        counter, category, "newmark")
+                        counter, category, "newmark", Storage.of(keep, out, on_sample))
 
 
 def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: float, beta: float,
                  gamma: float, output_every: int, a0, counter: FlopCounter | None, category: str,
-                 name: str) -> Trajectory:
+                 name: str, storage: Storage) -> Trajectory:
     """The stepping loop of the Newmark family (module docstring); ``name`` labels the run."""
     _check_system(system)
     check_fixed_step(step, n_steps, output_every)
     n_steps, output_every = int(n_steps), int(output_every)
-    if a0 is not None:
-        a0 = np.asarray(a0, dtype=np.dtype(system.dtype))
-        if a0.shape != (system.n,) or not np.all(np.isfinite(a0)):
-            raise ValueError(f"a0 must be a finite vector of shape ({system.n},), got shape {a0.shape}")
-    if step_maps_apply(system):  # small dense affine systems: batched step maps, same scheme
-        times, u_out, v_out, a_out, work = step_maps(system, step, n_steps, alpha_m, alpha_f, beta, gamma,
-                                                     output_every, a0)
-        if not (np.all(np.isfinite(u_out)) and np.all(np.isfinite(v_out))):
-            raise FloatingPointError(f"{name}: the response is not finite (the run blew up)")
-        if counter is not None:
-            counter.add(category, work)
-        return Trajectory(times, u_out, v_out, a_out, name, work)
     dtype = np.dtype(system.dtype)
     n = system.n
+    if a0 is not None:
+        a0 = np.asarray(a0, dtype=dtype)
+        if a0.shape != (n,) or not np.all(np.isfinite(a0)):
+            raise ValueError(f"a0 must be a finite vector of shape ({n},), got shape {a0.shape}")
+    n_out = n_steps // output_every + 1
+    arrays = storage.arrays(n_out, n, dtype)
+    times = float(system.t0) + float(step) * np.arange(0, n_steps + 1, output_every)
+    if step_maps_apply(system):  # small dense affine systems: batched step maps, same scheme
+        _, u_out, v_out, a_out, work = step_maps(system, step, n_steps, alpha_m, alpha_f, beta, gamma,
+                                                 output_every, a0)
+        _check_finite(u_out[:, -1], v_out[:, -1], name)
+        for j, t in enumerate(times):
+            storage.record(arrays, j, float(t), u_out[:, j], v_out[:, j], a_out[:, j])
+        if counter is not None:
+            counter.add(category, work)
+        return storage.trajectory(arrays, times, name, work)
     real = dtype.type
     h = real(step)
     t0 = real(system.t0)
@@ -273,9 +369,7 @@ def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: flo
     mass_a = system.mass_apply(a) if interpolated else None
     work += system.mass_apply_flops if interpolated else 0.0
 
-    n_out = n_steps // output_every + 1
-    u_out, v_out, a_out = (np.empty((n_out, n), dtype=dtype) for _ in range(3))
-    u_out[0], v_out[0], a_out[0] = u, v, a
+    storage.record(arrays, 0, float(times[0]), u, v, a)
     c_u, c_v = real(float(step) ** 2 * (0.5 - beta)), real(float(step) * (1.0 - gamma))
     c_ua, c_va = real(beta * float(step) ** 2), real(gamma * float(step))
     w_new, w_old, w_mass = real(1.0 - alpha_f), real(alpha_f), real(alpha_m)
@@ -295,16 +389,19 @@ def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: flo
             mass_a = system.mass_apply(a)
         if k % output_every == 0:
             j = k // output_every
-            u_out[j], v_out[j], a_out[j] = u, v, a
+            storage.record(arrays, j, float(times[j]), u, v, a)
     if interpolated:
         per_step = (2 * system.stiffness_apply_flops + system.mass_apply_flops + flops.vector_op(n, 12))
     else:
         per_step = system.stiffness_apply_flops + flops.vector_op(n, 8)
     work += n_steps * (per_step + system.load_flops + solver.solve_flops() + per_time)
-    if not (np.all(np.isfinite(u_out)) and np.all(np.isfinite(v_out))):
-        raise FloatingPointError(f"{name}: the response is not finite (the run blew up)")
-    times = float(system.t0) + float(step) * np.arange(0, n_steps + 1, output_every)
-    u_out, v_out, a_out = u_out.T, v_out.T, a_out.T  # (n, n_t) views, time last
+    _check_finite(u, v, name)
     if counter is not None:
         counter.add(category, work)
-    return Trajectory(times, u_out, v_out, a_out, name, work)
+    return storage.trajectory(arrays, times, name, work)
+
+
+def _check_finite(u: np.ndarray, v: np.ndarray, name: str) -> None:
+    """``FloatingPointError`` unless the last state is finite (a non-finite state stays so: the run blew up)."""
+    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
+        raise FloatingPointError(f"{name}: the response is not finite (the run blew up)")

@@ -43,10 +43,12 @@ class Trajectory:
     ----------
     t : ndarray, shape (n_t,)
         Output times (s).
-    u, v : ndarray, shape (n, n_t)
-        Displacements (m) and velocities (m/s), one column per time.
+    u, v : ndarray, shape (n, n_t), or None
+        Displacements (m) and velocities (m/s), one column per time; None
+        where a fixed-step integrator was not asked to keep them (``keep`` of
+        :func:`~reducedbasis.fixed_step.newmark`).
     a : ndarray, shape (n, n_t), or None
-        Accelerations (m/s^2), where the integrator provides them.
+        Accelerations (m/s^2), where the integrator provides them and was asked to keep them.
     method : str
         Integrator name.
     flops : float
@@ -56,8 +58,8 @@ class Trajectory:
     """
 
     t: np.ndarray
-    u: np.ndarray
-    v: np.ndarray
+    u: np.ndarray | None
+    v: np.ndarray | None
     a: np.ndarray | None
     method: str
     flops: float

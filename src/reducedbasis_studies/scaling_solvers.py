@@ -197,10 +197,10 @@ def tip_error(tip: np.ndarray, reference: np.ndarray) -> float:
 
 # -------------------------------------------------------------------- full
 def _full_trajectory(system: AffineSystem, step: float, span: float, grid_step: float,
-                     rho_inf: float) -> Trajectory:
+                     rho_inf: float, keep: tuple[str, ...] = ("u",)) -> Trajectory:
     n_steps = steps_in(span, step, "step")
     every = steps_in(grid_step, step, "step")
-    return generalized_alpha(system, step, n_steps, rho_inf=rho_inf, output_every=every)
+    return generalized_alpha(system, step, n_steps, rho_inf=rho_inf, output_every=every, keep=keep)
 
 
 def full_run(case: CraneCase, step: float, *, solver: str = "full", system: AffineSystem | None = None,
@@ -215,12 +215,13 @@ def full_run(case: CraneCase, step: float, *, solver: str = "full", system: Affi
     system : AffineSystem, optional
         Another system of the same crane (e.g. the extended-precision one).
     keep_states : bool
-        Keep the trajectory in ``extra["trajectory"]``.
+        Keep the trajectory (displacements and velocities) in ``extra["trajectory"]``.
     """
     settings = case.settings
     system = (case.affine if system is None else system).fresh()
     start = time.perf_counter()
-    run = _full_trajectory(system, step, settings.duration, settings.grid_step, settings.rho_inf)
+    run = _full_trajectory(system, step, settings.duration, settings.grid_step, settings.rho_inf,
+                           keep=("u", "v") if keep_states else ("u",))
     wall = time.perf_counter() - start
     extra = {"trajectory": run} if keep_states else {}
     return SolverRun(solver, case.n_sections, case.n, case.n, steps_in(settings.duration, step, "step"),
@@ -375,10 +376,11 @@ def _segment_integrator(system: AffineSystem, step: float, rho_inf: float, clock
         every = steps_in(spacing, step, "segment step")
         n_steps = every * len(times)
         run = generalized_alpha(system.with_state(segment.u0, segment.v0, start), step, n_steps,
-                                rho_inf=rho_inf, output_every=every, counter=counter, category="basis")
+                                rho_inf=rho_inf, output_every=every, counter=counter, category="basis",
+                                keep=("u", "v"))
         clock["segments"] += time.perf_counter() - begin
         clock["unreduced_steps"] += n_steps
-        return Trajectory(run.t[1:], run.u[:, 1:], run.v[:, 1:], run.a[:, 1:], run.method, run.flops)
+        return Trajectory(run.t[1:], run.u[:, 1:], run.v[:, 1:], None, run.method, run.flops)
 
     return integrate
 
@@ -396,7 +398,7 @@ def _reduced_integrator(system: AffineSystem, step: float, rho_inf: float, clock
         every = steps_in(float(times[1] - times[0]), step, "reduced_step")
         n_steps = every * (len(times) - 1)
         run = generalized_alpha(reduced, step, n_steps, rho_inf=rho_inf, output_every=every,
-                                counter=counter, category="solve")
+                                counter=counter, category="solve", keep=("u", "v"))
         clock["reduced_steps"] += time.perf_counter() - begin
         clock["steps"] += n_steps
         return run
