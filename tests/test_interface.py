@@ -154,7 +154,9 @@ def test_any_structural_system_runs_through_the_integrators():
     inner = _time_varying()
     system = _Delegating(inner)
     assert isinstance(system, StructuralSystem)
-    for run in (lambda s: generalized_alpha(s, 0.01, 50, rho_inf=0.7, keep=("u", "v", "a")), lambda s: newmark(s, 0.01, 50, keep=("u", "v", "a"))):
+    everything = ("u", "v", "a")
+    for run in (lambda s: generalized_alpha(s, 0.01, 50, rho_inf=0.7, keep=everything),
+                lambda s: newmark(s, 0.01, 50, keep=everything)):
         mine, plain = run(system), run(inner)
         np.testing.assert_array_equal(mine.u, plain.u)
         assert mine.flops == plain.flops

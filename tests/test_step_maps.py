@@ -9,7 +9,7 @@ from reducedbasis.fixed_step import generalized_alpha, newmark
 from reducedbasis.models.crane import Crane, CraneParameters
 from reducedbasis.models.crane_affine import crane_affine_system
 from reducedbasis.projection import project
-from reducedbasis.step_maps import CHUNK, applies
+from reducedbasis.step_maps import CHUNK, applies, constant_applies
 
 
 @pytest.fixture(scope="module")
@@ -54,3 +54,40 @@ def test_the_flops_count_the_batched_work(reduced):
     run = generalized_alpha(reduced, 0.005, 100)
     m = 7
     assert run.flops > 100 * (3 * 2 * m**3 + 2 * (3 * m + 1) ** 2)
+
+
+@pytest.fixture(scope="module")
+def constant_chain():
+    """A loaded 12-DOF chain, dense, constant: advanced by powers of its step map."""
+    from reducedbasis.models.spring_mass import spring_mass_matrices
+    from reducedbasis.systems import SecondOrderSystem
+
+    mass, stiffness = spring_mass_matrices(12, mass=np.linspace(1.0, 2.0, 12), spring=400.0)
+    rng = np.random.default_rng(4)
+    return SecondOrderSystem(mass, stiffness, load=rng.standard_normal(12), u0=rng.standard_normal(12),
+                             v0=rng.standard_normal(12), t0=0.3)
+
+
+@pytest.mark.parametrize("integrator, options", [(generalized_alpha, {"rho_inf": 0.6}),
+                                                 (generalized_alpha, {"rho_inf": 1.0}),
+                                                 (newmark, {}), (newmark, {"beta": 0.3, "gamma": 0.6})])
+def test_powers_of_the_step_map_agree_with_the_loop(constant_chain, integrator, options):
+    from reducedbasis.systems import SecondOrderSystem
+
+    assert constant_applies(constant_chain)
+    stiffness = constant_chain.stiffness_at(0.0)
+    # The same system with K behind a callable: time-varying for the integrator, so the loop runs.
+    looped = SecondOrderSystem(constant_chain.mass, lambda t: stiffness, load=constant_chain.load(0.0),
+                               u0=constant_chain.u0, v0=constant_chain.v0, t0=0.3)
+    assert not constant_applies(looped) and not applies(looped)
+    everything = ("u", "v", "a")
+    powers = integrator(constant_chain, 0.004, 3000, output_every=3, keep=everything, **options)
+    loop = integrator(looped, 0.004, 3000, output_every=3, keep=everything, **options)
+    np.testing.assert_array_equal(powers.t, loop.t)
+    for name in everything:
+        ours, theirs = getattr(powers, name), getattr(loop, name)
+        assert ours.shape == theirs.shape == (12, 1001)
+        assert np.max(np.abs(ours - theirs)) <= 1e-10 * np.max(np.abs(theirs)), name
+    assert 0 < powers.flops < loop.flops
+    start = generalized_alpha(constant_chain, 0.004, 4, a0=np.ones(12), keep=everything)
+    np.testing.assert_array_equal(start.a[:, 0], np.ones(12))

@@ -40,7 +40,8 @@ whole run and updates a small Schur complement (sparse,
 (reduced, dense, :class:`~reducedbasis.linalg.WoodburySolver`). A dense
 float64 ``AffineSystem`` (a reduced window) is stepped by precomputed affine
 step maps instead (:mod:`reducedbasis.step_maps`): the same scheme, one small
-matrix product per step.
+matrix product per step; a small dense system with constant ``K`` and load
+by powers of its one step map, a few matrix products for the whole run.
 """
 
 from __future__ import annotations
@@ -55,7 +56,7 @@ from .flops import FlopCounter
 from .integrators import Trajectory
 from .interface import StructuralSystem, missing_members
 from .step_maps import applies as step_maps_apply
-from .step_maps import step_maps
+from .step_maps import constant_applies, constant_step_powers, step_maps
 
 __all__ = ["check_fixed_step", "generalized_alpha", "generalized_alpha_parameters", "newmark", "Storage"]
 
@@ -336,9 +337,10 @@ def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: flo
     n_out = n_steps // output_every + 1
     arrays = storage.arrays(n_out, n, dtype)
     times = float(system.t0) + float(step) * np.arange(0, n_steps + 1, output_every)
-    if step_maps_apply(system):  # small dense affine systems: batched step maps, same scheme
-        _, u_out, v_out, a_out, work = step_maps(system, step, n_steps, alpha_m, alpha_f, beta, gamma,
-                                                 output_every, a0)
+    # Small dense systems: batched step maps (affine K(t)) or powers of the one step map (constant K, p).
+    maps = step_maps if step_maps_apply(system) else constant_step_powers if constant_applies(system) else None
+    if maps is not None:
+        _, u_out, v_out, a_out, work = maps(system, step, n_steps, alpha_m, alpha_f, beta, gamma, output_every, a0)
         _check_finite(u_out[:, -1], v_out[:, -1], name)
         for j, t in enumerate(times):
             storage.record(arrays, j, float(t), u_out[:, j], v_out[:, j], a_out[:, j])

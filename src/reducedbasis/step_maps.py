@@ -25,8 +25,11 @@ import numpy as np
 
 from . import flops
 from .affine import AffineSystem
+from .linalg import as_dense
+from .systems import SecondOrderSystem
 
-__all__ = ["applies", "step_maps", "CHUNK", "MAX_N"]
+__all__ = ["applies", "step_maps", "constant_applies", "constant_step_powers", "CHUNK", "MAX_N",
+           "CONSTANT_MAX_N"]
 
 #: Steps whose maps are built at once (bounds the memory to CHUNK (3m)^2 numbers).
 CHUNK = 512
@@ -36,10 +39,25 @@ CHUNK = 512
 MAX_N = 24
 
 
+#: Largest constant system advanced by powers of its one step map (:func:`constant_step_powers`).
+CONSTANT_MAX_N = 64
+
+
 def applies(system) -> bool:
     """Whether :func:`step_maps` integrates ``system``: a dense float64 :class:`AffineSystem`, n <= MAX_N."""
     return (isinstance(system, AffineSystem) and not system.sparse and system.dtype == np.float64
             and system.n <= MAX_N)
+
+
+def constant_applies(system) -> bool:
+    """Whether :func:`constant_step_powers` integrates ``system``.
+
+    A dense :class:`~reducedbasis.systems.SecondOrderSystem` with constant
+    ``K`` and constant (or no) load, ``n <= CONSTANT_MAX_N``: e.g. a reduced
+    window of a constant structure.
+    """
+    return (isinstance(system, SecondOrderSystem) and not system.sparse and system.time_invariant
+            and system.load_constant and system.n <= CONSTANT_MAX_N)
 
 
 def step_maps(system: AffineSystem, step: float, n_steps: int, alpha_m: float, alpha_f: float, beta: float,
@@ -146,3 +164,55 @@ def _homogeneous_maps(a_u: np.ndarray, a_v: np.ndarray, a_a: np.ndarray, f: np.n
     maps[:, :m, -1], maps[:, m:2 * m, -1], maps[:, 2 * m:3 * m, -1] = c_ua * f, c_va * f, f
     maps[:, -1, -1] = 1.0
     return maps
+
+
+def constant_step_powers(system: SecondOrderSystem, step: float, n_steps: int, alpha_m: float, alpha_f: float,
+                         beta: float, gamma: float, output_every: int,
+                         a0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
+    """Integrate a constant system (:func:`constant_applies`) by powers of its one step map.
+
+    With ``K`` and ``p`` constant every step is the same affine map ``T`` of
+    the homogeneous state ``[u, v, a, 1]`` (module docstring, ``T_k = T``).
+    The output samples are ``x_j = P^j x_0`` with ``P = T^output_every``
+    (repeated squaring); they are formed by doubling, ``[X, P^k X]`` with
+    ``P^(2k) = (P^k)^2``: about ``2 log2(n_out)`` matrix products in all
+    instead of a Python step per step. The rounding differs from the loop's
+    (tested against it to 1e-10 of the response over thousands of steps).
+    Parameters and results as :func:`step_maps`.
+    """
+    m, h = system.n, float(step)
+    t0 = float(system.t0)
+    mass = as_dense(system.mass)
+    stiffness = as_dense(system.stiffness_at(t0))
+    load = system.load(t0)
+    c_mass, c_stiffness = 1.0 - alpha_m, (1.0 - alpha_f) * beta * h**2
+    w_new, w_mass = 1.0 - alpha_f, alpha_m
+    c_u, c_v, c_ua, c_va = h**2 * (0.5 - beta), h * (1.0 - gamma), beta * h**2, gamma * h
+    u = np.array(system.u0, dtype=float)
+    v = np.array(system.v0, dtype=float)
+    a = np.linalg.solve(mass, load - stiffness @ u) if a0 is None else np.asarray(a0, dtype=float)
+    inverse = np.linalg.inv(c_mass * mass + c_stiffness * stiffness)
+    e_stiffness, e_mass = inverse @ stiffness, inverse @ mass
+    # K_{k+1} = K_k = K and p_{k+1} = p_k = p: the step's weights w_new + w_old = 1 on both.
+    step_map = _homogeneous_maps(-e_stiffness[None], -(w_new * h) * e_stiffness[None],
+                                 (-(w_new * c_u) * e_stiffness - w_mass * e_mass)[None], (inverse @ load)[None],
+                                 h, (c_u, c_v, c_ua, c_va))[0]
+    power = np.linalg.matrix_power(step_map, output_every)
+    n_out = n_steps // output_every + 1
+    states = np.concatenate([u, v, a, [1.0]])[None]  # rows: the samples so far
+    size = 3 * m + 1
+    products = int(output_every).bit_length() + int(output_every).bit_count() - 2  # matrix_power's products
+    doubling = 0.0
+    while states.shape[0] < n_out:
+        wanted = min(states.shape[0], n_out - states.shape[0])
+        doubling += flops.dense_matmat(wanted, size, size)
+        states = np.concatenate([states, states[:wanted] @ power.T])
+        if states.shape[0] < n_out:
+            power = power @ power
+            doubling += flops.dense_matmat(size, size, size)
+    work = (flops.dense_lu(m) + flops.dense_solve(m, m) + 2 * flops.dense_matmat(m, m, m)
+            + products * flops.dense_matmat(size, size, size) + doubling)
+    if a0 is None:
+        work += flops.dense_lu(m) + flops.dense_solve(m) + flops.dense_matvec(m, m)
+    out_times = t0 + h * np.arange(0, n_steps + 1, output_every)
+    return out_times, states[:, :m].T, states[:, m:2 * m].T, states[:, 2 * m:3 * m].T, work
