@@ -311,7 +311,7 @@ def pod(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=No
     energy are rejected as zero by the selector. ``t0``, ``u``, ``v`` are not
     used: the basis is global (built once from, e.g., the unreduced run).
     Only the leading ``m`` modes are computed (:func:`~reducedbasis.pod.pod_modes`
-    with ``count = m``: the method of snapshots for a tall matrix); the
+    with ``count = m``: the method of snapshots when ``n >= k``); the
     singular values are descending, so a candidate after the first zero
     one could only be zero too.
     """

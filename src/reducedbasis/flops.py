@@ -88,6 +88,11 @@ def symmetric_eig(n: int) -> float:
     return 9.0 * n**3
 
 
+def symmetric_eig_largest(n: int, count: int) -> float:
+    """Flops of the ``count`` extreme eigenpairs of a symmetric matrix (tridiagonal reduction, back-transformation)."""
+    return 4.0 / 3.0 * n**3 + 2.0 * n**2 * count
+
+
 def thin_qr(rows: int, cols: int) -> float:
     """Flops of a thin Householder QR of a ``rows x cols`` matrix."""
     return 2.0 * rows * cols**2

@@ -9,10 +9,12 @@ The algorithm follows the shape of the ``n x k`` snapshot matrix ``X``:
 * **thin SVD** (LAPACK ``gesdd``) in general: about ``4 n k^2 + 22 k^3`` flops;
 * **method of snapshots** when ``n >= SNAPSHOTS_RATIO * k`` and only the
   leading ``count`` modes are asked for: the Gram matrix ``G = X^T X``
-  (BLAS ``syrk``, ``n k^2``), its eigendecomposition ``G = W diag(sigma^2) W^T``
-  (``9 k^3``), then ``U_i = X w_i / sigma_i`` for the ``count`` modes only
+  (BLAS ``syrk``, ``n k^2``), its ``count`` largest eigenpairs
+  ``G w_i = sigma_i^2 w_i`` (LAPACK ``syevr`` through ``scipy.linalg.eigh``,
+  ``4/3 k^3 + 2 k^2 count``), then ``U_i = X w_i / sigma_i`` for the ``count`` modes only
   (``2 n k count``), orthonormalised once more by a Cholesky factor of
-  ``U^T U`` (``2 n count^2``).
+  ``U^T U`` (``2 n count^2``) where ``U^T U`` differs from ``I`` by more than
+  ``ORTHONORMALITY_TOL``.
 
 Forming ``G`` squares the condition number: a mode's singular value and
 direction lose about ``eps (sigma_1 / sigma_i)^2`` relative accuracy. So the
@@ -35,11 +37,13 @@ from .flops import FlopCounter
 
 __all__ = ["pod_modes", "SNAPSHOTS_RATIO", "SNAPSHOTS_RTOL"]
 
-#: The method of snapshots runs for ``n >= SNAPSHOTS_RATIO * k``: at ``n = 4 k`` its ``13 k^3 + 8 k^2 count``
-#: flops are about a third of the SVD's ``38 k^3`` for ``count << k``, and the share falls as ``n`` grows.
-SNAPSHOTS_RATIO = 4
+#: The method of snapshots runs for ``n >= SNAPSHOTS_RATIO * k``: at ``n = k`` its ``k^3 (1 + 4/3) + 4 k^2 count``
+#: flops are a tenth of the SVD's ``26 k^3`` for ``count << k``, and the share falls as ``n`` grows.
+SNAPSHOTS_RATIO = 1
 #: Smallest ``sigma_i / sigma_1`` the method of snapshots returns; below, the thin SVD runs instead.
 SNAPSHOTS_RTOL = 1e-6
+#: Largest entry of ``U^T U - I`` left as it is; above, the modes are re-orthonormalised.
+ORTHONORMALITY_TOL = 1e-13
 
 
 def pod_modes(snapshot_matrix: np.ndarray, counter: FlopCounter | None = None,
@@ -56,8 +60,8 @@ def pod_modes(snapshot_matrix: np.ndarray, counter: FlopCounter | None = None,
         The counter's category.
     count : int, optional
         Only the leading ``count`` modes (``1 <= count``; at most ``min(n, k)``
-        are returned). With it, a tall matrix is decomposed by the method
-        of snapshots (module docstring); without it, every mode by the thin SVD.
+        are returned). With it, a matrix with ``n >= k`` is decomposed by the
+        method of snapshots (module docstring); without it, every mode by the thin SVD.
 
     Returns
     -------
@@ -89,11 +93,10 @@ def pod_modes(snapshot_matrix: np.ndarray, counter: FlopCounter | None = None,
     if count is not None and n >= SNAPSHOTS_RATIO * k:
         modes = _method_of_snapshots(data, min(int(count), k))
         if modes is not None:
+            left, singular, work = modes
             if counter is not None:
-                r = modes[0].shape[1]
-                counter.add(category, n * k * (k + 1) + flops.symmetric_eig(k) + flops.dense_matmat(n, k, r)
-                            + 2 * flops.dense_matmat(r, n, r) + flops.dense_cholesky(r))
-            return modes
+                counter.add(category, work)
+            return left, singular
     left, singular, _ = la.svd(data, full_matrices=False)
     if counter is not None:
         counter.add(category, flops.thin_svd(n, k))
@@ -102,20 +105,29 @@ def pod_modes(snapshot_matrix: np.ndarray, counter: FlopCounter | None = None,
     return left, singular
 
 
-def _method_of_snapshots(data: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray] | None:
-    """The leading ``count`` modes from the Gram matrix, or None if one is below ``SNAPSHOTS_RTOL``."""
+def _method_of_snapshots(data: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """The leading ``count`` modes from the Gram matrix and their flops, or None if one is below ``SNAPSHOTS_RTOL``."""
     # syrk writes the upper triangle of G = X^T X; X's memory order decides the transpose flag.
     if data.flags.f_contiguous:
         gram = blas.dsyrk(1.0, data, trans=1)
     else:
         gram = blas.dsyrk(1.0, np.ascontiguousarray(data).T, trans=0)
-    eigenvalues, vectors = la.eigh(gram, lower=False)
-    eigenvalues, vectors = eigenvalues[::-1][:count], vectors[:, ::-1][:, :count]
+    k = gram.shape[0]
+    eigenvalues, vectors = la.eigh(gram, lower=False, subset_by_index=[k - count, k - 1])  # the largest only
+    eigenvalues, vectors = eigenvalues[::-1], vectors[:, ::-1]
     largest = eigenvalues[0]
     if not largest > 0 or eigenvalues[-1] < (SNAPSHOTS_RTOL**2) * largest:
         return None
     singular = np.sqrt(eigenvalues)
-    left = (data @ vectors) / singular
-    # One Cholesky re-orthonormalisation: the columns are orthonormal to round-off, not to eps (sigma_1/sigma_i)^2.
-    factor = la.cholesky(left.T @ left, lower=False)
-    return la.solve_triangular(factor, left.T, trans="T", lower=False).T, singular
+    left = data @ (vectors / singular)
+    n = data.shape[0]
+    work = n * k * (k + 1) + flops.symmetric_eig_largest(k, count) + flops.dense_matmat(n, k, count)
+    # The columns are orthonormal to eps (sigma_1 / sigma_i)^2: where that shows, one Cholesky
+    # re-orthonormalisation brings them to round-off.
+    gram_left = left.T @ left
+    work += flops.dense_matmat(count, n, count)
+    if np.max(np.abs(gram_left - np.eye(count))) > ORTHONORMALITY_TOL:
+        factor = la.cholesky(gram_left, lower=False)
+        left = la.solve_triangular(factor, left.T, trans="T", lower=False).T
+        work += flops.dense_cholesky(count) + flops.dense_matmat(n, count, count)
+    return left, singular, work
