@@ -70,8 +70,9 @@ summary_view(summary)
 # %% [markdown]
 # ## The table agrees with the data files
 #
-# err_max and err_rms of every standard-form row, recomputed from the plotted
-# quantity in `results/data/<study>.csv` (a disagreement stops the notebook):
+# err_max and err_rms of every row of the data files' form and backtrack time,
+# recomputed from the plotted quantity in `results/data/<study>.csv` (a
+# disagreement stops the notebook; a summary sharing no run with them says so):
 
 # %%
 Markdown(to_markdown(data_agreement(summary, read_data(studies, data), data_runs=data_runs)))

@@ -81,6 +81,14 @@ def test_compare_schedules_tables(chain):
     assert len(traces) == GRID.times.size and traces.updated.sum() == table.updates.iloc[-1]
 
 
+def test_compare_schedules_gives_pod_the_unreduced_snapshots(chain):
+    # Found by the property test: adaptive.method = pod crashed ("snapshot_matrix is required").
+    # A complete POD basis (m = n) reproduces the unreduced run under every schedule.
+    table, traces = compare_schedules(chain, norm_over_time, GRID, "pod", 7, tolerance=0.3, t_min=0.1,
+                                      t_check=0.05, tolerances=[0.1], periods=[0.5])
+    assert (table.err_max < 1e-8).all() and (traces.error < 1e-8).all()
+
+
 @pytest.mark.parametrize("kwargs, name", [(dict(tolerance=-1.0), "tolerance"), (dict(tolerance=np.nan), "tolerance"),
                                           (dict(t_min=0.0), "t_min"), (dict(t_min=0.0123), "t_min"),
                                           (dict(t_check=0.03), "t_check"), (dict(t_min=1.5), "t_min")])

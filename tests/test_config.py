@@ -94,6 +94,9 @@ def test_paper_settings():
         ({"spring_mass": {"methods": []}}, ["spring_mass", "methods"]),
         ({"spring_mass": {"form": "modified"}}, ["spring_mass", "form"]),
         ({"spring_mass": {"T": "0.4"}}, ["spring_mass", "T"]),
+        # found by the property test: the rules read sweep.m[study] and adaptive.m[study] for both studies
+        ({"sweep": {"m": {"crane": 5}}}, ["sweep", "m"]),
+        ({"adaptive": {"m": {"spring_mass": 4}}}, ["adaptive", "m"]),
     ],
 )
 def test_schema_rejects(override, path):
@@ -141,6 +144,8 @@ def test_schema_requires_sections_and_keys():
         ({"grid": {"samples": 10}}, "adaptive.t_min = 0.1: exceeds the run"),
         ({"spring_mass": {"methods": ["modal", "pod"]}},
          "spring_mass.reading = 'paper': only ['path_derivatives', 'snapshots'] run under every reading"),
+        # found by the property test: T / step overflowed to inf (an OverflowError)
+        ({"grid": {"step": 5e-324}}, "spring_mass.T = 0.4: is too many steps of grid.step = 5e-324"),
     ],
 )
 def test_validate_config_names_key_and_value(override, message):
@@ -250,6 +255,21 @@ def test_non_finite_numbers_are_named_before_anything_else(override, key):
     with pytest.raises(ValueError, match=r"^config key ") as error:
         validate_config(with_override(PAPER, override))
     assert f"{key}: must be a finite number" in str(error.value)
+
+
+def test_the_backtrack_bound_is_the_one_documented():
+    # Schema and config.yaml once said "<= T" while the check wanted "< T".
+    texts = [SCHEMA["properties"]["spring_mass"]["properties"]["backtrack"]["description"],
+             SCHEMA["properties"]["crane"]["properties"]["backtracks"]["description"],
+             SCHEMA["properties"]["crane"]["description"],
+             next(line for line in (REPO / "config/config.yaml").read_text().splitlines()
+                  if line.strip().startswith("backtrack:"))]
+    for text in texts:
+        assert "< T" in text and "<= T" not in text and "≤" not in text, text
+    validate_config(with_override(PAPER, {"spring_mass": {"backtrack": 0.395}}))  # < T: accepted
+    validate_config(with_override(PAPER, {"crane": {"backtracks": [0.395]}}))
+    with pytest.raises(ValueError, match="crane.backtracks = 0.4: must be smaller than crane.T"):
+        validate_config(with_override(PAPER, {"crane": {"backtracks": [0.4]}}))
 
 
 def test_one_window_reads_no_reference_snapshots():

@@ -159,9 +159,17 @@ def test_recomputation_check_raises_on_a_perturbed_table(real_run):
     assert max(recomputation_differences(perturbed, data)) == pytest.approx(1e-6, rel=1e-3)
     with pytest.raises(ValueError, match=r"summary and data files disagree: largest difference 1\.000e-06"):
         data_agreement(perturbed, data)
-    other = summary.assign(study="crane")  # no row of the data files' study: nothing recomputed
+    other = summary.assign(study="crane")  # no row of the data files' study: the tables do not belong together
     with pytest.raises(ValueError, match="largest difference nan"):
         data_agreement(other, data)
+
+
+def test_a_summary_sharing_no_run_with_the_data_says_so(real_run):
+    # Found by the property test: summary.forms = [mass_normalized] against a standard-form data file
+    # crashed the summary notebook; nothing can be recomputed, and the notebook says so.
+    summary, data = real_run
+    (finding,) = data_agreement(summary[summary.form == "mass_normalized"], data)
+    assert finding.values["rows"] == 0 and finding.holds is None and "nothing to recompute" in finding.text
 
 
 def test_reading_findings_compare_the_carried_runs_with_the_papers_reading():

@@ -64,6 +64,8 @@ def whole_multiple(value: float, step: float, name: str = "value", *,
             math.isfinite(value) and value >= 0):
         raise ValueError(f"{name} = {value!r}: must be a finite number >= 0")
     ratio = float(value) / float(step)
+    if not math.isfinite(ratio):
+        raise ValueError(f"{name} = {value!r}: is too many steps of {step_name} = {step!r} to count")
     count = round(ratio)
     if abs(ratio - count) > MULTIPLE_RTOL * max(1.0, abs(ratio)):
         raise ValueError(

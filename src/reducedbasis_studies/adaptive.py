@@ -59,6 +59,8 @@ def compare_schedules(system: SecondOrderSystem, quantity, grid: TimeGrid, metho
     """
     options = dict(options or {})
     full = simulate_full(system, grid)
+    if method == "pod":  # the global basis of the unreduced run's snapshots (as in the summary's runs)
+        options["basis_options"] = {**dict(options.get("basis_options") or {}), "snapshot_matrix": full.u}
     reference = quantity(full.u)
     rows = []
     evaluations = Evaluations(meter)

@@ -195,16 +195,27 @@ def data_agreement(summary: pd.DataFrame, data: Mapping[str, pd.DataFrame],
     Returns
     -------
     list of Finding
-        One finding: how many rows were recomputed and the largest difference.
+        One finding: how many rows were recomputed and the largest difference;
+        or, when the summary holds rows of the data files' studies but none of
+        their runs (e.g. ``summary.forms`` without the data file's form), that
+        nothing could be recomputed.
 
     Raises
     ------
     ValueError
         ``summary and data files disagree: largest difference <d>`` when a
-        difference exceeds ``tolerance``, or when no row could be recomputed
-        (``nan``).
+        difference exceeds ``tolerance``, or when the summary holds no row of
+        the data files' studies at all (``nan``: the tables do not belong together).
     """
     differences = recomputation_differences(summary, data, data_runs)
+    if not differences and set(summary.study) & set(data):
+        # The configuration asked for no run the data files hold (other forms, b or methods): say so.
+        return [Finding(
+            "agreement with the data files",
+            "No summary row is a run the data files hold (the summary's methods, forms and backtrack "
+            "times share none with the study notebooks' data): nothing to recompute.",
+            values={"rows": 0, "largest_difference": float("nan"), "tolerance": tolerance},
+        )]
     worst = max(differences) if differences else float("nan")
     if not worst <= tolerance:
         raise ValueError(f"summary and data files disagree: largest difference {worst:.3e}")

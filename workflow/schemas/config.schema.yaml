@@ -274,9 +274,10 @@ properties:
           type: number
           exclusiveMinimum: 0
       m:
-        description: Basis size per study.
+        description: Basis size per study (both studies run, so both are required).
         type: object
         additionalProperties: false
+        required: [spring_mass, crane]
         properties:
           spring_mass:
             type: integer
@@ -324,9 +325,10 @@ properties:
         type: string
         enum: [path_derivatives, snapshots, ritz, modal, guyan, pod]
       m:
-        description: Basis size per study.
+        description: Basis size per study (both studies run, so both are required).
         type: object
         additionalProperties: false
+        required: [spring_mass, crane]
         properties:
           spring_mass:
             type: integer
