@@ -12,3 +12,17 @@ from reducedbasis.systems import SecondOrderSystem
 def chain() -> SecondOrderSystem:
     """The paper's 7-DOF spring-mass chain."""
     return spring_mass_system()
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption("--long", action="store_true",
+                     help="also run the tests marked long (many drawn examples, tens of minutes)")
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    if config.getoption("--long"):
+        return
+    skip = pytest.mark.skip(reason="marked long: run with pytest --long")
+    for item in items:
+        if "long" in item.keywords:
+            item.add_marker(skip)

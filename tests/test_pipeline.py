@@ -13,7 +13,9 @@
 
 from __future__ import annotations
 
+import fnmatch
 import os
+import re
 import shlex
 import shutil
 import subprocess
@@ -313,12 +315,17 @@ def test_workflow_runs_on_test_config(workflow_copy):
     assert again.returncode == 0, again.stdout + again.stderr
     assert "Nothing to be done" in again.stdout + again.stderr, again.stdout + again.stderr
 
-    # Data files are byte-identical after a forced rerun.
+    # Data files are byte-identical after a forced rerun; the tables that change
+    # are among those the README and docs/outputs.md list as holding wall times.
     before = {name: (workflow_copy / name).read_bytes() for name in EXPECTED_DATA}
+    tables = {path: path.read_bytes() for path in (workflow_copy / "results/tables").iterdir()}
     rerun = run_snakemake(workflow_copy, "-c2", "--forceall", "--configfile", "config/test.yaml")
     assert rerun.returncode == 0, rerun.stdout + rerun.stderr
     for name, content in before.items():
         assert (workflow_copy / name).read_bytes() == content, f"{name} changed between runs"
+    changed = {path.name for path, content in tables.items() if path.read_bytes() != content}
+    listed = wall_time_tables()
+    assert all(any(fnmatch.fnmatch(name, pattern) for pattern in listed) for name in changed), (changed, listed)
 
     # The README's report command, after the quick run.
     report = run_snakemake(workflow_copy, "--report", "results/report.html", "--configfile", "config/test.yaml")
@@ -335,6 +342,40 @@ def test_workflow_runs_on_test_config(workflow_copy):
         scaling.write_text(original)
     assert "scaling" in planned, planned
     assert not {"spring_mass", "crane", "taylor_coefficients"} & planned, planned
+
+
+def wall_time_tables() -> list[str]:
+    """The tables the README says hold wall times (file-name patterns); docs/outputs.md lists the same."""
+    readme = " ".join((REPO / "README.md").read_text().split())
+    listed = re.search(r"tables with wall times \((.*?)\) are not", readme).group(1)
+    patterns = sorted(re.findall(r"`([^`]+)`", listed))
+    outputs = " ".join((REPO / "docs/outputs.md").read_text().split())
+    bullet = re.search(r"\*\*Files that hold wall times differ from run to run\*\*:(.*?)- The other tables", outputs)
+    documented = sorted(name.removeprefix("tables/").replace("<study>", "*")
+                        for name in re.findall(r"`(tables/[^`]+)`", bullet.group(1)))
+    assert patterns == documented, (patterns, documented)
+    return patterns
+
+
+def planned_outputs(workdir: Path, *configfiles: str, separate_flags: bool = False) -> str:
+    """The text of ``snakemake -n`` with the config files after one ``--configfile`` flag, or one flag each."""
+    options = [part for name in configfiles for part in ("--configfile", name)] if separate_flags \
+        else ["--configfile", *configfiles]
+    result = run_snakemake(workdir, "-n", *options)
+    assert result.returncode == 0, result.stdout + result.stderr
+    return result.stdout + result.stderr
+
+
+@pytest.mark.slow
+def test_the_readme_override_example_stacks_config_files(workflow_copy, tmp_path):
+    # README: several files after one --configfile are merged in order; a second flag replaces the first.
+    mine = tmp_path / "my.yaml"
+    mine.write_text(yaml.safe_dump({"spring_mass": {"m": [2, 3]}}))
+    stacked = planned_outputs(workflow_copy, "config/test.yaml", str(mine))
+    assert "fig05_spring_mass_m3.png" in stacked and "fig06_spring_mass_m4.png" not in stacked  # my.yaml's m
+    assert "fig12_crane_m5.png" not in stacked  # test.yaml's crane.m = [4, 7] is kept
+    replaced = planned_outputs(workflow_copy, "config/test.yaml", str(mine), separate_flags=True)
+    assert "fig05_spring_mass_m3.png" in replaced and "fig12_crane_m5.png" in replaced  # config.yaml's crane.m
 
 
 def planned_rules(workdir: Path, configfile: str) -> set[str]:

@@ -1,0 +1,81 @@
+"""The property of issue 14: a configuration is rejected by name before any job, or everything it feeds runs.
+
+Configurations are drawn from the schema near ``config/test.yaml``
+(``tests/config_draws.py``). For each one, :func:`validate_config` either
+raises a ``ValueError`` whose message names a key of that configuration
+(``config key spring_mass.T = ...``), or the rules it feeds -- run in this
+process with the parameters the rules pass -- finish and write every output
+they declare, with finite data values. Any other exception fails the test.
+
+The normal suite draws the sections that feed the chain's rules (grid,
+taylor, spring_mass, summary, sweep, adaptive) and runs those rules; the
+``long`` marker (``pytest --long``) draws every section, the crane's too, and runs the crane's
+rules and the readings study as well.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from contextlib import redirect_stdout
+from io import StringIO
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+from config_draws import drawn_configs, incomplete_outputs, load_test_config, named_key, run_chain_rules, run_notebook
+from reducedbasis_studies.config import validate_config
+
+CHAIN_SECTIONS = ("grid", "taylor", "spring_mass", "summary", "sweep", "adaptive")
+ALL_SECTIONS = (*CHAIN_SECTIONS, "crane", "scaling")
+
+
+@pytest.fixture(scope="module")
+def test_verdicts(tmp_path_factory):
+    """The readings study's verdicts on config/test.yaml, made once and only if a draw needs them."""
+    made: list[Path] = []
+
+    def path() -> Path:
+        if not made:
+            config = load_test_config()
+            directory = tmp_path_factory.mktemp("readings")
+            made.append(directory / "readings_verdicts.csv")
+            with redirect_stdout(StringIO()):
+                run_notebook("07_readings", {
+                    "grid": config["grid"], "spring_mass": config["spring_mass"], "crane": config["crane"],
+                    "out_csv": str(directory / "readings.csv"), "out_verdicts": str(made[0]),
+                    "figs": [str(directory / "a.png"), str(directory / "b.png")]}, directory)
+        return made[0]
+
+    return path
+
+
+def rejected_by_name_or_runs(config, verdicts, studies) -> None:
+    try:
+        validate_config(config)
+    except ValueError as error:
+        assert named_key(str(error), config), f"the rejection names no key of the configuration: {error}"
+        return
+    workdir = Path(tempfile.mkdtemp(prefix="drawn-config-"))
+    try:
+        with redirect_stdout(StringIO()):
+            outputs = run_chain_rules(config, workdir, verdicts, studies)
+        assert not incomplete_outputs(outputs)
+    finally:
+        shutil.rmtree(workdir)
+
+
+@settings(max_examples=20, deadline=None, database=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(config=drawn_configs(CHAIN_SECTIONS))
+def test_a_drawn_configuration_is_rejected_by_name_or_the_chain_rules_run(config, test_verdicts):
+    rejected_by_name_or_runs(config, test_verdicts, ("spring_mass",))
+
+
+@pytest.mark.long
+@settings(max_examples=60, deadline=None, database=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(config=drawn_configs(ALL_SECTIONS))
+def test_a_drawn_configuration_is_rejected_by_name_or_every_study_rule_runs(config, test_verdicts):
+    rejected_by_name_or_runs(config, test_verdicts, ("spring_mass", "crane"))
