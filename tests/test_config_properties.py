@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import shutil
 import tempfile
+import warnings
 from contextlib import redirect_stdout
 from io import StringIO
 from pathlib import Path
@@ -59,7 +60,10 @@ def rejected_by_name_or_runs(config, verdicts, studies) -> None:
         return
     workdir = Path(tempfile.mkdtemp(prefix="drawn-config-"))
     try:
-        with redirect_stdout(StringIO()):
+        # As in the workflow, the rules' warnings (e.g. a growing mode of a projected system) are
+        # reported, not errors: pytest's filterwarnings = error does not apply to them.
+        with redirect_stdout(StringIO()), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
             outputs = run_chain_rules(config, workdir, verdicts, studies)
         assert not incomplete_outputs(outputs)
     finally:
