@@ -79,5 +79,7 @@ scaling:                    # Large cranes (issue 6): solver cost against n = 4N
   ivp_span: 0.05
   radau: true               # also solve_ivp Radau (what to use instead of BDF)
   floor: true               # float64 round-off floor (extended-precision run) at every size
-  repeats: 3                # wall times: medians of this many runs
+  repeats: 3                # wall times: medians of at most this many runs ...
+  min_repeats: 2            # ... and at least this many, stopping once (max - min) / median <= spread
+  spread: 0.1
   slope_range: [400, 4000]  # n range of the fitted slopes

@@ -79,4 +79,6 @@ scaling:
   radau: true
   floor: true
   repeats: 1
+  min_repeats: 1
+  spread: 0.1
   slope_range: [8, 12]

@@ -140,6 +140,7 @@ def test_schema_requires_sections_and_keys():
         ({"spring_mass": {"reading": "papers"}}, "spring_mass.reading = 'papers'"),
         ({"spring_mass": {"reading": ["unreduced"]}}, "spring_mass.reading = ['unreduced']"),
         ({"summary": {"min_repeats": 6}}, "summary.min_repeats = 6: exceeds summary.repeats = 5"),
+        ({"scaling": {"min_repeats": 4}}, "scaling.min_repeats = 4: exceeds scaling.repeats = 3"),
         ({"spring_mass": {"dt": 0.2}}, "spring_mass.dt = 0.2: the last window (t0 = 1.6 s) reads 6 reference"),
         ({"grid": {"samples": 10}}, "adaptive.t_min = 0.1: exceeds the run"),
         ({"spring_mass": {"methods": ["modal", "pod"]}},

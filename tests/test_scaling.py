@@ -386,9 +386,23 @@ def test_scaling_study_table_and_figure():
     assert not bdf.loc[2, "extrapolated"] and bdf.loc[3, "extrapolated"]
     assert (table.wall_s > 0).all() and np.isfinite(table.tip_err_rel).all()
     assert len(details) == 2 and "floor" in details[0]
+    assert (table.wall_repeats == 1).all() and table.wall_spread.isna().all()  # one timed run: no spread
     fitted = slopes(table)
     ax = plot_scaling(table, slopes=fitted)
     assert ax.get_xscale() == "log" and ax.get_legend() is not None
+
+
+def test_timed_runs_stop_once_their_spread_is_small():
+    from reducedbasis_studies.scaling import _enough
+
+    settings = ScalingSettings(repeats=5, min_repeats=2, spread=0.1)
+    assert not _enough([], settings) and not _enough([1.0], settings)
+    assert _enough([1.0, 1.05], settings)  # two runs within 10 %: the median is pinned down
+    assert not _enough([1.0, 1.5], settings) and not _enough([1.0, 1.5, 1.0, 1.6], settings)
+    assert _enough([1.0, 1.5, 1.0, 1.6, 1.2], settings)  # at most repeats
+    assert ScalingSettings(repeats=1).min_repeats == 1 and ScalingSettings().min_repeats == 2
+    with pytest.raises(ValueError, match="min_repeats = 4 exceeds repeats = 3"):
+        ScalingSettings(repeats=3, min_repeats=4)
 
 
 def test_settings_from_config_checks_cross_field_rules():

@@ -200,6 +200,11 @@ def validate_config(config: Mapping[str, Any]) -> None:
         repeats = _integer("summary.repeats", summary.get("repeats"), 1)
         if "min_repeats" in summary and _integer("summary.min_repeats", summary["min_repeats"], 1) > repeats:
             _fail("summary.min_repeats", summary["min_repeats"], f"exceeds summary.repeats = {repeats}")
+    if "scaling" in config:
+        scaling = _section(config, "scaling")
+        repeats = _integer("scaling.repeats", scaling.get("repeats"), 1)
+        if "min_repeats" in scaling and _integer("scaling.min_repeats", scaling["min_repeats"], 1) > repeats:
+            _fail("scaling.min_repeats", scaling["min_repeats"], f"exceeds scaling.repeats = {repeats}")
     _validate_studies_of(config, "sweep", step)
     _validate_studies_of(config, "adaptive", step)
     if "adaptive" in config:

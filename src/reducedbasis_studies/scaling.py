@@ -27,7 +27,7 @@ import pandas as pd
 
 from reducedbasis.selector import BasisRankError
 
-from .runs import timed
+from .runs import timed, wall_spread
 from .scaling_solvers import (
     CraneCase,
     SolverRun,
@@ -61,10 +61,11 @@ SOLVERS = (
 )
 TABLE_COLUMNS = ["solver", "N", "n", "m", "steps", "wall_s", "wall_per_step_s", "flops",
                  "tip_err_rel", "step_s", "span_s", "wall_per_sim_s", "unreduced_steps", "rtol",
-                 "extrapolated", "note"]
+                 "extrapolated", "note", "wall_spread", "wall_repeats"]
 
 
-def _row(run: SolverRun, wall: float, error: float, note: str = "") -> dict:
+def _row(run: SolverRun, wall: float, error: float, note: str = "", walls: Sequence[float] = ()) -> dict:
+    """One table row; ``walls``: the timed runs behind ``wall`` (none: a single untimed-for-spread run)."""
     return {
         "solver": run.solver, "N": run.n_sections, "n": run.n, "m": run.m, "steps": int(run.steps),
         "wall_s": wall, "wall_per_step_s": wall / run.steps if run.steps else np.nan,
@@ -73,7 +74,14 @@ def _row(run: SolverRun, wall: float, error: float, note: str = "") -> dict:
         "wall_per_sim_s": wall / run.span if run.span else np.nan,
         "unreduced_steps": int(run.extra.get("unreduced_steps", run.steps if run.m == run.n else 0)),
         "rtol": float(run.extra.get("rtol", np.nan)), "extrapolated": False, "note": note,
+        "wall_spread": wall_spread(walls) if len(walls) > 1 else np.nan, "wall_repeats": max(len(walls), 1),
     }
+
+
+def _enough(walls: Sequence[float], settings: ScalingSettings) -> bool:
+    """Whether the timed runs so far pin the median down: ``min_repeats`` of them within ``spread``."""
+    return len(walls) >= settings.repeats or (len(walls) >= settings.min_repeats
+                                              and wall_spread(walls) <= settings.spread)
 
 
 def _smallest_m(trial: Callable[[int], float], max_m: int, tol: float) -> tuple[int, float, dict]:
@@ -172,7 +180,7 @@ def run_size(n_sections: int, settings: ScalingSettings, log: Callable[[str], No
             state[f"rtol_{method}"] = chosen_rtol
         details[f"ivp_{method}_trials"] = tried
         walls = [run.wall_s] if run.extra["rtol"] == chosen_rtol else []
-        for _ in range(settings.repeats - len(walls)):
+        while not _enough(walls, settings):
             run = solve_ivp_run(case, method, chosen_rtol, scale, span)
             walls.append(run.wall_s)
         wall = float(np.median(walls))
@@ -180,14 +188,14 @@ def run_size(n_sections: int, settings: ScalingSettings, log: Callable[[str], No
         note = f"mass-matrix {method}, sparse Jacobian, atol = rtol * (max|u|, max|v|)"
         if partial:
             row, details["bdf_extrapolation"] = _extrapolated_bdf_row(run, wall, error, state,
-                                                                      settings, note)
+                                                                      settings, note, walls)
             rows.append(row)
             say(f"N={n_sections}: solve_ivp BDF extrapolated to {row['wall_s']:.3g} s "
                 f"({run.steps} steps measured over {run.span:g} s)")
             continue
         if method == "BDF":
             state.setdefault("bdf_rates", []).append((n_sections, run.steps / run.span))
-        rows.append(_row(run, wall, error, note))
+        rows.append(_row(run, wall, error, note, walls))
         say(f"N={n_sections}: solve_ivp {method} rtol {chosen_rtol:g}, {wall:.3f} s")
 
     # reduced_snapshots and reduced_global: the smallest m meeting reduced_tol.
@@ -206,10 +214,11 @@ def run_size(n_sections: int, settings: ScalingSettings, log: Callable[[str], No
     details["singular_values"] = singular[: settings.max_m + 1]
 
     # The timed runs of full and of the reduced solvers, in alternation (round
-    # after round), so that load from other processes hits them alike; medians.
+    # after round), so that load from other processes hits them alike; medians,
+    # rounds until every solver's times agree within ``spread`` (``_enough``).
     walls: dict[str, list[float]] = {"full": [], "reduced_snapshots": [], "reduced_global_offline": [],
                                      "reduced_global": []}
-    for _ in range(settings.repeats):
+    while not all(_enough(values, settings) for values in walls.values()):
         full, time_full, _ = timed(lambda: full_run(case, chosen), 1)
         snap, time_snap, _ = timed(lambda: snapshot_run(case, m_snap, chosen), 1)
         (model, offline), time_offline, _ = timed(
@@ -222,16 +231,18 @@ def run_size(n_sections: int, settings: ScalingSettings, log: Callable[[str], No
     wall = {name: float(np.median(values)) for name, values in walls.items()}
     full_error = tip_error(full.tip, tip_ref)
     rows.append(_row(full, wall["full"], full_error, f"generalized-alpha rho_inf = {settings.rho_inf}, "
-                     "one factorisation + 6 x 6 Schur update per step"))
+                     "one factorisation + 6 x 6 Schur update per step", walls["full"]))
     rows.append(_row(snap, wall["reduced_snapshots"], tip_error(snap.tip, tip_ref),
                      f"T = {settings.T:g} s, dt = {settings.dt:g} s, segments h = "
-                     f"{min(chosen, settings.dt):g} s, reduced h = {settings.reduced_step:g} s"))
+                     f"{min(chosen, settings.dt):g} s, reduced h = {settings.reduced_step:g} s",
+                     walls["reduced_snapshots"]))
     details["snapshot_breakdown"] = snap.extra["breakdown"]
     online_error = tip_error(online.tip, tip_ref)
     rows.append(_row(online, wall["reduced_global"], online_error,
-                     f"online only; POD of a training run at {settings.training_scale:g} x the amplitudes"))
+                     f"online only; POD of a training run at {settings.training_scale:g} x the amplitudes",
+                     walls["reduced_global"]))
     rows.append(_row(offline, wall["reduced_global_offline"], online_error,
-                     "training run + SVD + projection of the affine pieces"))
+                     "training run + POD + projection of the affine pieces", walls["reduced_global_offline"]))
     say(f"N={n_sections}: full {wall['full']:.3f} s (error {full_error:.2e}); reduced_snapshots "
         f"m = {m_snap}, {wall['reduced_snapshots']:.3f} s; reduced_global m = {m_global}, online "
         f"{wall['reduced_global']:.4f} s, offline {wall['reduced_global_offline']:.3f} s")
@@ -239,7 +250,7 @@ def run_size(n_sections: int, settings: ScalingSettings, log: Callable[[str], No
 
 
 def _extrapolated_bdf_row(run: SolverRun, wall: float, error: float, state: dict,
-                          settings: ScalingSettings, note: str) -> tuple[dict, dict]:
+                          settings: ScalingSettings, note: str, walls: Sequence[float]) -> tuple[dict, dict]:
     """BDF above the full-span limit: extrapolated step count, measured cost per step.
 
     The steps per simulated second of the fully measured sizes grow like
@@ -253,7 +264,7 @@ def _extrapolated_bdf_row(run: SolverRun, wall: float, error: float, state: dict
     rates = state.get("bdf_rates", [])
     per_step = wall / run.steps
     if not rates:
-        row = _row(run, wall, error, note + f"; first {run.span:g} s only")
+        row = _row(run, wall, error, note + f"; first {run.span:g} s only", walls)
         return row, {}
     if len(rates) >= 2:
         (n1, r1), (n2, r2) = rates[-2], rates[-1]
@@ -270,7 +281,7 @@ def _extrapolated_bdf_row(run: SolverRun, wall: float, error: float, state: dict
                note + f"; EXTRAPOLATED: {rate:.3g} steps per simulated s (~ N^{exponent:.2f} from "
                f"N = {n2}) x {per_step:.3g} s per step measured over the first {run.span:g} s; "
                f"lower bound (one right-hand side per step) {lower_bound:.3g} s; tip error over "
-               f"that span")
+               f"that span", walls)
     row["extrapolated"] = True
     info = {"steps_per_second": rate, "exponent": exponent, "from_N": n2, "per_step_s": per_step,
             "estimate_s": estimated, "lower_bound_s": lower_bound, "measured_span_s": run.span,

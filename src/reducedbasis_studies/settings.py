@@ -431,7 +431,13 @@ class ScalingSettings:
     floor : bool
         Measure the round-off floor (extended precision) at every size.
     repeats : int
-        Timed runs per solver (median), >= 1.
+        Most timed runs per solver (median), >= 1.
+    min_repeats : int, optional
+        Fewest timed runs per solver, in [1, repeats] (default
+        ``min(2, repeats)``): the runs stop once there are this many and their
+        spread (``(max - min) / median``) is at most ``spread``.
+    spread : float
+        That spread, > 0.
     """
 
     grid_step: float = 0.005
@@ -454,10 +460,12 @@ class ScalingSettings:
     radau: bool = True
     floor: bool = True
     repeats: int = 3
+    min_repeats: int | None = None
+    spread: float = 0.1
 
     def __post_init__(self) -> None:
         for name in ("grid_step", "full_tol", "reduced_tol", "reference_step", "reference_tol", "T", "dt",
-                     "reduced_step", "training_scale", "ivp_span"):
+                     "reduced_step", "training_scale", "ivp_span", "spread"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a positive number, got {value!r}")
@@ -465,10 +473,14 @@ class ScalingSettings:
             raise ValueError(f"extended_reference must be auto, always or never, got {self.extended_reference!r}")
         if not 0.0 <= self.rho_inf <= 1.0:
             raise ValueError(f"rho_inf must be in [0, 1], got {self.rho_inf}")
-        for name in ("samples", "max_m", "repeats", "ivp_full_span_max_sections"):
+        if self.min_repeats is None and int(self.repeats) == self.repeats:
+            object.__setattr__(self, "min_repeats", min(2, int(self.repeats)))
+        for name in ("samples", "max_m", "repeats", "min_repeats", "ivp_full_span_max_sections"):
             value = getattr(self, name)
             if int(value) != value or value < 1:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")
+        if self.min_repeats > self.repeats:
+            raise ValueError(f"min_repeats = {self.min_repeats} exceeds repeats = {self.repeats}")
         object.__setattr__(self, "steps", tuple(sorted((float(s) for s in self.steps), reverse=True)))
         object.__setattr__(self, "ivp_rtols", tuple(sorted((float(r) for r in self.ivp_rtols), reverse=True)))
         if not self.steps or not self.ivp_rtols:

@@ -432,9 +432,19 @@ properties:
         description: Measure the float64 round-off floor (extended precision) at every size.
         type: boolean
       repeats:
-        description: Timed runs per solver; wall times are their medians.
+        description: Most timed runs per solver; wall times are their medians.
         type: integer
         minimum: 1
+      min_repeats:
+        description: >
+          Fewest timed runs per solver (<= repeats; default min(2, repeats)): the runs stop once
+          there are this many and (max - min) / median <= spread.
+        type: integer
+        minimum: 1
+      spread:
+        description: That relative spread of the timed runs (default 0.1).
+        type: number
+        exclusiveMinimum: 0
       slope_range:
         description: Range of n [low, high] of the fitted log-log slopes.
         type: array
