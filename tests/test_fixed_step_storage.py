@@ -40,15 +40,12 @@ def test_the_kept_states_are_those_of_a_run_that_keeps_all(long_chain, integrate
 def test_samples_stream_to_a_callback_and_a_memory_map(long_chain, tmp_path):
     reference = newmark(long_chain, 0.005, 40, output_every=4, keep=ALL)
     seen = []
-    streamed = newmark(long_chain, 0.005, 40, output_every=4, keep=(),
-                       on_sample=lambda t, states: seen.append((t, states["u"] if states else None)))
-    assert streamed.u is None and seen and all(states is None for _, states in seen)  # keep=(): nothing passed
+    streamed = newmark(long_chain, 0.005, 40, output_every=4, keep=(),  # a stream, nothing stored
+                       on_sample=lambda t, states: seen.append((t, {k: x.copy() for k, x in states.items()})))
+    assert streamed.u is None and streamed.v is None and streamed.a is None
     np.testing.assert_array_equal([t for t, _ in seen], reference.t)
-
-    both = []
-    newmark(long_chain, 0.005, 40, output_every=4, keep=("u", "a"),
-            on_sample=lambda t, states: both.append({name: value.copy() for name, value in states.items()}))
-    np.testing.assert_array_equal(np.array([states["a"] for states in both]).T, reference.a)
+    for name in ALL:
+        np.testing.assert_array_equal(np.array([states[name] for _, states in seen]).T, getattr(reference, name))
 
     mapped = np.lib.format.open_memmap(tmp_path / "u.npy", mode="w+", dtype=float, shape=(11, long_chain.n))
     run = newmark(long_chain, 0.005, 40, output_every=4, out={"u": mapped})
@@ -72,6 +69,8 @@ def test_a_reduced_affine_run_stores_the_same_way():
 
 @pytest.mark.parametrize(("options", "name"), [
     ({"keep": "u"}, "keep"), ({"keep": ("u", "w")}, "keep"), ({"keep": ("u", "u")}, "keep"),
+    ({"keep": None}, "keep"), ({"keep": 5}, "keep"), ({"keep": (name for name in "uv")}, "keep"),
+    ({"out": np.zeros((11, 400))}, "out"),
     ({"out": {"v": np.empty((11, 400))}}, "out"), ({"out": {"u": np.empty((10, 400))}}, r"out\['u'\]"),
     ({"out": {"u": np.empty((11, 400), dtype=np.float32)}}, r"out\['u'\]"), ({"on_sample": 3}, "on_sample"),
 ])

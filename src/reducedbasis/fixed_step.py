@@ -110,11 +110,14 @@ class Storage:
     def of(cls, keep: Collection[str], out: Mapping[str, np.ndarray] | None,
            on_sample: Callable | None) -> Storage:
         """The checked options (``ValueError`` naming ``keep``, ``out`` or ``on_sample`` otherwise)."""
-        if isinstance(keep, str) or not all(isinstance(name, str) for name in keep):
+        if (isinstance(keep, str) or not isinstance(keep, Collection)
+                or not all(isinstance(name, str) for name in keep)):
             raise ValueError(f"keep must be a collection of names among {STATES}, got {keep!r}")
         kept = tuple(name for name in STATES if name in keep)
-        if len(kept) != len(list(keep)):
+        if len(kept) != len(keep):
             raise ValueError(f"keep must name each of {STATES} at most once, got {keep!r}")
+        if out is not None and not isinstance(out, Mapping):
+            raise ValueError(f"out must be a mapping of state names to arrays, got {type(out).__name__}")
         out = dict(out or {})
         if not set(out) <= set(kept):
             raise ValueError(f"out may only hold arrays for the kept states {kept}, got {sorted(out)}")
@@ -144,7 +147,7 @@ class Storage:
         for name, array in arrays.items():
             array[j] = states[name]
         if self.on_sample is not None:
-            self.on_sample(t, {name: states[name] for name in self.keep})
+            self.on_sample(t, states)
 
     def trajectory(self, arrays: dict[str, np.ndarray], times: np.ndarray, method: str,
                    work: float) -> Trajectory:
@@ -210,9 +213,10 @@ def generalized_alpha(
         a run larger than memory), ``n_out = n_steps // output_every + 1``;
         the result's field is its transposed view.
     on_sample : callable, optional
-        Called as ``on_sample(t, states)`` at each output time with a dict of
-        the kept vectors (valid only during the call): a stream instead of,
-        or beside, storage (``keep=()`` stores nothing).
+        Called as ``on_sample(t, states)`` at each output time with the dict
+        ``{"u": ..., "v": ..., "a": ...}`` of the current vectors, whatever
+        ``keep`` says (valid only during the call): a stream instead of, or
+        beside, storage (``keep=()`` stores nothing).
 
     Returns
     -------
@@ -290,9 +294,10 @@ def newmark(
         a run larger than memory), ``n_out = n_steps // output_every + 1``;
         the result's field is its transposed view.
     on_sample : callable, optional
-        Called as ``on_sample(t, states)`` at each output time with a dict of
-        the kept vectors (valid only during the call): a stream instead of,
-        or beside, storage (``keep=()`` stores nothing).
+        Called as ``on_sample(t, states)`` at each output time with the dict
+        ``{"u": ..., "v": ..., "a": ...}`` of the current vectors, whatever
+        ``keep`` says (valid only during the call): a stream instead of, or
+        beside, storage (``keep=()`` stores nothing).
 
     Returns
     -------
