@@ -61,6 +61,12 @@ def test_wide_matrices_and_all_modes_take_the_svd():
     assert left.shape == (600, 40) and singular.shape == (40,)
 
 
+@pytest.mark.parametrize("data", [np.zeros((5, 0)), np.zeros(5), np.zeros((0, 3))])
+def test_an_empty_or_flat_snapshot_matrix_is_named(data):
+    with pytest.raises(ValueError, match="snapshot_matrix must be a 2-D array"):
+        pod_modes(data, count=1)
+
+
 @pytest.mark.parametrize("count", [0, -1, 2.5, True, "3"])
 def test_a_bad_count_is_named(count):
     with pytest.raises(ValueError, match="count must be an integer >= 1"):

@@ -73,7 +73,7 @@ def pod_modes(snapshot_matrix: np.ndarray, counter: FlopCounter | None = None,
     Raises
     ------
     ValueError
-        If ``count`` is not an integer >= 1.
+        If ``snapshot_matrix`` is not a non-empty 2-D array, or ``count`` not an integer >= 1.
 
     Examples
     --------
@@ -87,6 +87,9 @@ def pod_modes(snapshot_matrix: np.ndarray, counter: FlopCounter | None = None,
     ((400, 2), True)
     """
     data = np.asarray(snapshot_matrix, dtype=float)
+    if data.ndim != 2 or min(data.shape) < 1:
+        raise ValueError(f"snapshot_matrix must be a 2-D array with at least one row and column, got shape "
+                         f"{data.shape}")
     if count is not None and (isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1):
         raise ValueError(f"count must be an integer >= 1, got {count!r}")
     n, k = data.shape

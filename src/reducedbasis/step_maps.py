@@ -178,7 +178,10 @@ def constant_step_powers(system: SecondOrderSystem, step: float, n_steps: int, a
     ``P^(2k) = (P^k)^2``: about ``2 log2(n_out)`` matrix products in all
     instead of a Python step per step. The rounding differs from the loop's
     (tested against it to 1e-10 of the response over thousands of steps).
-    Parameters and results as :func:`step_maps`.
+    It takes more arithmetic than the loop -- the flop model charges it about
+    3 times the loop's at m = 10 and 10 times at m = 64 with every step kept
+    -- but a tenth of the time at m = 10: the loop's cost is per-step Python
+    overhead, not arithmetic. Parameters and results as :func:`step_maps`.
     """
     m, h = system.n, float(step)
     t0 = float(system.t0)
