@@ -145,6 +145,9 @@ def test_schema_requires_sections_and_keys():
         ({"grid": {"samples": 10}}, "adaptive.t_min = 0.1: exceeds the run"),
         ({"spring_mass": {"methods": ["modal", "pod"]}},
          "spring_mass.reading = 'paper': only ['path_derivatives', 'snapshots'] run under every reading"),
+        # found by review: the scaling study's own checks ran only when its rule was parsed, without the key
+        ({"scaling": {"steps": [0.005, 0.003]}}, "scaling.steps = 0.003: must divide the grid step 0.005"),
+        ({"scaling": {"reference_step": 0.0007}}, "scaling.reference_step = 0.0007: must divide the grid step"),
         # found by the property test: T / step overflowed to inf (an OverflowError)
         ({"grid": {"step": 5e-324}}, "spring_mass.T = 0.4: is too many steps of grid.step = 5e-324"),
     ],

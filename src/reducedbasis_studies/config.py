@@ -205,6 +205,9 @@ def validate_config(config: Mapping[str, Any]) -> None:
         repeats = _integer("scaling.repeats", scaling.get("repeats"), 1)
         if "min_repeats" in scaling and _integer("scaling.min_repeats", scaling["min_repeats"], 1) > repeats:
             _fail("scaling.min_repeats", scaling["min_repeats"], f"exceeds scaling.repeats = {repeats}")
+        from .scaling import settings_from_config  # the scaling study's own checks (steps dividing grid.step, ...)
+
+        settings_from_config(config)
     _validate_studies_of(config, "sweep", step)
     _validate_studies_of(config, "adaptive", step)
     if "adaptive" in config:

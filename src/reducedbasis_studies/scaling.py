@@ -397,7 +397,11 @@ def settings_from_config(config: dict) -> tuple[list[int], ScalingSettings, tupl
         settings = ScalingSettings(grid_step=float(config["grid"]["step"]),
                                    samples=int(config["grid"]["samples"]), **section)
     except (TypeError, ValueError) as error:
-        raise ValueError(f"config key scaling: {error}") from error
+        message = str(error)
+        field = message.split(" = ")[0]
+        if field in section:  # "<field> = <value>: ..." names a key of the section
+            raise ValueError(f"config key scaling.{message}") from error
+        raise ValueError(f"config key scaling (with grid.step = {config['grid']['step']!r}): {message}") from error
     return sizes, settings, (low, high)
 
 

@@ -390,6 +390,14 @@ class AdaptiveSettings(Settings):
     m: dict[str, int] = field(default_factory=lambda: {"spring_mass": 4, "crane": 5})
 
 
+def _whole(name: str, value: float, rule: str, span: float, step: float) -> None:
+    """``span`` is a whole number of ``step``; else a ``ValueError`` starting ``<name> = <value>: must <rule>``."""
+    try:
+        steps_in(span, step, name)
+    except ValueError:
+        raise ValueError(f"{name} = {value!r}: must {rule}") from None
+
+
 @dataclass(frozen=True)
 class ScalingSettings:
     """Settings of the scaling study (the ``scaling:`` section of the config).
@@ -464,32 +472,35 @@ class ScalingSettings:
     spread: float = 0.1
 
     def __post_init__(self) -> None:
+        # Every message starts "<field> = <value>: ", so that the workflow's check can name the config key.
         for name in ("grid_step", "full_tol", "reduced_tol", "reference_step", "reference_tol", "T", "dt",
                      "reduced_step", "training_scale", "ivp_span", "spread"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a positive number, got {value!r}")
+                raise ValueError(f"{name} = {value!r}: must be a positive number")
         if self.extended_reference not in ("auto", "always", "never"):
-            raise ValueError(f"extended_reference must be auto, always or never, got {self.extended_reference!r}")
+            raise ValueError(f"extended_reference = {self.extended_reference!r}: must be auto, always or never")
         if not 0.0 <= self.rho_inf <= 1.0:
-            raise ValueError(f"rho_inf must be in [0, 1], got {self.rho_inf}")
+            raise ValueError(f"rho_inf = {self.rho_inf!r}: must be in [0, 1]")
         if self.min_repeats is None and int(self.repeats) == self.repeats:
             object.__setattr__(self, "min_repeats", min(2, int(self.repeats)))
         for name in ("samples", "max_m", "repeats", "min_repeats", "ivp_full_span_max_sections"):
             value = getattr(self, name)
             if int(value) != value or value < 1:
-                raise ValueError(f"{name} must be a positive integer, got {value!r}")
+                raise ValueError(f"{name} = {value!r}: must be a positive integer")
         if self.min_repeats > self.repeats:
-            raise ValueError(f"min_repeats = {self.min_repeats} exceeds repeats = {self.repeats}")
+            raise ValueError(f"min_repeats = {self.min_repeats}: exceeds repeats = {self.repeats}")
+        for name in ("steps", "ivp_rtols"):
+            if not getattr(self, name):
+                raise ValueError(f"{name} = {getattr(self, name)!r}: must not be empty")
         object.__setattr__(self, "steps", tuple(sorted((float(s) for s in self.steps), reverse=True)))
         object.__setattr__(self, "ivp_rtols", tuple(sorted((float(r) for r in self.ivp_rtols), reverse=True)))
-        if not self.steps or not self.ivp_rtols:
-            raise ValueError("steps and ivp_rtols must not be empty")
         for name, value in [("steps", s) for s in self.steps] + [
                 ("reference_step", self.reference_step), ("reduced_step", self.reduced_step)]:
-            steps_in(self.grid_step, value, name)
-        steps_in(self.T, self.grid_step, "T")
-        steps_in(self.ivp_span, self.grid_step, "ivp_span")
+            _whole(name, value, f"divide the grid step {self.grid_step!r}", self.grid_step, value)
+        for name in ("T", "ivp_span"):
+            _whole(name, getattr(self, name), f"be a whole multiple of the grid step {self.grid_step!r}",
+                   getattr(self, name), self.grid_step)
 
     @property
     def grid(self) -> TimeGrid:
