@@ -16,10 +16,11 @@ those and raises on any other, so a schema change cannot be skipped silently.
 Half the configurations draw their numbers only near the values of
 ``config/test.yaml`` (scaled by powers of two and ten, or whole multiples of
 the grid step), so that many pass and run; the other half ("wild") draw them
-so most of the time, over the schema's whole range otherwise, and now and
-then as NaN or infinity (which YAML writes as ``.nan``/``.inf`` and the
-schema's ranges let pass). Uniform draws over the ranges would almost all be
-rejected by the grid rule, and the runs would be too long for a test.
+so most of the time, over the schema's range otherwise (floats up to 1e3,
+integers up to 50 above their minimum), and now and then as NaN or infinity
+(which YAML writes as ``.nan``/``.inf`` and the schema's ranges let pass).
+Uniform draws over the ranges would almost all be rejected by the grid
+rule, and the runs would be too long for a test.
 """
 
 from __future__ import annotations
@@ -84,10 +85,12 @@ def _number(node: Mapping[str, Any], hint: Any, scale: Scale, integer: bool) -> 
         return ((low is None or value >= low) and ("exclusiveMinimum" not in node or value > low)
                 and (high is None or value <= high))
 
-    if integer:
+    if integer:  # near the hint, or (wild) up to 50 above the minimum: larger sizes make runs too long to test
         start = int(low if low is not None else 0) + ("exclusiveMinimum" in node)
         hints = [v for v in [hint, start, start + 1] if isinstance(v, int) and not isinstance(v, bool)]
-        return st.one_of(st.sampled_from(hints), st.sampled_from(hints), st.integers(start, start + 9))
+        top = min(high, start + 50) if high is not None else start + 50
+        return st.one_of(st.sampled_from(hints), st.sampled_from(hints),
+                         st.integers(start, top if scale.wild else min(top, start + 9)))
     near = [v for v in _near(hint, scale.step) if inside(v)]
     wide = st.floats(min_value=low, max_value=high if high is not None else 1e3, allow_nan=False,
                      exclude_min="exclusiveMinimum" in node)
@@ -268,8 +271,8 @@ def run_chain_rules(config: Mapping[str, Any], workdir: Path, verdicts: Callable
         "out_fig": declare(figures / "fig02_taylor.png")[0]}, workdir)
     if "crane" in studies:
         run_notebook("07_readings", {
-            "grid": grid, "spring_mass": _without_reading(config["spring_mass"]),
-            "crane": _without_reading(config["crane"]),
+            "grid": grid, "spring_mass": without_reading(config["spring_mass"]),
+            "crane": without_reading(config["crane"]),
             "out_csv": declare(tables / "readings.csv")[0],
             "out_verdicts": declare(tables / "readings_verdicts.csv")[0],
             "figs": declare(figures / "readings_err_max_spring_mass.png", figures / "readings_err_max_crane.png")},
@@ -314,7 +317,8 @@ def run_chain_rules(config: Mapping[str, Any], workdir: Path, verdicts: Callable
     return outputs
 
 
-def _without_reading(section: Mapping[str, Any]) -> dict:
+def without_reading(section: Mapping[str, Any]) -> dict:
+    """A study section without its figures' reading (``without_reading`` of workflow/rules/common.smk)."""
     return {key: value for key, value in section.items() if key != "reading"}
 
 

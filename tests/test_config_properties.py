@@ -8,9 +8,16 @@ process with the parameters the rules pass -- finish and write every output
 they declare, with finite data values. Any other exception fails the test.
 
 The normal suite draws the sections that feed the chain's rules (grid,
-taylor, spring_mass, summary, sweep, adaptive) and runs those rules; the
-``long`` marker (``pytest --long``) draws every section, the crane's too, and runs the crane's
-rules and the readings study as well.
+taylor, spring_mass, summary, sweep, adaptive) and runs a subset of what the
+workflow runs on them: the taylor and spring_mass rules, summary_runs and the
+sweep points for the chain, and the adaptive and summary notebooks over the
+chain alone (the workflow runs them over both studies); figures under the
+paper's reading take the readings study's verdicts on ``config/test.yaml``.
+The ``long`` marker (``pytest --long``) draws every section, the crane's and
+the scaling study's too, and runs the crane's rules and the readings study
+on the drawn configuration as well. The scaling rule itself is not run
+here (its draws go through the same validation, which includes its own
+settings check; the workflow test runs it on ``config/test.yaml``).
 """
 
 from __future__ import annotations
@@ -25,7 +32,15 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 
-from config_draws import drawn_configs, incomplete_outputs, load_test_config, named_key, run_chain_rules, run_notebook
+from config_draws import (
+    drawn_configs,
+    incomplete_outputs,
+    load_test_config,
+    named_key,
+    run_chain_rules,
+    run_notebook,
+    without_reading,
+)
 from reducedbasis_studies.config import validate_config
 
 CHAIN_SECTIONS = ("grid", "taylor", "spring_mass", "summary", "sweep", "adaptive")
@@ -43,8 +58,9 @@ def test_verdicts(tmp_path_factory):
             directory = tmp_path_factory.mktemp("readings")
             made.append(directory / "readings_verdicts.csv")
             with redirect_stdout(StringIO()):
-                run_notebook("07_readings", {
-                    "grid": config["grid"], "spring_mass": config["spring_mass"], "crane": config["crane"],
+                run_notebook("07_readings", {  # without the figures' reading, as the readings rule passes them
+                    "grid": config["grid"], "spring_mass": without_reading(config["spring_mass"]),
+                    "crane": without_reading(config["crane"]),
                     "out_csv": str(directory / "readings.csv"), "out_verdicts": str(made[0]),
                     "figs": [str(directory / "a.png"), str(directory / "b.png")]}, directory)
         return made[0]
