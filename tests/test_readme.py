@@ -32,6 +32,12 @@ README_COMMANDS = {
     "snakemake -c2 scaling": "dry run",
     "python benchmarks/newmark_scaling.py [out.csv]": "run with an output path",
     "python benchmarks/crane_runs.py [out.csv]": "run with an output path",
+    "python benchmarks/peer_pymor.py [out.csv]":
+        "not run: needs the optional pyMOR; its closed-form reference is tested (tests/test_peer_benchmark.py)",
+    "pip install pymor==2026.1.1": "not run: optional, benchmark-only dependency",
+    "python benchmarks/config_robustness.py [out.csv] [examples]":
+        "not run: the same draws and checks run in tests/test_config_properties.py",
+    "pytest --long": "not run: the long property test (tests/test_config_properties.py)",
     "snakemake -s <repo>/Snakefile -c2": "run from another directory (test_the_workflow_runs_from_another_directory)",
 }
 
