@@ -30,7 +30,7 @@ from io import StringIO
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 
 from config_draws import (
     drawn_configs,
@@ -94,7 +94,10 @@ def test_a_drawn_configuration_is_rejected_by_name_or_the_chain_rules_run(config
 
 
 @pytest.mark.long
+# No shrinking: an example that runs the crane's rules takes about a minute, and shrinking one
+# failure would rerun it many times; the failing configuration is reported as drawn.
 @settings(max_examples=60, deadline=None, database=None,
+          phases=[Phase.explicit, Phase.reuse, Phase.generate],
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(config=drawn_configs(ALL_SECTIONS))
 def test_a_drawn_configuration_is_rejected_by_name_or_every_study_rule_runs(config, test_verdicts):
