@@ -24,24 +24,19 @@ import sys
 import tempfile
 import traceback
 from collections import Counter
-from contextlib import redirect_stdout
-from io import StringIO
 from pathlib import Path
 
 import pandas as pd
 from hypothesis import HealthCheck, Phase, given, seed, settings
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from config_draws import drawn_configs, incomplete_outputs, load_test_config, named_key, run_chain_rules  # noqa: E402
+from config_draws import ALL_SECTIONS, CHAIN_SECTIONS, drawn_configs, judge, load_test_config, readings_verdicts  # noqa: E402
 from reducedbasis.io import write_csv  # noqa: E402
-from reducedbasis_studies.config import validate_config  # noqa: E402
 from reducedbasis_studies.machine import with_machine  # noqa: E402
-
-CHAIN_SECTIONS = ("grid", "taylor", "spring_mass", "summary", "sweep", "adaptive")
 
 
 def survey(examples: int, crane: bool, workdir: Path) -> pd.DataFrame:
-    sections = (*CHAIN_SECTIONS, "crane", "scaling") if crane else CHAIN_SECTIONS
+    sections = ALL_SECTIONS if crane else CHAIN_SECTIONS
     studies = ("spring_mass", "crane") if crane else ("spring_mass",)
     counts: Counter = Counter()
     messages: dict[tuple[str, str], str] = {}
@@ -49,9 +44,7 @@ def survey(examples: int, crane: bool, workdir: Path) -> pd.DataFrame:
 
     def test_verdicts() -> Path:
         if not verdicts:  # the readings study on config/test.yaml, for draws whose figures take the paper reading
-            directory = workdir / "readings"
-            run_chain_rules(load_test_config(), directory, lambda: Path("unused"), ("spring_mass", "crane"))
-            verdicts.append(directory / "tables" / "readings_verdicts.csv")
+            verdicts.append(readings_verdicts(workdir / "readings"))
         return verdicts[0]
 
     base = load_test_config()
@@ -70,24 +63,10 @@ def survey(examples: int, crane: bool, workdir: Path) -> pd.DataFrame:
     @given(config=drawn_configs(sections))
     def draw(config):
         try:
-            validate_config(config)
-        except ValueError as error:
-            key = named_key(str(error), config)
-            record("rejected" if key else "unnamed", key or "", str(error), config)
-            return
-        except Exception as error:  # noqa: BLE001 - every other exception is what this survey counts
-            record("crashed", "validate_config", repr(error), config)
-            return
-        run_dir = Path(tempfile.mkdtemp(dir=workdir))
-        try:
-            with redirect_stdout(StringIO()):
-                outputs = run_chain_rules(config, run_dir, test_verdicts, studies)
-            problems = incomplete_outputs(outputs)
-            record("incomplete" if problems else "ran", "", "; ".join(problems), config)
-        except Exception:  # noqa: BLE001
-            record("crashed", "rules", traceback.format_exc().strip().splitlines()[-1], config)
-        finally:
-            shutil.rmtree(run_dir)
+            outcome, key, message = judge(config, test_verdicts, studies)
+        except Exception:  # noqa: BLE001 - every other exception is what this survey counts
+            outcome, key, message = "crashed", "", traceback.format_exc().strip().splitlines()[-1]
+        record(outcome, key, message, config)
 
     draw()
     rows = [{"outcome": outcome, "key": key, "count": count, "example": messages[(outcome, key)],

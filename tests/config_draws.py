@@ -29,10 +29,14 @@ import math
 import os
 import re
 import runpy
+import shutil
 import sys
+import tempfile
+import warnings
 from collections.abc import Callable, Mapping
-from contextlib import contextmanager
+from contextlib import contextmanager, redirect_stdout
 from dataclasses import dataclass
+from io import StringIO
 from pathlib import Path
 from typing import Any
 
@@ -44,6 +48,9 @@ import yaml
 from hypothesis import strategies as st
 
 REPO = Path(__file__).resolve().parents[1]
+#: The sections that feed the chain's rules, and every section.
+CHAIN_SECTIONS = ("grid", "taylor", "spring_mass", "summary", "sweep", "adaptive")
+ALL_SECTIONS = (*CHAIN_SECTIONS, "crane", "scaling")
 SCHEMA_PATH = REPO / "workflow" / "schemas" / "config.schema.yaml"
 TEST_CONFIG_PATH = REPO / "config" / "test.yaml"
 _HANDLED = {"type", "description", "properties", "required", "additionalProperties", "items", "prefixItems",
@@ -368,3 +375,44 @@ def named_key(message: str, config: Mapping[str, Any]) -> str | None:
             return None
         node = node[part]
     return match.group(1)
+
+
+def readings_verdicts(directory: Path) -> Path:
+    """Run the readings notebook on ``config/test.yaml`` in ``directory``; the path of its verdicts table."""
+    config = load_test_config()
+    directory.mkdir(parents=True, exist_ok=True)
+    verdicts = directory / "readings_verdicts.csv"
+    with redirect_stdout(StringIO()):
+        run_notebook("07_readings", {  # without the figures' reading, as the readings rule passes them
+            "grid": config["grid"], "spring_mass": without_reading(config["spring_mass"]),
+            "crane": without_reading(config["crane"]), "out_csv": str(directory / "readings.csv"),
+            "out_verdicts": str(verdicts), "figs": [str(directory / "a.png"), str(directory / "b.png")]},
+            directory)
+    return verdicts
+
+
+def judge(config: Mapping[str, Any], verdicts: Callable[[], Path],
+          studies: tuple[str, ...]) -> tuple[str, str, str]:
+    """What becomes of ``config``: ``(outcome, key, message)``.
+
+    ``rejected`` (validate_config named ``key``), ``unnamed`` (a rejection
+    naming no key of the configuration), ``ran`` (every rule of
+    :func:`run_chain_rules` wrote complete outputs) or ``incomplete``
+    (``message`` lists what is missing). Any other exception propagates. As
+    in the workflow, the rules' warnings are not errors.
+    """
+    from reducedbasis_studies.config import validate_config
+
+    try:
+        validate_config(config)
+    except ValueError as error:
+        key = named_key(str(error), config)
+        return ("rejected", key, str(error)) if key else ("unnamed", "", str(error))
+    workdir = Path(tempfile.mkdtemp(prefix="drawn-config-"))
+    try:
+        with redirect_stdout(StringIO()), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            problems = incomplete_outputs(run_chain_rules(config, workdir, verdicts, studies))
+    finally:
+        shutil.rmtree(workdir)
+    return ("incomplete", "", "; ".join(problems)) if problems else ("ran", "", "")

@@ -22,29 +22,12 @@ settings check; the workflow test runs it on ``config/test.yaml``).
 
 from __future__ import annotations
 
-import shutil
-import tempfile
-import warnings
-from contextlib import redirect_stdout
-from io import StringIO
 from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, Phase, given, settings
 
-from config_draws import (
-    drawn_configs,
-    incomplete_outputs,
-    load_test_config,
-    named_key,
-    run_chain_rules,
-    run_notebook,
-    without_reading,
-)
-from reducedbasis_studies.config import validate_config
-
-CHAIN_SECTIONS = ("grid", "taylor", "spring_mass", "summary", "sweep", "adaptive")
-ALL_SECTIONS = (*CHAIN_SECTIONS, "crane", "scaling")
+from config_draws import ALL_SECTIONS, CHAIN_SECTIONS, drawn_configs, judge, readings_verdicts
 
 
 @pytest.fixture(scope="module")
@@ -54,36 +37,17 @@ def test_verdicts(tmp_path_factory):
 
     def path() -> Path:
         if not made:
-            config = load_test_config()
-            directory = tmp_path_factory.mktemp("readings")
-            made.append(directory / "readings_verdicts.csv")
-            with redirect_stdout(StringIO()):
-                run_notebook("07_readings", {  # without the figures' reading, as the readings rule passes them
-                    "grid": config["grid"], "spring_mass": without_reading(config["spring_mass"]),
-                    "crane": without_reading(config["crane"]),
-                    "out_csv": str(directory / "readings.csv"), "out_verdicts": str(made[0]),
-                    "figs": [str(directory / "a.png"), str(directory / "b.png")]}, directory)
+            made.append(readings_verdicts(tmp_path_factory.mktemp("readings")))
         return made[0]
 
     return path
 
 
 def rejected_by_name_or_runs(config, verdicts, studies) -> None:
-    try:
-        validate_config(config)
-    except ValueError as error:
-        assert named_key(str(error), config), f"the rejection names no key of the configuration: {error}"
-        return
-    workdir = Path(tempfile.mkdtemp(prefix="drawn-config-"))
-    try:
-        # As in the workflow, the rules' warnings (e.g. a growing mode of a projected system) are
-        # reported, not errors: pytest's filterwarnings = error does not apply to them.
-        with redirect_stdout(StringIO()), warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            outputs = run_chain_rules(config, workdir, verdicts, studies)
-        assert not incomplete_outputs(outputs)
-    finally:
-        shutil.rmtree(workdir)
+    outcome, key, message = judge(config, verdicts, studies)
+    assert outcome != "unnamed", f"the rejection names no key of the configuration: {message}"
+    assert outcome != "incomplete", message
+    assert outcome in ("rejected", "ran")
 
 
 @settings(max_examples=20, deadline=None, database=None, derandomize=True,

@@ -285,19 +285,8 @@ def newmark(
         Newmark parameters.
     counter : FlopCounter, optional
         Charged under ``category``.
-    keep : collection of str
-        Which of ``"u"``, ``"v"``, ``"a"`` to store at the output times;
-        displacements only by default. The others are ``None`` in the result.
-    out : mapping of str to array, optional
-        Where to store them instead of fresh arrays: per kept name a writable
-        array of shape ``(n_out, n)`` (sample-major, e.g. an ``np.memmap`` for
-        a run larger than memory), ``n_out = n_steps // output_every + 1``;
-        the result's field is its transposed view.
-    on_sample : callable, optional
-        Called as ``on_sample(t, states)`` at each output time with the dict
-        ``{"u": ..., "v": ..., "a": ...}`` of the current vectors, whatever
-        ``keep`` says (valid only during the call): a stream instead of, or
-        beside, storage (``keep=()`` stores nothing).
+    keep, out, on_sample :
+        What to store and where, or to stream, as for :func:`generalized_alpha`.
 
     Returns
     -------
