@@ -18,13 +18,14 @@ from reducedbasis_studies.config import check_schema, validate_config
 min_version("9.0")
 
 
-configfile: os.path.join(workflow.basedir, "config/config.yaml")
+# The repository is the directory of this file (also when the workflow is used as a module).
+configfile: os.path.join(workflow.current_basedir, "config/config.yaml")
 
 
 # Stop before any job if the configuration is wrong (unknown keys, ranges,
 # enums: the schema, one short line per problem; m <= n and whole multiples of
 # grid.step: validate_config). Snakemake's validate then finds nothing left.
-SCHEMA = os.path.join(workflow.basedir, "workflow/schemas/config.schema.yaml")
+SCHEMA = os.path.join(workflow.current_basedir, "workflow/schemas/config.schema.yaml")
 check_schema(config, SCHEMA)
 validate(config, SCHEMA)
 validate_config(config)

@@ -42,6 +42,7 @@ __all__ = [
     "METHOD_ORDER",
     "TIME_DECIMALS",
     "NO_READING",
+    "update_times",
 ]
 
 #: Order of method groups in the data files (``docs/outputs.md``), others after.
@@ -125,6 +126,14 @@ class StudyResult:
             ):
                 return result
         raise KeyError(f"no run with method={method!r}, m={m}, {settings}")
+
+
+def update_times(result: StudyResult) -> list[float]:
+    """The basis update times of the study's runs (s): every window start but the first.
+
+    All runs of the study share ``T``, so the first run's windows are taken.
+    """
+    return [float(window.t0) for window in result.runs[0][1].windows[1:]] if result.runs else []
 
 
 def run_reduced(system: SecondOrderSystem, grid: TimeGrid, spec: RunSpec, full: Trajectory,

@@ -17,7 +17,7 @@ section, ``sizes`` and ``slope_range``, are not settings of one run).
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import MISSING, dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -145,13 +145,12 @@ class Settings:
         section = {} if section is None else section
         if not isinstance(section, Mapping):
             raise ValueError(f"{name} = {section!r}: must be a mapping")
-        defaults = cls()
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(section) - known)
+        # The fields' defaults, without constructing a default instance (a class may have required settings).
+        defaults = {f.name: f.default if f.default is not MISSING else f.default_factory() for f in fields(cls)}
+        unknown = sorted(set(section) - set(defaults))
         if unknown:
-            raise ValueError(f"{name}: unknown key(s) {unknown}; known: {sorted(known)}")
-        values = {key: _coerce(value, getattr(defaults, key), f"{name}.{key}")
-                  for key, value in section.items()}
+            raise ValueError(f"{name}: unknown key(s) {unknown}; known: {sorted(defaults)}")
+        values = {key: _coerce(value, defaults[key], f"{name}.{key}") for key, value in section.items()}
         return cls(**values)
 
     def to_config(self) -> dict[str, Any]:

@@ -27,7 +27,7 @@ import pandas as pd
 from .findings import Finding, fmt
 from .readings import PRACTICAL_READING, reading_frame, reading_label, reading_rows
 from .readings_findings import convergence_finding, per_reading_findings
-from .runs import StudyResult
+from .runs import update_times
 from .settings import PAPER_METHODS, SpringMassSettings
 
 __all__ = [
@@ -157,9 +157,3 @@ def figure_rows(frame: pd.DataFrame, m: int, reading: tuple[str, str] = PRACTICA
     return reading_frame(frame, reading, m)
 
 
-def update_times(result: StudyResult) -> list[float]:
-    """The basis update times of the study's runs (s): every window start but the first.
-
-    All runs of the study share ``T``, so the first run's windows are taken.
-    """
-    return [float(window.t0) for window in result.runs[0][1].windows[1:]] if result.runs else []

@@ -28,7 +28,9 @@ PACKAGES = ("reducedbasis", "reducedbasis_studies")
 # The repository: sources (notebooks, scripts, src/) are read from here, so the
 # workflow runs from any directory (snakemake -s <repo>/Snakefile); outputs go
 # under results/ of the working directory.
-REPO = Path(workflow.basedir)
+# (this file's directory is workflow/rules/ of the repository, also when the
+# workflow is used as a Snakemake module from another one).
+REPO = Path(workflow.current_basedir).parents[1]
 
 
 def source(path):
