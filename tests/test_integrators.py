@@ -152,3 +152,28 @@ def test_march_reproduces_integrate_adaptive_and_stops_early():
         if piece.t[-1] > 0.5:
             break
     assert 0 < early_cost["solve"] < 0.5 * full_cost["solve"]
+
+
+def test_a_run_from_rest_under_a_load_starting_at_zero_sizes_its_tolerance_from_the_load(chain):
+    # u0 = v0 = 0 and p(0) = 0 (a sine), projected on path derivatives: the tolerance pass used to
+    # size its absolute tolerance from nothing (1e-38) and crawl at steps of 1e-15 s.
+    from reducedbasis.bases import path_derivatives
+    from reducedbasis.integrators import relative_atol
+    from reducedbasis.projection import project
+
+    shape = np.linspace(0.0, 1.0, chain.n)
+    system = SecondOrderSystem(chain.mass, chain.stiffness_at(0.0), lambda t: shape * 2.0 * np.sin(9.0 * t),
+                               load_derivative=lambda t, j: shape * 2.0 * 9.0**j * np.sin(9.0 * t + j * np.pi / 2))
+    reduced = project(system, path_derivatives(system, 3).basis).system
+    assert not (np.any(reduced.u0) or np.any(reduced.v0) or np.any(reduced.acceleration(0.0, reduced.u0)))
+    calls, acceleration = [0], reduced.acceleration
+
+    def counted(t, u):
+        calls[0] += 1
+        if calls[0] > 20_000:
+            raise RuntimeError(f"the tolerance pass crawls: t = {t:.3g} s after {calls[0]} evaluations")
+        return acceleration(t, u)
+
+    reduced.acceleration = counted
+    atol = relative_atol(reduced, 0.2, atol_relative=1e-8)
+    assert calls[0] < 2_000 and atol[0] > 1e-20

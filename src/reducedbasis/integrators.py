@@ -377,6 +377,13 @@ def _relative_atol(system, rhs, t_span, times, method, options, atol_relative, n
                   np.max(np.abs(a0)) * span**2 / 2)
     scale_v = max(np.max(np.abs(system.v0)), np.max(np.abs(a0)) * span)
     if scale_u == 0 and scale_v == 0:
+        # At rest under a load that starts at zero (e.g. a sine): the size the load gives the
+        # acceleration over the span (no scale at all would make the first pass crawl).
+        zero = np.zeros(n)
+        a_load = max(np.max(np.abs(system.acceleration(t, zero)))
+                     for t in np.linspace(t_span[0], t_span[1], 17))
+        scale_u, scale_v = a_load * span**2 / 2, a_load * span
+    if scale_u == 0 and scale_v == 0:
         scale_u = scale_v = 1e-30
     scale_u = scale_u or scale_v * span
     scale_v = scale_v or scale_u / span
