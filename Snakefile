@@ -42,15 +42,27 @@ include: "workflow/rules/summary.smk"
 include: "workflow/rules/adaptive.smk"
 include: "workflow/rules/scaling.smk"
 include: "workflow/rules/readings.smk"
+include: "workflow/rules/models.smk"
+
+
+# The paper's studies unless paper_studies: false; then the models from files; the summary of both.
+PAPER_OUTPUTS = (
+    [
+        rules.taylor_coefficients.output,
+        rules.spring_mass.output,
+        rules.crane.output,
+        rules.adaptive.output,
+        rules.scaling.output,  # 3-4 minutes alone with config/config.yaml (N up to 1000)
+        rules.readings.output,
+    ]
+    if PAPER
+    else []
+)
 
 
 rule all:
     default_target: True
     input:
-        rules.taylor_coefficients.output,
-        rules.spring_mass.output,
-        rules.crane.output,
+        PAPER_OUTPUTS,
+        expand(rules.model.output, model=MODELS),
         rules.summary.output,
-        rules.adaptive.output,
-        rules.scaling.output,  # 3-4 minutes alone with config/config.yaml (N up to 1000)
-        rules.readings.output,

@@ -83,3 +83,11 @@ scaling:                    # Large cranes (issue 6): solver cost against n = 4N
   min_repeats: 2            # ... and at least this many, stopping once (max - min) / median <= spread
   spread: 0.1
   slope_range: [400, 4000]  # n range of the fitted slopes
+
+# The paper's studies (every section above); false builds only the models below and their summary.
+paper_studies: true
+
+# Structures from matrix files, by name: every basis method x form x m x reading on each, its
+# rows in summary.csv (study = the name), notebook 08_model_<name>. Paths are relative to the
+# directory snakemake runs in. Example: config/examples/cantilever.yaml; docs/models.md.
+models: {}

@@ -29,6 +29,8 @@ runs = ["../results/tables/summary_runs_spring_mass.csv", "../results/tables/sum
 data = ["../results/data/spring_mass.csv", "../results/data/crane.csv"]
 # form and backtrack time b (s) of the runs each data file holds (spring_mass.form, spring_mass.backtrack)
 data_runs = {"spring_mass": {"form": "standard", "b": 0.0}, "crane": {"form": "standard", "b": 0.0}}
+# the studies of the (T, dt) sweep (the paper's; not the models from files), one figure each
+sweep_studies = ["spring_mass", "crane"]
 sweeps = []
 sweep_figs = ["../results/manual/sweep_T_dt_spring_mass.png", "../results/manual/sweep_T_dt_crane.png"]
 out_csv = "../results/manual/summary.csv"
@@ -108,7 +110,7 @@ Markdown(to_markdown(table_findings(summary, studies)))
 
 # %%
 sweep = read_sweep(sweeps)
-for study, path in zip(studies, sweep_figs):
+for study, path in zip(sweep_studies, sweep_figs, strict=True):
     points = sweep[sweep.study == study]
     if points.empty:
         continue
@@ -118,4 +120,4 @@ for study, path in zip(studies, sweep_figs):
     save_figure(fig, path)
 
 # %%
-Markdown(to_markdown(sweep_findings(sweep, studies)))
+Markdown(to_markdown(sweep_findings(sweep, sweep_studies)))

@@ -313,6 +313,7 @@ def run_chain_rules(config: Mapping[str, Any], workdir: Path, verdicts: Callable
         "comparison_figs": declare(*(figures / f"adaptive_vs_fixed_{study}.png" for study in studies))}, workdir)
     run_notebook("04_summary", {
         "studies": list(studies),
+        "sweep_studies": list(studies),
         "runs": [str(tables / f"summary_runs_{study}.csv") for study in studies],
         "data": [str(data / f"{study}.csv") for study in studies],
         "data_runs": _data_runs(config, studies),

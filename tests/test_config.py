@@ -47,7 +47,10 @@ def test_every_object_forbids_unknown_keys():
 
     found = list(objects(SCHEMA))
     assert len(found) >= 4
-    assert all(node.get("additionalProperties") is False for node in found)
+    # A map of user-chosen names (models: <name>: {...}) lists no properties; its values are checked.
+    maps = [node for node in found if "properties" not in node and isinstance(node.get("additionalProperties"), dict)]
+    assert [node["description"].split()[0] for node in maps] == ["Structures"]
+    assert all(node.get("additionalProperties") is False for node in found if not any(node is m for m in maps))
 
 
 @pytest.mark.parametrize("name", ["config.yaml", "test.yaml"])

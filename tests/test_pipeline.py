@@ -23,9 +23,11 @@ import sys
 from pathlib import Path
 
 import jupytext
+import numpy as np
 import pandas as pd
 import papermill
 import pytest
+import scipy.io
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
@@ -108,14 +110,18 @@ def repository_files() -> list[Path]:
         return files
 
 
-@pytest.fixture(scope="module")
-def workflow_copy(tmp_path_factory) -> Path:
-    target = tmp_path_factory.mktemp("workflow")
+def copy_repository(target: Path) -> Path:
+    """The repository's files (tracked and untracked-but-not-ignored) copied into ``target``."""
     for relative in repository_files():
         destination = target / relative
         destination.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(REPO / relative, destination)
     return target
+
+
+@pytest.fixture(scope="module")
+def workflow_copy(tmp_path_factory) -> Path:
+    return copy_repository(tmp_path_factory.mktemp("workflow"))
 
 
 def results_snapshot(workdir: Path) -> dict[str, int]:
@@ -456,3 +462,93 @@ def test_readme_commands_run(workflow_copy, tmp_path):
     runs = pd.read_csv(table)
     assert set(runs.run) == {"full", "floor", "reduced"} and "machine_cpu" in runs
     assert runs.tip_difference_m[runs.evaluation == "bar_by_bar"].iloc[0] < 1e-10
+
+
+# -- (d) a structure from files ------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def example_copy(tmp_path_factory) -> Path:
+    """A copy of the repository of its own: the example writes a summary.csv of the model alone."""
+    return copy_repository(tmp_path_factory.mktemp("example"))
+
+
+@pytest.mark.slow
+def test_the_example_model_runs_from_its_config_file(example_copy):
+    # The README's command for the example, as written (the example takes under a minute alone).
+    result = run_snakemake(example_copy, "-c2", "--configfile", "config/examples/cantilever.yaml")
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    results = example_copy / "results"
+    for path in ("notebooks/08_model_cantilever.html", "data/cantilever.csv",
+                 "figures/model_cantilever_output.png", "figures/model_cantilever_error_vs_cost.png",
+                 "notebooks/04_summary.html", "tables/summary.md"):
+        assert (results / path).is_file(), path
+    summary = pd.read_csv(results / "tables/summary.csv")
+    assert set(summary.study) == {"cantilever"}  # paper_studies: false
+    assert set(summary.status) <= {"ok", "unstable", "failed", "rank_deficient"}
+    ok = summary[summary.status == "ok"]
+    assert set(ok.method) >= {"path_derivatives", "snapshots", "ritz", "modal", "guyan", "pod"}
+    data = pd.read_csv(results / "data/cantilever.csv")
+    assert list(data.columns) == ["method", "m", "start", "source", "t", "output"]
+    assert not (results / "tables/summary_runs_spring_mass.csv").exists()
+    again = run_snakemake(example_copy, "-n", "--configfile", "config/examples/cantilever.yaml")
+    assert "Nothing to be done" in again.stdout + again.stderr
+
+
+@pytest.mark.slow
+def test_a_bad_model_file_fails_before_any_job(workflow_copy, tmp_path):
+    stiffness = scipy.io.mmread(workflow_copy / "config/examples/cantilever/stiffness.mtx").toarray()
+    stiffness[0, 5] += 1.0
+    np.save(tmp_path / "K.npy", stiffness)
+    bad = tmp_path / "bad.yaml"
+    example = yaml.safe_load((workflow_copy / "config/examples/cantilever.yaml").read_text())
+    example["models"]["cantilever"]["stiffness"] = str(tmp_path / "K.npy")
+    bad.write_text(yaml.safe_dump(example))
+    before = results_snapshot(workflow_copy)
+    result = run_snakemake(workflow_copy, "-c2", "--configfile", str(bad))
+    output = result.stdout + result.stderr
+    assert result.returncode != 0, output
+    assert f"config key models.cantilever: stiffness file '{tmp_path / 'K.npy'}': not symmetric" in output, output
+    assert "Building DAG" not in output, output
+    assert results_snapshot(workflow_copy) == before, "a job ran despite the bad model file"
+
+
+# -- (e) reuse: a cluster profile, the workflow as a module ------------------------
+
+
+@pytest.mark.slow
+def test_the_slurm_profile_plans_every_job_with_the_slurm_executor(workflow_copy):
+    # A dry run through the Slurm executor plugin (pinned in environment.txt): without it,
+    # "--executor slurm" is an invalid choice.
+    result = run_snakemake(workflow_copy, "--profile", "profiles/slurm", "-n", "--configfile", "config/test.yaml")
+    output = result.stdout + result.stderr
+    assert result.returncode == 0, output
+    assert "Using profile profiles/slurm" in output
+    assert "slurm_account=none" in output and "runtime=30" in output
+    assert "Job stats:" in output
+
+
+@pytest.mark.slow
+def test_the_workflow_runs_as_a_module_of_another_workflow(workflow_copy, tmp_path):
+    host = tmp_path / "host"
+    host.mkdir()
+    (host / "Snakefile").write_text(f'''import yaml
+
+with open({str(workflow_copy / "config/test.yaml")!r}) as handle:
+    settings = yaml.safe_load(handle)
+
+
+module reducedbasis:
+    snakefile:
+        {str(workflow_copy / "Snakefile")!r}
+    config:
+        settings
+
+
+use rule * from reducedbasis as rb_*
+''')
+    dry = run_snakemake(workflow_copy, "-n", cwd=host)
+    assert dry.returncode == 0 and "rb_summary" in dry.stdout + dry.stderr, dry.stdout + dry.stderr
+    run = run_snakemake(workflow_copy, "-c1", "results/data/taylor_coefficients.csv", cwd=host)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert (host / "results/notebooks/01_taylor_coefficients.html").is_file()

@@ -21,9 +21,8 @@ README_COMMANDS = {
     "snakemake -n": "run",
     "snakemake --report results/report.html": "run with --configfile config/test.yaml after the quick run",
     "snakemake --report results/report.html --configfile config/test.yaml": "run after the quick run",
-    "pip install snakemake-executor-plugin-slurm": "not run: optional cluster plugin, not a dependency",
-    "snakemake --executor slurm -j 50 --default-resources slurm_account=<acct> runtime=30 mem_mb=2000":
-        "not run: needs a Slurm cluster",
+    "snakemake --profile profiles/slurm --default-resources slurm_account=<acct>":
+        "dry run with the profile (test_the_slurm_profile_plans_every_job_with_the_slurm_executor)",
     'pytest -m "not slow"': "collected (pytest --collect-only)",
     "bash .ci/run": "syntax-checked (bash -n); CI runs it",
     "snakemake --lint": "run by .ci/run",
@@ -39,6 +38,10 @@ README_COMMANDS = {
         "not run: the same draws and checks run in tests/test_config_properties.py",
     "pytest --long": "not run: the long property test (tests/test_config_properties.py)",
     "snakemake -s <repo>/Snakefile -c2": "run from another directory (test_the_workflow_runs_from_another_directory)",
+    "snakemake -c2 --configfile config/examples/cantilever.yaml":
+        "run (test_the_example_model_runs_from_its_config_file)",
+    "python config/examples/write_cantilever.py":
+        "its write() into a temporary directory (test_the_example_files_are_what_the_script_writes)",
 }
 
 

@@ -30,7 +30,7 @@ def summary_table(rows):
                          traj_err_rel=0.1, full_flops=1e6, wall_s=0.1, wall_s_full=0.2, updates=4,
                          tolerance=np.nan, growing_windows=0, start="reduced", a_posteriori=False,
                          unreduced_charged=False, basis_eval_flops=0.0, solve_eval_flops=0.0,
-                         full_eval_flops=0.0, wall_spread=0.01, wall_repeats=3)
+                         full_eval_flops=0.0, wall_spread=0.01, wall_repeats=3, status="ok", detail="")
     return frame[SUMMARY_COLUMNS]
 
 
@@ -76,6 +76,23 @@ def test_mass_normalised_ratio_per_m():
     assert findings[0].values == {"ratio": {2: 0.5, 4: 2.0}, "helped_m": [2]}
     assert "m = 2: 0.5, m = 4: 2" in findings[0].text and findings[0].text.endswith("at m = 2.")
     assert form_findings(TABLE[TABLE.form == "standard"], "s") == []
+
+
+def test_runs_that_failed_compete_for_nothing_and_are_named():
+    # A mass-normalised run that blew up at m = 6: no error, left out of best and cheapest,
+    # named by the form finding; a reading with source = reference does not compete either.
+    failed = summary_table([("s", "path_derivatives", "mass_normalized", 6, np.nan, np.nan, np.nan),
+                            ("s", "path_derivatives", "standard", 6, 0.05, 20.0, 5.0),
+                            ("s", "snapshots", "standard", 6, 0.001, 1.0, 1.0)])
+    failed.loc[0, ["status", "detail"]] = ["failed", "propagate_exact: the run blew up"]
+    failed.loc[2, "source"] = "reference"
+    table = pd.concat([TABLE, failed], ignore_index=True)
+    best, _ = best_method_findings(table, "s")
+    assert best.values["best"][6] == ("path_derivatives", "standard", 0.05)
+    ratio, broke = form_findings(table, "s")
+    assert 6 not in ratio.values["ratio"]
+    assert broke.values["failed"] == [("mass_normalized", 6, "failed")]
+    assert "broke down (no error to compare) in the mass-normalized form at m = 6: propagate_exact" in broke.text
 
 
 def test_forms_coincide_when_the_errors_agree_as_with_m_identity():

@@ -208,6 +208,8 @@ def validate_config(config: Mapping[str, Any]) -> None:
         from .scaling import settings_from_config  # the scaling study's own checks (steps dividing grid.step, ...)
 
         settings_from_config(config)
+    for name, section in (config.get("models") or {}).items():
+        _validate_model(name, section, grid)
     _validate_studies_of(config, "sweep", step)
     _validate_studies_of(config, "adaptive", step)
     if "adaptive" in config:
@@ -300,3 +302,24 @@ def _validate_crane(crane: Mapping[str, Any], step: float, samples: int) -> None
         grid_multiple(backtrack, step, "crane.backtracks")
         if float(backtrack) >= float(period):
             _fail("crane.backtracks", backtrack, f"must be smaller than crane.T = {period!r}")
+
+
+def _validate_model(name: str, section: Mapping[str, Any], grid: Mapping[str, Any]) -> None:
+    """A model from files: its settings, its times on its grid, then its files (read and checked)."""
+    from .user_models import model_grid, model_settings, model_setup
+
+    try:
+        settings = model_settings(name, section)
+        time_grid = model_grid(settings, grid)
+    except ValueError as error:
+        raise ValueError(f"config key {error}") from None
+    key, step, samples = f"models.{name}", time_grid.step, time_grid.samples
+    if grid_multiple(settings.T, step, f"{key}.T") < 1:
+        _fail(f"{key}.T", settings.T, "must be > 0")
+    if grid_multiple(settings.dt, step, f"{key}.dt") < 1:
+        _fail(f"{key}.dt", settings.dt, "must be > 0")
+    _reference_span(key, {"T": settings.T, "dt": settings.dt}, max(settings.m), samples, step)
+    try:
+        model_setup(name, settings)
+    except ValueError as error:
+        raise ValueError(f"config key {key}: {error}") from None

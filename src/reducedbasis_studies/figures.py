@@ -26,7 +26,7 @@ from reducedbasis.plotting import (
 
 from .readings import reading_label, reading_rows
 from .settings import PAPER_METHODS, READINGS
-from .summary import total_flops
+from .summary import completed, total_flops
 
 __all__ = ["COST_MARKERS", "SCALING_STYLES", "plot_error_vs_cost", "plot_readings", "plot_scaling", "plot_sweep",
            "plot_taylor_coefficients"]
@@ -91,7 +91,8 @@ def plot_error_vs_cost(summary: pd.DataFrame, ax: Any, study: str) -> Any:
     """
     require_columns(summary, ["study", "method", "form", "m", "err_max", "basis_flops", "solve_flops"],
                      "summary")
-    rows = summary[summary["study"] == study]
+    rows = completed(summary)
+    rows = rows[rows["study"] == study]
     if "start" in rows:
         rows = rows[rows["start"] == "reduced"]
     if rows.empty:

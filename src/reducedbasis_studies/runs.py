@@ -42,6 +42,7 @@ __all__ = [
     "METHOD_ORDER",
     "TIME_DECIMALS",
     "NO_READING",
+    "OUTPUT_COLUMN",
     "update_times",
 ]
 
@@ -51,6 +52,8 @@ METHOD_ORDER = ("full", "path_derivatives", "snapshots", "ritz", "modal", "guyan
 TIME_DECIMALS = 10
 #: ``start`` and ``source`` of the unreduced run in the data files.
 NO_READING = "none"
+#: The data-file column of a model from files: its measured output (``models.<name>.output``).
+OUTPUT_COLUMN = "output"
 
 Quantity = Callable[[np.ndarray], np.ndarray]  # (n, n_t) deflections -> (n_t,) values
 
@@ -183,7 +186,7 @@ def run_study(study: str, system: SecondOrderSystem, grid: TimeGrid,
     return StudyResult(study, system, grid, full, counter["full"], runs)
 
 
-def error_row(study: str, spec: RunSpec, run: ReducedRun, full: Trajectory, full_flops: float,
+def error_row(study: str, spec: RunSpec, run: ReducedRun | None, full: Trajectory, full_flops: float,
               quantity: Quantity, full_quantity: np.ndarray | None = None, *,
               method: str | None = None, T: float | None = None) -> dict:
     """The key, error and cost columns of one reduced run (the summary table's).
@@ -193,7 +196,8 @@ def error_row(study: str, spec: RunSpec, run: ReducedRun, full: Trajectory, full
     study : str
     spec : RunSpec
         The run's settings (the key columns).
-    run : ReducedRun
+    run : ReducedRun or None
+        ``None`` for a run that broke down: its error and cost columns are empty (NaN).
     full : Trajectory
         The unreduced run on the same grid, and ``full_flops`` its cost.
     quantity : callable
@@ -208,10 +212,7 @@ def error_row(study: str, spec: RunSpec, run: ReducedRun, full: Trajectory, full
         ``study, method, form, m, T, dt, b, source, start, err_max, err_rms,
         traj_err_rel, basis_flops, solve_flops, full_flops``.
     """
-    if full_quantity is None:
-        full_quantity = quantity(full.u)
-    reduced_quantity = quantity(run.u)
-    return {
+    keys = {
         "study": study,
         "method": spec.method if method is None else method,
         "form": spec.form,
@@ -221,6 +222,15 @@ def error_row(study: str, spec: RunSpec, run: ReducedRun, full: Trajectory, full
         "b": spec.backtrack,
         "source": spec.source,
         "start": spec.start,
+    }
+    if run is None:  # a run that broke down: its keys, no errors or costs
+        return {**keys, "err_max": np.nan, "err_rms": np.nan, "traj_err_rel": np.nan, "basis_flops": np.nan,
+                "solve_flops": np.nan, "full_flops": full_flops}
+    if full_quantity is None:
+        full_quantity = quantity(full.u)
+    reduced_quantity = quantity(run.u)
+    return {
+        **keys,
         "err_max": err_max(reduced_quantity, full_quantity),
         "err_rms": err_rms(reduced_quantity, full_quantity),
         "traj_err_rel": traj_err_rel(run.u, full.u),

@@ -35,6 +35,8 @@ __all__ = [
     "sweep_point",
     "needs_unreduced",
     "carried",
+    "completed",
+    "FAILED_STATUSES",
     "total_flops",
     "EVALUATION_COLUMNS",
     "SWEEP_COLUMNS",
@@ -45,8 +47,10 @@ SUMMARY_COLUMNS = KEY_COLUMNS + [
     "err_max", "err_rms", "traj_err_rel", "basis_flops", "solve_flops", "full_flops",
     "wall_s", "wall_s_full", "updates", "tolerance", "growing_windows", "a_posteriori",
     "unreduced_charged", "basis_eval_flops", "solve_eval_flops", "full_eval_flops", "wall_spread",
-    "wall_repeats",
+    "wall_repeats", "status", "detail",
 ]
+#: ``status`` of a run that did not reach the end of the grid: no errors, costs or times (``detail`` says why).
+FAILED_STATUSES = ("rank_deficient", "failed")
 #: The model's own evaluations of K(t), p(t) and their derivatives (crane_cost's model; 0 for constant K, p).
 EVALUATION_COLUMNS = ["basis_eval_flops", "solve_eval_flops", "full_eval_flops"]
 
@@ -95,7 +99,11 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
         run is in its cost columns (it is not); :data:`EVALUATION_COLUMNS`:
         the model's own evaluations (``setup.meter``) in the last timed repeat;
         ``wall_spread``, ``wall_repeats``: the range of the reduced run's times
-        over their median, and how many were made.
+        over their median, and how many were made; ``status`` as in
+        :func:`sweep_point` (``ok``, ``unstable``, ``rank_deficient``,
+        ``failed``: a run of a user's model may break down, e.g. a growing
+        mode of the mass-normalised form), ``detail`` the reason. Rows of
+        :data:`FAILED_STATUSES` have empty error, cost and time columns.
     """
     timing = {"min_repeats": min_repeats, "spread": spread}
     counter = FlopCounter()
@@ -121,15 +129,30 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
         evaluations.start("solve")
         return run()
 
+    def attempt(spec: RunSpec, run, tolerance: float, adaptive_run: bool = False) -> dict:
+        """The row of ``run`` timed, or of its failure (the keys, ``status`` and ``detail`` only)."""
+        try:
+            reduced, _, walls = timed(lambda: counted(run), repeats, **timing)
+        except (BasisRankError, FloatingPointError, RuntimeError) as error:
+            keys = {"method": spec.method + ADAPTIVE_SUFFIX, "T": float(adaptive.t_min)} if adaptive_run else {}
+            return {**error_row(setup.study, spec, None, full, full_flops, setup.quantity, full_quantity,
+                                **keys), "wall_s_full": wall_full, "tolerance": tolerance,
+                    "a_posteriori": needs_unreduced(spec), "unreduced_charged": False,
+                    "full_eval_flops": full_eval,
+                    "status": "rank_deficient" if isinstance(error, BasisRankError) else "failed",
+                    "detail": str(error)}
+        result = row(spec, reduced, walls, tolerance, adaptive_run)
+        unstable = np.max(np.abs(setup.quantity(reduced.u))) > BLOW_UP_FACTOR * np.max(np.abs(full_quantity))
+        return {**result, "status": "unstable" if unstable else "ok", "detail": ""}
+
     rows = []
     for spec in specs:
-        reduced, _, walls = timed(lambda spec=spec: counted(lambda: run_reduced(
-            setup.system, grid, spec, full, **setup.options)), repeats, **timing)
-        rows.append(row(spec, reduced, walls, np.nan))
+        rows.append(attempt(spec, lambda spec=spec: run_reduced(setup.system, grid, spec, full, **setup.options),
+                            np.nan))
         if adaptive is not None and not needs_unreduced(spec):
-            reduced, _, walls = timed(lambda spec=spec: counted(lambda: run_adaptive(
-                setup.system, grid, spec, full, adaptive, **setup.options)), repeats, **timing)
-            rows.append(row(spec, reduced, walls, float(adaptive.tolerance), adaptive_run=True))
+            rows.append(attempt(spec, lambda spec=spec: run_adaptive(setup.system, grid, spec, full, adaptive,
+                                                                      **setup.options),
+                                float(adaptive.tolerance), adaptive_run=True))
     evaluations.start(None)
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
 
@@ -147,16 +170,31 @@ def needs_unreduced(spec: RunSpec) -> bool:
     return spec.method == "pod" or spec.source == "reference" or spec.start == "unreduced"
 
 
-def carried(summary: pd.DataFrame) -> pd.DataFrame:
-    """The rows whose windows start from the carried reduced state (``start == "reduced"``).
+def completed(summary: pd.DataFrame) -> pd.DataFrame:
+    """The rows of runs that reached the end of the grid (``status`` not in :data:`FAILED_STATUSES`).
 
-    Rows with ``start = unreduced`` measure each window's own error and are not
-    compared with them. A table without the column (written before it
-    existed) holds carried runs only.
+    A table without the column (written before it existed) holds completed runs only.
     """
-    if "start" not in summary:
+    if "status" not in summary:
         return summary
-    return summary[summary.start == "reduced"]
+    return summary[~summary.status.isin(FAILED_STATUSES)]
+
+
+def carried(summary: pd.DataFrame) -> pd.DataFrame:
+    """The completed rows whose windows start from the carried reduced state, bases built from it.
+
+    ``start == "reduced"`` and ``source == "restart"``: the reading a user can
+    run. Rows with ``start = unreduced`` measure each window's own error, rows
+    with ``source = reference`` build each basis from the unreduced solution,
+    and runs that failed (:func:`completed`) are not compared with them. A table
+    without the columns (written before they existed) holds carried runs only.
+    """
+    summary = completed(summary)
+    if "start" in summary:
+        summary = summary[summary.start == "reduced"]
+    if "source" in summary:
+        summary = summary[summary.source == "restart"]
+    return summary
 
 
 def best_methods(summary: pd.DataFrame, within: float = 0.10) -> pd.DataFrame:
@@ -215,7 +253,10 @@ median wall times over `summary.min_repeats` to `summary.repeats` repeats (3 to 
 the fewest whose range is within `summary.spread`, 10 %, of the median;
 `wall_spread`, `wall_repeats`), measured alone on the build machine.
 `updates`: basis updates after the first; `growing_windows`: windows whose
-projected system had a growing mode (mass-normalised form). Methods suffixed `_adaptive` rebuild
+projected system had a growing mode (mass-normalised form). `status`: `ok`,
+`unstable` (the plotted quantity exceeds 10 times the unreduced peak),
+`rank_deficient` or `failed` (the run broke down: no errors, costs or times;
+`detail` says why). Methods suffixed `_adaptive` rebuild
 the basis when the residual indicator exceeds `tolerance` (at least `T` =
 t_min apart) instead of every `T`.
 `a_posteriori`: the run needs the unreduced run (`pod`, built from it; rows

@@ -27,7 +27,17 @@ import pandas as pd
 from reducedbasis.metrics import err_max, err_rms
 
 from .findings import Finding
-from .summary import ADAPTIVE_SUFFIX, SUMMARY_COLUMNS, SWEEP_COLUMNS, best_methods, carried, total_flops
+from .runs import OUTPUT_COLUMN
+from .summary import (
+    ADAPTIVE_SUFFIX,
+    FAILED_STATUSES,
+    SUMMARY_COLUMNS,
+    SWEEP_COLUMNS,
+    best_methods,
+    carried,
+    completed,
+    total_flops,
+)
 
 __all__ = [
     "QUANTITY",
@@ -46,7 +56,8 @@ __all__ = [
     "sweep_findings",
 ]
 
-#: Column of ``results/data/<study>.csv`` holding the plotted quantity of each study.
+#: Column of ``results/data/<study>.csv`` holding the plotted quantity of each paper study; a model
+#: from files has its measured output in :data:`~reducedbasis_studies.runs.OUTPUT_COLUMN`.
 QUANTITY = {"spring_mass": "norm_u", "crane": "tip"}
 #: Largest accepted difference between the summary's errors and their recomputation.
 AGREEMENT_TOLERANCE = 1e-12
@@ -165,11 +176,12 @@ def recomputation_differences(summary: pd.DataFrame, data: Mapping[str, pd.DataF
     """
     differences = []
     for study, frame in data.items():
-        column = QUANTITY[study]
+        column = QUANTITY.get(study, OUTPUT_COLUMN)
         full = frame[frame.method == "full"][column].to_numpy()
         settings = {"form": "standard", "b": 0.0, **dict((data_runs or {}).get(study, {}))}
-        rows = summary[(summary.study == study) & (summary.form == settings["form"])
-                       & np.isclose(summary.b, float(settings["b"]), rtol=0, atol=1e-12)]
+        done = completed(summary)
+        rows = done[(done.study == study) & (done.form == settings["form"])
+                    & np.isclose(done.b, float(settings["b"]), rtol=0, atol=1e-12)]
         for row in rows.itertuples():
             reduced = frame[(frame.method == row.method) & (frame.m == row.m) & (frame.start == row.start)
                             & (frame.source == row.source)][column].to_numpy()
@@ -337,6 +349,10 @@ def form_findings(summary: pd.DataFrame, study: str, method: str = "path_derivat
     rows = rows[(rows.study == study) & (rows.method == method)]
     if not {"standard", "mass_normalized"} <= set(rows.form):
         return []
+    failed = summary.iloc[:0]
+    if "status" in summary:
+        failed = summary[(summary.study == study) & (summary.method == method) & (summary.start == "reduced")
+                         & (summary.source == "restart") & summary.status.isin(FAILED_STATUSES)]
     standard = rows[rows.form == "standard"].set_index("m").err_max
     normalised = rows[rows.form == "mass_normalized"].set_index("m").err_max
     common = [m for m in standard.index if m in normalised.index]
@@ -352,6 +368,15 @@ def form_findings(summary: pd.DataFrame, study: str, method: str = "path_derivat
         + (f"at m = {_m_list(helped)}." if helped else "at no m."),
         values={"ratio": {int(m): float(ratio[m]) for m in ratio.index}, "helped_m": helped},
     )]
+    if not failed.empty:
+        findings.append(Finding(
+            study,
+            f"{label.capitalize()} broke down (no error to compare) in "
+            + "; ".join(f"the {form.replace('_', '-')} form at m = {_m_list(sorted(int(m) for m in group.m))}"
+                        for form, group in failed.groupby("form", sort=False))
+            + f": {failed.detail.iloc[0]}",
+            values={"failed": [(str(row.form), int(row.m), str(row.status)) for row in failed.itertuples()]},
+        ))
     if np.allclose(normalised.values, standard.values, rtol=rtol, atol=0):
         findings.append(Finding(
             study,
@@ -395,8 +420,8 @@ def reading_findings(summary: pd.DataFrame, study: str) -> list[Finding]:
     ``start = reduced, source = restart`` over err_max with ``start =
     unreduced, source = reference``, per m. ``values``: ``ratios`` by method.
     """
-    rows = summary[(summary.study == study) & (summary.form == "standard")
-                   & ~summary.method.str.endswith(ADAPTIVE_SUFFIX)]
+    done = completed(summary)
+    rows = done[(done.study == study) & (done.form == "standard") & ~done.method.str.endswith(ADAPTIVE_SUFFIX)]
     carried_rows = rows[(rows.start == "reduced") & (rows.source == "restart")].set_index(["method", "m"])
     paper_rows = rows[(rows.start == "unreduced") & (rows.source == "reference")].set_index(["method", "m"])
     common = carried_rows.index.intersection(paper_rows.index)

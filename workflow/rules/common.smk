@@ -18,6 +18,8 @@ from pathlib import Path
 
 import yaml
 
+from reducedbasis_studies.user_models import model_file_paths
+
 # Threads of the timing rules: every core given with --cores, so that nothing
 # runs beside them; 1 where no core count is given (--report, --lint, -n).
 ALL_CORES = workflow.resource_settings.cores or 1
@@ -140,6 +142,16 @@ def paper_figures(stem, sizes, offset, extension):
 
 READINGS_VERDICTS = "results/tables/readings_verdicts.csv"
 
+# The paper's studies run unless paper_studies: false; the structures a user
+# brings as matrix files, by name (models.smk).
+PAPER = config.get("paper_studies", True)
+MODELS = config.get("models") or {}
+
+
+def model_files(section):
+    """The files a model section reads: inputs of its rules, so that a changed file reruns them."""
+    return model_file_paths(section)
+
 
 def reading_inputs(section):
     """The readings study's verdicts when a study's figures take the paper's reading.
@@ -171,6 +183,7 @@ def reading_option(section):
 def data_runs(config, studies):
     """Per study the form and backtrack time of the runs its data file holds."""
     settings = {"crane": {"form": "standard", "b": 0.0}}
+    settings.update({name: {"form": "standard", "b": 0.0} for name in MODELS})
     if "spring_mass" in config:
         spring = config["spring_mass"]
         settings["spring_mass"] = {
@@ -181,8 +194,11 @@ def data_runs(config, studies):
 
 
 def study_settings(config, study, with_summary=False):
-    """The config sections a script needs, as one JSON argument."""
-    settings = {"grid": config["grid"], "study": config[study]}
+    """The config sections a script needs, as one JSON argument (a model's under "model")."""
+    if study in MODELS:
+        settings = {"grid": config["grid"], "model": MODELS[study]}
+    else:
+        settings = {"grid": config["grid"], "study": config[study]}
     if with_summary:
         settings["summary"] = config["summary"]
         settings["adaptive"] = config["adaptive"]

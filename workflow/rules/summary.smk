@@ -9,13 +9,17 @@
 #                 and the sweep heat maps
 
 SUMMARY_NB = "04_summary"
-SUMMARY_STUDIES = [study for study in ("spring_mass", "crane") if study in config]
+# The paper's studies (the sweep runs on these), then the models from files.
+PAPER_STUDIES = [
+    study for study in ("spring_mass", "crane") if PAPER and study in config
+]
+SUMMARY_STUDIES = PAPER_STUDIES + list(MODELS)
 SWEEP = config["sweep"]
 
 
 SWEEP_FILES = expand(
     "results/sweeps/{study}/T{T}_dt{dt}.csv",
-    study=SUMMARY_STUDIES,
+    study=PAPER_STUDIES,
     T=SWEEP["T"],
     dt=SWEEP["dt"],
 )
@@ -25,6 +29,7 @@ rule summary_runs:
     input:
         script=source("workflow/scripts/summary_runs.py"),
         src=script_sources("workflow/scripts/summary_runs.py"),
+        files=lambda wildcards: model_files(MODELS.get(wildcards.study, {})),
     output:
         csv="results/tables/summary_runs_{study}.csv",
     log:
@@ -76,7 +81,7 @@ rule summary:
             category="Error versus cost",
         ),
         sweep_figs=report(
-            expand("results/figures/sweep_T_dt_{study}.png", study=SUMMARY_STUDIES),
+            expand("results/figures/sweep_T_dt_{study}.png", study=PAPER_STUDIES),
             caption="../report/sweep.rst",
             category="Error versus cost",
         ),
@@ -85,6 +90,7 @@ rule summary:
     threads: 1
     params:
         studies=yaml_param("studies", SUMMARY_STUDIES),
+        sweep_studies=yaml_param("sweep_studies", PAPER_STUDIES),
         runs=lambda wildcards, input: yaml_param("runs", list(input.runs)),
         data=lambda wildcards, input: yaml_param("data", list(input.data)),
         data_runs=yaml_param("data_runs", data_runs(config, SUMMARY_STUDIES)),
@@ -95,6 +101,7 @@ rule summary:
     shell:
         notebook_shell(
             "-y {params.studies:q}",
+            "-y {params.sweep_studies:q}",
             "-y {params.runs:q}",
             "-y {params.data:q}",
             "-y {params.data_runs:q}",

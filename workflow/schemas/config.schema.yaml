@@ -8,6 +8,107 @@ additionalProperties: false
 required: [grid, taylor, spring_mass, crane, summary, sweep, adaptive, scaling]
 properties:
 
+  paper_studies:
+    description: >
+      Run the paper's studies (Fig. 2, the chain, the crane, their sweeps, residual-triggered
+      updates, scaling, readings); false builds only the models from files and their summary.
+    type: boolean
+
+  models:
+    description: >
+      Structures from matrix files, by name (a lower-case identifier, not spring_mass or crane);
+      paths relative to the directory the workflow runs in. The files are read and checked
+      before any job (reducedbasis_studies.user_models; docs/models.md, "Models from files").
+    type: object
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [mass, stiffness, output]
+      properties:
+        mass:
+          description: File of the mass matrix M, kg (symmetric positive definite).
+          $ref: "#/$defs/file"
+        stiffness:
+          description: File of the stiffness matrix K, N/m (symmetric positive semi-definite).
+          $ref: "#/$defs/file"
+        loads:
+          description: Load terms p(t) = sum_j P_j f_j(t), N; none for free vibration.
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [vector, time]
+            properties:
+              vector:
+                $ref: "#/$defs/file"
+              time:
+                description: >
+                  f_j: {kind: constant, amplitude}, {kind: ramp, amplitude, duration (s)} or
+                  {kind: sine, amplitude, omega (rad/s), phase (rad)}.
+                type: object
+                additionalProperties: false
+                required: [kind]
+                properties:
+                  kind:
+                    enum: [constant, ramp, sine]
+                  amplitude:
+                    type: number
+                  duration:
+                    type: number
+                    exclusiveMinimum: 0
+                  omega:
+                    type: number
+                    exclusiveMinimum: 0
+                  phase:
+                    type: number
+        u0:
+          description: File of the initial displacement, m (zero if left out).
+          $ref: "#/$defs/file"
+        v0:
+          description: File of the initial velocity, m/s (zero if left out).
+          $ref: "#/$defs/file"
+        output:
+          description: "What the errors are measured on: {dofs: [i, ...]} (0-based) or {vector: <file>}."
+          type: object
+          additionalProperties: false
+          minProperties: 1
+          maxProperties: 1
+          properties:
+            dofs:
+              type: array
+              minItems: 1
+              items:
+                type: integer
+                minimum: 0
+            vector:
+              $ref: "#/$defs/file"
+        m:
+          description: Basis sizes.
+          type: array
+          minItems: 1
+          items:
+            type: integer
+            minimum: 1
+        T:
+          description: Update interval, s (a whole multiple of the grid step).
+          type: number
+          exclusiveMinimum: 0
+        dt:
+          description: Snapshot spacing, s (a whole multiple of the grid step).
+          type: number
+          exclusiveMinimum: 0
+        grid:
+          description: This model's overrides of the grid section (step, samples).
+          type: object
+          additionalProperties: false
+          properties:
+            step:
+              type: number
+              exclusiveMinimum: 0
+            samples:
+              type: integer
+              minimum: 1
+
   grid:
     description: Output time grid t_j = step * j, j = 0..samples.
     type: object
@@ -453,3 +554,19 @@ properties:
         items:
           type: integer
           minimum: 1
+
+$defs:
+  file:
+    description: "A file path (.npy, .npz, .mtx, .mat), or {file: <path>, key: <array name>}."
+    oneOf:
+      - type: string
+        minLength: 1
+      - type: object
+        additionalProperties: false
+        required: [file]
+        properties:
+          file:
+            type: string
+            minLength: 1
+          key:
+            type: string

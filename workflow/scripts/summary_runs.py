@@ -5,7 +5,8 @@ run by the ``summary_runs`` rule alone on the machine (OMP_NUM_THREADS=1), so
 that wall times are not disturbed by other jobs.
 
 Usage: python summary_runs.py STUDY SETTINGS_JSON OUT_CSV
-  SETTINGS_JSON: {"grid": {...}, "study": {...}, "summary": {...}, "adaptive": {...}}
+  SETTINGS_JSON: {"grid": {...}, "study": {...}, "summary": {...}, "adaptive": {...}},
+  or for a model from files (models.<STUDY>) "model": {...} in place of "study".
 """
 
 import json
@@ -13,29 +14,46 @@ import sys
 
 from reducedbasis.io import write_csv
 from reducedbasis_studies.runs import RunSpec
-from reducedbasis_studies.settings import PAPER_METHODS, AdaptiveSettings, GridSettings, SummarySettings
+from reducedbasis_studies.settings import (
+    PAPER_METHODS,
+    READINGS,
+    AdaptiveSettings,
+    GridSettings,
+    SummarySettings,
+)
 from reducedbasis_studies.setups import STUDY_SETTINGS, study_setup
 from reducedbasis_studies.summary import measure_runs
+from reducedbasis_studies.user_models import model_grid, model_settings, model_setup
 
 study, settings_json, out_csv = sys.argv[1:4]
 sections = json.loads(settings_json)
-grid = GridSettings.from_config(sections["grid"], "grid").grid
-settings = STUDY_SETTINGS[study].from_config(sections["study"], study)
 summary = SummarySettings.from_config(sections["summary"], "summary")
+if "model" in sections:
+    settings = model_settings(study, sections["model"])
+    setup, grid = model_setup(study, settings), model_grid(settings, sections["grid"])
+    # Every other reading of the paper's two methods (the data file holds all four).
+    readings = READINGS[1:]
+else:
+    settings = STUDY_SETTINGS[study].from_config(sections["study"], study)
+    setup, grid = study_setup(settings), GridSettings.from_config(sections["grid"], "grid").grid
+    # The paper's reading (each window from the unreduced solution).
+    readings = (("unreduced", "reference"),)
 specs = [
     RunSpec(method, int(m), T=settings.T, dt=settings.dt, form=form)
     for method in summary.methods
     for form in summary.forms
     for m in settings.m
 ]
-# The paper's reading (each window from the unreduced solution), a-posteriori rows.
+# The readings of the paper's methods besides (reduced, restart); a-posteriori rows where they read
+# the unreduced run.
 specs += [
-    RunSpec(method, int(m), T=settings.T, dt=settings.dt, form=form, source="reference", start="unreduced")
+    RunSpec(method, int(m), T=settings.T, dt=settings.dt, form=form, source=source, start=start)
     for method in summary.methods if method in PAPER_METHODS
+    for start, source in readings
     for form in summary.forms
     for m in settings.m
 ]
-table = measure_runs(study_setup(settings), grid, specs, repeats=summary.repeats,
+table = measure_runs(setup, grid, specs, repeats=summary.repeats,
                      adaptive=AdaptiveSettings.from_config(sections["adaptive"], "adaptive"),
                      min_repeats=summary.min_repeats, spread=summary.spread)
 write_csv(table, out_csv)

@@ -1,0 +1,262 @@
+"""A structure's matrices and vectors from files, checked before anything runs.
+
+A user brings ``M``, ``K``, load vectors and initial states as files written by
+another code. :func:`read_array` reads one array, :func:`check_structure`
+checks what a :class:`~reducedbasis.systems.SecondOrderSystem` needs of them
+(shapes, finite values, ``M`` symmetric positive definite, ``K`` symmetric
+positive semi-definite) with errors that name the file, the matrix and the
+defect, and :func:`structure_system` builds the system with loads
+``p(t) = sum_j P_j f_j(t)`` (:mod:`reducedbasis.time_functions`).
+
+Formats, by suffix:
+
+* ``.npy``: one array (no pickles);
+* ``.npz``: a ``scipy.sparse.save_npz`` file, or ``numpy.savez`` arrays (``key`` names one
+  when there are several);
+* ``.mtx``: Matrix Market, dense (``array``) or sparse (``coordinate``);
+* ``.mat``: MATLAB (v4 to v7.2, through ``scipy.io.loadmat``), dense or sparse; ``key``
+  names the variable when there are several.
+"""
+
+from __future__ import annotations
+
+import zipfile
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import scipy.io
+import scipy.linalg as la
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .affine_terms import AffineLoad
+from .linalg import symmetry_defect
+from .systems import SecondOrderSystem
+from .time_functions import load_terms
+from .tolerances import SYMMETRY_TOL
+
+__all__ = ["FORMATS", "SEMIDEFINITE_RTOL", "read_array", "check_structure", "structure_system"]
+
+#: The file suffixes :func:`read_array` reads.
+FORMATS = (".npy", ".npz", ".mtx", ".mat")
+#: ``K`` counts as positive semi-definite when ``K + sigma M`` is positive definite for
+#: ``sigma = SEMIDEFINITE_RTOL * max_i K_ii / max_i M_ii``: an eigenvalue of ``(K, M)`` below
+#: ``-sigma`` is refused, one in ``[-sigma, 0)`` is taken for round-off of a rigid-body mode.
+SEMIDEFINITE_RTOL = 1e-10
+_SPARSE_NPZ_KEYS = {"format", "shape", "data"}
+
+
+def read_array(path, key: str | None = None, name: str | None = None):
+    """The array in ``path``: a dense ndarray or a scipy.sparse CSR matrix, float64.
+
+    Parameters
+    ----------
+    path : str or Path
+        A file of one of :data:`FORMATS`.
+    key : str, optional
+        The array's name in an ``.npz`` or ``.mat`` file holding several.
+    name : str, optional
+        What the array is (``"mass"``), for the messages.
+
+    Raises
+    ------
+    ValueError
+        Naming the file (and ``name``): missing, of another format, unreadable,
+        without ``key`` or with several arrays and no ``key``, not real numbers.
+
+    Examples
+    --------
+    >>> import numpy as np, tempfile, os
+    >>> path = os.path.join(tempfile.mkdtemp(), "K.npy")
+    >>> np.save(path, np.eye(2))
+    >>> read_array(path).tolist()
+    [[1.0, 0.0], [0.0, 1.0]]
+    """
+    path = Path(path)
+    label = f"{name} file {str(path)!r}" if name else f"file {str(path)!r}"
+    if path.suffix.lower() not in FORMATS:
+        raise ValueError(f"{label}: unknown format {path.suffix!r}; one of {FORMATS}")
+    if not path.is_file():
+        raise ValueError(f"{label}: no such file")
+    try:
+        array = _read(path, key, label)
+    except _FileDefect:
+        raise
+    except Exception as error:  # a file another code wrote: say what failed, whatever the reader raised
+        raise ValueError(f"{label}: cannot be read ({type(error).__name__}: {error})") from None
+    return _real(array, label)
+
+
+def _read(path: Path, key: str | None, label: str):
+    suffix = path.suffix.lower()
+    if suffix == ".npy":
+        return np.load(path, allow_pickle=False)
+    if suffix == ".mtx":
+        return scipy.io.mmread(path)
+    if suffix == ".npz":
+        with zipfile.ZipFile(path) as archive:
+            names = {Path(member).stem for member in archive.namelist()}
+        if _SPARSE_NPZ_KEYS <= names and key is None:
+            return sp.load_npz(path)
+        with np.load(path, allow_pickle=False) as arrays:
+            return _pick(dict(arrays), key, label)
+    variables = {k: v for k, v in scipy.io.loadmat(path).items() if not k.startswith("__")}
+    return _pick(variables, key, label)
+
+
+class _FileDefect(ValueError):
+    """A readable file that does not hold what was asked (its message names the file)."""
+
+
+def _pick(arrays: dict, key: str | None, label: str):
+    if key is not None:
+        if key not in arrays:
+            raise _FileDefect(f"{label}: has no array {key!r}; it holds {sorted(arrays)}")
+        return arrays[key]
+    if len(arrays) != 1:
+        raise _FileDefect(f"{label}: holds {len(arrays)} arrays {sorted(arrays)}; name one with 'key'")
+    return next(iter(arrays.values()))
+
+
+def _real(array, label: str):
+    if sp.issparse(array):
+        if not (np.issubdtype(array.dtype, np.number) and not np.issubdtype(array.dtype, np.complexfloating)):
+            raise ValueError(f"{label}: entries must be real numbers, got dtype {array.dtype}")
+        return sp.csr_matrix(array, dtype=float)
+    array = np.asarray(array)
+    if not (np.issubdtype(array.dtype, np.number) or array.dtype == bool) or np.iscomplexobj(array):
+        raise ValueError(f"{label}: entries must be real numbers, got dtype {array.dtype}")
+    return array.astype(float)
+
+
+def _vector(value, n: int, label: str) -> np.ndarray:
+    """A length-``n`` vector from an (n,), (n, 1) or (1, n) array."""
+    dense = value.toarray() if sp.issparse(value) else np.asarray(value, dtype=float)
+    if dense.ndim == 2 and 1 in dense.shape:
+        dense = dense.ravel()
+    if dense.shape != (n,):
+        raise ValueError(f"{label}: must be a vector of length n = {n}, got shape {np.shape(value)}")
+    if not np.all(np.isfinite(dense)):
+        raise ValueError(f"{label}: has {int(np.sum(~np.isfinite(dense)))} entries that are not finite")
+    return dense
+
+
+def _square(value, label: str, n: int | None = None):
+    shape = value.shape
+    if len(shape) != 2 or shape[0] != shape[1]:
+        raise ValueError(f"{label}: must be a square matrix, got shape {shape}")
+    if n is not None and shape[0] != n:
+        raise ValueError(f"{label}: must be {n} x {n} like the mass matrix, got shape {shape}")
+    data = value.data if sp.issparse(value) else value
+    bad = int(np.sum(~np.isfinite(data)))
+    if bad:
+        raise ValueError(f"{label}: has {bad} entries that are not finite")
+
+
+def _positive_definite(matrix) -> bool:
+    """Whether symmetric ``matrix`` is positive definite (Cholesky; sparse: LDL^T without pivoting)."""
+    if sp.issparse(matrix):
+        if np.any(matrix.diagonal() <= 0):
+            return False
+        try:
+            lu = spla.splu(sp.csc_matrix(matrix), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                           options={"SymmetricMode": True})
+        except RuntimeError:  # exactly singular
+            return False
+        # A symmetric ordering without row interchanges is LDL^T: positive pivots <=> definite.
+        return bool(np.array_equal(lu.perm_r, lu.perm_c) and np.all(lu.U.diagonal() > 0))
+    try:
+        la.cholesky(matrix, lower=True)
+    except la.LinAlgError:
+        return False
+    return True
+
+
+def check_structure(mass, stiffness, labels: Sequence[str] = ("mass", "stiffness")) -> None:
+    """Check ``M`` (symmetric positive definite) and ``K`` (symmetric positive semi-definite).
+
+    Parameters
+    ----------
+    mass, stiffness : ndarray or scipy.sparse matrix
+    labels : (str, str)
+        How the messages name them (e.g. ``"mass file 'M.mtx'"``).
+
+    Raises
+    ------
+    ValueError
+        Naming the matrix and the defect: not square, sizes differ, entries
+        not finite, asymmetry above :data:`~reducedbasis.tolerances.SYMMETRY_TOL`
+        (relative), ``M`` not positive definite, ``K`` with an eigenvalue of
+        ``(K, M)`` below ``-SEMIDEFINITE_RTOL max K_ii / max M_ii``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> check_structure(np.eye(2), np.array([[1.0, -1.0], [-1.0, 1.0]]))  # a free pair: semi-definite
+    >>> check_structure(np.eye(2), np.array([[1.0, 2.0], [2.0, 1.0]]))
+    Traceback (most recent call last):
+    ...
+    ValueError: stiffness: not positive semi-definite (K + sigma M is indefinite for sigma = 1e-10)
+    """
+    mass_label, stiffness_label = labels
+    _square(mass, mass_label)
+    _square(stiffness, stiffness_label, mass.shape[0])
+    for matrix, label in ((mass, mass_label), (stiffness, stiffness_label)):
+        defect = symmetry_defect(matrix)
+        if defect > SYMMETRY_TOL:
+            raise ValueError(f"{label}: not symmetric (max |A - A^T| / max |A| = {defect:.2e} > {SYMMETRY_TOL:g})")
+    if not _positive_definite(mass):
+        raise ValueError(f"{mass_label}: not positive definite")
+    scale = float(np.max(stiffness.diagonal())) / float(np.max(mass.diagonal()))
+    if scale < 0:
+        raise ValueError(f"{stiffness_label}: not positive semi-definite (a diagonal entry is negative)")
+    sigma = SEMIDEFINITE_RTOL * scale if scale > 0 else 1.0
+    if not _positive_definite(stiffness + sigma * mass):
+        raise ValueError(f"{stiffness_label}: not positive semi-definite (K + sigma M is indefinite for "
+                         f"sigma = {sigma:.3g})")
+
+
+def structure_system(mass, stiffness, loads: Sequence[tuple] = (), u0=None, v0=None,
+                     labels: Sequence[str] = ("mass", "stiffness", "u0", "v0")) -> SecondOrderSystem:
+    """``M u'' + K u = sum_j P_j f_j(t)`` from checked arrays.
+
+    Parameters
+    ----------
+    mass, stiffness : ndarray or scipy.sparse matrix, shape (n, n)
+        ``M`` (kg) and ``K`` (N/m), checked by :func:`check_structure`.
+    loads : sequence of (vector, function) or (vector, function, label)
+        Load vectors ``P_j`` (N; (n,), (n, 1) or (1, n)) and their time
+        functions (dimensionless weights with a ``taylor`` method, as in
+        :mod:`reducedbasis.time_functions`), and how messages name the vector
+        (``"load <j>"`` by default); empty for free vibration.
+    u0, v0 : array_like, optional
+        Initial displacement (m) and velocity (m/s); zero by default.
+    labels : sequence of str
+        How the messages name the mass, stiffness, u0 and v0.
+
+    Raises
+    ------
+    ValueError
+        From :func:`check_structure`, or naming a vector of the wrong length or not finite.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from reducedbasis.time_functions import Sine
+    >>> system = structure_system(np.eye(2), 2 * np.eye(2), [(np.ones(2), Sine(1.0, 3.0))])
+    >>> system.load_at(np.pi / 6).tolist()
+    [1.0, 1.0]
+    """
+    mass_label, stiffness_label, u0_label, v0_label = labels
+    check_structure(mass, stiffness, (mass_label, stiffness_label))
+    n = mass.shape[0]
+    u0 = None if u0 is None else _vector(u0, n, u0_label)
+    v0 = None if v0 is None else _vector(v0, n, v0_label)
+    load = None
+    if loads:
+        vectors = np.column_stack([_vector(load[0], n, load[2] if len(load) > 2 else f"load {j}")
+                                   for j, load in enumerate(loads)])
+        weights, weight_series = load_terms([load[1] for load in loads])
+        load = AffineLoad(vectors, weights, weight_series=weight_series)
+    return SecondOrderSystem(mass, stiffness, load, u0=u0, v0=v0)

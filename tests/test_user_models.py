@@ -1,0 +1,174 @@
+"""Structures from files in the studies (``reducedbasis_studies.user_models``) and the example cantilever."""
+
+import importlib.util
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.io
+import scipy.linalg
+
+from reducedbasis.models.spring_mass import spring_mass_system
+from reducedbasis_studies.config import validate_config
+from reducedbasis_studies.runs import RunSpec, error_summary
+from reducedbasis_studies.settings import GridSettings, SpringMassSettings
+from reducedbasis_studies.setups import study_setup
+from reducedbasis_studies.spring_mass import spring_mass_study
+from reducedbasis_studies.summary import measure_runs
+from reducedbasis_studies.user_models import (
+    model_file_paths,
+    model_grid,
+    model_settings,
+    model_setup,
+    model_study,
+)
+
+REPO = Path(__file__).resolve().parents[1]
+
+EXAMPLE = REPO / "config" / "examples"
+#: beta_i L of a clamped-free Euler-Bernoulli beam: cos(bL) cosh(bL) = -1.
+BETA_L = (1.875104068711961, 4.694091132974175, 7.854757438237613, 10.99554073487547)
+
+
+def load_example_script():
+    spec = importlib.util.spec_from_file_location("write_cantilever", EXAMPLE / "write_cantilever.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["write_cantilever"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def chain_files(directory, n=7, k=50.0):
+    """The paper's chain written as a user would bring it: M, K, u0 = e1, v0 = e3."""
+    system = spring_mass_system(n, 1.0, k)
+    scipy.io.mmwrite(directory / "M.mtx", np.asarray(system.mass))  # dense, as the chain's own system
+    np.savez(directory / "K.npz", K=np.asarray(system.stiffness_at(0.0)), unused=np.zeros(1))
+    np.save(directory / "u0.npy", system.u0)
+    scipy.io.savemat(directory / "v0.mat", {"v0": system.v0[:, None]})
+    return {"mass": str(directory / "M.mtx"), "stiffness": {"file": str(directory / "K.npz"), "key": "K"},
+            "u0": str(directory / "u0.npy"), "v0": str(directory / "v0.mat"), "output": {"dofs": list(range(n))}}
+
+
+def test_the_chain_from_files_gives_the_spring_mass_study_exactly(tmp_path):
+    # Two paths to the same runs: the paper's chain built in code, and its matrices read from files.
+    section = {**chain_files(tmp_path), "m": [3], "T": 0.4, "dt": 0.005}
+    settings = model_settings("chain", section)
+    setup = model_setup("chain", settings)
+    grid = model_grid(settings, {"step": 0.005, "samples": 400})
+    result, failures = model_study(setup, settings, grid)
+    assert failures == []
+    ours = error_summary(result, setup.quantity)
+    paper = spring_mass_study(SpringMassSettings(m=(3,)), GridSettings().grid)
+    theirs = error_summary(paper, study_setup(SpringMassSettings()).quantity)
+    columns = ["method", "m", "start", "source", "err_max", "err_rms", "traj_err_rel", "basis_flops", "solve_flops"]
+    merged = ours[columns].merge(theirs[columns], on=["method", "m", "start", "source"], suffixes=("", "_paper"))
+    assert len(merged) == len(theirs) == len(ours)
+    for column in columns[4:]:
+        np.testing.assert_array_equal(merged[column], merged[f"{column}_paper"], err_msg=column)
+
+
+def test_an_output_vector_and_its_dof_agree(tmp_path):
+    section = chain_files(tmp_path)
+    np.save(tmp_path / "c.npy", np.eye(7)[4])
+    by_dof = model_setup("chain", model_settings("chain", {**section, "output": {"dofs": [4]}}))
+    vector = {**section, "output": {"vector": str(tmp_path / "c.npy")}}
+    by_vector = model_setup("chain", model_settings("chain", vector))
+    u = np.random.default_rng(1).standard_normal((7, 11))
+    np.testing.assert_array_equal(by_dof.quantity(u), by_vector.quantity(u))
+    norm = model_setup("chain", model_settings("chain", section))
+    np.testing.assert_allclose(norm.quantity(u), np.linalg.norm(u, axis=0), rtol=1e-15)
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ({"mass": 3}, "models.chain.mass = 3: must be a file path or {file: <path>, key: <array name>}"),
+    ({"output": {"dofs": [7]}}, "output.dofs = [7]: a DOF index >= n = 7"),
+    ({"output": {"dofs": []}}, "models.chain.output.dofs = []: must be a non-empty list"),
+    ({"m": [8]}, "m = [8]: a basis size above n = 7"),
+    ({"loads": [{"vector": "p.npy"}]}, "models.chain.loads[0] = {'vector': 'p.npy'}: must be"),
+    ({"loads": [{"vector": "p.npy", "time": {"kind": "saw"}}]}, "loads[0].time.kind = 'saw'"),
+    ({"colour": "red"}, "models.chain: unknown key(s) ['colour']"),
+    ({"grid": {"step": -1.0}}, "grid.step"),
+])
+def test_bad_model_settings_are_named(tmp_path, change, message):
+    with pytest.raises(ValueError) as error:
+        model_setup("chain", model_settings("chain", {**chain_files(tmp_path), **change}))
+    assert message in str(error.value)
+
+
+@pytest.mark.parametrize("name", ["crane", "Chain", "2nd", "my-model"])
+def test_a_model_name_is_a_fresh_identifier(name, tmp_path):
+    with pytest.raises(ValueError, match=f"models.{name}: "):
+        model_settings(name, chain_files(tmp_path))
+
+
+def base_config():
+    return {"grid": {"step": 0.005, "samples": 400}, "taylor": {"m": 3, "k": [4], "max_derivative": 3}}
+
+
+def test_the_configuration_check_reads_the_files_and_names_the_defect(tmp_path):
+    section = {**chain_files(tmp_path), "m": [2], "T": 0.4, "dt": 0.01}
+    validate_config({**base_config(), "models": {"chain": section}})
+    stiffness = np.load(tmp_path / "K.npz")["K"]
+    stiffness[0, 3] = 1.0  # one asymmetric entry
+    np.save(tmp_path / "K_bad.npy", stiffness)
+    bad = {**section, "stiffness": str(tmp_path / "K_bad.npy")}
+    with pytest.raises(ValueError) as error:
+        validate_config({**base_config(), "models": {"chain": bad}})
+    assert str(error.value).startswith(f"config key models.chain: stiffness file '{tmp_path / 'K_bad.npy'}': "
+                                       "not symmetric")
+    with pytest.raises(ValueError, match="config key models.chain.T = 0.0123: must be a whole multiple"):
+        validate_config({**base_config(), "models": {"chain": {**section, "T": 0.0123}}})
+    with pytest.raises(ValueError, match="config key models.chain: the model has no load and a zero initial"):
+        validate_config({**base_config(), "models": {"chain": {key: value for key, value in section.items()
+                                                               if key not in ("u0", "v0")}}})
+
+
+def test_runs_that_break_down_are_rows_with_their_reason():
+    # The example cantilever: a consistent mass matrix, where the mass-normalised form (Eq. 24) of path
+    # derivatives has growing modes and blows up; the standard form stays bounded.
+    settings = model_settings("cantilever", {
+        "mass": str(EXAMPLE / "cantilever/mass.mtx"), "stiffness": str(EXAMPLE / "cantilever/stiffness.mtx"),
+        "u0": str(EXAMPLE / "cantilever/u0.npy"), "output": {"dofs": [14]}, "m": [4]})
+    setup = model_setup("cantilever", settings)
+    specs = [RunSpec("path_derivatives", 4, T=0.4, form=form) for form in ("standard", "mass_normalized")]
+    with pytest.warns(Warning):
+        table = measure_runs(setup, model_grid(settings, {}), specs, repeats=1)
+    standard, normalised = table.iloc[0], table.iloc[1]
+    assert standard.status == "ok" and standard.detail == "" and np.isfinite(standard.err_max)
+    assert normalised.status == "failed" and "blew up" in normalised.detail
+    assert math.isnan(normalised.err_max) and math.isnan(normalised.wall_s) and normalised.full_flops > 0
+
+
+def test_the_model_section_lists_its_files():
+    section = {"mass": "M.mtx", "stiffness": {"file": "K.mat", "key": "K"}, "u0": "u.npy",
+               "loads": [{"vector": "p.npz", "time": {"kind": "constant"}}], "output": {"vector": "c.npy"}}
+    assert model_file_paths(section) == ["K.mat", "M.mtx", "c.npy", "p.npz", "u.npy"]
+
+
+# -------------------------------------------------------------------- the example cantilever
+def test_the_cantilever_frequencies_converge_to_the_beam_values_at_the_fourth_order():
+    pytest.importorskip("skfem")
+    script = load_example_script()
+    errors = []
+    for elements in (8, 16):
+        mass, stiffness, _ = script.cantilever_matrices(elements)
+        omega = np.sqrt(np.sort(scipy.linalg.eigh(stiffness.toarray(), mass.toarray(), eigvals_only=True))[:4])
+        exact = np.array(BETA_L) ** 2 * np.sqrt(script.BENDING_STIFFNESS / script.MASS_PER_LENGTH) / script.LENGTH**2
+        errors.append(omega / exact - 1.0)
+    coarse, fine = errors
+    assert np.all(coarse > 0) and np.all(fine > 0)  # a conforming discretisation is too stiff
+    assert np.max(np.abs(fine)) < 2e-4
+    ratios = coarse / fine  # h^4: halving h divides the error by 16
+    assert np.all((ratios > 13) & (ratios < 19)), ratios
+
+
+def test_the_example_files_are_what_the_script_writes(tmp_path):
+    pytest.importorskip("skfem")
+    load_example_script().write(tmp_path)
+    for name in ("mass.mtx", "stiffness.mtx", "u0.npy", "dofs.json"):
+        assert (tmp_path / name).read_bytes() == (EXAMPLE / "cantilever" / name).read_bytes(), name
+    tip = json.loads((EXAMPLE / "cantilever/dofs.json").read_text())["tip"]
+    assert np.load(EXAMPLE / "cantilever/u0.npy")[tip] == pytest.approx(0.01, rel=1e-12)
