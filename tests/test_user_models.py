@@ -150,7 +150,6 @@ def test_the_model_section_lists_its_files():
 
 # -------------------------------------------------------------------- the example cantilever
 def test_the_cantilever_frequencies_converge_to_the_beam_values_at_the_fourth_order():
-    pytest.importorskip("skfem")
     script = load_example_script()
     errors = []
     for elements in (8, 16):
@@ -166,7 +165,6 @@ def test_the_cantilever_frequencies_converge_to_the_beam_values_at_the_fourth_or
 
 
 def test_the_example_files_are_what_the_script_writes(tmp_path):
-    pytest.importorskip("skfem")
     load_example_script().write(tmp_path)
     for name in ("mass.mtx", "stiffness.mtx", "u0.npy", "dofs.json"):
         assert (tmp_path / name).read_bytes() == (EXAMPLE / "cantilever" / name).read_bytes(), name
