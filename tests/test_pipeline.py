@@ -552,3 +552,25 @@ use rule * from reducedbasis as rb_*
     run = run_snakemake(workflow_copy, "-c1", "results/data/taylor_coefficients.csv", cwd=host)
     assert run.returncode == 0, run.stdout + run.stderr
     assert (host / "results/notebooks/01_taylor_coefficients.html").is_file()
+
+
+@pytest.mark.slow
+def test_pip_install_gives_a_working_package(workflow_copy, tmp_path):
+    # A non-editable install of the copy (its dependencies are this environment's): both packages and
+    # their data are installed, and the version is the one pyproject.toml sets.
+    target = tmp_path / "site"
+    install = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps",
+                              "--target", str(target), str(workflow_copy)], capture_output=True, text=True)
+    assert install.returncode == 0, install.stdout + install.stderr
+    version = re.search(r'^version = "(.+)"$', (workflow_copy / "pyproject.toml").read_text(), re.M).group(1)
+    probe = ("import reducedbasis, reducedbasis_studies, pathlib; "
+             "from reducedbasis.models.spring_mass import spring_mass_system; "
+             "from reducedbasis.windows import TimeGrid, simulate_full; "
+             "typed = pathlib.Path(reducedbasis.__file__).parent.joinpath('py.typed').is_file(); "
+             "print(reducedbasis.__version__, typed, simulate_full(spring_mass_system(), TimeGrid(0.005, 4)).u.shape)")
+    env = {**os.environ, "PYTHONPATH": str(target)}
+    run = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=tmp_path, env=env)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.split() == [version, "True", "(7,", "5)"], run.stdout
+    assert str(target) in subprocess.run([sys.executable, "-c", "import reducedbasis; print(reducedbasis.__file__)"],
+                                         capture_output=True, text=True, cwd=tmp_path, env=env).stdout
