@@ -170,3 +170,16 @@ def test_the_example_files_are_what_the_script_writes(tmp_path):
         assert (tmp_path / name).read_bytes() == (EXAMPLE / "cantilever" / name).read_bytes(), name
     tip = json.loads((EXAMPLE / "cantilever/dofs.json").read_text())["tip"]
     assert np.load(EXAMPLE / "cantilever/u0.npy")[tip] == pytest.approx(0.01, rel=1e-12)
+
+
+def test_lowest_frequencies_dense_and_shift_invert_agree_with_the_chain_formula(tmp_path, monkeypatch):
+    from reducedbasis_studies import user_models
+
+    n, k = 40, 50.0
+    system = spring_mass_system(n, 1.0, k, sparse=True)
+    exact = 2.0 * np.sqrt(k) * np.sin(np.pi * (2 * np.arange(1, 7) - 1) / (2 * (2 * n + 1)))
+    dense = user_models.lowest_frequencies(system)
+    monkeypatch.setattr(user_models, "DENSE_EIGEN_MAX_N", 0)  # the eigsh path of large models
+    sparse = user_models.lowest_frequencies(system)
+    np.testing.assert_allclose(dense, exact, rtol=1e-12)
+    np.testing.assert_allclose(sparse, exact, rtol=1e-10)

@@ -19,6 +19,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import scipy.linalg as la
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 from reducedbasis.flops import FlopCounter
 from reducedbasis.grid import TimeGrid
@@ -274,10 +277,6 @@ def lowest_frequencies(system, count: int = 6) -> np.ndarray:
     Dense ``eigh`` up to :data:`DENSE_EIGEN_MAX_N` DOF, else ``eigsh`` in
     shift-invert mode about a small negative shift (``K`` may be singular).
     """
-    import scipy.linalg as la
-    import scipy.sparse as sp
-    import scipy.sparse.linalg as spla
-
     stiffness, mass = system.stiffness_at(system.t0), system.mass
     count = min(int(count), system.n)
     if system.n <= DENSE_EIGEN_MAX_N:
