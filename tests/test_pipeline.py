@@ -214,7 +214,8 @@ EXPECTED_DATA = {
 SUMMARY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source", "start", "err_max", "err_rms",
                    "traj_err_rel", "basis_flops", "solve_flops", "full_flops", "wall_s", "wall_s_full",
                    "updates", "tolerance", "growing_windows", "a_posteriori", "unreduced_charged",
-                   "basis_eval_flops", "solve_eval_flops", "full_eval_flops", "wall_spread", "wall_repeats"]
+                   "basis_eval_flops", "solve_eval_flops", "full_eval_flops", "wall_spread", "wall_repeats",
+                   "status", "detail"]
 SUMMARY_STUDIES = ("spring_mass", "crane")
 
 
@@ -285,6 +286,7 @@ def test_workflow_runs_on_test_config(workflow_copy):
         assert len(frame) == rows(config), relative
     summary = pd.read_csv(workflow_copy / "results/tables/summary.csv")
     assert list(summary.columns) == SUMMARY_COLUMNS and len(summary) == summary_rows(config)
+    assert (summary.status == "ok").all()  # every run of the paper studies completes and stays bounded
     # err_max of the summary's rows, recomputed from the data file, matches the table
     # (the carried rows and those of the paper's reading, start = unreduced).
     springs = pd.read_csv(workflow_copy / "results/data/spring_mass.csv")
