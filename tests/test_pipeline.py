@@ -522,7 +522,8 @@ def test_a_bad_model_file_fails_before_any_job(workflow_copy, tmp_path):
 def test_the_slurm_profile_plans_every_job_with_the_slurm_executor(workflow_copy):
     # A dry run through the Slurm executor plugin (pinned in environment.txt): without it,
     # "--executor slurm" is an invalid choice.
-    result = run_snakemake(workflow_copy, "--profile", "profiles/slurm", "-n", "--configfile", "config/test.yaml")
+    result = run_snakemake(workflow_copy, "--profile", "profiles/slurm", "-n", "--forceall",
+                           "--configfile", "config/test.yaml")  # every job, also after an earlier run
     output = result.stdout + result.stderr
     assert result.returncode == 0, output
     assert "Using profile profiles/slurm" in output
