@@ -46,6 +46,7 @@ __all__ = [
     "Factorization",
     "factorize",
     "symmetry_defect",
+    "is_positive_definite",
     "as_dense",
     "BandedCholesky",
     "RefactorisingSolver",
@@ -123,6 +124,29 @@ def symmetry_defect(matrix) -> float:
         scale = np.max(np.abs(dense)) if dense.size else 0.0
         defect = np.max(np.abs(dense - dense.T)) if dense.size else 0.0
     return float(defect / scale) if scale > 0 else 0.0
+
+
+def is_positive_definite(matrix) -> bool:
+    """Whether the symmetric ``matrix`` (dense or sparse) is positive definite.
+
+    Dense: a Cholesky factorisation. Sparse: ``splu`` with a symmetric
+    ordering and no row interchanges, which is an LDL^T factorisation:
+    positive pivots <=> positive definite (Sylvester).
+    """
+    if np.any(matrix.diagonal() <= 0):
+        return False
+    if sp.issparse(matrix):
+        try:
+            lu = spla.splu(sp.csc_matrix(matrix), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                           options={"SymmetricMode": True})
+        except RuntimeError:  # exactly singular
+            return False
+        return bool(np.array_equal(lu.perm_r, lu.perm_c) and np.all(lu.U.diagonal() > 0))
+    try:
+        la.cholesky(np.asarray(matrix), lower=True)
+    except la.LinAlgError:
+        return False
+    return True
 
 
 def as_dense(matrix) -> np.ndarray:

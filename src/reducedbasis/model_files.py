@@ -26,17 +26,16 @@ from pathlib import Path
 
 import numpy as np
 import scipy.io
-import scipy.linalg as la
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from .affine_terms import AffineLoad
-from .linalg import symmetry_defect
+from .linalg import is_positive_definite, symmetry_defect
 from .systems import SecondOrderSystem
 from .time_functions import load_terms
 from .tolerances import SYMMETRY_TOL
 
-__all__ = ["FORMATS", "SEMIDEFINITE_RTOL", "read_array", "check_structure", "structure_system"]
+__all__ = ["FORMATS", "SEMIDEFINITE_RTOL", "read_array", "file_vector", "check_structure",
+           "structure_system"]
 
 #: The file suffixes :func:`read_array` reads.
 FORMATS = (".npy", ".npz", ".mtx", ".mat")
@@ -130,8 +129,14 @@ def _real(array, label: str):
     return array.astype(float)
 
 
-def _vector(value, n: int, label: str) -> np.ndarray:
-    """A length-``n`` vector from an (n,), (n, 1) or (1, n) array."""
+def file_vector(value, n: int, label: str) -> np.ndarray:
+    """A finite length-``n`` vector from an (n,), (n, 1) or (1, n) array read from a file.
+
+    Raises
+    ------
+    ValueError
+        Naming ``label``: another shape, or entries that are not finite.
+    """
     dense = value.toarray() if sp.issparse(value) else np.asarray(value, dtype=float)
     if dense.ndim == 2 and 1 in dense.shape:
         dense = dense.ravel()
@@ -152,25 +157,6 @@ def _square(value, label: str, n: int | None = None):
     bad = int(np.sum(~np.isfinite(data)))
     if bad:
         raise ValueError(f"{label}: has {bad} entries that are not finite")
-
-
-def _positive_definite(matrix) -> bool:
-    """Whether symmetric ``matrix`` is positive definite (Cholesky; sparse: LDL^T without pivoting)."""
-    if sp.issparse(matrix):
-        if np.any(matrix.diagonal() <= 0):
-            return False
-        try:
-            lu = spla.splu(sp.csc_matrix(matrix), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                           options={"SymmetricMode": True})
-        except RuntimeError:  # exactly singular
-            return False
-        # A symmetric ordering without row interchanges is LDL^T: positive pivots <=> definite.
-        return bool(np.array_equal(lu.perm_r, lu.perm_c) and np.all(lu.U.diagonal() > 0))
-    try:
-        la.cholesky(matrix, lower=True)
-    except la.LinAlgError:
-        return False
-    return True
 
 
 def check_structure(mass, stiffness, labels: Sequence[str] = ("mass", "stiffness")) -> None:
@@ -206,13 +192,13 @@ def check_structure(mass, stiffness, labels: Sequence[str] = ("mass", "stiffness
         defect = symmetry_defect(matrix)
         if defect > SYMMETRY_TOL:
             raise ValueError(f"{label}: not symmetric (max |A - A^T| / max |A| = {defect:.2e} > {SYMMETRY_TOL:g})")
-    if not _positive_definite(mass):
+    if not is_positive_definite(mass):
         raise ValueError(f"{mass_label}: not positive definite")
     scale = float(np.max(stiffness.diagonal())) / float(np.max(mass.diagonal()))
     if scale < 0:
         raise ValueError(f"{stiffness_label}: not positive semi-definite (a diagonal entry is negative)")
     sigma = SEMIDEFINITE_RTOL * scale if scale > 0 else 1.0
-    if not _positive_definite(stiffness + sigma * mass):
+    if not is_positive_definite(stiffness + sigma * mass):
         raise ValueError(f"{stiffness_label}: not positive semi-definite (K + sigma M is indefinite for "
                          f"sigma = {sigma:.3g})")
 
@@ -251,11 +237,11 @@ def structure_system(mass, stiffness, loads: Sequence[tuple] = (), u0=None, v0=N
     mass_label, stiffness_label, u0_label, v0_label = labels
     check_structure(mass, stiffness, (mass_label, stiffness_label))
     n = mass.shape[0]
-    u0 = None if u0 is None else _vector(u0, n, u0_label)
-    v0 = None if v0 is None else _vector(v0, n, v0_label)
+    u0 = None if u0 is None else file_vector(u0, n, u0_label)
+    v0 = None if v0 is None else file_vector(v0, n, v0_label)
     load = None
     if loads:
-        vectors = np.column_stack([_vector(load[0], n, load[2] if len(load) > 2 else f"load {j}")
+        vectors = np.column_stack([file_vector(load[0], n, load[2] if len(load) > 2 else f"load {j}")
                                    for j, load in enumerate(loads)])
         weights, weight_series = load_terms([load[1] for load in loads])
         load = AffineLoad(vectors, weights, weight_series=weight_series)

@@ -17,11 +17,10 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from . import flops
 from .affine_terms import AffineAcceleration, AffineLoad, AffineStiffness
-from .linalg import Factorization, RefactorisingSolver, factorize, symmetry_defect
+from .linalg import Factorization, RefactorisingSolver, factorize, is_positive_definite, symmetry_defect
 from .tolerances import SYMMETRY_TOL
 
 __all__ = ["SecondOrderSystem", "as_vector", "PREMULTIPLIED_MAX_N"]
@@ -77,15 +76,7 @@ def _factorize_spd(mass: Matrix) -> Factorization:
     if np.any(diagonal <= 0):
         raise ValueError("mass must be positive definite (a diagonal entry is <= 0)")
     if sp.issparse(mass):
-        # Symmetric ordering without row pivoting is an LDL^T factorisation:
-        # positive pivots <=> positive definite.
-        lu = spla.splu(
-            sp.csc_matrix(mass),
-            permc_spec="MMD_AT_PLUS_A",
-            diag_pivot_thresh=0.0,
-            options={"SymmetricMode": True},
-        )
-        if not (np.array_equal(lu.perm_r, lu.perm_c) and np.all(lu.U.diagonal() > 0)):
+        if not is_positive_definite(mass):
             raise ValueError("mass must be positive definite")
         return factorize(mass)
     try:

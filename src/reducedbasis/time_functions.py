@@ -9,6 +9,7 @@ exactly, as :class:`~reducedbasis.affine_terms.AffineLoad` asks
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Mapping, Sequence
 from math import factorial
 
@@ -157,7 +158,7 @@ def time_function(spec: Mapping, name: str = "time") -> Constant | Ramp | Sine:
         raise ValueError(f"{name}.kind = {kind!r}: must be one of {sorted(TIME_FUNCTIONS)}")
     parameters = {key: value for key, value in spec.items() if key != "kind"}
     factory = TIME_FUNCTIONS[kind]
-    known = factory.__init__.__code__.co_varnames[1:factory.__init__.__code__.co_argcount]
+    known = list(inspect.signature(factory).parameters)
     unknown = sorted(set(parameters) - set(known))
     if unknown:
         raise ValueError(f"{name}: unknown parameter(s) {unknown} of kind {kind!r}; known: {sorted(known)}")

@@ -23,6 +23,7 @@ from reducedbasis.flops import FlopCounter
 from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import Trajectory
 from reducedbasis.metrics import err_max, err_rms, traj_err_rel
+from reducedbasis.selector import BasisRankError
 from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.windows import ReducedRun, simulate_full, simulate_reduced
 
@@ -43,6 +44,8 @@ __all__ = [
     "TIME_DECIMALS",
     "NO_READING",
     "OUTPUT_COLUMN",
+    "BREAKDOWNS",
+    "breakdown_status",
     "update_times",
 ]
 
@@ -54,6 +57,8 @@ TIME_DECIMALS = 10
 NO_READING = "none"
 #: The data-file column of a model from files: its measured output (``models.<name>.output``).
 OUTPUT_COLUMN = "output"
+#: What a reduced run raises when it breaks down: a rank-deficient basis, a blow-up, a failed integration.
+BREAKDOWNS = (BasisRankError, FloatingPointError, RuntimeError)
 
 Quantity = Callable[[np.ndarray], np.ndarray]  # (n, n_t) deflections -> (n_t,) values
 
@@ -175,15 +180,29 @@ def _unreduced_inputs(spec: RunSpec, full: Trajectory) -> dict:
 
 
 def run_study(study: str, system: SecondOrderSystem, grid: TimeGrid,
-              specs: Sequence[RunSpec], **options) -> StudyResult:
+              specs: Sequence[RunSpec], failures: list | None = None, **options) -> StudyResult:
     """Run the unreduced system and every reduced run of ``specs`` (:func:`run_reduced`).
 
-    ``options`` go to :func:`~reducedbasis.windows.simulate_reduced`.
+    ``options`` go to :func:`~reducedbasis.windows.simulate_reduced`. A run
+    that breaks down (:data:`BREAKDOWNS`) raises, unless a list ``failures``
+    is given: then ``(spec, reason)`` is appended to it and the run left out.
     """
     counter = FlopCounter()
     full = simulate_full(system, grid, counter=counter)
-    runs = tuple((spec, run_reduced(system, grid, spec, full, **options)) for spec in specs)
-    return StudyResult(study, system, grid, full, counter["full"], runs)
+    runs = []
+    for spec in specs:
+        try:
+            runs.append((spec, run_reduced(system, grid, spec, full, **options)))
+        except BREAKDOWNS as error:
+            if failures is None:
+                raise
+            failures.append((spec, str(error)))
+    return StudyResult(study, system, grid, full, counter["full"], tuple(runs))
+
+
+def breakdown_status(error: Exception) -> str:
+    """The ``status`` of a run that raised ``error`` (one of :data:`BREAKDOWNS`): rank_deficient or failed."""
+    return "rank_deficient" if isinstance(error, BasisRankError) else "failed"
 
 
 def error_row(study: str, spec: RunSpec, run: ReducedRun | None, full: Trajectory, full_flops: float,

@@ -18,10 +18,18 @@ import pandas as pd
 from reducedbasis.flops import FlopCounter
 from reducedbasis.grid import TimeGrid
 from reducedbasis.metrics import err_max
-from reducedbasis.selector import BasisRankError
 from reducedbasis.windows import simulate_full
 
-from .runs import RunSpec, error_row, run_adaptive, run_reduced, timed, wall_spread
+from .runs import (
+    BREAKDOWNS,
+    RunSpec,
+    breakdown_status,
+    error_row,
+    run_adaptive,
+    run_reduced,
+    timed,
+    wall_spread,
+)
 from .settings import AdaptiveSettings
 from .setups import Evaluations, StudySetup
 
@@ -133,17 +141,15 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
         """The row of ``run`` timed, or of its failure (the keys, ``status`` and ``detail`` only)."""
         try:
             reduced, _, walls = timed(lambda: counted(run), repeats, **timing)
-        except (BasisRankError, FloatingPointError, RuntimeError) as error:
+        except BREAKDOWNS as error:
             keys = {"method": spec.method + ADAPTIVE_SUFFIX, "T": float(adaptive.t_min)} if adaptive_run else {}
             return {**error_row(setup.study, spec, None, full, full_flops, setup.quantity, full_quantity,
                                 **keys), "wall_s_full": wall_full, "tolerance": tolerance,
                     "a_posteriori": needs_unreduced(spec), "unreduced_charged": False,
                     "full_eval_flops": full_eval,
-                    "status": "rank_deficient" if isinstance(error, BasisRankError) else "failed",
-                    "detail": str(error)}
-        result = row(spec, reduced, walls, tolerance, adaptive_run)
-        unstable = np.max(np.abs(setup.quantity(reduced.u))) > BLOW_UP_FACTOR * np.max(np.abs(full_quantity))
-        return {**result, "status": "unstable" if unstable else "ok", "detail": ""}
+                    "status": breakdown_status(error), "detail": str(error)}
+        return {**row(spec, reduced, walls, tolerance, adaptive_run),
+                "status": bounded_status(setup.quantity(reduced.u), full_quantity), "detail": ""}
 
     rows = []
     for spec in specs:
@@ -319,14 +325,16 @@ def sweep_point(setup: StudySetup, grid: TimeGrid, method: str, m: int, T: float
     evaluations.start("solve")
     try:
         run = run_reduced(setup.system, grid, RunSpec(method, int(m), T=T, dt=dt), full, **setup.options)
-    except BasisRankError as error:
-        row.update(status="rank_deficient", detail=str(error))
-    except (FloatingPointError, RuntimeError) as error:
-        row.update(status="failed", detail=str(error))
+    except BREAKDOWNS as error:
+        row.update(status=breakdown_status(error), detail=str(error))
     else:
         reduced_quantity = setup.quantity(run.u)
         row.update(err_max=err_max(reduced_quantity, full_quantity),
-                   total_flops=run.total_flops + evaluations.run_flops())
-        if np.max(np.abs(reduced_quantity)) > BLOW_UP_FACTOR * np.max(np.abs(full_quantity)):
-            row.update(status="unstable")
+                   total_flops=run.total_flops + evaluations.run_flops(),
+                   status=bounded_status(reduced_quantity, full_quantity))
     return pd.DataFrame([row], columns=SWEEP_COLUMNS)
+
+
+def bounded_status(reduced_quantity: np.ndarray, full_quantity: np.ndarray) -> str:
+    """``"unstable"`` if the plotted quantity exceeds :data:`BLOW_UP_FACTOR` times the unreduced peak, else ``"ok"``."""
+    return "unstable" if np.max(np.abs(reduced_quantity)) > BLOW_UP_FACTOR * np.max(np.abs(full_quantity)) else "ok"

@@ -23,14 +23,11 @@ import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from reducedbasis.flops import FlopCounter
 from reducedbasis.grid import TimeGrid
-from reducedbasis.model_files import read_array, structure_system
-from reducedbasis.selector import BasisRankError
+from reducedbasis.model_files import file_vector, read_array, structure_system
 from reducedbasis.time_functions import time_function
-from reducedbasis.windows import simulate_full
 
-from .runs import RunSpec, StudyResult, run_reduced
+from .runs import RunSpec, StudyResult, run_study
 from .settings import BASIS_METHOD_NAMES, GridSettings, Settings, method_readings
 from .setups import StudySetup
 
@@ -206,11 +203,8 @@ def _output(settings: ModelSettings, n: int):
         if dofs.size == 1:
             return lambda u: np.asarray(u)[dofs[0]]
         return lambda u: np.linalg.norm(np.asarray(u)[dofs], axis=0)
-    vector = _read(settings.output["vector"], "output.vector")
-    vector = vector.toarray() if hasattr(vector, "toarray") else vector
-    vector = np.ravel(vector)
-    if vector.shape != (n,) or not np.all(np.isfinite(vector)):
-        raise ValueError(f"output.vector: must be a finite vector of length n = {n}, got shape {vector.shape}")
+    vector = file_vector(_read(settings.output["vector"], "output.vector"), n,
+                         _label(settings.output["vector"], "output.vector"))
     return lambda u: vector @ np.asarray(u)
 
 
@@ -253,18 +247,11 @@ def model_study(setup: StudySetup, settings: ModelSettings,
     list of (RunSpec, str)
         The runs that did not (a rank-deficient basis, a breakdown), with the reason.
     """
-    counter = FlopCounter()
-    full = simulate_full(setup.system, grid, counter=counter)
-    runs, failures = [], []
-    for method in BASIS_METHOD_NAMES:
-        for m in settings.m:
-            for start, source in method_readings(method):
-                spec = RunSpec(method, int(m), T=settings.T, dt=settings.dt, source=source, start=start)
-                try:
-                    runs.append((spec, run_reduced(setup.system, grid, spec, full, **setup.options)))
-                except (BasisRankError, FloatingPointError, RuntimeError) as error:
-                    failures.append((spec, str(error)))
-    return StudyResult(setup.study, setup.system, grid, full, counter["full"], tuple(runs)), failures
+    specs = [RunSpec(method, int(m), T=settings.T, dt=settings.dt, source=source, start=start)
+             for method in BASIS_METHOD_NAMES for m in settings.m for start, source in method_readings(method)]
+    failures: list[tuple[RunSpec, str]] = []
+    result = run_study(setup.study, setup.system, grid, specs, failures=failures, **setup.options)
+    return result, failures
 
 
 #: Largest model whose frequencies :func:`lowest_frequencies` finds by a dense eigensolver.

@@ -143,14 +143,11 @@ def paper_figures(stem, sizes, offset, extension):
 READINGS_VERDICTS = "results/tables/readings_verdicts.csv"
 
 # The paper's studies run unless paper_studies: false; the structures a user
-# brings as matrix files, by name (models.smk).
+# brings as matrix files, by name (models.smk; the files a model reads,
+# model_file_paths(section), are inputs of its rules, so a changed file reruns them).
 PAPER = config.get("paper_studies", True)
 MODELS = config.get("models") or {}
 
-
-def model_files(section):
-    """The files a model section reads: inputs of its rules, so that a changed file reruns them."""
-    return model_file_paths(section)
 
 
 def reading_inputs(section):

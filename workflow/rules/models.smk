@@ -14,7 +14,7 @@ rule model:
         nb=source(f"notebooks/{MODEL_NB}.py"),
         src=notebook_sources(f"notebooks/{MODEL_NB}.py"),
         runs="results/tables/summary_runs_{model}.csv",
-        files=lambda wildcards: model_files(MODELS[wildcards.model]),
+        files=lambda wildcards: model_file_paths(MODELS[wildcards.model]),
     output:
         nb=f"results/notebooks/{MODEL_NB}_{{model}}.ipynb",
         html=f"results/notebooks/{MODEL_NB}_{{model}}.html",

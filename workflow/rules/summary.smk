@@ -29,7 +29,7 @@ rule summary_runs:
     input:
         script=source("workflow/scripts/summary_runs.py"),
         src=script_sources("workflow/scripts/summary_runs.py"),
-        files=lambda wildcards: model_files(MODELS.get(wildcards.study, {})),
+        files=lambda wildcards: model_file_paths(MODELS.get(wildcards.study, {})),
     output:
         csv="results/tables/summary_runs_{study}.csv",
     log:
