@@ -149,7 +149,6 @@ PAPER = config.get("paper_studies", True)
 MODELS = config.get("models") or {}
 
 
-
 def reading_inputs(section):
     """The readings study's verdicts when a study's figures take the paper's reading.
 
