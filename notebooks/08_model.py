@@ -67,7 +67,8 @@ omega = lowest_frequencies(system)
 Markdown(
     f"**{name}**: n = {system.n} DOF, {'sparse' if system.sparse else 'dense'} matrices"
     f"{f' ({system.mass.nnz} and {system.stiffness_at(0.0).nnz} stored entries)' if system.sparse else ''}, "
-    f"{len(settings.loads)} load term(s), run over {time_grid.times[-1]:g} s in steps of {time_grid.step:g} s; "
+    f"{'damped' if system.damped else 'undamped'}, {len(settings.loads)} load term(s), "
+    f"run over {time_grid.times[-1]:g} s in steps of {time_grid.step:g} s; "
     f"lowest natural frequencies ω = " + ", ".join(f"{w:.4g}" for w in omega) + " rad/s."
 )
 

@@ -1,10 +1,10 @@
 """The unreduced runs against python-control, an independent code (state-space responses).
 
 python-control propagates ``x' = A x + B w`` on the first-order form
-``x = [u, u']``, ``A = [[0, I], [-M^-1 K, 0]]``, by the matrix exponential of
+``x = [u, u']``, ``A = [[0, I], [-M^-1 K, -M^-1 C]]``, by the matrix exponential of
 the sampled system, exact for inputs linear between samples. Our exact
-propagation diagonalises the pencil (K, M) instead, and loaded runs use
-DOP853: two different computations of the same response.
+propagation diagonalises the pencil (K, M) instead (undamped), and loaded or
+damped runs use DOP853: different computations of the same response.
 """
 
 from pathlib import Path
@@ -14,6 +14,7 @@ import numpy as np
 import scipy.linalg as la
 
 from reducedbasis.grid import TimeGrid
+from reducedbasis.integrators import integrate_adaptive
 from reducedbasis.linalg import as_dense
 from reducedbasis.model_files import structure_system
 from reducedbasis.models.spring_mass import spring_mass_system
@@ -28,7 +29,8 @@ def state_space(system, vectors=None):
     """``(A, B)`` of the first-order form; ``B`` maps load weights (default: none) to accelerations."""
     mass, stiffness = as_dense(system.mass), as_dense(system.stiffness_at(0.0))
     n = system.n
-    a = np.block([[np.zeros((n, n)), np.eye(n)], [-la.solve(mass, stiffness), np.zeros((n, n))]])
+    damping = np.zeros((n, n)) if system.damping is None else as_dense(system.damping)
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-la.solve(mass, stiffness), -la.solve(mass, damping)]])
     loads = np.zeros((n, 1)) if vectors is None else la.solve(mass, vectors)
     return a, np.vstack([np.zeros_like(loads), loads])
 
@@ -74,6 +76,36 @@ def test_a_loaded_run_agrees_with_python_control_for_loads_linear_between_sample
     constant, ramp = Constant(0.5), Ramp(2.0, 0.3)
     system = structure_system(chain.mass, chain.stiffness_at(0.0), [(vectors[:, 0], constant),
                                                                     (vectors[:, 1], ramp)])
+    grid = TimeGrid(0.01, 200)
+    weights = np.array([[constant(t) for t in grid.times], [ramp(t) for t in grid.times]])
+    assert relative(simulate_full(system, grid).u, control_response(system, grid, vectors, weights)) < 1e-9
+
+
+def _damped_chain(loads=()):
+    """The 5-mass chain with Rayleigh damping and a dashpot to ground at the tip (not proportional)."""
+    chain = spring_mass_system(5, 1.0, 50.0, u0=np.linspace(0.0, 0.01, 5), v0=np.zeros(5))
+    mass, stiffness = chain.mass, chain.stiffness_at(0.0)
+    damping = 0.2 * mass + 0.002 * stiffness
+    damping[4, 4] += 0.8
+    return structure_system(mass, stiffness, loads, chain.u0, chain.v0, damping=damping)
+
+
+def test_damped_free_vibration_agrees_with_python_control():
+    # Ours: exp(A dt) stepping (exact propagation) and, independently, DOP853 at rtol 1e-12.
+    system = _damped_chain()
+    grid = TimeGrid(0.01, 300)
+    theirs = np.asarray(control_response(system, grid))
+    assert relative(simulate_full(system, grid).u, theirs) < 1e-12
+    adaptive = integrate_adaptive(system, grid.times, rtol=1e-12, atol=1e-16)
+    assert relative(adaptive.u, theirs) < 1e-9
+    # The damping took energy out: the last amplitude is well below the first.
+    assert np.max(np.abs(theirs[:, -50:])) < 0.5 * np.max(np.abs(theirs[:, :50]))
+
+
+def test_a_damped_loaded_run_agrees_with_python_control():
+    vectors = np.column_stack([np.linspace(0.0, 1.0, 5), np.ones(5)])
+    constant, ramp = Constant(0.5), Ramp(2.0, 0.3)
+    system = _damped_chain([(vectors[:, 0], constant), (vectors[:, 1], ramp)])
     grid = TimeGrid(0.01, 200)
     weights = np.array([[constant(t) for t in grid.times], [ramp(t) for t in grid.times]])
     assert relative(simulate_full(system, grid).u, control_response(system, grid, vectors, weights)) < 1e-9

@@ -168,11 +168,11 @@ def test_a_run_from_rest_under_a_load_starting_at_zero_sizes_its_tolerance_from_
     assert not (np.any(reduced.u0) or np.any(reduced.v0) or np.any(reduced.acceleration(0.0, reduced.u0)))
     calls, acceleration = [0], reduced.acceleration
 
-    def counted(t, u):
+    def counted(t, u, v=None):
         calls[0] += 1
         if calls[0] > 20_000:
             raise RuntimeError(f"the tolerance pass crawls: t = {t:.3g} s after {calls[0]} evaluations")
-        return acceleration(t, u)
+        return acceleration(t, u, v)
 
     reduced.acceleration = counted
     atol = relative_atol(reduced, 0.2, atol_relative=1e-8)

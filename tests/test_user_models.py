@@ -11,7 +11,9 @@ import pytest
 import scipy.io
 import scipy.linalg
 
+from reducedbasis.grid import TimeGrid
 from reducedbasis.models.spring_mass import spring_mass_system
+from reducedbasis.windows import simulate_full
 from reducedbasis_studies.config import validate_config
 from reducedbasis_studies.runs import RunSpec, error_summary
 from reducedbasis_studies.settings import GridSettings, SpringMassSettings
@@ -90,6 +92,10 @@ def test_an_output_vector_and_its_dof_agree(tmp_path):
     ({"loads": [{"vector": "p.npy"}]}, "models.chain.loads[0] = {'vector': 'p.npy'}: must be"),
     ({"loads": [{"vector": "p.npy", "time": {"kind": "saw"}}]}, "loads[0].time.kind = 'saw'"),
     ({"colour": "red"}, "models.chain: unknown key(s) ['colour']"),
+    ({"damping": {"rayleigh": [0.1]}}, "models.chain.damping.rayleigh = [0.1]: must be [alpha (1/s), beta (s)]"),
+    ({"damping": {"rayleigh": [0.1, -1e-3]}}, "damping.rayleigh = [0.1, -0.001]: beta must be a finite number >= 0"),
+    ({"damping": {"rayleigh": [0.1, 0.0], "file": "C.npy"}}, "takes no other key"),
+    ({"damping": 5}, "models.chain.damping = 5: must be a file path"),
     ({"grid": {"step": -1.0}}, "grid.step"),
 ])
 def test_bad_model_settings_are_named(tmp_path, change, message):
@@ -140,6 +146,28 @@ def test_runs_that_break_down_are_rows_with_their_reason():
     assert standard.status == "ok" and standard.detail == "" and np.isfinite(standard.err_max)
     assert normalised.status == "failed" and "blew up" in normalised.detail
     assert math.isnan(normalised.err_max) and math.isnan(normalised.wall_s) and normalised.full_flops > 0
+
+
+def test_damping_from_a_file_and_from_rayleigh_coefficients_agree(tmp_path):
+    section = chain_files(tmp_path)
+    chain = spring_mass_system()
+    damping = 0.3 * chain.mass + 0.01 * chain.stiffness_at(0.0)
+    np.save(tmp_path / "C.npy", damping)
+    from_file = model_setup("chain", model_settings("chain", {**section, "damping": str(tmp_path / "C.npy")}))
+    rayleigh = model_setup("chain", model_settings("chain", {**section, "damping": {"rayleigh": [0.3, 0.01]}}))
+    np.testing.assert_array_equal(from_file.system.damping, rayleigh.system.damping)
+    grid = TimeGrid(0.005, 200)
+    np.testing.assert_array_equal(simulate_full(from_file.system, grid).u, simulate_full(rayleigh.system, grid).u)
+    # A file that is not a damping matrix is named, by the configuration check too.
+    np.save(tmp_path / "C_bad.npy", -damping)
+    with pytest.raises(ValueError) as error:
+        validate_config({**base_config(), "models": {"chain": {**section, "m": [2], "T": 0.4, "dt": 0.01,
+                                                               "damping": str(tmp_path / "C_bad.npy")}}})
+    assert str(error.value).startswith(f"config key models.chain: damping file '{tmp_path / 'C_bad.npy'}': "
+                                       "not positive semi-definite")
+    assert model_file_paths({**section, "damping": str(tmp_path / "C.npy")}) == sorted(
+        [*model_file_paths(section), str(tmp_path / "C.npy")])
+    assert model_file_paths({**section, "damping": {"rayleigh": [0.3, 0.01]}}) == model_file_paths(section)
 
 
 def test_the_model_section_lists_its_files():

@@ -7,12 +7,13 @@ the unreduced equations at the reduced solution grows too large.
 
 The indicator (:func:`residual_indicator`) at a grid time ``t`` is::
 
-    rho(t) = p(t) - M Q c''(t) - K(t) Q c(t)
+    rho(t) = p(t) - M Q c''(t) - C Q c'(t) - K(t) Q c(t)
     eta(t) = ||rho||_{M^-1} / (||p||_{M^-1} + ||K Q c||_{M^-1}),
     ||x||_{M^-1} = sqrt(x^T M^{-1} x).
 
 Relation to the true error ``e = u - Q c``: subtracting the reduced from the
-unreduced equations gives ``M e'' + K(t) e = rho(t)``, so the error is the
+unreduced equations gives ``M e'' + C e' + K(t) e = rho(t)`` (``C = 0`` without
+damping), so the error is the
 unreduced system's response to the residual force (plus the state-transfer
 error at the last update). ``rho`` is the cause of the error, not the error
 itself: the error follows it with the lag of the structure's response and
@@ -89,6 +90,12 @@ class ResidualIndicator:
             self.inertial_weighted = factor.solve(self.mass_basis)
             self.elastic_weighted = factor.solve(self.stiffness_basis)
             work += flops.matvec(stiffness, m) + factor.solve_flops(2 * m)
+        if system.damped:
+            self.damping_basis = system.damping @ basis
+            work += flops.matvec(system.damping, m)
+            if system.time_invariant:
+                self.damping_weighted = factor.solve(self.damping_basis)
+                work += factor.solve_flops(m)
         self._charge(work)
 
     def _charge(self, amount: float) -> None:
@@ -112,6 +119,10 @@ class ResidualIndicator:
             residual = -(self.mass_basis @ reduced.a) - elastic
             residual_weighted = -(self.inertial_weighted @ reduced.a) - elastic_weighted
             work = 4 * flops.dense_matmat(n, m, k)
+            if system.damped:
+                residual = residual - self.damping_basis @ reduced.v
+                residual_weighted = residual_weighted - self.damping_weighted @ reduced.v
+                work += 2 * flops.dense_matmat(n, m, k) + flops.vector_op(n, 2 * k)
             load = weighted_load = None
             if not system.load_free:
                 load = np.column_stack([system.load_at(float(t)) for t in reduced.t])
@@ -128,6 +139,9 @@ class ResidualIndicator:
             work += k * system.stiffness_apply_flops
             load = np.column_stack([system.load_at(float(t)) for t in reduced.t])
             residual = load - self.mass_basis @ reduced.a - elastic
+            if system.damped:
+                residual = residual - self.damping_basis @ reduced.v
+                work += flops.dense_matmat(n, m, k) + flops.vector_op(n, k)
             weighted = factor.solve(np.hstack([residual, load, elastic]))
             residual_weighted, weighted_load, elastic_weighted = np.split(weighted, 3, axis=1)
             work += (2 * flops.dense_matmat(n, m, k) + factor.solve_flops(3 * k)

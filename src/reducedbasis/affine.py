@@ -58,7 +58,7 @@ def _as_array(matrix, dtype):
 
 
 class AffineSystem:
-    """An affine second-order system ``M u'' + K(t) u = p(t)``.
+    """An affine second-order system ``M u'' + K(t) u = p(t)``, undamped.
 
     ``K(t) = K_c + sum_j k_j z_j z_j^T`` with ``z_j = R_j g_j(t)``, and ``p(t) = P phi(t)``.
 
@@ -313,6 +313,14 @@ class AffineSystem:
         """``M x`` (N) for an acceleration ``x`` (m/s^2)."""
         return self.mass @ x
 
+    #: Undamped (``C = 0``): :meth:`damping_apply` is zero and costs nothing.
+    damped = False
+    damping_apply_flops = 0.0
+
+    def damping_apply(self, v: np.ndarray) -> np.ndarray:
+        """``C v = 0`` (N): the system is undamped."""
+        return np.zeros_like(v)
+
     def load(self, t) -> np.ndarray:
         """``p(t) = P phi(t)`` (N)."""
         return self.load_vectors @ self._phi(t)
@@ -338,7 +346,7 @@ class AffineSystem:
             return flops.banded_solve(self.n, flops.half_bandwidth(self.mass))
         return flops.dense_solve(self.n)
 
-    def effective_solver(self, c_mass: float, c_stiffness: float):
+    def effective_solver(self, c_mass: float, c_stiffness: float, c_damping: float = 0.0):
         """A solver of ``(c_mass M + c_stiffness K(t)) x = r``, kept for the whole run.
 
         Parameters
@@ -347,6 +355,8 @@ class AffineSystem:
             Weight of ``M`` (dimensionless).
         c_stiffness : float
             Weight of ``K`` (s^2).
+        c_damping : float
+            Weight of ``C`` (s); without effect, since ``C = 0``.
 
         Returns
         -------

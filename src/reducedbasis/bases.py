@@ -55,7 +55,7 @@ def _check_state(system: SecondOrderSystem, u, v):
 
 
 def _path_derivative_candidates(system, t0, u, v, counter) -> Iterator[np.ndarray]:
-    """``u^(0) = u``, ``u^(1) = v``, ``u^(j+2) = M^{-1}(p^(j) - sum_i C(j,i) K^(i) u^(j-i))``."""
+    """``u^(0) = u``, ``u^(1) = v``, ``u^(j+2) = M^{-1}(p^(j) - C u^(j+1) - sum_i C(j,i) K^(i) u^(j-i))``."""
     derivatives = [u, v]
     yield u
     yield v
@@ -70,6 +70,10 @@ def _path_derivative_candidates(system, t0, u, v, counter) -> Iterator[np.ndarra
             force -= comb(j, i) * (stiffness_terms[i] @ derivatives[j - i])
             if counter is not None:
                 counter.add("basis", flops.matvec(stiffness_terms[i]) + flops.vector_op(system.n))
+        if system.damped:
+            force -= system.damping @ derivatives[j + 1]
+            if counter is not None:
+                counter.add("basis", system.damping_apply_flops + flops.vector_op(system.n))
         derivative = system.mass_factor.solve(force)
         if counter is not None:
             counter.add("basis", system.mass_factor.solve_flops())
@@ -82,9 +86,11 @@ def path_derivatives(system: SecondOrderSystem, m: int, t0: float | None = None,
                      *, counter: FlopCounter | None = None, **options) -> BasisSelection:
     """Noor's path derivatives: the state and its time derivatives at ``t0``.
 
-    ``u^(0) = u``, ``u^(1) = v`` and, differentiating ``M u'' + K u = p``
-    (Leibniz rule for a time-varying ``K``),
-    ``u^(j+2) = M^{-1}(p^(j) - sum_{i<=j} C(j,i) K^(i) u^(j-i))``.
+    ``u^(0) = u``, ``u^(1) = v`` and, differentiating ``M u'' + C u' + K u = p``
+    (Leibniz rule for a time-varying ``K``; ``C`` is constant),
+    ``u^(j+2) = M^{-1}(p^(j) - C u^(j+1) - sum_{i<=j} C(j,i) K^(i) u^(j-i))``
+    (binomial coefficients ``C(j,i)``; the damping term is absent for an
+    undamped system).
     Load and stiffness derivatives come from the system (exact, never finite
     differences). Dependent derivatives are skipped and the next one taken.
 
@@ -139,9 +145,9 @@ def snapshots(system: SecondOrderSystem, m: int, dt: float, t0: float | None = N
               **options) -> BasisSelection:
     """The paper's suggested basis: deflections ``u(t0 + i dt)``, ``i = 0, 1, ...``.
 
-    By default the unreduced system is restarted from the state ``(u, v)``
-    at ``t0`` and integrated for the few ``dt`` needed: exactly for a
-    constant load-free system, otherwise with DOP853 at ``rtol`` and an
+    By default the unreduced system (with its damping, if any) is restarted
+    from the state ``(u, v)`` at ``t0`` and integrated for the few ``dt``
+    needed: exactly for a constant load-free system, otherwise with DOP853 at ``rtol`` and an
     absolute tolerance ``atol_relative`` times the segment's largest
     ``|u|`` (``docs/methods.md``, "Error control of restarted segments"). With ``reference`` the snapshots are read
     from that (unreduced) trajectory instead, at times that must lie on its
@@ -212,7 +218,8 @@ def ritz(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=N
     ``M u`` and ``M v`` (the inertial loads of the initial state). Each kept
     vector ``x`` spawns the next candidate ``K^{-1} M x`` (first in, first
     out), which is M-orthogonalised by the selector. ``K(t0)`` must be
-    non-singular.
+    non-singular. Damping ``C`` is not used: the vectors are Wilson's, of
+    ``(K, M)`` and the load, as in the classical damped use of Ritz vectors.
     """
     t0 = system.t0 if t0 is None else float(t0)
     u, v = _check_state(system, u, v)
@@ -241,7 +248,9 @@ def modal(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=
     """The ``m`` lowest eigenvectors of ``(K(t0), M)``, M-orthonormal.
 
     Dense generalised symmetric eigensolver (``scipy.linalg.eigh``);
-    ``u`` and ``v`` are not used.
+    ``u`` and ``v`` are not used. Damping ``C`` is not used either: these are
+    the undamped modes (they diagonalise a proportional ``C``; a
+    non-proportional one couples them through the projected ``Q^T C Q``).
     """
     del u, v
     _check_size(system, m)
@@ -278,7 +287,8 @@ def guyan(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=
     Column ``j`` of the basis is the static deflection with master ``j`` at
     unit displacement, the other masters fixed and the slaves free:
     ``x_s = -K_ss^{-1} K_sm``. Masters by :func:`guyan_masters` unless given.
-    ``u`` and ``v`` are not used.
+    ``u`` and ``v`` are not used; neither is damping ``C`` (the condensation
+    is static: ``C`` enters only through the projected ``Q^T C Q``).
     """
     del u, v
     _check_size(system, m)

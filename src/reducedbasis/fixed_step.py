@@ -28,7 +28,12 @@ prescribed acceleration at t = 0) excites every mode: the unresolved high
 modes are damped out within a few steps instead of ringing, undamped and
 with the wrong frequency, for the whole run.
 
-Each step solves once with ``S_{k+1} = (1 - alpha_m) M + (1 - alpha_f) beta h^2 K(t_{k+1})``.
+A damped system ``M u'' + C u' + K(t) u = p(t)`` interpolates ``[C v + K u]``
+the same way (Chung & Hulbert's form); for ``C = 0`` every operation is the
+undamped one.
+
+Each step solves once with ``S_{k+1} = (1 - alpha_m) M + (1 - alpha_f) gamma h C
++ (1 - alpha_f) beta h^2 K(t_{k+1})``.
 The integrators accept any :class:`~reducedbasis.interface.StructuralSystem`
 and leave how to the system (its ``effective_solver``): a
 :class:`~reducedbasis.systems.SecondOrderSystem` factorises ``S`` once for
@@ -40,8 +45,8 @@ whole run and updates a small Schur complement (sparse,
 (reduced, dense, :class:`~reducedbasis.linalg.WoodburySolver`). A dense
 float64 ``AffineSystem`` (a reduced window) is stepped by precomputed affine
 step maps instead (:mod:`reducedbasis.step_maps`): the same scheme, one small
-matrix product per step; a small dense system with constant ``K`` and load
-by powers of its one step map, a few matrix products for the whole run.
+matrix product per step; a small dense undamped system with constant ``K``
+and load by powers of its one step map, a few matrix products for the whole run.
 """
 
 from __future__ import annotations
@@ -344,7 +349,12 @@ def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: flo
     real = dtype.type
     h = real(step)
     t0 = real(system.t0)
-    solver = system.effective_solver(1.0 - alpha_m, (1.0 - alpha_f) * beta * float(step) ** 2)
+    damped = getattr(system, "damped", False)  # (damping is optional in the interface)
+    if damped:
+        solver = system.effective_solver(1.0 - alpha_m, (1.0 - alpha_f) * beta * float(step) ** 2,
+                                         (1.0 - alpha_f) * gamma * float(step))
+    else:
+        solver = system.effective_solver(1.0 - alpha_m, (1.0 - alpha_f) * beta * float(step) ** 2)
     work = solver.factor_flops
     # Step times, computed once: the same values reach every evaluation, so a
     # system may tabulate its scalar functions of time for all of them at once.
@@ -354,8 +364,11 @@ def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: flo
 
     u = np.array(system.u0, dtype=dtype)
     v = np.array(system.v0, dtype=dtype)
-    force = system.load(step_times[0]) - system.stiffness_apply(step_times[0], u)  # p - K u
+    force = system.load(step_times[0]) - system.stiffness_apply(step_times[0], u)  # p - K u (- C v)
     work += system.load_flops + system.stiffness_apply_flops + flops.vector_op(n)
+    if damped:
+        force = force - system.damping_apply(v)
+        work += system.damping_apply_flops + flops.vector_op(n)
     if a0 is None:
         a = np.asarray(system.mass_solve(force), dtype=dtype)
         work += system.mass_solve_flops()
@@ -375,6 +388,8 @@ def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: flo
         v_pred = v + c_v * a
         load = system.load(t)
         rhs = load - system.stiffness_apply(t, u_pred)
+        if damped:
+            rhs = rhs - system.damping_apply(v_pred)
         if interpolated:
             rhs = w_new * rhs + w_old * force - w_mass * mass_a
         a = np.asarray(solver.solve(t, rhs), dtype=dtype)
@@ -382,6 +397,8 @@ def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: flo
         v = v_pred + c_va * a
         if interpolated:
             force = load - system.stiffness_apply(t, u)
+            if damped:
+                force = force - system.damping_apply(v)
             mass_a = system.mass_apply(a)
         if k % output_every == 0:
             j = k // output_every
@@ -390,6 +407,8 @@ def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: flo
         per_step = (2 * system.stiffness_apply_flops + system.mass_apply_flops + flops.vector_op(n, 12))
     else:
         per_step = system.stiffness_apply_flops + flops.vector_op(n, 8)
+    if damped:
+        per_step += (2 if interpolated else 1) * (system.damping_apply_flops + flops.vector_op(n))
     work += n_steps * (per_step + system.load_flops + solver.solve_flops() + per_time)
     _check_finite(u, v, name)
     if counter is not None:

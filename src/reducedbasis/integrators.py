@@ -92,12 +92,18 @@ class ExactPropagator:
     the response at the given times, so a run evaluated a chunk at a time
     costs no more than one evaluated at once.
 
-    For symmetric ``K`` the generalised eigenproblem ``K phi = lambda M phi``
-    (``Phi^T M Phi = I``) decouples the system; each modal coordinate is
-    propagated in closed form (``cos``/``sin``, ``cosh``/``sinh`` for
-    ``lambda < 0``, linear for ``lambda = 0``), so there is no accumulation
-    of error over time. For non-symmetric ``K`` (the mass-normalised reduced
-    form) the first-order form is propagated by matrix exponentials.
+    For symmetric ``K`` and no damping the generalised eigenproblem
+    ``K phi = lambda M phi`` (``Phi^T M Phi = I``) decouples the system; each
+    modal coordinate is propagated in closed form (``cos``/``sin``,
+    ``cosh``/``sinh`` for ``lambda < 0``, linear for ``lambda = 0``), so there
+    is no accumulation of error over time. For non-symmetric ``K`` (the
+    mass-normalised reduced form) the first-order form is propagated by
+    matrix exponentials. A damped system ``M u'' + C u' + K u = 0`` is the
+    first-order system ``y' = A y``, ``A = [[0, I], [-M^{-1} K, -M^{-1} C]]``:
+    it is advanced from output time to output time by ``exp(A delta)``, one
+    matrix exponential per distinct increment ``delta`` (one on a uniform
+    grid), so the only error is the round-off of the products (no
+    truncation error; any damping, proportional or not).
 
     Parameters
     ----------
@@ -119,8 +125,17 @@ class ExactPropagator:
         n = system.n
         mass = as_dense(system.mass)
         stiffness = as_dense(system.stiffness_at(system.t0))
-        self.symmetric = symmetry_defect(stiffness) <= SYMMETRY_TOL
-        if self.symmetric:
+        self.damped = system.damped
+        self.symmetric = symmetry_defect(stiffness) <= SYMMETRY_TOL and not self.damped
+        if self.damped:
+            damping = as_dense(system.damping)
+            coupling = -system.mass_factor.solve(np.hstack([stiffness, damping]))
+            self.first_order = np.block([[np.zeros((n, n)), np.eye(n)], [coupling]])
+            # exp(A delta) by increment delta; A is constant, so restarts of the system share them.
+            self._steps: dict[float, np.ndarray] = system.shared("first_order_exponentials", dict)[0]
+            self._cursor = (0.0, np.concatenate([system.u0, system.v0]))
+            work = system.mass_factor.solve_flops(2 * n)
+        elif self.symmetric:
             symmetric = 0.5 * (stiffness + stiffness.T)
             # K and M are constant: every restart of the same system shares one decomposition.
             (self.eigenvalues, self.modes), computed = system.shared(
@@ -143,7 +158,12 @@ class ExactPropagator:
         times = check_times(times, system.t0)
         n, n_t = system.n, times.size
         elapsed = times - system.t0
-        if self.symmetric:
+        if self.damped:
+            states, work = self._advance(elapsed)
+            u, v = states[:n], states[n:]
+            a = self.first_order[n:] @ states
+            work += flops.dense_matmat(n, 2 * n, n_t)
+        elif self.symmetric:
             position, velocity = _modal_closed_form(
                 self.eigenvalues, self.eta0, self.eta_dot0, elapsed, self.scale)
             u = self.modes @ position
@@ -163,6 +183,32 @@ class ExactPropagator:
         _charge(self.counter, self.category, work)
         self.work += work
         return Trajectory(times, u, v, a, "exact", work)
+
+    def _advance(self, elapsed: np.ndarray) -> tuple[np.ndarray, float]:
+        """First-order states at ``elapsed`` times after ``t0`` (damped systems), and their flops.
+
+        Steps on from the last state computed (from ``t0`` again if a time lies before it).
+        """
+        size = self.first_order.shape[0]
+        last, state = self._cursor
+        if elapsed.size and elapsed[0] < last:
+            last, state = 0.0, np.concatenate([self.system.u0, self.system.v0])
+        states = np.empty((size, elapsed.size))
+        work = 0.0
+        for j, tau in enumerate(elapsed):
+            delta = float(tau - last)
+            if delta > 0:
+                # Increments equal to round-off share one exponential.
+                key = float(f"{delta:.12e}")
+                if key not in self._steps:
+                    self._steps[key] = la.expm(self.first_order * delta)
+                    work += flops.matrix_exponential(size)
+                state = self._steps[key] @ state
+                work += flops.dense_matvec(size, size)
+                last = float(tau)
+            states[:, j] = state
+        self._cursor = (last, state)
+        return states, work
 
 
 def propagate_exact(
@@ -233,18 +279,24 @@ def _check_finite(u, v, method: str) -> None:
 
 
 def _jacobian(system: SecondOrderSystem):
-    """Jacobian ``[[0, I], [-M^{-1} K(t), 0]]`` of the first-order form."""
+    """Jacobian ``[[0, I], [-M^{-1} K(t), -M^{-1} C]]`` of the first-order form."""
     n = system.n
     mass = system.mass
     diagonal_mass = sp.issparse(mass) and mass.nnz == n and np.all(mass.diagonal() != 0)
+    damping = system.damping
+    if damping is not None:  # constant: M^{-1} C once
+        damping_block = (-sp.diags(1.0 / mass.diagonal()) @ sp.csr_matrix(damping) if diagonal_mass
+                         else -system.mass_factor.solve(as_dense(damping)))
 
     def jac(t, y):
         stiffness = system.stiffness_at(t)
         if diagonal_mass:
             coupling = -sp.diags(1.0 / mass.diagonal()) @ sp.csr_matrix(stiffness)
-            return sp.bmat([[None, sp.eye(n)], [coupling, None]], format="csc")
+            lower_right = None if damping is None else damping_block
+            return sp.bmat([[None, sp.eye(n)], [coupling, lower_right]], format="csc")
         coupling = -system.mass_factor.solve(as_dense(stiffness))
-        return np.block([[np.zeros((n, n)), np.eye(n)], [coupling, np.zeros((n, n))]])
+        lower_right = np.zeros((n, n)) if damping is None else damping_block
+        return np.block([[np.zeros((n, n)), np.eye(n)], [coupling, lower_right]])
 
     return jac
 
@@ -320,7 +372,7 @@ def integrate_adaptive(
     rhs_work = system.acceleration_flops() + flops.vector_op(n)
 
     def rhs(t, y):
-        return np.concatenate([y[n:], system.acceleration(t, y[:n])])
+        return np.concatenate([y[n:], system.acceleration(t, y[:n], y[n:])])
 
     options = {}
     if method in ("Radau", "BDF", "LSODA"):
@@ -352,7 +404,7 @@ def integrate_adaptive(
         u, v = result.y[:n], result.y[n:]
         solution = result.sol
     _check_finite(u, v, f"solve_ivp ({method})")
-    a = np.column_stack([system.acceleration(t, u[:, j]) for j, t in enumerate(times)])
+    a = np.column_stack([system.acceleration(t, u[:, j], v[:, j]) for j, t in enumerate(times)])
     work += times.size * system.acceleration_flops()
     _charge(counter, category, work)
     trajectory = Trajectory(times, u, v, a, method, work, nfev)
@@ -372,7 +424,7 @@ def _relative_atol(system, rhs, t_span, times, method, options, atol_relative, n
     Returns ``(atol_vector, nfev_first_pass)``.
     """
     span = t_span[1] - t_span[0]
-    a0 = system.acceleration(system.t0, system.u0)
+    a0 = system.acceleration(system.t0, system.u0, system.v0)
     scale_u = max(np.max(np.abs(system.u0)), np.max(np.abs(system.v0)) * span,
                   np.max(np.abs(a0)) * span**2 / 2)
     scale_v = max(np.max(np.abs(system.v0)), np.max(np.abs(a0)) * span)
@@ -380,7 +432,7 @@ def _relative_atol(system, rhs, t_span, times, method, options, atol_relative, n
         # At rest under a load that starts at zero (e.g. a sine): the size the load gives the
         # acceleration over the span (no scale at all would make the first pass crawl).
         zero = np.zeros(n)
-        a_load = max(np.max(np.abs(system.acceleration(t, zero)))
+        a_load = max(np.max(np.abs(system.acceleration(t, zero, zero)))
                      for t in np.linspace(t_span[0], t_span[1], 17))
         scale_u, scale_v = a_load * span**2 / 2, a_load * span
     if scale_u == 0 and scale_v == 0:
@@ -413,7 +465,7 @@ def relative_atol(system: SecondOrderSystem, t_end: float, atol_relative: float 
     n = system.n
 
     def rhs(t, y):
-        return np.concatenate([y[n:], system.acceleration(t, y[:n])])
+        return np.concatenate([y[n:], system.acceleration(t, y[:n], y[n:])])
 
     atol_vector, nfev = _relative_atol(system, rhs, (system.t0, float(t_end)),
                                        np.array([float(t_end)]), "DOP853", {}, atol_relative, n)
@@ -456,12 +508,13 @@ def march(system: SecondOrderSystem, times, rtol: float = REDUCED_RTOL, atol=Non
     rhs_work = system.acceleration_flops() + flops.vector_op(n)
 
     def rhs(t, y):
-        return np.concatenate([y[n:], system.acceleration(t, y[:n])])
+        return np.concatenate([y[n:], system.acceleration(t, y[:n], y[n:])])
 
     def piece(sample_times, states):
         u, v = states[:n], states[n:]
         _check_finite(u, v, "march (DOP853)")
-        a = np.column_stack([system.acceleration(float(t), u[:, j]) for j, t in enumerate(sample_times)])
+        a = np.column_stack([system.acceleration(float(t), u[:, j], v[:, j])
+                             for j, t in enumerate(sample_times)])
         _charge(counter, category, sample_times.size * system.acceleration_flops())
         return Trajectory(sample_times, u, v, a, "DOP853", 0.0)
 

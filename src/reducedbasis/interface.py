@@ -69,7 +69,7 @@ class EffectiveSolver(Protocol):
 
 @runtime_checkable
 class StructuralSystem(Protocol):
-    """``M u'' + K(t) u = p(t)``, ``u(t0) = u0``, ``u'(t0) = v0``, as operators.
+    """``M u'' + C u' + K(t) u = p(t)``, ``u(t0) = u0``, ``u'(t0) = v0``, as operators.
 
     Attributes
     ----------
@@ -90,6 +90,13 @@ class StructuralSystem(Protocol):
     per_time_flops : float
         Further flops once per new time point (e.g. ``K(t)``'s time-varying
         vectors of an affine system); 0 if none.
+
+    Notes
+    -----
+    Damping is optional: a system with ``damped = True`` also has
+    ``damping_apply(v)`` (``C v``, N, for a velocity in m/s) and
+    ``damping_apply_flops``, and its ``effective_solver`` takes the weight
+    ``c_damping`` (s) of ``C``. A system without ``damped`` is undamped.
     """
 
     n: int
@@ -122,8 +129,9 @@ class StructuralSystem(Protocol):
         """Flops of one :meth:`mass_solve`."""
         ...
 
-    def effective_solver(self, c_mass: float, c_stiffness: float) -> EffectiveSolver:
-        """A solver of ``(c_mass M + c_stiffness K(t)) x = r`` for the whole run.
+    def effective_solver(self, c_mass: float, c_stiffness: float,
+                         c_damping: float = 0.0) -> EffectiveSolver:
+        """A solver of ``(c_mass M + c_damping C + c_stiffness K(t)) x = r`` for the whole run.
 
         Parameters
         ----------
@@ -131,6 +139,8 @@ class StructuralSystem(Protocol):
             Weight of ``M`` (dimensionless).
         c_stiffness : float
             Weight of ``K`` (s^2), so that the matrix is a mass (kg).
+        c_damping : float
+            Weight of ``C`` (s).
         """
         ...
 

@@ -192,7 +192,7 @@ class BandedCholesky:
 
 
 class RefactorisingSolver:
-    """``(c_M M + c_K K(t))^{-1}``: factorised once (constant ``K``) or at every new ``t``.
+    """``(c_M M + c_C C + c_K K(t))^{-1}``: factorised once (constant ``K``) or at every new ``t``.
 
     The effective-matrix solver of a
     :class:`~reducedbasis.systems.SecondOrderSystem`: dense or sparse, LU
@@ -213,6 +213,10 @@ class RefactorisingSolver:
     constant : bool
         Whether ``K`` is constant: then ``S`` is factorised once, otherwise
         again at every new ``t`` passed to :meth:`solve`.
+    damping : ndarray or scipy.sparse matrix, shape (n, n), optional
+        Constant ``C`` (N s/m); ``None`` for none.
+    c_damping : float
+        ``c_C`` (s).
 
     Attributes
     ----------
@@ -222,8 +226,10 @@ class RefactorisingSolver:
     """
 
     def __init__(self, mass, stiffness: Callable, c_mass: float, c_stiffness: float, t0: float,
-                 constant: bool) -> None:
+                 constant: bool, damping=None, c_damping: float = 0.0) -> None:
         self._mass, self._stiffness = mass, stiffness
+        self._damping = damping if damping is not None and c_damping != 0.0 else None
+        self._c_damping = c_damping
         self._c_mass, self._c_stiffness = c_mass, c_stiffness
         self._t: float | None = None
         self._factor = None
@@ -235,6 +241,8 @@ class RefactorisingSolver:
 
     def _factorize(self, t: float) -> Factorization:
         matrix = self._c_mass * self._mass + self._c_stiffness * self._stiffness(t)
+        if self._damping is not None:
+            matrix = matrix + self._c_damping * self._damping
         self._factor, self._t = factorize(matrix), t
         return self._factor
 

@@ -1,12 +1,14 @@
 """A structure's matrices and vectors from files, checked before anything runs.
 
-A user brings ``M``, ``K``, load vectors and initial states as files written by
-another code. :func:`read_array` reads one array, :func:`check_structure`
-checks what a :class:`~reducedbasis.systems.SecondOrderSystem` needs of them
-(shapes, finite values, ``M`` symmetric positive definite, ``K`` symmetric
-positive semi-definite) with errors that name the file, the matrix and the
-defect, and :func:`structure_system` builds the system with loads
-``p(t) = sum_j P_j f_j(t)`` (:mod:`reducedbasis.time_functions`).
+A user brings ``M``, ``K``, optionally ``C``, load vectors and initial states as
+files written by another code. :func:`read_array` reads one array,
+:func:`check_structure` checks what a
+:class:`~reducedbasis.systems.SecondOrderSystem` needs of them (shapes, finite
+values, ``M`` symmetric positive definite, ``K`` and ``C`` symmetric positive
+semi-definite) with errors that name the file, the matrix and the defect,
+:func:`rayleigh_damping` forms ``C = alpha M + beta K``, and
+:func:`structure_system` builds the system with loads ``p(t) = sum_j P_j f_j(t)``
+(:mod:`reducedbasis.time_functions`).
 
 Formats, by suffix:
 
@@ -35,7 +37,7 @@ from .time_functions import load_terms
 from .tolerances import SYMMETRY_TOL
 
 __all__ = ["FORMATS", "SEMIDEFINITE_RTOL", "read_array", "file_vector", "check_structure",
-           "structure_system"]
+           "rayleigh_damping", "structure_system"]
 
 #: The file suffixes :func:`read_array` reads.
 FORMATS = (".npy", ".npz", ".mtx", ".mat")
@@ -159,14 +161,19 @@ def _square(value, label: str, n: int | None = None):
         raise ValueError(f"{label}: has {bad} entries that are not finite")
 
 
-def check_structure(mass, stiffness, labels: Sequence[str] = ("mass", "stiffness")) -> None:
-    """Check ``M`` (symmetric positive definite) and ``K`` (symmetric positive semi-definite).
+def check_structure(mass, stiffness, labels: Sequence[str] = ("mass", "stiffness"), damping=None,
+                    damping_label: str = "damping") -> None:
+    """Check ``M`` (symmetric positive definite), ``K`` and ``C`` (symmetric positive semi-definite).
 
     Parameters
     ----------
     mass, stiffness : ndarray or scipy.sparse matrix
     labels : (str, str)
         How the messages name them (e.g. ``"mass file 'M.mtx'"``).
+    damping : ndarray or scipy.sparse matrix, optional
+        ``C``, checked like ``K`` (semi-definiteness relative to ``max C_ii / max M_ii``).
+    damping_label : str
+        How the messages name ``C``.
 
     Raises
     ------
@@ -188,29 +195,79 @@ def check_structure(mass, stiffness, labels: Sequence[str] = ("mass", "stiffness
     mass_label, stiffness_label = labels
     _square(mass, mass_label)
     _square(stiffness, stiffness_label, mass.shape[0])
-    for matrix, label in ((mass, mass_label), (stiffness, stiffness_label)):
+    checked = [(mass, mass_label), (stiffness, stiffness_label)]
+    if damping is not None:
+        _square(damping, damping_label, mass.shape[0])
+        checked.append((damping, damping_label))
+    for matrix, label in checked:
         defect = symmetry_defect(matrix)
         if defect > SYMMETRY_TOL:
             raise ValueError(f"{label}: not symmetric (max |A - A^T| / max |A| = {defect:.2e} > {SYMMETRY_TOL:g})")
     if not is_positive_definite(mass):
         raise ValueError(f"{mass_label}: not positive definite")
-    scale = float(np.max(stiffness.diagonal())) / float(np.max(mass.diagonal()))
+    for (matrix, label), letter in zip(checked[1:], "KC"):
+        _check_semidefinite(matrix, mass, label, letter)
+
+
+def _check_semidefinite(matrix, mass, label: str, letter: str) -> None:
+    """``ValueError`` naming ``label`` unless ``matrix + sigma M`` is definite (``sigma`` relative)."""
+    scale = float(np.max(matrix.diagonal())) / float(np.max(mass.diagonal()))
     if scale < 0:
-        raise ValueError(f"{stiffness_label}: not positive semi-definite (a diagonal entry is negative)")
+        raise ValueError(f"{label}: not positive semi-definite (a diagonal entry is negative)")
     sigma = SEMIDEFINITE_RTOL * scale if scale > 0 else 1.0
-    if not is_positive_definite(stiffness + sigma * mass):
-        raise ValueError(f"{stiffness_label}: not positive semi-definite (K + sigma M is indefinite for "
+    if not is_positive_definite(matrix + sigma * mass):
+        raise ValueError(f"{label}: not positive semi-definite ({letter} + sigma M is indefinite for "
                          f"sigma = {sigma:.3g})")
 
 
+def rayleigh_damping(mass, stiffness, alpha: float, beta: float):
+    """``C = alpha M + beta K`` (N s/m), of the storage of ``M`` and ``K``.
+
+    Parameters
+    ----------
+    mass, stiffness : ndarray or scipy.sparse matrix
+        ``M`` (kg) and ``K`` (N/m).
+    alpha : float
+        Mass-proportional coefficient (1/s), >= 0.
+    beta : float
+        Stiffness-proportional coefficient (s), >= 0.
+
+    Raises
+    ------
+    ValueError
+        Naming ``alpha`` or ``beta`` if negative or not finite (they would
+        make ``C`` indefinite: energy would be fed in).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rayleigh_damping(np.eye(2), np.diag([4.0, 9.0]), 0.1, 0.01).diagonal().tolist()
+    [0.14, 0.19]
+    """
+    for name, value in (("alpha", alpha), ("beta", beta)):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) or value < 0:
+            raise ValueError(f"{name} = {value!r}: a Rayleigh coefficient must be a finite number >= 0")
+    if sp.issparse(mass) or sp.issparse(stiffness):
+        return float(alpha) * sp.csr_matrix(mass) + float(beta) * sp.csr_matrix(stiffness)
+    return float(alpha) * np.asarray(mass, dtype=float) + float(beta) * np.asarray(stiffness, dtype=float)
+
+
 def structure_system(mass, stiffness, loads: Sequence[tuple] = (), u0=None, v0=None,
-                     labels: Sequence[str] = ("mass", "stiffness", "u0", "v0")) -> SecondOrderSystem:
-    """``M u'' + K u = sum_j P_j f_j(t)`` from checked arrays.
+                     labels: Sequence[str] = ("mass", "stiffness", "u0", "v0"), damping=None,
+                     damping_label: str = "damping", rayleigh: Sequence[float] | None = None) -> SecondOrderSystem:
+    """``M u'' + C u' + K u = sum_j P_j f_j(t)`` from checked arrays.
 
     Parameters
     ----------
     mass, stiffness : ndarray or scipy.sparse matrix, shape (n, n)
         ``M`` (kg) and ``K`` (N/m), checked by :func:`check_structure`.
+    damping : ndarray or scipy.sparse matrix, shape (n, n), optional
+        ``C`` (N s/m), checked likewise; ``None`` for an undamped structure.
+    damping_label : str
+        How the messages name ``C``.
+    rayleigh : (float, float), optional
+        ``(alpha, beta)`` instead of ``damping``: ``C = alpha M + beta K``
+        (:func:`rayleigh_damping`), formed once ``M`` and ``K`` are checked.
     loads : sequence of (vector, function) or (vector, function, label)
         Load vectors ``P_j`` (N; (n,), (n, 1) or (1, n)) and their time
         functions (dimensionless weights with a ``taylor`` method, as in
@@ -235,7 +292,11 @@ def structure_system(mass, stiffness, loads: Sequence[tuple] = (), u0=None, v0=N
     [1.0, 1.0]
     """
     mass_label, stiffness_label, u0_label, v0_label = labels
-    check_structure(mass, stiffness, (mass_label, stiffness_label))
+    if damping is not None and rayleigh is not None:
+        raise ValueError("give damping or rayleigh, not both")
+    check_structure(mass, stiffness, (mass_label, stiffness_label), damping, damping_label)
+    if rayleigh is not None:
+        damping = rayleigh_damping(mass, stiffness, *rayleigh)
     n = mass.shape[0]
     u0 = None if u0 is None else file_vector(u0, n, u0_label)
     v0 = None if v0 is None else file_vector(v0, n, v0_label)
@@ -245,4 +306,4 @@ def structure_system(mass, stiffness, loads: Sequence[tuple] = (), u0=None, v0=N
                                    for j, load in enumerate(loads)])
         weights, weight_series = load_terms([load[1] for load in loads])
         load = AffineLoad(vectors, weights, weight_series=weight_series)
-    return SecondOrderSystem(mass, stiffness, load, u0=u0, v0=v0)
+    return SecondOrderSystem(mass, stiffness, load, u0=u0, v0=v0, damping=damping)

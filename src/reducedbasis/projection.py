@@ -1,13 +1,16 @@
-"""Galerkin projection of ``M u'' + K(t) u = p(t)`` onto ``u ~ X c``.
+"""Galerkin projection of ``M u'' + C u' + K(t) u = p(t)`` onto ``u ~ X c``.
 
 Two forms (``docs/methods.md``, "Galerkin projection"), both for a basis ``X`` that is
 orthonormalised first (the result depends only on ``span(X)``, and an
 orthonormal basis avoids the raw ``(X^T X)^{-1}`` of nearly collinear
 snapshots):
 
-- ``"standard"`` (Eq. 5): ``(Q^T M Q) c'' + (Q^T K Q) c = Q^T p``;
+- ``"standard"`` (Eq. 5): ``(Q^T M Q) c'' + (Q^T C Q) c' + (Q^T K Q) c = Q^T p``;
 - ``"mass_normalized"`` (Eq. 24), the projection of
-  ``u'' + M^{-1} K u = M^{-1} p``: ``c'' + Q^T M^{-1} K Q c = Q^T M^{-1} p``.
+  ``u'' + M^{-1} C u' + M^{-1} K u = M^{-1} p``:
+  ``c'' + Q^T M^{-1} C Q c' + Q^T M^{-1} K Q c = Q^T M^{-1} p``.
+
+Without damping the ``C`` terms are absent (the paper's equations).
 
 Initial conditions (Eqs. 6, 25) are the Euclidean projection
 ``c0 = Q^T u0``, ``c0' = Q^T v0`` for every basis.
@@ -80,7 +83,8 @@ class ReducedModel:
         the mass-normalised form (Eq. 24, ``K_r = Q^T M^{-1} K Q``, not
         symmetric) can. Checked at ``t0`` only (for a time-varying ``K`` the
         pencil moves within the window); a diagnostic, not charged to any
-        counter.
+        counter. For a damped system: whether ``M_r c'' + C_r c' + K_r c = 0``
+        has a growing solution (:func:`has_growing_modes`).
     """
 
     system: SecondOrderSystem | AffineSystem
@@ -171,8 +175,9 @@ def project(system: SecondOrderSystem | AffineSystem, basis, form: str = "standa
         reduced_mass = q.T @ q
         charge(system.mass_factor.solve_flops(m) + flops.dense_matmat(m, n, m))
     reduced_mass = 0.5 * (reduced_mass + reduced_mass.T)
+    damping = _project_damping(system, q, left, form, charge)
     if system.affine_stiffness is not None:
-        return _project_terms(system, q, left, reduced_mass, form, u0, v0, t0, charge)
+        return _project_terms(system, q, left, reduced_mass, form, u0, v0, t0, charge, damping)
     stiffness_start = system.stiffness_at(t0)
     stiffness_cost = flops.matvec(stiffness_start, m) + flops.dense_matmat(m, n, m)
 
@@ -199,16 +204,30 @@ def project(system: SecondOrderSystem | AffineSystem, basis, form: str = "standa
         load = reduced_load_at
     c0, c_dot0 = q.T @ u0, q.T @ v0
     charge(2 * flops.dense_matvec(m, n))
-    reduced = SecondOrderSystem(reduced_mass, stiffness, load, u0=c0, v0=c_dot0, t0=t0)
+    reduced = SecondOrderSystem(reduced_mass, stiffness, load, u0=c0, v0=c_dot0, t0=t0, damping=damping)
     growing = False
     if form == "mass_normalized" or not symmetric:
         reduced_start = stiffness if system.time_invariant else left.T @ (stiffness_start @ q)
-        growing = has_growing_modes(reduced_start, reduced_mass)
+        growing = has_growing_modes(reduced_start, reduced_mass, damping)
     return ReducedModel(reduced, q, form, growing)
 
 
+def _project_damping(system: SecondOrderSystem, q: np.ndarray, left: np.ndarray, form: str,
+                     charge) -> np.ndarray | None:
+    """``left^T C Q`` (``Q^T C Q`` or ``Q^T M^{-1} C Q``), once; ``None`` for an undamped system."""
+    if not system.damped:
+        return None
+    n, m = q.shape
+    damping = left.T @ (system.damping @ q)
+    charge(flops.matvec(system.damping, m) + flops.dense_matmat(m, n, m))
+    if form == "standard" and symmetry_defect(system.damping) <= SYMMETRY_TOL:
+        damping = 0.5 * (damping + damping.T)  # round-off only
+    return damping
+
+
 def _project_terms(system: SecondOrderSystem, q: np.ndarray, left: np.ndarray, reduced_mass: np.ndarray,
-                   form: str, u0: np.ndarray, v0: np.ndarray, t0: float, charge) -> ReducedModel:
+                   form: str, u0: np.ndarray, v0: np.ndarray, t0: float, charge,
+                   damping: np.ndarray | None = None) -> ReducedModel:
     """The projection of a system with affine stiffness: affine terms, projected once.
 
     ``left^T K(t) Q`` keeps the rank-one structure (``left = Q`` in the
@@ -232,8 +251,8 @@ def _project_terms(system: SecondOrderSystem, q: np.ndarray, left: np.ndarray, r
             return left.T @ system.load_at(t)
     c0, c_dot0 = q.T @ u0, q.T @ v0
     charge(2 * flops.dense_matvec(m, n))
-    reduced = SecondOrderSystem(reduced_mass, stiffness, load, u0=c0, v0=c_dot0, t0=t0)
-    growing = not stiffness.symmetric and has_growing_modes(stiffness(t0), reduced_mass)
+    reduced = SecondOrderSystem(reduced_mass, stiffness, load, u0=c0, v0=c_dot0, t0=t0, damping=damping)
+    growing = not stiffness.symmetric and has_growing_modes(stiffness(t0), reduced_mass, damping)
     return ReducedModel(reduced, q, form, growing)
 
 
@@ -242,12 +261,16 @@ def _project_terms(system: SecondOrderSystem, q: np.ndarray, left: np.ndarray, r
 GROWTH_TOL = 1e-9
 
 
-def has_growing_modes(stiffness: np.ndarray, mass: np.ndarray) -> bool:
-    """Whether ``K x = lambda M x`` has a complex or a negative eigenvalue.
+def has_growing_modes(stiffness: np.ndarray, mass: np.ndarray, damping: np.ndarray | None = None) -> bool:
+    """Whether ``M u'' + C u' + K u = 0`` has a solution that grows in time.
 
-    A mode with ``lambda = omega^2 > 0`` oscillates; any other ``lambda``
-    gives a solution that grows in time. Parts below :data:`GROWTH_TOL`
-    times the largest ``|lambda|`` are round-off.
+    Undamped (``damping`` None): whether ``K x = lambda M x`` has a complex
+    or a negative eigenvalue. A mode with ``lambda = omega^2 > 0``
+    oscillates; any other ``lambda`` gives a solution that grows. Damped:
+    whether an eigenvalue ``s`` of the first-order matrix
+    ``[[0, I], [-M^{-1} K, -M^{-1} C]]`` has a positive real part. Parts
+    below :data:`GROWTH_TOL` times the largest ``|lambda|`` (``|s|``) are
+    round-off.
 
     Examples
     --------
@@ -255,8 +278,21 @@ def has_growing_modes(stiffness: np.ndarray, mass: np.ndarray) -> bool:
     >>> rotation = np.array([[1.0, 2.0], [-2.0, 1.0]])  # eigenvalues 1 +- 2i
     >>> has_growing_modes(np.diag([1.0, 4.0]), np.eye(2)), has_growing_modes(rotation, np.eye(2))
     (False, True)
+    >>> has_growing_modes(np.diag([1.0, 4.0]), np.eye(2), damping=-0.1 * np.eye(2))  # negative damping
+    True
     """
-    eigenvalues = la.eigvals(np.asarray(stiffness, dtype=float), np.asarray(mass, dtype=float))
+    stiffness = np.asarray(stiffness, dtype=float)
+    mass = np.asarray(mass, dtype=float)
+    if damping is not None:
+        n = mass.shape[0]
+        coupling = -la.solve(mass, np.hstack([stiffness, np.asarray(damping, dtype=float)]))
+        first_order = np.block([[np.zeros((n, n)), np.eye(n)], [coupling]])
+        rates = la.eigvals(first_order)
+        if not np.all(np.isfinite(rates)):
+            return True
+        size = float(np.max(np.abs(rates))) if rates.size else 0.0
+        return bool(np.any(rates.real > GROWTH_TOL * size))
+    eigenvalues = la.eigvals(stiffness, mass)
     size = float(np.max(np.abs(eigenvalues))) if eigenvalues.size else 0.0
     if not np.all(np.isfinite(eigenvalues)):
         return True

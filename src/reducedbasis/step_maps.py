@@ -52,12 +52,12 @@ def applies(system) -> bool:
 def constant_applies(system) -> bool:
     """Whether :func:`constant_step_powers` integrates ``system``.
 
-    A dense :class:`~reducedbasis.systems.SecondOrderSystem` with constant
+    A dense undamped :class:`~reducedbasis.systems.SecondOrderSystem` with constant
     ``K`` and constant (or no) load, ``n <= CONSTANT_MAX_N``: e.g. a reduced
     window of a constant structure.
     """
     return (isinstance(system, SecondOrderSystem) and not system.sparse and system.time_invariant
-            and system.load_constant and system.n <= CONSTANT_MAX_N)
+            and system.load_constant and not system.damped and system.n <= CONSTANT_MAX_N)
 
 
 def step_maps(system: AffineSystem, step: float, n_steps: int, alpha_m: float, alpha_f: float, beta: float,

@@ -1,9 +1,10 @@
-"""Linear second-order systems ``M u'' + K(t) u = p(t)``.
+"""Linear second-order systems ``M u'' + C u' + K(t) u = p(t)``.
 
 The paper's unreduced system (Eq. 3) and every reduced system derived from it
 are instances of :class:`SecondOrderSystem`: a constant symmetric positive
-definite mass matrix, a stiffness that is constant or a function of time, a
-load that is zero, constant or a function of time, and the initial state
+definite mass matrix, an optional constant damping matrix (the paper's
+systems are undamped: ``C = 0``), a stiffness that is constant or a function
+of time, a load that is zero, constant or a function of time, and the initial state
 ``u(t0) = u0``, ``u'(t0) = v0``. It implements the operator interface
 :class:`~reducedbasis.interface.StructuralSystem` of the fixed-step
 integrators.
@@ -86,7 +87,7 @@ def _factorize_spd(mass: Matrix) -> Factorization:
 
 
 class SecondOrderSystem:
-    """``M u'' + K(t) u = p(t)``, ``u(t0) = u0``, ``u'(t0) = v0``.
+    """``M u'' + C u' + K(t) u = p(t)``, ``u(t0) = u0``, ``u'(t0) = v0``.
 
     Parameters
     ----------
@@ -114,6 +115,12 @@ class SecondOrderSystem:
     stiffness_derivative : callable, optional
         ``(t, j) -> d^j K / dt^j (t)``, exact derivatives of a time-varying
         stiffness, for path derivatives (Leibniz recursion).
+    damping : ndarray or scipy.sparse matrix, shape (n, n), optional
+        Constant damping matrix ``C`` (N s/m); ``None`` (the default) for an
+        undamped system, whose every computation is the same as before
+        damping existed. Any real matrix (a reduced mass-normalised ``C`` is
+        not symmetric); :func:`~reducedbasis.model_files.check_structure`
+        checks a user's ``C`` for symmetry and semi-definiteness.
 
     Attributes
     ----------
@@ -167,12 +174,14 @@ class SecondOrderSystem:
         t0: float = 0.0,
         load_derivative: Callable[[float, int], np.ndarray] | None = None,
         stiffness_derivative: Callable[[float, int], Matrix] | None = None,
+        damping: Matrix | None = None,
         _mass_factor: Factorization | None = None,
         _shared: dict | None = None,
     ) -> None:
         self.mass = _check_matrix(mass, None, "mass")
         n = self.mass.shape[0]
         self.n = n
+        self.damping = None if damping is None else _check_matrix(damping, n, "damping")
         if not np.isfinite(t0):
             raise ValueError(f"t0 must be finite, got {t0}")
         self.t0 = float(t0)
@@ -223,6 +232,11 @@ class SecondOrderSystem:
     def time_invariant(self) -> bool:
         """Whether ``K`` is constant."""
         return self._stiffness_fn is None
+
+    @property
+    def damped(self) -> bool:
+        """Whether the system has a damping matrix ``C``."""
+        return self.damping is not None
 
     @property
     def load_free(self) -> bool:
@@ -331,16 +345,21 @@ class SecondOrderSystem:
     @cached_property
     def _premultiplied(self) -> AffineAcceleration | None:
         """The acceleration with ``M^{-1}`` applied to the affine pieces once, where that pays."""
-        if self.affine_stiffness is None or (self.sparse and self.n > PREMULTIPLIED_MAX_N):
+        if self.affine_stiffness is None or (self.sparse and self.n > PREMULTIPLIED_MAX_N) or self.damped:
             return None
         if self.affine_load is None and self._load_fn is not None:
             return None
         return AffineAcceleration(self.mass_factor.solve, self.affine_stiffness,
                                   self.affine_load if self.affine_load is not None else self._load)
 
-    def acceleration(self, t: float, u: np.ndarray) -> np.ndarray:
-        """``M^{-1} (p(t) - K(t) u)`` (m/s^2); ``u`` may hold one state per column."""
-        if self._premultiplied is not None:
+    def acceleration(self, t: float, u: np.ndarray, v: np.ndarray | None = None) -> np.ndarray:
+        """``M^{-1} (p(t) - C v - K(t) u)`` (m/s^2); ``u``, ``v`` may hold one state per column.
+
+        ``v`` (m/s) is needed only by a damped system (``ValueError`` without it).
+        """
+        if self.damped and v is None:
+            raise ValueError("v (the velocity) is required for the acceleration of a damped system")
+        if self._premultiplied is not None:  # (never for a damped system)
             return self._premultiplied(t, u)
         # Affine loads directly: their P phi is charged in load_flops, not as a formed p(t).
         load = self.affine_load(t) if self.affine_load is not None else self.load_at(t)
@@ -348,6 +367,8 @@ class SecondOrderSystem:
             restoring = self.affine_stiffness.apply(t, u)
         else:
             restoring = self.stiffness_at(t) @ u
+        if self.damped:
+            restoring = restoring + self.damping @ v
         rhs = (load if u.ndim == 1 else load[:, None]) - restoring
         return self.mass_factor.solve(rhs)
 
@@ -362,6 +383,8 @@ class SecondOrderSystem:
             return self._premultiplied.flops * nvec
         return (
             self._stiffness_matvec_flops * nvec
+            + self.damping_apply_flops * nvec
+            + (flops.vector_op(self.n, nvec) if self.damped else 0.0)
             + self.load_flops
             + flops.vector_op(self.n, nvec)
             + self.mass_factor.solve_flops(nvec)
@@ -387,6 +410,11 @@ class SecondOrderSystem:
         """Flops of one :meth:`mass_apply`."""
         return flops.matvec(self.mass)
 
+    @cached_property
+    def damping_apply_flops(self) -> float:
+        """Flops of one :meth:`damping_apply` (0 for an undamped system)."""
+        return 0.0 if self.damping is None else flops.matvec(self.damping)
+
     def stiffness_apply(self, t: float, u: np.ndarray) -> np.ndarray:
         """``K(t) u`` (N) for a displacement ``u`` (m) at time ``t`` (s)."""
         if self.affine_stiffness is not None:
@@ -396,6 +424,12 @@ class SecondOrderSystem:
     def mass_apply(self, x: np.ndarray) -> np.ndarray:
         """``M x`` (N) for an acceleration ``x`` (m/s^2)."""
         return self.mass @ x
+
+    def damping_apply(self, v: np.ndarray) -> np.ndarray:
+        """``C v`` (N) for a velocity ``v`` (m/s); zeros for an undamped system."""
+        if self.damping is None:
+            return np.zeros_like(v)
+        return self.damping @ v
 
     def load(self, t: float) -> np.ndarray:
         """``p(t)`` (N); the same as :meth:`load_at`."""
@@ -409,8 +443,9 @@ class SecondOrderSystem:
         """Flops of one :meth:`mass_solve`."""
         return self.mass_factor.solve_flops()
 
-    def effective_solver(self, c_mass: float, c_stiffness: float) -> RefactorisingSolver:
-        """A solver of ``(c_mass M + c_stiffness K(t)) x = r``.
+    def effective_solver(self, c_mass: float, c_stiffness: float,
+                         c_damping: float = 0.0) -> RefactorisingSolver:
+        """A solver of ``(c_mass M + c_damping C + c_stiffness K(t)) x = r``.
 
         Parameters
         ----------
@@ -418,6 +453,8 @@ class SecondOrderSystem:
             Weight of ``M`` (dimensionless).
         c_stiffness : float
             Weight of ``K`` (s^2).
+        c_damping : float
+            Weight of ``C`` (s); ignored for an undamped system.
 
         Returns
         -------
@@ -426,7 +463,7 @@ class SecondOrderSystem:
             ``K``, again at every new time otherwise (charged per solve).
         """
         return RefactorisingSolver(self.mass, self._stiffness_cached, c_mass, c_stiffness, self.t0,
-                                   self.time_invariant)
+                                   self.time_invariant, damping=self.damping, c_damping=c_damping)
 
     def tabulate(self, times) -> float:
         """Nothing to prepare: ``K(t)`` and ``p(t)`` are evaluated when asked; 0 flops."""
@@ -444,6 +481,7 @@ class SecondOrderSystem:
             t0=self.t0 if t0 is None else t0,
             load_derivative=self._load_derivative,
             stiffness_derivative=self._stiffness_derivative,
+            damping=self.damping,
             _mass_factor=self.mass_factor,
             _shared=self._shared,
         )
@@ -467,4 +505,5 @@ class SecondOrderSystem:
 
     def __repr__(self) -> str:
         kind = "constant" if self.time_invariant else "time-varying"
-        return f"SecondOrderSystem(n={self.n}, {kind} K, load_free={self.load_free})"
+        damped = ", damped" if self.damped else ""
+        return f"SecondOrderSystem(n={self.n}, {kind} K{damped}, load_free={self.load_free})"

@@ -1,7 +1,8 @@
 """Structures a user brings as matrix files (``models:`` in the config): settings, system, output.
 
 Each entry ``models.<name>`` describes one structure by files (read by
-:func:`reducedbasis.model_files.read_array`): mass, stiffness, load vectors
+:func:`reducedbasis.model_files.read_array`): mass, stiffness, optional damping
+(a file or Rayleigh coefficients), load vectors
 with their time functions (:mod:`reducedbasis.time_functions`), initial
 displacement and velocity, and the output whose history the errors are
 measured on. :func:`model_setup` reads and checks the files and gives the
@@ -70,6 +71,26 @@ def _file_spec(value: Any, key: str) -> tuple[str, str | None]:
     raise ValueError(f"{key} = {value!r}: must be a file path or {{file: <path>, key: <array name>}}")
 
 
+def _damping_spec(value: Any) -> tuple[float, float] | tuple[str, str | None]:
+    """``(alpha, beta)`` of ``{rayleigh: [alpha, beta]}``, else the file's ``(path, key)``."""
+    if isinstance(value, Mapping) and "rayleigh" in value:
+        if set(value) != {"rayleigh"}:
+            raise ValueError(f"damping = {value!r}: {{rayleigh: [alpha, beta]}} takes no other key")
+        pair = value["rayleigh"]
+        if not (isinstance(pair, (list, tuple)) and len(pair) == 2):
+            raise ValueError(f"damping.rayleigh = {pair!r}: must be [alpha (1/s), beta (s)]")
+        for name, number in zip(("alpha", "beta"), pair):
+            if (isinstance(number, bool) or not isinstance(number, (int, float)) or not np.isfinite(number)
+                    or number < 0):
+                raise ValueError(f"damping.rayleigh = {pair!r}: {name} must be a finite number >= 0")
+        return float(pair[0]), float(pair[1])
+    try:
+        return _file_spec(value, "damping")
+    except ValueError:
+        raise ValueError(f"damping = {value!r}: must be a file path, {{file: <path>, key: <array name>}} "
+                         "or {rayleigh: [alpha, beta]}") from None
+
+
 @dataclass(frozen=True)
 class ModelSettings(Settings):
     """One structure from files (``models.<name>:``) and the runs made on it.
@@ -79,6 +100,9 @@ class ModelSettings(Settings):
     mass, stiffness : str or mapping
         Files of ``M`` (kg) and ``K`` (N/m): a path, or ``{file: <path>, key: <name>}``
         for an ``.npz`` or ``.mat`` file holding several arrays.
+    damping : str or mapping, optional
+        ``C`` (N s/m): a file like ``mass``, or ``{rayleigh: [alpha, beta]}`` for
+        ``C = alpha M + beta K`` (alpha in 1/s, beta in s); undamped if left out.
     loads : tuple of mapping
         Each ``{vector: <file>, time: {kind: constant | ramp | sine, ...}}``:
         ``p(t) = sum_j P_j f_j(t)`` (N); empty for free vibration.
@@ -100,6 +124,7 @@ class ModelSettings(Settings):
 
     mass: Any = None
     stiffness: Any = None
+    damping: Any = None
     loads: tuple = ()
     u0: Any = None
     v0: Any = None
@@ -115,6 +140,8 @@ class ModelSettings(Settings):
         for key in ("u0", "v0"):
             if getattr(self, key) is not None:
                 _file_spec(getattr(self, key), key)
+        if self.damping is not None:
+            _damping_spec(self.damping)
         for j, load in enumerate(self.loads):
             if not isinstance(load, Mapping) or set(load) != {"vector", "time"}:
                 raise ValueError(f"loads[{j}] = {load!r}: must be {{vector: <file>, time: {{kind: ...}}}}")
@@ -170,6 +197,9 @@ def model_file_paths(section: Mapping) -> list[str]:
     ['K.npz', 'M.mtx']
     """
     specs = [section.get(key) for key in ("mass", "stiffness", "u0", "v0")]
+    damping = section.get("damping")
+    if not (isinstance(damping, Mapping) and "rayleigh" in damping):
+        specs.append(damping)
     specs += [load.get("vector") for load in section.get("loads") or [] if isinstance(load, Mapping)]
     output = section.get("output")
     if isinstance(output, Mapping):
@@ -225,7 +255,16 @@ def model_setup(name: str, settings: ModelSettings) -> StudySetup:
     u0 = None if settings.u0 is None else _read(settings.u0, "u0")
     v0 = None if settings.v0 is None else _read(settings.v0, "v0")
     labels = [_label(getattr(settings, key), key) for key in ("mass", "stiffness", "u0", "v0")]
-    system = structure_system(mass, stiffness, loads, u0, v0, labels=labels)
+    damping = rayleigh = None
+    if settings.damping is not None:
+        spec = _damping_spec(settings.damping)
+        if isinstance(spec[0], float):
+            rayleigh = spec
+        else:
+            damping = _read(settings.damping, "damping")
+    system = structure_system(mass, stiffness, loads, u0, v0, labels=labels, damping=damping,
+                              damping_label=_label(settings.damping, "damping") if damping is not None
+                              else "damping", rayleigh=rayleigh)
     if max(settings.m) > system.n:
         raise ValueError(f"m = {list(settings.m)!r}: a basis size above n = {system.n}")
     if system.load_free and not (np.any(system.u0) or np.any(system.v0)):

@@ -31,6 +31,23 @@ properties:
         stiffness:
           description: File of the stiffness matrix K, N/m (symmetric positive semi-definite).
           $ref: "#/$defs/file"
+        damping:
+          description: >
+            Damping C, N s/m (symmetric positive semi-definite): a file, or
+            {rayleigh: [alpha (1/s), beta (s)]} for C = alpha M + beta K; undamped if left out.
+          oneOf:
+            - $ref: "#/$defs/file"
+            - type: object
+              additionalProperties: false
+              required: [rayleigh]
+              properties:
+                rayleigh:
+                  type: array
+                  minItems: 2
+                  maxItems: 2
+                  items:
+                    type: number
+                    minimum: 0
         loads:
           description: Load terms p(t) = sum_j P_j f_j(t), N; none for free vibration.
           type: array
