@@ -134,6 +134,44 @@ def test_modal_basis_holds_the_lowest_modes(chain):
     np.testing.assert_allclose(np.sort(rayleigh), eigenvalues[:3], rtol=1e-12)
 
 
+def test_modal_basis_of_a_large_sparse_system_by_shift_invert_spans_the_dense_modes(monkeypatch):
+    from reducedbasis import eigen, flops
+    from reducedbasis.flops import FlopCounter
+
+    rng = np.random.default_rng(8)
+    n = 60
+    masses = rng.uniform(0.5, 2.0, n)
+    springs = rng.uniform(20.0, 80.0, n + 1)
+    springs[0] = 0.0  # free at the left end: K is singular (a rigid-body mode at omega = 0)
+    main = springs[:-1] + springs[1:]
+    stiffness = sp.diags([main, -springs[1:-1], -springs[1:-1]], [0, 1, -1], format="csr")
+    system = SecondOrderSystem(sp.diags(masses, format="csr"), stiffness, u0=np.ones(n))
+    dense_counter, sparse_counter = FlopCounter(), FlopCounter()
+    dense = modal(system, 5, counter=dense_counter).basis
+    monkeypatch.setattr(eigen, "DENSE_EIGEN_MAX_N", 10)  # n = 60 counts as large
+    sparse = modal(system, 5, counter=sparse_counter).basis
+    assert eigen.uses_shift_invert(system.stiffness_at(0.0), system.mass)
+    projector = sparse @ np.linalg.pinv(sparse)
+    np.testing.assert_allclose(projector @ dense, dense, atol=1e-8)
+    np.testing.assert_allclose(sparse.T @ (system.mass @ sparse), np.eye(5), atol=1e-10)
+    assert dense_counter["basis"] > flops.symmetric_eig(n)  # the eigensolver and the selector
+    assert 0 < sparse_counter["basis"] < dense_counter["basis"]  # a banded factorisation and a few solves
+
+
+def test_ritz_vectors_of_a_load_that_starts_at_zero_start_from_its_spatial_distribution(chain):
+    from reducedbasis.model_files import structure_system
+    from reducedbasis.time_functions import Ramp
+
+    pattern = np.linspace(1.0, 2.0, 7)
+    at_rest = structure_system(chain.mass, chain.stiffness_at(0.0), [(pattern, Ramp(1.0, 0.1))])
+    assert not np.any(at_rest.load_at(0.0))
+    x = ritz(at_rest, 3).basis
+    stiffness, mass = chain.stiffness_at(0.0), chain.mass
+    first = np.linalg.solve(stiffness, pattern)
+    krylov = np.column_stack([first, np.linalg.solve(stiffness, mass @ first)])
+    assert _span_contains(x, krylov)
+
+
 def test_guyan_masters_and_static_condensation(chain):
     masters = guyan_masters(chain, 3)
     np.testing.assert_array_equal(masters, [0, 1, 6])  # k77/m77 = 50 first, then ties by index

@@ -34,6 +34,8 @@ README_COMMANDS = {
     "python benchmarks/peer_pymor.py [out.csv]":
         "not run: needs the optional pyMOR; its closed-form reference is tested (tests/test_peer_benchmark.py)",
     "pip install pymor==2026.1.1": "not run: optional, benchmark-only dependency",
+    "python benchmarks/large_model.py [out.csv] [repeats] [elements]":
+        "its main() on an 8-element bar (tests/test_large_model_benchmark.py)",
     "python benchmarks/config_robustness.py [out.csv] [examples]":
         "not run: the same draws and checks run in tests/test_config_properties.py",
     "pytest --long": "not run: the long property test (tests/test_config_properties.py)",

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import scipy.io
 import scipy.linalg
+import yaml
 
 from reducedbasis.grid import TimeGrid
 from reducedbasis.models.spring_mass import spring_mass_system
@@ -21,6 +22,7 @@ from reducedbasis_studies.setups import study_setup
 from reducedbasis_studies.spring_mass import spring_mass_study
 from reducedbasis_studies.summary import measure_runs
 from reducedbasis_studies.user_models import (
+    lowest_frequencies,
     model_file_paths,
     model_grid,
     model_settings,
@@ -102,6 +104,20 @@ def test_bad_model_settings_are_named(tmp_path, change, message):
     with pytest.raises(ValueError) as error:
         model_setup("chain", model_settings("chain", {**chain_files(tmp_path), **change}))
     assert message in str(error.value)
+
+
+def test_a_model_too_large_for_the_workflow_is_refused_with_the_way_out(tmp_path):
+    from reducedbasis_studies.user_models import MAX_WORKFLOW_N
+
+    n = MAX_WORKFLOW_N + 1
+    chain = spring_mass_system(n, 1.0, 50.0, sparse=True)
+    scipy.io.mmwrite(tmp_path / "M.mtx", chain.mass)
+    scipy.io.mmwrite(tmp_path / "K.mtx", chain.stiffness_at(0.0))
+    np.save(tmp_path / "u0.npy", np.ones(n))
+    section = {"mass": str(tmp_path / "M.mtx"), "stiffness": str(tmp_path / "K.mtx"),
+               "u0": str(tmp_path / "u0.npy"), "output": {"dofs": [0]}}
+    with pytest.raises(ValueError, match=rf"^n = {n} DOF: above the {MAX_WORKFLOW_N} DOF .*fixed_step_windows"):
+        model_setup("big", model_settings("big", section))
 
 
 @pytest.mark.parametrize("name", ["crane", "Chain", "2nd", "my-model"])
@@ -201,13 +217,38 @@ def test_the_example_files_are_what_the_script_writes(tmp_path):
 
 
 def test_lowest_frequencies_dense_and_shift_invert_agree_with_the_chain_formula(tmp_path, monkeypatch):
+    from reducedbasis import eigen
     from reducedbasis_studies import user_models
 
     n, k = 40, 50.0
     system = spring_mass_system(n, 1.0, k, sparse=True)
     exact = 2.0 * np.sqrt(k) * np.sin(np.pi * (2 * np.arange(1, 7) - 1) / (2 * (2 * n + 1)))
     dense = user_models.lowest_frequencies(system)
-    monkeypatch.setattr(user_models, "DENSE_EIGEN_MAX_N", 0)  # the eigsh path of large models
+    monkeypatch.setattr(eigen, "DENSE_EIGEN_MAX_N", 0)  # the eigsh path of large models
     sparse = user_models.lowest_frequencies(system)
     np.testing.assert_allclose(dense, exact, rtol=1e-12)
     np.testing.assert_allclose(sparse, exact, rtol=1e-10)
+
+
+def test_the_damped_example_runs_every_method_and_decays():
+    config = yaml.safe_load((EXAMPLE / "cantilever_damped.yaml").read_text())
+    section = {**config["models"]["cantilever_damped"], "m": [4]}
+    section = {key: (str(REPO / value) if isinstance(value, str) else value) for key, value in section.items()}
+    settings = model_settings("cantilever_damped", section)
+    setup = model_setup("cantilever_damped", settings)
+    assert setup.system.damped
+    omega = lowest_frequencies(setup.system, 2)
+    alpha, beta = section["damping"]["rayleigh"]
+    np.testing.assert_allclose(alpha / (2 * omega) + beta * omega / 2, 0.02, rtol=0.01)  # as the file says
+    grid = model_grid(settings, {})
+    result, failures = model_study(setup, settings, grid)
+    assert len(result.runs) > 0
+    # Runs that break down only for want of independent candidates: as the motion decays to the first
+    # mode, snapshots 10 ms apart read from the unreduced run become collinear.
+    assert all("linearly independent candidates" in reason for _, reason in failures)
+    tip = setup.quantity(result.full.u)
+    # The first mode's envelope exp(-zeta omega_1 t) from the release to the last 0.2 s (undamped: 1).
+    ratio = np.max(np.abs(tip[-40:])) / np.max(np.abs(tip[:40]))
+    assert np.exp(-0.02 * omega[0] * 2.5) < ratio < np.exp(-0.02 * omega[0] * 1.5)
+    errors = error_summary(result, setup.quantity).set_index(["method", "start", "source"])
+    assert errors.loc[("snapshots", "reduced", "restart"), "err_max"] < 1e-2 * np.max(np.abs(tip))

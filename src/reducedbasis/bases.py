@@ -17,10 +17,10 @@ from collections.abc import Callable, Iterator
 from math import comb
 
 import numpy as np
-import scipy.linalg as la
 import scipy.sparse as sp
 
 from . import flops
+from .eigen import lowest_modes, uses_shift_invert
 from .flops import FlopCounter
 from .integrators import Trajectory, integrate
 from .linalg import as_dense, factorize, symmetry_defect
@@ -214,8 +214,11 @@ def ritz(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=N
     """Load-dependent Ritz vectors (Wilson, Yuan & Dickens 1982), M-orthonormal.
 
     A block Krylov sequence of ``K^{-1} M`` started from ``K^{-1} f`` for the
-    starting loads ``f``: the load ``p(t0)`` if it is non-zero, otherwise
-    ``M u`` and ``M v`` (the inertial loads of the initial state). Each kept
+    starting loads ``f``: the load ``p(t0)`` if it is non-zero; otherwise the
+    spatial load vectors ``P_j`` of an affine load ``p(t) = P phi(t)`` (a load
+    that starts at zero, e.g. a ramp: Wilson's vectors are built from the
+    load's spatial distribution); otherwise ``M u`` and ``M v`` (the inertial
+    loads of the initial state). Each kept
     vector ``x`` spawns the next candidate ``K^{-1} M x`` (first in, first
     out), which is M-orthogonalised by the selector. ``K(t0)`` must be
     non-singular. Damping ``C`` is not used: the vectors are Wilson's, of
@@ -228,7 +231,12 @@ def ritz(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=N
     mass = system.mass
     selector = IndependentSetSelector(system.n, m, inner=mass, method="ritz", counter=counter, **options)
     load = system.load_at(t0)
-    starts = [load] if np.any(load != 0) else [mass @ u, mass @ v]
+    if np.any(load != 0):
+        starts = [load]
+    elif system.affine_load is not None and np.any(system.affine_load.vectors != 0):
+        starts = list(system.affine_load.vectors.T)
+    else:
+        starts = [mass @ u, mass @ v]
     if counter is not None:
         counter.add("basis", factor.factor_flops + flops.matvec(mass, len(starts)))
     queue = list(starts)
@@ -247,23 +255,29 @@ def modal(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=
           *, counter: FlopCounter | None = None, **options) -> BasisSelection:
     """The ``m`` lowest eigenvectors of ``(K(t0), M)``, M-orthonormal.
 
-    Dense generalised symmetric eigensolver (``scipy.linalg.eigh``);
-    ``u`` and ``v`` are not used. Damping ``C`` is not used either: these are
-    the undamped modes (they diagonalise a proportional ``C``; a
-    non-proportional one couples them through the projected ``Q^T C Q``).
+    :func:`~reducedbasis.eigen.lowest_modes`: a dense generalised symmetric
+    eigensolver (``scipy.linalg.eigh``), or for a sparse system above
+    :data:`~reducedbasis.eigen.DENSE_EIGEN_MAX_N` DOF ``eigsh`` in
+    shift-invert mode (no dense ``n x n`` matrix). ``u`` and ``v`` are not
+    used. Damping ``C`` is not used either: these are the undamped modes
+    (they diagonalise a proportional ``C``; a non-proportional one couples
+    them through the projected ``Q^T C Q``).
     """
     del u, v
     _check_size(system, m)
     t0 = system.t0 if t0 is None else float(t0)
-    stiffness = as_dense(system.stiffness_at(t0))
+    stiffness = system.stiffness_at(t0)
     defect = symmetry_defect(stiffness)
     if defect > SYMMETRY_TOL:
         raise ValueError(f"modal: K(t0 = {t0:g} s) is not symmetric (max |K - K^T| / max |K| = {defect:.2g}); "
                          "the modal basis needs a symmetric K")
-    mass = as_dense(system.mass)
-    _, vectors = la.eigh(0.5 * (stiffness + stiffness.T), mass, subset_by_index=[0, min(m, system.n) - 1])
+    work: list[float] = []
+    mass = system.mass
+    if not uses_shift_invert(stiffness, mass):
+        stiffness, mass = as_dense(stiffness), as_dense(mass)
+    _, vectors = lowest_modes(stiffness, mass, min(m, system.n), work=work)
     if counter is not None:
-        counter.add("basis", flops.symmetric_eig(system.n))
+        counter.add("basis", sum(work))
     return select_basis(vectors.T, system.n, m, inner=system.mass, method="modal", counter=counter, **options)
 
 

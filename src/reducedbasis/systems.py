@@ -21,7 +21,7 @@ import scipy.sparse as sp
 
 from . import flops
 from .affine_terms import AffineAcceleration, AffineLoad, AffineStiffness
-from .linalg import Factorization, RefactorisingSolver, factorize, is_positive_definite, symmetry_defect
+from .linalg import Factorization, RefactorisingSolver, ReusedSolver, factorize, is_positive_definite, symmetry_defect
 from .tolerances import SYMMETRY_TOL
 
 __all__ = ["SecondOrderSystem", "as_vector", "PREMULTIPLIED_MAX_N"]
@@ -458,12 +458,22 @@ class SecondOrderSystem:
 
         Returns
         -------
-        RefactorisingSolver
+        RefactorisingSolver or ReusedSolver
             Factorised at ``t0`` (its ``factor_flops``); once for constant
             ``K``, again at every new time otherwise (charged per solve).
+            For constant ``K`` the factorisation is shared by every
+            :meth:`with_state` copy (restarted segments): a later request
+            with the same weights gets it again at no factorisation cost.
         """
-        return RefactorisingSolver(self.mass, self._stiffness_cached, c_mass, c_stiffness, self.t0,
-                                   self.time_invariant, damping=self.damping, c_damping=c_damping)
+        def build():
+            return RefactorisingSolver(self.mass, self._stiffness_cached, c_mass, c_stiffness, self.t0,
+                                       self.time_invariant, damping=self.damping, c_damping=c_damping)
+
+        if not self.time_invariant:
+            return build()
+        key = ("effective_solver", float(c_mass), float(c_stiffness), float(c_damping) if self.damped else 0.0)
+        solver, computed = self.shared(key, build)
+        return solver if computed else ReusedSolver(solver)
 
     def tabulate(self, times) -> float:
         """Nothing to prepare: ``K(t)`` and ``p(t)`` are evaluated when asked; 0 flops."""

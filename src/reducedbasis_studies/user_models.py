@@ -20,10 +20,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import scipy.linalg as la
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
+from reducedbasis.eigen import DENSE_EIGEN_MAX_N, lowest_modes, uses_shift_invert
 from reducedbasis.grid import TimeGrid
 from reducedbasis.model_files import file_vector, read_array, structure_system
 from reducedbasis.time_functions import time_function
@@ -32,8 +31,11 @@ from .runs import RunSpec, StudyResult, run_study
 from .settings import BASIS_METHOD_NAMES, GridSettings, Settings, method_readings
 from .setups import StudySetup
 
-__all__ = ["ModelSettings", "model_settings", "model_file_paths", "model_setup", "model_grid", "model_study",
-           "lowest_frequencies", "check_model_name", "RESERVED_NAMES"]
+__all__ = ["MAX_WORKFLOW_N", "ModelSettings", "model_settings", "model_file_paths", "model_setup", "model_grid",
+           "model_study", "lowest_frequencies", "check_model_name", "RESERVED_NAMES"]
+
+#: Largest model the workflow's model study runs (DOF): its integrators are dense or explicit.
+MAX_WORKFLOW_N = DENSE_EIGEN_MAX_N
 
 #: Study names a model may not take: the paper's studies.
 RESERVED_NAMES = ("spring_mass", "crane")
@@ -267,6 +269,12 @@ def model_setup(name: str, settings: ModelSettings) -> StudySetup:
                               else "damping", rayleigh=rayleigh)
     if max(settings.m) > system.n:
         raise ValueError(f"m = {list(settings.m)!r}: a basis size above n = {system.n}")
+    if system.n > MAX_WORKFLOW_N:
+        raise ValueError(
+            f"n = {system.n} DOF: above the {MAX_WORKFLOW_N} DOF the model study integrates (its unreduced "
+            "runs and snapshot segments use exact propagation, a dense eigendecomposition, or DOP853, explicit); "
+            "run a large model through the library with fixed-step integrators (reducedbasis.fixed_step_windows; "
+            "benchmarks/large_model.py, docs/models.md 'Large sparse models')")
     if system.load_free and not (np.any(system.u0) or np.any(system.v0)):
         raise ValueError("the model has no load and a zero initial state: nothing moves (give loads, u0 or v0)")
     return StudySetup(name, system, _output(settings, system.n))
@@ -293,23 +301,16 @@ def model_study(setup: StudySetup, settings: ModelSettings,
     return result, failures
 
 
-#: Largest model whose frequencies :func:`lowest_frequencies` finds by a dense eigensolver.
-DENSE_EIGEN_MAX_N = 2000
-
-
 def lowest_frequencies(system, count: int = 6) -> np.ndarray:
     """The ``count`` lowest natural frequencies ``omega_i`` (rad/s) of ``K phi = omega^2 M phi``.
 
-    Dense ``eigh`` up to :data:`DENSE_EIGEN_MAX_N` DOF, else ``eigsh`` in
+    By :func:`reducedbasis.eigen.lowest_modes`: dense ``eigh`` up to
+    :data:`~reducedbasis.eigen.DENSE_EIGEN_MAX_N` DOF, else ``eigsh`` in
     shift-invert mode about a small negative shift (``K`` may be singular).
     """
     stiffness, mass = system.stiffness_at(system.t0), system.mass
     count = min(int(count), system.n)
-    if system.n <= DENSE_EIGEN_MAX_N:
-        dense = [m.toarray() if sp.issparse(m) else np.asarray(m) for m in (stiffness, mass)]
-        values = la.eigh(*dense, eigvals_only=True, subset_by_index=[0, count - 1])
-    else:
-        scale = float(np.max(stiffness.diagonal()) / np.max(mass.diagonal()))
-        values = np.sort(spla.eigsh(sp.csc_matrix(stiffness), k=count, M=sp.csc_matrix(mass),
-                                    sigma=-1e-8 * scale, which="LM", return_eigenvectors=False))
+    if not uses_shift_invert(stiffness, mass):
+        stiffness, mass = (m.toarray() if sp.issparse(m) else np.asarray(m) for m in (stiffness, mass))
+    values = lowest_modes(stiffness, mass, count, vectors=False)
     return np.sqrt(np.clip(values, 0.0, None))

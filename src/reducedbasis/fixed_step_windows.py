@@ -1,0 +1,77 @@
+"""Generalized-alpha integrators for the windowed reduced runs of a large or stiff system.
+
+:func:`~reducedbasis.windows.simulate_reduced` integrates restarted snapshot
+segments of the unreduced system and each window's reduced system with
+exact propagation or DOP853 by default. Neither fits a large sparse
+finite-element model: exact propagation diagonalises the dense pencil
+(``O(n^3)``), and DOP853 is explicit, its step set by the highest frequency.
+The two factories here give the ``segment_integrator`` and
+``reduced_integrator`` of ``simulate_reduced`` (and the ``integrator`` of
+:func:`~reducedbasis.bases.snapshots`) as fixed-step generalized-alpha runs:
+one sparse factorisation per segment for the unreduced system (constant
+``K``), ``m x m`` work per step for the reduced one; damping included.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from .fixed_step import generalized_alpha
+from .flops import FlopCounter
+from .grid import steps_in
+from .integrators import Trajectory
+
+__all__ = ["fixed_step_segments", "fixed_step_windows"]
+
+
+def _check(step: float, rho_inf: float) -> None:
+    if not (np.isfinite(step) and step > 0):
+        raise ValueError(f"step must be a positive number (s), got {step!r}")
+    if not (np.isfinite(rho_inf) and 0.0 <= rho_inf <= 1.0):
+        raise ValueError(f"rho_inf must lie in [0, 1], got {rho_inf!r}")
+
+
+def fixed_step_segments(step: float, rho_inf: float = 0.8) -> Callable[..., Trajectory]:
+    """Restarted snapshot segments by generalized-alpha with step ``step`` (s).
+
+    Returns ``integrate(segment, times, counter)``: the unreduced ``segment``
+    (restarted at its ``t0``) stepped to the snapshot ``times``, which must be
+    whole multiples of ``step`` after ``t0`` and evenly spaced; displacements
+    and velocities at ``times`` (not ``t0``), work charged under ``"basis"``.
+    """
+    _check(step, rho_inf)
+
+    def integrate(segment, times, counter: FlopCounter | None) -> Trajectory:
+        times = np.asarray(times, dtype=float)
+        every = steps_in(float(times[0]) - float(segment.t0), step, "segment step")
+        run = generalized_alpha(segment, step, every * times.size, rho_inf=rho_inf, output_every=every,
+                                counter=counter, category="basis", keep=("u", "v"))
+        return Trajectory(run.t[1:], run.u[:, 1:], run.v[:, 1:], None, run.method, run.flops)
+
+    return integrate
+
+
+def fixed_step_windows(step: float, rho_inf: float = 0.8) -> Callable[..., Trajectory]:
+    """Each window's reduced system by generalized-alpha with step ``step`` (s).
+
+    Returns ``integrate(model, times, counter)``: ``model.system`` (a
+    :class:`~reducedbasis.projection.ReducedModel`'s, starting at
+    ``times[0]``) stepped over the evenly spaced ``times`` (spacing a whole
+    multiple of ``step``); reduced coordinates and rates at ``times``, work
+    charged under ``"solve"``.
+    """
+    _check(step, rho_inf)
+
+    def integrate(model, times, counter: FlopCounter | None) -> Trajectory:
+        times = np.asarray(times, dtype=float)
+        every = steps_in(float(times[1] - times[0]), step, "reduced step") if times.size > 1 else 1
+        n_steps = every * (times.size - 1)
+        if n_steps == 0:
+            state = model.system
+            return Trajectory(times, state.u0[:, None], state.v0[:, None], None, "generalized_alpha", 0.0)
+        return generalized_alpha(model.system, step, n_steps, rho_inf=rho_inf, output_every=every,
+                                 counter=counter, category="solve", keep=("u", "v"))
+
+    return integrate

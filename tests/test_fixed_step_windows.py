@@ -1,0 +1,67 @@
+"""Generalized-alpha segment and window integrators of the windowed reduced runs."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from reducedbasis.fixed_step import generalized_alpha
+from reducedbasis.fixed_step_windows import fixed_step_segments, fixed_step_windows
+from reducedbasis.grid import TimeGrid
+from reducedbasis.model_files import rayleigh_damping, structure_system
+from reducedbasis.models.spring_mass import spring_mass_system
+from reducedbasis.time_functions import Ramp
+from reducedbasis.windows import simulate_reduced
+
+
+def sparse_damped_chain():
+    chain = spring_mass_system(7, 1.0, 50.0, sparse=True)
+    mass, stiffness = chain.mass, chain.stiffness_at(0.0)
+    return structure_system(mass, stiffness, [(np.linspace(0.0, 1.0, 7), Ramp(2.0, 0.2))], chain.u0, chain.v0,
+                            damping=rayleigh_damping(mass, stiffness, 0.1, 0.002))
+
+
+@pytest.mark.parametrize("method", ["snapshots", "modal", "path_derivatives"])
+def test_windows_at_m_equals_n_reproduce_the_unreduced_trapezoidal_run(method):
+    # rho_inf = 1 (the trapezoidal rule) keeps M a + C v + K u = p at every step, so restarting a
+    # window from the carried state is the same as stepping on: the whole-space run is the unreduced one.
+    system = sparse_damped_chain()
+    step, grid = 0.0025, TimeGrid(0.01, 100)
+    full = generalized_alpha(system, step, 400, rho_inf=1.0, output_every=4)
+    run = simulate_reduced(system, method, 7, grid, T=0.25, dt=0.01,
+                           segment_integrator=fixed_step_segments(step, 1.0),
+                           reduced_integrator=fixed_step_windows(step, 1.0))
+    np.testing.assert_allclose(run.u, full.u, rtol=0, atol=1e-10 * np.abs(full.u).max())
+    assert run.solve_flops > 0 and (method != "snapshots" or run.basis_flops > 0)
+
+
+def test_fixed_step_windows_converge_to_the_exact_reduced_run():
+    system = sparse_damped_chain()
+    grid = TimeGrid(0.01, 100)
+    exact = simulate_reduced(system, "snapshots", 4, grid, T=0.5, dt=0.01)
+    errors = []
+    for step in (0.005, 0.0025):
+        run = simulate_reduced(system, "snapshots", 4, grid, T=0.5, dt=0.01,
+                               segment_integrator=fixed_step_segments(step / 4, 0.9),
+                               reduced_integrator=fixed_step_windows(step, 0.9))
+        errors.append(np.max(np.abs(run.u - exact.u)))
+    assert errors[1] < errors[0] / 3 and errors[1] < 1e-3 * np.abs(exact.u).max()
+
+
+def test_bad_steps_are_named():
+    with pytest.raises(ValueError, match="step must be a positive number"):
+        fixed_step_segments(0.0)
+    with pytest.raises(ValueError, match=r"rho_inf must lie in \[0, 1\]"):
+        fixed_step_windows(0.01, 1.5)
+    segments = fixed_step_segments(0.003)
+    with pytest.raises(ValueError, match="segment step"):
+        segments(sparse_damped_chain(), np.array([0.01, 0.02]), None)
+    assert sp.issparse(sparse_damped_chain().damping)
+
+
+def test_restarted_runs_of_a_constant_system_share_one_factorisation_charged_once():
+    system = sparse_damped_chain().fresh()
+    first = generalized_alpha(system, 0.01, 10, rho_inf=0.8)
+    restart = generalized_alpha(system.with_state(system.u0, system.v0, 0.3), 0.01, 10, rho_inf=0.8)
+    own = generalized_alpha(system.fresh(), 0.01, 10, rho_inf=0.8)
+    assert own.flops == first.flops > restart.flops
+    np.testing.assert_array_equal(own.u, first.u)

@@ -1,0 +1,42 @@
+"""benchmarks/large_model.py on a short bar: the model scikit-fem writes, and the table the benchmark writes."""
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from reducedbasis.eigen import lowest_modes
+
+PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "large_model.py"
+SPEC = importlib.util.spec_from_file_location("large_model", PATH)
+bench = importlib.util.module_from_spec(SPEC)
+SPEC.loader.exec_module(bench)
+
+
+def test_the_bar_is_a_cantilever_whose_first_bending_frequency_approaches_the_beam_value():
+    # Euler-Bernoulli: omega_1 = 1.8751^2 sqrt(E I / (rho A L^4)), I = b^4 / 12, A = b^2. Trilinear
+    # hexahedra are stiffer in bending (shear locking): within a few percent on 4 x 4 sections.
+    mass, stiffness, load = bench.bar_matrices(100)
+    assert mass.shape == stiffness.shape == (75 * 100, 75 * 100)  # eigsh: above the dense limit
+    beam = 1.875104068711961**2 * np.sqrt(bench.YOUNG * bench.SIDE**2 / 12 / bench.DENSITY / bench.LENGTH**4)
+    omega = np.sqrt(lowest_modes(stiffness, mass, 2, vectors=False))
+    np.testing.assert_allclose(omega, beam, rtol=0.05)  # two bending planes, the same frequency
+    assert np.isclose(load.sum(), bench.TIP_FORCE) and np.count_nonzero(load) == 25
+
+
+def test_the_benchmark_writes_its_table(tmp_path):
+    table = bench.main(str(tmp_path / "large_model.csv"), repeats=1, elements=8)
+    written = pd.read_csv(tmp_path / "large_model.csv")
+    assert len(written) == len(table) == 1 + 2 * len(bench.METHODS) * len(bench.SIZES)
+    assert set(written.part) == {"unreduced", "basis", "reduced"} and (written.n == 600).all()
+    reduced = written[written.part == "reduced"].set_index(["method", "m"])
+    # The load-dependent bases hold the tip's static response: Ritz and POD converge with m.
+    for method in ("ritz", "pod"):
+        errors = reduced.loc[method].tip_error_rel
+        assert errors.iloc[-1] < errors.iloc[0] and errors.iloc[-1] < 1e-3
+    assert np.all(np.isfinite(reduced.speedup)) and "machine_cpu" in written.columns
+    assert (tmp_path / "large_model" / "bar8_mass.npz").exists()  # cached for the next run
+    with pytest.raises(ValueError, match="repeats must be a positive integer"):
+        bench.main(str(tmp_path / "again.csv"), repeats=0, elements=8)
