@@ -75,7 +75,7 @@ scaling:                    # Large cranes (issue 6): solver cost against n = 4N
   reduced_step: 0.0025      # step of every reduced integration
   training_scale: 0.5       # reduced_global trains on another manoeuvre: amplitudes x this
   ivp_rtols: [1.0e-3, 3.0e-4, 1.0e-4, 3.0e-5, 1.0e-5]   # solve_ivp: the loosest meeting full_tol is timed
-  ivp_full_span_max_sections: 20   # BDF over the whole 2 s up to this N; above: 0.05 s and extrapolated
+  ivp_full_span_max_sections: 10   # BDF over the whole 2 s up to this N; above: 0.05 s and extrapolated
   ivp_span: 0.05
   radau: true               # also solve_ivp Radau (what to use instead of BDF)
   floor: true               # float64 round-off floor (extended-precision run) at every size

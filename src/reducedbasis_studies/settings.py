@@ -462,7 +462,7 @@ class ScalingSettings:
     reduced_step: float = 0.0025
     training_scale: float = 0.5
     ivp_rtols: tuple[float, ...] = (1e-3, 3e-4, 1e-4, 3e-5, 1e-5)
-    ivp_full_span_max_sections: int = 20
+    ivp_full_span_max_sections: int = 10
     ivp_span: float = 0.05
     radau: bool = True
     floor: bool = True
