@@ -39,6 +39,8 @@ README_COMMANDS = {
     "python benchmarks/config_robustness.py [out.csv] [examples]":
         "not run: the same draws and checks run in tests/test_config_properties.py",
     "pytest --long": "not run: the long property test (tests/test_config_properties.py)",
+    "python benchmarks/error_bound_effectivity.py [out.csv]":
+        "not run: the bound it measures is tested (tests/test_error_estimate.py)",
     "snakemake -s <repo>/Snakefile -c2": "run from another directory (test_the_workflow_runs_from_another_directory)",
     "snakemake -c2 --configfile config/examples/cantilever.yaml":
         "run (test_the_example_model_runs_from_its_config_file)",
