@@ -1,0 +1,70 @@
+"""Basis updates driven by a requested error bound (reducedbasis.controlled)."""
+
+import numpy as np
+import pytest
+
+from reducedbasis.controlled import energy_target, simulate_controlled
+from reducedbasis.error_estimate import energy_error, error_bound, output_factor
+from reducedbasis.grid import TimeGrid
+from reducedbasis.models.spring_mass import spring_mass_system
+from reducedbasis.systems import SecondOrderSystem
+from reducedbasis.windows import simulate_full
+
+GRID = TimeGrid(0.005, 400)
+
+
+def _energy(system):
+    return float(np.sqrt(system.v0 @ system.mass @ system.v0 + system.u0 @ system.stiffness_at(0.0) @ system.u0))
+
+
+@pytest.mark.parametrize("method", ["snapshots", "path_derivatives"])
+def test_the_bound_carried_online_is_the_offline_bound_of_the_same_run(method):
+    system = spring_mass_system()
+    controlled = simulate_controlled(system, method, 4, GRID, target=0.2 * _energy(system), t_min=0.05, dt=0.005)
+    offline = error_bound(system, controlled.run)
+    np.testing.assert_allclose(controlled.bound, offline.energy, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(controlled.residual, offline.residual, rtol=1e-9, atol=1e-12)
+    assert controlled.updates > 0
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("relative", [0.3, 0.05])
+def test_a_met_bound_is_a_met_target(seed, relative):
+    rng = np.random.default_rng(seed)
+    n = 8
+    a = rng.standard_normal((n, n))
+    system = SecondOrderSystem(np.eye(n), 40.0 * (a @ a.T / n + 0.2 * np.eye(n)), u0=rng.standard_normal(n),
+                               v0=rng.standard_normal(n), damping=0.05 * np.eye(n) if seed % 2 else None)
+    target = relative * _energy(system)
+    controlled = simulate_controlled(system, "snapshots", 4, GRID, target=target, t_min=0.05, dt=0.005)
+    full = simulate_full(system, GRID)
+    true = energy_error(system, GRID.times, full.u, full.v, controlled.run.u, controlled.run.v)
+    assert np.all(true <= controlled.bound + 1e-12)
+    if controlled.bound[-1] <= target:
+        assert np.max(true) <= target
+    # Asking for less error never updates less often.
+    looser = simulate_controlled(system, "snapshots", 4, GRID, target=3 * target, t_min=0.05, dt=0.005)
+    assert looser.updates <= controlled.updates
+
+
+def test_a_fixed_period_updates_on_its_clock_and_an_output_target_converts_through_the_compliance():
+    system = spring_mass_system()
+    fixed = simulate_controlled(system, "snapshots", 3, GRID, period=0.4, dt=0.005)
+    assert [w.t0 for w in fixed.run.windows] == pytest.approx([0.0, 0.4, 0.8, 1.2, 1.6])
+    assert fixed.target == float("inf")
+    rows = np.eye(7)
+    assert energy_target(system, rows, 0.1) == pytest.approx(0.1 / output_factor(system, rows))
+
+
+def test_bad_arguments_are_named():
+    system = spring_mass_system()
+    with pytest.raises(ValueError, match="give target or period"):
+        simulate_controlled(system, "modal", 2, GRID)
+    with pytest.raises(ValueError, match="give target or period"):
+        simulate_controlled(system, "modal", 2, GRID, target=1.0, t_min=0.05, period=0.4)
+    with pytest.raises(ValueError, match="target must be a positive number"):
+        simulate_controlled(system, "modal", 2, GRID, target=-1.0, t_min=0.05)
+    with pytest.raises(ValueError, match="t_min is required"):
+        simulate_controlled(system, "modal", 2, GRID, target=1.0)
+    with pytest.raises(ValueError, match="output_target must be a positive number"):
+        energy_target(system, np.eye(7), 0.0)
