@@ -1,9 +1,11 @@
 """Benchmark: error-controlled basis updates on systems no setting was chosen on (issue 15).
 
 The held-out set below was written down before any run of the controller
-(commit of this file). The controller's one setting, ``t_min = 0.05 s``
-(ten grid steps), was fixed before that and not tuned; the paper's two
-studies are the systems it may be tuned on later, and are not in the set.
+(commit a8f5331). The controller's settings are chosen on the tuning set
+only, the paper's two studies (``TUNING``), never on the held-out set:
+``t_min = 0.05 s`` (ten grid steps) was fixed a priori; the trigger rule
+(``RULE``) was chosen by ``python benchmarks/error_control.py tune``, which
+runs the tuning set under every rule (README: the numbers).
 
 For each system, method (snapshots, path derivatives), basis size and
 requested output error (relative to the peak of the unreduced output:
@@ -18,6 +20,7 @@ flops. Writes ``results/tables/error_control.csv`` and a figure of
 achieved error against target.
 
 Usage: python benchmarks/error_control.py [output.csv] [figure.png]
+       python benchmarks/error_control.py tune [output.csv]
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
-from reducedbasis.controlled import simulate_controlled
+from reducedbasis.controlled import RULES, simulate_controlled
 from reducedbasis.error_estimate import output_factor
 from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import integrate_adaptive
@@ -47,6 +50,8 @@ T_MIN = 0.05
 PERIODS = (0.05, 0.1, 0.2, 0.4, 0.8, 2.0)
 TARGETS = (0.3, 0.1, 0.03, 0.01, 0.003)
 METHODS = ("snapshots", "path_derivatives")
+#: The trigger rule, chosen on the tuning set (``tune``).
+RULE = "budget"
 
 
 @dataclass(frozen=True)
@@ -82,9 +87,16 @@ HELD_OUT = {
 }
 
 
+#: The tuning set: the paper's two studies (the only systems a setting may be chosen on).
+TUNING = {
+    "paper_chain": (lambda: spring_mass_system(), HeldOut("paper_chain", "chain", (3, 5), 0.005)),
+    "paper_crane": (lambda: Crane(), HeldOut("paper_crane", "crane", (5, 7), 0.01)),
+}
+
+
 def _setup(name):
-    """``(system, rows, output)`` of a held-out case: the output is ``||Y u||`` for the rows ``Y``."""
-    build, case = HELD_OUT[name]
+    """``(system, rows, output)`` of a case: the output is ``||Y u||`` for the rows ``Y``."""
+    build, case = {**HELD_OUT, **TUNING}[name]
     built = build()
     if case.kind == "crane":
         system = built.system()
@@ -100,8 +112,8 @@ def _output(rows, u):
     return np.linalg.norm(rows @ u, axis=0)
 
 
-def evaluate(names=None) -> pd.DataFrame:
-    """Every held-out case; one row per (system, method, m, target)."""
+def evaluate(names=None, rule: str = RULE) -> pd.DataFrame:
+    """Every held-out case (or those ``names``); one row per (system, method, m, target)."""
     rows_out = []
     for name in names or HELD_OUT:
         system, rows, case = _setup(name)
@@ -126,7 +138,7 @@ def evaluate(names=None) -> pd.DataFrame:
                         with warnings.catch_warnings():
                             warnings.simplefilter("ignore", GrowingModeWarning)
                             controlled = simulate_controlled(system, method, m, GRID, target=target / factor,
-                                                             t_min=T_MIN, dt=case.dt)
+                                                             t_min=T_MIN, dt=case.dt, rule=rule)
                         error = float(np.max(np.abs(_output(rows, controlled.run.u) - true_output)))
                         run_flops, updates = controlled.run.total_flops, controlled.updates
                         bound = float(factor * controlled.bound[-1])
@@ -136,7 +148,8 @@ def evaluate(names=None) -> pd.DataFrame:
                     meeting = {p: f for p, (e, f) in fixed.items() if e <= target}
                     cheapest = min(meeting, key=meeting.get) if meeting else np.nan
                     rows_out.append({
-                        "system": name, "kind": case.kind, "method": method, "m": m, "target_rel": relative,
+                        "system": name, "kind": case.kind, "rule": rule, "method": method, "m": m,
+                        "target_rel": relative,
                         "target": target, "err_max": error, "met": bool(error <= target),
                         "output_bound": bound, "updates": updates, "flops": run_flops,
                         "cheapest_fixed_T": cheapest,
@@ -166,12 +179,36 @@ def plot(table: pd.DataFrame, path: str) -> None:
         ax.set_title(name, fontsize=9)
         ax.set_xlabel("requested err_max / peak", fontsize=8)
         ax.set_ylabel("achieved err_max / peak", fontsize=8)
+        ax.legend(fontsize=5)
     for ax in list(axes.flat)[len(names):]:
         ax.axis("off")
-    axes.flat[0].legend(fontsize=6)
     fig.tight_layout()
     os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
     fig.savefig(path, dpi=120)
+
+
+def scores(table: pd.DataFrame) -> dict:
+    """The issue's two scores of a table of cases.
+
+    The share of cases meeting the target, and of those (with a fixed T meeting
+    it too) the share within 1.2x the cheapest fixed schedule's flops.
+    """
+    valid = table.dropna(subset=["err_max"])
+    compared = valid[valid.met & valid.cheapest_fixed_T.notna()]
+    return {"cases": len(valid), "met": float(valid.met.mean()),
+            "met_where_a_fixed_T_meets": float(valid[valid.cheapest_fixed_T.notna()].met.mean()),
+            "within_1.2x": float((compared.flops_ratio <= 1.2).mean()),
+            "median_flops_ratio": float(compared.flops_ratio.median())}
+
+
+def tune(output: str) -> pd.DataFrame:
+    """Every rule on the tuning set; writes the cases and prints the scores per rule."""
+    table = pd.concat([evaluate(list(TUNING), rule) for rule in RULES], ignore_index=True)
+    os.makedirs(os.path.dirname(output) or ".", exist_ok=True)
+    write_csv(table, output)
+    for rule, part in table.groupby("rule"):
+        print(rule, scores(part))
+    return table
 
 
 def main(output: str, figure: str) -> pd.DataFrame:
@@ -184,10 +221,13 @@ def main(output: str, figure: str) -> pd.DataFrame:
 
 
 if __name__ == "__main__":
+    if len(sys.argv) > 1 and sys.argv[1] == "tune":
+        tune(sys.argv[2] if len(sys.argv) > 2 else "results/tables/error_control_tuning.csv")
+        sys.exit(0)
     out = sys.argv[1] if len(sys.argv) > 1 else "results/tables/error_control.csv"
     fig_path = sys.argv[2] if len(sys.argv) > 2 else "results/figures/error_control.png"
     result = main(out, fig_path)
-    valid = result.dropna(subset=["err_max"])
     print(result.to_string(index=False))
-    print(f"met: {valid.met.mean():.2%} of {len(valid)}; flops <= 1.2x cheapest fixed: "
-          f"{(valid[valid.met].flops_ratio <= 1.2).mean():.2%} of the met cases with a fixed T meeting them")
+    print(scores(result))
+    for kind, part in result.groupby("kind"):
+        print(kind, scores(part))

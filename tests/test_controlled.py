@@ -29,21 +29,24 @@ def test_the_bound_carried_online_is_the_offline_bound_of_the_same_run(method):
 
 @pytest.mark.parametrize("seed", range(4))
 @pytest.mark.parametrize("relative", [0.3, 0.05])
-def test_a_met_bound_is_a_met_target(seed, relative):
+@pytest.mark.parametrize("rule", ["extrapolate", "budget"])
+def test_a_met_bound_is_a_met_target(seed, relative, rule):
     rng = np.random.default_rng(seed)
     n = 8
     a = rng.standard_normal((n, n))
     system = SecondOrderSystem(np.eye(n), 40.0 * (a @ a.T / n + 0.2 * np.eye(n)), u0=rng.standard_normal(n),
                                v0=rng.standard_normal(n), damping=0.05 * np.eye(n) if seed % 2 else None)
     target = relative * _energy(system)
-    controlled = simulate_controlled(system, "snapshots", 4, GRID, target=target, t_min=0.05, dt=0.005)
+    controlled = simulate_controlled(system, "snapshots", 4, GRID, target=target, t_min=0.05, dt=0.005,
+                                     rule=rule)
     full = simulate_full(system, GRID)
     true = energy_error(system, GRID.times, full.u, full.v, controlled.run.u, controlled.run.v)
     assert np.all(true <= controlled.bound + 1e-12)
     if controlled.bound[-1] <= target:
         assert np.max(true) <= target
     # Asking for less error never updates less often.
-    looser = simulate_controlled(system, "snapshots", 4, GRID, target=3 * target, t_min=0.05, dt=0.005)
+    looser = simulate_controlled(system, "snapshots", 4, GRID, target=3 * target, t_min=0.05, dt=0.005,
+                                 rule=rule)
     assert looser.updates <= controlled.updates
 
 
@@ -64,6 +67,8 @@ def test_bad_arguments_are_named():
         simulate_controlled(system, "modal", 2, GRID, target=1.0, t_min=0.05, period=0.4)
     with pytest.raises(ValueError, match="target must be a positive number"):
         simulate_controlled(system, "modal", 2, GRID, target=-1.0, t_min=0.05)
+    with pytest.raises(ValueError, match="rule must be one of"):
+        simulate_controlled(system, "modal", 2, GRID, target=1.0, t_min=0.05, rule="lazy")
     with pytest.raises(ValueError, match="t_min is required"):
         simulate_controlled(system, "modal", 2, GRID, target=1.0)
     with pytest.raises(ValueError, match="output_target must be a positive number"):

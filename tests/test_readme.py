@@ -39,6 +39,9 @@ README_COMMANDS = {
     "python benchmarks/config_robustness.py [out.csv] [examples]":
         "not run: the same draws and checks run in tests/test_config_properties.py",
     "pytest --long": "not run: the long property test (tests/test_config_properties.py)",
+    "python benchmarks/error_control.py [out.csv] [figure.png]":
+        "not run: its controller is tested (tests/test_controlled.py); about 4 minutes",
+    "python benchmarks/error_control.py tune": "not run: the same evaluation on the tuning set",
     "python benchmarks/error_bound_effectivity.py [out.csv]":
         "not run: the bound it measures is tested (tests/test_error_estimate.py)",
     "snakemake -s <repo>/Snakefile -c2": "run from another directory (test_the_workflow_runs_from_another_directory)",

@@ -6,13 +6,19 @@ sample and carries the energy-norm error bound of
 residual ``rho`` of the unreduced equations at the reduced solution and the
 bound ``B(t)``. A user asks for ``||e(t)||_E <= target`` over the whole run
 (:func:`energy_target` turns a target on an output, e.g. the tip, into one).
-The bound never decreases: what a window has let through stays. So the
-schedule rebuilds the basis as soon as the bound, extrapolated to the end of
-the run at the current residual, ``(B(t) + ||rho(t)||_{M^-1} (t_end - t))
-exp(kappa(t) (t_end - t) / 2)``, exceeds the target, and not sooner than
-``t_min`` after the last update. With ``period`` instead of a target it
-rebuilds every ``period`` (a fixed schedule with the same integration, so
-that the two cost the same per step).
+The bound never decreases: what a window has let through stays. Two rules
+decide when to rebuild (never sooner than ``t_min`` after the last update):
+
+- ``"extrapolate"``: as soon as the bound, extrapolated to the end of the
+  run at the current residual, ``(B(t) + ||rho(t)||_{M^-1} (t_end - t))
+  exp(kappa(t) (t_end - t) / 2)``, exceeds the target;
+- ``"budget"``: as soon as the bound would cross, within the next
+  ``t_min``, the budget line that grows evenly from the start error
+  ``B(t0)`` to the target at ``t_end``:
+  ``B(t) + ||rho(t)|| t_min > B(t0) + (target - B(t0)) (t + t_min - t0) / (t_end - t0)``.
+
+With ``period`` instead of a target it rebuilds every ``period`` (a fixed
+schedule with the same integration, so that the two cost the same per step).
 
 The guarantee is that of the bound: ``B(t)`` is an upper bound of the error
 (up to the sampling of the residual on the grid), so a run whose bound stays
@@ -37,7 +43,10 @@ from .systems import SecondOrderSystem
 from .tolerances import REDUCED_ATOL_RELATIVE, REDUCED_RTOL, SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL
 from .windows import ReducedRun, basis_builder, check_run_arguments, run_windows
 
-__all__ = ["ControlledRun", "simulate_controlled", "energy_target"]
+__all__ = ["ControlledRun", "RULES", "simulate_controlled", "energy_target"]
+
+#: The rules of a target run (module docstring).
+RULES = ("extrapolate", "budget")
 
 
 @dataclass(frozen=True)
@@ -125,6 +134,7 @@ def simulate_controlled(
     target: float | None = None,
     t_min: float | None = None,
     period: float | None = None,
+    rule: str = "extrapolate",
     dt: float | None = None,
     form: str = "standard",
     tol: float = DEFAULT_TOL,
@@ -149,6 +159,8 @@ def simulate_controlled(
         ``grid.step``; required with ``target``.
     period : float, optional
         Instead of ``target``: rebuild every ``period`` (s).
+    rule : {"extrapolate", "budget"}
+        When a ``target`` run rebuilds (module docstring).
 
     Raises
     ------
@@ -157,6 +169,8 @@ def simulate_controlled(
         bad value, or the arguments :func:`~reducedbasis.windows.simulate_reduced` checks.
     """
     check_run_arguments(system, method, m, grid, form, "restart", dt, None, "reduced")
+    if rule not in RULES:
+        raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
     if (target is None) == (period is None):
         raise ValueError(f"give target or period, not both or neither (target={target!r}, period={period!r})")
     if target is not None:
@@ -181,7 +195,9 @@ def simulate_controlled(
     t_end = float(times[-1])
     residual = np.zeros(last + 1)
     bound = np.zeros(last + 1)
-    state = {"bound": 0.0, "previous": None, "atol": None}
+    state = {"bound": 0.0, "previous": None, "atol": None, "start_error": None}
+    t_first = float(times[0])
+    horizon = float(times[min_samples] - times[0])
     time_varying = not system.time_invariant
 
     def integrate_window(index: int, first: int, start: int, model: ReducedModel, counter: FlopCounter):
@@ -195,6 +211,8 @@ def simulate_controlled(
             u_before, v_before = state["previous"]
             jump = _energy_norm(system, float(times[first]), u_start - u_before, v_start - v_before)
         value = state["bound"] + jump
+        if state["start_error"] is None:
+            state["start_error"] = value
         window = _WindowBound(system, model, counter)
         u_window = np.full((system.n, last + 1 - first), np.nan)
         v_window = np.full_like(u_window, np.nan)
@@ -214,10 +232,17 @@ def simulate_controlled(
                 due = j - first >= min_samples and j < last
                 if every is not None:
                     triggered = due and (j - first) % every == 0
-                else:
+                elif rule == "extrapolate":
                     remaining = t_end - float(times[j])
                     projected = (value + rate * remaining) * np.exp(0.5 * kappa * remaining)
                     triggered = due and projected > target
+                else:
+                    ahead = min(float(times[j]) + horizon, t_end)
+                    start_error = state["start_error"]
+                    line = start_error + (target - start_error) * (ahead - t_first) / (t_end - t_first)
+                    projected = (value + rate * (ahead - float(times[j]))) * np.exp(
+                        0.5 * kappa * (ahead - float(times[j])))
+                    triggered = due and projected > line
                 if triggered or j == last:
                     cut = k
                     break
