@@ -55,6 +55,7 @@ from IPython.display import Markdown
 from reducedbasis.io import save_figure, write_csv
 from reducedbasis.metrics import norm_over_time
 from reducedbasis.plotting import mark_updates, new_figure, plot_methods
+from reducedbasis_studies.error_bounds import bounded_runs, effectivity_frame, effectivity_summary, plot_effectivity
 from reducedbasis_studies.figures import plot_reading_panels
 from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.readings import drawn_reading, figure_methods, reading_label
@@ -118,6 +119,22 @@ save_figure(axes[0, 0].figure, fig_readings)
 
 # %%
 Markdown(to_markdown(spring_mass_findings(frame, errors, settings, reading)))
+
+# %% [markdown]
+# ## The error bound over time
+#
+# `reducedbasis.error_estimate.error_bound` bounds each run's energy-norm
+# error `‖e(t)‖_E` from its residual and update jumps alone (`docs/methods.md`,
+# "Error bound"). Its effectivity, bound over the true energy error against the
+# actual run, for the runs it covers (reduced start, restarted bases); samples
+# where the true error is below 1e-6 of its largest value are left out.
+
+# %%
+effectivity = effectivity_frame(result.system, result.full, bounded_runs(result.runs))
+fig, ax = new_figure()
+plot_effectivity(effectivity[effectivity.method.isin(["path_derivatives", "snapshots"])], ax)
+ax.set_title("spring-mass chain: error bound / true error")
+effectivity_summary(effectivity)
 
 # %% [markdown]
 # **Against the paper.** The statements above say, reading by reading, which of

@@ -82,6 +82,7 @@ import pandas as pd
 from IPython.display import Markdown
 
 from reducedbasis.io import save_figure, write_csv
+from reducedbasis.plotting import new_figure
 from reducedbasis_studies.crane import crane_study
 from reducedbasis_studies.crane_checks import (
     exact_vs_linear,
@@ -104,6 +105,7 @@ from reducedbasis_studies.crane_findings import (
     tip_figure_paths,
     update_times,
 )
+from reducedbasis_studies.error_bounds import bounded_runs, effectivity_frame, effectivity_summary, plot_effectivity
 from reducedbasis_studies.figures import plot_reading_panels
 from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.readings import drawn_reading, figure_methods, reading_frame, reading_label
@@ -285,6 +287,24 @@ exact = exact_vs_linear(settings.n_sections, factors=(1.0, 0.5, 0.25), grid=time
 write_csv(exact, out_exact)
 exact
 
+
+# %% [markdown]
+# ## The error bound over time
+#
+# The energy-norm error bound of `reducedbasis.error_estimate` (`docs/methods.md`,
+# "Error bound"; for `K(q(t))` it carries the Grönwall factor of `K'(t)`)
+# against the true energy error, for the data file's runs it covers (reduced
+# start, restarted bases); samples where the true error is below 1e-6 of its
+# largest value are left out. Computed on an unmetered copy of the system, so
+# the cost tables are untouched.
+
+# %%
+effectivity = effectivity_frame(study.crane.system(), study.full,
+                                bounded_runs((run.spec, run.run) for run in study.runs))
+fig, ax = new_figure()
+plot_effectivity(effectivity, ax)
+ax.set_title("crane: error bound / true error")
+effectivity_summary(effectivity)
 
 # %% [markdown]
 # ## What the runs show (computed from the tables above)
