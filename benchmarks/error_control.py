@@ -11,7 +11,7 @@ For each system, method (snapshots, path derivatives), basis size and
 requested output error (relative to the peak of the unreduced output:
 0.3, 0.1, 0.03, 0.01, 0.003), the controlled run
 (:func:`reducedbasis.controlled.simulate_controlled`, energy target
-``target x peak / max_t output_factor(t)``) against the fixed schedules
+``target x peak / max_t output_factor(t)`` over the grid) against the fixed schedules
 T in {0.05, 0.1, 0.2, 0.4, 0.8, 2.0} s run by the same driver (same
 integration, so equal costs per step). Per case: the achieved output
 error ``err_max`` (against a DOP853 run at rtol 1e-12), whether it meets
@@ -120,7 +120,7 @@ def evaluate(names=None, rule: str = RULE) -> pd.DataFrame:
         reference = integrate_adaptive(system, GRID.times, rtol=1e-12, atol=1e-14)
         true_output = _output(rows, reference.u)
         peak = float(np.max(true_output))
-        factor = max(output_factor(system, rows, float(t)) for t in GRID.times[::20])
+        factor = max(output_factor(system, rows, float(t)) for t in GRID.times)  # (energy_target's rule)
         for method in METHODS:
             for m in case.sizes:
                 fixed = {}

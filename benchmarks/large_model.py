@@ -123,8 +123,9 @@ def main(output: str, repeats: int = REPEATS, elements: int = 1334) -> pd.DataFr
     steps = int(round(GRID.times[-1] / STEP))
     every = int(round(GRID.step / STEP))
 
+    # Every timed run on its own fresh copy: no factorisation carried over from an earlier repeat.
     def unreduced():
-        return generalized_alpha(system, STEP, steps, rho_inf=RHO_INF, output_every=every, keep=("u",))
+        return generalized_alpha(system.fresh(), STEP, steps, rho_inf=RHO_INF, output_every=every, keep=("u",))
 
     wall, spread, full = _median(unreduced, repeats)
     tip = full.u[tip_row]
@@ -141,7 +142,7 @@ def main(output: str, repeats: int = REPEATS, elements: int = 1334) -> pd.DataFr
             def basis():
                 counter = FlopCounter()
                 extra = {"dt": DT, "integrator": segments} if method == "snapshots" else {}
-                BASIS_METHODS[method](system, m, counter=counter, **options, **extra)
+                BASIS_METHODS[method](system.fresh(), m, counter=counter, **options, **extra)
                 return counter["basis"]
 
             basis_wall, basis_spread, basis_flops = _median(basis, repeats)

@@ -156,6 +156,8 @@ def test_modal_basis_of_a_large_sparse_system_by_shift_invert_spans_the_dense_mo
     np.testing.assert_allclose(sparse.T @ (system.mass @ sparse), np.eye(5), atol=1e-10)
     assert dense_counter["basis"] > flops.symmetric_eig(n)  # the eigensolver and the selector
     assert 0 < sparse_counter["basis"] < dense_counter["basis"]  # a banded factorisation and a few solves
+    with pytest.raises(ValueError, match="count must be below n = 60 for the shift-invert solver"):
+        eigen.lowest_modes(system.stiffness_at(0.0), system.mass, 60)
 
 
 def test_ritz_vectors_of_a_load_that_starts_at_zero_start_from_its_spatial_distribution(chain):

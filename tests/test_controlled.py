@@ -42,8 +42,10 @@ def test_a_met_bound_is_a_met_target(seed, relative, rule):
     full = simulate_full(system, GRID)
     true = energy_error(system, GRID.times, full.u, full.v, controlled.run.u, controlled.run.v)
     assert np.all(true <= controlled.bound + 1e-12)
-    if controlled.bound[-1] <= target:
-        assert np.max(true) <= target
+    # The schedule keeps the bound it was asked for whenever the last window could (here: the loose
+    # target, at every seed); the achieved error is then within the target.
+    if relative == 0.3:
+        assert controlled.bound[-1] <= target and np.max(true) <= target
     # Asking for less error never updates less often.
     looser = simulate_controlled(system, "snapshots", 4, GRID, target=3 * target, t_min=0.05, dt=0.005,
                                  rule=rule)
@@ -73,3 +75,15 @@ def test_bad_arguments_are_named():
         simulate_controlled(system, "modal", 2, GRID, target=1.0)
     with pytest.raises(ValueError, match="output_target must be a positive number"):
         energy_target(system, np.eye(7), 0.0)
+    with pytest.raises(ValueError, match="t_min = 0.05 applies to a target run"):
+        simulate_controlled(system, "modal", 2, GRID, period=0.4, t_min=0.05)
+    with pytest.raises(ValueError, match="period must be positive and not longer than the run"):
+        simulate_controlled(system, "modal", 2, GRID, period=4.0)
+    negative = SecondOrderSystem(system.mass, system.stiffness_at(0.0), u0=system.u0, damping=-0.1 * np.eye(7))
+    with pytest.raises(ValueError, match="system.damping: not positive semi-definite"):
+        simulate_controlled(negative, "modal", 2, GRID, target=1.0, t_min=0.05)
+    crane_like = SecondOrderSystem(np.eye(2), lambda t: (1.0 + t) * np.eye(2), u0=[1.0, 0.0],
+                                   stiffness_derivative=lambda t, j: np.eye(2) if j == 1 else np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="times are required for a time-varying K"):
+        energy_target(crane_like, np.eye(2), 0.1)
+    assert energy_target(crane_like, np.eye(2), 0.1, times=[0.0, 1.0]) == pytest.approx(0.1)  # K >= I

@@ -185,8 +185,21 @@ def test_growing_modes_of_the_damped_pencil():
     stiffness, mass = np.diag([1.0, 4.0]), np.eye(2)
     assert not has_growing_modes(stiffness, mass, 0.1 * np.eye(2))
     assert has_growing_modes(stiffness, mass, -0.1 * np.eye(2))
-    # Damping with a skew part (a reduced mass-normalised C) that feeds energy in:
-    assert has_growing_modes(stiffness, mass, np.array([[0.0, 1.0], [-1.0, -0.2]]) @ np.diag([1.0, -1.0]))
+    # Non-symmetric reduced matrices (the mass-normalised form): against the eigenvalues of another
+    # linearisation of s^2 M + s C + K, the generalised problem s [[C, M], [M, 0]] + [[K, 0], [0, -M]].
+    rng = np.random.default_rng(2)
+    verdicts = []
+    for _ in range(40):
+        k = np.diag(rng.uniform(1.0, 10.0, 3)) + 0.3 * rng.standard_normal((3, 3))
+        c = 0.5 * rng.standard_normal((3, 3))
+        m = np.eye(3) + 0.1 * np.diag(rng.uniform(0.0, 1.0, 3))
+        pencil_a = np.block([[k, np.zeros((3, 3))], [np.zeros((3, 3)), -m]])
+        pencil_b = np.block([[c, m], [m, np.zeros((3, 3))]])
+        rates = la.eigvals(-pencil_a, pencil_b)  # s with (s B + A) x = 0
+        grows = bool(np.any(rates.real > 1e-9 * np.max(np.abs(rates))))
+        assert has_growing_modes(k, m, c) == grows
+        verdicts.append(grows)
+    assert 0 < sum(verdicts) < len(verdicts)  # both kinds drawn
 
 
 @pytest.mark.parametrize("method", ["snapshots", "path_derivatives", "modal", "ritz", "guyan"])

@@ -101,6 +101,18 @@ def test_output_factor_is_the_compliance_of_the_output():
         output_factor(free, np.eye(2))
 
 
+def test_systems_outside_the_bounds_assumptions_are_refused():
+    # Negative damping feeds energy into the error: the "bound" would be wrong, so it is refused.
+    grid = TimeGrid(0.01, 100)
+    pumped = SecondOrderSystem(np.eye(2), np.diag([4.0, 25.0]), u0=[1.0, 0.3], damping=np.diag([0.0, -0.2]))
+    run = simulate_reduced(pumped, "modal", 1, grid, T=0.5)
+    with pytest.raises(ValueError, match="system.damping: not positive semi-definite"):
+        error_bound(pumped, run)
+    free = SecondOrderSystem(np.eye(2), np.array([[1.0, -1.0], [-1.0, 1.0]]), u0=[1.0, 0.0])
+    with pytest.raises(ValueError, match=r"K\(t0 = 0 s\) is not positive definite"):
+        error_bound(free, simulate_reduced(free, "snapshots", 1, grid, T=0.5, dt=0.01))
+
+
 def test_runs_the_bound_does_not_cover_are_refused():
     system = _random_system(0)
     grid = TimeGrid(0.01, 100)

@@ -27,9 +27,8 @@ def long_chain():
                                                                         output_every=2, **o)],
                          ids=["newmark", "generalized_alpha"])
 def test_the_kept_states_are_those_of_a_run_that_keeps_all(long_chain, integrate):
-    # (fresh copies: a system shares its factorisation with its copies, charged to the first run)
-    everything = integrate(long_chain.fresh(), keep=ALL)
-    displacement = integrate(long_chain.fresh())  # the default: displacements only
+    everything = integrate(long_chain, keep=ALL)
+    displacement = integrate(long_chain)  # the default: displacements only
     assert displacement.v is None and displacement.a is None
     np.testing.assert_array_equal(displacement.u, everything.u)
     assert displacement.flops == everything.flops

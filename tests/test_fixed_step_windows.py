@@ -55,13 +55,16 @@ def test_bad_steps_are_named():
     segments = fixed_step_segments(0.003)
     with pytest.raises(ValueError, match="segment step"):
         segments(sparse_damped_chain(), np.array([0.01, 0.02]), None)
+    with pytest.raises(ValueError, match="evenly spaced"):
+        fixed_step_segments(0.005)(sparse_damped_chain(), np.array([0.01, 0.02, 0.04]), None)
     assert sp.issparse(sparse_damped_chain().damping)
 
 
-def test_restarted_runs_of_a_constant_system_share_one_factorisation_charged_once():
+def test_restarted_copies_of_a_constant_system_share_one_factorisation_charged_once():
     system = sparse_damped_chain().fresh()
-    first = generalized_alpha(system, 0.01, 10, rho_inf=0.8)
-    restart = generalized_alpha(system.with_state(system.u0, system.v0, 0.3), 0.01, 10, rho_inf=0.8)
-    own = generalized_alpha(system.fresh(), 0.01, 10, rho_inf=0.8)
-    assert own.flops == first.flops > restart.flops
-    np.testing.assert_array_equal(own.u, first.u)
+    own = generalized_alpha(system, 0.01, 10, rho_inf=0.8)
+    again = generalized_alpha(system, 0.01, 10, rho_inf=0.8)  # the system itself: factorised each time
+    first = generalized_alpha(system.with_state(system.u0, system.v0, 0.3), 0.01, 10, rho_inf=0.8)
+    second = generalized_alpha(system.with_state(system.u0, system.v0, 0.6), 0.01, 10, rho_inf=0.8)
+    assert own.flops == again.flops == first.flops > second.flops
+    np.testing.assert_array_equal(own.u, again.u)

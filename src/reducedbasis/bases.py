@@ -214,11 +214,11 @@ def ritz(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=N
     """Load-dependent Ritz vectors (Wilson, Yuan & Dickens 1982), M-orthonormal.
 
     A block Krylov sequence of ``K^{-1} M`` started from ``K^{-1} f`` for the
-    starting loads ``f``: the load ``p(t0)`` if it is non-zero; otherwise the
-    spatial load vectors ``P_j`` of an affine load ``p(t) = P phi(t)`` (a load
-    that starts at zero, e.g. a ramp: Wilson's vectors are built from the
-    load's spatial distribution); otherwise ``M u`` and ``M v`` (the inertial
-    loads of the initial state). Each kept
+    starting loads ``f``: the load ``p(t0)`` if it is non-zero; otherwise
+    ``M u`` and ``M v`` (the inertial loads of the state), preceded, for an
+    affine load ``p(t) = P phi(t)`` that is zero at ``t0`` (e.g. a ramp), by
+    its spatial vectors ``P_j`` (Wilson's vectors are built from the load's
+    spatial distribution). Each kept
     vector ``x`` spawns the next candidate ``K^{-1} M x`` (first in, first
     out), which is M-orthogonalised by the selector. ``K(t0)`` must be
     non-singular. Damping ``C`` is not used: the vectors are Wilson's, of
@@ -234,7 +234,7 @@ def ritz(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=N
     if np.any(load != 0):
         starts = [load]
     elif system.affine_load is not None and np.any(system.affine_load.vectors != 0):
-        starts = list(system.affine_load.vectors.T)
+        starts = [*system.affine_load.vectors.T, mass @ u, mass @ v]
     else:
         starts = [mass @ u, mass @ v]
     if counter is not None:

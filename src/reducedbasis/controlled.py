@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import flops
-from .error_estimate import _energy_norm, _kappa, output_factor
+from .error_estimate import _energy_norm, _kappa, check_bound_assumptions, output_factor
 from .flops import FlopCounter
 from .grid import TimeGrid
 from .integrators import march, relative_atol
@@ -75,15 +75,26 @@ class ControlledRun:
         return len(self.run.windows) - 1
 
 
-def energy_target(system: SecondOrderSystem, rows, output_target: float) -> float:
+def energy_target(system: SecondOrderSystem, rows, output_target: float, times=None) -> float:
     """The energy-norm target that bounds the output ``||Y u||`` error by ``output_target``.
 
-    ``output_target / sqrt(lambda_max(Y K(t0)^-1 Y^T))``
-    (:func:`~reducedbasis.error_estimate.output_factor`; for constant ``K``).
+    ``output_target / max_t sqrt(lambda_max(Y K(t)^-1 Y^T))``
+    (:func:`~reducedbasis.error_estimate.output_factor`), the maximum over
+    ``times`` (s): required for a time-varying ``K`` (the output grid of the
+    run), ``t0`` alone for a constant one.
+
+    Raises
+    ------
+    ValueError
+        For a target that is not a positive number, or a time-varying ``K`` without ``times``.
     """
     if not (np.isfinite(output_target) and output_target > 0):
         raise ValueError(f"output_target must be a positive number, got {output_target!r}")
-    return float(output_target) / output_factor(system, rows)
+    if times is None:
+        if not system.time_invariant:
+            raise ValueError("times are required for a time-varying K (the output factor changes with t)")
+        times = [system.t0]
+    return float(output_target) / max(output_factor(system, rows, float(t)) for t in np.asarray(times).ravel())
 
 
 class _WindowBound:
@@ -121,8 +132,14 @@ class _WindowBound:
             residual += np.column_stack([system.load_at(float(time)) for time in t])
         weighted = system.mass_factor.solve(residual)
         k = t.size
-        self.counter.add("solve", 3 * flops.dense_matmat(n, m, k) + system.mass_factor.solve_flops(k)
-                         + flops.vector_op(n, 4 * k))
+        products = 2 + (self.damping_basis is not None)  # (M Q) c'', (K Q) c or Q c, (C Q) c'
+        work = (products * flops.dense_matmat(n, m, k) + system.mass_factor.solve_flops(k)
+                + flops.vector_op(n, 4 * k))
+        if self.stiffness_basis is None:
+            work += k * system.stiffness_apply_flops
+        if not system.load_free:
+            work += k * system.load_flops
+        self.counter.add("solve", work)
         return np.sqrt(np.maximum(np.sum(residual * weighted, axis=0), 0.0))
 
 
@@ -169,6 +186,7 @@ def simulate_controlled(
         bad value, or the arguments :func:`~reducedbasis.windows.simulate_reduced` checks.
     """
     check_run_arguments(system, method, m, grid, form, "restart", dt, None, "reduced")
+    check_bound_assumptions(system)
     if rule not in RULES:
         raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
     if (target is None) == (period is None):
@@ -183,9 +201,11 @@ def simulate_controlled(
             raise ValueError(f"t_min must be positive and not longer than the run, got {t_min!r}")
         every = None
     else:
+        if t_min is not None:
+            raise ValueError(f"t_min = {t_min!r} applies to a target run, not to a fixed period")
         every = grid.count(period, "period")
-        if every < 1:
-            raise ValueError(f"period must be positive, got {period!r}")
+        if every < 1 or every > grid.samples:
+            raise ValueError(f"period must be positive and not longer than the run, got {period!r}")
         min_samples = every
     m = int(m)
     build = basis_builder(system, method, m, dt=dt, tol=tol, basis_options=basis_options,
@@ -223,7 +243,10 @@ def simulate_controlled(
             cut = None
             for k, j in enumerate(samples):
                 rate = float(rates[k])
-                kappa = _kappa(system, float(times[j])) if time_varying else 0.0
+                kappa = 0.0
+                if time_varying:
+                    kappa = _kappa(system, float(times[j]))
+                    counter.add("solve", flops.symmetric_eig(system.n))  # the pencil (K'(t), K(t))
                 if rate_before is not None:
                     h = float(times[j] - times[j - 1])
                     value = np.exp(0.5 * h * max(kappa, kappa_before)) * (value + h * max(rate, rate_before))

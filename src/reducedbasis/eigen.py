@@ -74,6 +74,8 @@ def lowest_modes(stiffness, mass, count: int, vectors: bool = True, work: list |
         if work is not None:
             work.append(flops.symmetric_eig(n))
         return result
+    if count >= n:
+        raise ValueError(f"count must be below n = {n} for the shift-invert solver (eigsh), got {count}")
     symmetric = sp.csc_matrix(0.5 * (stiffness + stiffness.T))
     mass = sp.csc_matrix(mass)
     sigma = -SHIFT_RTOL * float(np.max(symmetric.diagonal()) / np.max(mass.diagonal()))

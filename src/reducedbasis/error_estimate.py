@@ -40,11 +40,35 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as la
 
-from .linalg import as_dense
+from .linalg import as_dense, is_positive_definite
 from .systems import SecondOrderSystem
 from .windows import ReducedRun
 
-__all__ = ["ErrorBound", "error_bound", "energy_error", "output_factor"]
+__all__ = ["ErrorBound", "check_bound_assumptions", "error_bound", "energy_error", "output_factor"]
+
+#: Semi-definiteness of ``C`` is tested as ``sym(C) + sigma M`` definite, ``sigma`` this times
+#: ``max |C_ii| / max M_ii`` (as for a user's ``K`` and ``C`` read from files).
+DAMPING_RTOL = 1e-10
+
+
+def check_bound_assumptions(system: SecondOrderSystem) -> None:
+    """``ValueError`` unless ``K(t0)`` is positive definite and ``C`` (if any) positive semi-definite.
+
+    The bound's derivation needs both: with an indefinite ``C`` the damping
+    can feed energy into the error, with a singular ``K`` the energy is no norm.
+    """
+    stiffness = system.stiffness_at(system.t0)
+    symmetric = 0.5 * (stiffness + stiffness.T)
+    if not is_positive_definite(symmetric):
+        raise ValueError(f"system: K(t0 = {system.t0:g} s) is not positive definite; the error bound needs "
+                         "an energy norm")
+    if system.damped:
+        damping = 0.5 * (system.damping + system.damping.T)
+        scale = float(np.max(np.abs(damping.diagonal()))) / float(np.max(system.mass.diagonal()))
+        sigma = DAMPING_RTOL * scale if scale > 0 else 1.0
+        if not is_positive_definite(damping + sigma * system.mass):
+            raise ValueError("system.damping: not positive semi-definite (C + C^T has a negative eigenvalue); "
+                             "the error bound needs damping that takes energy out")
 
 
 @dataclass(frozen=True)
@@ -151,8 +175,10 @@ def error_bound(system: SecondOrderSystem, run: ReducedRun) -> ErrorBound:
     Raises
     ------
     ValueError
-        For an output-only run or one with backtracking.
+        For an output-only run or one with backtracking, or a system
+        outside the bound's assumptions (:func:`check_bound_assumptions`).
     """
+    check_bound_assumptions(system)
     if run.u.shape[0] != system.n:
         raise ValueError(f"run must hold full states (n = {system.n} rows), got {run.u.shape[0]} rows "
                          "(an output-only run)")

@@ -33,6 +33,15 @@ def _check(step: float, rho_inf: float) -> None:
         raise ValueError(f"rho_inf must lie in [0, 1], got {rho_inf!r}")
 
 
+def _check_times(times: np.ndarray, step: float, start: float | None = None) -> None:
+    """``ValueError`` unless ``times`` are evenly spaced (and begin at ``start``, if given)."""
+    spacing = np.diff(times)
+    if start is not None and times.size and abs(float(times[0]) - start) > 1e-9 * max(1.0, abs(start)):
+        raise ValueError(f"times[0] = {float(times[0])!r} s must be the window's start t0 = {start!r} s")
+    if spacing.size and np.max(np.abs(spacing - spacing[0])) > 1e-9 * step:
+        raise ValueError(f"times must be evenly spaced, got spacings from {spacing.min():g} to {spacing.max():g} s")
+
+
 def fixed_step_segments(step: float, rho_inf: float = 0.8) -> Callable[..., Trajectory]:
     """Restarted snapshot segments by generalized-alpha with step ``step`` (s).
 
@@ -45,7 +54,10 @@ def fixed_step_segments(step: float, rho_inf: float = 0.8) -> Callable[..., Traj
 
     def integrate(segment, times, counter: FlopCounter | None) -> Trajectory:
         times = np.asarray(times, dtype=float)
+        _check_times(times, step)
         every = steps_in(float(times[0]) - float(segment.t0), step, "segment step")
+        if times.size > 1 and abs(float(times[1] - times[0]) - every * step) > 1e-9 * step:
+            raise ValueError(f"times must be spaced like their first, {every} steps of {step:g} s after t0")
         run = generalized_alpha(segment, step, every * times.size, rho_inf=rho_inf, output_every=every,
                                 counter=counter, category="basis", keep=("u", "v"))
         return Trajectory(run.t[1:], run.u[:, 1:], run.v[:, 1:], None, run.method, run.flops)
@@ -66,6 +78,7 @@ def fixed_step_windows(step: float, rho_inf: float = 0.8) -> Callable[..., Traje
 
     def integrate(model, times, counter: FlopCounter | None) -> Trajectory:
         times = np.asarray(times, dtype=float)
+        _check_times(times, step, float(model.system.t0))
         every = steps_in(float(times[1] - times[0]), step, "reduced step") if times.size > 1 else 1
         n_steps = every * (times.size - 1)
         if n_steps == 0:

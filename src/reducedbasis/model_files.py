@@ -296,6 +296,8 @@ def structure_system(mass, stiffness, loads: Sequence[tuple] = (), u0=None, v0=N
         raise ValueError("give damping or rayleigh, not both")
     check_structure(mass, stiffness, (mass_label, stiffness_label), damping, damping_label)
     if rayleigh is not None:
+        if len(rayleigh) != 2:
+            raise ValueError(f"rayleigh = {rayleigh!r}: must be (alpha, beta)")
         damping = rayleigh_damping(mass, stiffness, *rayleigh)
     n = mass.shape[0]
     u0 = None if u0 is None else file_vector(u0, n, u0_label)

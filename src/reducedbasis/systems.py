@@ -226,6 +226,8 @@ class SecondOrderSystem:
         # Work on the constant operators shared by every copy of with_state
         # (one decomposition per run, not per window); fresh() starts anew.
         self._shared: dict = {} if _shared is None else _shared
+        # Whether this system is a with_state copy (copies share effective-matrix factorisations).
+        self._is_copy = _shared is not None
 
     # ------------------------------------------------------------------ kind
     @property
@@ -461,15 +463,17 @@ class SecondOrderSystem:
         RefactorisingSolver or ReusedSolver
             Factorised at ``t0`` (its ``factor_flops``); once for constant
             ``K``, again at every new time otherwise (charged per solve).
-            For constant ``K`` the factorisation is shared by every
-            :meth:`with_state` copy (restarted segments): a later request
-            with the same weights gets it again at no factorisation cost.
+            For constant ``K`` the :meth:`with_state` copies of a system
+            (restarted segments) share one factorisation: the first copy to
+            ask is charged for it, the others get it again at no cost. The
+            system itself (not a copy) factorises at every call, so that two
+            runs of the same system cost the same.
         """
         def build():
             return RefactorisingSolver(self.mass, self._stiffness_cached, c_mass, c_stiffness, self.t0,
                                        self.time_invariant, damping=self.damping, c_damping=c_damping)
 
-        if not self.time_invariant:
+        if not self.time_invariant or not self._is_copy:
             return build()
         key = ("effective_solver", float(c_mass), float(c_stiffness), float(c_damping) if self.damped else 0.0)
         solver, computed = self.shared(key, build)
@@ -500,6 +504,7 @@ class SecondOrderSystem:
         """A copy that shares no decomposition with this one (one run's own work, honestly counted)."""
         copy = self.with_state(self.u0, self.v0, self.t0)
         copy._shared = {}
+        copy._is_copy = False
         return copy
 
     def shared(self, key: str, compute: Callable[[], object]) -> tuple[object, bool]:
