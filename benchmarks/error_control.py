@@ -11,7 +11,7 @@ For each system, method (snapshots, path derivatives), basis size and
 requested output error (relative to the peak of the unreduced output:
 0.3, 0.1, 0.03, 0.01, 0.003), the controlled run
 (:func:`reducedbasis.controlled.simulate_controlled`, energy target
-``target x peak / max_t output_factor(t)`` over the grid) against the fixed schedules
+``energy_target`` over the grid's times) against the fixed schedules
 T in {0.05, 0.1, 0.2, 0.4, 0.8, 2.0} s run by the same driver (same
 integration, so equal costs per step). Per case: the achieved output
 error ``err_max`` (against a DOP853 run at rtol 1e-12), whether it meets
@@ -33,8 +33,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
-from reducedbasis.controlled import RULES, simulate_controlled
-from reducedbasis.error_estimate import output_factor
+from reducedbasis.controlled import RULES, energy_target, simulate_controlled
 from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import integrate_adaptive
 from reducedbasis.io import write_csv
@@ -120,7 +119,6 @@ def evaluate(names=None, rule: str = RULE) -> pd.DataFrame:
         reference = integrate_adaptive(system, GRID.times, rtol=1e-12, atol=1e-14)
         true_output = _output(rows, reference.u)
         peak = float(np.max(true_output))
-        factor = max(output_factor(system, rows, float(t)) for t in GRID.times)  # (energy_target's rule)
         for method in METHODS:
             for m in case.sizes:
                 fixed = {}
@@ -137,11 +135,12 @@ def evaluate(names=None, rule: str = RULE) -> pd.DataFrame:
                     try:
                         with warnings.catch_warnings():
                             warnings.simplefilter("ignore", GrowingModeWarning)
-                            controlled = simulate_controlled(system, method, m, GRID, target=target / factor,
+                            energy = energy_target(system, rows, target, times=GRID.times)
+                            controlled = simulate_controlled(system, method, m, GRID, target=energy,
                                                              t_min=T_MIN, dt=case.dt, rule=rule)
                         error = float(np.max(np.abs(_output(rows, controlled.run.u) - true_output)))
                         run_flops, updates = controlled.run.total_flops, controlled.updates
-                        bound = float(factor * controlled.bound[-1])
+                        bound = float(controlled.bound[-1] * target / energy)  # (the output factor)
                     except BasisRankError:
                         error = run_flops = bound = np.nan
                         updates = -1

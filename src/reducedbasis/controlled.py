@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import flops
-from .error_estimate import _energy_norm, _kappa, check_bound_assumptions, output_factor
+from .error_estimate import WindowResidual, _energy_norm, _kappa, check_bound_assumptions, output_factor
 from .flops import FlopCounter
 from .grid import TimeGrid
 from .integrators import march, relative_atol
@@ -95,52 +95,6 @@ def energy_target(system: SecondOrderSystem, rows, output_target: float, times=N
             raise ValueError("times are required for a time-varying K (the output factor changes with t)")
         times = [system.t0]
     return float(output_target) / max(output_factor(system, rows, float(t)) for t in np.asarray(times).ravel())
-
-
-class _WindowBound:
-    """The residual and bound of one window, sample by sample (constant or time-varying ``K``)."""
-
-    def __init__(self, system: SecondOrderSystem, model: ReducedModel, counter: FlopCounter) -> None:
-        self.system, self.basis, self.counter = system, model.basis, counter
-        n, m = model.basis.shape
-        self.mass_basis = system.mass @ model.basis
-        self.damping_basis = None if not system.damped else system.damping @ model.basis
-        self.stiffness_basis = None
-        work = flops.matvec(system.mass, m)
-        if system.time_invariant:
-            stiffness = system.stiffness_at(system.t0)
-            self.stiffness_basis = stiffness @ model.basis
-            work += flops.matvec(stiffness, m)
-        if system.damped:
-            work += flops.matvec(system.damping, m)
-        counter.add("solve", work)
-
-    def residual_norms(self, t: np.ndarray, c: np.ndarray, c_dot: np.ndarray, c_ddot: np.ndarray) -> np.ndarray:
-        """``||rho||_{M^-1}`` at the times ``t`` of reduced states (columns)."""
-        system = self.system
-        n, m = self.basis.shape
-        residual = -(self.mass_basis @ c_ddot)
-        if self.stiffness_basis is not None:
-            residual -= self.stiffness_basis @ c
-        else:
-            displacement = self.basis @ c
-            for j, time in enumerate(t):
-                residual[:, j] -= system.stiffness_apply(float(time), displacement[:, j])
-        if self.damping_basis is not None:
-            residual -= self.damping_basis @ c_dot
-        if not system.load_free:
-            residual += np.column_stack([system.load_at(float(time)) for time in t])
-        weighted = system.mass_factor.solve(residual)
-        k = t.size
-        products = 2 + (self.damping_basis is not None)  # (M Q) c'', (K Q) c or Q c, (C Q) c'
-        work = (products * flops.dense_matmat(n, m, k) + system.mass_factor.solve_flops(k)
-                + flops.vector_op(n, 4 * k))
-        if self.stiffness_basis is None:
-            work += k * system.stiffness_apply_flops
-        if not system.load_free:
-            work += k * system.load_flops
-        self.counter.add("solve", work)
-        return np.sqrt(np.maximum(np.sum(residual * weighted, axis=0), 0.0))
 
 
 def simulate_controlled(
@@ -233,7 +187,7 @@ def simulate_controlled(
         value = state["bound"] + jump
         if state["start_error"] is None:
             state["start_error"] = value
-        window = _WindowBound(system, model, counter)
+        window = WindowResidual(system, model.basis, counter)
         u_window = np.full((system.n, last + 1 - first), np.nan)
         v_window = np.full_like(u_window, np.nan)
         rate_before = kappa_before = None

@@ -40,11 +40,13 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as la
 
+from . import flops
+from .flops import FlopCounter
 from .linalg import as_dense, is_positive_definite
 from .systems import SecondOrderSystem
 from .windows import ReducedRun
 
-__all__ = ["ErrorBound", "check_bound_assumptions", "error_bound", "energy_error", "output_factor"]
+__all__ = ["ErrorBound", "WindowResidual", "check_bound_assumptions", "error_bound", "energy_error", "output_factor"]
 
 #: Semi-definiteness of ``C`` is tested as ``sym(C) + sigma M`` definite, ``sigma`` this times
 #: ``max |C_ii| / max M_ii`` (as for a user's ``K`` and ``C`` read from files).
@@ -97,6 +99,57 @@ class ErrorBound:
         return np.asarray(factor) * self.energy
 
 
+class WindowResidual:
+    """``||rho||_{M^-1}`` of one window's reduced solution, from products with its basis ``Q``.
+
+    ``M Q``, ``C Q`` and (constant ``K``) ``K Q`` are formed once; each
+    evaluation then costs ``O(n m)`` per sample (plus ``K(t) Q c`` and
+    ``p(t)`` where they vary). Charged to ``counter`` under ``"solve"``.
+    """
+
+    def __init__(self, system: SecondOrderSystem, basis: np.ndarray, counter: FlopCounter) -> None:
+        self.system, self.basis, self.counter = system, basis, counter
+        n, m = basis.shape
+        self.mass_basis = system.mass @ basis
+        self.damping_basis = None if not system.damped else system.damping @ basis
+        self.stiffness_basis = None
+        work = flops.matvec(system.mass, m)
+        if system.time_invariant:
+            stiffness = system.stiffness_at(system.t0)
+            self.stiffness_basis = stiffness @ basis
+            work += flops.matvec(stiffness, m)
+        if system.damped:
+            work += flops.matvec(system.damping, m)
+        counter.add("solve", work)
+
+    def residual_norms(self, t: np.ndarray, c: np.ndarray, c_dot: np.ndarray, c_ddot: np.ndarray) -> np.ndarray:
+        """``||rho||_{M^-1}`` at the times ``t`` of reduced states (columns)."""
+        system = self.system
+        n, m = self.basis.shape
+        residual = -(self.mass_basis @ c_ddot)
+        if self.stiffness_basis is not None:
+            residual -= self.stiffness_basis @ c
+        else:
+            displacement = self.basis @ c
+            for j, time in enumerate(t):
+                residual[:, j] -= system.stiffness_apply(float(time), displacement[:, j])
+        if self.damping_basis is not None:
+            residual -= self.damping_basis @ c_dot
+        if not system.load_free:
+            residual += np.column_stack([system.load_at(float(time)) for time in t])
+        weighted = system.mass_factor.solve(residual)
+        k = t.size
+        products = 2 + (self.damping_basis is not None)  # (M Q) c'', (K Q) c or Q c, (C Q) c'
+        work = (products * flops.dense_matmat(n, m, k) + system.mass_factor.solve_flops(k)
+                + flops.vector_op(n, 4 * k))
+        if self.stiffness_basis is None:
+            work += k * system.stiffness_apply_flops
+        if not system.load_free:
+            work += k * system.load_flops
+        self.counter.add("solve", work)
+        return np.sqrt(np.maximum(np.sum(residual * weighted, axis=0), 0.0))
+
+
 def _energy_norm(system: SecondOrderSystem, t: float, u: np.ndarray, v: np.ndarray) -> float:
     elastic = float(u @ system.stiffness_apply(t, u))
     kinetic = float(v @ (system.mass @ v))
@@ -141,23 +194,16 @@ def _kappa(system: SecondOrderSystem, t: float) -> float:
     return max(float(largest), 0.0)
 
 
-def _reduced_acceleration(system: SecondOrderSystem, form: str, basis: np.ndarray, t: float,
-                          u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``Q c''`` of the window's reduced equations at the reduced state ``u = Q c``, ``v = Q c'``."""
-    force = system.load_at(t) - system.stiffness_apply(t, u)
+def _reduced_accelerations(system: SecondOrderSystem, form: str, basis: np.ndarray, times, u, v) -> np.ndarray:
+    """``c''`` of the window's reduced equations at the reduced states ``u = Q c``, ``v = Q c'`` (columns)."""
+    force = np.column_stack([system.load_at(float(t)) - system.stiffness_apply(float(t), u[:, j])
+                             for j, t in enumerate(times)])
     if system.damped:
         force = force - system.damping @ v
     if form == "mass_normalized":
-        return basis @ (basis.T @ system.mass_factor.solve(force))
+        return basis.T @ system.mass_factor.solve(force)
     reduced_mass = basis.T @ (system.mass @ basis)
-    return basis @ la.solve(reduced_mass, basis.T @ force, assume_a="pos")
-
-
-def _residual_norm(system: SecondOrderSystem, t: float, u, v, a) -> float:
-    residual = system.load_at(t) - system.mass @ a - system.stiffness_apply(t, u)
-    if system.damped:
-        residual = residual - system.damping @ v
-    return float(np.sqrt(max(residual @ system.mass_factor.solve(residual), 0.0)))
+    return la.solve(reduced_mass, basis.T @ force, assume_a="pos")
 
 
 def error_bound(system: SecondOrderSystem, run: ReducedRun) -> ErrorBound:
@@ -207,13 +253,14 @@ def error_bound(system: SecondOrderSystem, run: ReducedRun) -> ErrorBound:
             following = run.windows[index + 1]
             columns.append(end)
             states.append((following.u_before, following.v_before))
-        rates = []
-        kappas = []
-        for j, (u, v) in zip(columns, states):
-            t = float(times[j])
-            a = _reduced_acceleration(system, run.form, window.basis, t, u, v)
-            rates.append(_residual_norm(system, t, u, v, a))
-            kappas.append(_kappa(system, t) if time_varying else 0.0)
+        u = np.column_stack([state[0] for state in states])
+        v = np.column_stack([state[1] for state in states])
+        at = times[columns]
+        basis = window.basis
+        c, c_dot = basis.T @ u, basis.T @ v
+        c_ddot = _reduced_accelerations(system, run.form, basis, at, u, v)
+        rates = WindowResidual(system, basis, FlopCounter()).residual_norms(at, c, c_dot, c_ddot).tolist()
+        kappas = [_kappa(system, float(t)) if time_varying else 0.0 for t in at]
         for k, j in enumerate(columns):
             if j < end:
                 residual[j], growth_rate[j] = rates[k], kappas[k]
