@@ -16,7 +16,7 @@ T in {0.05, 0.1, 0.2, 0.4, 0.8, 2.0} s run by the same driver (same
 integration, so equal costs per step). Per case: the achieved output
 error ``err_max`` (against a DOP853 run at rtol 1e-12), whether it meets
 the target, the flops, the cheapest fixed T that meets the target and its
-flops. Writes ``results/tables/error_control.csv`` and a figure of
+flops. Writes ``results/benchmarks/error_control.csv`` and a figure of
 achieved error against target.
 
 Usage: python benchmarks/error_control.py [output.csv] [figure.png]
@@ -221,10 +221,10 @@ def main(output: str, figure: str) -> pd.DataFrame:
 
 if __name__ == "__main__":
     if len(sys.argv) > 1 and sys.argv[1] == "tune":
-        tune(sys.argv[2] if len(sys.argv) > 2 else "results/tables/error_control_tuning.csv")
+        tune(sys.argv[2] if len(sys.argv) > 2 else "results/benchmarks/error_control_tuning.csv")
         sys.exit(0)
-    out = sys.argv[1] if len(sys.argv) > 1 else "results/tables/error_control.csv"
-    fig_path = sys.argv[2] if len(sys.argv) > 2 else "results/figures/error_control.png"
+    out = sys.argv[1] if len(sys.argv) > 1 else "results/benchmarks/error_control.csv"
+    fig_path = sys.argv[2] if len(sys.argv) > 2 else "results/benchmarks/error_control.png"
     result = main(out, fig_path)
     print(result.to_string(index=False))
     print(scores(result))
