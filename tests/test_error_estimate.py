@@ -27,21 +27,45 @@ def test_the_bound_is_exact_when_the_error_is_a_free_mode_outside_the_basis():
     assert np.all(bound.residual < 1e-12)
 
 
-def test_an_out_of_basis_load_gives_the_integral_of_its_residual():
+def test_an_out_of_basis_load_is_bounded_by_its_residual_integral_then_by_its_static_response():
     # M = I, K = diag(k1, k2), p = f e2 constant, basis e1, at rest: the reduced solution stays zero,
-    # rho = f e2, so the bound is f t; the error is the second mode's step response,
-    # ||e||_E = 2 f / sqrt(k2) |sin(omega_2 t / 2)|, below it (and tangent at t = 0).
+    # rho = f e2. The error is the second mode's step response,
+    # ||e||_E = 2 f / sqrt(k2) |sin(omega_2 t / 2)|. The residual integral bounds it by f t (tangent at
+    # t = 0); the quasi-static split e = s + (e - s), s = K^-1 rho = f / k2 e2 constant, by
+    # ||s||_E + ||s(0)||_E = 2 f / sqrt(k2): the true error's peak. The bound is the smaller of the two.
     f, k2 = 0.7, 9.0
     system = SecondOrderSystem(np.eye(2), np.diag([1.0, k2]), load=np.array([0.0, f]))
     grid = TimeGrid(0.01, 300)
     run = simulate_reduced(system, "modal", 1, grid, T=3.0)
     bound = error_bound(system, run)
-    np.testing.assert_allclose(bound.energy, f * grid.times, rtol=1e-12, atol=1e-15)
-    true = 2 * f / np.sqrt(k2) * np.abs(np.sin(np.sqrt(k2) * grid.times / 2))
+    peak = 2 * f / np.sqrt(k2)
+    np.testing.assert_allclose(bound.energy, np.minimum(f * grid.times, peak), rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(bound.static, f / np.sqrt(k2), rtol=1e-12)
+    true = peak * np.abs(np.sin(np.sqrt(k2) * grid.times / 2))
     full = simulate_full(system, grid)
     np.testing.assert_allclose(energy_error(system, grid.times, full.u, full.v, run.u, run.v), true,
                                rtol=1e-6, atol=1e-9)
     assert np.all(bound.energy >= true - 1e-12)
+    assert np.max(true) == pytest.approx(np.max(bound.energy), rel=1e-4)  # reached at the peaks
+
+
+def test_a_slow_load_outside_the_basis_is_bounded_by_its_static_response_not_by_its_integral():
+    # A load ramped up slowly (p = f t / t1 e2) outside the basis: the error follows it quasi-statically,
+    # e ~ K^-1 p, and the quasi-static split keeps the bound within a few times that, while the
+    # residual integral f t^2 / (2 t1) grows far beyond it.
+    f, k2, t1 = 0.7, 400.0, 1.0
+    ramp = np.array([0.0, f / t1])
+    system = SecondOrderSystem(np.eye(2), np.diag([1.0, k2]), load=lambda t: ramp * t,
+                               load_derivative=lambda t, order: ramp if order == 1 else np.zeros(2))
+    grid = TimeGrid(0.01, 300)
+    run = simulate_reduced(system, "modal", 1, grid, T=3.0)
+    full = integrate_adaptive(system, grid.times, rtol=1e-12, atol=1e-14)
+    true = energy_error(system, grid.times, full.u, full.v, run.u, run.v)
+    bound = error_bound(system, run)
+    late = grid.times > 0.5
+    assert np.all(bound.energy >= true - 1e-12)
+    assert np.max(bound.energy[late] / true[late]) < 3.0
+    assert f * grid.times[-1] ** 2 / (2 * t1) > 20 * true[-1]  # the residual integral alone: 30x at 3 s
 
 
 def _random_system(seed: int) -> SecondOrderSystem:

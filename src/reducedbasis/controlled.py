@@ -6,16 +6,20 @@ sample and carries the energy-norm error bound of
 residual ``rho`` of the unreduced equations at the reduced solution and the
 bound ``B(t)``. A user asks for ``||e(t)||_E <= target`` over the whole run
 (:func:`energy_target` turns a target on an output, e.g. the tip, into one).
-The bound never decreases: what a window has let through stays. Two rules
+What a window has let through stays (the bound is carried across updates). Two rules
 decide when to rebuild (never sooner than ``t_min`` after the last update):
 
 - ``"extrapolate"``: as soon as the bound, extrapolated to the end of the
-  run at the current residual, ``(B(t) + ||rho(t)||_{M^-1} (t_end - t))
-  exp(kappa(t) (t_end - t) / 2)``, exceeds the target;
+  run at its current rate ``r(t)`` (the smaller of the two bounds' rates,
+  :meth:`~reducedbasis.error_estimate.BoundCarrier.rate`),
+  ``(B(t) + r(t) (t_end - t)) exp(kappa(t) (t_end - t) / 2)``, exceeds the target;
 - ``"budget"``: as soon as the bound would cross, within the next
   ``t_min``, the budget line that grows evenly from the start error
   ``B(t0)`` to the target at ``t_end``:
-  ``B(t) + ||rho(t)|| t_min > B(t0) + (target - B(t0)) (t + t_min - t0) / (t_end - t0)``.
+  ``B(t) + r(t) t_min > B(t0) + (target - B(t0)) (t + t_min - t0) / (t_end - t0)``.
+
+With ``m_max`` the basis also grows, by one after each update that came as
+early as ``t_min`` allows: the cadence alone no longer keeps up.
 
 With ``period`` instead of a target it rebuilds every ``period`` (a fixed
 schedule with the same integration, so that the two cost the same per step).
@@ -33,12 +37,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import flops
-from .error_estimate import WindowResidual, _energy_norm, _kappa, check_bound_assumptions, output_factor
+from .error_estimate import BoundCarrier, WindowResidual, check_bound_assumptions, output_factor
 from .flops import FlopCounter
 from .grid import TimeGrid
 from .integrators import march, relative_atol
 from .projection import ReducedModel
-from .selector import DEFAULT_TOL
+from .selector import DEFAULT_TOL, BasisRankError
 from .systems import SecondOrderSystem
 from .tolerances import REDUCED_ATOL_RELATIVE, REDUCED_RTOL, SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL
 from .windows import ReducedRun, basis_builder, check_run_arguments, run_windows
@@ -62,12 +66,21 @@ class ControlledRun:
         ``||rho(t)||_{M^-1}`` of the window owning each sample.
     target : float
         The requested bound (``inf`` for a fixed period).
+    estimate_flops : float
+        The part of ``run.solve_flops`` spent on the bound (residuals, their
+        quasi-static parts, the Gronwall factor).
     """
 
     run: ReducedRun
     bound: np.ndarray
     residual: np.ndarray
     target: float
+    estimate_flops: float
+
+    @property
+    def sizes(self) -> tuple[int, ...]:
+        """The basis size of each window (they grow with ``m_max``)."""
+        return tuple(int(window.basis.shape[1]) for window in self.run.windows)
 
     @property
     def updates(self) -> int:
@@ -114,6 +127,7 @@ def simulate_controlled(
     atol_relative: float = REDUCED_ATOL_RELATIVE,
     snapshot_rtol: float = SNAPSHOT_RTOL,
     snapshot_atol_relative: float = SNAPSHOT_ATOL_RELATIVE,
+    m_max: int | None = None,
 ) -> ControlledRun:
     """A reduced run that keeps its energy-norm error bound within ``target`` (module docstring).
 
@@ -132,6 +146,12 @@ def simulate_controlled(
         Instead of ``target``: rebuild every ``period`` (s).
     rule : {"extrapolate", "budget"}
         When a ``target`` run rebuilds (module docstring).
+    m_max : int, optional
+        With ``target``: the basis may grow from ``m`` up to ``m_max``, by
+        one at each update that comes as early as ``t_min`` allows (the
+        schedule alone cannot keep the bound within the target at this
+        size). A size whose candidates are dependent (``BasisRankError``) ends
+        the growth. Default: ``m`` throughout.
 
     Raises
     ------
@@ -162,75 +182,102 @@ def simulate_controlled(
             raise ValueError(f"period must be positive and not longer than the run, got {period!r}")
         min_samples = every
     m = int(m)
-    build = basis_builder(system, method, m, dt=dt, tol=tol, basis_options=basis_options,
-                          snapshot_rtol=snapshot_rtol, snapshot_atol_relative=snapshot_atol_relative)
+    if m_max is not None:
+        if target is None:
+            raise ValueError(f"m_max = {m_max!r} applies to a target run, not to a fixed period")
+        if not (isinstance(m_max, (int, np.integer)) and m <= m_max <= system.n):
+            raise ValueError(f"m_max must be a whole number from m = {m} to n = {system.n}, got {m_max!r}")
+    builders = {}
+    sizes = {"now": m, "largest": m if m_max is None else int(m_max)}
+
+    def build(index, t0, t_start, u, v, counter):
+        while True:
+            size = sizes["now"]
+            if size not in builders:
+                builders[size] = basis_builder(system, method, size, dt=dt, tol=tol, basis_options=basis_options,
+                                               snapshot_rtol=snapshot_rtol,
+                                               snapshot_atol_relative=snapshot_atol_relative)
+            try:
+                return builders[size](index, t0, t_start, u, v, counter)
+            except BasisRankError:
+                if size == m:
+                    raise
+                sizes["now"] = sizes["largest"] = size - 1  # no independent candidates beyond: stop growing
+
     times = grid.times
     last = int(grid.samples)
     t_end = float(times[-1])
     residual = np.zeros(last + 1)
     bound = np.zeros(last + 1)
-    state = {"bound": 0.0, "previous": None, "atol": None, "start_error": None}
+    state = {"previous": None, "atol": None, "start_error": None, "estimate_flops": 0.0}
     t_first = float(times[0])
     horizon = float(times[min_samples] - times[0])
-    time_varying = not system.time_invariant
+    solver = system.effective_solver(0.0, 1.0)
+    carrier: BoundCarrier | None = None
 
     def integrate_window(index: int, first: int, start: int, model: ReducedModel, counter: FlopCounter):
+        nonlocal carrier
+        estimate = FlopCounter()  # the bound's work, charged to the window's solve at its end
+        if carrier is None:
+            carrier = BoundCarrier(system, estimate)
+            estimate.add("solve", solver.factor_flops)
+        carrier.counter = estimate
         exact = model.system.time_invariant and model.system.load_free
-        if state["atol"] is None and not exact:  # sized once, over the run (both schedules alike)
+        size = model.basis.shape[1]
+        if not exact and (state["atol"] is None or state["atol"].size != 2 * size):
+            # Sized once over the run (both schedules alike), again when the basis has grown.
             state["atol"] = relative_atol(model.system, t_end, atol_relative, counter, "solve")
         u_start, v_start = model.reconstruct(model.system.u0), model.reconstruct(model.system.v0)
         if state["previous"] is None:
-            jump = _energy_norm(system, float(times[first]), system.u0 - u_start, system.v0 - v_start)
+            jump_u, jump_v = system.u0 - u_start, system.v0 - v_start
         else:
             u_before, v_before = state["previous"]
-            jump = _energy_norm(system, float(times[first]), u_start - u_before, v_start - v_before)
-        value = state["bound"] + jump
-        if state["start_error"] is None:
-            state["start_error"] = value
-        window = WindowResidual(system, model.basis, counter)
+            jump_u, jump_v = u_before - u_start, v_before - v_start
+        window = WindowResidual(system, model.basis, form, estimate, solver)
         u_window = np.full((system.n, last + 1 - first), np.nan)
         v_window = np.full_like(u_window, np.nan)
-        rate_before = kappa_before = None
         for piece in march(model.system, times[first:], rtol, state["atol"], counter, "solve", batch=1):
             samples = first + np.searchsorted(times[first:], piece.t - 1e-12 * grid.step)
-            rates = window.residual_norms(piece.t, piece.u, piece.v, piece.a)
+            evaluated = window.evaluate(piece.t, piece.u, piece.v, piece.a)
             cut = None
             for k, j in enumerate(samples):
-                rate = float(rates[k])
-                kappa = 0.0
-                if time_varying:
-                    kappa = _kappa(system, float(times[j]))
-                    counter.add("solve", flops.symmetric_eig(system.n))  # the pencil (K'(t), K(t))
-                if rate_before is not None:
-                    h = float(times[j] - times[j - 1])
-                    value = np.exp(0.5 * h * max(kappa, kappa_before)) * (value + h * max(rate, rate_before))
-                rate_before, kappa_before = rate, kappa
-                residual[j], bound[j] = rate, value
+                t = float(times[j])
+                if j == first:
+                    value = carrier.start(t, jump_u, jump_v, evaluated, k)
+                else:
+                    value = carrier.step(t, evaluated, k)
+                if state["start_error"] is None:
+                    state["start_error"] = value
+                rate, kappa = carrier.rate(evaluated, k), carrier.kappa
+                residual[j], bound[j] = evaluated.rate[k], value
                 due = j - first >= min_samples and j < last
                 if every is not None:
                     triggered = due and (j - first) % every == 0
                 elif rule == "extrapolate":
-                    remaining = t_end - float(times[j])
+                    remaining = t_end - t
                     projected = (value + rate * remaining) * np.exp(0.5 * kappa * remaining)
                     triggered = due and projected > target
                 else:
-                    ahead = min(float(times[j]) + horizon, t_end)
+                    ahead = min(t + horizon, t_end)
                     start_error = state["start_error"]
                     line = start_error + (target - start_error) * (ahead - t_first) / (t_end - t_first)
-                    projected = (value + rate * (ahead - float(times[j]))) * np.exp(
-                        0.5 * kappa * (ahead - float(times[j])))
+                    projected = (value + rate * (ahead - t)) * np.exp(0.5 * kappa * (ahead - t))
                     triggered = due and projected > line
                 if triggered or j == last:
                     cut = k
+                    if triggered and every is None and j - first == min_samples:
+                        sizes["now"] = min(sizes["now"] + 1, sizes["largest"])  # the earliest update: grow
                     break
             keep = slice(0, samples.size if cut is None else cut + 1)
             span = samples[keep]
             u_window[:, span - first] = model.reconstruct(piece.u[:, keep])
             v_window[:, span - first] = model.reconstruct(piece.v[:, keep])
-            counter.add("solve", 2 * flops.dense_matmat(system.n, m, span.size))
+            counter.add("solve", 2 * flops.dense_matmat(system.n, model.basis.shape[1], span.size))
             if cut is not None:
                 end = int(span[-1])
-                state["bound"] = value
+                counter.add("solve", estimate["solve"])
+                state["estimate_flops"] += estimate["solve"]
+                carrier.hand_on(evaluated, cut)
                 state["previous"] = (u_window[:, end - first].copy(), v_window[:, end - first].copy())
                 return end, u_window[:, : end - first + 1], v_window[:, : end - first + 1]
         raise RuntimeError("the reduced integration stopped before the end of the run")
@@ -242,4 +289,5 @@ def simulate_controlled(
         source="restart", basis_flops=sum(r.basis_flops for r in records),
         solve_flops=sum(r.solve_flops for r in records), start="reduced",
     )
-    return ControlledRun(run, bound, residual, float("inf") if target is None else float(target))
+    return ControlledRun(run, bound, residual, float("inf") if target is None else float(target),
+                         state["estimate_flops"])

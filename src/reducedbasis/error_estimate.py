@@ -25,12 +25,28 @@ between samples; the trapezoidal rule fell 3 % below the true error right
 after a start where the residual grows concavely from zero, path
 derivatives on a random system).
 
+The residual integral is pessimistic where the residual keeps doing work
+of one sign for long, e.g. an out-of-basis load the structure follows
+quasi-statically: the error stays near ``K^-1 rho`` while the integral
+grows. A second bound splits off that quasi-static part,
+``e = s + e~`` with ``s = K(t)^-1 rho``: then
+
+    M e~'' + C e~' + K(t) e~ = -(M s'' + C s'),
+
+so ``||e~||_E`` obeys the same bound with the load ``M s'' + C s'`` (small
+when ``rho`` varies slowly against the structure's frequencies), and
+``||e||_E <= ||(s, s')||_E + ||e~||_E``. ``s'`` and ``s''`` are exact: the
+time derivatives of ``rho`` follow from the window's reduced equations (the
+reduced jerk and snap) and those of ``K(t)`` and ``p(t)``. At an update
+``e~`` jumps by the error's jump less the jump of ``s``. Both bounds hold at
+every sample, so each is restarted from the smaller one, and the bound is
+``min(dynamic, ||(s, s')||_E + corrected)`` (:class:`BoundCarrier`).
+
 An output ``q = ||Y u||`` (or ``Y u`` for one row) errs by at most
 ``||Y e|| <= sqrt(lambda_max(Y K^-1 Y^T)) ||e||_K <= sqrt(lambda_max(Y K^-1 Y^T)) ||e||_E``.
 
-The bound is rigorous up to the sampling of the residual but pessimistic where the
-residual keeps one sign of work for long (an out-of-basis load): the true
-error oscillates while the integral grows. ``docs/methods.md``, "Error bound".
+The bound is rigorous up to the sampling of the integrands (upper sums).
+``docs/methods.md``, "Error bound".
 """
 
 from __future__ import annotations
@@ -46,7 +62,8 @@ from .linalg import as_dense, is_positive_definite
 from .systems import SecondOrderSystem
 from .windows import ReducedRun
 
-__all__ = ["ErrorBound", "WindowResidual", "check_bound_assumptions", "error_bound", "energy_error", "output_factor"]
+__all__ = ["BoundCarrier", "ErrorBound", "ResidualSamples", "WindowResidual", "check_bound_assumptions",
+           "error_bound", "energy_error", "output_factor"]
 
 #: Semi-definiteness of ``C`` is tested as ``sym(C) + sigma M`` definite, ``sigma`` this times
 #: ``max |C_ii| / max M_ii`` (as for a user's ``K`` and ``C`` read from files).
@@ -87,28 +104,71 @@ class ErrorBound:
         ``||rho(t)||_{M^-1}`` of the window owning each sample (sqrt(kg) m/s^2).
     growth : ndarray, shape (n_t,)
         The Gronwall factor ``exp(int kappa / 2)`` accumulated from t0 (1 for constant K).
+    static : ndarray, shape (n_t,)
+        ``||(s, s')||_E`` of the quasi-static error ``s = K^-1 rho`` (sqrt(J)).
     """
 
     t: np.ndarray
     energy: np.ndarray
     residual: np.ndarray
     growth: np.ndarray
+    static: np.ndarray
 
     def output(self, factor: float | np.ndarray) -> np.ndarray:
         """Bound of the output error: ``factor * energy`` (``factor`` from :func:`output_factor`)."""
         return np.asarray(factor) * self.energy
 
 
-class WindowResidual:
-    """``||rho||_{M^-1}`` of one window's reduced solution, from products with its basis ``Q``.
+@dataclass(frozen=True)
+class ResidualSamples:
+    """The residual of a window's reduced solution at some times (columns), and its quasi-static part.
 
-    ``M Q``, ``C Q`` and (constant ``K``) ``K Q`` are formed once; each
-    evaluation then costs ``O(n m)`` per sample (plus ``K(t) Q c`` and
-    ``p(t)`` where they vary). Charged to ``counter`` under ``"solve"``.
+    Attributes
+    ----------
+    rate : ndarray, shape (k,)
+        ``||rho||_{M^-1}`` (sqrt(kg) m/s^2).
+    static : ndarray, shape (k,)
+        ``||(s, s')||_E`` of the quasi-static error ``s = K(t)^-1 rho`` (sqrt(J)).
+    drive : ndarray, shape (k,)
+        ``||M s'' + C s'||_{M^-1}``, the load on the rest ``e - s`` of the error (sqrt(kg) m/s^2).
+    s, s_dot : ndarray, shape (n, k)
+        ``s`` (m) and ``s'`` (m/s).
     """
 
-    def __init__(self, system: SecondOrderSystem, basis: np.ndarray, counter: FlopCounter) -> None:
-        self.system, self.basis, self.counter = system, basis, counter
+    rate: np.ndarray
+    static: np.ndarray
+    drive: np.ndarray
+    s: np.ndarray
+    s_dot: np.ndarray
+
+
+class WindowResidual:
+    """The residual ``rho`` of one window's reduced solution and its quasi-static part (module docstring).
+
+    ``rho = p - M u~'' - C u~' - K(t) u~`` for ``u~ = Q c``; its time
+    derivatives follow from the window's reduced equations (the reduced jerk
+    and snap), so that ``s = K^-1 rho``, ``s'`` and ``s''`` are exact at each
+    sample. ``M Q``, ``C Q`` and (constant ``K``) ``K Q`` are formed once;
+    each sample then costs products with ``Q``, three solves with ``K(t)``
+    (``stiffness_solver``) and two with ``M``. Charged to ``counter`` under
+    ``"solve"``.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+    basis : ndarray, shape (n, m)
+        The window's basis ``Q``.
+    form : {"standard", "mass_normalized"}
+        The form the window's reduced equations were projected in.
+    counter : FlopCounter
+    stiffness_solver : RefactorisingSolver
+        ``K(t)^-1`` (``system.effective_solver(0, 1)``), shared by the windows of a run.
+    """
+
+    def __init__(self, system: SecondOrderSystem, basis: np.ndarray, form: str, counter: FlopCounter,
+                 stiffness_solver) -> None:
+        self.system, self.basis, self.form, self.counter = system, basis, form, counter
+        self.stiffness_solver = stiffness_solver
         n, m = basis.shape
         self.mass_basis = system.mass @ basis
         self.damping_basis = None if not system.damped else system.damping @ basis
@@ -120,34 +180,161 @@ class WindowResidual:
             work += flops.matvec(stiffness, m)
         if system.damped:
             work += flops.matvec(system.damping, m)
+        if form == "standard":  # the reduced mass, factorised: c'' = (Q^T M Q)^-1 Q^T force
+            self.reduced_mass = la.cho_factor(basis.T @ self.mass_basis)
+            work += flops.dense_matmat(m, n, m) + flops.dense_cholesky(m)
         counter.add("solve", work)
 
-    def residual_norms(self, t: np.ndarray, c: np.ndarray, c_dot: np.ndarray, c_ddot: np.ndarray) -> np.ndarray:
-        """``||rho||_{M^-1}`` at the times ``t`` of reduced states (columns)."""
-        system = self.system
+    def _reduced(self, force: np.ndarray) -> np.ndarray:
+        """The reduced equations' response ``c`` derivative to a force (the map ``force -> c''``)."""
         n, m = self.basis.shape
-        residual = -(self.mass_basis @ c_ddot)
-        if self.stiffness_basis is not None:
-            residual -= self.stiffness_basis @ c
-        else:
-            displacement = self.basis @ c
-            for j, time in enumerate(t):
-                residual[:, j] -= system.stiffness_apply(float(time), displacement[:, j])
-        if self.damping_basis is not None:
-            residual -= self.damping_basis @ c_dot
-        if not system.load_free:
-            residual += np.column_stack([system.load_at(float(time)) for time in t])
-        weighted = system.mass_factor.solve(residual)
-        k = t.size
-        products = 2 + (self.damping_basis is not None)  # (M Q) c'', (K Q) c or Q c, (C Q) c'
-        work = (products * flops.dense_matmat(n, m, k) + system.mass_factor.solve_flops(k)
-                + flops.vector_op(n, 4 * k))
-        if self.stiffness_basis is None:
-            work += k * system.stiffness_apply_flops
-        if not system.load_free:
-            work += k * system.load_flops
-        self.counter.add("solve", work)
-        return np.sqrt(np.maximum(np.sum(residual * weighted, axis=0), 0.0))
+        if self.form == "mass_normalized":
+            self.counter.add("solve", self.system.mass_factor.solve_flops(1) + flops.dense_matvec(m, n))
+            return self.basis.T @ self.system.mass_factor.solve(force)
+        self.counter.add("solve", flops.dense_matvec(m, n) + flops.dense_solve(m))
+        return la.cho_solve(self.reduced_mass, self.basis.T @ force)
+
+    def _stiffness_times(self, t: float, order: int, x: np.ndarray) -> np.ndarray:
+        """``K^(order)(t) x`` (zero for a constant ``K`` and order > 0)."""
+        system = self.system
+        if order == 0:
+            self.counter.add("solve", system.stiffness_apply_flops)
+            return system.stiffness_apply(t, x)
+        if system.time_invariant:
+            return np.zeros_like(x)
+        self.counter.add("solve", system.stiffness_apply_flops)
+        return system.stiffness_derivative_at(t, order) @ x
+
+    def _load(self, t: float, order: int) -> np.ndarray:
+        system = self.system
+        if system.load_free or (order and system.load_constant):
+            return np.zeros(system.n)
+        self.counter.add("solve", system.load_flops)
+        return system.load_derivative_at(t, order)
+
+    def evaluate(self, t: np.ndarray, c: np.ndarray, c_dot: np.ndarray, c_ddot: np.ndarray) -> ResidualSamples:
+        """The residual and its quasi-static part at the times ``t`` of reduced states (columns)."""
+        system, basis, counter = self.system, self.basis, self.counter
+        n, m = basis.shape
+        mass, damping = system.mass, system.damping
+        columns = {name: [] for name in ("rate", "static", "drive", "s", "s_dot")}
+        for j, time in enumerate(np.asarray(t, dtype=float)):
+            time = float(time)
+            u, v, a = basis @ c[:, j], basis @ c_dot[:, j], basis @ c_ddot[:, j]
+            counter.add("solve", 3 * flops.dense_matvec(n, m))
+            damp = (lambda x: damping @ x) if system.damped else (lambda x: np.zeros_like(x))
+            if system.damped:
+                counter.add("solve", 3 * flops.matvec(damping))
+            jerk = basis @ self._reduced(self._load(time, 1) - self._stiffness_times(time, 1, u)
+                                         - self._stiffness_times(time, 0, v) - damp(a))
+            snap = basis @ self._reduced(self._load(time, 2) - self._stiffness_times(time, 2, u)
+                                         - 2 * self._stiffness_times(time, 1, v) - self._stiffness_times(time, 0, a)
+                                         - damp(jerk))
+            counter.add("solve", 2 * flops.dense_matvec(n, m) + 3 * flops.matvec(mass))
+            if self.stiffness_basis is not None:
+                ku = self.stiffness_basis @ c[:, j]
+            else:
+                ku = self._stiffness_times(time, 0, u)
+            rho = self._load(time, 0) - mass @ a - damp(v) - ku
+            rho_dot = (self._load(time, 1) - mass @ jerk - damp(a) - self._stiffness_times(time, 1, u)
+                       - self._stiffness_times(time, 0, v))
+            rho_ddot = (self._load(time, 2) - mass @ snap - damp(jerk) - self._stiffness_times(time, 2, u)
+                        - 2 * self._stiffness_times(time, 1, v) - self._stiffness_times(time, 0, a))
+            solver = self.stiffness_solver
+            s = solver.solve(time, rho)
+            s_dot = solver.solve(time, rho_dot - self._stiffness_times(time, 1, s))
+            s_ddot = solver.solve(time, rho_ddot - 2 * self._stiffness_times(time, 1, s_dot)
+                                  - self._stiffness_times(time, 2, s))
+            again = solver.solve_flops() - (0.0 if system.time_invariant else solver.factor_flops)
+            counter.add("solve", solver.solve_flops() + 2 * again + flops.vector_op(n, 24))
+            drive = mass @ s_ddot + damp(s_dot)
+            weighted = system.mass_factor.solve(np.column_stack([rho, drive]))
+            counter.add("solve", system.mass_factor.solve_flops(2) + 2 * flops.matvec(mass)
+                        + flops.vector_op(n, 6))
+            columns["rate"].append(np.sqrt(max(float(rho @ weighted[:, 0]), 0.0)))
+            columns["drive"].append(np.sqrt(max(float(drive @ weighted[:, 1]), 0.0)))
+            columns["static"].append(_energy_norm(system, time, s, s_dot))
+            columns["s"].append(s)
+            columns["s_dot"].append(s_dot)
+        return ResidualSamples(np.array(columns["rate"]), np.array(columns["static"]), np.array(columns["drive"]),
+                               np.column_stack(columns["s"]), np.column_stack(columns["s_dot"]))
+
+
+class BoundCarrier:
+    """Carries the energy-norm error bound along a run, sample by sample and window by window.
+
+    Two bounds are carried, each an upper bound of ``||e||_E`` at every
+    sample, and each restarted from the smaller of the two
+    (module docstring): ``dynamic``, grown by the residual,
+    and ``corrected``, the bound of ``e - s`` grown by the load
+    ``M s'' + C s'`` on it. The bound of a sample is
+    ``min(dynamic, ||(s, s')||_E + corrected)``.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+    counter : FlopCounter
+        Charged under ``"solve"`` for the pencil ``(K'(t), K(t))`` of a
+        time-varying ``K``.
+    """
+
+    def __init__(self, system: SecondOrderSystem, counter: FlopCounter) -> None:
+        self.system, self.counter = system, counter
+        self.dynamic = self.corrected = 0.0
+        self.factor = 1.0
+        self.kappa = 0.0  # kappa(t) at the last sample (1/s)
+        self._last = None  # (t, rate, drive, kappa) of the previous sample of the window
+        self._handed_on = None  # (s, s') at the end of the previous window
+
+    def _kappa(self, t: float) -> float:
+        if self.system.time_invariant:
+            return 0.0
+        self.counter.add("solve", flops.symmetric_eig(self.system.n))
+        return _kappa(self.system, t)
+
+    def _settle(self, static: float) -> float:
+        value = min(self.dynamic, static + self.corrected)
+        self.dynamic = value
+        self.corrected = min(self.corrected, value + static)
+        return value
+
+    def start(self, t: float, jump_u: np.ndarray, jump_v: np.ndarray, samples: ResidualSamples,
+              k: int = 0) -> float:
+        """Open a window at ``t``: the error jumps by ``(jump_u, jump_v)``; sample ``k`` is its state at ``t``.
+
+        For the first window the jump is the initial error ``(u0 - u~(t0), v0 - v~(t0))``,
+        afterwards the change ``(u~_- - u~_+, v~_- - v~_+)`` of the reduced state at the update.
+        Returns the bound at ``t``.
+        """
+        s, s_dot = samples.s[:, k], samples.s_dot[:, k]
+        before_s, before_s_dot = self._handed_on if self._handed_on is not None else (0.0, 0.0)
+        self.dynamic += _energy_norm(self.system, t, jump_u, jump_v)
+        self.corrected += _energy_norm(self.system, t, jump_u - (s - before_s), jump_v - (s_dot - before_s_dot))
+        self._last = (t, float(samples.rate[k]), float(samples.drive[k]), self._kappa(t))
+        self.kappa = self._last[3]
+        return self._settle(float(samples.static[k]))
+
+    def step(self, t: float, samples: ResidualSamples, k: int) -> float:
+        """Advance to the window's next sample, at ``t`` (sample ``k`` of ``samples``); returns the bound."""
+        t_before, rate_before, drive_before, kappa_before = self._last
+        rate, drive, kappa = float(samples.rate[k]), float(samples.drive[k]), self._kappa(t)
+        h = t - t_before
+        growth = np.exp(0.5 * h * max(kappa, kappa_before))
+        self.dynamic = growth * (self.dynamic + h * max(rate, rate_before))
+        self.corrected = growth * (self.corrected + h * max(drive, drive_before))
+        self.factor *= growth
+        self._last = (t, rate, drive, kappa)
+        self.kappa = kappa
+        return self._settle(float(samples.static[k]))
+
+    def hand_on(self, samples: ResidualSamples, k: int) -> None:
+        """Close the window: sample ``k`` is its state at the update."""
+        self._handed_on = (samples.s[:, k].copy(), samples.s_dot[:, k].copy())
+
+    @staticmethod
+    def rate(samples: ResidualSamples, k: int) -> float:
+        """How fast the bound can grow from sample ``k`` on, its static part held: ``min(rho, drive)``."""
+        return min(float(samples.rate[k]), float(samples.drive[k]))
 
 
 def _energy_norm(system: SecondOrderSystem, t: float, u: np.ndarray, v: np.ndarray) -> float:
@@ -213,7 +400,8 @@ def error_bound(system: SecondOrderSystem, run: ReducedRun) -> ErrorBound:
     ----------
     system : SecondOrderSystem
         The unreduced system of the run (``K(t)`` symmetric positive
-        definite; its derivative from ``stiffness_derivative_at`` when it varies).
+        definite; its first two derivatives from ``stiffness_derivative_at``
+        and the load's from ``load_derivative_at`` when they vary).
     run : ReducedRun
         From :func:`~reducedbasis.windows.simulate_reduced`, full states
         (not an ``output``-only run), no backtracking.
@@ -233,19 +421,12 @@ def error_bound(system: SecondOrderSystem, run: ReducedRun) -> ErrorBound:
     times = run.t
     n_t = times.size
     starts = [int(np.argmin(np.abs(times - window.t0))) for window in run.windows] + [n_t]
-    residual = np.zeros(n_t)
-    growth_rate = np.zeros(n_t)
-    energy = np.zeros(n_t)
-    growth = np.ones(n_t)
-    time_varying = not system.time_invariant
-    first = run.windows[0]
-    bound = _energy_norm(system, float(times[0]), system.u0 - first.u_after, system.v0 - first.v_after)
-    factor = 1.0
+    residual, static, energy, growth = (np.zeros(n_t) for _ in range(4))
+    counter = FlopCounter()
+    carrier = BoundCarrier(system, counter)
+    solver = system.effective_solver(0.0, 1.0)
     for index, window in enumerate(run.windows):
         begin, end = starts[index], starts[index + 1]
-        if index:
-            bound += _energy_norm(system, float(times[begin]), window.u_after - window.u_before,
-                                  window.v_after - window.v_before)
         # The window's own solution on [begin, end]: its samples and, at `end`, the state it hands on.
         columns = list(range(begin, end))
         states = [(run.u[:, j], run.v[:, j]) for j in columns]
@@ -257,21 +438,18 @@ def error_bound(system: SecondOrderSystem, run: ReducedRun) -> ErrorBound:
         v = np.column_stack([state[1] for state in states])
         at = times[columns]
         basis = window.basis
-        c, c_dot = basis.T @ u, basis.T @ v
         c_ddot = _reduced_accelerations(system, run.form, basis, at, u, v)
-        rates = WindowResidual(system, basis, FlopCounter()).residual_norms(at, c, c_dot, c_ddot).tolist()
-        kappas = [_kappa(system, float(t)) if time_varying else 0.0 for t in at]
+        samples = WindowResidual(system, basis, run.form, counter, solver).evaluate(
+            at, basis.T @ u, basis.T @ v, c_ddot)
+        if index:
+            jump_u, jump_v = window.u_before - window.u_after, window.v_before - window.v_after
+        else:
+            jump_u, jump_v = system.u0 - window.u_after, system.v0 - window.v_after
         for k, j in enumerate(columns):
+            t = float(times[j])
+            value = carrier.start(t, jump_u, jump_v, samples) if k == 0 else carrier.step(t, samples, k)
             if j < end:
-                residual[j], growth_rate[j] = rates[k], kappas[k]
-        energy[begin] = bound
-        growth[begin] = factor
-        for k in range(len(columns) - 1):
-            h = float(times[columns[k + 1]] - times[columns[k]])
-            step_growth = np.exp(0.5 * h * max(kappas[k], kappas[k + 1]))
-            bound = step_growth * (bound + h * max(rates[k], rates[k + 1]))
-            factor *= step_growth
-            if columns[k + 1] < end:
-                energy[columns[k + 1]] = bound
-                growth[columns[k + 1]] = factor
-    return ErrorBound(times, energy, residual, growth)
+                energy[j], growth[j] = value, carrier.factor
+                residual[j], static[j] = samples.rate[k], samples.static[k]
+        carrier.hand_on(samples, len(columns) - 1)
+    return ErrorBound(times, energy, residual, growth, static)
