@@ -91,22 +91,21 @@ def test_bad_arguments_are_named():
 
 def test_a_growing_basis_meets_a_target_its_first_size_cannot():
     # At m = 3 the 7-mass chain's bound outgrows a tight target even with an update every t_min; allowed
-    # to grow, the basis does so exactly at the earliest updates, and the achieved error meets the target.
+    # to grow, the bases switch to m_max right after the first update that came as early as t_min allows,
+    # and the achieved error meets the target.
     system = spring_mass_system()
     target = 0.02 * _energy(system)
     kept = simulate_controlled(system, "snapshots", 3, GRID, target=target, t_min=0.05, dt=0.005, rule="budget")
     grown = simulate_controlled(system, "snapshots", 3, GRID, target=target, t_min=0.05, dt=0.005, rule="budget",
-                                m_max=7)
+                                m_max=6)
     full = simulate_full(system, GRID)
     true_kept = energy_error(system, GRID.times, full.u, full.v, kept.run.u, kept.run.v)
     true_grown = energy_error(system, GRID.times, full.u, full.v, grown.run.u, grown.run.v)
     assert set(kept.sizes) == {3} and np.max(true_kept) > target
-    assert grown.sizes[0] == 3 and max(grown.sizes) > 3 and list(grown.sizes) == sorted(grown.sizes)
     assert np.max(true_grown) <= target and np.all(true_grown <= grown.bound + 1e-12)
     starts = [int(round(w.t0 / GRID.step)) for w in grown.run.windows]
-    for before, after, size, following in zip(starts, starts[1:], grown.sizes, grown.sizes[1:]):
-        # The basis grew after, and only after, the windows that were cut as early as t_min allows.
-        assert (following == size + 1) == (after - before == 10 and size < 7)
+    early = next(k for k, (a, b) in enumerate(zip(starts, starts[1:])) if b - a == 10)  # the first early update
+    assert grown.sizes == (3,) * (early + 1) + (6,) * (len(starts) - early - 1)
     # The bound's own work is a part of the solve, counted apart.
     assert 0 < grown.estimate_flops < grown.run.solve_flops
 
@@ -128,7 +127,7 @@ def test_a_growing_basis_on_the_crane_resizes_its_integration_and_keeps_the_boun
     reference = integrate_adaptive(system, GRID.times, rtol=1e-12, atol=1e-14)
     controlled = simulate_controlled(system, "snapshots", 4, GRID, target=1e-4, t_min=0.05, dt=0.01,
                                      rule="budget", m_max=6)
-    assert controlled.sizes[0] == 4 and controlled.sizes[-1] == 6
+    assert controlled.sizes[0] == 4 and set(controlled.sizes) == {4, 6}
     true = energy_error(system, GRID.times, reference.u, reference.v, controlled.run.u, controlled.run.v)
     resolved = true > 1e-6 * np.max(true)  # below: the integrators' tolerances, not the basis
     assert np.all(controlled.bound[resolved] >= true[resolved])

@@ -18,8 +18,12 @@ decide when to rebuild (never sooner than ``t_min`` after the last update):
   ``B(t0)`` to the target at ``t_end``:
   ``B(t) + r(t) t_min > B(t0) + (target - B(t0)) (t + t_min - t0) / (t_end - t0)``.
 
-With ``m_max`` the basis also grows, by one after each update that came as
-early as ``t_min`` allows: the cadence alone no longer keeps up.
+With ``m_max`` the basis also grows: after the first update that comes as
+early as ``t_min`` allows (the cadence alone does not keep up) every basis
+has ``m_max`` vectors. (Chosen on the tuning set of
+``reducedbasis_studies.error_control`` over growing by one or two vectors at
+each such update, rule "budget": 66 % of its grown cases within 1.2x the
+cheapest fixed schedule's flops, against 47 % and 53 %, the same targets met.)
 
 With ``period`` instead of a target it rebuilds every ``period`` (a fixed
 schedule with the same integration, so that the two cost the same per step).
@@ -147,11 +151,11 @@ def simulate_controlled(
     rule : {"extrapolate", "budget"}
         When a ``target`` run rebuilds (module docstring).
     m_max : int, optional
-        With ``target``: the basis may grow from ``m`` up to ``m_max``, by
-        one at each update that comes as early as ``t_min`` allows (the
-        schedule alone cannot keep the bound within the target at this
-        size). A size whose candidates are dependent (``BasisRankError``) ends
-        the growth. Default: ``m`` throughout.
+        With ``target``: from the first update that comes as early as
+        ``t_min`` allows (the schedule alone cannot keep the bound within the
+        target at this size) the bases have ``m_max`` vectors, or the largest
+        size below it whose candidates are independent (``BasisRankError``).
+        Default: ``m`` throughout.
 
     Raises
     ------
@@ -266,7 +270,7 @@ def simulate_controlled(
                 if triggered or j == last:
                     cut = k
                     if triggered and every is None and j - first == min_samples:
-                        sizes["now"] = min(sizes["now"] + 1, sizes["largest"])  # the earliest update: grow
+                        sizes["now"] = sizes["largest"]  # an update as early as allowed: the cadence cannot keep up
                     break
             keep = slice(0, samples.size if cut is None else cut + 1)
             span = samples[keep]

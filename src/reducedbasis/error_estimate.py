@@ -169,6 +169,7 @@ class WindowResidual:
                  stiffness_solver) -> None:
         self.system, self.basis, self.form, self.counter = system, basis, form, counter
         self.stiffness_solver = stiffness_solver
+        self._derivatives: tuple = (None, {})  # (t, {order: K^(order)(t)}) of the last time
         n, m = basis.shape
         self.mass_basis = system.mass @ basis
         self.damping_basis = None if not system.damped else system.damping @ basis
@@ -195,15 +196,20 @@ class WindowResidual:
         return la.cho_solve(self.reduced_mass, self.basis.T @ force)
 
     def _stiffness_times(self, t: float, order: int, x: np.ndarray) -> np.ndarray:
-        """``K^(order)(t) x`` (zero for a constant ``K`` and order > 0)."""
+        """``K^(order)(t) x`` (zero for a constant ``K`` and order > 0); the derivatives formed once per time."""
         system = self.system
         if order == 0:
             self.counter.add("solve", system.stiffness_apply_flops)
             return system.stiffness_apply(t, x)
         if system.time_invariant:
             return np.zeros_like(x)
+        if self._derivatives[0] != t:
+            self._derivatives = (t, {})
+        formed = self._derivatives[1]
+        if order not in formed:
+            formed[order] = system.stiffness_derivative_at(t, order)
         self.counter.add("solve", system.stiffness_apply_flops)
-        return system.stiffness_derivative_at(t, order) @ x
+        return formed[order] @ x
 
     def _load(self, t: float, order: int) -> np.ndarray:
         system = self.system
