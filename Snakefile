@@ -40,6 +40,7 @@ include: "workflow/rules/spring_mass.smk"
 include: "workflow/rules/crane.smk"
 include: "workflow/rules/summary.smk"
 include: "workflow/rules/adaptive.smk"
+include: "workflow/rules/error_control.smk"
 include: "workflow/rules/scaling.smk"
 include: "workflow/rules/readings.smk"
 include: "workflow/rules/models.smk"
@@ -52,6 +53,7 @@ PAPER_OUTPUTS = (
         rules.spring_mass.output,
         rules.crane.output,
         rules.adaptive.output,
+        rules.error_control.output,
         rules.scaling.output,  # 3-4 minutes alone with config/config.yaml (N up to 1000)
         rules.readings.output,
     ]

@@ -60,6 +60,16 @@ adaptive:                   # Residual-triggered updates (notebook 06; summary r
   method: snapshots
   m: {spring_mass: 4, crane: 5}
 
+error_control:              # Error-controlled updates on held-out systems (issue 15; notebook 09)
+  systems: [chain10, chain7_graded_masses, chain12_random_springs, chain7_damped, crane3,
+            crane_amplitude_0.5, crane_amplitude_1.5]   # never used to choose a setting
+  methods: [snapshots, path_derivatives]
+  targets: [0.3, 0.1, 0.03, 0.01, 0.003]     # requested err_max, relative to the output's peak
+  periods: [0.05, 0.1, 0.2, 0.4, 0.8, 2.0]   # fixed schedules compared, s
+  t_min: 0.05               # least time between the controller's updates, s
+  rule: extrapolate         # chosen on the paper's two studies (benchmarks/error_control.py tune)
+  grow: true                # also let the basis grow to min(n, 2m)
+
 scaling:                    # Large cranes (issue 6): solver cost against n = 4N, results/tables/scaling.csv
   sizes: [2, 5, 10, 20, 50, 100, 200, 500, 1000]   # N sections of CraneParameters.scaled(N)
   rho_inf: 0.8              # generalized-alpha spectral radius at infinity (damps the unresolved modes)

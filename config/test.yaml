@@ -50,6 +50,15 @@ sweep:
   dt: [0.005]
   m: {spring_mass: 4, crane: 5}
 
+error_control:
+  systems: [chain7_graded_masses]
+  methods: [snapshots]
+  targets: [0.1, 0.01]
+  periods: [0.1, 0.4]
+  t_min: 0.05
+  rule: extrapolate
+  grow: true
+
 adaptive:
   tolerance: 0.7
   t_min: 0.1

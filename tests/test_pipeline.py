@@ -265,6 +265,11 @@ EXPECTED_FILES = [
     "results/figures/readings_err_max_spring_mass.png",
     "results/figures/readings_err_max_crane.png",
     "results/notebooks/07_readings.html",
+    "results/tables/error_control/chain7_graded_masses.csv",
+    "results/tables/error_control.csv",
+    "results/tables/error_control_scores.csv",
+    "results/figures/error_control.png",
+    "results/notebooks/09_error_control.html",
 ]
 # The scaling table holds wall times: layout checked, exempt from byte-identity.
 SCALING_COLUMNS = ["solver", "N", "n", "m", "steps", "wall_s", "wall_per_step_s", "flops", "tip_err_rel"]
@@ -313,6 +318,15 @@ def test_workflow_runs_on_test_config(workflow_copy):
     for notebook in ("02_spring_mass", "03_crane"):
         text = (workflow_copy / f"results/notebooks/{notebook}.ipynb").read_text()
         assert f"drawn under the reading **({marked.start}, {marked.source})**" in text, notebook
+    control = pd.read_csv(workflow_copy / "results/tables/error_control.csv")
+    section = config["error_control"]
+    from reducedbasis_studies.error_control import COLUMNS, HELD_OUT
+
+    assert list(control.columns) == COLUMNS
+    cases = sum(len({m, min(HELD_OUT[name][0]().n, 2 * m)}) for name in section["systems"]
+                for m in HELD_OUT[name][1].sizes)  # starting sizes, each kept and grown
+    assert len(control) == cases * len(section["methods"]) * len(section["targets"])
+    assert (control.m_final >= control.m).all() and (control.m_final <= control.m_max).all()
     taylor = pd.read_csv(workflow_copy / "results/data/taylor_coefficients.csv")
     assert taylor["m"].dtype.kind == "i" and taylor["derivative"].dtype.kind == "i"
     below_m = taylor[taylor["derivative"] < taylor["m"]]

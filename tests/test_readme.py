@@ -39,7 +39,7 @@ README_COMMANDS = {
     "python benchmarks/config_robustness.py [out.csv] [examples]":
         "not run: the same draws and checks run in tests/test_config_properties.py",
     "pytest --long": "not run: the long property test (tests/test_config_properties.py)",
-    "python benchmarks/error_control.py [out.csv] [figure.png]":
+    "python benchmarks/error_control.py [out.csv]":
         "not run: its controller is tested (tests/test_controlled.py); about 4 minutes",
     "python benchmarks/error_control.py tune": "not run: the same evaluation on the tuning set",
     "python benchmarks/error_bound_effectivity.py [out.csv]":

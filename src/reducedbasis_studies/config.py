@@ -226,6 +226,13 @@ def validate_config(config: Mapping[str, Any]) -> None:
                   f"must be > 0 and divide adaptive.t_min = {adaptive.get('t_min')!r}")
         for period in adaptive.get("periods", []):
             grid_multiple(period, step, "adaptive.periods")
+    if "error_control" in config:
+        control = _section(config, "error_control")
+        for period in control.get("periods", []):
+            if not 1 <= grid_multiple(period, step, "error_control.periods") <= samples:
+                _fail("error_control.periods", period, "must be > 0 and not exceed the run")
+        if "t_min" in control and not 1 <= grid_multiple(control["t_min"], step, "error_control.t_min") <= samples:
+            _fail("error_control.t_min", control["t_min"], "must be > 0 and not exceed the run")
 
 
 def _study_size(config: Mapping[str, Any], study: str) -> int:

@@ -14,10 +14,12 @@
 
 import ast
 import json
+import re
 from pathlib import Path
 
 import yaml
 
+from reducedbasis_studies.error_control import ErrorControlSettings
 from reducedbasis_studies.user_models import model_file_paths
 
 # Threads of the timing rules: every core given with --cores, so that nothing

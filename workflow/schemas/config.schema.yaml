@@ -404,6 +404,59 @@ properties:
             type: integer
             minimum: 1
 
+  error_control:
+    description: >
+      Error-controlled basis updates on the held-out systems (issue 15; notebook 09;
+      reducedbasis_studies.error_control). Keys left out take the defaults.
+    type: object
+    additionalProperties: false
+    properties:
+      systems:
+        description: Names of the held-out (or tuning) systems of reducedbasis_studies.error_control.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: string
+          enum: [chain10, chain7_graded_masses, chain12_random_springs, chain7_damped, crane3,
+                 crane_amplitude_0.5, crane_amplitude_1.5, paper_chain, paper_crane]
+      methods:
+        description: Restarted basis methods.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: string
+          enum: [snapshots, path_derivatives]
+      targets:
+        description: Requested output errors, relative to the peak of the unreduced output.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+          exclusiveMinimum: 0
+          exclusiveMaximum: 1
+      periods:
+        description: Update intervals of the fixed schedules compared, s (whole multiples of grid.step).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: number
+          exclusiveMinimum: 0
+      t_min:
+        description: Least time between the controller's updates, s (a whole multiple of grid.step).
+        type: number
+        exclusiveMinimum: 0
+      rule:
+        description: The controller's trigger rule.
+        type: string
+        enum: [budget, extrapolate]
+      grow:
+        description: Also run every case with a basis that may grow to min(n, 2m).
+        type: boolean
+
   adaptive:
     description: Residual-triggered basis updates (issue 7).
     type: object

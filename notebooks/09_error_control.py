@@ -1,0 +1,125 @@
+# ---
+# jupyter:
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # Error-controlled basis updates on held-out systems
+#
+# A user asks for an output error, `err_max ≤ target`; the controller
+# (`reducedbasis.controlled.simulate_controlled`) carries an upper bound of the
+# energy norm of the error along the run (`reducedbasis.error_estimate`,
+# derivation in `docs/methods.md`, "Error bound") and rebuilds the basis when
+# the bound would leave its budget, never sooner than `t_min` after the last
+# update; with a growing basis, from the first update that came as early as
+# `t_min` allows, every basis has `m_max = min(n, 2m)` vectors.
+#
+# The systems here are the held-out set of `reducedbasis_studies.error_control`:
+# written down before the controller first ran, and never used to choose a
+# setting (those were chosen on the paper's two studies). Each case is compared
+# with the fixed schedules of the same driver at every T of `periods` and every
+# size from m to `m_max`: the cheapest one that meets the same target.
+#
+# Outputs: `results/tables/error_control.csv` (one row per case),
+# `results/tables/error_control_scores.csv` (the scores below) and
+# `results/figures/error_control.png`.
+
+# %% tags=["parameters"]
+# Parameters (papermill replaces them). An empty section takes the defaults of
+# reducedbasis_studies.error_control.ErrorControlSettings; `parts` are the
+# tables of the systems, one each (rule error_control_system; run by hand:
+# python workflow/scripts/error_control_system.py SYSTEM SETTINGS_JSON OUT_CSV).
+error_control = {}
+parts = ["../results/manual/error_control/chain7_graded_masses.csv"]
+table = "../results/manual/error_control.csv"
+scores_table = "../results/manual/error_control_scores.csv"
+figure = "../results/manual/error_control.png"
+
+# %%
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from IPython.display import Markdown, display
+
+from reducedbasis.io import save_figure, write_csv
+from reducedbasis_studies.error_control import COLUMNS, ErrorControlSettings, score_table
+
+settings = ErrorControlSettings.from_config(error_control, "error_control")
+cases = pd.concat([pd.read_csv(path) for path in parts], ignore_index=True)[COLUMNS]
+write_csv(cases, table)
+scores = score_table(cases)
+write_csv(scores, scores_table)
+display(Markdown(f"{len(cases)} cases: systems {', '.join(settings.systems)}; rule `{settings.rule}`, "
+                 f"t_min = {settings.t_min} s; targets {list(settings.targets)} of the output's peak."))
+display(scores)
+
+# %% [markdown]
+# ## Achieved error against the requested one
+#
+# One panel per system: each line a (method, m, basis) case; on or below the
+# dashed line the target is met. Open markers: the size kept; filled: the
+# basis allowed to grow.
+
+# %%
+names = list(dict.fromkeys(cases.system))
+columns = (len(names) + 1) // 2
+fig, axes = plt.subplots(2, columns, figsize=(3.2 * columns, 6.4), squeeze=False, layout="constrained")
+for ax, name in zip(axes.flat, names):
+    part = cases[cases.system == name]
+    for (method, m, m_max), group in part.groupby(["method", "m", "m_max"]):
+        grown = m_max > m
+        ax.loglog(group.target_rel, group.err_max / (group.target / group.target_rel),
+                  "o-" if grown else "o--", ms=3, mfc=None if grown else "none",
+                  label=f"{method} m={m}" + (f"→{m_max}" if grown else ""))
+    ax.loglog(settings.targets, settings.targets, "k--", lw=0.8, label="achieved = requested")
+    ax.set_title(name, fontsize=9)
+    ax.set_xlabel("requested err_max / peak", fontsize=8)
+    ax.set_ylabel("achieved err_max / peak", fontsize=8)
+    ax.legend(fontsize=5)
+for ax in list(axes.flat)[len(names):]:
+    ax.axis("off")
+save_figure(fig, figure)
+
+# %% [markdown]
+# ## What was measured
+#
+# The scores of the issue, from the table above: the share of cases whose
+# achieved error meets the target (all cases, and those some fixed schedule
+# of sizes m … m_max meets), and, where both meet it, the share within 1.2× the
+# cheapest fixed schedule's flops. The flops of both include the bound's own
+# work (`estimate_flops`, the residual and its quasi-static part at every
+# sample): a fixed schedule without a bound would not know whether it met the
+# target.
+
+# %%
+def share(values):
+    return f"{100 * values:.0f} %" if np.isfinite(values) else "n/a"
+
+
+lines = []
+for _, row in scores.iterrows():
+    lines.append(f"- {row.basis} basis, {row.kind} systems ({row.cases} cases): target met in "
+                 f"{share(row.met)} of all cases and in {share(row.met_where_a_fixed_meets)} of those a fixed "
+                 f"schedule meets; within 1.2× its flops in {share(row['within_1.2x'])} "
+                 f"(median ratio {row.median_flops_ratio:.2f}).")
+met = cases.dropna(subset=["err_max"])
+over = met[met.met]
+if len(over):
+    lines.append(f"- Where met, the achieved error is a median {np.median(over.target / over.err_max):.1f}× "
+                 f"below the target; the bound at the end is a median "
+                 f"{np.median(over.output_bound / over.err_max):.1f}× the achieved error.")
+for basis in ("kept", "grown"):
+    overall = scores[(scores.basis == basis) & (scores.kind == "all")]
+    if len(overall):
+        row = overall.iloc[0]
+        verdict = [f"target met in {share(row.met)} (the issue asks for at least 90 %: "
+                   f"{'met' if row.met >= 0.9 else 'not met'})",
+                   f"within 1.2× the cheapest fixed schedule in {share(row['within_1.2x'])} (at least 75 %: "
+                   f"{'met' if row['within_1.2x'] >= 0.75 else 'not met'})"]
+        lines.append(f"- {basis} basis against the issue's targets: " + "; ".join(verdict) + ".")
+lines.append(f"- The bound's own work is a median {100 * np.median(met.estimate_flops / met.flops):.0f} % of "
+             "the controlled runs' flops.")
+display(Markdown("\n".join(lines)))

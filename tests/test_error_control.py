@@ -1,0 +1,75 @@
+"""The evaluation of error-controlled updates (reducedbasis_studies.error_control)."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from reducedbasis.controlled import simulate_controlled
+from reducedbasis.grid import TimeGrid
+from reducedbasis_studies.error_control import COLUMNS, ErrorControlSettings, evaluate, score_table, setup
+
+GRID = TimeGrid(0.005, 400)
+
+
+@pytest.fixture(scope="module")
+def cases():
+    settings = ErrorControlSettings(systems=("paper_chain",), methods=("snapshots",), targets=(0.1, 0.01),
+                                    periods=(0.2, 2.0))
+    return evaluate(settings, GRID)
+
+
+def test_every_case_is_a_row_and_its_verdicts_follow_from_its_numbers(cases):
+    assert list(cases.columns) == COLUMNS
+    # Sizes 3 and 5 of the 7-mass chain, each kept and grown (to 6 and 7), two targets.
+    assert sorted(set(zip(cases.m, cases.m_max))) == [(3, 3), (3, 6), (5, 5), (5, 7)] and len(cases) == 8
+    assert (cases.met == (cases.err_max <= cases.target)).all()
+    kept = cases[cases.m_max == cases.m]
+    assert (kept.m_final == kept.m).all()
+    compared = cases.dropna(subset=["cheapest_fixed_T"])
+    assert len(compared)
+    np.testing.assert_allclose(compared.flops_ratio, compared.flops / compared.cheapest_fixed_flops)
+    assert ((compared.cheapest_fixed_m >= compared.m) & (compared.cheapest_fixed_m <= compared.m_max)).all()
+
+
+def test_the_cheapest_fixed_schedule_is_recomputed_independently(cases):
+    # Every fixed (T, size) of a case's range, run again here: the table's choice is the cheapest that meets.
+    system, rows, case = setup("paper_chain")
+    full = simulate_controlled(system, "modal", system.n, GRID, period=2.0).run  # exact: the full basis
+    true = np.linalg.norm(rows @ full.u, axis=0)
+    row = cases[(cases.m == 3) & (cases.m_max == 6) & (cases.target_rel == 0.1)].iloc[0]
+    runs = {}
+    for period in (0.2, 2.0):
+        for size in range(3, 7):
+            run = simulate_controlled(system, "snapshots", size, GRID, period=period, dt=case.dt).run
+            runs[period, size] = (np.max(np.abs(np.linalg.norm(rows @ run.u, axis=0) - true)), run.total_flops)
+    meeting = {key: flops for key, (error, flops) in runs.items() if error <= row.target}
+    assert meeting, "some fixed schedule meets 10 % on the chain"
+    assert not any(error <= row.target for (period, size), (error, _) in runs.items() if size == 3)
+    best = min(meeting, key=meeting.get)
+    assert (row.cheapest_fixed_T, row.cheapest_fixed_m) == best
+    assert row.cheapest_fixed_flops == pytest.approx(meeting[best], rel=1e-12)
+
+
+def test_scores_count_what_they_say():
+    table = pd.DataFrame({
+        "kind": ["chain"] * 4, "m": [3, 3, 3, 3], "m_max": [3, 3, 6, 6],
+        "err_max": [0.1, 0.5, 0.1, 0.2], "met": [True, False, True, True],
+        "cheapest_fixed_T": [0.2, np.nan, 0.2, 0.4], "flops_ratio": [1.1, np.nan, 1.5, 1.0],
+    })
+    scores = score_table(table)
+    scores = scores[scores.kind == "all"].set_index("basis")
+    assert scores.loc["all"].met == pytest.approx(0.75) and scores.loc["all"].met_where_a_fixed_meets == 1.0
+    assert scores.loc["grown"]["within_1.2x"] == pytest.approx(0.5)
+    assert scores.loc["kept"].median_flops_ratio == pytest.approx(1.1) and scores.loc["kept"].met == 0.5
+
+
+@pytest.mark.parametrize(("section", "message"), [
+    ({"systems": ["chain99"]}, "error_control.systems: unknown system 'chain99'"),
+    ({"methods": ["modal"]}, "error_control.methods: 'modal' is not a restarted method"),
+    ({"targets": [1.5]}, r"error_control.targets: 1.5 must lie in \(0, 1\)"),
+    ({"rule": "lazy"}, "error_control.rule must be one of"),
+    ({"colour": 1}, "unknown key"),
+])
+def test_bad_settings_are_named(section, message):
+    with pytest.raises(ValueError, match=message):
+        ErrorControlSettings.from_config(section, "error_control")
