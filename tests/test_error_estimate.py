@@ -146,3 +146,17 @@ def test_runs_the_bound_does_not_cover_are_refused():
     backtracked = simulate_reduced(system, "snapshots", 2, grid, T=0.5, dt=0.01, backtrack=0.1)
     with pytest.raises(ValueError, match="backtrack"):
         error_bound(system, backtracked)
+
+
+def test_a_load_given_without_its_derivatives_gets_the_residual_integral_alone():
+    # The quasi-static part needs p' and p''; without them the bound is the residual integral, here f t^2 / 2
+    # in upper sums (the reduced solution stays zero, rho = p = f t e2).
+    f, k2 = 0.7, 400.0
+    ramp = np.array([0.0, f])
+    system = SecondOrderSystem(np.eye(2), np.diag([1.0, k2]), load=lambda t: ramp * t)
+    grid = TimeGrid(0.01, 300)
+    run = simulate_reduced(system, "modal", 1, grid, T=3.0)
+    bound = error_bound(system, run)
+    t, h = grid.times, grid.step
+    np.testing.assert_allclose(bound.energy, f * t * (t + h) / 2, rtol=1e-12, atol=1e-15)
+    assert np.all(bound.static == 0.0)

@@ -170,6 +170,14 @@ class WindowResidual:
         self.system, self.basis, self.form, self.counter = system, basis, form, counter
         self.stiffness_solver = stiffness_solver
         self._derivatives: tuple = (None, {})  # (t, {order: K^(order)(t)}) of the last time
+        # The quasi-static part needs p' and p'': a load given without its derivatives gets the
+        # residual integral alone.
+        self.split = True
+        if not system.load_constant:
+            try:
+                system.load_derivative_at(system.t0, 1)
+            except ValueError:
+                self.split = False
         n, m = basis.shape
         self.mass_basis = system.mass @ basis
         self.damping_basis = None if not system.damped else system.damping @ basis
@@ -231,17 +239,26 @@ class WindowResidual:
             damp = (lambda x: damping @ x) if system.damped else (lambda x: np.zeros_like(x))
             if system.damped:
                 counter.add("solve", 3 * flops.matvec(damping))
+            if self.stiffness_basis is not None:
+                ku = self.stiffness_basis @ c[:, j]
+            else:
+                ku = self._stiffness_times(time, 0, u)
+            counter.add("solve", flops.matvec(mass))
+            rho = self._load(time, 0) - mass @ a - damp(v) - ku
+            if not self.split:  # the residual integral alone: no quasi-static part, an infinite load on e - s
+                columns["rate"].append(np.sqrt(max(float(rho @ system.mass_factor.solve(rho)), 0.0)))
+                counter.add("solve", system.mass_factor.solve_flops(1) + flops.vector_op(n, 4))
+                columns["drive"].append(np.inf)
+                columns["static"].append(0.0)
+                columns["s"].append(np.zeros(n))
+                columns["s_dot"].append(np.zeros(n))
+                continue
             jerk = basis @ self._reduced(self._load(time, 1) - self._stiffness_times(time, 1, u)
                                          - self._stiffness_times(time, 0, v) - damp(a))
             snap = basis @ self._reduced(self._load(time, 2) - self._stiffness_times(time, 2, u)
                                          - 2 * self._stiffness_times(time, 1, v) - self._stiffness_times(time, 0, a)
                                          - damp(jerk))
-            counter.add("solve", 2 * flops.dense_matvec(n, m) + 3 * flops.matvec(mass))
-            if self.stiffness_basis is not None:
-                ku = self.stiffness_basis @ c[:, j]
-            else:
-                ku = self._stiffness_times(time, 0, u)
-            rho = self._load(time, 0) - mass @ a - damp(v) - ku
+            counter.add("solve", 2 * flops.dense_matvec(n, m) + 2 * flops.matvec(mass))
             rho_dot = (self._load(time, 1) - mass @ jerk - damp(a) - self._stiffness_times(time, 1, u)
                        - self._stiffness_times(time, 0, v))
             rho_ddot = (self._load(time, 2) - mass @ snap - damp(jerk) - self._stiffness_times(time, 2, u)
