@@ -265,7 +265,7 @@ EXPECTED_FILES = [
     "results/figures/readings_err_max_spring_mass.png",
     "results/figures/readings_err_max_crane.png",
     "results/notebooks/07_readings.html",
-    "results/tables/error_control/chain7_graded_masses.csv",
+    "results/error_control/chain7_graded_masses.csv",
     "results/tables/error_control.csv",
     "results/tables/error_control_scores.csv",
     "results/figures/error_control.png",

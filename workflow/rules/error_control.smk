@@ -19,7 +19,7 @@ rule error_control_system:
         script=source("workflow/scripts/error_control_system.py"),
         src=script_sources("workflow/scripts/error_control_system.py"),
     output:
-        csv="results/tables/error_control/{system}.csv",
+        csv="results/error_control/{system}.csv",
     log:
         "results/logs/error_control/{system}.log",
     wildcard_constraints:
@@ -39,7 +39,7 @@ rule error_control:
         nb=source(f"notebooks/{ERROR_CONTROL_NB}.py"),
         src=notebook_sources(f"notebooks/{ERROR_CONTROL_NB}.py"),
         parts=expand(
-            "results/tables/error_control/{system}.csv", system=ERROR_CONTROL_SYSTEMS
+            "results/error_control/{system}.csv", system=ERROR_CONTROL_SYSTEMS
         ),
     output:
         **notebook_outputs(ERROR_CONTROL_NB),
