@@ -38,9 +38,7 @@ rule error_control:
     input:
         nb=source(f"notebooks/{ERROR_CONTROL_NB}.py"),
         src=notebook_sources(f"notebooks/{ERROR_CONTROL_NB}.py"),
-        parts=expand(
-            "results/error_control/{system}.csv", system=ERROR_CONTROL_SYSTEMS
-        ),
+        parts=expand("results/error_control/{system}.csv", system=ERROR_CONTROL_SYSTEMS),
     output:
         **notebook_outputs(ERROR_CONTROL_NB),
         table="results/tables/error_control.csv",
