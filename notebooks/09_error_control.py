@@ -92,7 +92,8 @@ save_figure(fig, figure)
 # cheapest fixed schedule's flops. The flops of both include the bound's own
 # work (`estimate_flops`, the residual and its quasi-static part at every
 # sample): a fixed schedule without a bound would not know whether it met the
-# target.
+# target. The `_plain` scores compare with the fixed schedules' flops without
+# that work, what a schedule costs when its error is known from elsewhere.
 
 # %%
 def share(values):
@@ -104,7 +105,9 @@ for _, row in scores.iterrows():
     lines.append(f"- {row.basis} basis, {row.kind} systems ({row.cases} cases): target met in "
                  f"{share(row.met)} of all cases and in {share(row.met_where_a_fixed_meets)} of those a fixed "
                  f"schedule meets; within 1.2× its flops in {share(row['within_1.2x'])} "
-                 f"(median ratio {row.median_flops_ratio:.2f}).")
+                 f"(median ratio {row.median_flops_ratio:.2f}); against fixed schedules without the bound's "
+                 f"work, within 1.2× in {share(row['within_1.2x_plain'])} (median ratio "
+                 f"{row.median_flops_ratio_plain:.2f}).")
 met = cases.dropna(subset=["err_max"])
 over = met[met.met]
 if len(over):

@@ -28,6 +28,9 @@ def test_every_case_is_a_row_and_its_verdicts_follow_from_its_numbers(cases):
     compared = cases.dropna(subset=["cheapest_fixed_T"])
     assert len(compared)
     np.testing.assert_allclose(compared.flops_ratio, compared.flops / compared.cheapest_fixed_flops)
+    np.testing.assert_allclose(compared.flops_ratio_plain, compared.flops / compared.cheapest_plain_flops)
+    assert (compared.cheapest_plain_flops < compared.cheapest_fixed_flops).all()  # the bound costs something
+    assert (cases.dropna(subset=["err_max"]).output_bound >= cases.dropna(subset=["err_max"]).err_max).all()
     assert ((compared.cheapest_fixed_m >= compared.m) & (compared.cheapest_fixed_m <= compared.m_max)).all()
 
 
@@ -55,12 +58,15 @@ def test_scores_count_what_they_say():
         "kind": ["chain"] * 4, "m": [3, 3, 3, 3], "m_max": [3, 3, 6, 6],
         "err_max": [0.1, 0.5, 0.1, 0.2], "met": [True, False, True, True],
         "cheapest_fixed_T": [0.2, np.nan, 0.2, 0.4], "flops_ratio": [1.1, np.nan, 1.5, 1.0],
+        "flops_ratio_plain": [2.0, np.nan, 3.0, 1.1],
     })
     scores = score_table(table)
     scores = scores[scores.kind == "all"].set_index("basis")
     assert scores.loc["all"].met == pytest.approx(0.75) and scores.loc["all"].met_where_a_fixed_meets == 1.0
     assert scores.loc["grown"]["within_1.2x"] == pytest.approx(0.5)
     assert scores.loc["kept"].median_flops_ratio == pytest.approx(1.1) and scores.loc["kept"].met == 0.5
+    assert scores.loc["grown"]["within_1.2x_plain"] == pytest.approx(0.5)
+    assert scores.loc["all"].median_flops_ratio_plain == pytest.approx(2.0)
 
 
 @pytest.mark.parametrize(("section", "message"), [

@@ -170,14 +170,17 @@ class WindowResidual:
         self.system, self.basis, self.form, self.counter = system, basis, form, counter
         self.stiffness_solver = stiffness_solver
         self._derivatives: tuple = (None, {})  # (t, {order: K^(order)(t)}) of the last time
-        # The quasi-static part needs p' and p'': a load given without its derivatives gets the
+        # The quasi-static part needs p', p'' and K', K'': a system given without them gets the
         # residual integral alone.
         self.split = True
-        if not system.load_constant:
-            try:
-                system.load_derivative_at(system.t0, 1)
-            except ValueError:
-                self.split = False
+        try:
+            for order in (1, 2):
+                if not system.load_constant:
+                    system.load_derivative_at(system.t0, order)
+                if not system.time_invariant:
+                    system.stiffness_derivative_at(system.t0, order)
+        except ValueError:  # p', p'' or K'' not given: the residual integral alone
+            self.split = False
         n, m = basis.shape
         self.mass_basis = system.mass @ basis
         self.damping_basis = None if not system.damped else system.damping @ basis
@@ -237,13 +240,12 @@ class WindowResidual:
             u, v, a = basis @ c[:, j], basis @ c_dot[:, j], basis @ c_ddot[:, j]
             counter.add("solve", 3 * flops.dense_matvec(n, m))
             damp = (lambda x: damping @ x) if system.damped else (lambda x: np.zeros_like(x))
-            if system.damped:
-                counter.add("solve", 3 * flops.matvec(damping))
+            damping_work = flops.matvec(damping) if system.damped else 0.0
             if self.stiffness_basis is not None:
                 ku = self.stiffness_basis @ c[:, j]
             else:
                 ku = self._stiffness_times(time, 0, u)
-            counter.add("solve", flops.matvec(mass))
+            counter.add("solve", flops.matvec(mass) + damping_work)
             rho = self._load(time, 0) - mass @ a - damp(v) - ku
             if not self.split:  # the residual integral alone: no quasi-static part, an infinite load on e - s
                 columns["rate"].append(np.sqrt(max(float(rho @ system.mass_factor.solve(rho)), 0.0)))
@@ -253,15 +255,17 @@ class WindowResidual:
                 columns["s"].append(np.zeros(n))
                 columns["s_dot"].append(np.zeros(n))
                 continue
+            damped_a = damp(a)
             jerk = basis @ self._reduced(self._load(time, 1) - self._stiffness_times(time, 1, u)
-                                         - self._stiffness_times(time, 0, v) - damp(a))
+                                         - self._stiffness_times(time, 0, v) - damped_a)
+            damped_jerk = damp(jerk)
             snap = basis @ self._reduced(self._load(time, 2) - self._stiffness_times(time, 2, u)
                                          - 2 * self._stiffness_times(time, 1, v) - self._stiffness_times(time, 0, a)
-                                         - damp(jerk))
-            counter.add("solve", 2 * flops.dense_matvec(n, m) + 2 * flops.matvec(mass))
-            rho_dot = (self._load(time, 1) - mass @ jerk - damp(a) - self._stiffness_times(time, 1, u)
+                                         - damped_jerk)
+            counter.add("solve", 2 * flops.dense_matvec(n, m) + 2 * flops.matvec(mass) + 2 * damping_work)
+            rho_dot = (self._load(time, 1) - mass @ jerk - damped_a - self._stiffness_times(time, 1, u)
                        - self._stiffness_times(time, 0, v))
-            rho_ddot = (self._load(time, 2) - mass @ snap - damp(jerk) - self._stiffness_times(time, 2, u)
+            rho_ddot = (self._load(time, 2) - mass @ snap - damped_jerk - self._stiffness_times(time, 2, u)
                         - 2 * self._stiffness_times(time, 1, v) - self._stiffness_times(time, 0, a))
             solver = self.stiffness_solver
             s = solver.solve(time, rho)
@@ -272,8 +276,9 @@ class WindowResidual:
             counter.add("solve", solver.solve_flops() + 2 * again + flops.vector_op(n, 24))
             drive = mass @ s_ddot + damp(s_dot)
             weighted = system.mass_factor.solve(np.column_stack([rho, drive]))
-            counter.add("solve", system.mass_factor.solve_flops(2) + 2 * flops.matvec(mass)
-                        + flops.vector_op(n, 6))
+            # M s'' + C s', then the energy of (s, s'): K(t) s and M s'.
+            counter.add("solve", system.mass_factor.solve_flops(2) + 2 * flops.matvec(mass) + damping_work
+                        + system.stiffness_apply_flops + flops.vector_op(n, 8))
             columns["rate"].append(np.sqrt(max(float(rho @ weighted[:, 0]), 0.0)))
             columns["drive"].append(np.sqrt(max(float(drive @ weighted[:, 1]), 0.0)))
             columns["static"].append(_energy_norm(system, time, s, s_dot))
@@ -331,6 +336,8 @@ class BoundCarrier:
         """
         s, s_dot = samples.s[:, k], samples.s_dot[:, k]
         before_s, before_s_dot = self._handed_on if self._handed_on is not None else (0.0, 0.0)
+        self.counter.add("solve", 2 * (self.system.stiffness_apply_flops + flops.matvec(self.system.mass)
+                                       + flops.vector_op(self.system.n, 4)))  # the two energy norms
         self.dynamic += _energy_norm(self.system, t, jump_u, jump_v)
         self.corrected += _energy_norm(self.system, t, jump_u - (s - before_s), jump_v - (s_dot - before_s_dot))
         self._last = (t, float(samples.rate[k]), float(samples.drive[k]), self._kappa(t))

@@ -83,7 +83,7 @@ TUNING = {
 #: Columns of ``results/tables/error_control.csv`` (docs/outputs.md, "Error control").
 COLUMNS = ["system", "kind", "rule", "method", "m", "m_max", "m_final", "target_rel", "target", "err_max", "met",
            "output_bound", "updates", "flops", "estimate_flops", "cheapest_fixed_T", "cheapest_fixed_m",
-           "cheapest_fixed_flops", "flops_ratio"]
+           "cheapest_fixed_flops", "flops_ratio", "cheapest_plain_flops", "flops_ratio_plain"]
 
 
 @dataclass(frozen=True)
@@ -170,7 +170,7 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
         energies = {relative: energy_target(system, rows, relative * peak, times=grid.times)
                     for relative in settings.targets}
         for method in settings.methods:
-            fixed = {}  # (T, size) -> (err_max, flops)
+            fixed = {}  # (T, size) -> (err_max, flops, the bound's flops)
 
             def fixed_runs(size):
                 for period in settings.periods:
@@ -178,12 +178,12 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
                         continue
                     try:
                         run = _quiet(lambda: simulate_controlled(system, method, size, grid, period=period,
-                                                                 dt=case.dt).run)
+                                                                 dt=case.dt))
                     except BasisRankError:
-                        fixed[period, size] = (np.inf, np.nan)
+                        fixed[period, size] = (np.inf, np.nan, np.nan)
                         continue
-                    fixed[period, size] = (float(np.max(np.abs(_output(rows, run.u) - true_output))),
-                                           run.total_flops)
+                    fixed[period, size] = (float(np.max(np.abs(_output(rows, run.run.u) - true_output))),
+                                           run.run.total_flops, run.estimate_flops)
 
             for m in case.sizes:
                 for m_max in dict.fromkeys([m, min(system.n, 2 * m)] if settings.grow else [m]):
@@ -198,13 +198,15 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
                             error = float(np.max(np.abs(_output(rows, controlled.run.u) - true_output)))
                             run_flops, updates = controlled.run.total_flops, controlled.updates
                             estimate, final = controlled.estimate_flops, controlled.sizes[-1]
-                            bound = float(controlled.bound[-1] * target / energies[relative])
+                            bound = float(np.max(controlled.bound) * target / energies[relative])
                         except BasisRankError:
                             error = run_flops = bound = estimate = np.nan
                             updates = final = -1
-                        meeting = {key: f for key, (e, f) in fixed.items()
+                        meeting = {key: f for key, (e, f, _) in fixed.items()
                                    if e <= target and m <= key[1] <= m_max}
+                        plain = {key: f - fixed[key][2] for key, f in meeting.items()}
                         cheapest = min(meeting, key=meeting.get) if meeting else (np.nan, np.nan)
+                        cheapest_plain = min(plain.values()) if plain else np.nan
                         rows_out.append({
                             "system": name, "kind": case.kind, "rule": settings.rule, "method": method, "m": m,
                             "m_max": m_max, "m_final": final, "target_rel": relative, "target": target,
@@ -213,6 +215,7 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
                             "cheapest_fixed_T": cheapest[0], "cheapest_fixed_m": cheapest[1],
                             "cheapest_fixed_flops": meeting[cheapest] if meeting else np.nan,
                             "flops_ratio": run_flops / meeting[cheapest] if meeting else np.nan,
+                            "cheapest_plain_flops": cheapest_plain, "flops_ratio_plain": run_flops / cheapest_plain,
                         })
                 if progress is not None:
                     progress(f"{name} {method} m = {m}: done")
@@ -225,7 +228,8 @@ def scores(table: pd.DataFrame) -> dict:
     ``met``: the share of cases meeting the target; ``met_where_a_fixed_meets``:
     the same among the cases some fixed schedule (sizes m ... m_max) meets;
     ``within_1.2x``: of the met cases a fixed schedule also meets, the share
-    within 1.2x the cheapest one's flops, and the median ratio.
+    within 1.2x the cheapest one's flops, and the median ratio; ``_plain``:
+    the same against the fixed schedules' flops without the bound's work.
     """
     valid = table.dropna(subset=["err_max"])
     feasible = valid[valid.cheapest_fixed_T.notna()]
@@ -233,7 +237,9 @@ def scores(table: pd.DataFrame) -> dict:
     return {"cases": len(valid), "met": float(valid.met.mean()) if len(valid) else np.nan,
             "met_where_a_fixed_meets": float(feasible.met.mean()) if len(feasible) else np.nan,
             "within_1.2x": float((compared.flops_ratio <= 1.2).mean()) if len(compared) else np.nan,
-            "median_flops_ratio": float(compared.flops_ratio.median()) if len(compared) else np.nan}
+            "median_flops_ratio": float(compared.flops_ratio.median()) if len(compared) else np.nan,
+            "within_1.2x_plain": float((compared.flops_ratio_plain <= 1.2).mean()) if len(compared) else np.nan,
+            "median_flops_ratio_plain": float(compared.flops_ratio_plain.median()) if len(compared) else np.nan}
 
 
 def score_table(table: pd.DataFrame) -> pd.DataFrame:
