@@ -16,7 +16,6 @@ Usage: python benchmarks/error_control.py [output.csv]
 
 from __future__ import annotations
 
-import os
 import sys
 
 import pandas as pd
@@ -27,17 +26,12 @@ from reducedbasis_studies.error_control import TUNING, ErrorControlSettings, eva
 from reducedbasis_studies.settings import GridSettings
 
 
-def _write(table: pd.DataFrame, output: str) -> None:
-    os.makedirs(os.path.dirname(output) or ".", exist_ok=True)
-    write_csv(table, output)
-
-
 def tune(output: str) -> pd.DataFrame:
     """Every rule on the tuning set; writes the cases and prints the scores per rule."""
     grid = GridSettings().grid
     table = pd.concat([evaluate(ErrorControlSettings(systems=tuple(TUNING), rule=rule), grid, print)
                        for rule in RULES], ignore_index=True)
-    _write(table, output)
+    write_csv(table, output)
     for rule, part in table.groupby("rule"):
         print(rule)
         print(score_table(part).to_string(index=False))
@@ -47,7 +41,7 @@ def tune(output: str) -> pd.DataFrame:
 def main(output: str) -> pd.DataFrame:
     """The held-out set with the chosen settings; writes the table, prints its scores."""
     table = evaluate(ErrorControlSettings(), GridSettings().grid, print)
-    _write(table, output)
+    write_csv(table, output)
     print(score_table(table).to_string(index=False))
     return table
 

@@ -40,12 +40,11 @@ figure = "../results/manual/error_control.png"
 
 # %%
 import matplotlib.pyplot as plt
-import numpy as np
 import pandas as pd
 from IPython.display import Markdown, display
 
 from reducedbasis.io import save_figure, write_csv
-from reducedbasis_studies.error_control import COLUMNS, ErrorControlSettings, score_table
+from reducedbasis_studies.error_control import COLUMNS, ErrorControlSettings, score_table, statements
 
 settings = ErrorControlSettings.from_config(error_control, "error_control")
 cases = pd.concat([pd.read_csv(path) for path in parts], ignore_index=True)[COLUMNS]
@@ -96,33 +95,4 @@ save_figure(fig, figure)
 # that work, what a schedule costs when its error is known from elsewhere.
 
 # %%
-def share(values):
-    return f"{100 * values:.0f} %" if np.isfinite(values) else "n/a"
-
-
-lines = []
-for _, row in scores.iterrows():
-    lines.append(f"- {row.basis} basis, {row.kind} systems ({row.cases} cases): target met in "
-                 f"{share(row.met)} of all cases and in {share(row.met_where_a_fixed_meets)} of those a fixed "
-                 f"schedule meets; within 1.2× its flops in {share(row['within_1.2x'])} "
-                 f"(median ratio {row.median_flops_ratio:.2f}); against fixed schedules without the bound's "
-                 f"work, within 1.2× in {share(row['within_1.2x_plain'])} (median ratio "
-                 f"{row.median_flops_ratio_plain:.2f}).")
-met = cases.dropna(subset=["err_max"])
-over = met[met.met]
-if len(over):
-    lines.append(f"- Where met, the achieved error is a median {np.median(over.target / over.err_max):.1f}× "
-                 f"below the target; the bound at the end is a median "
-                 f"{np.median(over.output_bound / over.err_max):.1f}× the achieved error.")
-for basis in ("kept", "grown"):
-    overall = scores[(scores.basis == basis) & (scores.kind == "all")]
-    if len(overall):
-        row = overall.iloc[0]
-        verdict = [f"target met in {share(row.met)} (the issue asks for at least 90 %: "
-                   f"{'met' if row.met >= 0.9 else 'not met'})",
-                   f"within 1.2× the cheapest fixed schedule in {share(row['within_1.2x'])} (at least 75 %: "
-                   f"{'met' if row['within_1.2x'] >= 0.75 else 'not met'})"]
-        lines.append(f"- {basis} basis against the issue's targets: " + "; ".join(verdict) + ".")
-lines.append(f"- The bound's own work is a median {100 * np.median(met.estimate_flops / met.flops):.0f} % of "
-             "the controlled runs' flops.")
-display(Markdown("\n".join(lines)))
+display(Markdown("\n".join(statements(cases, scores))))

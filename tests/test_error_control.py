@@ -6,7 +6,7 @@ import pytest
 
 from reducedbasis.controlled import simulate_controlled
 from reducedbasis.grid import TimeGrid
-from reducedbasis_studies.error_control import COLUMNS, ErrorControlSettings, evaluate, score_table, setup
+from reducedbasis_studies.error_control import COLUMNS, ErrorControlSettings, evaluate, score_table, setup, statements
 
 GRID = TimeGrid(0.005, 400)
 
@@ -79,3 +79,15 @@ def test_scores_count_what_they_say():
 def test_bad_settings_are_named(section, message):
     with pytest.raises(ValueError, match=message):
         ErrorControlSettings.from_config(section, "error_control")
+
+
+def test_the_statements_give_the_tables_numbers_and_verdicts(cases):
+    scores = score_table(cases)
+    lines = statements(cases, scores)
+    kept = scores[(scores.basis == "kept") & (scores.kind == "all")].iloc[0]
+    verdict = next(line for line in lines if line.startswith("- kept basis against the issue's targets"))
+    assert f"target met in {100 * kept.met:.0f} %" in verdict
+    assert ("not met" in verdict.split(";")[0]) == (kept.met < 0.9)
+    valid = cases.dropna(subset=["err_max"])
+    share = np.median(valid.estimate_flops / valid.flops)
+    assert lines[-1] == f"- The bound's own work is a median {100 * share:.0f} % of the controlled runs' flops."

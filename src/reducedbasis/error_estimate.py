@@ -206,6 +206,18 @@ class WindowResidual:
         self.counter.add("solve", flops.dense_matvec(m, n) + flops.dense_solve(m))
         return la.cho_solve(self.reduced_mass, self.basis.T @ force)
 
+    def accelerations(self, t: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """``c''`` of the window's reduced equations at the reduced states ``u = Q c``, ``v = Q c'`` (columns)."""
+        system = self.system
+        columns = []
+        for j, time in enumerate(np.asarray(t, dtype=float)):
+            force = self._load(float(time), 0) - self._stiffness_times(float(time), 0, u[:, j])
+            if system.damped:
+                self.counter.add("solve", flops.matvec(system.damping))
+                force = force - system.damping @ v[:, j]
+            columns.append(self._reduced(force))
+        return np.column_stack(columns)
+
     def _stiffness_times(self, t: float, order: int, x: np.ndarray) -> np.ndarray:
         """``K^(order)(t) x`` (zero for a constant ``K`` and order > 0); the derivatives formed once per time."""
         system = self.system
@@ -411,18 +423,6 @@ def _kappa(system: SecondOrderSystem, t: float) -> float:
     return max(float(largest), 0.0)
 
 
-def _reduced_accelerations(system: SecondOrderSystem, form: str, basis: np.ndarray, times, u, v) -> np.ndarray:
-    """``c''`` of the window's reduced equations at the reduced states ``u = Q c``, ``v = Q c'`` (columns)."""
-    force = np.column_stack([system.load_at(float(t)) - system.stiffness_apply(float(t), u[:, j])
-                             for j, t in enumerate(times)])
-    if system.damped:
-        force = force - system.damping @ v
-    if form == "mass_normalized":
-        return basis.T @ system.mass_factor.solve(force)
-    reduced_mass = basis.T @ (system.mass @ basis)
-    return la.solve(reduced_mass, basis.T @ force, assume_a="pos")
-
-
 def error_bound(system: SecondOrderSystem, run: ReducedRun) -> ErrorBound:
     """The energy-norm error bound of ``run`` (module docstring) at its output times.
 
@@ -468,9 +468,8 @@ def error_bound(system: SecondOrderSystem, run: ReducedRun) -> ErrorBound:
         v = np.column_stack([state[1] for state in states])
         at = times[columns]
         basis = window.basis
-        c_ddot = _reduced_accelerations(system, run.form, basis, at, u, v)
-        samples = WindowResidual(system, basis, run.form, counter, solver).evaluate(
-            at, basis.T @ u, basis.T @ v, c_ddot)
+        window_residual = WindowResidual(system, basis, run.form, counter, solver)
+        samples = window_residual.evaluate(at, basis.T @ u, basis.T @ v, window_residual.accelerations(at, u, v))
         if index:
             jump_u, jump_v = window.u_before - window.u_after, window.v_before - window.v_after
         else:

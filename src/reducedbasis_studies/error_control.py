@@ -41,7 +41,8 @@ from reducedbasis.windows import GrowingModeWarning
 
 from .settings import Settings
 
-__all__ = ["HELD_OUT", "TUNING", "ErrorControlSettings", "COLUMNS", "evaluate", "scores", "score_table"]
+__all__ = ["HELD_OUT", "TUNING", "ErrorControlSettings", "COLUMNS", "evaluate", "scores", "score_table",
+           "statements"]
 
 
 @dataclass(frozen=True)
@@ -251,3 +252,42 @@ def score_table(table: pd.DataFrame) -> pd.DataFrame:
         for kind, sub in part.groupby("kind"):
             groups.append((label, kind, sub))
     return pd.DataFrame([{"basis": basis, "kind": kind, **scores(part)} for basis, kind, part in groups])
+
+
+#: The issue's targets: shares of cases meeting the requested error, and within 1.2x the cheapest fixed schedule.
+TARGET_MET, TARGET_WITHIN = 0.9, 0.75
+
+
+def _share(value: float) -> str:
+    return f"{100 * value:.0f} %" if np.isfinite(value) else "n/a"
+
+
+def statements(cases: pd.DataFrame, scores: pd.DataFrame) -> list[str]:
+    """What notebook 09 states, as Markdown list items, from the cases and their :func:`score_table`."""
+    lines = []
+    for _, row in scores.iterrows():
+        lines.append(f"- {row.basis} basis, {row.kind} systems ({row.cases} cases): target met in "
+                     f"{_share(row.met)} of all cases and in {_share(row.met_where_a_fixed_meets)} of those a fixed "
+                     f"schedule meets; within 1.2× its flops in {_share(row['within_1.2x'])} "
+                     f"(median ratio {row.median_flops_ratio:.2f}); against fixed schedules without the bound's "
+                     f"work, within 1.2× in {_share(row['within_1.2x_plain'])} (median ratio "
+                     f"{row.median_flops_ratio_plain:.2f}).")
+    valid = cases.dropna(subset=["err_max"])
+    met = valid[valid.met]
+    if len(met):
+        lines.append(f"- Where met, the achieved error is a median {np.median(met.target / met.err_max):.1f}× "
+                     f"below the target; the largest bound is a median "
+                     f"{np.median(met.output_bound / met.err_max):.1f}× the achieved error.")
+    for basis in ("kept", "grown"):
+        overall = scores[(scores.basis == basis) & (scores.kind == "all")]
+        if len(overall):
+            row = overall.iloc[0]
+            lines.append(
+                f"- {basis} basis against the issue's targets: target met in {_share(row.met)} (at least "
+                f"{_share(TARGET_MET)}: {'met' if row.met >= TARGET_MET else 'not met'}); within 1.2× the "
+                f"cheapest fixed schedule in {_share(row['within_1.2x'])} (at least {_share(TARGET_WITHIN)}: "
+                f"{'met' if row['within_1.2x'] >= TARGET_WITHIN else 'not met'}).")
+    if len(valid):
+        lines.append(f"- The bound's own work is a median {100 * np.median(valid.estimate_flops / valid.flops):.0f} % "
+                     "of the controlled runs' flops.")
+    return lines
