@@ -45,13 +45,15 @@ summary:                    # Error versus cost over every method (results/table
   repeats: 5                # wall times are medians of at most this many runs ...
   min_repeats: 3            # ... and at least this many, stopping once (max - min) / median <= spread
   spread: 0.10
+  targets: [0.1, 0.01]      # error-controlled twins <method>_controlled of snapshots and path derivatives:
+                            # requested err_max relative to the unreduced peak (controller: error_control)
 
 sweep:                      # Snapshot method: update interval T x snapshot spacing dt
   T: [0.1, 0.2, 0.4, 0.8, 2.0]
   dt: [0.001, 0.005, 0.02]
   m: {spring_mass: 4, crane: 5}
 
-adaptive:                   # Residual-triggered updates (notebook 06; summary rows <method>_adaptive)
+adaptive:                   # Residual-triggered updates (notebook 06)
   tolerance: 0.7            # update when the relative residual exceeds this ...
   t_min: 0.1                # ... at least this long after the last update, s
   t_check: 0.05             # the residual is checked this often, s (divides t_min)

@@ -44,6 +44,7 @@ summary:
   repeats: 1
   min_repeats: 1
   spread: 0.1
+  targets: [0.1]
 
 sweep:
   T: [0.4, 2.0]

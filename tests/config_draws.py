@@ -54,7 +54,8 @@ ALL_SECTIONS = (*CHAIN_SECTIONS, "crane", "scaling")
 SCHEMA_PATH = REPO / "workflow" / "schemas" / "config.schema.yaml"
 TEST_CONFIG_PATH = REPO / "config" / "test.yaml"
 _HANDLED = {"type", "description", "properties", "required", "additionalProperties", "items", "prefixItems",
-            "minItems", "maxItems", "uniqueItems", "minimum", "exclusiveMinimum", "maximum", "enum", "const",
+            "minItems", "maxItems", "uniqueItems", "minimum", "exclusiveMinimum", "maximum", "exclusiveMaximum",
+            "enum", "const",
             "oneOf", "$schema"}
 
 
@@ -86,21 +87,21 @@ def _near(hint: Any, step: float) -> list[float]:
 
 def _number(node: Mapping[str, Any], hint: Any, scale: Scale, integer: bool) -> st.SearchStrategy:
     low = node.get("minimum", node.get("exclusiveMinimum"))
-    high = node.get("maximum")
+    high = node.get("maximum", node.get("exclusiveMaximum"))
 
     def inside(value: float) -> bool:
         return ((low is None or value >= low) and ("exclusiveMinimum" not in node or value > low)
-                and (high is None or value <= high))
+                and (high is None or value <= high) and ("exclusiveMaximum" not in node or value < high))
 
     if integer:  # near the hint, or (wild) up to 50 above the minimum: larger sizes make runs too long to test
         start = int(low if low is not None else 0) + ("exclusiveMinimum" in node)
         hints = [v for v in [hint, start, start + 1] if isinstance(v, int) and not isinstance(v, bool)]
-        top = min(high, start + 50) if high is not None else start + 50
+        top = min(high - ("exclusiveMaximum" in node), start + 50) if high is not None else start + 50
         return st.one_of(st.sampled_from(hints), st.sampled_from(hints),
                          st.integers(start, top if scale.wild else min(top, start + 9)))
     near = [v for v in _near(hint, scale.step) if inside(v)]
     wide = st.floats(min_value=low, max_value=high if high is not None else 1e3, allow_nan=False,
-                     exclude_min="exclusiveMinimum" in node)
+                     exclude_min="exclusiveMinimum" in node, exclude_max="exclusiveMaximum" in node)
     if not scale.wild and near:
         return st.sampled_from(near)
     # weights 12 : 2 : 1 (near : anywhere in range : non-finite), by repeating branches of one_of
@@ -299,7 +300,11 @@ def run_chain_rules(config: Mapping[str, Any], workdir: Path, verdicts: Callable
             parameters["verdicts"] = str(verdicts_path())
         run_notebook(notebook, parameters, workdir)
         settings = {"grid": grid, "study": section}
-        run_script("summary_runs", [study, _json(settings | {"summary": config["summary"], "adaptive": adaptive}),
+        # The controller's settings, as the workflow passes them to the summary's controlled twins.
+        controller = {key: value for key, value in config.get("error_control", {}).items()
+                      if key in ("t_min", "rule")}
+        run_script("summary_runs", [study, _json(settings | {"summary": config["summary"],
+                                                             "error_control": controller}),
                                     declare(tables / f"summary_runs_{study}.csv")[0]])
         for period in sweep["T"]:
             for spacing in sweep["dt"]:

@@ -215,15 +215,16 @@ SUMMARY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source", "st
                    "traj_err_rel", "basis_flops", "solve_flops", "full_flops", "wall_s", "wall_s_full",
                    "updates", "tolerance", "growing_windows", "a_posteriori", "unreduced_charged",
                    "basis_eval_flops", "solve_eval_flops", "full_eval_flops", "wall_spread", "wall_repeats",
-                   "status", "detail"]
+                   "status", "detail", "target_rel", "target", "err_bound", "bound_flops"]
 SUMMARY_STUDIES = ("spring_mass", "crane")
 
 
 def summary_rows(config):
     summary = config["summary"]
-    readings = [method for method in summary["methods"] if method in ("path_derivatives", "snapshots")]
-    return sum((2 * len(summary["methods"]) + len(readings)) * len(summary["forms"]) * len(config[study]["m"])
-               for study in SUMMARY_STUDIES if study in config)  # fixed, adaptive; the paper's reading
+    restarted = [method for method in summary["methods"] if method in ("path_derivatives", "snapshots")]
+    twins = len(restarted) * len(summary.get("targets", [0.1, 0.01]))  # error-controlled, per target
+    return sum((len(summary["methods"]) + twins + len(restarted)) * len(summary["forms"]) * len(config[study]["m"])
+               for study in SUMMARY_STUDIES if study in config)  # fixed, controlled; the paper's reading
 
 
 EXPECTED_FILES = [

@@ -5,12 +5,15 @@ import pytest
 from reducedbasis.grid import TimeGrid
 from reducedbasis.metrics import norm_over_time
 from reducedbasis.systems import SecondOrderSystem
+from reducedbasis.windows import simulate_full
 from reducedbasis_studies.runs import RunSpec, error_summary, run_study, timed
-from reducedbasis_studies.settings import AdaptiveSettings, SpringMassSettings
+from reducedbasis_studies.settings import SpringMassSettings, SummarySettings
 from reducedbasis_studies.setups import StudySetup, study_setup
 from reducedbasis_studies.summary import (
+    CONTROLLED_SUFFIX,
     EVALUATION_COLUMNS,
     SUMMARY_COLUMNS,
+    Control,
     best_methods,
     measure_runs,
     needs_unreduced,
@@ -105,14 +108,70 @@ def test_the_papers_reading_rows_are_a_posteriori_and_do_not_compete(measured):
     setup, _, _ = measured
     specs = [RunSpec("snapshots", 3, T=0.2, dt=0.005),
              RunSpec("snapshots", 3, T=0.2, dt=0.005, source="reference", start="unreduced")]
-    table = measure_runs(setup, GRID, specs, repeats=1, adaptive=AdaptiveSettings())
-    assert list(table.method) == ["snapshots", "snapshots_adaptive", "snapshots"]  # no adaptive twin
+    table = measure_runs(setup, GRID, specs, repeats=1, control=Control((0.1,), t_min=0.05))
+    assert list(table.method) == ["snapshots", "snapshots_controlled", "snapshots"]  # no controlled twin
     assert list(table.start) == ["reduced", "reduced", "unreduced"]
     assert list(table.a_posteriori) == [False, False, True] and not table.unreduced_charged.any()
     assert table.err_max.iloc[2] < table.err_max.iloc[0]  # each window from the unreduced state
     best = best_methods(table)
     assert best.best_err_max.iloc[0] == table[table.start == "reduced"].err_max.min()
     assert needs_unreduced(RunSpec("pod", 2, T=0.4)) and not needs_unreduced(RunSpec("modal", 2, T=0.4))
+
+
+def test_controlled_twins_bound_their_error_and_follow_the_runs_a_user_can_make():
+    setup = study_setup(SETTINGS)
+    specs = [RunSpec("snapshots", 5, T=0.2, dt=0.005), RunSpec("modal", 3, T=0.2),
+             RunSpec("path_derivatives", 4, T=0.2, form="mass_normalized")]
+    table = measure_runs(setup, GRID, specs, repeats=1, control=Control((0.1, 0.01), t_min=0.05))
+    assert list(table.method) == ["snapshots", "snapshots_controlled", "snapshots_controlled", "modal",
+                                  "path_derivatives", "path_derivatives_controlled",
+                                  "path_derivatives_controlled"]  # modal's basis does not follow the state
+    twins = table[table.method.str.endswith(CONTROLLED_SUFFIX)]
+    peak = np.max(norm_over_time(simulate_full(setup.system, GRID).u))
+    np.testing.assert_allclose(twins.target, twins.target_rel * peak, rtol=1e-14)
+    assert (twins["T"] == 0.05).all() and (twins.status == "ok").all() and (twins.form.iloc[2:] != "standard").all()
+    # The bound holds on the plotted quantity, a run whose bound stays within the target meets it,
+    # and the bound's work is part of the solve.
+    assert (twins.err_max <= twins.err_bound).all()
+    kept = twins[twins.err_bound <= twins.target]
+    assert len(kept) >= 2 and (kept.err_max <= kept.target).all()
+    assert ((0 < twins.bound_flops) & (twins.bound_flops < twins.solve_flops)).all()
+    fixed = table[~table.method.str.endswith(CONTROLLED_SUFFIX)]
+    assert fixed[["target_rel", "target", "err_bound", "bound_flops"]].isna().all().all()
+    assert table.tolerance.isna().all()
+    # A tighter target at the same size updates at least as often.
+    for method in ("snapshots", "path_derivatives"):
+        pair = twins[twins.method == method + CONTROLLED_SUFFIX]
+        assert pair.updates.iloc[1] >= pair.updates.iloc[0]
+
+
+def test_a_system_outside_the_bounds_assumptions_gets_failed_twins_and_its_other_rows():
+    # A rigid-body mode: K is singular, the energy norm is no norm and the bound does not apply.
+    stiffness = np.array([[1.0, -1.0], [-1.0, 1.0]])
+    free = StudySetup("free", SecondOrderSystem(np.eye(2), stiffness, u0=[1.0, 0.0]), norm_over_time,
+                      output_rows=np.eye(2))
+    table = measure_runs(free, GRID, [RunSpec("snapshots", 1, T=0.2, dt=0.005)], repeats=1,
+                         control=Control((0.1,), t_min=0.05))
+    assert list(table.status) == ["ok", "failed"]
+    assert table.detail.iloc[1].startswith("no error bound for this system") and np.isnan(table.err_max.iloc[1])
+    assert table.target.iloc[1] > 0
+    unbounded = StudySetup("chain", study_setup(SETTINGS).system, norm_over_time)
+    with pytest.raises(ValueError, match="output_rows"):
+        measure_runs(unbounded, GRID, [RunSpec("snapshots", 2, T=0.2, dt=0.005)], repeats=1,
+                     control=Control((0.1,), t_min=0.05))
+    with pytest.raises(ValueError, match=r"summary.targets: 1.5"):
+        SummarySettings(targets=(1.5,))
+
+
+def test_the_studies_output_rows_bound_their_plotted_quantity():
+    from reducedbasis_studies.settings import CraneSettings
+
+    rng = np.random.default_rng(3)
+    for setup in (study_setup(SETTINGS), study_setup(CraneSettings())):
+        u, w = rng.normal(size=(2, setup.system.n, 20))
+        assert (np.abs(setup.quantity(u) - setup.quantity(w))
+                <= np.linalg.norm(setup.output_rows @ (u - w), axis=0) * (1 + 1e-12)).all()
+        np.testing.assert_allclose(setup.quantity(u), np.linalg.norm(setup.output_rows @ u, axis=0), rtol=1e-14)
 
 
 def test_sweep_points_and_adaptive_tables_count_the_same_evaluations_as_the_summary():

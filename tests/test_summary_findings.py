@@ -11,6 +11,7 @@ from reducedbasis_studies.setups import study_setup
 from reducedbasis_studies.summary import SUMMARY_COLUMNS, SWEEP_COLUMNS, measure_runs
 from reducedbasis_studies.summary_findings import (
     best_method_findings,
+    controlled_findings,
     data_agreement,
     form_findings,
     read_summary,
@@ -30,7 +31,8 @@ def summary_table(rows):
                          traj_err_rel=0.1, full_flops=1e6, wall_s=0.1, wall_s_full=0.2, updates=4,
                          tolerance=np.nan, growing_windows=0, start="reduced", a_posteriori=False,
                          unreduced_charged=False, basis_eval_flops=0.0, solve_eval_flops=0.0,
-                         full_eval_flops=0.0, wall_spread=0.01, wall_repeats=3, status="ok", detail="")
+                         full_eval_flops=0.0, wall_spread=0.01, wall_repeats=3, status="ok", detail="",
+                         target_rel=np.nan, target=np.nan, err_bound=np.nan, bound_flops=np.nan)
     return frame[SUMMARY_COLUMNS]
 
 
@@ -198,3 +200,25 @@ def test_reading_findings_compare_the_carried_runs_with_the_papers_reading():
     [finding] = reading_findings(table, "spring_mass")
     assert finding.values["ratios"] == {"snapshots": {2: pytest.approx(3.0)}}
     assert reading_findings(table.iloc[:1], "spring_mass") == []
+
+
+def test_controlled_findings_count_the_targets_met_and_compare_with_the_fixed_schedule():
+    table = summary_table([
+        ("s", "snapshots", "standard", 4, 0.05, 10.0, 10.0),
+        ("s", "snapshots_controlled", "standard", 4, 0.02, 10.0, 30.0),
+        ("s", "snapshots_controlled", "standard", 4, 0.02, 10.0, 50.0),
+        ("s", "snapshots", "standard", 6, 0.01, 20.0, 20.0),
+        ("s", "snapshots_controlled", "standard", 6, 0.004, 20.0, 60.0),
+        ("s", "snapshots_controlled", "standard", 6, 0.004, 20.0, 100.0),
+    ])
+    table["target_rel"] = [np.nan, 0.1, 0.01, np.nan, 0.1, 0.01]
+    table["target"] = table.target_rel  # a unit peak
+    table["err_bound"] = [np.nan, 0.08, 0.04, np.nan, 0.02, 0.008]
+    table.loc[[2, 5], "updates"] = [9, 3]
+    (finding,) = controlled_findings(table, "s")
+    assert finding.values[0.1] == {"runs": 2, "met": 2, "bound_over_error": 4.5, "flops_over_fixed": 2.0}
+    # At 0.01 only m = 6 meets it; its flops are 3x the fixed run's (m = 4: 3x as well).
+    assert finding.values[0.01] == {"runs": 2, "met": 1, "bound_over_error": 2.0, "flops_over_fixed": 3.0}
+    assert "met in 1 of 2 runs" in finding.text
+    assert "miss their target updated a median 9 times, those that meet it 4 times" in finding.text
+    assert controlled_findings(table[table.method == "snapshots"], "s") == []

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from reducedbasis.adaptive import simulate_adaptive
+from reducedbasis.controlled import ControlledRun, simulate_controlled
 from reducedbasis.flops import FlopCounter
 from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import Trajectory
@@ -33,7 +33,8 @@ __all__ = [
     "RunSpec",
     "StudyResult",
     "run_reduced",
-    "run_adaptive",
+    "run_controlled",
+    "needs_unreduced",
     "run_study",
     "error_row",
     "timed",
@@ -159,17 +160,24 @@ def run_reduced(system: SecondOrderSystem, grid: TimeGrid, spec: RunSpec, full: 
     )
 
 
-def run_adaptive(system: SecondOrderSystem, grid: TimeGrid, spec: RunSpec, full: Trajectory,
-                 adaptive, **options) -> ReducedRun:
-    """The residual-triggered twin of :func:`run_reduced` (``spec.T`` unused; ``adaptive``'s settings).
+def run_controlled(system: SecondOrderSystem, grid: TimeGrid, spec: RunSpec, target: float, t_min: float,
+                   rule: str, **options) -> ControlledRun:
+    """The error-controlled twin of :func:`run_reduced` (``spec.T`` unused).
 
-    ``adaptive`` holds ``tolerance``, ``t_min`` and ``t_check`` (s), e.g. an
-    :class:`~reducedbasis_studies.settings.AdaptiveSettings`.
+    ``target`` is the requested bound of the energy norm of the error
+    (:func:`~reducedbasis.controlled.energy_target`), ``t_min`` (s) and
+    ``rule`` are the controller's (:func:`~reducedbasis.controlled.simulate_controlled`);
+    the basis keeps ``spec.m`` vectors. ``options``: tolerances, as for :func:`run_reduced`.
     """
-    return simulate_adaptive(
-        system, spec.method, spec.m, grid, tolerance=adaptive.tolerance, t_min=adaptive.t_min,
-        t_check=adaptive.t_check, dt=spec.dt, form=spec.form, **_unreduced_inputs(spec, full), **options,
-    ).run
+    if needs_unreduced(spec):
+        raise ValueError(f"spec: a controlled run starts and builds from the carried state, got {spec!r}")
+    return simulate_controlled(system, spec.method, spec.m, grid, target=target, t_min=t_min, rule=rule,
+                               dt=spec.dt, form=spec.form, **options)
+
+
+def needs_unreduced(spec: RunSpec) -> bool:
+    """Whether a run needs the unreduced run: an a-posteriori case, not a method a user can run ahead."""
+    return spec.method == "pod" or spec.source == "reference" or spec.start == "unreduced"
 
 
 def _unreduced_inputs(spec: RunSpec, full: Trajectory) -> dict:
@@ -223,7 +231,7 @@ def error_row(study: str, spec: RunSpec, run: ReducedRun | None, full: Trajector
         ``(n, n_t)`` deflections -> ``(n_t,)`` plotted quantity;
         ``full_quantity`` its values for ``full`` when already computed.
     method, T : optional
-        Key values that differ from ``spec``'s (adaptive schedules).
+        Key values that differ from ``spec``'s (error-controlled schedules).
 
     Returns
     -------

@@ -330,6 +330,10 @@ class SummarySettings(Settings):
         within ``spread`` of their median.
     spread : float
         Largest accepted ``(max - min) / median`` of the times (dimensionless).
+    targets : tuple of float
+        Requested err_max of the plotted quantity, relative to the peak of the
+        unreduced one: each run of a restarted method (snapshots, path
+        derivatives) is followed by an error-controlled twin per target.
     """
 
     methods: tuple[str, ...] = BASIS_METHOD_NAMES
@@ -337,6 +341,12 @@ class SummarySettings(Settings):
     repeats: int = 5
     min_repeats: int = 3
     spread: float = 0.10
+    targets: tuple[float, ...] = (0.1, 0.01)
+
+    def __post_init__(self) -> None:
+        for value in self.targets:
+            if not (isinstance(value, (int, float)) and 0 < value < 1):
+                raise ValueError(f"summary.targets: {value!r} must lie in (0, 1) (relative to the peak)")
 
 
 @dataclass(frozen=True)

@@ -39,6 +39,13 @@ class StudySetup:
         crane): ``system`` is ``meter.system()``, and the meter counts those
         evaluations by phase (:mod:`reducedbasis_studies.crane_cost`).
         ``None`` for constant ``K`` and ``p`` (the chain: nothing to evaluate).
+    output_rows : ndarray, shape (k, n), optional
+        Rows ``Y`` that bound the quantity's error by the deflection error's:
+        ``|quantity(u) - quantity(w)| <= ||Y (u - w)||`` at every sample (the
+        quantity is ``||Y u||``, or ``Y u`` for one row). The error-controlled
+        runs turn a target on the quantity into one on the energy norm with
+        them (:func:`~reducedbasis.controlled.energy_target`). ``None``: no
+        controlled runs.
     """
 
     study: str
@@ -46,6 +53,7 @@ class StudySetup:
     quantity: Callable[[np.ndarray], np.ndarray]
     options: Mapping[str, float] = field(default_factory=dict)
     meter: EvaluationMeter | None = None
+    output_rows: np.ndarray | None = None
 
 
 class Evaluations:
@@ -92,12 +100,14 @@ def study_setup(settings: SpringMassSettings | CraneSettings) -> StudySetup:
     """
     if isinstance(settings, SpringMassSettings):
         system = spring_mass_system(settings.n, settings.mass, settings.spring)
-        return StudySetup("spring_mass", system, norm_over_time)
+        return StudySetup("spring_mass", system, norm_over_time, output_rows=np.eye(system.n))
     if isinstance(settings, CraneSettings):
         crane = Crane(crane_parameters(settings.n_sections))
         meter = EvaluationMeter(crane)
+        tip = np.zeros((2, crane.n))
+        tip[0, -2] = tip[1, -1] = 1.0  # tip_displacement is the norm of the last two DOF
         return StudySetup("crane", meter.system(), crane.tip_displacement,
-                          crane_run_options(settings.rtol), meter)
+                          crane_run_options(settings.rtol), meter, output_rows=tip)
     raise ValueError(f"settings must be SpringMassSettings or CraneSettings, got {type(settings).__name__}")
 
 

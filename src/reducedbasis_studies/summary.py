@@ -11,10 +11,13 @@ failure (rank deficiency, blow-up) as a status instead of dropping it.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
+from reducedbasis.controlled import energy_target
+from reducedbasis.error_estimate import check_bound_assumptions
 from reducedbasis.flops import FlopCounter
 from reducedbasis.grid import TimeGrid
 from reducedbasis.metrics import err_max
@@ -25,16 +28,18 @@ from .runs import (
     RunSpec,
     breakdown_status,
     error_row,
-    run_adaptive,
+    needs_unreduced,
+    run_controlled,
     run_reduced,
     timed,
     wall_spread,
 )
-from .settings import AdaptiveSettings
 from .setups import Evaluations, StudySetup
 
 __all__ = [
-    "ADAPTIVE_SUFFIX",
+    "CONTROLLED_SUFFIX",
+    "CONTROLLED_METHODS",
+    "Control",
     "KEY_COLUMNS",
     "SUMMARY_COLUMNS",
     "measure_runs",
@@ -55,22 +60,44 @@ SUMMARY_COLUMNS = KEY_COLUMNS + [
     "err_max", "err_rms", "traj_err_rel", "basis_flops", "solve_flops", "full_flops",
     "wall_s", "wall_s_full", "updates", "tolerance", "growing_windows", "a_posteriori",
     "unreduced_charged", "basis_eval_flops", "solve_eval_flops", "full_eval_flops", "wall_spread",
-    "wall_repeats", "status", "detail",
+    "wall_repeats", "status", "detail", "target_rel", "target", "err_bound", "bound_flops",
 ]
 #: ``status`` of a run that did not reach the end of the grid: no errors, costs or times (``detail`` says why).
 FAILED_STATUSES = ("rank_deficient", "failed")
 #: The model's own evaluations of K(t), p(t) and their derivatives (crane_cost's model; 0 for constant K, p).
 EVALUATION_COLUMNS = ["basis_eval_flops", "solve_eval_flops", "full_eval_flops"]
 
-#: Suffix of the method names of adaptively scheduled runs.
-ADAPTIVE_SUFFIX = "_adaptive"
+#: Suffix of the method names of error-controlled runs (:func:`measure_runs`).
+CONTROLLED_SUFFIX = "_controlled"
+#: The methods with controlled twins: restarted bases, rebuilt from the carried state (the others do not change
+#: with the state: on a constant K an update rebuilds the same basis).
+CONTROLLED_METHODS = ("snapshots", "path_derivatives")
 SWEEP_COLUMNS = ["study", "method", "m", "T", "dt", "status", "err_max", "total_flops", "detail"]
 #: A run whose plotted quantity exceeds this multiple of the unreduced peak is "unstable".
 BLOW_UP_FACTOR = 10.0
 
 
+@dataclass(frozen=True)
+class Control:
+    """The summary's error-controlled twins.
+
+    Attributes
+    ----------
+    targets : tuple of float
+        Requested err_max of the plotted quantity, relative to the peak of the unreduced one.
+    t_min : float
+        The controller's least interval between updates (s).
+    rule : str
+        Its trigger rule (:data:`reducedbasis.controlled.RULES`).
+    """
+
+    targets: tuple[float, ...]
+    t_min: float
+    rule: str = "extrapolate"
+
+
 def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
-                 repeats: int = 5, adaptive: AdaptiveSettings | None = None, *,
+                 repeats: int = 5, control: Control | None = None, *,
                  min_repeats: int | None = None, spread: float | None = None) -> pd.DataFrame:
     """Errors, operation counts and median wall times of every run of ``specs``.
 
@@ -86,10 +113,14 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
     specs : sequence of RunSpec
     repeats : int
         Wall times are medians of at most this many runs ...
-    adaptive : AdaptiveSettings, optional
-        Its ``tolerance``, ``t_min``, ``t_check`` (s): each spec is also run with
-        the residual-triggered schedule (:func:`reducedbasis.adaptive.simulate_adaptive`),
-        as method ``<method>_adaptive`` with ``T = t_min``.
+    control : Control, optional
+        Each spec of a method of :data:`CONTROLLED_METHODS` a user can run
+        (not an a-posteriori reading) is followed by its error-controlled
+        twins (:func:`~reducedbasis_studies.runs.run_controlled`), one per
+        target, as method ``<method>_controlled`` with ``T = t_min``. The
+        target on the quantity, ``target_rel`` times the unreduced peak,
+        becomes one on the energy norm through ``setup.output_rows``
+        (:func:`~reducedbasis.controlled.energy_target`).
     min_repeats, spread : optional
         ... and at least ``min_repeats``, stopping once the times' range is
         within ``spread`` of their median (:func:`~reducedbasis_studies.runs.timed`);
@@ -98,20 +129,29 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
     Returns
     -------
     pandas.DataFrame
-        Columns :data:`SUMMARY_COLUMNS`, one row per spec (then its adaptive
-        twin, for specs a user can run: not for a-posteriori readings), in
-        order; ``updates`` counts basis updates after the first,
-        ``tolerance`` is empty for fixed schedules; ``a_posteriori``: the run
-        needs the unreduced run (``pod``, ``source="reference"``,
-        ``start="unreduced"``), and ``unreduced_charged`` says whether that
-        run is in its cost columns (it is not); :data:`EVALUATION_COLUMNS`:
-        the model's own evaluations (``setup.meter``) in the last timed repeat;
-        ``wall_spread``, ``wall_repeats``: the range of the reduced run's times
-        over their median, and how many were made; ``status`` as in
-        :func:`sweep_point` (``ok``, ``unstable``, ``rank_deficient``,
-        ``failed``: a run of a user's model may break down, e.g. a growing
-        mode of the mass-normalised form), ``detail`` the reason. Rows of
+        Columns :data:`SUMMARY_COLUMNS`, one row per spec (then its
+        controlled twins), in order; ``updates`` counts basis updates after
+        the first, ``tolerance`` is empty (it was the residual indicator's);
+        ``a_posteriori``: the run needs the unreduced run (``pod``,
+        ``source="reference"``, ``start="unreduced"``), and
+        ``unreduced_charged`` says whether that run is in its cost columns (it
+        is not); :data:`EVALUATION_COLUMNS`: the model's own evaluations
+        (``setup.meter``) in the last timed repeat; ``wall_spread``,
+        ``wall_repeats``: the range of the reduced run's times over their
+        median, and how many were made; ``status`` as in :func:`sweep_point`
+        (``ok``, ``unstable``, ``rank_deficient``, ``failed``: a run of a
+        user's model may break down, e.g. a growing mode of the
+        mass-normalised form; a twin is ``failed`` on a system outside the
+        bound's assumptions), ``detail`` the reason. Rows of
         :data:`FAILED_STATUSES` have empty error, cost and time columns.
+        Controlled twins also have ``target_rel``, ``target`` (the requested
+        err_max), ``err_bound`` (the largest bound of the quantity's error over
+        the run) and ``bound_flops`` (the part of ``solve_flops`` the bound costs).
+
+    Raises
+    ------
+    ValueError
+        For a ``control`` with targets and a setup without ``output_rows``.
     """
     timing = {"min_repeats": min_repeats, "spread": spread}
     counter = FlopCounter()
@@ -121,13 +161,22 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
     full_flops, full_eval = counter["full"], evaluations.flops("full")
     full, wall_full, _ = timed(lambda: simulate_full(setup.system, grid), repeats, **timing)
     full_quantity = setup.quantity(full.u)
+    targets = () if control is None else tuple(control.targets)
+    peak = float(np.max(np.abs(full_quantity)))
+    outside_bound = None  # why the bound does not apply to this system, if it does not
+    if targets:
+        if setup.output_rows is None:
+            raise ValueError(f"setup.output_rows: required for controlled runs of study {setup.study!r}")
+        try:
+            check_bound_assumptions(setup.system)
+            energy_per_output = energy_target(setup.system, setup.output_rows, 1.0, times=grid.times)
+        except ValueError as error:
+            outside_bound = f"no error bound for this system: {error}"
 
-    def row(spec: RunSpec, reduced, walls: list[float], tolerance: float, adaptive_run: bool = False):
-        keys = {"method": spec.method + ADAPTIVE_SUFFIX, "T": float(adaptive.t_min)} if adaptive_run else {}
-        return {**error_row(setup.study, spec, reduced, full, full_flops, setup.quantity, full_quantity,
-                            **keys),
+    def row(spec: RunSpec, reduced, walls: list[float], keys: dict):
+        return {**error_row(setup.study, spec, reduced, full, full_flops, setup.quantity, full_quantity, **keys),
                 "wall_s": float(np.median(walls)), "wall_s_full": wall_full, "updates": len(reduced.windows) - 1,
-                "tolerance": tolerance, "growing_windows": reduced.growing_windows,
+                "growing_windows": reduced.growing_windows,
                 "a_posteriori": needs_unreduced(spec), "unreduced_charged": False,
                 "basis_eval_flops": evaluations.flops("basis"), "solve_eval_flops": evaluations.flops("solve"),
                 "full_eval_flops": full_eval, "wall_spread": wall_spread(walls), "wall_repeats": len(walls)}
@@ -137,28 +186,46 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
         evaluations.start("solve")
         return run()
 
-    def attempt(spec: RunSpec, run, tolerance: float, adaptive_run: bool = False) -> dict:
-        """The row of ``run`` timed, or of its failure (the keys, ``status`` and ``detail`` only)."""
+    def failure(spec: RunSpec, keys: dict, status: str, detail: str) -> dict:
+        """The row of a run that did not complete: the keys, ``status`` and ``detail`` only."""
+        return {**error_row(setup.study, spec, None, full, full_flops, setup.quantity, full_quantity, **keys),
+                "wall_s_full": wall_full, "a_posteriori": needs_unreduced(spec), "unreduced_charged": False,
+                "full_eval_flops": full_eval, "status": status, "detail": detail}
+
+    def attempt(spec: RunSpec, run, keys: dict) -> dict:
+        """The row of ``run`` timed, or of its failure."""
         try:
             reduced, _, walls = timed(lambda: counted(run), repeats, **timing)
         except BREAKDOWNS as error:
-            keys = {"method": spec.method + ADAPTIVE_SUFFIX, "T": float(adaptive.t_min)} if adaptive_run else {}
-            return {**error_row(setup.study, spec, None, full, full_flops, setup.quantity, full_quantity,
-                                **keys), "wall_s_full": wall_full, "tolerance": tolerance,
-                    "a_posteriori": needs_unreduced(spec), "unreduced_charged": False,
-                    "full_eval_flops": full_eval,
-                    "status": breakdown_status(error), "detail": str(error)}
-        return {**row(spec, reduced, walls, tolerance, adaptive_run),
+            return failure(spec, keys, breakdown_status(error), str(error))
+        return {**row(spec, reduced, walls, keys),
                 "status": bounded_status(setup.quantity(reduced.u), full_quantity), "detail": ""}
+
+    def controlled_twin(spec: RunSpec, relative: float) -> dict:
+        keys = {"method": spec.method + CONTROLLED_SUFFIX, "T": float(control.t_min)}
+        requested = {"target_rel": float(relative), "target": relative * peak}
+        if outside_bound is not None:
+            return {**failure(spec, keys, "failed", outside_bound), **requested}
+        controlled = {}
+
+        def run():
+            controlled["run"] = run_controlled(setup.system, grid, spec, relative * peak * energy_per_output,
+                                               control.t_min, control.rule, **setup.options)
+            return controlled["run"].run
+
+        result = attempt(spec, run, keys)
+        if result["status"] not in FAILED_STATUSES:
+            last = controlled["run"]
+            result |= {"err_bound": float(np.max(last.bound)) / energy_per_output,
+                       "bound_flops": last.estimate_flops}
+        return {**result, **requested}
 
     rows = []
     for spec in specs:
         rows.append(attempt(spec, lambda spec=spec: run_reduced(setup.system, grid, spec, full, **setup.options),
-                            np.nan))
-        if adaptive is not None and not needs_unreduced(spec):
-            rows.append(attempt(spec, lambda spec=spec: run_adaptive(setup.system, grid, spec, full, adaptive,
-                                                                      **setup.options),
-                                float(adaptive.tolerance), adaptive_run=True))
+                            {}))
+        if spec.method in CONTROLLED_METHODS and not needs_unreduced(spec):
+            rows.extend(controlled_twin(spec, relative) for relative in targets)
     evaluations.start(None)
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
 
@@ -169,11 +236,6 @@ def total_flops(table: pd.DataFrame) -> pd.Series:
     if {"basis_eval_flops", "solve_eval_flops"} <= set(table.columns):
         total = total + table.basis_eval_flops.fillna(0.0) + table.solve_eval_flops.fillna(0.0)
     return total
-
-
-def needs_unreduced(spec: RunSpec) -> bool:
-    """Whether a run needs the unreduced run: an a-posteriori case, not a method a user can run ahead."""
-    return spec.method == "pod" or spec.source == "reference" or spec.start == "unreduced"
 
 
 def completed(summary: pd.DataFrame) -> pd.DataFrame:
@@ -262,9 +324,12 @@ the fewest whose range is within `summary.spread`, 10 %, of the median;
 projected system had a growing mode (mass-normalised form). `status`: `ok`,
 `unstable` (the plotted quantity exceeds 10 times the unreduced peak),
 `rank_deficient` or `failed` (the run broke down: no errors, costs or times;
-`detail` says why). Methods suffixed `_adaptive` rebuild
-the basis when the residual indicator exceeds `tolerance` (at least `T` =
-t_min apart) instead of every `T`.
+`detail` says why). Methods suffixed `_controlled` rebuild the basis when
+the a-posteriori error bound, extrapolated, would exceed the requested
+`target` (`target_rel` times the unreduced peak; at least `T` = t_min apart)
+instead of every `T`; `err_bound` is the largest bound of the quantity's
+error over the run and `bound_flops` the part of `solve_flops` it costs.
+`tolerance` is empty (it was the residual indicator's, whose rows these replace).
 `a_posteriori`: the run needs the unreduced run (`pod`, built from it; rows
 with `source = reference` or `start = unreduced`): a measurement device, not a
 method one could run ahead of time; `unreduced_charged`: whether that run is in

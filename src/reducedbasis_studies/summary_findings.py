@@ -29,7 +29,7 @@ from reducedbasis.metrics import err_max, err_rms
 from .findings import Finding
 from .runs import OUTPUT_COLUMN
 from .summary import (
-    ADAPTIVE_SUFFIX,
+    CONTROLLED_SUFFIX,
     FAILED_STATUSES,
     SUMMARY_COLUMNS,
     SWEEP_COLUMNS,
@@ -53,6 +53,7 @@ __all__ = [
     "snapshots_vs_path_derivatives",
     "form_findings",
     "table_findings",
+    "controlled_findings",
     "sweep_findings",
 ]
 
@@ -401,8 +402,8 @@ def table_findings(summary: pd.DataFrame, studies: Sequence[str]) -> list[Findin
     -------
     list of Finding
         Per study (the topic): :func:`best_method_findings`,
-        :func:`snapshots_vs_path_derivatives`, :func:`form_findings` and
-        :func:`reading_findings`.
+        :func:`snapshots_vs_path_derivatives`, :func:`form_findings`,
+        :func:`reading_findings` and :func:`controlled_findings`.
     """
     findings: list[Finding] = []
     for study in studies:
@@ -410,7 +411,43 @@ def table_findings(summary: pd.DataFrame, studies: Sequence[str]) -> list[Findin
         findings += snapshots_vs_path_derivatives(summary, study)
         findings += form_findings(summary, study)
         findings += reading_findings(summary, study)
+        findings += controlled_findings(summary, study)
     return findings
+
+
+def controlled_findings(summary: pd.DataFrame, study: str) -> list[Finding]:
+    """The error-controlled twins against the requested error and against their fixed-schedule runs.
+
+    Per target (relative to the unreduced peak): how many completed twins meet
+    it (``err_max <= target``), the median of their largest bound over the
+    error, and the median of their total flops over those of the fixed-T run
+    of the same method, form and m. ``values`` by ``target_rel``: ``runs``,
+    ``met``, ``bound_over_error``, ``flops_over_fixed``. Empty without twins.
+    """
+    rows = carried(summary)
+    rows = rows[rows.study == study].assign(total_flops=lambda frame: total_flops(frame))
+    twins = rows[rows.method.str.endswith(CONTROLLED_SUFFIX)]
+    if twins.empty or "target_rel" not in twins:
+        return []
+    fixed = rows[~rows.method.str.endswith(CONTROLLED_SUFFIX)].set_index(["method", "form", "m"]).total_flops
+    keys = list(zip(twins.method.str.removesuffix(CONTROLLED_SUFFIX), twins.form, twins.m))
+    over_fixed = twins.total_flops.to_numpy() / np.array([fixed.get(key, np.nan) for key in keys])
+    twins = twins.assign(over_fixed=over_fixed, met=twins.err_max <= twins.target)
+    values, parts = {}, []
+    for relative, group in twins.groupby("target_rel"):
+        values[float(relative)] = {"runs": len(group), "met": int(group.met.sum()),
+                                   "bound_over_error": float(np.median(group.err_bound / group.err_max)),
+                                   "flops_over_fixed": float(np.nanmedian(group.over_fixed))}
+        entry = values[float(relative)]
+        parts.append(f"target {relative:g} × peak: met in {entry['met']} of {entry['runs']} runs, largest bound a "
+                     f"median {entry['bound_over_error']:.3g}× the error, a median {entry['flops_over_fixed']:.3g}× "
+                     "the flops of the fixed schedule at the same m")
+    text = "Error-controlled runs (the size kept, the bound's work included): " + "; ".join(parts) + "."
+    missed = twins[~twins.met]
+    if len(missed) and twins.met.any():
+        text += (f" The runs that miss their target updated a median {np.median(missed.updates):g} times, those "
+                 f"that meet it {np.median(twins[twins.met].updates):g} times.")
+    return [Finding(study, text, values=values)]
 
 
 def reading_findings(summary: pd.DataFrame, study: str) -> list[Finding]:
@@ -421,7 +458,8 @@ def reading_findings(summary: pd.DataFrame, study: str) -> list[Finding]:
     unreduced, source = reference``, per m. ``values``: ``ratios`` by method.
     """
     done = completed(summary)
-    rows = done[(done.study == study) & (done.form == "standard") & ~done.method.str.endswith(ADAPTIVE_SUFFIX)]
+    rows = done[(done.study == study) & (done.form == "standard")
+                & ~done.method.str.endswith(CONTROLLED_SUFFIX)]
     carried_rows = rows[(rows.start == "reduced") & (rows.source == "restart")].set_index(["method", "m"])
     paper_rows = rows[(rows.start == "unreduced") & (rows.source == "reference")].set_index(["method", "m"])
     common = carried_rows.index.intersection(paper_rows.index)

@@ -227,17 +227,21 @@ def _read(spec, name: str):
 
 
 def _output(settings: ModelSettings, n: int):
-    """The measured output as a function of ``(n, n_t)`` deflections, checked against ``n``."""
+    """The measured output as ``(function of (n, n_t) deflections, its rows Y)``, checked against ``n``.
+
+    The output is ``Y u`` for one row, ``||Y u||`` for several (``StudySetup.output_rows``).
+    """
     if "dofs" in settings.output:
         dofs = np.array(settings.output["dofs"])
         if dofs.max() >= n:
             raise ValueError(f"output.dofs = {settings.output['dofs']!r}: a DOF index >= n = {n}")
+        rows = np.eye(n)[dofs]
         if dofs.size == 1:
-            return lambda u: np.asarray(u)[dofs[0]]
-        return lambda u: np.linalg.norm(np.asarray(u)[dofs], axis=0)
+            return (lambda u: np.asarray(u)[dofs[0]]), rows
+        return (lambda u: np.linalg.norm(np.asarray(u)[dofs], axis=0)), rows
     vector = file_vector(_read(settings.output["vector"], "output.vector"), n,
                          _label(settings.output["vector"], "output.vector"))
-    return lambda u: vector @ np.asarray(u)
+    return (lambda u: vector @ np.asarray(u)), vector[np.newaxis, :]
 
 
 def model_setup(name: str, settings: ModelSettings) -> StudySetup:
@@ -277,7 +281,8 @@ def model_setup(name: str, settings: ModelSettings) -> StudySetup:
             "benchmarks/large_model.py, docs/models.md 'Large sparse models')")
     if system.load_free and not (np.any(system.u0) or np.any(system.v0)):
         raise ValueError("the model has no load and a zero initial state: nothing moves (give loads, u0 or v0)")
-    return StudySetup(name, system, _output(settings, system.n))
+    output, rows = _output(settings, system.n)
+    return StudySetup(name, system, output, output_rows=rows)
 
 
 def model_study(setup: StudySetup, settings: ModelSettings,

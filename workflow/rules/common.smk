@@ -199,7 +199,11 @@ def study_settings(config, study, with_summary=False):
         settings = {"grid": config["grid"], "study": config[study]}
     if with_summary:
         settings["summary"] = config["summary"]
-        settings["adaptive"] = config["adaptive"]
+        # The controller's settings only: the held-out study's other keys do not change the summary.
+        control = config.get("error_control", {})
+        settings["error_control"] = {
+            key: control[key] for key in ("t_min", "rule") if key in control
+        }
     return json.dumps(settings, sort_keys=True)
 
 

@@ -368,6 +368,17 @@ properties:
         description: Largest accepted (max - min) / median of the wall times.
         type: number
         exclusiveMinimum: 0
+      targets:
+        description: >
+          Requested err_max of the plotted quantity, relative to the unreduced peak: each run of
+          snapshots and path derivatives gets an error-controlled twin <method>_controlled per target
+          (the controller's t_min and rule are those of error_control). Empty: no twins.
+        type: array
+        uniqueItems: true
+        items:
+          type: number
+          exclusiveMinimum: 0
+          exclusiveMaximum: 1
 
   sweep:
     description: Snapshot method over update interval T x snapshot spacing dt.

@@ -5,7 +5,7 @@ run by the ``summary_runs`` rule alone on the machine (OMP_NUM_THREADS=1), so
 that wall times are not disturbed by other jobs.
 
 Usage: python summary_runs.py STUDY SETTINGS_JSON OUT_CSV
-  SETTINGS_JSON: {"grid": {...}, "study": {...}, "summary": {...}, "adaptive": {...}},
+  SETTINGS_JSON: {"grid": {...}, "study": {...}, "summary": {...}, "error_control": {...}},
   or for a model from files (models.<STUDY>) "model": {...} in place of "study".
 """
 
@@ -13,16 +13,16 @@ import json
 import sys
 
 from reducedbasis.io import write_csv
+from reducedbasis_studies.error_control import ErrorControlSettings
 from reducedbasis_studies.runs import RunSpec
 from reducedbasis_studies.settings import (
     PAPER_METHODS,
     READINGS,
-    AdaptiveSettings,
     GridSettings,
     SummarySettings,
 )
 from reducedbasis_studies.setups import STUDY_SETTINGS, study_setup
-from reducedbasis_studies.summary import measure_runs
+from reducedbasis_studies.summary import Control, measure_runs
 from reducedbasis_studies.user_models import model_grid, model_settings, model_setup
 
 study, settings_json, out_csv = sys.argv[1:4]
@@ -53,7 +53,9 @@ specs += [
     for form in summary.forms
     for m in settings.m
 ]
+# The error-controlled twins: the summary's targets, the controller's settings of error_control.
+controller = ErrorControlSettings.from_config(sections["error_control"], "error_control")
 table = measure_runs(setup, grid, specs, repeats=summary.repeats,
-                     adaptive=AdaptiveSettings.from_config(sections["adaptive"], "adaptive"),
+                     control=Control(summary.targets, controller.t_min, controller.rule),
                      min_repeats=summary.min_repeats, spread=summary.spread)
 write_csv(table, out_csv)
