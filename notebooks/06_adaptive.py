@@ -119,9 +119,9 @@ Markdown(to_markdown(adaptive_findings(results, adaptive, settings)))
 # %% [markdown]
 # **Reading.** The documented settings were chosen from a scan on these two
 # problems (snapshots, m = 4 and 5), so the check above is not an independent
-# test; the summary table (`summary.csv`, methods
-# `<method>_adaptive`) applies the same settings to every method, form and m,
-# which is. The flop counts include the indicator (`solve_flops`). Every
+# test. The held-out evaluation of issue 15 (notebook `09_error_control`) is,
+# and the summary table now holds error-controlled runs instead of these
+# (`<method>_controlled`, docs/outputs.md). The flop counts include the indicator (`solve_flops`). Every
 # schedule pays for reconstructing `Q c` and `Q c'` on the whole output grid
 # (`docs/flops.md`), so an adaptive schedule can only save the basis
 # constructions it skips, and must spend less than that on the indicator —
