@@ -222,7 +222,7 @@ SUMMARY_STUDIES = ("spring_mass", "crane")
 def summary_rows(config):
     summary = config["summary"]
     restarted = [method for method in summary["methods"] if method in ("path_derivatives", "snapshots")]
-    twins = len(restarted) * len(summary.get("targets", [0.1, 0.01]))  # error-controlled, per target
+    twins = len(restarted) * len(summary["targets"])  # error-controlled, per target
     return sum((len(summary["methods"]) + twins + len(restarted)) * len(summary["forms"]) * len(config[study]["m"])
                for study in SUMMARY_STUDIES if study in config)  # fixed, controlled; the paper's reading
 
