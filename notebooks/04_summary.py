@@ -96,8 +96,9 @@ save_figure(fig, out_fig)
 #
 # Per study: the most accurate run at each basis size m over every method and
 # form, the cheapest run nearly as accurate, where the paper's snapshots beat
-# Noor's path derivatives, and what the mass-normalised form changes for path
-# derivatives.
+# Noor's path derivatives, what the mass-normalised form changes for path
+# derivatives, and how often the error-controlled twins (`<method>_controlled`)
+# meet their target and at what cost against the fixed schedule.
 
 # %%
 Markdown(to_markdown(table_findings(summary, studies)))

@@ -301,8 +301,10 @@ def run_chain_rules(config: Mapping[str, Any], workdir: Path, verdicts: Callable
         run_notebook(notebook, parameters, workdir)
         settings = {"grid": grid, "study": section}
         # The controller's settings, as the workflow passes them to the summary's controlled twins.
-        controller = {key: value for key, value in config.get("error_control", {}).items()
-                      if key in ("t_min", "rule")}
+        from reducedbasis_studies.error_control import ErrorControlSettings
+
+        control = ErrorControlSettings.from_config(config.get("error_control", {}), "error_control")
+        controller = {"t_min": control.t_min, "rule": control.rule}
         run_script("summary_runs", [study, _json(settings | {"summary": config["summary"],
                                                              "error_control": controller}),
                                     declare(tables / f"summary_runs_{study}.csv")[0]])

@@ -146,6 +146,10 @@ def test_schema_requires_sections_and_keys():
         ({"scaling": {"min_repeats": 4}}, "scaling.min_repeats = 4: exceeds scaling.repeats = 3"),
         ({"spring_mass": {"dt": 0.2}}, "spring_mass.dt = 0.2: the last window (t0 = 1.6 s) reads 6 reference"),
         ({"grid": {"samples": 10}}, "adaptive.t_min = 0.1: exceeds the run"),
+        ({"error_control": {"t_min": 0.0525}},
+         "error_control.t_min = 0.0525: must be a whole multiple of grid.step"),
+        ({"grid": {"samples": 8}, "adaptive": {"t_min": 0.02, "t_check": 0.01}, "error_control": {}},
+         "error_control.t_min = 0.05: must be > 0 and not exceed the run of grid (the controlled twins"),
         ({"spring_mass": {"methods": ["modal", "pod"]}},
          "spring_mass.reading = 'paper': only ['path_derivatives', 'snapshots'] run under every reading"),
         # found by review: the scaling study's own checks ran only when its rule was parsed, without the key

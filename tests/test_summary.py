@@ -6,7 +6,7 @@ from reducedbasis.grid import TimeGrid
 from reducedbasis.metrics import norm_over_time
 from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.windows import simulate_full
-from reducedbasis_studies.runs import RunSpec, error_summary, run_study, timed
+from reducedbasis_studies.runs import RunSpec, error_summary, run_controlled, run_study, timed
 from reducedbasis_studies.settings import SpringMassSettings, SummarySettings
 from reducedbasis_studies.setups import StudySetup, study_setup
 from reducedbasis_studies.summary import (
@@ -161,6 +161,15 @@ def test_a_system_outside_the_bounds_assumptions_gets_failed_twins_and_its_other
                      control=Control((0.1,), t_min=0.05))
     with pytest.raises(ValueError, match=r"summary.targets: 1.5"):
         SummarySettings(targets=(1.5,))
+    with pytest.raises(ValueError, match=r"spec.backtrack = 0.01"):
+        run_controlled(free.system, GRID, RunSpec("snapshots", 1, T=0.2, dt=0.005, backtrack=0.01), 1.0, 0.05,
+                       "extrapolate")
+    # An output that never moves has no target relative to its peak.
+    still = StudySetup("still", SecondOrderSystem(np.eye(2), np.diag([1.0, 4.0]), u0=[1.0, 0.0]),
+                       lambda u: np.asarray(u)[1] * 0.0, output_rows=np.eye(2)[1:])
+    table = measure_runs(still, GRID, [RunSpec("snapshots", 1, T=0.2, dt=0.005)], repeats=1,
+                         control=Control((0.1,), t_min=0.05))
+    assert list(table.status) == ["ok", "failed"] and "zero throughout" in table.detail.iloc[1]
 
 
 def test_the_studies_output_rows_bound_their_plotted_quantity():

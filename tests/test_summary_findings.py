@@ -222,3 +222,8 @@ def test_controlled_findings_count_the_targets_met_and_compare_with_the_fixed_sc
     assert "met in 1 of 2 runs" in finding.text
     assert "miss their target updated a median 9 times, those that meet it 4 times" in finding.text
     assert controlled_findings(table[table.method == "snapshots"], "s") == []
+    failed = table.copy()
+    twins = failed.method.str.endswith("_controlled")
+    failed.loc[twins, "status"], failed.loc[twins, "detail"] = "failed", "no error bound for this system: K"
+    (finding,) = controlled_findings(failed, "s")
+    assert finding.text == "Error-controlled runs: all 4 failed (no error bound for this system: K)."

@@ -84,6 +84,12 @@ def test_an_output_vector_and_its_dof_agree(tmp_path):
     np.testing.assert_array_equal(by_dof.quantity(u), by_vector.quantity(u))
     norm = model_setup("chain", model_settings("chain", section))
     np.testing.assert_allclose(norm.quantity(u), np.linalg.norm(u, axis=0), rtol=1e-15)
+    # Their rows Y give the quantity: Y u for one row, ||Y u|| for several (the controlled runs' targets).
+    for setup, expected in ((by_dof, u[4]), (by_vector, u[4]), (norm, np.linalg.norm(u, axis=0))):
+        rows = setup.output_rows
+        np.testing.assert_allclose(rows @ u if rows.shape[0] == 1 else np.linalg.norm(rows @ u, axis=0),
+                                   np.ravel(expected) if rows.shape[0] > 1 else expected[None, :], rtol=1e-15)
+    assert by_dof.output_rows.shape == by_vector.output_rows.shape == (1, 7) and norm.output_rows.shape == (7, 7)
 
 
 @pytest.mark.parametrize(("change", "message"), [
@@ -141,6 +147,12 @@ def test_the_configuration_check_reads_the_files_and_names_the_defect(tmp_path):
         validate_config({**base_config(), "models": {"chain": bad}})
     assert str(error.value).startswith(f"config key models.chain: stiffness file '{tmp_path / 'K_bad.npy'}': "
                                        "not symmetric")
+    # The summary's controlled twins update at most every error_control.t_min, on the model's own grid too.
+    with pytest.raises(ValueError, match=r"config key error_control.t_min = 0.05: must be a whole multiple.*"
+                                         r"controlled twins of summary.targets .* models.chain's grid"):
+        validate_config({**base_config(), "models": {"chain": {**section, "grid": {"step": 0.02}, "dt": 0.02}}})
+    validate_config({**base_config(), "summary": {"repeats": 1, "targets": []},
+                     "models": {"chain": {**section, "grid": {"step": 0.02}, "dt": 0.02}}})
     with pytest.raises(ValueError, match="config key models.chain.T = 0.0123: must be a whole multiple"):
         validate_config({**base_config(), "models": {"chain": {**section, "T": 0.0123}}})
     with pytest.raises(ValueError, match="config key models.chain: the model has no load and a zero initial"):

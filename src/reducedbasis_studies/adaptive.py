@@ -101,7 +101,7 @@ def adaptive_study(setup: StudySetup, grid: TimeGrid, adaptive: AdaptiveSettings
     and the study's snapshot spacing ``dt``; the fixed schedules run every
     ``adaptive.periods`` and the study's own ``T``. Every run uses the
     study's tolerances (``setup.options``: for the crane those of its data
-    file), as the summary's adaptive rows do.
+    file), as the summary's rows do.
 
     Returns
     -------

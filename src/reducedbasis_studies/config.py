@@ -208,8 +208,11 @@ def validate_config(config: Mapping[str, Any]) -> None:
         from .scaling import settings_from_config  # the scaling study's own checks (steps dividing grid.step, ...)
 
         settings_from_config(config)
+    twin_t_min = _twin_t_min(config)
+    if twin_t_min is not None and config.get("paper_studies", True):  # the paper studies' twins run on grid
+        _check_twin_t_min(twin_t_min, step, samples, "grid")
     for name, section in (config.get("models") or {}).items():
-        _validate_model(name, section, grid)
+        _validate_model(name, section, grid, twin_t_min)
     _validate_studies_of(config, "sweep", step)
     _validate_studies_of(config, "adaptive", step)
     if "adaptive" in config:
@@ -233,6 +236,27 @@ def validate_config(config: Mapping[str, Any]) -> None:
                 _fail("error_control.periods", period, "must be > 0 and not exceed the run")
         if "t_min" in control and not 1 <= grid_multiple(control["t_min"], step, "error_control.t_min") <= samples:
             _fail("error_control.t_min", control["t_min"], "must be > 0 and not exceed the run")
+
+
+def _twin_t_min(config: Mapping[str, Any]) -> float | None:
+    """The controller's ``t_min`` of the summary's controlled twins (``None`` when ``summary.targets`` is empty)."""
+    from .error_control import ErrorControlSettings
+    from .settings import SummarySettings
+
+    summary = config.get("summary") or {}
+    if not summary.get("targets", SummarySettings().targets):
+        return None
+    return (config.get("error_control") or {}).get("t_min", ErrorControlSettings().t_min)
+
+
+def _check_twin_t_min(t_min: float, step: float, samples: int, grid_name: str) -> None:
+    why = f"the controlled twins of summary.targets rebuild at most this often on {grid_name}"
+    try:
+        count = grid_multiple(t_min, step, "error_control.t_min")
+    except ValueError as error:
+        raise ValueError(f"{error} ({why})") from None
+    if not 1 <= count <= samples:
+        _fail("error_control.t_min", t_min, f"must be > 0 and not exceed the run of {grid_name} ({why})")
 
 
 def _study_size(config: Mapping[str, Any], study: str) -> int:
@@ -311,8 +335,9 @@ def _validate_crane(crane: Mapping[str, Any], step: float, samples: int) -> None
             _fail("crane.backtracks", backtrack, f"must be smaller than crane.T = {period!r}")
 
 
-def _validate_model(name: str, section: Mapping[str, Any], grid: Mapping[str, Any]) -> None:
-    """A model from files: its settings, its times on its grid, then its files (read and checked)."""
+def _validate_model(name: str, section: Mapping[str, Any], grid: Mapping[str, Any],
+                    twin_t_min: float | None = None) -> None:
+    """A model from files: its settings, its times on its grid (and ``twin_t_min``'s), then its files."""
     from .user_models import model_grid, model_settings, model_setup
 
     try:
@@ -326,6 +351,8 @@ def _validate_model(name: str, section: Mapping[str, Any], grid: Mapping[str, An
     if grid_multiple(settings.dt, step, f"{key}.dt") < 1:
         _fail(f"{key}.dt", settings.dt, "must be > 0")
     _reference_span(key, {"T": settings.T, "dt": settings.dt}, max(settings.m), samples, step)
+    if twin_t_min is not None:
+        _check_twin_t_min(twin_t_min, step, samples, f"{key}'s grid")
     try:
         model_setup(name, settings)
     except ValueError as error:

@@ -85,7 +85,8 @@ def plot_error_vs_cost(summary: pd.DataFrame, ax: Any, study: str) -> Any:
     """err_max against total flops (log-log) for one study of the summary table.
 
     One marker shape per method, filled for the standard form and open for the
-    mass-normalised one, with ``m`` written beside each point. Rows of the
+    mass-normalised one, with ``m`` written beside each point; error-controlled
+    rows one series per target (``x`` the loosest, ``+`` the others). Rows of the
     a-posteriori reading ``start = unreduced`` are left out (they measure each
     window's own error, not a run a user can make).
     """
@@ -98,14 +99,17 @@ def plot_error_vs_cost(summary: pd.DataFrame, ax: Any, study: str) -> Any:
     if rows.empty:
         raise ValueError(f"study {study!r} has no rows in summary")
     with paper_style():
-        for (method, form), group in rows.groupby(["method", "form"], sort=False):
+        targets = rows["target_rel"] if "target_rel" in rows else pd.Series(np.nan, index=rows.index)
+        for (method, form, target), group in rows.groupby(["method", "form", targets], sort=False, dropna=False):
             total = total_flops(group)
             color = method_style(method).get("color", "black")
             filled = form == "standard"
-            ax.loglog(total, group["err_max"], linestyle="none",
-                      marker=COST_MARKERS.get(method, "x"), markersize=6,
+            marker, aimed = COST_MARKERS.get(method, "x"), ""
+            if not pd.isna(target):  # a controlled twin: one marker for the loosest target, one for the others
+                marker, aimed = ("x" if target == targets.max() else "+"), f", target {target:g} × peak"
+            ax.loglog(total, group["err_max"], linestyle="none", marker=marker, markersize=6,
                       markerfacecolor=color if filled else "none", markeredgecolor=color,
-                      label=f"{method_label(method)} ({'standard' if filled else 'mass-normalised'})")
+                      label=f"{method_label(method)} ({'standard' if filled else 'mass-normalised'}{aimed})")
             for x, y, m in zip(total, group["err_max"], group["m"]):
                 ax.annotate(str(int(m)), (x, y), textcoords="offset points", xytext=(4, 2), fontsize=7,
                             color=color)

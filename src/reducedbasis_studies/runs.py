@@ -171,6 +171,8 @@ def run_controlled(system: SecondOrderSystem, grid: TimeGrid, spec: RunSpec, tar
     """
     if needs_unreduced(spec):
         raise ValueError(f"spec: a controlled run starts and builds from the carried state, got {spec!r}")
+    if spec.backtrack:
+        raise ValueError(f"spec.backtrack = {spec.backtrack!r}: the error bound is for runs without backtracking")
     return simulate_controlled(system, spec.method, spec.m, grid, target=target, t_min=t_min, rule=rule,
                                dt=spec.dt, form=spec.form, **options)
 

@@ -145,8 +145,11 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
         bound's assumptions), ``detail`` the reason. Rows of
         :data:`FAILED_STATUSES` have empty error, cost and time columns.
         Controlled twins also have ``target_rel``, ``target`` (the requested
-        err_max), ``err_bound`` (the largest bound of the quantity's error over
-        the run) and ``bound_flops`` (the part of ``solve_flops`` the bound costs).
+        err_max), ``err_bound`` (the largest energy bound over the run times
+        the largest output factor over the grid: a bound of the quantity's
+        error at every sample) and ``bound_flops`` (the part of
+        ``solve_flops`` the bound costs); a twin is also ``failed`` when the
+        unreduced quantity is zero throughout (no relative target).
 
     Raises
     ------
@@ -169,9 +172,13 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
             raise ValueError(f"setup.output_rows: required for controlled runs of study {setup.study!r}")
         try:
             check_bound_assumptions(setup.system)
-            energy_per_output = energy_target(setup.system, setup.output_rows, 1.0, times=grid.times)
+            # K(t) at every output time (positive definite there too); one t for a constant K.
+            times = None if setup.system.time_invariant else grid.times
+            energy_per_output = energy_target(setup.system, setup.output_rows, 1.0, times=times)
         except ValueError as error:
             outside_bound = f"no error bound for this system: {error}"
+        if outside_bound is None and not peak > 0:
+            outside_bound = "the unreduced quantity is zero throughout: no target relative to its peak"
 
     def row(spec: RunSpec, reduced, walls: list[float], keys: dict):
         return {**error_row(setup.study, spec, reduced, full, full_flops, setup.quantity, full_quantity, **keys),
@@ -325,10 +332,13 @@ projected system had a growing mode (mass-normalised form). `status`: `ok`,
 `unstable` (the plotted quantity exceeds 10 times the unreduced peak),
 `rank_deficient` or `failed` (the run broke down: no errors, costs or times;
 `detail` says why). Methods suffixed `_controlled` rebuild the basis when
-the a-posteriori error bound, extrapolated, would exceed the requested
-`target` (`target_rel` times the unreduced peak; at least `T` = t_min apart)
-instead of every `T`; `err_bound` is the largest bound of the quantity's
-error over the run and `bound_flops` the part of `solve_flops` it costs.
+the a-posteriori error bound would exceed the requested `target`
+(`target_rel` times the unreduced peak), by the rule `error_control.rule`
+(extrapolate: the bound extrapolated to the end of the run), at least `T` =
+`error_control.t_min` apart, instead of every `T`; the size stays m.
+`err_bound` bounds the quantity's error at every sample (the largest energy
+bound times the largest output factor) and `bound_flops` is the part of
+`solve_flops` the bound costs.
 `tolerance` is empty (it was the residual indicator's, whose rows these replace).
 `a_posteriori`: the run needs the unreduced run (`pod`, built from it; rows
 with `source = reference` or `start = unreduced`): a measurement device, not a

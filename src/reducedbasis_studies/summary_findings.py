@@ -94,13 +94,13 @@ def summary_view(summary: pd.DataFrame) -> pd.DataFrame:
     Returns
     -------
     pandas.DataFrame
-        ``study, method, form, m, err_max, err_rms, traj_err_rel, total_flops,
-        wall_s, wall_s_full`` (errors in the unit of the plotted quantity,
-        wall times in s).
+        ``study, method, form, m, target_rel, err_max, err_rms, traj_err_rel,
+        total_flops, wall_s, wall_s_full`` (errors in the unit of the plotted
+        quantity, wall times in s; ``target_rel`` of the controlled rows).
     """
     return summary.assign(total_flops=total_flops(summary))[
-        ["study", "method", "form", "m", "err_max", "err_rms", "traj_err_rel", "total_flops", "wall_s",
-         "wall_s_full"]]
+        ["study", "method", "form", "m", "target_rel", "err_max", "err_rms", "traj_err_rel", "total_flops",
+         "wall_s", "wall_s_full"]]
 
 
 def read_data(studies: Sequence[str], paths: Sequence[str | PathLike]) -> dict[str, pd.DataFrame]:
@@ -424,11 +424,18 @@ def controlled_findings(summary: pd.DataFrame, study: str) -> list[Finding]:
     of the same method, form and m. ``values`` by ``target_rel``: ``runs``,
     ``met``, ``bound_over_error``, ``flops_over_fixed``. Empty without twins.
     """
+    if "target_rel" not in summary:
+        return []
+    everything = summary[(summary.study == study) & summary.method.str.endswith(CONTROLLED_SUFFIX)]
+    failed = everything[everything.status.isin(FAILED_STATUSES)] if "status" in everything else everything.iloc[:0]
     rows = carried(summary)
     rows = rows[rows.study == study].assign(total_flops=lambda frame: total_flops(frame))
     twins = rows[rows.method.str.endswith(CONTROLLED_SUFFIX)]
-    if twins.empty or "target_rel" not in twins:
-        return []
+    if twins.empty:
+        if failed.empty:
+            return []
+        return [Finding(study, f"Error-controlled runs: all {len(failed)} failed ({failed.detail.iloc[0]}).",
+                        values={"failed": len(failed)})]
     fixed = rows[~rows.method.str.endswith(CONTROLLED_SUFFIX)].set_index(["method", "form", "m"]).total_flops
     keys = list(zip(twins.method.str.removesuffix(CONTROLLED_SUFFIX), twins.form, twins.m))
     over_fixed = twins.total_flops.to_numpy() / np.array([fixed.get(key, np.nan) for key in keys])
@@ -437,12 +444,14 @@ def controlled_findings(summary: pd.DataFrame, study: str) -> list[Finding]:
     for relative, group in twins.groupby("target_rel"):
         values[float(relative)] = {"runs": len(group), "met": int(group.met.sum()),
                                    "bound_over_error": float(np.median(group.err_bound / group.err_max)),
-                                   "flops_over_fixed": float(np.nanmedian(group.over_fixed))}
+                                   "flops_over_fixed": float(group.over_fixed.median())}  # NaN-skipping
         entry = values[float(relative)]
         parts.append(f"target {relative:g} × peak: met in {entry['met']} of {entry['runs']} runs, largest bound a "
                      f"median {entry['bound_over_error']:.3g}× the error, a median {entry['flops_over_fixed']:.3g}× "
                      "the flops of the fixed schedule at the same m")
     text = "Error-controlled runs (the size kept, the bound's work included): " + "; ".join(parts) + "."
+    if len(failed):
+        text += f" {len(failed)} more failed ({failed.detail.iloc[0]})."
     missed = twins[~twins.met]
     if len(missed) and twins.met.any():
         text += (f" The runs that miss their target updated a median {np.median(missed.updates):g} times, those "

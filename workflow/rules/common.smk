@@ -199,11 +199,12 @@ def study_settings(config, study, with_summary=False):
         settings = {"grid": config["grid"], "study": config[study]}
     if with_summary:
         settings["summary"] = config["summary"]
-        # The controller's settings only: the held-out study's other keys do not change the summary.
-        control = config.get("error_control", {})
-        settings["error_control"] = {
-            key: control[key] for key in ("t_min", "rule") if key in control
-        }
+        # The controller's settings only, defaults filled in: the held-out study's other keys
+        # do not change the summary.
+        control = ErrorControlSettings.from_config(
+            config.get("error_control", {}), "error_control"
+        )
+        settings["error_control"] = {"t_min": control.t_min, "rule": control.rule}
     return json.dumps(settings, sort_keys=True)
 
 

@@ -5,7 +5,7 @@ run by the ``summary_runs`` rule alone on the machine (OMP_NUM_THREADS=1), so
 that wall times are not disturbed by other jobs.
 
 Usage: python summary_runs.py STUDY SETTINGS_JSON OUT_CSV
-  SETTINGS_JSON: {"grid": {...}, "study": {...}, "summary": {...}, "error_control": {...}},
+  SETTINGS_JSON: {"grid": {...}, "study": {...}, "summary": {...}, "error_control": {"t_min": s, "rule": ...}},
   or for a model from files (models.<STUDY>) "model": {...} in place of "study".
 """
 
@@ -13,7 +13,6 @@ import json
 import sys
 
 from reducedbasis.io import write_csv
-from reducedbasis_studies.error_control import ErrorControlSettings
 from reducedbasis_studies.runs import RunSpec
 from reducedbasis_studies.settings import (
     PAPER_METHODS,
@@ -53,9 +52,11 @@ specs += [
     for form in summary.forms
     for m in settings.m
 ]
-# The error-controlled twins: the summary's targets, the controller's settings of error_control.
-controller = ErrorControlSettings.from_config(sections["error_control"], "error_control")
+# The error-controlled twins: the summary's targets, the controller's t_min and rule (of error_control,
+# defaults filled in by the workflow; not imported from the held-out study, which would make its code
+# an input of this job).
+controller = sections["error_control"]
 table = measure_runs(setup, grid, specs, repeats=summary.repeats,
-                     control=Control(summary.targets, controller.t_min, controller.rule),
+                     control=Control(summary.targets, float(controller["t_min"]), str(controller["rule"])),
                      min_repeats=summary.min_repeats, spread=summary.spread)
 write_csv(table, out_csv)
