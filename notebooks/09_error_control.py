@@ -39,12 +39,12 @@ scores_table = "../results/manual/error_control_scores.csv"
 figure = "../results/manual/error_control.png"
 
 # %%
-import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Markdown, display
 
 from reducedbasis.io import save_figure, write_csv
 from reducedbasis_studies.error_control import COLUMNS, ErrorControlSettings, score_table, statements
+from reducedbasis_studies.figures import plot_error_control
 
 settings = ErrorControlSettings.from_config(error_control, "error_control")
 cases = pd.concat([pd.read_csv(path) for path in parts], ignore_index=True)[COLUMNS]
@@ -63,24 +63,7 @@ display(scores)
 # basis allowed to grow.
 
 # %%
-names = list(dict.fromkeys(cases.system))
-columns = (len(names) + 1) // 2
-fig, axes = plt.subplots(2, columns, figsize=(3.2 * columns, 6.4), squeeze=False, layout="constrained")
-for ax, name in zip(axes.flat, names):
-    part = cases[cases.system == name]
-    for (method, m, m_max), group in part.groupby(["method", "m", "m_max"]):
-        grown = m_max > m
-        ax.loglog(group.target_rel, group.err_max / (group.target / group.target_rel),
-                  "o-" if grown else "o--", ms=3, mfc=None if grown else "none",
-                  label=f"{method} m={m}" + (f"→{m_max}" if grown else ""))
-    ax.loglog(settings.targets, settings.targets, "k--", lw=0.8, label="achieved = requested")
-    ax.set_title(name, fontsize=9)
-    ax.set_xlabel("requested err_max / peak", fontsize=8)
-    ax.set_ylabel("achieved err_max / peak", fontsize=8)
-    ax.legend(fontsize=5)
-for ax in list(axes.flat)[len(names):]:
-    ax.axis("off")
-save_figure(fig, figure)
+save_figure(plot_error_control(cases, settings.targets), figure)
 
 # %% [markdown]
 # ## What was measured

@@ -91,3 +91,20 @@ def test_the_statements_give_the_tables_numbers_and_verdicts(cases):
     valid = cases.dropna(subset=["err_max"])
     share = np.median(valid.estimate_flops / valid.flops)
     assert lines[-1] == f"- The bound's own work is a median {100 * share:.0f} % of the controlled runs' flops."
+
+
+def test_the_figure_plots_each_case_over_the_outputs_peak(cases):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from reducedbasis_studies.figures import plot_error_control
+
+    two_systems = pd.concat([cases, cases.assign(system="copy")], ignore_index=True)
+    figure = plot_error_control(two_systems, (0.1, 0.01))
+    panels = [ax for ax in figure.axes if ax.axison]
+    assert [ax.get_title() for ax in panels] == ["paper_chain", "copy"]
+    lines = panels[0].get_lines()
+    assert len(lines) == 4 + 1  # (m, m_max) cases and the diagonal
+    peak = cases.target.iloc[0] / cases.target_rel.iloc[0]
+    first = cases[(cases.m == 3) & (cases.m_max == 3)]
+    np.testing.assert_allclose(lines[0].get_ydata(), first.err_max / peak)

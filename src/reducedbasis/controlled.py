@@ -51,7 +51,7 @@ from .systems import SecondOrderSystem
 from .tolerances import REDUCED_ATOL_RELATIVE, REDUCED_RTOL, SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL
 from .windows import ReducedRun, basis_builder, check_run_arguments, run_windows
 
-__all__ = ["ControlledRun", "RULES", "simulate_controlled", "energy_target"]
+__all__ = ["ControlledRun", "RULES", "simulate_controlled", "energy_target", "largest_output_factor"]
 
 #: The rules of a target run (module docstring).
 RULES = ("extrapolate", "budget")
@@ -92,13 +92,30 @@ class ControlledRun:
         return len(self.run.windows) - 1
 
 
+def largest_output_factor(system: SecondOrderSystem, rows, times=None) -> float:
+    """``max_t sqrt(lambda_max(Y K(t)^-1 Y^T))`` over ``times`` (s).
+
+    Each term is an :func:`~reducedbasis.error_estimate.output_factor`; the
+    output ``||Y u||`` errs by at most this times the energy norm of the
+    error. ``times`` is required for a time-varying ``K`` (the output grid of
+    the run); a constant one takes ``t0`` alone.
+
+    Raises
+    ------
+    ValueError
+        For a time-varying ``K`` without ``times``.
+    """
+    if system.time_invariant:
+        times = [system.t0]
+    elif times is None:
+        raise ValueError("times are required for a time-varying K (the output factor changes with t)")
+    return max(output_factor(system, rows, float(t)) for t in np.asarray(times).ravel())
+
+
 def energy_target(system: SecondOrderSystem, rows, output_target: float, times=None) -> float:
     """The energy-norm target that bounds the output ``||Y u||`` error by ``output_target``.
 
-    ``output_target / max_t sqrt(lambda_max(Y K(t)^-1 Y^T))``
-    (:func:`~reducedbasis.error_estimate.output_factor`), the maximum over
-    ``times`` (s): required for a time-varying ``K`` (the output grid of the
-    run), ``t0`` alone for a constant one.
+    ``output_target / largest_output_factor(system, rows, times)``.
 
     Raises
     ------
@@ -107,11 +124,7 @@ def energy_target(system: SecondOrderSystem, rows, output_target: float, times=N
     """
     if not (np.isfinite(output_target) and output_target > 0):
         raise ValueError(f"output_target must be a positive number, got {output_target!r}")
-    if times is None:
-        if not system.time_invariant:
-            raise ValueError("times are required for a time-varying K (the output factor changes with t)")
-        times = [system.t0]
-    return float(output_target) / max(output_factor(system, rows, float(t)) for t in np.asarray(times).ravel())
+    return float(output_target) / largest_output_factor(system, rows, times)
 
 
 def simulate_controlled(

@@ -247,12 +247,12 @@ class WindowResidual:
         n, m = basis.shape
         mass, damping = system.mass, system.damping
         columns = {name: [] for name in ("rate", "static", "drive", "s", "s_dot")}
+        damp = (lambda x: damping @ x) if system.damped else (lambda x: np.zeros_like(x))
+        damping_work = flops.matvec(damping) if system.damped else 0.0
         for j, time in enumerate(np.asarray(t, dtype=float)):
             time = float(time)
             u, v, a = basis @ c[:, j], basis @ c_dot[:, j], basis @ c_ddot[:, j]
             counter.add("solve", 3 * flops.dense_matvec(n, m))
-            damp = (lambda x: damping @ x) if system.damped else (lambda x: np.zeros_like(x))
-            damping_work = flops.matvec(damping) if system.damped else 0.0
             if self.stiffness_basis is not None:
                 ku = self.stiffness_basis @ c[:, j]
             else:

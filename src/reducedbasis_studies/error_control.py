@@ -29,7 +29,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
-from reducedbasis.controlled import RULES, energy_target, simulate_controlled
+from reducedbasis.controlled import RULES, largest_output_factor, simulate_controlled
 from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import integrate_adaptive
 from reducedbasis.model_files import rayleigh_damping
@@ -39,7 +39,7 @@ from reducedbasis.selector import BasisRankError
 from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.windows import GrowingModeWarning
 
-from .settings import Settings
+from .settings import Settings, check_relative_targets
 
 __all__ = ["HELD_OUT", "TUNING", "ErrorControlSettings", "COLUMNS", "evaluate", "scores", "score_table",
            "statements"]
@@ -126,9 +126,7 @@ class ErrorControlSettings(Settings):
             if method not in ("snapshots", "path_derivatives"):
                 raise ValueError(f"error_control.methods: {method!r} is not a restarted method "
                                  "(snapshots, path_derivatives)")
-        for value in self.targets:
-            if not 0 < value < 1:
-                raise ValueError(f"error_control.targets: {value!r} must lie in (0, 1) (relative to the peak)")
+        check_relative_targets(self.targets, "error_control.targets")
         for value in (*self.periods, self.t_min):
             if not value > 0:
                 raise ValueError(f"error_control.periods and t_min must be positive, got {value!r}")
@@ -142,8 +140,7 @@ def setup(name: str):
     built = build()
     if case.kind == "crane":
         system = built.system()
-        rows = np.zeros((2, system.n))
-        rows[0, -2] = rows[1, -1] = 1.0  # the tip node: Crane.tip_displacement
+        rows = built.tip_rows()
     else:
         system = built
         rows = np.eye(system.n)
@@ -168,8 +165,8 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
         reference = integrate_adaptive(system, grid.times, rtol=1e-12, atol=1e-14)
         true_output = _output(rows, reference.u)
         peak = float(np.max(true_output))
-        energies = {relative: energy_target(system, rows, relative * peak, times=grid.times)
-                    for relative in settings.targets}
+        factor = largest_output_factor(system, rows, grid.times)  # output error per energy error
+        energies = {relative: relative * peak / factor for relative in settings.targets}
         for method in settings.methods:
             fixed = {}  # (T, size) -> (err_max, flops, the bound's flops)
 

@@ -28,8 +28,8 @@ from .readings import reading_label, reading_rows
 from .settings import PAPER_METHODS, READINGS
 from .summary import completed, total_flops
 
-__all__ = ["COST_MARKERS", "SCALING_STYLES", "plot_error_vs_cost", "plot_readings", "plot_scaling", "plot_sweep",
-           "plot_taylor_coefficients"]
+__all__ = ["COST_MARKERS", "SCALING_STYLES", "plot_error_control", "plot_error_vs_cost", "plot_readings",
+           "plot_scaling", "plot_sweep", "plot_taylor_coefficients"]
 
 
 def plot_taylor_coefficients(table: pd.DataFrame, ax: Any = None) -> Any:
@@ -288,3 +288,36 @@ def plot_reading_panels(frame: pd.DataFrame, column: str, sizes: Sequence[int], 
         for ax in axes[:, 0]:
             ax.set_ylabel(ylabel)
     return axes
+
+
+def plot_error_control(cases: pd.DataFrame, targets: Sequence[float]) -> Any:
+    """Achieved against requested err_max (both over the output's peak), one panel per system.
+
+    ``cases`` has the columns of ``results/tables/error_control.csv``
+    (:data:`reducedbasis_studies.error_control.COLUMNS`). Each line is a
+    (method, m, basis) case; open markers and dashes the size kept, filled the
+    basis allowed to grow; on or below the dashed diagonal the target is met.
+
+    Returns
+    -------
+    matplotlib Figure
+    """
+    require_columns(cases, ["system", "method", "m", "m_max", "target_rel", "target", "err_max"], "cases")
+    names = list(dict.fromkeys(cases.system))
+    columns = (len(names) + 1) // 2
+    fig, axes = plt.subplots(2, columns, figsize=(3.2 * columns, 6.4), squeeze=False, layout="constrained")
+    for ax, name in zip(axes.flat, names):
+        part = cases[cases.system == name]
+        for (method, m, m_max), group in part.groupby(["method", "m", "m_max"]):
+            grown = m_max > m
+            peak = group.target / group.target_rel
+            ax.loglog(group.target_rel, group.err_max / peak, "o-" if grown else "o--", ms=3,
+                      mfc=None if grown else "none", label=f"{method} m={m}" + (f"→{m_max}" if grown else ""))
+        ax.loglog(targets, targets, "k--", lw=0.8, label="achieved = requested")
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel("requested err_max / peak", fontsize=8)
+        ax.set_ylabel("achieved err_max / peak", fontsize=8)
+        ax.legend(fontsize=5)
+    for ax in list(axes.flat)[len(names):]:
+        ax.axis("off")
+    return fig

@@ -41,6 +41,7 @@ __all__ = [
     "PAPER_READING",
     "reading_setting",
     "method_readings",
+    "check_relative_targets",
 ]
 
 #: Every basis method of the comparison, in the order of the data files.
@@ -344,9 +345,14 @@ class SummarySettings(Settings):
     targets: tuple[float, ...] = (0.1, 0.01)
 
     def __post_init__(self) -> None:
-        for value in self.targets:
-            if not (isinstance(value, (int, float)) and 0 < value < 1):
-                raise ValueError(f"summary.targets: {value!r} must lie in (0, 1) (relative to the peak)")
+        check_relative_targets(self.targets, "summary.targets")
+
+
+def check_relative_targets(values, key: str) -> None:
+    """``ValueError`` naming ``key`` unless every requested error lies in (0, 1) (relative to the peak)."""
+    for value in values:
+        if not (isinstance(value, (int, float)) and 0 < value < 1):
+            raise ValueError(f"{key}: {value!r} must lie in (0, 1) (relative to the peak)")
 
 
 @dataclass(frozen=True)

@@ -104,10 +104,8 @@ def study_setup(settings: SpringMassSettings | CraneSettings) -> StudySetup:
     if isinstance(settings, CraneSettings):
         crane = Crane(crane_parameters(settings.n_sections))
         meter = EvaluationMeter(crane)
-        tip = np.zeros((2, crane.n))
-        tip[0, -2] = tip[1, -1] = 1.0  # tip_displacement is the norm of the last two DOF
         return StudySetup("crane", meter.system(), crane.tip_displacement,
-                          crane_run_options(settings.rtol), meter, output_rows=tip)
+                          crane_run_options(settings.rtol), meter, output_rows=crane.tip_rows())
     raise ValueError(f"settings must be SpringMassSettings or CraneSettings, got {type(settings).__name__}")
 
 

@@ -172,9 +172,8 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
             raise ValueError(f"setup.output_rows: required for controlled runs of study {setup.study!r}")
         try:
             check_bound_assumptions(setup.system)
-            # K(t) at every output time (positive definite there too); one t for a constant K.
-            times = None if setup.system.time_invariant else grid.times
-            energy_per_output = energy_target(setup.system, setup.output_rows, 1.0, times=times)
+            # K(t) at every output time (positive definite there too).
+            energy_per_output = energy_target(setup.system, setup.output_rows, 1.0, times=grid.times)
         except ValueError as error:
             outside_bound = f"no error bound for this system: {error}"
         if outside_bound is None and not peak > 0:
@@ -199,33 +198,30 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
                 "wall_s_full": wall_full, "a_posteriori": needs_unreduced(spec), "unreduced_charged": False,
                 "full_eval_flops": full_eval, "status": status, "detail": detail}
 
-    def attempt(spec: RunSpec, run, keys: dict) -> dict:
-        """The row of ``run`` timed, or of its failure."""
+    def attempt(spec: RunSpec, run, keys: dict, columns=lambda result: (result, {})) -> dict:
+        """The row of ``run`` timed, or of its failure; ``columns(result)``: its ReducedRun and any more columns."""
         try:
-            reduced, _, walls = timed(lambda: counted(run), repeats, **timing)
+            result, _, walls = timed(lambda: counted(run), repeats, **timing)
         except BREAKDOWNS as error:
             return failure(spec, keys, breakdown_status(error), str(error))
-        return {**row(spec, reduced, walls, keys),
+        reduced, more = columns(result)
+        return {**row(spec, reduced, walls, keys), **more,
                 "status": bounded_status(setup.quantity(reduced.u), full_quantity), "detail": ""}
+
+    def bound_columns(controlled) -> tuple:
+        return controlled.run, {"err_bound": float(np.max(controlled.bound)) / energy_per_output,
+                                "bound_flops": controlled.estimate_flops}
 
     def controlled_twin(spec: RunSpec, relative: float) -> dict:
         keys = {"method": spec.method + CONTROLLED_SUFFIX, "T": float(control.t_min)}
         requested = {"target_rel": float(relative), "target": relative * peak}
         if outside_bound is not None:
             return {**failure(spec, keys, "failed", outside_bound), **requested}
-        controlled = {}
-
         def run():
-            controlled["run"] = run_controlled(setup.system, grid, spec, relative * peak * energy_per_output,
-                                               control.t_min, control.rule, **setup.options)
-            return controlled["run"].run
+            return run_controlled(setup.system, grid, spec, relative * peak * energy_per_output, control.t_min,
+                                  control.rule, **setup.options)
 
-        result = attempt(spec, run, keys)
-        if result["status"] not in FAILED_STATUSES:
-            last = controlled["run"]
-            result |= {"err_bound": float(np.max(last.bound)) / energy_per_output,
-                       "bound_flops": last.estimate_flops}
-        return {**result, **requested}
+        return {**attempt(spec, run, keys, bound_columns), **requested}
 
     rows = []
     for spec in specs:

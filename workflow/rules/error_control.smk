@@ -26,8 +26,17 @@ rule error_control_system:
         system="|".join(re.escape(name) for name in ERROR_CONTROL_SYSTEMS),
     threads: 1
     params:
+        # Without the list of systems: adding or dropping one does not rerun the others.
         settings=json.dumps(
-            {"grid": config["grid"], "error_control": ERROR_CONTROL}, sort_keys=True
+            {
+                "grid": config["grid"],
+                "error_control": {
+                    key: value
+                    for key, value in ERROR_CONTROL.items()
+                    if key != "systems"
+                },
+            },
+            sort_keys=True,
         ),
     shell:
         "OMP_NUM_THREADS={threads} python {input.script:q} {wildcards.system} {params.settings:q} "

@@ -622,6 +622,12 @@ class Crane:
         tip = np.hypot(u[-2], u[-1])
         return float(tip) if u.ndim == 1 else tip
 
+    def tip_rows(self) -> np.ndarray:
+        """The rows ``Y`` (2, n) of the tip node: :meth:`tip_displacement` is ``||Y u||``."""
+        rows = np.zeros((2, self.n))
+        rows[0, -2] = rows[1, -1] = 1.0
+        return rows
+
     def system(self) -> SecondOrderSystem:
         """The lower-partition system ``M u'' + K(q(t)) u = p(t)``, at rest at t = 0.
 
