@@ -23,7 +23,8 @@ early as ``t_min`` allows (the cadence alone does not keep up) every basis
 has ``m_max`` vectors. (Chosen on the tuning set of
 ``reducedbasis_studies.error_control`` over growing by one or two vectors at
 each such update, rule "budget": 66 % of its grown cases within 1.2x the
-cheapest fixed schedule's flops, against 47 % and 53 %, the same targets met.)
+cheapest fixed schedule's flops, against 47 % and 53 %, the same targets met;
+measured before the bound's flops were fully counted, 68 % since.)
 
 With ``period`` instead of a target it rebuilds every ``period`` (a fixed
 schedule with the same integration, so that the two cost the same per step).
