@@ -1,15 +1,25 @@
-"""Benchmark: effectivity of the energy-norm error bound (reducedbasis.error_estimate) on both studies.
+"""Benchmark: effectivity of the energy-norm error bounds (reducedbasis.error_estimate).
 
-For every basis method and m of the paper's two studies (default settings,
-T = 0.4 s, the studies' snapshot spacing; reduced start, restarted bases,
-standard form), the bound of ``||e(t)||_E`` over the true energy error
-against a tight unreduced run (DOP853, rtol 1e-12). Effectivity is counted
-where the true error is resolved (above 1e-6 of its largest value: below,
-the integrators' tolerances, not the basis, make the error). Columns:
-the fraction of resolved samples with effectivity in [1, 10] (1 less
-1e-9), its
-minimum, median and value at the end of the run, and the bound's
-Gronwall factor at the end (1 for constant K).
+Two estimates: the run's own residual bound (``error_bound``) and the
+hierarchical bound through a companion run of ``companion_size(m, n)``
+vectors of the same method (``hierarchical_bound``). The companion's size
+(``COMPANION_EXTRA`` = 2) was chosen on the paper's two studies, the tuning
+set; the held-out systems of the error-control evaluation
+(``reducedbasis_studies.error_control.HELD_OUT``), at the same sizes, are
+the evidence on systems it was not chosen on.
+
+For every basis method and m (default settings, T = 0.4 s, the studies'
+snapshot spacing; reduced start, restarted bases, standard form; the paper's
+chain with every method, the other systems with snapshots and path
+derivatives), the bound of ``||e(t)||_E`` over the true energy error against
+a tight unreduced run (DOP853, rtol 1e-12). Effectivity is counted where the
+true error is resolved (above 1e-6 of its largest value: below, the
+integrators' tolerances, not the basis, make the error). Columns: the
+fraction of resolved samples with effectivity in [1, 10] (1 less 1e-6: a
+bound that is exact up to the integrators' tolerances, as with a companion
+of n vectors, falls short of the error by about 1e-8 of it), its minimum,
+median and value at the end of the run, and the bound's Gronwall factor at
+the end (1 for constant K).
 
 Usage: python benchmarks/error_bound_effectivity.py [output.csv]
        (default: results/benchmarks/error_bound_effectivity.csv)
@@ -24,48 +34,69 @@ import warnings
 import numpy as np
 import pandas as pd
 
-from reducedbasis.error_estimate import energy_error, error_bound
+from reducedbasis.error_estimate import companion_size, energy_error, error_bound, hierarchical_bound
 from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import integrate_adaptive
 from reducedbasis.io import write_csv
 from reducedbasis.selector import BasisRankError
 from reducedbasis.windows import GrowingModeWarning, simulate_reduced
+from reducedbasis_studies import error_control
+from reducedbasis_studies.error_bounds import EXACT, RESOLVED
 from reducedbasis_studies.settings import CraneSettings, SpringMassSettings
 from reducedbasis_studies.setups import study_setup
 
 GRID = TimeGrid(0.005, 400)
 T = 0.4
-STUDIES = {"spring_mass": (SpringMassSettings(), 0.005, (2, 3, 4, 5)),
-           "crane": (CraneSettings(), 0.01, (4, 5, 6, 7))}
-METHODS = ("path_derivatives", "snapshots", "ritz", "modal", "guyan")
-RESOLVED = 1e-6
+CHAIN_SIZES, CRANE_SIZES = (2, 3, 4, 5), (4, 5, 6, 7)
+ALL_METHODS = ("path_derivatives", "snapshots", "ritz", "modal", "guyan")
+RESTARTED = ("path_derivatives", "snapshots")
+
+
+def _systems():
+    """``(set, system name, system, snapshot spacing, sizes, methods, options)``."""
+    for name, settings, dt, sizes, methods in (("spring_mass", SpringMassSettings(), 0.005, CHAIN_SIZES, ALL_METHODS),
+                                               ("crane", CraneSettings(), 0.01, CRANE_SIZES, ALL_METHODS)):
+        setup = study_setup(settings)
+        yield "tuning", name, setup.system, dt, sizes, methods, setup.options
+    for name in error_control.HELD_OUT:
+        system, _, case = error_control.setup(name)
+        sizes = CHAIN_SIZES if case.kind == "chain" else CRANE_SIZES
+        yield "held_out", name, system, case.dt, sizes, RESTARTED, {}
+
+
+def _quiet_run(system, method, m, dt, options):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GrowingModeWarning)
+        return simulate_reduced(system, method, m, GRID, T=T, dt=dt, **options)
+
+
+def _row(ratio: np.ndarray, last: float) -> dict:
+    return {"within_1_10": float(np.mean((ratio >= 1.0 - EXACT) & (ratio <= 10.0))), "min": float(ratio.min()),
+            "median": float(np.median(ratio)), "at_end": last}
 
 
 def effectivity_rows() -> list[dict]:
-    """One row per study, method and m."""
+    """One row per system, method, m and estimate (``residual`` or ``hierarchical``)."""
     rows = []
-    for study, (settings, dt, sizes) in STUDIES.items():
-        setup = study_setup(settings)
-        system = setup.system
+    for group, name, system, dt, sizes, methods, options in _systems():
         reference = integrate_adaptive(system, GRID.times, rtol=1e-12, atol=1e-14)
-        for method in METHODS:
+        for method in methods:
             for m in sizes:
                 try:
-                    with warnings.catch_warnings():
-                        warnings.simplefilter("ignore", GrowingModeWarning)
-                        run = simulate_reduced(system, method, m, GRID, T=T, dt=dt, **setup.options)
+                    run = _quiet_run(system, method, m, dt, options)
+                    companion = _quiet_run(system, method, companion_size(m, system.n), dt, options)
                 except BasisRankError:
                     continue
-                bound = error_bound(system, run)
                 true = energy_error(system, GRID.times, reference.u, reference.v, run.u, run.v)
                 resolved = true > RESOLVED * np.max(true)
-                ratio = bound.energy[resolved] / true[resolved]
-                rows.append({"study": study, "method": method, "m": m, "resolved_samples": int(resolved.sum()),
-                             # (1 - 1e-9: an exact bound equals the error to round-off)
-                             "within_1_10": float(np.mean((ratio >= 1.0 - 1e-9) & (ratio <= 10.0))),
-                             "min": float(ratio.min()), "median": float(np.median(ratio)),
-                             "at_end": float(bound.energy[-1] / true[-1]), "growth_at_end": float(bound.growth[-1]),
-                             "true_error_at_end": float(true[-1])})
+                own = error_bound(system, run)
+                for estimate, energy in (("residual", own.energy),
+                                         ("hierarchical", hierarchical_bound(system, run, companion).energy)):
+                    rows.append({"set": group, "study": name, "n": system.n, "method": method, "m": m,
+                                 "estimate": estimate, "companion_m": companion_size(m, system.n),
+                                 "resolved_samples": int(resolved.sum()),
+                                 **_row(energy[resolved] / true[resolved], float(energy[-1] / true[-1])),
+                                 "growth_at_end": float(own.growth[-1]), "true_error_at_end": float(true[-1])})
     return rows
 
 

@@ -55,7 +55,14 @@ from IPython.display import Markdown
 from reducedbasis.io import save_figure, write_csv
 from reducedbasis.metrics import norm_over_time
 from reducedbasis.plotting import mark_updates, new_figure, plot_methods
-from reducedbasis_studies.error_bounds import bounded_runs, effectivity_frame, effectivity_summary, plot_effectivity
+from reducedbasis_studies.error_bounds import (
+    ESTIMATES,
+    bounded_runs,
+    companion_runner,
+    effectivity_frame,
+    effectivity_summary,
+    plot_effectivity,
+)
 from reducedbasis_studies.figures import plot_reading_panels
 from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.readings import drawn_reading, figure_methods, reading_label
@@ -125,15 +132,22 @@ Markdown(to_markdown(spring_mass_findings(frame, errors, settings, reading)))
 #
 # `reducedbasis.error_estimate.error_bound` bounds each run's energy-norm
 # error `‖e(t)‖_E` from its residual and update jumps alone (`docs/methods.md`,
-# "Error bound"). Its effectivity, bound over the true energy error against the
-# actual run, for the runs it covers (reduced start, restarted bases); samples
-# where the true error is below 1e-6 of its largest value are left out.
+# "Error bound"); `hierarchical_bound` sharpens it with a companion run of the
+# same method and two more vectors (the difference computed, the companion's
+# error bounded). Their effectivity, bound over the true energy error against
+# the actual run, for the runs they cover (reduced start, restarted bases);
+# samples where the true error is below 1e-6 of its largest value are left out.
 
 # %%
-effectivity = effectivity_frame(result.system, result.full, bounded_runs(result.runs))
-fig, ax = new_figure()
-plot_effectivity(effectivity[effectivity.method.isin(["path_derivatives", "snapshots"])], ax)
-ax.set_title("spring-mass chain: error bound / true error")
+bounded = bounded_runs(result.runs)
+effectivity = effectivity_frame(result.system, result.full, bounded,
+                                companion_runner(result.system, time_grid, result.full, result.runs))
+for estimate in ESTIMATES:
+    fig, ax = new_figure()
+    shown = effectivity[(effectivity.estimate == estimate)
+                        & effectivity.method.isin(["path_derivatives", "snapshots"])]
+    plot_effectivity(shown, ax)
+    ax.set_title(f"spring-mass chain: {estimate} bound / true error")
 effectivity_summary(effectivity)
 
 # %% [markdown]

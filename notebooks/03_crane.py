@@ -105,7 +105,14 @@ from reducedbasis_studies.crane_findings import (
     tip_figure_paths,
     update_times,
 )
-from reducedbasis_studies.error_bounds import bounded_runs, effectivity_frame, effectivity_summary, plot_effectivity
+from reducedbasis_studies.error_bounds import (
+    ESTIMATES,
+    bounded_runs,
+    companion_runner,
+    effectivity_frame,
+    effectivity_summary,
+    plot_effectivity,
+)
 from reducedbasis_studies.figures import plot_reading_panels
 from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.readings import drawn_reading, figure_methods, reading_frame, reading_label
@@ -291,19 +298,25 @@ exact
 # %% [markdown]
 # ## The error bound over time
 #
-# The energy-norm error bound of `reducedbasis.error_estimate` (`docs/methods.md`,
-# "Error bound"; for `K(q(t))` it carries the Grönwall factor of `K'(t)`)
-# against the true energy error, for the data file's runs it covers (reduced
-# start, restarted bases); samples where the true error is below 1e-6 of its
-# largest value are left out. Computed on an unmetered copy of the system, so
-# the cost tables are untouched.
+# The energy-norm error bounds of `reducedbasis.error_estimate` (`docs/methods.md`,
+# "Error bound"; for `K(q(t))` they carry the Grönwall factor of `K'(t)`)
+# against the true energy error, for the data file's runs they cover (reduced
+# start, restarted bases): the run's own residual bound, and the hierarchical
+# bound through a companion of the same method with two more vectors (where
+# m + 2 ≥ n, as from m = 6 on the paper's crane of n = 8, the companion has
+# every vector and the bound is the error to the integrators' tolerances). Samples where the true error is
+# below 1e-6 of its largest value are left out. Computed on an unmetered copy
+# of the system, so the cost tables are untouched.
 
 # %%
-effectivity = effectivity_frame(study.crane.system(), study.full,
-                                bounded_runs((run.spec, run.run) for run in study.runs))
-fig, ax = new_figure()
-plot_effectivity(effectivity, ax)
-ax.set_title("crane: error bound / true error")
+unmetered = study.crane.system()
+pairs = [(run.spec, run.run) for run in study.runs]
+effectivity = effectivity_frame(unmetered, study.full, bounded_runs(pairs),
+                                companion_runner(unmetered, time_grid, study.full, pairs, **study.options))
+for estimate in ESTIMATES:
+    fig, ax = new_figure()
+    plot_effectivity(effectivity[effectivity.estimate == estimate], ax)
+    ax.set_title(f"crane: {estimate} bound / true error")
 effectivity_summary(effectivity)
 
 # %% [markdown]

@@ -5,7 +5,7 @@ import warnings
 import numpy as np
 import pytest
 
-from reducedbasis.error_estimate import energy_error, error_bound, output_factor
+from reducedbasis.error_estimate import companion_size, energy_error, error_bound, hierarchical_bound, output_factor
 from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import integrate_adaptive
 from reducedbasis.models.crane import Crane
@@ -160,3 +160,109 @@ def test_a_load_given_without_its_derivatives_gets_the_residual_integral_alone()
     t, h = grid.times, grid.step
     np.testing.assert_allclose(bound.energy, f * t * (t + h) / 2, rtol=1e-12, atol=1e-15)
     assert np.all(bound.static == 0.0)
+
+
+def test_a_cap_restarts_the_bound_which_then_grows_from_it_by_the_residual():
+    # The constant out-of-basis load of the test above: a cap of 0 at t = 1 s (a perfect second bound
+    # there) restarts both bounds, so afterwards the bound is min(f (t - 1), 2 f / sqrt(k2)).
+    f, k2 = 0.7, 9.0
+    system = SecondOrderSystem(np.eye(2), np.diag([1.0, k2]), load=np.array([0.0, f]))
+    grid = TimeGrid(0.01, 300)
+    run = simulate_reduced(system, "modal", 1, grid, T=3.0)
+    cap = np.full(grid.times.size, np.inf)
+    cap[100] = 0.0
+    bound = error_bound(system, run, cap=cap).energy
+    plain = error_bound(system, run).energy
+    t, peak = grid.times, 2 * f / np.sqrt(k2)
+    np.testing.assert_allclose(bound[:100], plain[:100], rtol=1e-12)
+    np.testing.assert_allclose(bound[100:], np.minimum(f * (t[100:] - 1.0), peak), rtol=1e-12, atol=1e-15)
+    with pytest.raises(ValueError, match="cap must hold one non-negative number per output time"):
+        error_bound(system, run, cap=cap[:-1])
+    with pytest.raises(ValueError, match="cap must hold"):
+        error_bound(system, run, cap=np.full(t.size, np.nan))
+
+
+def test_the_hierarchical_bound_adds_the_computed_difference_and_the_companions_bound():
+    # Three decoupled free modes; the run holds the first, the companion the first two. The run's error is
+    # the free vibration of modes 2 and 3, each of constant energy E2, E3; the companion's is mode 3's.
+    # So ||w - u~||_E = E2 and the companion's bound is E3 (exact, no residual): together E2 + E3, above
+    # the run's own bound, which is exact here (no residual, the start error carried): sqrt(E2^2 + E3^2).
+    # On the output |u_3| the companion wins: its gap is 0, what is left is mode 3's E3 / omega_3.
+    system = SecondOrderSystem(np.eye(3), np.diag([4.0, 25.0, 64.0]), u0=[1.0, 0.3, 0.1], v0=[0.0, 0.5, -0.2])
+    grid = TimeGrid(0.01, 200)
+    run = simulate_reduced(system, "modal", 1, grid, T=0.5)
+    companion = simulate_reduced(system, "modal", 2, grid, T=0.5)
+    bound = hierarchical_bound(system, run, companion)
+    e2, e3 = np.hypot(0.5, 5 * 0.3), np.hypot(0.2, 8 * 0.1)
+    np.testing.assert_allclose(bound.difference, e2, rtol=1e-9)
+    np.testing.assert_allclose(bound.companion.energy, e3, rtol=1e-12)
+    np.testing.assert_allclose(bound.energy, np.hypot(e2, e3), rtol=1e-9)
+    rows = np.array([[0.0, 0.0, 1.0]])
+    gap = np.abs(rows @ companion.u - rows @ run.u)[0]
+    np.testing.assert_allclose(bound.output(output_factor(system, rows), gap), e3 / 8, rtol=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize(("method", "m"), [("snapshots", 2), ("path_derivatives", 3), ("ritz", 3)])
+def test_the_hierarchical_bound_is_an_upper_bound_below_the_runs_own_on_random_constant_systems(seed, method, m):
+    system = _random_system(seed)
+    grid = TimeGrid(0.002, 500)
+    run = simulate_reduced(system, method, m, grid, T=0.25, dt=0.01)
+    companion = simulate_reduced(system, method, companion_size(m, system.n), grid, T=0.25, dt=0.01)
+    full = simulate_full(system, grid)
+    true = energy_error(system, grid.times, full.u, full.v, run.u, run.v)
+    bound = hierarchical_bound(system, run, companion)
+    assert np.all(bound.energy >= true - 1e-10), np.min(bound.energy - true)
+    assert np.all(bound.energy <= error_bound(system, run).energy * (1 + 1e-12))
+    assert np.all(bound.energy <= bound.difference + bound.companion.energy + 1e-12)
+
+
+def test_a_companion_with_every_vector_makes_the_bound_the_error():
+    # A companion of n vectors is the unreduced run (to the reduced integrator's tolerance): its bound is
+    # ~0 and the hierarchical bound is the computed error itself.
+    system = _random_system(3)
+    grid = TimeGrid(0.002, 500)
+    run = simulate_reduced(system, "snapshots", 2, grid, T=0.25, dt=0.01)
+    companion = simulate_reduced(system, "modal", system.n, grid, T=0.25)
+    full = simulate_full(system, grid)
+    true = energy_error(system, grid.times, full.u, full.v, run.u, run.v)
+    bound = hierarchical_bound(system, run, companion)
+    resolved = true > 1e-6 * np.max(true)
+    np.testing.assert_allclose(bound.energy[resolved], true[resolved], rtol=1e-6)
+    assert np.max(error_bound(system, run).energy[resolved] / true[resolved]) > 1.5  # the run's own: not tight
+
+
+def test_the_hierarchical_bound_holds_on_the_crane_and_is_far_tighter_at_small_sizes():
+    crane = Crane()
+    system = crane.system()
+    grid = TimeGrid(0.005, 400)
+    reference = integrate_adaptive(system, grid.times, rtol=1e-12, atol=1e-14)
+    run = simulate_reduced(system, "path_derivatives", 4, grid, T=0.4, dt=0.01)
+    companion = simulate_reduced(system, "path_derivatives", companion_size(4, system.n), grid, T=0.4, dt=0.01)
+    bound = hierarchical_bound(system, run, companion)
+    true = energy_error(system, grid.times, reference.u, reference.v, run.u, run.v)
+    resolved = true > 1e-6 * np.max(true)
+    assert np.all(bound.energy[resolved] >= true[resolved])
+    plain = error_bound(system, run).energy
+    assert np.median(bound.energy[resolved] / true[resolved]) < 0.7 * np.median(plain[resolved] / true[resolved])
+    rows = crane.tip_rows()
+    tip_error = np.abs(crane.tip_displacement(reference.u) - crane.tip_displacement(run.u))
+    gap = np.abs(crane.tip_displacement(companion.u) - crane.tip_displacement(run.u))
+    factors = np.array([output_factor(system, rows, t) for t in grid.times])
+    assert np.all(bound.output(factors, gap)[resolved] >= tip_error[resolved])
+
+
+def test_companions_the_bound_cannot_use_are_refused():
+    system = _random_system(0)
+    grid = TimeGrid(0.01, 100)
+    run = simulate_reduced(system, "snapshots", 2, grid, T=0.5, dt=0.01)
+    shorter = simulate_reduced(system, "snapshots", 4, TimeGrid(0.01, 50), T=0.5, dt=0.01)
+    with pytest.raises(ValueError, match="companion must have the run's output times"):
+        hierarchical_bound(system, run, shorter)
+    output_only = simulate_reduced(system, "modal", 4, grid, T=0.5, output=np.eye(6)[:1])
+    with pytest.raises(ValueError, match="companion must hold full states"):
+        hierarchical_bound(system, run, output_only)
+    backtracked = simulate_reduced(system, "snapshots", 4, grid, T=0.5, dt=0.01, backtrack=0.1)
+    with pytest.raises(ValueError, match="companion.backtrack"):
+        hierarchical_bound(system, run, backtracked)
+    assert companion_size(2, 6) == 4 and companion_size(5, 6) == 6

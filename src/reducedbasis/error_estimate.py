@@ -45,6 +45,15 @@ every sample, so each is restarted from the smaller one, and the bound is
 An output ``q = ||Y u||`` (or ``Y u`` for one row) errs by at most
 ``||Y e|| <= sqrt(lambda_max(Y K^-1 Y^T)) ||e||_K <= sqrt(lambda_max(Y K^-1 Y^T)) ||e||_E``.
 
+The residual bound adds the residual's work of both signs, so it is
+pessimistic where the error oscillates in modes the basis misses. A richer
+companion run ``w`` (the same method with a few more vectors) sharpens it:
+``||e||_E <= ||w - u~||_E + bound(u - w)``, the first term computed, the
+second the companion's own bound, small where the companion catches most
+of the error (:func:`hierarchical_bound`; the two-level estimators of
+reduced-basis methods, here with a bound of the remainder instead of an
+assumption that it is small).
+
 The bound is rigorous up to the sampling of the integrands (upper sums).
 ``docs/methods.md``, "Error bound".
 """
@@ -62,8 +71,9 @@ from .linalg import as_dense, is_positive_definite
 from .systems import SecondOrderSystem
 from .windows import ReducedRun
 
-__all__ = ["BoundCarrier", "ErrorBound", "ResidualSamples", "WindowResidual", "check_bound_assumptions",
-           "error_bound", "energy_error", "output_factor"]
+__all__ = ["COMPANION_EXTRA", "BoundCarrier", "ErrorBound", "HierarchicalBound", "ResidualSamples", "WindowResidual",
+           "check_bound_assumptions", "companion_size", "error_bound", "energy_error", "hierarchical_bound",
+           "output_factor"]
 
 #: Semi-definiteness of ``C`` is tested as ``sym(C) + sigma M`` definite, ``sigma`` this times
 #: ``max |C_ii| / max M_ii`` (as for a user's ``K`` and ``C`` read from files).
@@ -325,6 +335,7 @@ class BoundCarrier:
         self.kappa = 0.0  # kappa(t) at the last sample (1/s)
         self._last = None  # (t, rate, drive, kappa) of the previous sample of the window
         self._handed_on = None  # (s, s') at the end of the previous window
+        self._static = 0.0  # ||(s, s')||_E at the last sample
 
     def _kappa(self, t: float) -> float:
         if self.system.time_invariant:
@@ -336,7 +347,16 @@ class BoundCarrier:
         value = min(self.dynamic, static + self.corrected)
         self.dynamic = value
         self.corrected = min(self.corrected, value + static)
+        self._static = static
         return value
+
+    def cap(self, value: float) -> float:
+        """Restart from ``value`` where it is smaller: another upper bound of ``||e||_E`` at the last sample.
+
+        Returns the bound at that sample. (A companion's bound, :func:`hierarchical_bound`.)
+        """
+        self.dynamic = min(self.dynamic, float(value))
+        return self._settle(self._static)
 
     def start(self, t: float, jump_u: np.ndarray, jump_v: np.ndarray, samples: ResidualSamples,
               k: int = 0) -> float:
@@ -423,7 +443,15 @@ def _kappa(system: SecondOrderSystem, t: float) -> float:
     return max(float(largest), 0.0)
 
 
-def error_bound(system: SecondOrderSystem, run: ReducedRun) -> ErrorBound:
+def _check_bounded_run(system: SecondOrderSystem, run: ReducedRun, name: str) -> None:
+    if run.u.shape[0] != system.n:
+        raise ValueError(f"{name} must hold full states (n = {system.n} rows), got {run.u.shape[0]} rows "
+                         "(an output-only run)")
+    if run.backtrack:
+        raise ValueError(f"{name}.backtrack = {run.backtrack}: the bound is for runs without backtracking")
+
+
+def error_bound(system: SecondOrderSystem, run: ReducedRun, cap: np.ndarray | None = None) -> ErrorBound:
     """The energy-norm error bound of ``run`` (module docstring) at its output times.
 
     Parameters
@@ -435,21 +463,26 @@ def error_bound(system: SecondOrderSystem, run: ReducedRun) -> ErrorBound:
     run : ReducedRun
         From :func:`~reducedbasis.windows.simulate_reduced`, full states
         (not an ``output``-only run), no backtracking.
+    cap : ndarray, shape (n_t,), optional
+        Other upper bounds of ``||e(t)||_E`` at the output times (sqrt(J));
+        the bound restarts from each one that is smaller (:func:`hierarchical_bound`).
 
     Raises
     ------
     ValueError
-        For an output-only run or one with backtracking, or a system
-        outside the bound's assumptions (:func:`check_bound_assumptions`).
+        For an output-only run or one with backtracking, a ``cap`` not one
+        non-negative number per output time, or a system outside the
+        bound's assumptions (:func:`check_bound_assumptions`).
     """
     check_bound_assumptions(system)
-    if run.u.shape[0] != system.n:
-        raise ValueError(f"run must hold full states (n = {system.n} rows), got {run.u.shape[0]} rows "
-                         "(an output-only run)")
-    if run.backtrack:
-        raise ValueError(f"run.backtrack = {run.backtrack}: the bound is for runs without backtracking")
+    _check_bounded_run(system, run, "run")
     times = run.t
     n_t = times.size
+    if cap is not None:
+        cap = np.asarray(cap, dtype=float)
+        if cap.shape != (n_t,) or not np.all(cap >= 0):  # (NaN fails too)
+            raise ValueError(f"cap must hold one non-negative number per output time ({n_t}), "
+                             f"got shape {cap.shape} with least value {np.min(cap) if cap.size else None}")
     starts = [int(np.argmin(np.abs(times - window.t0))) for window in run.windows] + [n_t]
     residual, static, energy, growth = (np.zeros(n_t) for _ in range(4))
     counter = FlopCounter()
@@ -477,8 +510,101 @@ def error_bound(system: SecondOrderSystem, run: ReducedRun) -> ErrorBound:
         for k, j in enumerate(columns):
             t = float(times[j])
             value = carrier.start(t, jump_u, jump_v, samples) if k == 0 else carrier.step(t, samples, k)
-            if j < end:
+            if j < end:  # (at `end` the state is the one handed on, before the update's jump)
+                if cap is not None:
+                    value = carrier.cap(cap[j])
                 energy[j], growth[j] = value, carrier.factor
                 residual[j], static[j] = samples.rate[k], samples.static[k]
         carrier.hand_on(samples, len(columns) - 1)
     return ErrorBound(times, energy, residual, growth, static)
+
+
+#: Vectors a companion run has beyond its run's (:func:`companion_size`).
+COMPANION_EXTRA = 2
+
+
+def companion_size(m: int, n: int) -> int:
+    """The companion's basis size for a run of ``m`` vectors on ``n`` DOF: ``min(n, m + COMPANION_EXTRA)``."""
+    return min(int(n), int(m) + COMPANION_EXTRA)
+
+
+@dataclass(frozen=True)
+class HierarchicalBound:
+    """A run's error bound sharpened by a richer companion run ``w`` (:func:`hierarchical_bound`).
+
+    Attributes
+    ----------
+    bound : ErrorBound
+        The run's own bound, restarted at every sample from
+        ``difference + companion.energy`` where that is smaller; its
+        ``energy`` is the bound of ``||u - u~||_E`` (sqrt(J)).
+    companion : ErrorBound
+        The companion's own bound of ``||u - w||_E``.
+    difference : ndarray, shape (n_t,)
+        ``||w - u~||_E``, computed (sqrt(J)).
+    """
+
+    bound: ErrorBound
+    companion: ErrorBound
+    difference: np.ndarray
+
+    @property
+    def energy(self) -> np.ndarray:
+        """Upper bound of ``||e(t)||_E`` at the output times (sqrt(J))."""
+        return self.bound.energy
+
+    def output(self, factor: float | np.ndarray, gap: np.ndarray) -> np.ndarray:
+        """Bound of the output error ``|q(u) - q(u~)|``.
+
+        Parameters
+        ----------
+        factor : float or ndarray
+            :func:`output_factor` of rows ``Y`` with ``|q(x) - q(y)| <= ||Y (x - y)||``.
+        gap : ndarray, shape (n_t,)
+            ``|q(w) - q(u~)|``, the output's computed difference between the
+            companion and the run (units of q).
+
+        Returns
+        -------
+        ndarray, shape (n_t,)
+            ``min(factor ||e||_E bound, gap + factor ||u - w||_E bound)`` (units of q).
+        """
+        return np.minimum(np.asarray(factor) * self.bound.energy,
+                          np.asarray(gap) + np.asarray(factor) * self.companion.energy)
+
+
+def hierarchical_bound(system: SecondOrderSystem, run: ReducedRun, companion: ReducedRun) -> HierarchicalBound:
+    """The error bound of ``run`` through a richer companion run ``w`` on the same grid.
+
+    ``u - u~ = (u - w) + (w - u~)``: the second part is computed, the first
+    is bounded by the companion's own bound, so
+    ``||e||_E <= ||w - u~||_E + bound(u - w)`` at every sample; the run's
+    residual bound restarts from it where it is smaller. The companion is
+    typically the same method with :func:`companion_size` vectors: where it
+    catches most of the run's error, the bound is close to the error, since
+    what is left to bound is the companion's (smaller) error. It holds for
+    any companion; a poor one only leaves the run's own bound.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+    run, companion : ReducedRun
+        Runs of :func:`error_bound` on the same output grid.
+
+    Raises
+    ------
+    ValueError
+        If the companion's output times are not the run's, or where
+        :func:`error_bound` raises for either run (naming it).
+    """
+    companion_times = np.asarray(companion.t, dtype=float)
+    if companion_times.shape != run.t.shape or not np.allclose(companion_times, run.t, rtol=0.0, atol=1e-12):
+        raise ValueError(f"companion must have the run's output times ({run.t.size} from {run.t[0]} s), "
+                         f"got {companion_times.size} from {companion_times[0] if companion_times.size else None} s")
+    check_bound_assumptions(system)
+    _check_bounded_run(system, run, "run")
+    _check_bounded_run(system, companion, "companion")
+    companion_bound = error_bound(system, companion)
+    difference = energy_error(system, run.t, companion.u, companion.v, run.u, run.v)
+    bound = error_bound(system, run, cap=difference + companion_bound.energy)
+    return HierarchicalBound(bound, companion_bound, difference)
