@@ -71,6 +71,7 @@ error_control:              # Error-controlled updates on held-out systems (issu
   t_min: 0.05               # least time between the controller's updates, s
   rule: extrapolate         # chosen on the paper's two studies (benchmarks/error_control.py tune)
   grow: true                # also let the basis grow to min(n, 2m)
+  companion: false          # carry the hierarchical bound (a companion run with two more vectors)
 
 scaling:                    # Large cranes (issue 6): solver cost against n = 4N, results/tables/scaling.csv
   sizes: [2, 5, 10, 20, 50, 100, 200, 500, 1000]   # N sections of CraneParameters.scaled(N)

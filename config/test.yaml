@@ -59,6 +59,7 @@ error_control:
   t_min: 0.05
   rule: extrapolate
   grow: true
+  companion: false
 
 adaptive:
   tolerance: 0.7

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from reducedbasis.controlled import energy_target, simulate_controlled
-from reducedbasis.error_estimate import energy_error, error_bound, output_factor
+from reducedbasis.error_estimate import energy_error, error_bound, hierarchical_bound, output_factor
 from reducedbasis.grid import TimeGrid
 from reducedbasis.models.spring_mass import spring_mass_system
 from reducedbasis.systems import SecondOrderSystem
@@ -73,6 +73,8 @@ def test_bad_arguments_are_named():
         simulate_controlled(system, "modal", 2, GRID, target=1.0, t_min=0.05, rule="lazy")
     with pytest.raises(ValueError, match="t_min is required"):
         simulate_controlled(system, "modal", 2, GRID, target=1.0)
+    with pytest.raises(ValueError, match="companion must be True or False, got 'yes'"):
+        simulate_controlled(system, "modal", 2, GRID, period=0.4, companion="yes")
     with pytest.raises(ValueError, match="output_target must be a positive number"):
         energy_target(system, np.eye(7), 0.0)
     with pytest.raises(ValueError, match="t_min = 0.05 applies to a target run"):
@@ -131,3 +133,45 @@ def test_a_growing_basis_on_the_crane_resizes_its_integration_and_keeps_the_boun
     true = energy_error(system, GRID.times, reference.u, reference.v, controlled.run.u, controlled.run.v)
     resolved = true > 1e-6 * np.max(true)  # below: the integrators' tolerances, not the basis
     assert np.all(controlled.bound[resolved] >= true[resolved])
+
+
+@pytest.mark.parametrize("method", ["snapshots", "path_derivatives"])
+def test_the_companion_carried_online_gives_the_offline_hierarchical_bound(method):
+    # A fixed period: the controlled run is the same with or without the companion, whose windows are
+    # those of the run with two more vectors. Online the bound is also restarted at the sample handed on
+    # at each update, so it may only be lower than offline.
+    system = spring_mass_system()
+    run = simulate_controlled(system, method, 3, GRID, period=0.4, dt=0.005, companion=True)
+    plain = simulate_controlled(system, method, 3, GRID, period=0.4, dt=0.005)
+    companion = simulate_controlled(system, method, 5, GRID, period=0.4, dt=0.005)
+    np.testing.assert_array_equal(run.run.u, plain.run.u)
+    offline = hierarchical_bound(system, run.run, companion.run).energy
+    assert np.all(run.bound <= offline * (1 + 1e-9) + 1e-14)
+    np.testing.assert_allclose(run.bound, offline, rtol=1e-3, atol=1e-12)
+    assert np.median(run.bound / np.maximum(plain.bound, 1e-300)) < 0.9  # tighter than the residual bound (0.85)
+    assert run.estimate_flops > plain.estimate_flops  # the companion's work is the bound's
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_a_met_target_with_a_companion_is_a_met_target(seed):
+    rng = np.random.default_rng(seed)
+    n = 8
+    a = rng.standard_normal((n, n))
+    system = SecondOrderSystem(np.eye(n), 40.0 * (a @ a.T / n + 0.2 * np.eye(n)), u0=rng.standard_normal(n),
+                               v0=rng.standard_normal(n), damping=0.05 * np.eye(n) if seed % 2 else None)
+    target = 0.1 * _energy(system)
+    controlled = simulate_controlled(system, "snapshots", 3, GRID, target=target, t_min=0.05, dt=0.005,
+                                     companion=True)
+    full = simulate_full(system, GRID)
+    true = energy_error(system, GRID.times, full.u, full.v, controlled.run.u, controlled.run.v)
+    assert np.all(true <= controlled.bound + 1e-12)
+    assert np.all(controlled.bound <= error_bound(system, controlled.run).energy * (1 + 1e-12) + 1e-14)
+    if np.max(controlled.bound) <= target:
+        assert np.max(true) <= target
+
+
+def test_without_a_larger_basis_the_companion_stops_and_the_bound_is_the_runs_own():
+    system = spring_mass_system()
+    alone = simulate_controlled(system, "modal", system.n, GRID, period=0.4)
+    with_companion = simulate_controlled(system, "modal", system.n, GRID, period=0.4, companion=True)
+    np.testing.assert_array_equal(with_companion.bound, alone.bound)

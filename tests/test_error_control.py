@@ -1,5 +1,7 @@
 """The evaluation of error-controlled updates (reducedbasis_studies.error_control)."""
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -74,6 +76,8 @@ def test_scores_count_what_they_say():
     ({"methods": ["modal"]}, "error_control.methods: 'modal' is not a restarted method"),
     ({"targets": [1.5]}, r"error_control.targets: 1.5 must lie in \(0, 1\)"),
     ({"rule": "lazy"}, "error_control.rule must be one of"),
+    ({"companion": "yes"}, "error_control.companion must be true or false, got 'yes'"),
+    ({"grow": 1}, "error_control.grow must be true or false, got 1"),
     ({"colour": 1}, "unknown key"),
 ])
 def test_bad_settings_are_named(section, message):
@@ -108,3 +112,14 @@ def test_the_figure_plots_each_case_over_the_outputs_peak(cases):
     peak = cases.target.iloc[0] / cases.target_rel.iloc[0]
     first = cases[(cases.m == 3) & (cases.m_max == 3)]
     np.testing.assert_allclose(lines[0].get_ydata(), first.err_max / peak)
+
+
+def test_with_a_companion_the_bound_is_tighter_and_costs_more():
+    settings = ErrorControlSettings(systems=("paper_chain",), methods=("snapshots",), targets=(0.1,),
+                                    periods=(0.4, 2.0), grow=False)
+    plain = evaluate(settings, GRID)
+    sharpened = evaluate(replace(settings, companion=True), GRID)
+    assert not plain.companion.any() and sharpened.companion.all()
+    assert (sharpened.output_bound >= sharpened.err_max).all()
+    assert (sharpened.output_bound < plain.output_bound).all()
+    assert (sharpened.estimate_flops > plain.estimate_flops).all()

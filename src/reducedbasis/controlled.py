@@ -29,6 +29,11 @@ measured before the bound's flops were fully counted, 68 % since.)
 With ``period`` instead of a target it rebuilds every ``period`` (a fixed
 schedule with the same integration, so that the two cost the same per step).
 
+With ``companion=True`` the carried bound is also capped, at every sample,
+by the hierarchical bound of a companion run with two more vectors
+(:mod:`reducedbasis.companion`): tighter where the companion catches most of
+the error, at about twice the bound's work.
+
 The guarantee is that of the bound: ``B(t)`` is an upper bound of the error
 (up to the sampling of the residual on the grid), so a run whose bound stays
 below the target meets it. The price is the bound's pessimism
@@ -42,6 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import flops
+from .companion import CompanionTrack
 from .error_estimate import BoundCarrier, WindowResidual, check_bound_assumptions, output_factor
 from .flops import FlopCounter
 from .grid import TimeGrid
@@ -146,6 +152,7 @@ def simulate_controlled(
     snapshot_rtol: float = SNAPSHOT_RTOL,
     snapshot_atol_relative: float = SNAPSHOT_ATOL_RELATIVE,
     m_max: int | None = None,
+    companion: bool = False,
 ) -> ControlledRun:
     """A reduced run that keeps its energy-norm error bound within ``target`` (module docstring).
 
@@ -170,6 +177,11 @@ def simulate_controlled(
         target at this size) the bases have ``m_max`` vectors, or the largest
         size below it whose candidates are independent (``BasisRankError``).
         Default: ``m`` throughout.
+    companion : bool
+        Sharpen the bound with a companion run of
+        :func:`~reducedbasis.error_estimate.companion_size` vectors marched
+        beside each window (:class:`~reducedbasis.companion.CompanionTrack`;
+        the hierarchical bound). Its work is the bound's.
 
     Raises
     ------
@@ -181,6 +193,8 @@ def simulate_controlled(
     check_bound_assumptions(system)
     if rule not in RULES:
         raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
+    if not isinstance(companion, bool):
+        raise ValueError(f"companion must be True or False, got {companion!r}")
     if (target is None) == (period is None):
         raise ValueError(f"give target or period, not both or neither (target={target!r}, period={period!r})")
     if target is not None:
@@ -232,6 +246,11 @@ def simulate_controlled(
     horizon = float(times[min_samples] - times[0])
     solver = system.effective_solver(0.0, 1.0)
     carrier: BoundCarrier | None = None
+    track = None
+    if companion:
+        track = CompanionTrack(system, method, grid, form, solver, rtol, atol_relative,
+                               dict(dt=dt, tol=tol, basis_options=basis_options, snapshot_rtol=snapshot_rtol,
+                                    snapshot_atol_relative=snapshot_atol_relative))
 
     def integrate_window(index: int, first: int, start: int, model: ReducedModel, counter: FlopCounter):
         nonlocal carrier
@@ -252,6 +271,8 @@ def simulate_controlled(
             u_before, v_before = state["previous"]
             jump_u, jump_v = u_before - u_start, v_before - v_start
         window = WindowResidual(system, model.basis, form, estimate, solver)
+        if track is not None:
+            track.open(index, first, size, estimate)
         u_window = np.full((system.n, last + 1 - first), np.nan)
         v_window = np.full_like(u_window, np.nan)
         for piece in march(model.system, times[first:], rtol, state["atol"], counter, "solve", batch=1):
@@ -264,6 +285,10 @@ def simulate_controlled(
                     value = carrier.start(t, jump_u, jump_v, evaluated, k)
                 else:
                     value = carrier.step(t, evaluated, k)
+                if track is not None and track.active:
+                    u_here, v_here = model.reconstruct(piece.u[:, k]), model.reconstruct(piece.v[:, k])
+                    estimate.add("solve", 2 * flops.dense_matvec(system.n, size))
+                    value = carrier.cap(track.bound(int(j), u_here, v_here))
                 if state["start_error"] is None:
                     state["start_error"] = value
                 rate, kappa = carrier.rate(evaluated, k), carrier.kappa
@@ -293,6 +318,8 @@ def simulate_controlled(
             counter.add("solve", 2 * flops.dense_matmat(system.n, model.basis.shape[1], span.size))
             if cut is not None:
                 end = int(span[-1])
+                if track is not None:
+                    track.close(end)
                 counter.add("solve", estimate["solve"])
                 state["estimate_flops"] += estimate["solve"]
                 carrier.hand_on(evaluated, cut)

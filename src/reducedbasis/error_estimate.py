@@ -72,8 +72,8 @@ from .systems import SecondOrderSystem
 from .windows import ReducedRun
 
 __all__ = ["COMPANION_EXTRA", "BoundCarrier", "ErrorBound", "HierarchicalBound", "ResidualSamples", "WindowResidual",
-           "check_bound_assumptions", "companion_size", "error_bound", "energy_error", "hierarchical_bound",
-           "output_factor"]
+           "check_bound_assumptions", "companion_size", "error_bound", "energy_error", "energy_norm",
+           "hierarchical_bound", "output_factor"]
 
 #: Semi-definiteness of ``C`` is tested as ``sym(C) + sigma M`` definite, ``sigma`` this times
 #: ``max |C_ii| / max M_ii`` (as for a user's ``K`` and ``C`` read from files).
@@ -303,7 +303,7 @@ class WindowResidual:
                         + system.stiffness_apply_flops + flops.vector_op(n, 8))
             columns["rate"].append(np.sqrt(max(float(rho @ weighted[:, 0]), 0.0)))
             columns["drive"].append(np.sqrt(max(float(drive @ weighted[:, 1]), 0.0)))
-            columns["static"].append(_energy_norm(system, time, s, s_dot))
+            columns["static"].append(energy_norm(system, time, s, s_dot))
             columns["s"].append(s)
             columns["s_dot"].append(s_dot)
         return ResidualSamples(np.array(columns["rate"]), np.array(columns["static"]), np.array(columns["drive"]),
@@ -370,8 +370,8 @@ class BoundCarrier:
         before_s, before_s_dot = self._handed_on if self._handed_on is not None else (0.0, 0.0)
         self.counter.add("solve", 2 * (self.system.stiffness_apply_flops + flops.matvec(self.system.mass)
                                        + flops.vector_op(self.system.n, 4)))  # the two energy norms
-        self.dynamic += _energy_norm(self.system, t, jump_u, jump_v)
-        self.corrected += _energy_norm(self.system, t, jump_u - (s - before_s), jump_v - (s_dot - before_s_dot))
+        self.dynamic += energy_norm(self.system, t, jump_u, jump_v)
+        self.corrected += energy_norm(self.system, t, jump_u - (s - before_s), jump_v - (s_dot - before_s_dot))
         self._last = (t, float(samples.rate[k]), float(samples.drive[k]), self._kappa(t))
         self.kappa = self._last[3]
         return self._settle(float(samples.static[k]))
@@ -399,7 +399,8 @@ class BoundCarrier:
         return min(float(samples.rate[k]), float(samples.drive[k]))
 
 
-def _energy_norm(system: SecondOrderSystem, t: float, u: np.ndarray, v: np.ndarray) -> float:
+def energy_norm(system: SecondOrderSystem, t: float, u: np.ndarray, v: np.ndarray) -> float:
+    """``||(u, v)||_E = sqrt(u^T K(t) u + v^T M v)`` (sqrt(J)); round-off below zero is clipped."""
     elastic = float(u @ system.stiffness_apply(t, u))
     kinetic = float(v @ (system.mass @ v))
     return float(np.sqrt(max(elastic + kinetic, 0.0)))
@@ -409,7 +410,7 @@ def energy_error(system: SecondOrderSystem, times, u_true, v_true, u, v) -> np.n
     """``||e(t)||_E`` of the error ``(u_true - u, v_true - v)`` at each time (columns)."""
     times = np.asarray(times, dtype=float)
     du, dv = np.asarray(u_true) - np.asarray(u), np.asarray(v_true) - np.asarray(v)
-    return np.array([_energy_norm(system, float(t), du[:, j], dv[:, j]) for j, t in enumerate(times)])
+    return np.array([energy_norm(system, float(t), du[:, j], dv[:, j]) for j, t in enumerate(times)])
 
 
 def output_factor(system: SecondOrderSystem, rows, t: float | None = None) -> float:

@@ -84,7 +84,7 @@ TUNING = {
 #: Columns of ``results/tables/error_control.csv`` (docs/outputs.md, "Error control").
 COLUMNS = ["system", "kind", "rule", "method", "m", "m_max", "m_final", "target_rel", "target", "err_max", "met",
            "output_bound", "updates", "flops", "estimate_flops", "cheapest_fixed_T", "cheapest_fixed_m",
-           "cheapest_fixed_flops", "flops_ratio", "cheapest_plain_flops", "flops_ratio_plain"]
+           "cheapest_fixed_flops", "flops_ratio", "cheapest_plain_flops", "flops_ratio_plain", "companion"]
 
 
 @dataclass(frozen=True)
@@ -107,6 +107,9 @@ class ErrorControlSettings(Settings):
         The controller's trigger rule (``reducedbasis.controlled.RULES``).
     grow : bool
         Also run each case with a growing basis, ``m_max = min(n, 2 m)``.
+    companion : bool
+        Controlled and fixed runs carry the hierarchical bound (a companion
+        run, :class:`reducedbasis.companion.CompanionTrack`).
     """
 
     systems: tuple[str, ...] = tuple(HELD_OUT)
@@ -116,6 +119,7 @@ class ErrorControlSettings(Settings):
     t_min: float = 0.05
     rule: str = "extrapolate"
     grow: bool = True
+    companion: bool = False
 
     def __post_init__(self) -> None:
         known = {**HELD_OUT, **TUNING}
@@ -132,6 +136,9 @@ class ErrorControlSettings(Settings):
                 raise ValueError(f"error_control.periods and t_min must be positive, got {value!r}")
         if self.rule not in RULES:
             raise ValueError(f"error_control.rule must be one of {RULES}, got {self.rule!r}")
+        for key in ("grow", "companion"):
+            if not isinstance(getattr(self, key), bool):
+                raise ValueError(f"error_control.{key} must be true or false, got {getattr(self, key)!r}")
 
 
 def setup(name: str):
@@ -176,7 +183,7 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
                         continue
                     try:
                         run = _quiet(lambda: simulate_controlled(system, method, size, grid, period=period,
-                                                                 dt=case.dt))
+                                                                 dt=case.dt, companion=settings.companion))
                     except BasisRankError:
                         fixed[period, size] = (np.inf, np.nan, np.nan)
                         continue
@@ -192,7 +199,8 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
                         try:
                             controlled = _quiet(lambda: simulate_controlled(
                                 system, method, m, grid, target=energies[relative], t_min=settings.t_min,
-                                dt=case.dt, rule=settings.rule, m_max=None if m_max == m else m_max))
+                                dt=case.dt, rule=settings.rule, m_max=None if m_max == m else m_max,
+                                companion=settings.companion))
                             error = float(np.max(np.abs(_output(rows, controlled.run.u) - true_output)))
                             run_flops, updates = controlled.run.total_flops, controlled.updates
                             estimate, final = controlled.estimate_flops, controlled.sizes[-1]
@@ -214,6 +222,7 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
                             "cheapest_fixed_flops": meeting[cheapest] if meeting else np.nan,
                             "flops_ratio": run_flops / meeting[cheapest] if meeting else np.nan,
                             "cheapest_plain_flops": cheapest_plain, "flops_ratio_plain": run_flops / cheapest_plain,
+                            "companion": settings.companion,
                         })
                 if progress is not None:
                     progress(f"{name} {method} m = {m}: done")

@@ -467,6 +467,11 @@ properties:
       grow:
         description: Also run every case with a basis that may grow to min(n, 2m).
         type: boolean
+      companion:
+        description: >
+          Controlled and fixed runs carry the hierarchical bound, a companion run
+          with two more vectors beside each window (about twice the bound's work).
+        type: boolean
 
   adaptive:
     description: Residual-triggered basis updates (issue 7).
