@@ -84,14 +84,18 @@ def effectivity_rows() -> list[dict]:
             for m in sizes:
                 try:
                     run = _quiet_run(system, method, m, dt, options)
-                    companion = _quiet_run(system, method, companion_size(m, system.n), dt, options)
                 except BasisRankError:
                     continue
                 true = energy_error(system, GRID.times, reference.u, reference.v, run.u, run.v)
                 resolved = true > RESOLVED * np.max(true)
                 own = error_bound(system, run)
-                for estimate, energy in (("residual", own.energy),
-                                         ("hierarchical", hierarchical_bound(system, run, companion).energy)):
+                estimates = [("residual", own.energy)]
+                try:  # a companion with dependent candidates leaves the residual bound's row alone
+                    companion = _quiet_run(system, method, companion_size(m, system.n), dt, options)
+                    estimates.append(("hierarchical", hierarchical_bound(system, run, companion).energy))
+                except BasisRankError:
+                    pass
+                for estimate, energy in estimates:
                     rows.append({"set": group, "study": name, "n": system.n, "method": method, "m": m,
                                  "estimate": estimate, "companion_m": companion_size(m, system.n),
                                  "resolved_samples": int(resolved.sum()),

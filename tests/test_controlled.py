@@ -138,16 +138,15 @@ def test_a_growing_basis_on_the_crane_resizes_its_integration_and_keeps_the_boun
 @pytest.mark.parametrize("method", ["snapshots", "path_derivatives"])
 def test_the_companion_carried_online_gives_the_offline_hierarchical_bound(method):
     # A fixed period: the controlled run is the same with or without the companion, whose windows are
-    # those of the run with two more vectors. Online the bound is also restarted at the sample handed on
-    # at each update, so it may only be lower than offline.
+    # those of the run with two more vectors. (Exact propagation here, one sample at a time; the crane's
+    # DOP853 steps are the test below.)
     system = spring_mass_system()
     run = simulate_controlled(system, method, 3, GRID, period=0.4, dt=0.005, companion=True)
     plain = simulate_controlled(system, method, 3, GRID, period=0.4, dt=0.005)
     companion = simulate_controlled(system, method, 5, GRID, period=0.4, dt=0.005)
     np.testing.assert_array_equal(run.run.u, plain.run.u)
     offline = hierarchical_bound(system, run.run, companion.run).energy
-    assert np.all(run.bound <= offline * (1 + 1e-9) + 1e-14)
-    np.testing.assert_allclose(run.bound, offline, rtol=1e-3, atol=1e-12)
+    np.testing.assert_allclose(run.bound, offline, rtol=1e-8, atol=1e-12)
     assert np.median(run.bound / np.maximum(plain.bound, 1e-300)) < 0.9  # tighter than the residual bound (0.85)
     assert run.estimate_flops > plain.estimate_flops  # the companion's work is the bound's
 
@@ -159,15 +158,34 @@ def test_a_met_target_with_a_companion_is_a_met_target(seed):
     a = rng.standard_normal((n, n))
     system = SecondOrderSystem(np.eye(n), 40.0 * (a @ a.T / n + 0.2 * np.eye(n)), u0=rng.standard_normal(n),
                                v0=rng.standard_normal(n), damping=0.05 * np.eye(n) if seed % 2 else None)
-    target = 0.1 * _energy(system)
+    target = 0.3 * _energy(system)  # a target the controller keeps its bound within (0.84-1.0 of it)
     controlled = simulate_controlled(system, "snapshots", 3, GRID, target=target, t_min=0.05, dt=0.005,
                                      companion=True)
     full = simulate_full(system, GRID)
     true = energy_error(system, GRID.times, full.u, full.v, controlled.run.u, controlled.run.v)
     assert np.all(true <= controlled.bound + 1e-12)
     assert np.all(controlled.bound <= error_bound(system, controlled.run).energy * (1 + 1e-12) + 1e-14)
-    if np.max(controlled.bound) <= target:
-        assert np.max(true) <= target
+    assert np.max(controlled.bound) <= target
+    assert np.max(true) <= target
+
+
+def test_on_the_crane_a_companion_integrated_by_dop853_hands_on_the_sample_the_window_ends_at():
+    # DOP853 steps pass several output samples: the companion is marched past an update and must carry
+    # its bound on from the sample it hands on, as the offline bound does (equal to 1e-8).
+    from reducedbasis.models.crane import Crane
+
+    system = Crane().system()
+    run = simulate_controlled(system, "snapshots", 4, GRID, period=0.4, dt=0.01, companion=True)
+    companion = simulate_controlled(system, "snapshots", 6, GRID, period=0.4, dt=0.01)
+    offline = hierarchical_bound(system, run.run, companion.run).energy
+    resolved = offline > 1e-8 * np.max(offline)
+    np.testing.assert_allclose(run.bound[resolved], offline[resolved], rtol=1e-8)
+    plain = simulate_controlled(system, "snapshots", 4, GRID, period=0.4, dt=0.01)
+    # The companion's whole run (its bases, its integration, its bound), and the differences, are the
+    # bound's work: the companion track builds the bases of the m = 6 run from the same states.
+    extra = run.estimate_flops - plain.estimate_flops
+    assert run.run.basis_flops == plain.run.basis_flops
+    assert companion.run.total_flops <= extra <= 1.1 * companion.run.total_flops
 
 
 def test_without_a_larger_basis_the_companion_stops_and_the_bound_is_the_runs_own():

@@ -266,3 +266,12 @@ def test_companions_the_bound_cannot_use_are_refused():
     with pytest.raises(ValueError, match="companion.backtrack"):
         hierarchical_bound(system, run, backtracked)
     assert companion_size(2, 6) == 4 and companion_size(5, 6) == 6
+    with pytest.raises(ValueError, match=r"companion_size needs whole numbers 1 <= m <= n, got m = 7, n = 6"):
+        companion_size(7, 6)
+    with pytest.raises(ValueError, match="companion_size needs whole numbers"):
+        companion_size(2.5, 6)
+    bound = hierarchical_bound(system, run, simulate_reduced(system, "snapshots", 4, grid, T=0.5, dt=0.01))
+    with pytest.raises(ValueError, match="gap must hold one non-negative number per output time"):
+        bound.output(1.0, np.zeros(3))
+    with pytest.raises(ValueError, match="gap must hold"):
+        bound.output(1.0, np.full(grid.times.size, -1.0))

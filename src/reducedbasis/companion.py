@@ -116,7 +116,8 @@ class CompanionTrack:
                 value = self.carrier.start(t, *self.jump, evaluated, k)
             else:
                 value = self.carrier.step(t, evaluated, k)
-            self._samples[int(j)] = (u[:, k], v[:, k], value, evaluated, k)
+            # (a DOP853 step may pass the sample the window ends at: close() goes back to it)
+            self._samples[int(j)] = (u[:, k], v[:, k], value, evaluated, k, self.carrier.snapshot())
 
     def bound(self, j: int, u: np.ndarray, v: np.ndarray) -> float:
         """``||w - u~||_E + B_w`` at sample ``j`` for the controlled run's state ``(u, v)`` there (inf if inactive)."""
@@ -135,7 +136,8 @@ class CompanionTrack:
         if self.active:
             while end not in self._samples:
                 self._advance()
-            u, v, _, evaluated, k = self._samples[end]
+            u, v, _, evaluated, k, carried = self._samples[end]
+            self.carrier.restore(carried)
             self.carrier.hand_on(evaluated, k)
             self.state = (u.copy(), v.copy())
         self._close_pieces()

@@ -32,7 +32,7 @@ schedule with the same integration, so that the two cost the same per step).
 With ``companion=True`` the carried bound is also capped, at every sample,
 by the hierarchical bound of a companion run with two more vectors
 (:mod:`reducedbasis.companion`): tighter where the companion catches most of
-the error, at about twice the bound's work.
+the error, at 2.6 times the bound's work (held-out median).
 
 The guarantee is that of the bound: ``B(t)`` is an upper bound of the error
 (up to the sampling of the residual on the grid), so a run whose bound stays
@@ -193,7 +193,7 @@ def simulate_controlled(
     check_bound_assumptions(system)
     if rule not in RULES:
         raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
-    if not isinstance(companion, bool):
+    if not isinstance(companion, (bool, np.bool_)):
         raise ValueError(f"companion must be True or False, got {companion!r}")
     if (target is None) == (period is None):
         raise ValueError(f"give target or period, not both or neither (target={target!r}, period={period!r})")
@@ -320,8 +320,9 @@ def simulate_controlled(
                 end = int(span[-1])
                 if track is not None:
                     track.close(end)
-                counter.add("solve", estimate["solve"])
-                state["estimate_flops"] += estimate["solve"]
+                work = sum(estimate.totals.values())  # (the companion's bases included)
+                counter.add("solve", work)
+                state["estimate_flops"] += work
                 carrier.hand_on(evaluated, cut)
                 state["previous"] = (u_window[:, end - first].copy(), v_window[:, end - first].copy())
                 return end, u_window[:, : end - first + 1], v_window[:, : end - first + 1]

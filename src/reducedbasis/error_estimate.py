@@ -350,6 +350,14 @@ class BoundCarrier:
         self._static = static
         return value
 
+    def snapshot(self) -> tuple:
+        """The carried state, for :meth:`restore` (a companion marched past the sample it hands on)."""
+        return (self.dynamic, self.corrected, self.factor, self.kappa, self._last, self._static)
+
+    def restore(self, snapshot: tuple) -> None:
+        """Go back to a state of :meth:`snapshot`."""
+        self.dynamic, self.corrected, self.factor, self.kappa, self._last, self._static = snapshot
+
     def cap(self, value: float) -> float:
         """Restart from ``value`` where it is smaller: another upper bound of ``||e||_E`` at the last sample.
 
@@ -525,7 +533,15 @@ COMPANION_EXTRA = 2
 
 
 def companion_size(m: int, n: int) -> int:
-    """The companion's basis size for a run of ``m`` vectors on ``n`` DOF: ``min(n, m + COMPANION_EXTRA)``."""
+    """The companion's basis size for a run of ``m`` vectors on ``n`` DOF: ``min(n, m + COMPANION_EXTRA)``.
+
+    Raises
+    ------
+    ValueError
+        Unless ``1 <= m <= n`` are whole numbers.
+    """
+    if not (isinstance(m, (int, np.integer)) and isinstance(n, (int, np.integer)) and 1 <= m <= n):
+        raise ValueError(f"companion_size needs whole numbers 1 <= m <= n, got m = {m!r}, n = {n!r}")
     return min(int(n), int(m) + COMPANION_EXTRA)
 
 
@@ -570,8 +586,11 @@ class HierarchicalBound:
         ndarray, shape (n_t,)
             ``min(factor ||e||_E bound, gap + factor ||u - w||_E bound)`` (units of q).
         """
-        return np.minimum(np.asarray(factor) * self.bound.energy,
-                          np.asarray(gap) + np.asarray(factor) * self.companion.energy)
+        gap = np.asarray(gap, dtype=float)
+        if gap.shape != self.difference.shape or not np.all(gap >= 0):  # (NaN fails too)
+            raise ValueError(f"gap must hold one non-negative number per output time ({self.difference.size}), "
+                             f"got shape {gap.shape}")
+        return np.minimum(np.asarray(factor) * self.bound.energy, gap + np.asarray(factor) * self.companion.energy)
 
 
 def hierarchical_bound(system: SecondOrderSystem, run: ReducedRun, companion: ReducedRun) -> HierarchicalBound:

@@ -137,7 +137,7 @@ class ErrorControlSettings(Settings):
         if self.rule not in RULES:
             raise ValueError(f"error_control.rule must be one of {RULES}, got {self.rule!r}")
         for key in ("grow", "companion"):
-            if not isinstance(getattr(self, key), bool):
+            if not isinstance(getattr(self, key), (bool, np.bool_)):
                 raise ValueError(f"error_control.{key} must be true or false, got {getattr(self, key)!r}")
 
 

@@ -470,7 +470,7 @@ properties:
       companion:
         description: >
           Controlled and fixed runs carry the hierarchical bound, a companion run
-          with two more vectors beside each window (about twice the bound's work).
+          with two more vectors beside each window (2.6 times the bound's work).
         type: boolean
 
   adaptive:
