@@ -41,7 +41,7 @@ from reducedbasis.io import write_csv
 from reducedbasis.selector import BasisRankError
 from reducedbasis.windows import GrowingModeWarning, simulate_reduced
 from reducedbasis_studies import error_control
-from reducedbasis_studies.error_bounds import EXACT, RESOLVED
+from reducedbasis_studies.error_bounds import RESOLVED, effectivity_statistics
 from reducedbasis_studies.settings import CraneSettings, SpringMassSettings
 from reducedbasis_studies.setups import study_setup
 
@@ -70,10 +70,6 @@ def _quiet_run(system, method, m, dt, options):
         return simulate_reduced(system, method, m, GRID, T=T, dt=dt, **options)
 
 
-def _row(ratio: np.ndarray, last: float) -> dict:
-    return {"within_1_10": float(np.mean((ratio >= 1.0 - EXACT) & (ratio <= 10.0))), "min": float(ratio.min()),
-            "median": float(np.median(ratio)), "at_end": last}
-
 
 def effectivity_rows() -> list[dict]:
     """One row per system, method, m and estimate (``residual`` or ``hierarchical``)."""
@@ -99,7 +95,8 @@ def effectivity_rows() -> list[dict]:
                     rows.append({"set": group, "study": name, "n": system.n, "method": method, "m": m,
                                  "estimate": estimate, "companion_m": companion_size(m, system.n),
                                  "resolved_samples": int(resolved.sum()),
-                                 **_row(energy[resolved] / true[resolved], float(energy[-1] / true[-1])),
+                                 **effectivity_statistics(energy[resolved] / true[resolved]),
+                                 "at_end": float(energy[-1] / true[-1]),
                                  "growth_at_end": float(own.growth[-1]), "true_error_at_end": float(true[-1])})
     return rows
 

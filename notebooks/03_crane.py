@@ -304,9 +304,10 @@ exact
 # start, restarted bases): the run's own residual bound, and the hierarchical
 # bound through a companion of the same method with two more vectors (where
 # m + 2 ≥ n, as from m = 6 on the paper's crane of n = 8, the companion has
-# every vector and the bound is the error to the integrators' tolerances). Samples where the true error is
-# below 1e-6 of its largest value are left out. Computed on an unmetered copy
-# of the system, so the cost tables are untouched.
+# every vector and the bound is the error to the integrators' tolerances).
+# Samples where the true error is below 1e-6 of its largest value are left
+# out. Computed on an unmetered copy of the system, so the cost tables are
+# untouched.
 
 # %%
 unmetered = study.crane.system()

@@ -97,11 +97,17 @@ def test_the_bound_is_an_upper_bound_on_random_constant_systems(seed, method, m,
     assert np.all(bound.growth == 1.0)
 
 
-def test_the_bound_holds_on_the_crane_with_its_time_varying_stiffness():
+@pytest.fixture(scope="module")
+def crane_case():
+    """The paper's crane, its system, a 2 s grid and a tight unreduced run on it."""
     crane = Crane()
     system = crane.system()
     grid = TimeGrid(0.005, 400)
-    reference = integrate_adaptive(system, grid.times, rtol=1e-12, atol=1e-14)
+    return crane, system, grid, integrate_adaptive(system, grid.times, rtol=1e-12, atol=1e-14)
+
+
+def test_the_bound_holds_on_the_crane_with_its_time_varying_stiffness(crane_case):
+    crane, system, grid, reference = crane_case
     run = simulate_reduced(system, "snapshots", 7, grid, T=0.4, dt=0.01)
     bound = error_bound(system, run)
     true = energy_error(system, grid.times, reference.u, reference.v, run.u, run.v)
@@ -232,11 +238,8 @@ def test_a_companion_with_every_vector_makes_the_bound_the_error():
     assert np.max(error_bound(system, run).energy[resolved] / true[resolved]) > 1.5  # the run's own: not tight
 
 
-def test_the_hierarchical_bound_holds_on_the_crane_and_is_far_tighter_at_small_sizes():
-    crane = Crane()
-    system = crane.system()
-    grid = TimeGrid(0.005, 400)
-    reference = integrate_adaptive(system, grid.times, rtol=1e-12, atol=1e-14)
+def test_the_hierarchical_bound_holds_on_the_crane_and_is_far_tighter_at_small_sizes(crane_case):
+    crane, system, grid, reference = crane_case
     run = simulate_reduced(system, "path_derivatives", 4, grid, T=0.4, dt=0.01)
     companion = simulate_reduced(system, "path_derivatives", companion_size(4, system.n), grid, T=0.4, dt=0.01)
     bound = hierarchical_bound(system, run, companion)

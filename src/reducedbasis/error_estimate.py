@@ -621,8 +621,7 @@ def hierarchical_bound(system: SecondOrderSystem, run: ReducedRun, companion: Re
     if companion_times.shape != run.t.shape or not np.allclose(companion_times, run.t, rtol=0.0, atol=1e-12):
         raise ValueError(f"companion must have the run's output times ({run.t.size} from {run.t[0]} s), "
                          f"got {companion_times.size} from {companion_times[0] if companion_times.size else None} s")
-    check_bound_assumptions(system)
-    _check_bounded_run(system, run, "run")
+    _check_bounded_run(system, run, "run")  # (named here; error_bound checks the system)
     _check_bounded_run(system, companion, "companion")
     companion_bound = error_bound(system, companion)
     difference = energy_error(system, run.t, companion.u, companion.v, run.u, run.v)

@@ -28,7 +28,7 @@ from reducedbasis.windows import ReducedRun
 from .runs import RunSpec, run_reduced
 
 __all__ = ["ESTIMATES", "EXACT", "RESOLVED", "bounded_runs", "companion_runner", "effectivity_frame",
-           "effectivity_summary", "plot_effectivity"]
+           "effectivity_statistics", "effectivity_summary", "plot_effectivity"]
 
 #: True errors below this fraction of their largest value are not counted.
 RESOLVED = 1e-6
@@ -84,15 +84,20 @@ def effectivity_frame(system: SecondOrderSystem, full: Trajectory, pairs: Iterab
     return pd.concat(parts, ignore_index=True)
 
 
+def effectivity_statistics(values) -> dict:
+    """``within_1_10`` (the share of ``values`` in [1 - EXACT, 10]), ``min`` and ``median`` of effectivities."""
+    values = np.asarray(values, dtype=float)
+    return {"within_1_10": float(np.mean((values >= 1 - EXACT) & (values <= 10))), "min": float(values.min()),
+            "median": float(np.median(values))}
+
+
 def effectivity_summary(frame: pd.DataFrame) -> pd.DataFrame:
     """Per estimate, method and m: resolved samples, the share with effectivity in [1, 10], its min, median, last."""
     rows = []
     for (estimate, method, m), group in frame.groupby(["estimate", "method", "m"], sort=False):
         values = group.effectivity.dropna()
         rows.append({"estimate": estimate, "method": method, "m": m, "resolved": len(values),
-                     "within_1_10": float(np.mean((values >= 1 - EXACT) & (values <= 10))),
-                     "min": float(values.min()), "median": float(values.median()),
-                     "at_end": float(group.effectivity.iloc[-1])})
+                     **effectivity_statistics(values), "at_end": float(group.effectivity.iloc[-1])})
     return pd.DataFrame(rows)
 
 
