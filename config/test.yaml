@@ -59,6 +59,7 @@ error_control:
   t_min: 0.05
   rule: extrapolate
   grow: true
+  t_grow: 0.15
   companion: false
 
 adaptive:

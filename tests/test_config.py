@@ -148,6 +148,8 @@ def test_schema_requires_sections_and_keys():
         ({"grid": {"samples": 10}}, "adaptive.t_min = 0.1: exceeds the run"),
         ({"error_control": {"t_min": 0.0525}},
          "error_control.t_min = 0.0525: must be a whole multiple of grid.step"),
+        ({"error_control": {"t_grow": 0.1525}},
+         "error_control.t_grow = 0.1525: must be a whole multiple of grid.step"),
         ({"grid": {"samples": 8}, "adaptive": {"t_min": 0.02, "t_check": 0.01}, "error_control": {}},
          "error_control.t_min = 0.05: must be > 0 and not exceed the run of grid (the controlled twins"),
         ({"spring_mass": {"methods": ["modal", "pod"]}},

@@ -91,25 +91,41 @@ def test_bad_arguments_are_named():
     assert energy_target(crane_like, np.eye(2), 0.1, times=[0.0, 1.0]) == pytest.approx(0.1)  # K >= I
 
 
-def test_a_growing_basis_meets_a_target_its_first_size_cannot():
+@pytest.mark.parametrize("t_grow", [0.05, None, 0.2])
+def test_a_growing_basis_meets_a_target_its_first_size_cannot(t_grow):
     # At m = 3 the 7-mass chain's bound outgrows a tight target even with an update every t_min; allowed
-    # to grow, the bases switch to m_max right after the first update that came as early as t_min allows,
-    # and the achieved error meets the target.
+    # to grow, the bases switch to m_max right after the first update that came within t_grow of the last
+    # one (default 3 t_min), and the achieved error meets the target.
     system = spring_mass_system()
     target = 0.02 * _energy(system)
     kept = simulate_controlled(system, "snapshots", 3, GRID, target=target, t_min=0.05, dt=0.005, rule="budget")
     grown = simulate_controlled(system, "snapshots", 3, GRID, target=target, t_min=0.05, dt=0.005, rule="budget",
-                                m_max=6)
+                                m_max=6, t_grow=t_grow)
     full = simulate_full(system, GRID)
     true_kept = energy_error(system, GRID.times, full.u, full.v, kept.run.u, kept.run.v)
     true_grown = energy_error(system, GRID.times, full.u, full.v, grown.run.u, grown.run.v)
     assert set(kept.sizes) == {3} and np.max(true_kept) > target
     assert np.max(true_grown) <= target and np.all(true_grown <= grown.bound + 1e-12)
     starts = [int(round(w.t0 / GRID.step)) for w in grown.run.windows]
-    early = next(k for k, (a, b) in enumerate(zip(starts, starts[1:])) if b - a == 10)  # the first early update
+    soon = round((0.15 if t_grow is None else t_grow) / GRID.step)
+    early = next(k for k, (a, b) in enumerate(zip(starts, starts[1:])) if b - a <= soon)  # the first soon update
     assert grown.sizes == (3,) * (early + 1) + (6,) * (len(starts) - early - 1)
     # The bound's own work is a part of the solve, counted apart.
     assert 0 < grown.estimate_flops < grown.run.solve_flops
+
+
+def test_a_later_growth_trigger_grows_no_later():
+    # The larger t_grow, the sooner in the run an update counts as soon enough to grow.
+    system = spring_mass_system()
+    # Until the first growth the runs are the same, so this holds for every run; at m = 4 and this target the
+    # first updates come 0.065-0.73 s apart.
+    target = 0.3 * _energy(system)
+    first_grown = []
+    for t_grow in (0.05, 0.15, 0.4):
+        run = simulate_controlled(system, "snapshots", 4, GRID, target=target, t_min=0.05, dt=0.005,
+                                  m_max=6, t_grow=t_grow)
+        first_grown.append(next(w.t0 for w in run.run.windows if w.basis.shape[1] == 6))
+    assert first_grown[0] > first_grown[1] > first_grown[2]
 
 
 def test_m_max_is_checked():
@@ -118,6 +134,12 @@ def test_m_max_is_checked():
         simulate_controlled(system, "snapshots", 3, GRID, target=1.0, t_min=0.05, dt=0.005, m_max=8)
     with pytest.raises(ValueError, match="m_max = 5 applies to a target run"):
         simulate_controlled(system, "snapshots", 3, GRID, period=0.4, dt=0.005, m_max=5)
+    with pytest.raises(ValueError, match="t_grow must be from t_min = 0.1 to the run's length, got 0.05"):
+        simulate_controlled(system, "snapshots", 3, GRID, target=1.0, t_min=0.1, dt=0.005, m_max=5, t_grow=0.05)
+    with pytest.raises(ValueError, match="t_grow = 0.1234: must be a whole multiple of the grid step"):
+        simulate_controlled(system, "snapshots", 3, GRID, target=1.0, t_min=0.05, dt=0.005, m_max=5, t_grow=0.1234)
+    with pytest.raises(ValueError, match="t_grow = 0.1 applies to a target run"):
+        simulate_controlled(system, "snapshots", 3, GRID, period=0.4, dt=0.005, t_grow=0.1)
 
 
 def test_a_growing_basis_on_the_crane_resizes_its_integration_and_keeps_the_bound():

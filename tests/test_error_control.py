@@ -78,6 +78,7 @@ def test_scores_count_what_they_say():
     ({"rule": "lazy"}, "error_control.rule must be one of"),
     ({"companion": "yes"}, "error_control.companion must be true or false, got 'yes'"),
     ({"grow": 1}, "error_control.grow must be true or false, got 1"),
+    ({"t_grow": 0.02}, "error_control.t_grow must be at least t_min = 0.05, got 0.02"),
     ({"colour": 1}, "unknown key"),
 ])
 def test_bad_settings_are_named(section, message):

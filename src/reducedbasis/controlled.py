@@ -18,13 +18,15 @@ decide when to rebuild (never sooner than ``t_min`` after the last update):
   ``B(t0)`` to the target at ``t_end``:
   ``B(t) + r(t) t_min > B(t0) + (target - B(t0)) (t + t_min - t0) / (t_end - t0)``.
 
-With ``m_max`` the basis also grows: after the first update that comes as
-early as ``t_min`` allows (the cadence alone does not keep up) every basis
-has ``m_max`` vectors. (Chosen on the tuning set of
-``reducedbasis_studies.error_control`` over growing by one or two vectors at
-each such update, rule "budget": 66 % of its grown cases within 1.2x the
-cheapest fixed schedule's flops, against 47 % and 53 %, the same targets met;
-measured before the bound's flops were fully counted, 68 % since.)
+With ``m_max`` the basis also grows: after the first update that comes
+within ``t_grow`` of the last one (the cadence barely keeps up; default
+``3 t_min``) every basis has ``m_max`` vectors. (Both chosen on the tuning
+set of ``reducedbasis_studies.error_control``: the switch to ``m_max`` over
+growing by one or two vectors at each such update, rule "budget": 66 % of
+its grown cases within 1.2x the cheapest fixed schedule's flops, against
+47 % and 53 %, the same targets met; ``t_grow``, rule "extrapolate",
+``t_min`` = 0.05 s: 76 % at ``t_grow = t_min``, 87 % at ``2 t_min``, 89 % at
+``3 t_min`` and ``4 t_min``, the same targets met.)
 
 With ``period`` instead of a target it rebuilds every ``period`` (a fixed
 schedule with the same integration, so that the two cost the same per step).
@@ -62,6 +64,9 @@ __all__ = ["ControlledRun", "RULES", "simulate_controlled", "energy_target", "la
 
 #: The rules of a target run (module docstring).
 RULES = ("extrapolate", "budget")
+
+#: The default ``t_grow``, in multiples of ``t_min`` (module docstring: chosen on the tuning set).
+T_GROW_FACTOR = 3
 
 
 @dataclass(frozen=True)
@@ -153,6 +158,7 @@ def simulate_controlled(
     snapshot_atol_relative: float = SNAPSHOT_ATOL_RELATIVE,
     m_max: int | None = None,
     companion: bool = False,
+    t_grow: float | None = None,
 ) -> ControlledRun:
     """A reduced run that keeps its energy-norm error bound within ``target`` (module docstring).
 
@@ -172,11 +178,15 @@ def simulate_controlled(
     rule : {"extrapolate", "budget"}
         When a ``target`` run rebuilds (module docstring).
     m_max : int, optional
-        With ``target``: from the first update that comes as early as
-        ``t_min`` allows (the schedule alone cannot keep the bound within the
+        With ``target``: from the first update that comes within ``t_grow``
+        of the last one (the schedule alone barely keeps the bound within the
         target at this size) the bases have ``m_max`` vectors, or the largest
         size below it whose candidates are independent (``BasisRankError``).
         Default: ``m`` throughout.
+    t_grow : float, optional
+        With ``m_max``: an update that comes at most ``t_grow`` (s) after the
+        last one switches to ``m_max``; a whole multiple of ``grid.step``,
+        from ``t_min`` to the run's length. Default ``3 t_min``.
     companion : bool
         Sharpen the bound with a companion run of
         :func:`~reducedbasis.error_estimate.companion_size` vectors marched
@@ -213,6 +223,14 @@ def simulate_controlled(
         if every < 1 or every > grid.samples:
             raise ValueError(f"period must be positive and not longer than the run, got {period!r}")
         min_samples = every
+    if t_grow is not None:
+        if target is None:
+            raise ValueError(f"t_grow = {t_grow!r} applies to a target run, not to a fixed period")
+        grow_samples = grid.count(t_grow, "t_grow")
+        if not min_samples <= grow_samples <= grid.samples:
+            raise ValueError(f"t_grow must be from t_min = {t_min!r} to the run's length, got {t_grow!r}")
+    else:
+        grow_samples = min(T_GROW_FACTOR * min_samples, grid.samples)
     m = int(m)
     if m_max is not None:
         if target is None:
@@ -308,8 +326,8 @@ def simulate_controlled(
                     triggered = due and projected > line
                 if triggered or j == last:
                     cut = k
-                    if triggered and every is None and j - first == min_samples:
-                        sizes["now"] = sizes["largest"]  # an update as early as allowed: the cadence cannot keep up
+                    if triggered and every is None and j - first <= grow_samples:
+                        sizes["now"] = sizes["largest"]  # an update this soon: the cadence barely keeps up
                     break
             keep = slice(0, samples.size if cut is None else cut + 1)
             span = samples[keep]

@@ -234,8 +234,9 @@ def validate_config(config: Mapping[str, Any]) -> None:
         for period in control.get("periods", []):
             if not 1 <= grid_multiple(period, step, "error_control.periods") <= samples:
                 _fail("error_control.periods", period, "must be > 0 and not exceed the run")
-        if "t_min" in control and not 1 <= grid_multiple(control["t_min"], step, "error_control.t_min") <= samples:
-            _fail("error_control.t_min", control["t_min"], "must be > 0 and not exceed the run")
+        for key in ("t_min", "t_grow"):
+            if key in control and not 1 <= grid_multiple(control[key], step, f"error_control.{key}") <= samples:
+                _fail(f"error_control.{key}", control[key], "must be > 0 and not exceed the run")
 
 
 def _twin_t_min(config: Mapping[str, Any]) -> float | None:

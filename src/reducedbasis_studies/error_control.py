@@ -5,10 +5,11 @@ was first run (commit a8f5331); the controller's settings are chosen on the
 tuning set only, the paper's two studies (:data:`TUNING`): ``t_min`` was
 fixed a priori, the trigger rule by ``python benchmarks/error_control.py
 tune``. The basis growth: ``m_max = min(n, 2 m)`` fixed a priori; the
-switch to ``m_max`` at the first update as early as ``t_min`` allows chosen
-on the tuning set over growing by one or two vectors at each such update
-(a first version, one vector at a time, was also run on ``chain10`` while it
-was written; its numbers chose nothing).
+switch to ``m_max`` at the first update that comes soon after the last one
+chosen on the tuning set over growing by one or two vectors at each such
+update (a first version, one vector at a time, was also run on ``chain10``
+while it was written; its numbers chose nothing), and "soon", ``t_grow``,
+on the tuning set too (``reducedbasis.controlled``).
 
 For each system, method, starting size m, requested output error (relative
 to the peak of the unreduced output) and basis growth (``m_max = m``: the
@@ -84,7 +85,8 @@ TUNING = {
 #: Columns of ``results/tables/error_control.csv`` (docs/outputs.md, "Error control").
 COLUMNS = ["system", "kind", "rule", "method", "m", "m_max", "m_final", "target_rel", "target", "err_max", "met",
            "output_bound", "updates", "flops", "estimate_flops", "cheapest_fixed_T", "cheapest_fixed_m",
-           "cheapest_fixed_flops", "flops_ratio", "cheapest_plain_flops", "flops_ratio_plain", "companion"]
+           "cheapest_fixed_flops", "flops_ratio", "cheapest_plain_flops", "flops_ratio_plain", "companion",
+           "t_grow"]
 
 
 @dataclass(frozen=True)
@@ -107,6 +109,9 @@ class ErrorControlSettings(Settings):
         The controller's trigger rule (``reducedbasis.controlled.RULES``).
     grow : bool
         Also run each case with a growing basis, ``m_max = min(n, 2 m)``.
+    t_grow : float
+        A grown case switches to ``m_max`` at the first update within this
+        time of the last one (s), at least ``t_min``.
     companion : bool
         Controlled and fixed runs carry the hierarchical bound (a companion
         run, :class:`reducedbasis.companion.CompanionTrack`).
@@ -120,6 +125,7 @@ class ErrorControlSettings(Settings):
     rule: str = "extrapolate"
     grow: bool = True
     companion: bool = False
+    t_grow: float = 0.15
 
     def __post_init__(self) -> None:
         known = {**HELD_OUT, **TUNING}
@@ -134,6 +140,8 @@ class ErrorControlSettings(Settings):
         for value in (*self.periods, self.t_min):
             if not value > 0:
                 raise ValueError(f"error_control.periods and t_min must be positive, got {value!r}")
+        if not self.t_grow >= self.t_min:
+            raise ValueError(f"error_control.t_grow must be at least t_min = {self.t_min!r}, got {self.t_grow!r}")
         if self.rule not in RULES:
             raise ValueError(f"error_control.rule must be one of {RULES}, got {self.rule!r}")
         for key in ("grow", "companion"):
@@ -200,7 +208,7 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
                             controlled = _quiet(lambda: simulate_controlled(
                                 system, method, m, grid, target=energies[relative], t_min=settings.t_min,
                                 dt=case.dt, rule=settings.rule, m_max=None if m_max == m else m_max,
-                                companion=settings.companion))
+                                companion=settings.companion, t_grow=settings.t_grow))
                             error = float(np.max(np.abs(_output(rows, controlled.run.u) - true_output)))
                             run_flops, updates = controlled.run.total_flops, controlled.updates
                             estimate, final = controlled.estimate_flops, controlled.sizes[-1]
@@ -222,7 +230,7 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
                             "cheapest_fixed_flops": meeting[cheapest] if meeting else np.nan,
                             "flops_ratio": run_flops / meeting[cheapest] if meeting else np.nan,
                             "cheapest_plain_flops": cheapest_plain, "flops_ratio_plain": run_flops / cheapest_plain,
-                            "companion": settings.companion,
+                            "companion": settings.companion, "t_grow": settings.t_grow,
                         })
                 if progress is not None:
                     progress(f"{name} {method} m = {m}: done")

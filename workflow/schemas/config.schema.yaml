@@ -467,6 +467,12 @@ properties:
       grow:
         description: Also run every case with a basis that may grow to min(n, 2m).
         type: boolean
+      t_grow:
+        description: >
+          A growing basis switches to min(n, 2m) vectors at the first update within
+          this time of the last one, s (a whole multiple of grid.step, at least t_min).
+        type: number
+        exclusiveMinimum: 0
       companion:
         description: >
           Controlled and fixed runs carry the hierarchical bound, a companion run
