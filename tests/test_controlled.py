@@ -128,6 +128,30 @@ def test_a_later_growth_trigger_grows_no_later():
     assert first_grown[0] > first_grown[1] > first_grown[2]
 
 
+@pytest.mark.parametrize("companion", [False, True])
+def test_a_window_that_loses_the_target_before_t_min_is_cut_back_to_its_first_step(companion):
+    # At m = 3 the chain's bound passes 0.002 of its energy within the first t_min (the size kept shows
+    # it); allowed to grow, the first window keeps one step, the bases grow from there and the bound,
+    # carried back to that step, stays within the target.
+    system = spring_mass_system()
+    target = 0.002 * _energy(system)
+    kept = simulate_controlled(system, "snapshots", 3, GRID, target=target, t_min=0.05, dt=0.005)
+    assert np.max(kept.bound[:10]) > target
+    grown = simulate_controlled(system, "snapshots", 3, GRID, target=target, t_min=0.05, dt=0.005, m_max=6,
+                                companion=companion)
+    assert grown.run.windows[1].t0 == pytest.approx(GRID.step) and grown.sizes[:2] == (3, 6)
+    assert set(grown.sizes[1:]) == {6}
+    full = simulate_full(system, GRID)
+    true = energy_error(system, GRID.times, full.u, full.v, grown.run.u, grown.run.v)
+    # (With the companion, of n vectors from the growth on, the bound is the error up to the integrators':
+    # 3e-9 below it, 3e-10 of the energy.)
+    assert np.all(true <= grown.bound + 1e-9 * _energy(system)) and np.max(grown.bound) <= target
+    if not companion:  # the carried bound went back with the run: the offline bound of the same windows
+        np.testing.assert_allclose(grown.bound, error_bound(system, grown.run).energy, rtol=1e-12, atol=1e-14)
+    # The size kept never cuts back: every window owns at least t_min.
+    assert np.all(np.diff([w.t0 for w in kept.run.windows]) >= 0.05 - 1e-12)
+
+
 def test_m_max_is_checked():
     system = spring_mass_system()
     with pytest.raises(ValueError, match="m_max must be a whole number from m = 3 to n = 7, got 8"):

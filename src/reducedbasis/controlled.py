@@ -20,13 +20,19 @@ decide when to rebuild (never sooner than ``t_min`` after the last update):
 
 With ``m_max`` the basis also grows: after the first update that comes
 within ``t_grow`` of the last one (the cadence barely keeps up; default
-``3 t_min``) every basis has ``m_max`` vectors. (Both chosen on the tuning
+``3 t_min``) every basis has ``m_max`` vectors. A window whose bound
+exceeds the target before an update is allowed is cut back to its first
+step, and the bases grow from there (the only update sooner than
+``t_min``): what the window let through in one step stays, not what it let
+through until ``t_min``. (The growth rule chosen on the tuning
 set of ``reducedbasis_studies.error_control``: the switch to ``m_max`` over
 growing by one or two vectors at each such update, rule "budget": 66 % of
 its grown cases within 1.2x the cheapest fixed schedule's flops, against
 47 % and 53 %, the same targets met; ``t_grow``, rule "extrapolate",
 ``t_min`` = 0.05 s: 76 % at ``t_grow = t_min``, 87 % at ``2 t_min``, 89 % at
-``3 t_min`` and ``4 t_min``, the same targets met.)
+``3 t_min`` and ``4 t_min``, the same targets met; with the cut back, at
+``t_grow = 3 t_min``: 95 % within 1.2x (89 % without) and every target met
+(95 % without).)
 
 With ``period`` instead of a target it rebuilds every ``period`` (a fixed
 schedule with the same integration, so that the two cost the same per step).
@@ -181,7 +187,9 @@ def simulate_controlled(
         With ``target``: from the first update that comes within ``t_grow``
         of the last one (the schedule alone barely keeps the bound within the
         target at this size) the bases have ``m_max`` vectors, or the largest
-        size below it whose candidates are independent (``BasisRankError``).
+        size below it whose candidates are independent (``BasisRankError``);
+        a window whose bound exceeds the target before ``t_min`` is cut
+        back to its first step and the next has ``m_max`` vectors.
         Default: ``m`` throughout.
     t_grow : float, optional
         With ``m_max``: an update that comes at most ``t_grow`` (s) after the
@@ -293,10 +301,13 @@ def simulate_controlled(
             track.open(index, first, size, estimate)
         u_window = np.full((system.n, last + 1 - first), np.nan)
         v_window = np.full_like(u_window, np.nan)
+        can_grow = every is None and size < sizes["largest"]
+        first_step = None  # (residual samples, index, carried bound) after the window's first step
         for piece in march(model.system, times[first:], rtol, state["atol"], counter, "solve", batch=1):
             samples = first + np.searchsorted(times[first:], piece.t - 1e-12 * grid.step)
             evaluated = window.evaluate(piece.t, piece.u, piece.v, piece.a)
             cut = None
+            cut_back = False
             for k, j in enumerate(samples):
                 t = float(times[j])
                 if j == first:
@@ -309,6 +320,11 @@ def simulate_controlled(
                     value = carrier.cap(track.bound(int(j), u_here, v_here))
                 if state["start_error"] is None:
                     state["start_error"] = value
+                if can_grow and j == first + 1 and j < last:
+                    first_step = (evaluated, k, carrier.snapshot())
+                if can_grow and first_step is not None and j - first < min_samples and value > target:
+                    cut_back = True  # the target is lost before an update is allowed: grow from the first step
+                    break
                 rate, kappa = carrier.rate(evaluated, k), carrier.kappa
                 residual[j], bound[j] = evaluated.rate[k], value
                 due = j - first >= min_samples and j < last
@@ -329,13 +345,19 @@ def simulate_controlled(
                     if triggered and every is None and j - first <= grow_samples:
                         sizes["now"] = sizes["largest"]  # an update this soon: the cadence barely keeps up
                     break
-            keep = slice(0, samples.size if cut is None else cut + 1)
+            if cut_back:
+                evaluated, cut, carried = first_step
+                carrier.restore(carried)
+                sizes["now"] = sizes["largest"]
+                keep = slice(0, int(np.searchsorted(samples, first + 1, side="right")))  # (none if an earlier piece)
+            else:
+                keep = slice(0, samples.size if cut is None else cut + 1)
             span = samples[keep]
             u_window[:, span - first] = model.reconstruct(piece.u[:, keep])
             v_window[:, span - first] = model.reconstruct(piece.v[:, keep])
             counter.add("solve", 2 * flops.dense_matmat(system.n, model.basis.shape[1], span.size))
             if cut is not None:
-                end = int(span[-1])
+                end = first + 1 if cut_back else int(span[-1])
                 if track is not None:
                     track.close(end)
                 work = sum(estimate.totals.values())  # (the companion's bases included)
