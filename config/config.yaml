@@ -68,10 +68,10 @@ error_control:              # Error-controlled updates on held-out systems (issu
   methods: [snapshots, path_derivatives]
   targets: [0.3, 0.1, 0.03, 0.01, 0.003]     # requested err_max, relative to the output's peak
   periods: [0.05, 0.1, 0.2, 0.4, 0.8, 2.0]   # fixed schedules compared, s
-  t_min: 0.05               # least time between the controller's updates, s
+  t_min: 0.05               # least time between the controller's updates, s (but for a cut back)
   rule: extrapolate         # chosen on the paper's two studies (benchmarks/error_control.py tune)
   grow: true                # also let the basis grow to min(n, 2m) ...
-  t_grow: 0.15              # ... at the first update this soon after the last one, s (tuning set)
+  t_grow: null              # ... at the first update this soon after the last one, s; null: 3 t_min
   companion: false          # carry the hierarchical bound (a companion run with two more vectors)
 
 scaling:                    # Large cranes (issue 6): solver cost against n = 4N, results/tables/scaling.csv

@@ -59,7 +59,7 @@ error_control:
   t_min: 0.05
   rule: extrapolate
   grow: true
-  t_grow: 0.15
+  t_grow: null
   companion: false
 
 adaptive:

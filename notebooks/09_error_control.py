@@ -15,7 +15,9 @@
 # derivation in `docs/methods.md`, "Error bound") and rebuilds the basis when
 # the bound would leave its budget, never sooner than `t_min` after the last
 # update; with a growing basis, from the first update that came within
-# `t_grow` of the last one, every basis has `m_max = min(n, 2m)` vectors.
+# `t_grow` of the last one, every basis has `m_max = min(n, 2m)` vectors, and a
+# window whose bound passes the target before `t_min` is cut back to its
+# first step and grows from there.
 #
 # The systems here are the held-out set of `reducedbasis_studies.error_control`:
 # written down before the controller first ran, and never used to choose a
@@ -52,8 +54,8 @@ write_csv(cases, table)
 scores = score_table(cases)
 write_csv(scores, scores_table)
 display(Markdown(f"{len(cases)} cases: systems {', '.join(settings.systems)}; rule `{settings.rule}`, "
-                 f"t_min = {settings.t_min} s, t_grow = {settings.t_grow} s; targets {list(settings.targets)} of the "
-                 "output's peak."))
+                 f"t_min = {settings.t_min} s, t_grow = {settings.effective_t_grow} s; targets "
+                 f"{list(settings.targets)} of the output's peak."))
 display(scores)
 
 # %% [markdown]

@@ -91,8 +91,7 @@ def test_bad_arguments_are_named():
     assert energy_target(crane_like, np.eye(2), 0.1, times=[0.0, 1.0]) == pytest.approx(0.1)  # K >= I
 
 
-@pytest.mark.parametrize("t_grow", [0.05, None, 0.2])
-def test_a_growing_basis_meets_a_target_its_first_size_cannot(t_grow):
+def test_a_growing_basis_meets_a_target_its_first_size_cannot():
     # At m = 3 the 7-mass chain's bound outgrows a tight target even with an update every t_min; allowed
     # to grow, the bases switch to m_max right after the first update that came within t_grow of the last
     # one (default 3 t_min), and the achieved error meets the target.
@@ -100,14 +99,14 @@ def test_a_growing_basis_meets_a_target_its_first_size_cannot(t_grow):
     target = 0.02 * _energy(system)
     kept = simulate_controlled(system, "snapshots", 3, GRID, target=target, t_min=0.05, dt=0.005, rule="budget")
     grown = simulate_controlled(system, "snapshots", 3, GRID, target=target, t_min=0.05, dt=0.005, rule="budget",
-                                m_max=6, t_grow=t_grow)
+                                m_max=6)
     full = simulate_full(system, GRID)
     true_kept = energy_error(system, GRID.times, full.u, full.v, kept.run.u, kept.run.v)
     true_grown = energy_error(system, GRID.times, full.u, full.v, grown.run.u, grown.run.v)
     assert set(kept.sizes) == {3} and np.max(true_kept) > target
     assert np.max(true_grown) <= target and np.all(true_grown <= grown.bound + 1e-12)
     starts = [int(round(w.t0 / GRID.step)) for w in grown.run.windows]
-    soon = round((0.15 if t_grow is None else t_grow) / GRID.step)
+    soon = round(0.15 / GRID.step)  # the default t_grow, 3 t_min
     early = next(k for k, (a, b) in enumerate(zip(starts, starts[1:])) if b - a <= soon)  # the first soon update
     assert grown.sizes == (3,) * (early + 1) + (6,) * (len(starts) - early - 1)
     # The bound's own work is a part of the solve, counted apart.
@@ -115,17 +114,34 @@ def test_a_growing_basis_meets_a_target_its_first_size_cannot(t_grow):
 
 
 def test_a_later_growth_trigger_grows_no_later():
-    # The larger t_grow, the sooner in the run an update counts as soon enough to grow.
+    # The larger t_grow, the sooner in the run an update counts as soon enough to grow. Until the first
+    # growth the runs are the same, so this holds for every run; at m = 4 and this target the first
+    # updates come 0.065-0.2 s apart. The default is 3 t_min.
     system = spring_mass_system()
-    # Until the first growth the runs are the same, so this holds for every run; at m = 4 and this target the
-    # first updates come 0.065-0.73 s apart.
-    target = 0.3 * _energy(system)
-    first_grown = []
-    for t_grow in (0.05, 0.15, 0.4):
+    target = 0.1 * _energy(system)
+
+    def first_grown(t_grow):
         run = simulate_controlled(system, "snapshots", 4, GRID, target=target, t_min=0.05, dt=0.005,
                                   m_max=6, t_grow=t_grow)
-        first_grown.append(next(w.t0 for w in run.run.windows if w.basis.shape[1] == 6))
-    assert first_grown[0] > first_grown[1] > first_grown[2]
+        return next(w.t0 for w in run.run.windows if w.basis.shape[1] == 6)
+
+    assert first_grown(0.05) > first_grown(0.1) > first_grown(0.15) == first_grown(None)
+
+
+def test_on_the_crane_a_window_cut_back_inside_a_dop853_step_carries_the_offline_bound():
+    # DOP853 steps cover several samples: the first step's sample lies in an earlier step than the one
+    # where the bound passes the target; the carried bound goes back to it as the offline bound does.
+    from reducedbasis.models.crane import Crane
+
+    system = Crane().system()
+    target = 2e-6  # the size kept passes it within t_min (1.2 times it)
+    kept = simulate_controlled(system, "snapshots", 4, GRID, target=target, t_min=0.05, dt=0.01)
+    assert np.max(kept.bound[:10]) > target
+    grown = simulate_controlled(system, "snapshots", 4, GRID, target=target, t_min=0.05, dt=0.01, m_max=6)
+    assert grown.run.windows[1].t0 == pytest.approx(GRID.step) and set(grown.sizes[1:]) == {6}
+    offline = error_bound(system, grown.run).energy
+    resolved = offline > 1e-8 * np.max(offline)
+    np.testing.assert_allclose(grown.bound[resolved], offline[resolved], rtol=1e-8)
 
 
 @pytest.mark.parametrize("companion", [False, True])

@@ -71,6 +71,12 @@ def test_scores_count_what_they_say():
     assert scores.loc["all"].median_flops_ratio_plain == pytest.approx(2.0)
 
 
+def test_t_grow_defaults_to_three_t_min_whatever_t_min():
+    assert ErrorControlSettings.from_config({"t_min": 0.2}, "error_control").effective_t_grow == 0.6
+    assert ErrorControlSettings.from_config({"t_grow": None}, "error_control").effective_t_grow == 0.15
+    assert ErrorControlSettings.from_config({"t_grow": 0.3}, "error_control").effective_t_grow == 0.3
+
+
 @pytest.mark.parametrize(("section", "message"), [
     ({"systems": ["chain99"]}, "error_control.systems: unknown system 'chain99'"),
     ({"methods": ["modal"]}, "error_control.methods: 'modal' is not a restarted method"),
@@ -78,7 +84,8 @@ def test_scores_count_what_they_say():
     ({"rule": "lazy"}, "error_control.rule must be one of"),
     ({"companion": "yes"}, "error_control.companion must be true or false, got 'yes'"),
     ({"grow": 1}, "error_control.grow must be true or false, got 1"),
-    ({"t_grow": 0.02}, "error_control.t_grow must be at least t_min = 0.05, got 0.02"),
+    ({"t_grow": 0.02}, r"error_control.t_grow must be a time of at least t_min = 0.05 s \(or null\), got 0.02"),
+    ({"t_grow": "soon"}, "error_control.t_grow must be a time of at least t_min = 0.05 s"),
     ({"colour": 1}, "unknown key"),
 ])
 def test_bad_settings_are_named(section, message):

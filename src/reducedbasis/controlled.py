@@ -66,7 +66,7 @@ from .systems import SecondOrderSystem
 from .tolerances import REDUCED_ATOL_RELATIVE, REDUCED_RTOL, SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL
 from .windows import ReducedRun, basis_builder, check_run_arguments, run_windows
 
-__all__ = ["ControlledRun", "RULES", "simulate_controlled", "energy_target", "largest_output_factor"]
+__all__ = ["ControlledRun", "RULES", "T_GROW_FACTOR", "simulate_controlled", "energy_target", "largest_output_factor"]
 
 #: The rules of a target run (module docstring).
 RULES = ("extrapolate", "budget")
@@ -178,7 +178,8 @@ def simulate_controlled(
         Requested bound of ``||e(t)||_E`` over the run (sqrt(J)), > 0.
     t_min : float, optional
         Least interval between updates (s), a positive whole multiple of
-        ``grid.step``; required with ``target``.
+        ``grid.step``; required with ``target``. (With ``m_max``, a window
+        cut back comes sooner: module docstring.)
     period : float, optional
         Instead of ``target``: rebuild every ``period`` (s).
     rule : {"extrapolate", "budget"}

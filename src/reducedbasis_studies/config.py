@@ -235,7 +235,8 @@ def validate_config(config: Mapping[str, Any]) -> None:
             if not 1 <= grid_multiple(period, step, "error_control.periods") <= samples:
                 _fail("error_control.periods", period, "must be > 0 and not exceed the run")
         for key in ("t_min", "t_grow"):
-            if key in control and not 1 <= grid_multiple(control[key], step, f"error_control.{key}") <= samples:
+            value = control.get(key)
+            if value is not None and not 1 <= grid_multiple(value, step, f"error_control.{key}") <= samples:
                 _fail(f"error_control.{key}", control[key], "must be > 0 and not exceed the run")
 
 

@@ -30,7 +30,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pandas as pd
 
-from reducedbasis.controlled import RULES, largest_output_factor, simulate_controlled
+from reducedbasis.controlled import RULES, T_GROW_FACTOR, largest_output_factor, simulate_controlled
 from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import integrate_adaptive
 from reducedbasis.model_files import rayleigh_damping
@@ -109,9 +109,10 @@ class ErrorControlSettings(Settings):
         The controller's trigger rule (``reducedbasis.controlled.RULES``).
     grow : bool
         Also run each case with a growing basis, ``m_max = min(n, 2 m)``.
-    t_grow : float
+    t_grow : float or None
         A grown case switches to ``m_max`` at the first update within this
-        time of the last one (s), at least ``t_min``.
+        time of the last one (s), at least ``t_min``; ``None``: the
+        controller's default, ``3 t_min`` (:attr:`effective_t_grow`).
     companion : bool
         Controlled and fixed runs carry the hierarchical bound (a companion
         run, :class:`reducedbasis.companion.CompanionTrack`).
@@ -125,7 +126,7 @@ class ErrorControlSettings(Settings):
     rule: str = "extrapolate"
     grow: bool = True
     companion: bool = False
-    t_grow: float = 0.15
+    t_grow: float | None = None
 
     def __post_init__(self) -> None:
         known = {**HELD_OUT, **TUNING}
@@ -140,13 +141,20 @@ class ErrorControlSettings(Settings):
         for value in (*self.periods, self.t_min):
             if not value > 0:
                 raise ValueError(f"error_control.periods and t_min must be positive, got {value!r}")
-        if not self.t_grow >= self.t_min:
-            raise ValueError(f"error_control.t_grow must be at least t_min = {self.t_min!r}, got {self.t_grow!r}")
+        if self.t_grow is not None and (isinstance(self.t_grow, bool) or not isinstance(self.t_grow, (int, float))
+                                        or not self.t_grow >= self.t_min):
+            raise ValueError(f"error_control.t_grow must be a time of at least t_min = {self.t_min!r} s (or null), "
+                             f"got {self.t_grow!r}")
         if self.rule not in RULES:
             raise ValueError(f"error_control.rule must be one of {RULES}, got {self.rule!r}")
         for key in ("grow", "companion"):
             if not isinstance(getattr(self, key), (bool, np.bool_)):
                 raise ValueError(f"error_control.{key} must be true or false, got {getattr(self, key)!r}")
+
+    @property
+    def effective_t_grow(self) -> float:
+        """The ``t_grow`` the controller uses (s): ``t_grow``, or ``T_GROW_FACTOR t_min`` for ``None``."""
+        return float(self.t_grow) if self.t_grow is not None else round(T_GROW_FACTOR * self.t_min, 12)
 
 
 def setup(name: str):
@@ -208,7 +216,7 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
                             controlled = _quiet(lambda: simulate_controlled(
                                 system, method, m, grid, target=energies[relative], t_min=settings.t_min,
                                 dt=case.dt, rule=settings.rule, m_max=None if m_max == m else m_max,
-                                companion=settings.companion, t_grow=settings.t_grow))
+                                companion=settings.companion, t_grow=settings.effective_t_grow))
                             error = float(np.max(np.abs(_output(rows, controlled.run.u) - true_output)))
                             run_flops, updates = controlled.run.total_flops, controlled.updates
                             estimate, final = controlled.estimate_flops, controlled.sizes[-1]
@@ -230,7 +238,7 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
                             "cheapest_fixed_flops": meeting[cheapest] if meeting else np.nan,
                             "flops_ratio": run_flops / meeting[cheapest] if meeting else np.nan,
                             "cheapest_plain_flops": cheapest_plain, "flops_ratio_plain": run_flops / cheapest_plain,
-                            "companion": settings.companion, "t_grow": settings.t_grow,
+                            "companion": settings.companion, "t_grow": settings.effective_t_grow,
                         })
                 if progress is not None:
                     progress(f"{name} {method} m = {m}: done")

@@ -457,7 +457,9 @@ properties:
           type: number
           exclusiveMinimum: 0
       t_min:
-        description: Least time between the controller's updates, s (a whole multiple of grid.step).
+        description: >
+          Least time between the controller's updates, s (a whole multiple of grid.step);
+          only a growing basis's cut back comes sooner.
         type: number
         exclusiveMinimum: 0
       rule:
@@ -470,8 +472,9 @@ properties:
       t_grow:
         description: >
           A growing basis switches to min(n, 2m) vectors at the first update within
-          this time of the last one, s (a whole multiple of grid.step, at least t_min).
-        type: number
+          this time of the last one, s (a whole multiple of grid.step, at least t_min);
+          null: 3 t_min.
+        type: [number, "null"]
         exclusiveMinimum: 0
       companion:
         description: >
