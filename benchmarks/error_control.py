@@ -7,16 +7,21 @@ it). This script runs it outside the pipeline:
 - ``tune``: every trigger rule on the tuning set (the paper's two studies),
   the only systems a setting may be chosen on; prints the scores per rule
   (README: the numbers);
+- ``tune-grow``: the default rule on the tuning set at ``t_grow`` = 1, 2, 3
+  and 4 ``t_min`` (where a growing basis switches to ``m_max``); prints the
+  scores of the grown cases per ``t_grow``;
 - otherwise: the held-out set with the chosen settings, its table and
   scores.
 
 Usage: python benchmarks/error_control.py [output.csv]
        python benchmarks/error_control.py tune [output.csv]
+       python benchmarks/error_control.py tune-grow [output.csv]
 """
 
 from __future__ import annotations
 
 import sys
+from dataclasses import replace
 
 import pandas as pd
 
@@ -38,6 +43,23 @@ def tune(output: str) -> pd.DataFrame:
     return table
 
 
+def tune_grow(output: str, factors=(1, 2, 3, 4), systems=tuple(TUNING)) -> pd.DataFrame:
+    """The grown cases of the tuning set at ``t_grow = factor * t_min``; writes them, prints their scores."""
+    grid = GridSettings().grid
+    settings = ErrorControlSettings(systems=tuple(systems))
+    parts = []
+    for factor in factors:
+        t_grow = round(factor * settings.t_min, 12)
+        cases = evaluate(replace(settings, t_grow=t_grow), grid, print)
+        parts.append(cases[cases.m_max > cases.m])
+    table = pd.concat(parts, ignore_index=True)
+    write_csv(table, output)
+    for t_grow, part in table.groupby("t_grow"):
+        print(f"t_grow = {t_grow} s")
+        print(score_table(part).to_string(index=False))
+    return table
+
+
 def main(output: str) -> pd.DataFrame:
     """The held-out set with the chosen settings; writes the table, prints its scores."""
     table = evaluate(ErrorControlSettings(), GridSettings().grid, print)
@@ -49,5 +71,7 @@ def main(output: str) -> pd.DataFrame:
 if __name__ == "__main__":
     if len(sys.argv) > 1 and sys.argv[1] == "tune":
         tune(sys.argv[2] if len(sys.argv) > 2 else "results/benchmarks/error_control_tuning.csv")
+    elif len(sys.argv) > 1 and sys.argv[1] == "tune-grow":
+        tune_grow(sys.argv[2] if len(sys.argv) > 2 else "results/benchmarks/error_control_tuning_grow.csv")
     else:
         main(sys.argv[1] if len(sys.argv) > 1 else "results/benchmarks/error_control.csv")
