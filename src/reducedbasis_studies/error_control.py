@@ -153,7 +153,7 @@ class ErrorControlSettings(Settings):
 
     @property
     def effective_t_grow(self) -> float:
-        """The ``t_grow`` the controller uses (s): ``t_grow``, or ``T_GROW_FACTOR t_min`` for ``None``."""
+        """The ``t_grow`` the controller uses (s), for the table: ``t_grow``, or its default ``T_GROW_FACTOR t_min``."""
         return float(self.t_grow) if self.t_grow is not None else round(T_GROW_FACTOR * self.t_min, 12)
 
 
@@ -216,7 +216,7 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
                             controlled = _quiet(lambda: simulate_controlled(
                                 system, method, m, grid, target=energies[relative], t_min=settings.t_min,
                                 dt=case.dt, rule=settings.rule, m_max=None if m_max == m else m_max,
-                                companion=settings.companion, t_grow=settings.effective_t_grow))
+                                companion=settings.companion, t_grow=settings.t_grow))  # None: its default
                             error = float(np.max(np.abs(_output(rows, controlled.run.u) - true_output)))
                             run_flops, updates = controlled.run.total_flops, controlled.updates
                             estimate, final = controlled.estimate_flops, controlled.sizes[-1]
