@@ -50,18 +50,18 @@ figs = []
 fig_readings = "../results/manual/spring_mass_readings.png"
 
 # %%
-from IPython.display import Markdown
+from IPython.display import Markdown, display
 
 from reducedbasis.io import save_figure, write_csv
 from reducedbasis.metrics import norm_over_time
 from reducedbasis.plotting import mark_updates, new_figure, plot_methods
 from reducedbasis_studies.error_bounds import (
-    ESTIMATES,
     bounded_runs,
     companion_runner,
+    coverage_statement,
+    effectivity_figures,
     effectivity_frame,
     effectivity_summary,
-    plot_effectivity,
 )
 from reducedbasis_studies.figures import plot_reading_panels
 from reducedbasis_studies.findings import to_markdown
@@ -139,15 +139,10 @@ Markdown(to_markdown(spring_mass_findings(frame, errors, settings, reading)))
 # samples where the true error is below 1e-6 of its largest value are left out.
 
 # %%
-bounded = bounded_runs(result.runs)
-effectivity = effectivity_frame(result.system, result.full, bounded,
+display(Markdown(coverage_statement(result.runs)))
+effectivity = effectivity_frame(result.system, result.full, bounded_runs(result.runs),
                                 companion_runner(result.system, time_grid, result.full, result.runs))
-for estimate in ESTIMATES:
-    fig, ax = new_figure()
-    shown = effectivity[(effectivity.estimate == estimate)
-                        & effectivity.method.isin(["path_derivatives", "snapshots"])]
-    plot_effectivity(shown, ax)
-    ax.set_title(f"spring-mass chain: {estimate} bound / true error")
+effectivity_figures(effectivity, "spring-mass chain", methods=["path_derivatives", "snapshots"])
 effectivity_summary(effectivity)
 
 # %% [markdown]

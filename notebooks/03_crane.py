@@ -79,10 +79,9 @@ fig_jumps = "../results/manual/crane_jumps.png"
 
 # %%
 import pandas as pd
-from IPython.display import Markdown
+from IPython.display import Markdown, display
 
 from reducedbasis.io import save_figure, write_csv
-from reducedbasis.plotting import new_figure
 from reducedbasis_studies.crane import crane_study
 from reducedbasis_studies.crane_checks import (
     exact_vs_linear,
@@ -106,12 +105,12 @@ from reducedbasis_studies.crane_findings import (
     update_times,
 )
 from reducedbasis_studies.error_bounds import (
-    ESTIMATES,
     bounded_runs,
     companion_runner,
+    coverage_statement,
+    effectivity_figures,
     effectivity_frame,
     effectivity_summary,
-    plot_effectivity,
 )
 from reducedbasis_studies.figures import plot_reading_panels
 from reducedbasis_studies.findings import to_markdown
@@ -312,12 +311,10 @@ exact
 # %%
 unmetered = study.crane.system()
 pairs = [(run.spec, run.run) for run in study.runs]
+display(Markdown(coverage_statement(pairs)))
 effectivity = effectivity_frame(unmetered, study.full, bounded_runs(pairs),
                                 companion_runner(unmetered, time_grid, study.full, pairs, **study.options))
-for estimate in ESTIMATES:
-    fig, ax = new_figure()
-    plot_effectivity(effectivity[effectivity.estimate == estimate], ax)
-    ax.set_title(f"crane: {estimate} bound / true error")
+effectivity_figures(effectivity, "crane")
 effectivity_summary(effectivity)
 
 # %% [markdown]

@@ -22,13 +22,15 @@ import pandas as pd
 from reducedbasis.error_estimate import companion_size, energy_error, error_bound, hierarchical_bound
 from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import Trajectory
+from reducedbasis.plotting import new_figure
 from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.windows import ReducedRun
 
 from .runs import RunSpec, run_reduced
 
-__all__ = ["ESTIMATES", "EXACT", "RESOLVED", "bounded_runs", "companion_runner", "effectivity_frame",
-           "effectivity_statistics", "effectivity_summary", "plot_effectivity"]
+__all__ = ["COLUMNS", "ESTIMATES", "EXACT", "RESOLVED", "SUMMARY_COLUMNS", "bounded_runs", "companion_runner",
+           "coverage_statement", "effectivity_figures", "effectivity_frame", "effectivity_statistics",
+           "effectivity_summary", "plot_effectivity", "uncovered_settings"]
 
 #: True errors below this fraction of their largest value are not counted.
 RESOLVED = 1e-6
@@ -37,13 +39,43 @@ RESOLVED = 1e-6
 EXACT = 1e-6
 #: The two estimates, in the order of the frame's rows.
 ESTIMATES = ("residual", "hierarchical")
+#: The columns of :func:`effectivity_frame` (also when no run is covered).
+COLUMNS = ("estimate", "method", "m", "t", "bound", "true", "effectivity")
+#: The columns of :func:`effectivity_summary`.
+SUMMARY_COLUMNS = ("estimate", "method", "m", "resolved", "within_1_10", "min", "median", "at_end")
+
+
+def uncovered_settings(spec: RunSpec) -> list[str]:
+    """The settings of ``spec`` the bound does not cover (empty if it covers the run).
+
+    The bound covers the standard form, the reduced start, restarted bases
+    and no backtracking (``docs/methods.md``, "Error bound").
+    """
+    reasons = []
+    if spec.form != "standard":
+        reasons.append(f"form = {spec.form}")
+    if spec.backtrack != 0:
+        reasons.append(f"backtrack = {spec.backtrack:g} s")
+    if (spec.start, spec.source) != ("reduced", "restart"):
+        reasons.append(f"reading ({spec.start}, {spec.source})")
+    return reasons
 
 
 def bounded_runs(pairs: Iterable[tuple[RunSpec, object]]) -> list[tuple[RunSpec, object]]:
     """The ``(spec, run)`` pairs the bound covers: standard form, reduced start, restarted bases, b = 0."""
-    return [(spec, run) for spec, run in pairs
-            if spec.start == "reduced" and spec.source == "restart" and spec.backtrack == 0
-            and spec.form == "standard"]
+    return [(spec, run) for spec, run in pairs if not uncovered_settings(spec)]
+
+
+def coverage_statement(pairs: Iterable[tuple[RunSpec, object]]) -> str:
+    """One Markdown sentence: how many of the runs the bounds cover, or, if none, which settings leave them out."""
+    specs = [spec for spec, _ in pairs]
+    covered = sum(not uncovered_settings(spec) for spec in specs)
+    if covered:
+        return f"The bounds cover {covered} of the {len(specs)} runs."
+    reasons = sorted({reason for spec in specs for reason in uncovered_settings(spec)})
+    return (f"The bounds cover none of the {len(specs)} runs: they are derived for the standard form, the "
+            f"reduced start, restarted bases and no backtracking, and these runs have {', '.join(reasons)}. "
+            "No effectivity is shown.")
 
 
 def companion_runner(system: SecondOrderSystem, grid: TimeGrid, full: Trajectory,
@@ -68,7 +100,8 @@ def effectivity_frame(system: SecondOrderSystem, full: Trajectory, pairs: Iterab
                       companion: Callable[[RunSpec], ReducedRun]) -> pd.DataFrame:
     """Tidy rows ``estimate, method, m, t, bound, true, effectivity`` (NaN where the error is not resolved).
 
-    ``companion`` gives each specification's companion run (:func:`companion_runner`).
+    No rows (the same columns) if ``pairs`` is empty. ``companion`` gives each specification's companion
+    run (:func:`companion_runner`).
     """
     parts = []
     for spec, run in pairs:
@@ -81,6 +114,8 @@ def effectivity_frame(system: SecondOrderSystem, full: Trajectory, pairs: Iterab
             effectivity = np.where(resolved, bound / np.where(resolved, true, 1.0), np.nan)
             parts.append(pd.DataFrame({"estimate": estimate, "method": spec.method, "m": spec.m, "t": full.t,
                                        "bound": bound, "true": true, "effectivity": effectivity}))
+    if not parts:
+        return pd.DataFrame(columns=list(COLUMNS))
     return pd.concat(parts, ignore_index=True)
 
 
@@ -98,7 +133,7 @@ def effectivity_summary(frame: pd.DataFrame) -> pd.DataFrame:
         values = group.effectivity.dropna()
         rows.append({"estimate": estimate, "method": method, "m": m, "resolved": len(values),
                      **effectivity_statistics(values), "at_end": float(group.effectivity.iloc[-1])})
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))
 
 
 def plot_effectivity(frame: pd.DataFrame, ax) -> None:
@@ -108,3 +143,19 @@ def plot_effectivity(frame: pd.DataFrame, ax) -> None:
     ax.axhspan(1.0, 10.0, color="0.9", zorder=0, label="1 to 10")
     ax.set(xlabel="time (s)", ylabel="bound / true energy error")
     ax.legend(fontsize=7, ncol=2)
+
+
+def effectivity_figures(frame: pd.DataFrame, title: str, methods: Iterable[str] | None = None) -> list:
+    """One figure per estimate of :func:`plot_effectivity` (of ``methods`` only if given); none for an empty frame.
+
+    Each is titled ``"{title}: {estimate} bound / true error"``.
+    """
+    if methods is not None:
+        frame = frame[frame.method.isin(list(methods))]
+    figures = []
+    for estimate in ESTIMATES if len(frame) else ():
+        fig, ax = new_figure()
+        plot_effectivity(frame[frame.estimate == estimate], ax)
+        ax.set_title(f"{title}: {estimate} bound / true error")
+        figures.append(fig)
+    return figures
