@@ -31,20 +31,14 @@ import numpy as np
 
 from . import flops
 from .flops import FlopCounter
-from .integrators import Trajectory, march, relative_atol
+from .integrators import Trajectory
 from .projection import ReducedModel
-from .selector import DEFAULT_TOL
+from .run_options import RunOptions
 from .systems import SecondOrderSystem
-from .tolerances import (
-    REDUCED_ATOL_RELATIVE,
-    REDUCED_RTOL,
-    SNAPSHOT_ATOL_RELATIVE,
-    SNAPSHOT_RTOL,
-)
+from .window_march import Cut, Stepwise
 from .windows import ReducedRun, TimeGrid, basis_builder, check_run_arguments, run_windows
 
-__all__ = ["ResidualIndicator", "residual_indicator", "simulate_adaptive", "AdaptiveRun",
-]
+__all__ = ["ResidualIndicator", "ResidualTrigger", "residual_indicator", "simulate_adaptive", "AdaptiveRun"]
 
 
 class ResidualIndicator:
@@ -216,6 +210,60 @@ class AdaptiveRun:
         return [w.t0 for w in self.run.windows[1:]]
 
 
+class ResidualTrigger:
+    """Update at the first checked sample, ``min_samples`` or more after the last update, where ``eta > tolerance``.
+
+    A trigger of :func:`~reducedbasis.window_march.march_window`: the
+    indicator (:class:`ResidualIndicator`) is set up for each window and
+    evaluated every ``check_samples`` from its first sample; every check
+    up to the update is recorded (``checked_at``, ``checked_eta``).
+    """
+
+    def __init__(self, system: SecondOrderSystem, tolerance: float, min_samples: int, check_samples: int,
+                 last: int) -> None:
+        self.system, self.tolerance, self.last = system, tolerance, last
+        self.min_samples, self.check_samples = min_samples, check_samples
+        self.checked_at: list[int] = []
+        self.checked_eta: list[float] = []
+
+    def horizon(self, first: int) -> int:
+        """The run's end: a window goes on until the indicator fires."""
+        return self.last
+
+    def open(self, index: int, first: int, begin: int, model: ReducedModel, counter: FlopCounter) -> None:
+        """The window's indicator, charged to ``counter``."""
+        self.first = first
+        self.indicator = ResidualIndicator(self.system, model, counter)
+
+    def inspect(self, piece: Trajectory, samples: np.ndarray) -> Cut:
+        """Check the due samples of ``piece``; cut at the first that fires."""
+        first = self.first
+        due = (samples - first) % self.check_samples == 0
+        cut = None
+        if np.any(due):
+            checked = Trajectory(piece.t[due], piece.u[:, due], piece.v[:, due], piece.a[:, due], piece.method, 0.0)
+            eta = self.indicator(checked)
+            if not np.all(np.isfinite(eta)):
+                raise FloatingPointError(f"the residual indicator is not finite at t = {checked.t}")
+            triggered = (samples[due] >= first + self.min_samples) & (eta > self.tolerance)
+            keep_checks = eta.size if not np.any(triggered) else int(np.argmax(triggered)) + 1
+            self.checked_at.extend(samples[due][:keep_checks].tolist())
+            self.checked_eta.extend(eta[:keep_checks].tolist())
+            if np.any(triggered):
+                cut = int(samples[due][keep_checks - 1])
+        keep = samples <= cut if cut is not None else np.ones(samples.size, bool)
+        return Cut(keep, cut)
+
+    def close(self, end: int, states) -> None:
+        """Nothing to hand on."""
+
+    def checks(self) -> tuple[np.ndarray, np.ndarray]:
+        """The checked samples and ``eta`` there; at an update time the new window's value."""
+        values = dict(zip(self.checked_at, self.checked_eta))
+        indices = np.array(sorted(values), dtype=int)
+        return indices, np.array([values[i] for i in indices])
+
+
 def simulate_adaptive(
     system: SecondOrderSystem,
     method: str,
@@ -224,24 +272,19 @@ def simulate_adaptive(
     tolerance: float,
     t_min: float,
     t_check: float | None = None,
-    dt: float | None = None,
-    form: str = "standard",
+    *,
     source: str = "restart",
     reference: Trajectory | None = None,
     start: str = "reduced",
-    tol: float = DEFAULT_TOL,
-    basis_options: dict | None = None,
-    rtol: float = REDUCED_RTOL,
-    atol_relative: float = REDUCED_ATOL_RELATIVE,
-    snapshot_rtol: float = SNAPSHOT_RTOL,
-    snapshot_atol_relative: float = SNAPSHOT_ATOL_RELATIVE,
+    **options,
 ) -> AdaptiveRun:
     """Reduced run whose basis is rebuilt when the residual indicator says so.
 
     The basis is rebuilt at the first checked grid sample, at least ``t_min``
     after the last update, where ``eta > tolerance``
-    (:func:`residual_indicator`), from the reduced state reached there (the
-    state is carried as in :func:`~reducedbasis.windows.simulate_reduced`).
+    (:func:`residual_indicator`, :class:`ResidualTrigger`), from the reduced
+    state reached there (the state is carried as in
+    :func:`~reducedbasis.windows.simulate_reduced`).
     The indicator is evaluated every ``t_check`` from each update on; its
     cost is charged to ``solve_flops``. The reduced system is marched step by
     step (:func:`~reducedbasis.integrators.march`), so no work is spent past
@@ -249,8 +292,7 @@ def simulate_adaptive(
 
     Parameters
     ----------
-    system, method, m, grid, dt, form, source, reference, start, tol, basis_options, rtol, atol_relative,
-    snapshot_rtol, snapshot_atol_relative :
+    system, method, m, grid, source, reference, start :
         As for :func:`~reducedbasis.windows.simulate_reduced`.
     tolerance : float
         Relative residual that triggers an update, >= 0 (``inf``: never).
@@ -260,6 +302,10 @@ def simulate_adaptive(
     t_check : float, optional
         Spacing of the indicator checks (s), a positive whole multiple of
         ``grid.step`` dividing ``t_min``; every grid sample by default.
+    **options
+        The fields of :class:`~reducedbasis.run_options.RunOptions` (``dt``,
+        ``form``, ``tol``, ``basis_options``, ``rtol``, ``atol_relative``,
+        ``snapshot_rtol``, ``snapshot_atol_relative``).
 
     Returns
     -------
@@ -273,7 +319,8 @@ def simulate_adaptive(
     >>> result.updates
     0
     """
-    check_run_arguments(system, method, m, grid, form, source, dt, reference, start)
+    options = RunOptions(**options)
+    check_run_arguments(system, method, m, grid, options.form, source, options.dt, reference, start)
     if np.isnan(tolerance) or tolerance < 0:
         raise ValueError(f"tolerance must be >= 0, got {tolerance}")
     min_samples = grid.count(t_min, "t_min")
@@ -283,63 +330,13 @@ def simulate_adaptive(
     check_samples = grid.count(t_check, "t_check")
     if check_samples < 1 or min_samples % check_samples:
         raise ValueError(f"t_check must be positive and divide t_min = {t_min}, got {t_check}")
-    m = int(m)
-    build = basis_builder(system, method, m, dt=dt, source=source, reference=reference, tol=tol,
-                          basis_options=basis_options,
-                          snapshot_rtol=snapshot_rtol, snapshot_atol_relative=snapshot_atol_relative)
+    build = basis_builder(system, method, int(m), source=source, reference=reference, **options.builder_options)
     times = grid.times
-    last = int(grid.samples)
-    checked_at: list[int] = []
-    checked_eta: list[float] = []
-    atol = None
-
-    def integrate_window(index: int, first: int, start: int, model: ReducedModel,
-                         counter: FlopCounter):
-        nonlocal atol
-        exact = model.system.time_invariant and model.system.load_free
-        if atol is None and not exact:  # sized once, on the first window's first t_min
-            atol = relative_atol(model.system, float(times[first + min_samples]), atol_relative,
-                                 counter, "solve")
-        u_window = np.full((system.n, last + 1 - first), np.nan)
-        v_window = np.full_like(u_window, np.nan)
-        indicator = ResidualIndicator(system, model, counter)
-        for piece in march(model.system, times[first:], rtol, atol, counter, "solve",
-                           batch=check_samples):
-            samples = first + np.searchsorted(times[first:], piece.t - 1e-12 * grid.step)
-            due = ((samples - first) % check_samples == 0)
-            cut = None
-            if np.any(due):
-                checked = Trajectory(piece.t[due], piece.u[:, due], piece.v[:, due],
-                                     piece.a[:, due], piece.method, 0.0)
-                eta = indicator(checked)
-                if not np.all(np.isfinite(eta)):
-                    raise FloatingPointError(f"the residual indicator is not finite at t = {checked.t}")
-                triggered = (samples[due] >= first + min_samples) & (eta > tolerance)
-                keep_checks = eta.size if not np.any(triggered) else int(np.argmax(triggered)) + 1
-                checked_at.extend(samples[due][:keep_checks].tolist())
-                checked_eta.extend(eta[:keep_checks].tolist())
-                if np.any(triggered):
-                    cut = int(samples[due][keep_checks - 1])
-            keep = samples <= cut if cut is not None else np.ones(samples.size, bool)
-            span = samples[keep]
-            u_window[:, span - first] = model.reconstruct(piece.u[:, keep])
-            v_window[:, span - first] = model.reconstruct(piece.v[:, keep])
-            counter.add("solve", 2 * flops.dense_matmat(system.n, m, span.size))
-            if cut is not None or span[-1] == last:
-                end = int(span[-1])
-                return end, u_window[:, : end - first + 1], v_window[:, : end - first + 1]
-        raise RuntimeError("the reduced integration stopped before the end of the run")
-
-    u_out, v_out, records = run_windows(system, grid, form, build, integrate_window, 0, method,
+    # the absolute tolerance is sized once, on the first window's first t_min
+    integrator = Stepwise(options.rtol, options.atol_relative, float(times[min_samples]), batch=check_samples)
+    trigger = ResidualTrigger(system, tolerance, min_samples, check_samples, int(grid.samples))
+    u_out, v_out, records = run_windows(system, grid, options.form, build, integrator, trigger, 0, method,
                                         start=start, source=source, reference=reference)
-    # At an update time the indicator belongs to the new window (its last value wins).
-    values = dict(zip(checked_at, checked_eta))
-    indices = np.array(sorted(values), dtype=int)
-    run = ReducedRun(
-        t=times, u=u_out, v=v_out, windows=tuple(records), method=method, m=m, form=form,
-        T=float(t_min), dt=None if dt is None else float(dt), backtrack=0.0, source=source,
-        basis_flops=sum(r.basis_flops for r in records),
-        solve_flops=sum(r.solve_flops for r in records), start=start,
-    )
-    return AdaptiveRun(run, times[indices], np.array([values[i] for i in indices]),
-                       float(tolerance), float(t_min), float(t_check))
+    run = ReducedRun.from_windows(grid, u_out, v_out, records, method, m, options, t_min, 0.0, source, start)
+    indices, eta = trigger.checks()
+    return AdaptiveRun(run, times[indices], eta, float(tolerance), float(t_min), float(t_check))

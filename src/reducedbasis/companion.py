@@ -106,7 +106,7 @@ class CompanionTrack:
         """March one more piece and carry the companion's bound through its samples."""
         piece = next(self._pieces)
         grid = self.grid
-        samples = self.first + np.searchsorted(grid.times[self.first:], piece.t - 1e-12 * grid.step)
+        samples = grid.sample_indices(piece.t, self.first)
         evaluated = self.window.evaluate(piece.t, piece.u, piece.v, piece.a)
         u, v = self.model.reconstruct(piece.u), self.model.reconstruct(piece.v)
         self.counter.add("solve", 2 * flops.dense_matmat(self.system.n, self.model.basis.shape[1], samples.size))

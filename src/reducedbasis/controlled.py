@@ -54,17 +54,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import flops
+from .bound_trigger import BoundTrigger, GrowingBasis
 from .companion import CompanionTrack
-from .error_estimate import BoundCarrier, WindowResidual, check_bound_assumptions, output_factor
-from .flops import FlopCounter
+from .error_estimate import check_bound_assumptions, output_factor
 from .grid import TimeGrid
-from .integrators import march, relative_atol
-from .projection import ReducedModel
-from .selector import DEFAULT_TOL, BasisRankError
+from .run_options import RunOptions
 from .systems import SecondOrderSystem
-from .tolerances import REDUCED_ATOL_RELATIVE, REDUCED_RTOL, SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL
-from .windows import ReducedRun, basis_builder, check_run_arguments, run_windows
+from .window_march import Stepwise
+from .windows import ReducedRun, check_run_arguments, run_windows
 
 __all__ = ["ControlledRun", "RULES", "T_GROW_FACTOR", "simulate_controlled", "energy_target", "largest_output_factor"]
 
@@ -154,24 +151,17 @@ def simulate_controlled(
     t_min: float | None = None,
     period: float | None = None,
     rule: str = "extrapolate",
-    dt: float | None = None,
-    form: str = "standard",
-    tol: float = DEFAULT_TOL,
-    basis_options: dict | None = None,
-    rtol: float = REDUCED_RTOL,
-    atol_relative: float = REDUCED_ATOL_RELATIVE,
-    snapshot_rtol: float = SNAPSHOT_RTOL,
-    snapshot_atol_relative: float = SNAPSHOT_ATOL_RELATIVE,
+    *,
     m_max: int | None = None,
     companion: bool = False,
     t_grow: float | None = None,
+    **options,
 ) -> ControlledRun:
     """A reduced run that keeps its energy-norm error bound within ``target`` (module docstring).
 
     Parameters
     ----------
-    system, method, m, grid, dt, form, tol, basis_options, rtol, atol_relative, snapshot_rtol,
-    snapshot_atol_relative :
+    system, method, m, grid :
         As for :func:`~reducedbasis.windows.simulate_reduced` (reduced start,
         restarted bases).
     target : float, optional
@@ -201,6 +191,10 @@ def simulate_controlled(
         :func:`~reducedbasis.error_estimate.companion_size` vectors marched
         beside each window (:class:`~reducedbasis.companion.CompanionTrack`;
         the hierarchical bound). Its work is the bound's.
+    **options
+        The fields of :class:`~reducedbasis.run_options.RunOptions` (``dt``,
+        ``form``, ``tol``, ``basis_options``, ``rtol``, ``atol_relative``,
+        ``snapshot_rtol``, ``snapshot_atol_relative``).
 
     Raises
     ------
@@ -208,12 +202,39 @@ def simulate_controlled(
         Naming the argument: neither or both of ``target`` and ``period``, a
         bad value, or the arguments :func:`~reducedbasis.windows.simulate_reduced` checks.
     """
-    check_run_arguments(system, method, m, grid, form, "restart", dt, None, "reduced")
+    options = RunOptions(**options)
+    check_run_arguments(system, method, m, grid, options.form, "restart", options.dt, None, "reduced")
     check_bound_assumptions(system)
     if rule not in RULES:
         raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
     if not isinstance(companion, (bool, np.bool_)):
         raise ValueError(f"companion must be True or False, got {companion!r}")
+    min_samples, every, grow_samples = _schedule_samples(grid, target, t_min, period, t_grow)
+    m = int(m)
+    if m_max is not None:
+        if target is None:
+            raise ValueError(f"m_max = {m_max!r} applies to a target run, not to a fixed period")
+        if not (isinstance(m_max, (int, np.integer)) and m <= m_max <= system.n):
+            raise ValueError(f"m_max must be a whole number from m = {m} to n = {system.n}, got {m_max!r}")
+    bases = GrowingBasis(system, method, m, m if m_max is None else int(m_max), options.builder_options)
+    solver = system.effective_solver(0.0, 1.0)  # K(t)^-1, for the run's and the companion's residuals
+    track = None
+    if companion:
+        track = CompanionTrack(system, method, grid, options.form, solver, options.rtol, options.atol_relative,
+                               options.builder_options)
+    trigger = BoundTrigger(system, grid, options.form, solver, target, rule, (min_samples, grow_samples, every),
+                           bases, track)
+    # the absolute tolerance is sized over the run (both schedules alike), again when the basis grows
+    integrator = Stepwise(options.rtol, options.atol_relative, float(grid.times[-1]))
+    u_out, v_out, records = run_windows(system, grid, options.form, bases, integrator, trigger, 0, method)
+    run = ReducedRun.from_windows(grid, u_out, v_out, records, method, m, options,
+                                  period if period is not None else t_min)
+    return ControlledRun(run, trigger.bound, trigger.residual, float("inf") if target is None else float(target),
+                         trigger.estimate_flops)
+
+
+def _schedule_samples(grid: TimeGrid, target, t_min, period, t_grow) -> tuple[int, int | None, int]:
+    """``t_min``, the fixed period (None for a target run) and ``t_grow`` in grid samples, checked."""
     if (target is None) == (period is None):
         raise ValueError(f"give target or period, not both or neither (target={target!r}, period={period!r})")
     if target is not None:
@@ -232,149 +253,11 @@ def simulate_controlled(
         if every < 1 or every > grid.samples:
             raise ValueError(f"period must be positive and not longer than the run, got {period!r}")
         min_samples = every
-    if t_grow is not None:
-        if target is None:
-            raise ValueError(f"t_grow = {t_grow!r} applies to a target run, not to a fixed period")
-        grow_samples = grid.count(t_grow, "t_grow")
-        if not min_samples <= grow_samples <= grid.samples:
-            raise ValueError(f"t_grow must be from t_min = {t_min!r} to the run's length, got {t_grow!r}")
-    else:
-        grow_samples = min(T_GROW_FACTOR * min_samples, grid.samples)
-    m = int(m)
-    if m_max is not None:
-        if target is None:
-            raise ValueError(f"m_max = {m_max!r} applies to a target run, not to a fixed period")
-        if not (isinstance(m_max, (int, np.integer)) and m <= m_max <= system.n):
-            raise ValueError(f"m_max must be a whole number from m = {m} to n = {system.n}, got {m_max!r}")
-    builders = {}
-    sizes = {"now": m, "largest": m if m_max is None else int(m_max)}
-
-    def build(index, t0, t_start, u, v, counter):
-        while True:
-            size = sizes["now"]
-            if size not in builders:
-                builders[size] = basis_builder(system, method, size, dt=dt, tol=tol, basis_options=basis_options,
-                                               snapshot_rtol=snapshot_rtol,
-                                               snapshot_atol_relative=snapshot_atol_relative)
-            try:
-                return builders[size](index, t0, t_start, u, v, counter)
-            except BasisRankError:
-                if size == m:
-                    raise
-                sizes["now"] = sizes["largest"] = size - 1  # no independent candidates beyond: stop growing
-
-    times = grid.times
-    last = int(grid.samples)
-    t_end = float(times[-1])
-    residual = np.zeros(last + 1)
-    bound = np.zeros(last + 1)
-    state = {"previous": None, "atol": None, "start_error": None, "estimate_flops": 0.0}
-    t_first = float(times[0])
-    horizon = float(times[min_samples] - times[0])
-    solver = system.effective_solver(0.0, 1.0)
-    carrier: BoundCarrier | None = None
-    track = None
-    if companion:
-        track = CompanionTrack(system, method, grid, form, solver, rtol, atol_relative,
-                               dict(dt=dt, tol=tol, basis_options=basis_options, snapshot_rtol=snapshot_rtol,
-                                    snapshot_atol_relative=snapshot_atol_relative))
-
-    def integrate_window(index: int, first: int, start: int, model: ReducedModel, counter: FlopCounter):
-        nonlocal carrier
-        estimate = FlopCounter()  # the bound's work, charged to the window's solve at its end
-        if carrier is None:
-            carrier = BoundCarrier(system, estimate)
-            estimate.add("solve", solver.factor_flops)
-        carrier.counter = estimate
-        exact = model.system.time_invariant and model.system.load_free
-        size = model.basis.shape[1]
-        if not exact and (state["atol"] is None or state["atol"].size != 2 * size):
-            # Sized once over the run (both schedules alike), again when the basis has grown.
-            state["atol"] = relative_atol(model.system, t_end, atol_relative, counter, "solve")
-        u_start, v_start = model.reconstruct(model.system.u0), model.reconstruct(model.system.v0)
-        if state["previous"] is None:
-            jump_u, jump_v = system.u0 - u_start, system.v0 - v_start
-        else:
-            u_before, v_before = state["previous"]
-            jump_u, jump_v = u_before - u_start, v_before - v_start
-        window = WindowResidual(system, model.basis, form, estimate, solver)
-        if track is not None:
-            track.open(index, first, size, estimate)
-        u_window = np.full((system.n, last + 1 - first), np.nan)
-        v_window = np.full_like(u_window, np.nan)
-        can_grow = every is None and size < sizes["largest"]
-        first_step = None  # (residual samples, index, carried bound) after the window's first step
-        for piece in march(model.system, times[first:], rtol, state["atol"], counter, "solve", batch=1):
-            samples = first + np.searchsorted(times[first:], piece.t - 1e-12 * grid.step)
-            evaluated = window.evaluate(piece.t, piece.u, piece.v, piece.a)
-            cut = None
-            cut_back = False
-            for k, j in enumerate(samples):
-                t = float(times[j])
-                if j == first:
-                    value = carrier.start(t, jump_u, jump_v, evaluated, k)
-                else:
-                    value = carrier.step(t, evaluated, k)
-                if track is not None and track.active:
-                    u_here, v_here = model.reconstruct(piece.u[:, k]), model.reconstruct(piece.v[:, k])
-                    estimate.add("solve", 2 * flops.dense_matvec(system.n, size))
-                    value = carrier.cap(track.bound(int(j), u_here, v_here))
-                if state["start_error"] is None:
-                    state["start_error"] = value
-                if can_grow and j == first + 1 and j < last:
-                    first_step = (evaluated, k, carrier.snapshot())
-                if can_grow and first_step is not None and j - first < min_samples and value > target:
-                    cut_back = True  # the target is lost before an update is allowed: grow from the first step
-                    break
-                rate, kappa = carrier.rate(evaluated, k), carrier.kappa
-                residual[j], bound[j] = evaluated.rate[k], value
-                due = j - first >= min_samples and j < last
-                if every is not None:
-                    triggered = due and (j - first) % every == 0
-                elif rule == "extrapolate":
-                    remaining = t_end - t
-                    projected = (value + rate * remaining) * np.exp(0.5 * kappa * remaining)
-                    triggered = due and projected > target
-                else:
-                    ahead = min(t + horizon, t_end)
-                    start_error = state["start_error"]
-                    line = start_error + (target - start_error) * (ahead - t_first) / (t_end - t_first)
-                    projected = (value + rate * (ahead - t)) * np.exp(0.5 * kappa * (ahead - t))
-                    triggered = due and projected > line
-                if triggered or j == last:
-                    cut = k
-                    if triggered and every is None and j - first <= grow_samples:
-                        sizes["now"] = sizes["largest"]  # an update this soon: the cadence barely keeps up
-                    break
-            if cut_back:
-                evaluated, cut, carried = first_step
-                carrier.restore(carried)
-                sizes["now"] = sizes["largest"]
-                keep = slice(0, int(np.searchsorted(samples, first + 1, side="right")))  # (none if an earlier piece)
-            else:
-                keep = slice(0, samples.size if cut is None else cut + 1)
-            span = samples[keep]
-            u_window[:, span - first] = model.reconstruct(piece.u[:, keep])
-            v_window[:, span - first] = model.reconstruct(piece.v[:, keep])
-            counter.add("solve", 2 * flops.dense_matmat(system.n, model.basis.shape[1], span.size))
-            if cut is not None:
-                end = first + 1 if cut_back else int(span[-1])
-                if track is not None:
-                    track.close(end)
-                work = sum(estimate.totals.values())  # (the companion's bases included)
-                counter.add("solve", work)
-                state["estimate_flops"] += work
-                carrier.hand_on(evaluated, cut)
-                state["previous"] = (u_window[:, end - first].copy(), v_window[:, end - first].copy())
-                return end, u_window[:, : end - first + 1], v_window[:, : end - first + 1]
-        raise RuntimeError("the reduced integration stopped before the end of the run")
-
-    u_out, v_out, records = run_windows(system, grid, form, build, integrate_window, 0, method)
-    run = ReducedRun(
-        t=times, u=u_out, v=v_out, windows=tuple(records), method=method, m=m, form=form,
-        T=float(period if period is not None else t_min), dt=None if dt is None else float(dt), backtrack=0.0,
-        source="restart", basis_flops=sum(r.basis_flops for r in records),
-        solve_flops=sum(r.solve_flops for r in records), start="reduced",
-    )
-    return ControlledRun(run, bound, residual, float("inf") if target is None else float(target),
-                         state["estimate_flops"])
+    if t_grow is None:
+        return min_samples, every, min(T_GROW_FACTOR * min_samples, grid.samples)
+    if target is None:
+        raise ValueError(f"t_grow = {t_grow!r} applies to a target run, not to a fixed period")
+    grow_samples = grid.count(t_grow, "t_grow")
+    if not min_samples <= grow_samples <= grid.samples:
+        raise ValueError(f"t_grow must be from t_min = {t_min!r} to the run's length, got {t_grow!r}")
+    return min_samples, every, grow_samples

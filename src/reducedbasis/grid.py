@@ -127,3 +127,15 @@ class TimeGrid:
         80
         """
         return whole_multiple(duration, self.step, name, step_name="the grid step")
+
+    def sample_indices(self, t, first: int = 0) -> np.ndarray:
+        """The indices of the grid samples at the times ``t`` (s), none of them before sample ``first``.
+
+        ``t`` are grid times up to round-off (an integrator's output times).
+
+        Examples
+        --------
+        >>> TimeGrid(0.1, 10).sample_indices([0.3, 0.4 - 1e-15], first=2).tolist()
+        [3, 4]
+        """
+        return first + np.searchsorted(self.times[first:], np.asarray(t) - 1e-12 * self.step)

@@ -30,22 +30,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import flops
 from .bases import BASIS_METHODS
 from .flops import FlopCounter
 from .grid import TimeGrid
 from .integrators import Trajectory, integrate
-from .projection import FORMS, ReducedModel, project
+from .projection import FORMS, project
+from .run_options import RunOptions
 from .selector import DEFAULT_TOL, BasisSelection
 from .systems import SecondOrderSystem
-from .tolerances import (
-    FULL_ATOL_RELATIVE,
-    FULL_RTOL,
-    REDUCED_ATOL_RELATIVE,
-    REDUCED_RTOL,
-    SNAPSHOT_ATOL_RELATIVE,
-    SNAPSHOT_RTOL,
-)
+from .tolerances import FULL_ATOL_RELATIVE, FULL_RTOL, SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL
+from .window_march import FixedPeriod, ReducedStates, Trigger, WholeWindow, march_window
 
 __all__ = [
     "TimeGrid",
@@ -62,6 +56,7 @@ __all__ = [
     "check_run_arguments",
     "run_windows",
     "ReducedStates",
+    "RunOptions",
 ]
 
 class GrowingModeWarning(RuntimeWarning):
@@ -186,6 +181,16 @@ class ReducedRun:
     solve_flops: float
     start: str = "reduced"
 
+    @classmethod
+    def from_windows(cls, grid: TimeGrid, u: np.ndarray, v: np.ndarray, records: list[WindowRecord],
+                     method: str, m: int, options: RunOptions, T: float, backtrack: float = 0.0,
+                     source: str = "restart", start: str = "reduced") -> ReducedRun:
+        """The run of :func:`run_windows`' response and records; the flops are the windows' totals."""
+        return cls(t=grid.times, u=u, v=v, windows=tuple(records), method=method, m=int(m), form=options.form,
+                   T=float(T), dt=options.recorded_dt, backtrack=float(backtrack), source=source,
+                   basis_flops=sum(r.basis_flops for r in records),
+                   solve_flops=sum(r.solve_flops for r in records), start=start)
+
     @property
     def total_flops(self) -> float:
         """Basis plus solve operations."""
@@ -223,24 +228,6 @@ def _own_copy(system: SecondOrderSystem) -> SecondOrderSystem:
 def _check_grid_start(system: SecondOrderSystem, grid: TimeGrid) -> None:
     if abs(grid.t0 - system.t0) > 1e-12 * max(1.0, abs(system.t0)):
         raise ValueError(f"grid.t0 = {grid.t0} must equal the system's t0 = {system.t0}")
-
-
-def _integrate_reduced(system: SecondOrderSystem, times: np.ndarray, rtol: float,
-                       atol_relative: float, counter: FlopCounter,
-                       scale: tuple[float, float] | None) -> Trajectory:
-    """Integrate one window's reduced system.
-
-    ``scale`` is the largest ``|c|`` and ``|c'|`` of the windows so far: the
-    absolute tolerance is ``atol_relative`` times it, which spares later
-    windows the tolerance-sizing first pass of :func:`integrate_adaptive`
-    (``Q`` is orthonormal, so coordinates keep the size of the deflections).
-    """
-    atol = None
-    if scale is not None and min(scale) > 0:
-        atol = np.concatenate([np.full(system.n, atol_relative * scale[0]),
-                               np.full(system.n, atol_relative * scale[1])])
-    return integrate(system, times, rtol, atol_relative, atol=atol, counter=counter,
-                     category="solve")
 
 
 def check_run_arguments(system: SecondOrderSystem, method: str, m: int, grid: TimeGrid, form: str,
@@ -325,63 +312,12 @@ def basis_builder(system: SecondOrderSystem, method: str, m: int, *, dt: float |
     return build
 
 
-WindowIntegrator = Callable[[int, int, int, ReducedModel, FlopCounter], tuple]
-
-
-class _FullStates:
-    """A window's reconstructed states ``u``, ``v`` (n, k): every sample in full."""
-
-    def __init__(self, u: np.ndarray, v: np.ndarray) -> None:
-        self.u, self.v = u, v
-
-    def state(self, column: int) -> tuple[np.ndarray, np.ndarray]:
-        # A view, not a copy: BLAS rounds strided and contiguous vectors differently,
-        # and the data files were computed with this layout.
-        return self.u[:, column], self.v[:, column]
-
-    def outputs(self, columns: slice) -> tuple[np.ndarray, np.ndarray]:
-        return self.u[:, columns], self.v[:, columns]
-
-
-class ReducedStates:
-    """A window's reduced solution, reconstructed only where asked.
-
-    Full states ``Q c`` at single samples (the states carried to the next
-    window and recorded at updates), and the outputs ``C Q c`` at every
-    sample, with ``C Q`` formed once: no ``n x n_t`` array.
-
-    Parameters
-    ----------
-    basis : ndarray, shape (n, m)
-    output_basis : ndarray, shape (k, m)
-        ``C Q``.
-    c, c_dot : ndarray, shape (m, n_w)
-        Reduced coordinates and their rates at the window's samples.
-    """
-
-    def __init__(self, basis: np.ndarray, output_basis: np.ndarray, c: np.ndarray, c_dot: np.ndarray) -> None:
-        self.basis, self.output_basis, self.c, self.c_dot = basis, output_basis, c, c_dot
-
-    def state(self, column: int) -> tuple[np.ndarray, np.ndarray]:
-        """``Q c`` and ``Q c'`` (m, m/s) at the window's sample ``column``."""
-        return self.basis @ self.c[:, column], self.basis @ self.c_dot[:, column]
-
-    def outputs(self, columns: slice) -> tuple[np.ndarray, np.ndarray]:
-        """``C Q c`` and ``C Q c'`` at the window's samples ``columns``."""
-        return self.output_basis @ self.c[:, columns], self.output_basis @ self.c_dot[:, columns]
-
-
-def _solution(window) -> _FullStates | ReducedStates:
-    """A window integrator's states: ``ReducedStates`` as given, or ``(u, v)`` in full."""
-    return window if isinstance(window, ReducedStates) else _FullStates(*window)
-
-
 def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
-                build: Callable[..., BasisSelection], integrate_window: WindowIntegrator,
+                build: Callable[..., BasisSelection], integrator, trigger: Trigger,
                 back_samples: int = 0, method: str = "reduced", *, start: str = "reduced",
                 source: str = "restart", reference: Trajectory | None = None,
-                ) -> tuple[np.ndarray, np.ndarray, list[WindowRecord]]:
-    """The window loop every schedule shares (fixed ``T``, residual-triggered).
+                output: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, list[WindowRecord]]:
+    """The window loop every schedule shares (a fixed period, the residual indicator, the error bound).
 
     Window ``w`` starts at grid sample ``first`` (0 for the first window,
     afterwards the previous window's ``end``). Its reduced solution starts
@@ -399,12 +335,12 @@ def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
       (``"reference"``).
 
     The basis is projected in ``form`` and the start state transferred. Then
-    ``integrate_window(index, first, start, model, counter)`` returns ``end``
-    (the sample the next window starts at; ``grid.samples`` for the last
-    window) and the reconstructed ``u``, ``v`` at samples ``start ... end``
-    -- as two arrays, or as :class:`ReducedStates` (then the response holds
-    its ``k`` outputs only).
-    The window owns the output samples ``first ... end - 1`` (the last window
+    :func:`~reducedbasis.window_march.march_window` integrates the window
+    with ``integrator`` until ``trigger`` ends it at ``end`` (the sample the
+    next window starts at; ``grid.samples`` for the last window), with the
+    reconstructed states at samples ``start ... end``, or, with ``output``
+    (k, n), :class:`ReducedStates` (then the response holds its ``k``
+    outputs only). The window owns the output samples ``first ... end - 1`` (the last window
     also ``end``).
 
     Returns
@@ -434,8 +370,7 @@ def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
         selection = build(index, float(times[first]), t_start, u_basis, v_basis, counter)
         model = project(system, selection.orthonormal(counter), form, u0=u_start, v0=v_start,
                         t0=t_start, counter=counter)
-        end, *window = integrate_window(index, first, begin, model, counter)
-        solution = _solution(window[0] if len(window) == 1 else window)
+        end, solution = march_window(grid, index, first, begin, model, counter, integrator, trigger, output)
         stop = end + 1 if end == last else end
         u_part, v_part = solution.outputs(slice(first - begin, stop - begin))
         if u_out is None:
@@ -468,27 +403,42 @@ def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
     return u_out, v_out, records
 
 
+def _checked_output(output, n: int) -> np.ndarray | None:
+    """``output`` as a float (k, n) matrix (``ValueError`` unless finite and of n columns), or None."""
+    if output is None:
+        return None
+    output = np.asarray(output, dtype=float)
+    if output.ndim != 2 or output.shape[1] != n or not np.all(np.isfinite(output)):
+        raise ValueError(f"output must be a finite (k, {n}) matrix, got shape {output.shape}")
+    return output
+
+
+def _window_samples(grid: TimeGrid, T: float, backtrack: float) -> tuple[int, int]:
+    """``T`` and ``backtrack`` in grid samples (``ValueError`` unless ``0 <= backtrack < T``)."""
+    window_samples = grid.count(T, "T")
+    if window_samples < 1:
+        raise ValueError(f"T must be positive, got {T}")
+    back_samples = grid.count(backtrack, "backtrack")
+    if back_samples >= window_samples:
+        raise ValueError(f"backtrack must be smaller than T = {T}, got {backtrack}")
+    return window_samples, back_samples
+
+
 def simulate_reduced(
     system: SecondOrderSystem,
     method: str,
     m: int,
     grid: TimeGrid,
     T: float,
-    dt: float | None = None,
-    form: str = "standard",
+    *,
     backtrack: float = 0.0,
     source: str = "restart",
     reference: Trajectory | None = None,
     start: str = "reduced",
-    tol: float = DEFAULT_TOL,
-    basis_options: dict | None = None,
-    rtol: float = REDUCED_RTOL,
-    atol_relative: float = REDUCED_ATOL_RELATIVE,
-    snapshot_rtol: float = SNAPSHOT_RTOL,
-    snapshot_atol_relative: float = SNAPSHOT_ATOL_RELATIVE,
     segment_integrator: Callable[..., Trajectory] | None = None,
     reduced_integrator: Callable[..., Trajectory] | None = None,
     output: np.ndarray | None = None,
+    **options,
 ) -> ReducedRun:
     """Run the reduced system with the basis rebuilt every ``T``.
 
@@ -504,10 +454,6 @@ def simulate_reduced(
         Output grid; starts at ``system.t0``.
     T : float
         Update interval (s), a positive whole multiple of ``grid.step``.
-    dt : float, optional
-        Snapshot spacing (s), > 0; required for ``snapshots``.
-    form : {"standard", "mass_normalized"}
-        Galerkin form (Eq. 5 or Eq. 24).
     backtrack : float
         ``b`` (s), a whole multiple of ``grid.step``, ``0 <= b < T``: each
         new basis is built from the previous window's state at ``t0 - b``
@@ -521,40 +467,32 @@ def simulate_reduced(
         The unreduced run on ``grid`` (:func:`simulate_full`), required for
         ``source="reference"`` or ``start="unreduced"``.
     start : {"reduced", "unreduced"}
-        The state each new window's reduced solution starts from: the
-        previous window's reduced state (the only choice in real use), or
-        the unreduced solution (each window's own error, as the paper
-        measures it). The first window starts from the initial conditions
-        in every case.
-    tol : float
-        Selector tolerance (``docs/methods.md``, "Candidates and rank").
-    basis_options : dict, optional
-        Extra keyword arguments of the basis method (``snapshot_matrix`` for
-        ``pod``, ``masters`` for ``guyan``).
-    rtol, atol_relative : float
-        Error control of the reduced integration when it is not exact.
-    snapshot_rtol, snapshot_atol_relative : float
-        Error control of restarted snapshot segments.
+        The state each new window starts from: the previous window's reduced
+        state (the only choice in real use), or the unreduced solution (each
+        window's own error, as the paper measures it); the first window
+        starts from the initial conditions.
     segment_integrator : callable, optional
         ``(segment, times, counter) -> Trajectory``: integrates restarted
         snapshot segments instead of DOP853 (see
         :func:`~reducedbasis.bases.snapshots`, ``integrator``).
     reduced_integrator : callable, optional
-        ``(model, times, counter) -> Trajectory``: integrates each window's
-        reduced system (``model`` the :class:`~reducedbasis.projection.ReducedModel`,
-        its basis and reduced initial state at ``times[0]``) and returns the
-        reduced coordinates at ``times``, charging ``counter`` under
-        ``"solve"``; by default exact propagation or DOP853 at ``rtol``. A
-        stiff or large system passes a fixed-step integrator here (e.g. one
-        that assembles the reduced matrices from precomputed pieces).
+        ``(model, times, counter) -> Trajectory``: the reduced coordinates of
+        each window's :class:`~reducedbasis.projection.ReducedModel` at
+        ``times`` (charged under ``"solve"``) instead of exact propagation or
+        DOP853 at ``rtol``: a fixed-step integrator for a stiff or large system.
     output : ndarray, shape (k, n), optional
-        Keep only the outputs ``C u`` and ``C v`` of the response (e.g. the
-        rows of a few DOF): ``run.u``, ``run.v`` are then (k, n_t), and the
-        full states are reconstructed only where the windows need them (the
-        state carried to the next window, the states recorded at updates).
-        The run agrees with the one without it to round-off (the carried
-        states are formed column by column); for a large system it saves
-        the ``n x n_t`` response.
+        Keep only the outputs ``C u``, ``C v`` (e.g. a few DOF): ``run.u``,
+        ``run.v`` are (k, n_t), and full states are formed only where the
+        windows need them (carried, recorded at updates), column by column:
+        the run agrees with the one without to round-off, without the
+        ``n x n_t`` response.
+    **options
+        The options every schedule shares, the fields of
+        :class:`~reducedbasis.run_options.RunOptions`: ``dt`` (snapshot
+        spacing, s; required for ``snapshots``), ``form``
+        (``"standard"``, Eq. 5, or ``"mass_normalized"``, Eq. 24), ``tol``,
+        ``basis_options``, ``rtol``, ``atol_relative``, ``snapshot_rtol``,
+        ``snapshot_atol_relative``.
 
     Returns
     -------
@@ -575,53 +513,14 @@ def simulate_reduced(
     >>> len(run.windows), run.u.shape
     (5, (7, 401))
     """
-    check_run_arguments(system, method, m, grid, form, source, dt, reference, start)
-    if output is not None:
-        output = np.asarray(output, dtype=float)
-        if output.ndim != 2 or output.shape[1] != system.n or not np.all(np.isfinite(output)):
-            raise ValueError(f"output must be a finite (k, {system.n}) matrix, got shape {output.shape}")
-    window_samples = grid.count(T, "T")
-    if window_samples < 1:
-        raise ValueError(f"T must be positive, got {T}")
-    back_samples = grid.count(backtrack, "backtrack")
-    if back_samples >= window_samples:
-        raise ValueError(f"backtrack must be smaller than T = {T}, got {backtrack}")
-    m = int(m)
-    build = basis_builder(system, method, m, dt=dt, source=source, reference=reference, tol=tol,
-                          basis_options=basis_options, snapshot_rtol=snapshot_rtol,
-                          snapshot_atol_relative=snapshot_atol_relative,
-                          snapshot_integrator=segment_integrator)
-    times = grid.times
-    last = int(grid.samples)
-    scale: tuple[float, float] | None = None  # largest |c|, |c'| so far
-
-    def integrate_window(index: int, first: int, start: int, model, counter: FlopCounter):
-        nonlocal scale
-        end = min(first + window_samples, last)
-        if reduced_integrator is not None:
-            reduced = reduced_integrator(model, times[start:end + 1], counter)
-        else:
-            reduced = _integrate_reduced(model.system, times[start:end + 1], rtol, atol_relative,
-                                         counter, scale)
-        peaks = (float(np.max(np.abs(reduced.u))), float(np.max(np.abs(reduced.v))))
-        scale = peaks if scale is None else (max(scale[0], peaks[0]), max(scale[1], peaks[1]))
-        if output is not None:
-            # C Q once, C Q c at every sample, Q c at the (at most three) samples the windows use
-            counter.add("solve", flops.dense_matmat(output.shape[0], system.n, m)
-                        + 2 * flops.dense_matmat(output.shape[0], m, reduced.t.size)
-                        + 6 * flops.dense_matvec(system.n, m))
-            return end, ReducedStates(model.basis, output @ model.basis, reduced.u, reduced.v)
-        u_window = model.reconstruct(reduced.u)
-        v_window = model.reconstruct(reduced.v)
-        counter.add("solve", 2 * flops.dense_matmat(system.n, m, reduced.t.size))
-        return end, u_window, v_window
-
-    u_out, v_out, records = run_windows(system, grid, form, build, integrate_window,
-                                        back_samples, method, start=start, source=source,
-                                        reference=reference)
-    return ReducedRun(
-        t=times, u=u_out, v=v_out, windows=tuple(records), method=method, m=m, form=form,
-        T=float(T), dt=None if dt is None else float(dt), backtrack=float(backtrack),
-        source=source, basis_flops=sum(r.basis_flops for r in records),
-        solve_flops=sum(r.solve_flops for r in records), start=start,
-    )
+    options = RunOptions(**options)
+    check_run_arguments(system, method, m, grid, options.form, source, options.dt, reference, start)
+    output = _checked_output(output, system.n)
+    window_samples, back_samples = _window_samples(grid, T, backtrack)
+    build = basis_builder(system, method, int(m), source=source, reference=reference,
+                          snapshot_integrator=segment_integrator, **options.builder_options)
+    u_out, v_out, records = run_windows(
+        system, grid, options.form, build, WholeWindow(options.rtol, options.atol_relative, reduced_integrator),
+        FixedPeriod(window_samples, int(grid.samples)), back_samples, method, start=start, source=source,
+        reference=reference, output=output)
+    return ReducedRun.from_windows(grid, u_out, v_out, records, method, m, options, T, backtrack, source, start)

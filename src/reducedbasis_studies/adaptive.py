@@ -85,9 +85,8 @@ def compare_schedules(system: SecondOrderSystem, quantity, grid: TimeGrid, metho
     evaluations.start(None)
     error = norm_over_time(chosen.run.u - full.u) / np.max(norm_over_time(full.u))
     indicator = np.full(grid.times.size, np.nan)
-    indicator[np.searchsorted(grid.times, chosen.indicator_times - 1e-12 * grid.step)] = chosen.indicator
-    update = np.isin(np.arange(grid.times.size),
-                     np.searchsorted(grid.times, np.array(chosen.update_times) - 1e-12 * grid.step))
+    indicator[grid.sample_indices(chosen.indicator_times)] = chosen.indicator
+    update = np.isin(np.arange(grid.times.size), grid.sample_indices(chosen.update_times))
     traces = pd.DataFrame({"t": np.round(grid.times, 10), "error": error, "indicator": indicator,
                            "updated": update.astype(np.int64)})
     return pd.DataFrame(rows), traces
