@@ -18,14 +18,12 @@ import scipy.sparse.linalg as spla
 
 from . import flops
 from .linalg import as_dense, factorize
+from .tolerances import SHIFT_RTOL
 
 __all__ = ["DENSE_EIGEN_MAX_N", "SHIFT_RTOL", "lowest_modes", "uses_shift_invert"]
 
 #: Largest model solved by the dense eigensolver (DOF); sparse models above it use ``eigsh``.
 DENSE_EIGEN_MAX_N = 2000
-
-#: The shift of the shift-invert mode, relative to ``max K_ii / max M_ii`` (negative: below every eigenvalue).
-SHIFT_RTOL = 1e-8
 
 
 def uses_shift_invert(stiffness, mass) -> bool:

@@ -69,15 +69,12 @@ from . import flops
 from .flops import FlopCounter
 from .linalg import as_dense, is_positive_definite
 from .systems import SecondOrderSystem
+from .tolerances import DAMPING_RTOL
 from .windows import ReducedRun
 
 __all__ = ["COMPANION_EXTRA", "BoundCarrier", "ErrorBound", "HierarchicalBound", "ResidualSamples", "WindowResidual",
            "check_bound_assumptions", "companion_size", "error_bound", "energy_error", "energy_norm",
            "hierarchical_bound", "output_factor"]
-
-#: Semi-definiteness of ``C`` is tested as ``sym(C) + sigma M`` definite, ``sigma`` this times
-#: ``max |C_ii| / max M_ii`` (as for a user's ``K`` and ``C`` read from files).
-DAMPING_RTOL = 1e-10
 
 
 def check_bound_assumptions(system: SecondOrderSystem) -> None:

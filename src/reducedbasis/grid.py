@@ -15,11 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["MULTIPLE_RTOL", "TimeGrid", "steps_in", "whole_multiple"]
+from .tolerances import MULTIPLE_RTOL
 
-#: Relative tolerance of "whole multiple": ``|value / step - round(value / step)|``
-#: may be at most this times ``max(1, value / step)``.
-MULTIPLE_RTOL = 1e-9
+__all__ = ["MULTIPLE_RTOL", "TimeGrid", "steps_in", "whole_multiple"]
 
 
 def whole_multiple(value: float, step: float, name: str = "value", *,

@@ -34,17 +34,13 @@ from .affine_terms import AffineLoad
 from .linalg import is_positive_definite, symmetry_defect
 from .systems import SecondOrderSystem
 from .time_functions import load_terms
-from .tolerances import SYMMETRY_TOL
+from .tolerances import SEMIDEFINITE_RTOL, SYMMETRY_TOL
 
 __all__ = ["FORMATS", "SEMIDEFINITE_RTOL", "read_array", "file_vector", "check_structure",
            "rayleigh_damping", "structure_system"]
 
 #: The file suffixes :func:`read_array` reads.
 FORMATS = (".npy", ".npz", ".mtx", ".mat")
-#: ``K`` counts as positive semi-definite when ``K + sigma M`` is positive definite for
-#: ``sigma = SEMIDEFINITE_RTOL * max_i K_ii / max_i M_ii``: an eigenvalue of ``(K, M)`` below
-#: ``-sigma`` is refused, one in ``[-sigma, 0)`` is taken for round-off of a rigid-body mode.
-SEMIDEFINITE_RTOL = 1e-10
 _SPARSE_NPZ_KEYS = {"format", "shape", "data"}
 
 

@@ -34,16 +34,13 @@ from scipy.linalg import blas
 
 from . import flops
 from .flops import FlopCounter
+from .tolerances import ORTHONORMALITY_TOL, SNAPSHOTS_RTOL
 
 __all__ = ["pod_modes", "SNAPSHOTS_RATIO", "SNAPSHOTS_RTOL"]
 
 #: The method of snapshots runs for ``n >= SNAPSHOTS_RATIO * k``: at ``n = k`` its ``k^3 (1 + 4/3) + 4 k^2 count``
 #: flops are a tenth of the SVD's ``26 k^3`` for ``count << k``, and the share falls as ``n`` grows.
 SNAPSHOTS_RATIO = 1
-#: Smallest ``sigma_i / sigma_1`` the method of snapshots returns; below, the thin SVD runs instead.
-SNAPSHOTS_RTOL = 1e-6
-#: Largest entry of ``U^T U - I`` left as it is; above, the modes are re-orthonormalised.
-ORTHONORMALITY_TOL = 1e-13
 
 
 def pod_modes(snapshot_matrix: np.ndarray, counter: FlopCounter | None = None,

@@ -33,7 +33,7 @@ from .affine import AffineSystem
 from .flops import FlopCounter
 from .linalg import symmetry_defect
 from .systems import SecondOrderSystem, as_vector
-from .tolerances import SYMMETRY_TOL
+from .tolerances import GROWTH_TOL, SYMMETRY_TOL
 
 __all__ = ["FORMS", "GROWTH_TOL", "ReducedModel", "has_growing_modes", "project", "orthonormalize"]
 
@@ -254,11 +254,6 @@ def _project_terms(system: SecondOrderSystem, q: np.ndarray, left: np.ndarray, r
     reduced = SecondOrderSystem(reduced_mass, stiffness, load, u0=c0, v0=c_dot0, t0=t0, damping=damping)
     growing = not stiffness.symmetric and has_growing_modes(stiffness(t0), reduced_mass, damping)
     return ReducedModel(reduced, q, form, growing)
-
-
-#: Relative size (to the largest eigenvalue) of an imaginary part or a negative
-#: real part that counts as a growing mode rather than round-off.
-GROWTH_TOL = 1e-9
 
 
 def has_growing_modes(stiffness: np.ndarray, mass: np.ndarray, damping: np.ndarray | None = None) -> bool:

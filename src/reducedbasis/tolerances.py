@@ -15,6 +15,8 @@ __all__ = [
     "IVP_RTOL", "IVP_ATOL_RELATIVE",
     "EXACT_MODEL_RTOL",
     "SYMMETRY_TOL",
+    "MULTIPLE_RTOL", "GROWTH_TOL", "DAMPING_RTOL", "SEMIDEFINITE_RTOL",
+    "SNAPSHOTS_RTOL", "ORTHONORMALITY_TOL", "SHIFT_RTOL",
 ]
 
 #: Candidate selector: a residual below this times the largest candidate norm
@@ -43,3 +45,22 @@ EXACT_MODEL_RTOL = 1e-11
 #: symmetric (exact modal propagation, the standard form's symmetrised reduced K,
 #: the modal basis); above it K is handled as non-symmetric or refused.
 SYMMETRY_TOL = 1e-12
+#: Semi-definiteness of ``C`` is tested as ``sym(C) + sigma M`` definite, ``sigma`` this times
+#: ``max |C_ii| / max M_ii`` (as for a user's ``K`` and ``C`` read from files).
+DAMPING_RTOL = 1e-10
+#: ``K`` counts as positive semi-definite when ``K + sigma M`` is positive definite for
+#: ``sigma = SEMIDEFINITE_RTOL * max_i K_ii / max_i M_ii``: an eigenvalue of ``(K, M)`` below
+#: ``-sigma`` is refused, one in ``[-sigma, 0)`` is taken for round-off of a rigid-body mode.
+SEMIDEFINITE_RTOL = 1e-10
+#: Relative tolerance of "whole multiple": ``|value / step - round(value / step)|``
+#: may be at most this times ``max(1, value / step)``.
+MULTIPLE_RTOL = 1e-9
+#: Relative size (to the largest eigenvalue) of an imaginary part or a negative
+#: real part that counts as a growing mode rather than round-off.
+GROWTH_TOL = 1e-9
+#: Smallest ``sigma_i / sigma_1`` the method of snapshots returns; below, the thin SVD runs instead.
+SNAPSHOTS_RTOL = 1e-6
+#: Largest entry of ``U^T U - I`` left as it is; above, the modes are re-orthonormalised.
+ORTHONORMALITY_TOL = 1e-13
+#: The shift of the shift-invert mode, relative to ``max K_ii / max M_ii`` (negative: below every eigenvalue).
+SHIFT_RTOL = 1e-8

@@ -50,10 +50,8 @@ from .settings import CraneSettings, method_readings
 
 __all__ = [
     "PAPER_GRID",
-    "REDUCED_RTOL",
-    "REDUCED_ATOL_RELATIVE",
-    "SNAPSHOT_RTOL",
-    "SNAPSHOT_ATOL_RELATIVE",
+    "CRANE_RTOL",
+    "CRANE_ATOL_RELATIVE",
     "crane_parameters",
     "crane_run_options",
     "crane_quantities",
@@ -71,14 +69,10 @@ PAPER_GRID = TimeGrid(0.005, 400)
 #: (snapshots, m = 6, whose last basis directions amplify any change of the
 #: state) and by 3e-7 m at rtol 1e-11, so 1e-12 is the loosest decade that
 #: keeps the integrator's share of the tip error below 1e-7 m.
-REDUCED_RTOL = 1e-12
-#: Absolute tolerance of the reduced integration, relative to the response.
-REDUCED_ATOL_RELATIVE = 1e-11
-#: Error control of restarted snapshot segments: the library's defaults
-#: (reducedbasis.tolerances says why the absolute one is 1e-14; the first
-#: specification's 1e-8 moves the m = 6 tip by 1.6e-3 m).
-SNAPSHOT_RTOL = tolerances.SNAPSHOT_RTOL
-SNAPSHOT_ATOL_RELATIVE = tolerances.SNAPSHOT_ATOL_RELATIVE
+CRANE_RTOL = 1e-12
+#: Absolute tolerance of the reduced integration, relative to the response (the
+#: library's ``REDUCED_ATOL_RELATIVE`` is 1e-10, for its ``REDUCED_RTOL`` 1e-11).
+CRANE_ATOL_RELATIVE = 1e-11
 
 
 def crane_parameters(n_sections: int = 2) -> CraneParameters:
@@ -93,20 +87,22 @@ def crane_parameters(n_sections: int = 2) -> CraneParameters:
     return CraneParameters.scaled(int(n_sections))
 
 
-def crane_run_options(rtol: float = REDUCED_RTOL) -> dict[str, float]:
+def crane_run_options(rtol: float = CRANE_RTOL) -> dict[str, float]:
     """Tolerances of :func:`~reducedbasis.windows.simulate_reduced` for crane runs.
 
     The reduced integration at ``rtol`` (absolute tolerance relative to the
-    response, in the ratio of :data:`REDUCED_ATOL_RELATIVE` to
-    :data:`REDUCED_RTOL`) and the snapshot segments at
-    :data:`SNAPSHOT_RTOL`, :data:`SNAPSHOT_ATOL_RELATIVE`: every crane run
+    response, in the ratio of :data:`CRANE_ATOL_RELATIVE` to
+    :data:`CRANE_RTOL`) and the snapshot segments at the library's
+    ``SNAPSHOT_RTOL``, ``SNAPSHOT_ATOL_RELATIVE`` (:mod:`reducedbasis.tolerances`
+    says why the absolute one is 1e-14; the first specification's 1e-8 moves
+    the m = 6 tip by 1.6e-3 m): every crane run
     of the pipeline (data file, summary, sweeps) uses these, so that their
     numbers agree.
     """
     if not (np.isfinite(rtol) and rtol > 0):
         raise ValueError(f"rtol must be a positive number, got {rtol!r}")
-    return {"rtol": float(rtol), "atol_relative": float(rtol) * REDUCED_ATOL_RELATIVE / REDUCED_RTOL,
-            "snapshot_rtol": SNAPSHOT_RTOL, "snapshot_atol_relative": SNAPSHOT_ATOL_RELATIVE}
+    return {"rtol": float(rtol), "atol_relative": float(rtol) * CRANE_ATOL_RELATIVE / CRANE_RTOL,
+            "snapshot_rtol": tolerances.SNAPSHOT_RTOL, "snapshot_atol_relative": tolerances.SNAPSHOT_ATOL_RELATIVE}
 
 
 def crane_quantities(crane: Crane, times) -> dict[str, Callable[[np.ndarray], np.ndarray]]:

@@ -30,8 +30,9 @@ import numpy as np
 import pandas as pd
 
 from reducedbasis.grid import TimeGrid
+from reducedbasis.tolerances import SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL
 
-from .crane import SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL, CraneStudy
+from .crane import CraneStudy
 from .findings import Finding, falls_monotonically, fmt
 from .readings import PRACTICAL_READING, reading_label, reading_rows
 from .readings_findings import per_reading_findings
