@@ -13,7 +13,7 @@ rule adaptive:
     output:
         **notebook_outputs(ADAPTIVE_NB),
         tables=expand("results/tables/adaptive_{study}.csv", study=ADAPTIVE_STUDIES),
-        indicator=report(
+        indicator_figs=report(
             expand(
                 "results/figures/indicator_vs_error_{study}.png",
                 study=ADAPTIVE_STUDIES,
@@ -21,7 +21,7 @@ rule adaptive:
             caption="../report/adaptive.rst",
             category="Residual-triggered updates",
         ),
-        comparison=report(
+        comparison_figs=report(
             expand(
                 "results/figures/adaptive_vs_fixed_{study}.png", study=ADAPTIVE_STUDIES
             ),
@@ -37,13 +37,7 @@ rule adaptive:
         spring_mass=yaml_param("spring_mass", config.get("spring_mass", {})),
         crane=yaml_param("crane", config.get("crane", {})),
         adaptive=yaml_param("adaptive", ADAPTIVE),
-        tables=lambda wildcards, output: yaml_param("tables", list(output.tables)),
-        indicator=lambda wildcards, output: yaml_param(
-            "indicator_figs", list(output.indicator)
-        ),
-        comparison=lambda wildcards, output: yaml_param(
-            "comparison_figs", list(output.comparison)
-        ),
+        outputs=output_options,
     shell:
         notebook_shell(
             "-y {params.studies:q}",
@@ -51,7 +45,4 @@ rule adaptive:
             "-y {params.spring_mass:q}",
             "-y {params.crane:q}",
             "-y {params.adaptive:q}",
-            "-y {params.tables:q}",
-            "-y {params.indicator:q}",
-            "-y {params.comparison:q}",
         )

@@ -7,14 +7,19 @@
 #            so that a change to one study's code reruns only that study;
 #   output:  the executed notebook and its HTML under results/notebooks/, the
 #            data files under results/data/, figures (wrapped in report()) under
-#            results/figures/;
-#   params:  config values, so that changing one reruns the rule;
+#            results/figures/; each named after the notebook parameter that
+#            receives its path (a list for a list), the one place it is named,
+#            except the PDFs (names with "pdf") the notebook writes beside its PNGs;
+#   params:  config values, so that changing one reruns the rule, and
+#            outputs=output_options (the outputs as papermill options);
 #   log:     results/logs/<notebook>.log (papermill and nbconvert output);
-#   shell:   notebook_shell(...) with one papermill parameter option per value.
+#   shell:   notebook_shell(...) with one papermill parameter option per
+#            config value or input.
 
 import ast
 import json
 import re
+import shlex
 from pathlib import Path
 
 import yaml
@@ -208,6 +213,25 @@ def study_settings(config, study, with_summary=False):
     return json.dumps(settings, sort_keys=True)
 
 
+def output_options(wildcards, output):
+    """The papermill options passing a study rule's outputs to its notebook's parameters of the same names.
+
+    ``-r name path`` for a file, ``-y "name: [paths]"`` for a list; not the
+    executed notebook and its HTML (``nb``, ``html``) nor the PDFs (names
+    with ``pdf``), which the notebook writes beside its PNGs. A rule gives it
+    as ``params: outputs=output_options``; :func:`notebook_shell` passes it.
+    """
+    options = []
+    for name, value in output.items():
+        if name in ("nb", "html") or "pdf" in name:
+            continue
+        if isinstance(value, list):
+            options += ["-y", yaml_param(name, [str(path) for path in value])]
+        else:
+            options += ["-r", name, str(value)]
+    return " ".join(shlex.quote(option) for option in options)
+
+
 def notebook_shell(*parameter_options):
     """Shell command: run the notebook source ``{input.nb}`` with papermill, render HTML.
 
@@ -215,17 +239,18 @@ def notebook_shell(*parameter_options):
     diff that reads as code); jupytext turns it into a notebook on the fly and
     papermill reads that from standard input. ``parameter_options`` are
     papermill options with Snakemake placeholders, one per notebook
-    parameter: ``-y {params.section:q}`` for a config section or a list (see
-    ``yaml_param``), ``-r name {output.csv:q}`` for strings and paths, ``-p
-    name {params.x}`` for numbers. The rule must define input.nb, output.nb,
-    log and threads. The executed notebook is written to {output.nb};
+    parameter that is not an output: ``-y {params.section:q}`` for a config
+    section or a list (see ``yaml_param``), ``-r name {input.x:q}`` for
+    strings and paths, ``-p name {params.x}`` for numbers; the outputs follow
+    from ``params.outputs`` (:func:`output_options`). The rule must define
+    input.nb, output.nb, params.outputs, log and threads. The executed notebook is written to {output.nb};
     nbconvert writes the HTML beside it with the same name ({output.html}).
     """
     threads = (
         "export OMP_NUM_THREADS={threads} OPENBLAS_NUM_THREADS={threads}"
         " MKL_NUM_THREADS={threads}; "
     )
-    options = " ".join(parameter_options)
+    options = " ".join([*parameter_options, "{params.outputs}"])
     papermill = (
         "jupytext --to ipynb --output - {input.nb:q} 2> {log:q} | "
         "papermill - {output.nb:q} -k python3 --no-progress-bar --log-output "

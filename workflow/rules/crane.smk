@@ -18,8 +18,8 @@ rule crane:
         src=notebook_sources(f"notebooks/{CRANE_NB}.py"),
     output:
         **notebook_outputs(CRANE_NB),
-        **{f"table_{name}": f"results/tables/crane_{name}.csv" for name in CRANE_TABLES},
-        csv="results/data/crane.csv",
+        **{f"out_{name}": f"results/tables/crane_{name}.csv" for name in CRANE_TABLES},
+        out_csv="results/data/crane.csv",
         figs=report(
             paper_figures("crane", CRANE["m"], 7, "png"),
             caption="../report/crane.rst",
@@ -58,18 +58,8 @@ rule crane:
     params:
         grid=yaml_param("grid", config["grid"]),
         crane=yaml_param("crane", CRANE),
-        figs=lambda wildcards, output: yaml_param("figs", list(output.figs)),
+        outputs=output_options,
     shell:
         notebook_shell(
-            "-y {params.grid:q}",
-            "-y {params.crane:q}",
-            "-y {params.figs:q}",
-            "-r out_csv {output.csv:q}",
-            *[f"-r out_{name} {{output.table_{name}:q}}" for name in CRANE_TABLES],
-            "-r fig_lab_forces {output.fig_lab_forces:q}",
-            "-r fig_truss {output.fig_truss:q}",
-            "-r fig_frames {output.fig_frames:q}",
-            "-r fig_jumps {output.fig_jumps:q}",
-            "-r fig_readings {output.fig_readings:q}",
-            *reading_option(CRANE),
+            "-y {params.grid:q}", "-y {params.crane:q}", *reading_option(CRANE)
         )

@@ -51,8 +51,8 @@ rule error_control:
     output:
         **notebook_outputs(ERROR_CONTROL_NB),
         table="results/tables/error_control.csv",
-        scores="results/tables/error_control_scores.csv",
-        fig=report(
+        scores_table="results/tables/error_control_scores.csv",
+        figure=report(
             "results/figures/error_control.png",
             caption="../report/error_control.rst",
             category="Error-controlled updates",
@@ -64,11 +64,6 @@ rule error_control:
     params:
         error_control=yaml_param("error_control", ERROR_CONTROL),
         parts=lambda wildcards, input: yaml_param("parts", list(input.parts)),
+        outputs=output_options,
     shell:
-        notebook_shell(
-            "-y {params.error_control:q}",
-            "-y {params.parts:q}",
-            "-r table {output.table:q}",
-            "-r scores_table {output.scores:q}",
-            "-r figure {output.fig:q}",
-        )
+        notebook_shell("-y {params.error_control:q}", "-y {params.parts:q}")

@@ -18,7 +18,7 @@ rule model:
     output:
         nb=f"results/notebooks/{MODEL_NB}_{{model}}.ipynb",
         html=f"results/notebooks/{MODEL_NB}_{{model}}.html",
-        csv="results/data/{model}.csv",
+        out_csv="results/data/{model}.csv",
         fig_output=report(
             "results/figures/model_{model}_output.png",
             caption="../report/model_output.rst",
@@ -40,13 +40,11 @@ rule model:
         name=lambda wildcards: wildcards.model,
         grid=yaml_param("grid", config["grid"]),
         model=lambda wildcards: yaml_param("model", MODELS[wildcards.model]),
+        outputs=output_options,
     shell:
         notebook_shell(
             "-r name {params.name:q}",
             "-y {params.grid:q}",
             "-y {params.model:q}",
             "-r runs {input.runs:q}",
-            "-r out_csv {output.csv:q}",
-            "-r fig_output {output.fig_output:q}",
-            "-r fig_cost {output.fig_cost:q}",
         )

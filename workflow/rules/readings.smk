@@ -11,8 +11,8 @@ rule readings:
         src=notebook_sources(f"notebooks/{READINGS_NB}.py"),
     output:
         **notebook_outputs(READINGS_NB),
-        csv="results/tables/readings.csv",
-        verdicts=READINGS_VERDICTS,
+        out_csv="results/tables/readings.csv",
+        out_verdicts=READINGS_VERDICTS,
         figs=report(
             expand(
                 "results/figures/readings_err_max_{study}.png",
@@ -28,13 +28,8 @@ rule readings:
         grid=yaml_param("grid", config["grid"]),
         spring_mass=yaml_param("spring_mass", without_reading(config["spring_mass"])),
         crane=yaml_param("crane", without_reading(config["crane"])),
-        figs=lambda wildcards, output: yaml_param("figs", list(output.figs)),
+        outputs=output_options,
     shell:
         notebook_shell(
-            "-y {params.grid:q}",
-            "-y {params.spring_mass:q}",
-            "-y {params.crane:q}",
-            "-y {params.figs:q}",
-            "-r out_csv {output.csv:q}",
-            "-r out_verdicts {output.verdicts:q}",
+            "-y {params.grid:q}", "-y {params.spring_mass:q}", "-y {params.crane:q}"
         )

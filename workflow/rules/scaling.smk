@@ -20,9 +20,9 @@ rule scaling:
         src=notebook_sources(f"notebooks/{SCALING_NB}.py"),
     output:
         **notebook_outputs(SCALING_NB),
-        csv="results/tables/scaling.csv",
-        targets="results/tables/scaling_targets.csv",
-        fig=report(
+        out_csv="results/tables/scaling.csv",
+        out_targets="results/tables/scaling_targets.csv",
+        out_fig=report(
             "results/figures/scaling.png",
             caption="../report/scaling.rst",
             category="Large cranes (scaling)",
@@ -34,12 +34,9 @@ rule scaling:
     params:
         grid=yaml_param("grid", config["grid"]),
         scaling=yaml_param("scaling", SCALING),
+        outputs=output_options,
     shell:
         # One BLAS thread whatever the job's threads (notebook_shell exports {threads}).
-        notebook_shell(
-            "-y {params.grid:q}",
-            "-y {params.scaling:q}",
-            "-r out_csv {output.csv:q}",
-            "-r out_targets {output.targets:q}",
-            "-r out_fig {output.fig:q}",
-        ).replace("={threads}", "=1")
+        notebook_shell("-y {params.grid:q}", "-y {params.scaling:q}").replace(
+            "={threads}", "=1"
+        )

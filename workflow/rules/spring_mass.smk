@@ -14,8 +14,8 @@ rule spring_mass:
         src=notebook_sources(f"notebooks/{SPRING_NB}.py"),
     output:
         **notebook_outputs(SPRING_NB),
-        csv="results/data/spring_mass.csv",
-        errors="results/tables/spring_mass_errors.csv",
+        out_csv="results/data/spring_mass.csv",
+        out_errors="results/tables/spring_mass_errors.csv",
         figs=report(
             paper_figures("spring_mass", SPRING["m"], 2, "png"),
             caption="../report/spring_mass.rst",
@@ -34,14 +34,8 @@ rule spring_mass:
     params:
         grid=yaml_param("grid", config["grid"]),
         spring_mass=yaml_param("spring_mass", SPRING),
-        figs=lambda wildcards, output: yaml_param("figs", list(output.figs)),
+        outputs=output_options,
     shell:
         notebook_shell(
-            "-y {params.grid:q}",
-            "-y {params.spring_mass:q}",
-            "-y {params.figs:q}",
-            "-r out_csv {output.csv:q}",
-            "-r out_errors {output.errors:q}",
-            "-r fig_readings {output.fig_readings:q}",
-            *reading_option(SPRING),
+            "-y {params.grid:q}", "-y {params.spring_mass:q}", *reading_option(SPRING)
         )

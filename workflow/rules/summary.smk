@@ -73,9 +73,9 @@ rule summary:
         sweeps=SWEEP_FILES,
     output:
         **notebook_outputs(SUMMARY_NB),
-        csv="results/tables/summary.csv",
-        md="results/tables/summary.md",
-        fig=report(
+        out_csv="results/tables/summary.csv",
+        out_md="results/tables/summary.md",
+        out_fig=report(
             "results/figures/summary_error_vs_cost.png",
             caption="../report/summary.rst",
             category="Error versus cost",
@@ -95,9 +95,7 @@ rule summary:
         data=lambda wildcards, input: yaml_param("data", list(input.data)),
         data_runs=yaml_param("data_runs", data_runs(config, SUMMARY_STUDIES)),
         sweeps=lambda wildcards, input: yaml_param("sweeps", list(input.sweeps)),
-        sweep_figs=lambda wildcards, output: yaml_param(
-            "sweep_figs", list(output.sweep_figs)
-        ),
+        outputs=output_options,
     shell:
         notebook_shell(
             "-y {params.studies:q}",
@@ -106,8 +104,4 @@ rule summary:
             "-y {params.data:q}",
             "-y {params.data_runs:q}",
             "-y {params.sweeps:q}",
-            "-y {params.sweep_figs:q}",
-            "-r out_csv {output.csv:q}",
-            "-r out_md {output.md:q}",
-            "-r out_fig {output.fig:q}",
         )

@@ -1,6 +1,6 @@
 # Fig. 2: share of each Taylor coefficient that a snapshot basis recovers
-# (paper Eq. 27). A template for study rules: copy it, rename, and list the
-# notebook's parameters in params and in the notebook_shell(...) options.
+# (paper Eq. 27). A template for study rules: copy it, rename; name each output
+# the notebook writes after its parameter, and pass the config values as params.
 
 TAYLOR_NB = "01_taylor_coefficients"
 
@@ -11,8 +11,8 @@ rule taylor_coefficients:
         src=notebook_sources(f"notebooks/{TAYLOR_NB}.py"),
     output:
         **notebook_outputs(TAYLOR_NB),
-        csv="results/data/taylor_coefficients.csv",
-        fig=report(
+        out_csv="results/data/taylor_coefficients.csv",
+        out_fig=report(
             "results/figures/fig02_taylor.png",
             caption="../report/fig02_taylor.rst",
             category="Taylor coefficients (Fig. 2)",
@@ -23,9 +23,6 @@ rule taylor_coefficients:
     threads: 1
     params:
         taylor=yaml_param("taylor", config["taylor"]),
+        outputs=output_options,
     shell:
-        notebook_shell(
-            "-y {params.taylor:q}",
-            "-r out_csv {output.csv:q}",
-            "-r out_fig {output.fig:q}",
-        )
+        notebook_shell("-y {params.taylor:q}")
