@@ -42,6 +42,7 @@ import cmath
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
@@ -49,7 +50,9 @@ import scipy.sparse as sp
 from ..affine import AffineSystem
 from ..affine_terms import AffineLoad, AffineStiffness
 from . import series
-from .crane import Crane
+
+if TYPE_CHECKING:  # (crane.py builds its system from this module)
+    from .crane import Crane
 
 __all__ = ["crane_affine_system", "crane_affine_terms", "changing_bars", "MIN_SERIES_ORDER"]
 
