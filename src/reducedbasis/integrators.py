@@ -18,6 +18,7 @@ category chosen by the caller (``"full"``, ``"basis"``, ``"solve"``).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,8 +32,8 @@ from .linalg import as_dense, symmetry_defect
 from .systems import SecondOrderSystem
 from .tolerances import IVP_ATOL_RELATIVE, IVP_RTOL, REDUCED_RTOL, SYMMETRY_TOL
 
-__all__ = ["Trajectory", "ExactPropagator", "propagate_exact", "march", "relative_atol",
-           "integrate", "integrate_adaptive", "check_times"]
+__all__ = ["Trajectory", "ExactPropagator", "IVP_METHODS", "propagate_exact", "march", "relative_atol",
+           "integrate", "integrate_adaptive", "check_times", "first_order_rhs"]
 
 
 @dataclass(frozen=True)
@@ -352,28 +353,13 @@ def integrate_adaptive(
     RuntimeError
         If ``solve_ivp`` fails.
     """
-    methods = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
-    if method not in methods:
-        raise ValueError(f"method must be one of {methods}, got {method!r}")
-    if not (np.isfinite(rtol) and rtol > 0):
-        raise ValueError(f"rtol must be a positive number, got {rtol}")
-    if atol is not None:
-        atol = np.asarray(atol, dtype=float)
-        if atol.shape not in ((), (2 * system.n,)) or not np.all(np.isfinite(atol) & (atol > 0)):
-            raise ValueError(
-                f"atol must be a positive number or {2 * system.n} positive numbers, got {atol}"
-            )
-    if not (np.isfinite(atol_relative) and atol_relative > 0):
-        raise ValueError(f"atol_relative must be a positive number, got {atol_relative}")
+    atol = _checked_ivp_arguments(system, method, rtol, atol, atol_relative)
     times = check_times(times, system.t0)
     n = system.n
     t_span = (system.t0, float(times[-1]))
     y0 = np.concatenate([system.u0, system.v0])
     rhs_work = system.acceleration_flops() + flops.vector_op(n)
-
-    def rhs(t, y):
-        return np.concatenate([y[n:], system.acceleration(t, y[:n], y[n:])])
-
+    rhs = first_order_rhs(system)
     options = {}
     if method in ("Radau", "BDF", "LSODA"):
         options["jac"] = _jacobian(system)
@@ -411,6 +397,36 @@ def integrate_adaptive(
     if dense_output:
         return trajectory, solution
     return trajectory
+
+
+IVP_METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
+
+
+def _checked_ivp_arguments(system: SecondOrderSystem, method: str, rtol: float, atol, atol_relative: float):
+    """``atol`` as an array (or None) after checking the arguments of :func:`integrate_adaptive` (``ValueError``)."""
+    if method not in IVP_METHODS:
+        raise ValueError(f"method must be one of {IVP_METHODS}, got {method!r}")
+    if not (np.isfinite(rtol) and rtol > 0):
+        raise ValueError(f"rtol must be a positive number, got {rtol}")
+    if atol is not None:
+        atol = np.asarray(atol, dtype=float)
+        if atol.shape not in ((), (2 * system.n,)) or not np.all(np.isfinite(atol) & (atol > 0)):
+            raise ValueError(
+                f"atol must be a positive number or {2 * system.n} positive numbers, got {atol}"
+            )
+    if not (np.isfinite(atol_relative) and atol_relative > 0):
+        raise ValueError(f"atol_relative must be a positive number, got {atol_relative}")
+    return atol
+
+
+def first_order_rhs(system: SecondOrderSystem) -> Callable[[float, np.ndarray], np.ndarray]:
+    """The first-order right-hand side ``y' = [v, a(t, u, v)]`` of ``system`` for ``y = [u, v]``."""
+    n = system.n
+
+    def rhs(t, y):
+        return np.concatenate([y[n:], system.acceleration(t, y[:n], y[n:])])
+
+    return rhs
 
 
 def _implicit_work(result, n: int) -> float:
@@ -463,11 +479,7 @@ def relative_atol(system: SecondOrderSystem, t_end: float, atol_relative: float 
     Returns a vector of length ``2 n``.
     """
     n = system.n
-
-    def rhs(t, y):
-        return np.concatenate([y[n:], system.acceleration(t, y[:n], y[n:])])
-
-    atol_vector, nfev = _relative_atol(system, rhs, (system.t0, float(t_end)),
+    atol_vector, nfev = _relative_atol(system, first_order_rhs(system), (system.t0, float(t_end)),
                                        np.array([float(t_end)]), "DOP853", {}, atol_relative, n)
     _charge(counter, category, nfev * (system.acceleration_flops() + flops.vector_op(n)))
     return atol_vector
@@ -506,9 +518,7 @@ def march(system: SecondOrderSystem, times, rtol: float = REDUCED_RTOL, atol=Non
         raise ValueError("atol is required to march a system that is not propagated exactly")
     n = system.n
     rhs_work = system.acceleration_flops() + flops.vector_op(n)
-
-    def rhs(t, y):
-        return np.concatenate([y[n:], system.acceleration(t, y[:n], y[n:])])
+    rhs = first_order_rhs(system)
 
     def piece(sample_times, states):
         u, v = states[:n], states[n:]

@@ -178,6 +178,13 @@ def project(system: SecondOrderSystem | AffineSystem, basis, form: str = "standa
     damping = _project_damping(system, q, left, form, charge)
     if system.affine_stiffness is not None:
         return _project_terms(system, q, left, reduced_mass, form, u0, v0, t0, charge, damping)
+    return _project_assembled(system, q, left, reduced_mass, form, u0, v0, t0, charge, damping)
+
+
+def _project_assembled(system: SecondOrderSystem, q: np.ndarray, left: np.ndarray, reduced_mass: np.ndarray,
+                       form: str, u0: np.ndarray, v0: np.ndarray, t0: float, charge, damping) -> ReducedModel:
+    """:func:`project` of a system whose ``K(t)`` is assembled: ``Q_l^T K(t) Q`` and ``Q_l^T p(t)`` at each call."""
+    n, m = q.shape
     stiffness_start = system.stiffness_at(t0)
     stiffness_cost = flops.matvec(stiffness_start, m) + flops.dense_matmat(m, n, m)
 

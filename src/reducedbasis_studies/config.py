@@ -159,52 +159,15 @@ def validate_config(config: Mapping[str, Any]) -> None:
     step = _positive("grid.step", grid.get("step"))
     samples = _integer("grid.samples", grid.get("samples"), 1)
 
-    taylor = _section(config, "taylor")
-    _integer("taylor.m", taylor.get("m"), 1)
-    _integer("taylor.max_derivative", taylor.get("max_derivative"), 0)
-    ks = taylor.get("k")
-    if not isinstance(ks, list) or not ks:
-        _fail("taylor.k", ks, "must be a non-empty list of numbers > 0")
-    for k in ks:  # type: ignore[union-attr]
-        _positive("taylor.k", k)
-
+    _validate_taylor(_section(config, "taylor"))
     if "spring_mass" in config:
-        spring = _section(config, "spring_mass")
-        n = _integer("spring_mass.n", spring.get("n"), 1)
-        sizes = spring.get("m")
-        if not isinstance(sizes, list) or not sizes:
-            _fail("spring_mass.m", sizes, "must be a non-empty list of integers >= 1")
-        for m in sizes:  # type: ignore[union-attr]
-            _integer("spring_mass.m", m, 1)
-            if m > n:
-                _fail("spring_mass.m", m, f"exceeds spring_mass.n = {n}")
-        period = spring.get("T")
-        if grid_multiple(period, step, "spring_mass.T") < 1:
-            _fail("spring_mass.T", period, "must be > 0")
-        backtrack = spring.get("backtrack", 0.0)
-        grid_multiple(backtrack, step, "spring_mass.backtrack")
-        if float(backtrack) >= float(period):
-            _fail("spring_mass.backtrack", backtrack,
-                  f"must be smaller than spring_mass.T = {period!r}")
-        # Snapshots of the reference readings are read from the unreduced run on the grid.
-        if "dt" in spring and grid_multiple(spring.get("dt"), step, "spring_mass.dt") < 1:
-            _fail("spring_mass.dt", spring.get("dt"), "must be > 0")
-        if "dt" in spring:
-            _reference_span("spring_mass", spring, max(sizes), samples, step)
-        _reading("spring_mass.reading", spring.get("reading", "paper"), spring.get("methods"))
-
+        _validate_spring_mass(_section(config, "spring_mass"), step, samples)
     if "crane" in config:
         _validate_crane(_section(config, "crane"), step, samples)
     if "summary" in config:
-        summary = _section(config, "summary")
-        repeats = _integer("summary.repeats", summary.get("repeats"), 1)
-        if "min_repeats" in summary and _integer("summary.min_repeats", summary["min_repeats"], 1) > repeats:
-            _fail("summary.min_repeats", summary["min_repeats"], f"exceeds summary.repeats = {repeats}")
+        _validate_repeats(_section(config, "summary"), "summary")
     if "scaling" in config:
-        scaling = _section(config, "scaling")
-        repeats = _integer("scaling.repeats", scaling.get("repeats"), 1)
-        if "min_repeats" in scaling and _integer("scaling.min_repeats", scaling["min_repeats"], 1) > repeats:
-            _fail("scaling.min_repeats", scaling["min_repeats"], f"exceeds scaling.repeats = {repeats}")
+        _validate_repeats(_section(config, "scaling"), "scaling")
         from .scaling import settings_from_config  # the scaling study's own checks (steps dividing grid.step, ...)
 
         settings_from_config(config)
@@ -216,28 +179,80 @@ def validate_config(config: Mapping[str, Any]) -> None:
     _validate_studies_of(config, "sweep", step)
     _validate_studies_of(config, "adaptive", step)
     if "adaptive" in config:
-        adaptive = _section(config, "adaptive")
-        t_min = grid_multiple(adaptive.get("t_min"), step, "adaptive.t_min")
-        t_check = grid_multiple(adaptive.get("t_check"), step, "adaptive.t_check")
-        if t_min < 1:
-            _fail("adaptive.t_min", adaptive.get("t_min"), "must be > 0")
-        if t_min > samples:
-            _fail("adaptive.t_min", adaptive.get("t_min"),
-                  f"exceeds the run, grid.step x grid.samples = {step * samples:g} s")
-        if t_check < 1 or t_min % t_check:
-            _fail("adaptive.t_check", adaptive.get("t_check"),
-                  f"must be > 0 and divide adaptive.t_min = {adaptive.get('t_min')!r}")
-        for period in adaptive.get("periods", []):
-            grid_multiple(period, step, "adaptive.periods")
+        _validate_adaptive(_section(config, "adaptive"), step, samples)
     if "error_control" in config:
-        control = _section(config, "error_control")
-        for period in control.get("periods", []):
-            if not 1 <= grid_multiple(period, step, "error_control.periods") <= samples:
-                _fail("error_control.periods", period, "must be > 0 and not exceed the run")
-        for key in ("t_min", "t_grow"):
-            value = control.get(key)
-            if value is not None and not 1 <= grid_multiple(value, step, f"error_control.{key}") <= samples:
-                _fail(f"error_control.{key}", control[key], "must be > 0 and not exceed the run")
+        _validate_error_control(_section(config, "error_control"), step, samples)
+
+
+def _validate_taylor(taylor: Mapping[str, Any]) -> None:
+    """``taylor:``: m, max_derivative and a non-empty list of positive k."""
+    _integer("taylor.m", taylor.get("m"), 1)
+    _integer("taylor.max_derivative", taylor.get("max_derivative"), 0)
+    ks = taylor.get("k")
+    if not isinstance(ks, list) or not ks:
+        _fail("taylor.k", ks, "must be a non-empty list of numbers > 0")
+    for k in ks:  # type: ignore[union-attr]
+        _positive("taylor.k", k)
+
+
+def _validate_spring_mass(spring: Mapping[str, Any], step: float, samples: int) -> None:
+    """``spring_mass:``: m <= n, T, backtrack and dt on the grid, the reference span, the reading."""
+    n = _integer("spring_mass.n", spring.get("n"), 1)
+    sizes = spring.get("m")
+    if not isinstance(sizes, list) or not sizes:
+        _fail("spring_mass.m", sizes, "must be a non-empty list of integers >= 1")
+    for m in sizes:  # type: ignore[union-attr]
+        _integer("spring_mass.m", m, 1)
+        if m > n:
+            _fail("spring_mass.m", m, f"exceeds spring_mass.n = {n}")
+    period = spring.get("T")
+    if grid_multiple(period, step, "spring_mass.T") < 1:
+        _fail("spring_mass.T", period, "must be > 0")
+    backtrack = spring.get("backtrack", 0.0)
+    grid_multiple(backtrack, step, "spring_mass.backtrack")
+    if float(backtrack) >= float(period):
+        _fail("spring_mass.backtrack", backtrack,
+              f"must be smaller than spring_mass.T = {period!r}")
+    # Snapshots of the reference readings are read from the unreduced run on the grid.
+    if "dt" in spring and grid_multiple(spring.get("dt"), step, "spring_mass.dt") < 1:
+        _fail("spring_mass.dt", spring.get("dt"), "must be > 0")
+    if "dt" in spring:
+        _reference_span("spring_mass", spring, max(sizes), samples, step)
+    _reading("spring_mass.reading", spring.get("reading", "paper"), spring.get("methods"))
+
+
+def _validate_repeats(section: Mapping[str, Any], name: str) -> None:
+    """``{name}.repeats`` >= 1 and ``min_repeats`` (if given) at most it."""
+    repeats = _integer(f"{name}.repeats", section.get("repeats"), 1)
+    if "min_repeats" in section and _integer(f"{name}.min_repeats", section["min_repeats"], 1) > repeats:
+        _fail(f"{name}.min_repeats", section["min_repeats"], f"exceeds {name}.repeats = {repeats}")
+
+
+def _validate_adaptive(adaptive: Mapping[str, Any], step: float, samples: int) -> None:
+    """``adaptive:``: t_min within the run, t_check dividing it, the periods on the grid."""
+    t_min = grid_multiple(adaptive.get("t_min"), step, "adaptive.t_min")
+    t_check = grid_multiple(adaptive.get("t_check"), step, "adaptive.t_check")
+    if t_min < 1:
+        _fail("adaptive.t_min", adaptive.get("t_min"), "must be > 0")
+    if t_min > samples:
+        _fail("adaptive.t_min", adaptive.get("t_min"),
+              f"exceeds the run, grid.step x grid.samples = {step * samples:g} s")
+    if t_check < 1 or t_min % t_check:
+        _fail("adaptive.t_check", adaptive.get("t_check"),
+              f"must be > 0 and divide adaptive.t_min = {adaptive.get('t_min')!r}")
+    for period in adaptive.get("periods", []):
+        grid_multiple(period, step, "adaptive.periods")
+
+
+def _validate_error_control(control: Mapping[str, Any], step: float, samples: int) -> None:
+    """``error_control:``: the periods, t_min and t_grow on the grid and within the run."""
+    for period in control.get("periods", []):
+        if not 1 <= grid_multiple(period, step, "error_control.periods") <= samples:
+            _fail("error_control.periods", period, "must be > 0 and not exceed the run")
+    for key in ("t_min", "t_grow"):
+        value = control.get(key)
+        if value is not None and not 1 <= grid_multiple(value, step, f"error_control.{key}") <= samples:
+            _fail(f"error_control.{key}", control[key], "must be > 0 and not exceed the run")
 
 
 def _twin_t_min(config: Mapping[str, Any]) -> float | None:

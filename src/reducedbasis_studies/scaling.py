@@ -114,7 +114,29 @@ def run_size(n_sections: int, settings: ScalingSettings, log: Callable[[str], No
     case = CraneCase(n_sections, settings)
     rows: list[dict] = []
     details: dict = {"N": n_sections}
+    tip_ref, floor_quick = _reference_row(case, settings, rows, details, say)
+    chosen = _full_step(case, settings, tip_ref, details, say)
+    if settings.floor:
+        floor, precise, arithmetic = roundoff_floor(case, chosen, split=True)
+        details["floor"] = {"total": floor, "arithmetic": arithmetic, "at_coarsest_step": floor_quick}
+        rows.append(_row(precise, precise.wall_s, floor,
+                         "float64 full vs the same run in extended precision; arithmetic alone "
+                         f"(float64 data, extended arithmetic): {arithmetic:.2g}"))
+        say(f"N={n_sections}: round-off floor {floor:.2e} (arithmetic {arithmetic:.2e})")
 
+    scale = _response_scale(case, chosen)
+    _ivp_rows(case, settings, state, scale, tip_ref, rows, details, say)
+    sizes = _reduced_sizes(case, settings, chosen, tip_ref, details)
+    _timed_rows(case, settings, chosen, sizes, tip_ref, rows, details, say)
+    return rows, details
+
+
+def _reference_row(case: CraneCase, settings: ScalingSettings, rows: list, details: dict, say):
+    """The reference run's row (in extended precision where the round-off floor asks for it).
+
+    Returns its tip (m) and the round-off floor at the coarsest step (0 without ``settings.floor``).
+    """
+    n_sections = case.n_sections
     # Round-off floor first (it is step-independent: the rounding of K, M, p to
     # float64 dominates); it decides the precision of the reference.
     floor_quick = roundoff_floor(case, settings.steps[0])[0] if settings.floor else 0.0
@@ -132,6 +154,12 @@ def run_size(n_sections: int, settings: ScalingSettings, log: Callable[[str], No
     say(f"N={n_sections}: reference ({'longdouble' if extended else 'float64'}) done, "
         f"halving estimate {accuracy:.2e}")
 
+    return tip_ref, floor_quick
+
+
+def _full_step(case: CraneCase, settings: ScalingSettings, tip_ref: np.ndarray, details: dict, say) -> float:
+    """The largest step of ``settings.steps`` whose full run meets ``full_tol`` (s)."""
+    n_sections = case.n_sections
     # full: the largest step meeting full_tol.
     trials = {}
     chosen = settings.steps[-1]
@@ -143,16 +171,13 @@ def run_size(n_sections: int, settings: ScalingSettings, log: Callable[[str], No
     details["full_trials"] = trials
     say(f"N={n_sections}: full h = {chosen:g} (error {trials[chosen]:.2e})")
 
-    if settings.floor:
-        floor, precise, arithmetic = roundoff_floor(case, chosen, split=True)
-        details["floor"] = {"total": floor, "arithmetic": arithmetic, "at_coarsest_step": floor_quick}
-        rows.append(_row(precise, precise.wall_s, floor,
-                         "float64 full vs the same run in extended precision; arithmetic alone "
-                         f"(float64 data, extended arithmetic): {arithmetic:.2g}"))
-        say(f"N={n_sections}: round-off floor {floor:.2e} (arithmetic {arithmetic:.2e})")
+    return chosen
 
-    scale = _response_scale(case, chosen)
 
+def _ivp_rows(case: CraneCase, settings: ScalingSettings, state: dict, scale, tip_ref: np.ndarray, rows: list,
+              details: dict, say) -> None:
+    """The rows of solve_ivp's BDF (and Radau), each at the loosest tolerance meeting ``full_tol``."""
+    n_sections = case.n_sections
     # solve_ivp: BDF (what a user writes) and Radau (what a user should write).
     methods = ["BDF"] + (["Radau"] if settings.radau else [])
     for method in methods:
@@ -198,6 +223,11 @@ def run_size(n_sections: int, settings: ScalingSettings, log: Callable[[str], No
         rows.append(_row(run, wall, error, note, walls))
         say(f"N={n_sections}: solve_ivp {method} rtol {chosen_rtol:g}, {wall:.3f} s")
 
+
+def _reduced_sizes(case: CraneCase, settings: ScalingSettings, chosen: float, tip_ref: np.ndarray,
+                   details: dict) -> tuple[int, int, CraneCase]:
+    """The smallest m of the windowed snapshots and of the global POD meeting ``reduced_tol``, and the training case."""
+    n_sections = case.n_sections
     # reduced_snapshots and reduced_global: the smallest m meeting reduced_tol.
     m_snap, _, snap_errors = _smallest_m(
         lambda m: tip_error(snapshot_run(case, m, chosen).tip, tip_ref), settings.max_m,
@@ -213,6 +243,14 @@ def run_size(n_sections: int, settings: ScalingSettings, log: Callable[[str], No
     details["global_trials"] = global_errors
     details["singular_values"] = singular[: settings.max_m + 1]
 
+    return m_snap, m_global, training
+
+
+def _timed_rows(case: CraneCase, settings: ScalingSettings, chosen: float, sizes: tuple, tip_ref: np.ndarray,
+                rows: list, details: dict, say) -> None:
+    """The timed rows of full and the reduced solvers at the chosen step and sizes."""
+    n_sections = case.n_sections
+    m_snap, m_global, training = sizes
     # The timed runs of full and of the reduced solvers, in alternation (round
     # after round), so that load from other processes hits them alike; medians,
     # rounds until every solver's times agree within ``spread`` (``_enough``).
@@ -246,7 +284,6 @@ def run_size(n_sections: int, settings: ScalingSettings, log: Callable[[str], No
     say(f"N={n_sections}: full {wall['full']:.3f} s (error {full_error:.2e}); reduced_snapshots "
         f"m = {m_snap}, {wall['reduced_snapshots']:.3f} s; reduced_global m = {m_global}, online "
         f"{wall['reduced_global']:.4f} s, offline {wall['reduced_global_offline']:.3f} s")
-    return rows, details
 
 
 def _extrapolated_bdf_row(run: SolverRun, wall: float, error: float, state: dict,

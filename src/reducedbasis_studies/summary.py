@@ -156,57 +156,10 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
     ValueError
         For a ``control`` with targets and a setup without ``output_rows``.
     """
-    timing = {"min_repeats": min_repeats, "spread": spread}
-    counter = FlopCounter()
-    evaluations = Evaluations(setup.meter)
-    evaluations.start("full")
-    simulate_full(setup.system, grid, counter=counter)
-    full_flops, full_eval = counter["full"], evaluations.flops("full")
-    full, wall_full, _ = timed(lambda: simulate_full(setup.system, grid), repeats, **timing)
-    full_quantity = setup.quantity(full.u)
+    measured = _MeasuredRuns(setup, grid, repeats, {"min_repeats": min_repeats, "spread": spread})
     targets = () if control is None else tuple(control.targets)
-    peak = float(np.max(np.abs(full_quantity)))
-    outside_bound = None  # why the bound does not apply to this system, if it does not
-    if targets:
-        if setup.output_rows is None:
-            raise ValueError(f"setup.output_rows: required for controlled runs of study {setup.study!r}")
-        try:
-            check_bound_assumptions(setup.system)
-            # K(t) at every output time (positive definite there too).
-            energy_per_output = energy_target(setup.system, setup.output_rows, 1.0, times=grid.times)
-        except ValueError as error:
-            outside_bound = f"no error bound for this system: {error}"
-        if outside_bound is None and not peak > 0:
-            outside_bound = "the unreduced quantity is zero throughout: no target relative to its peak"
-
-    def row(spec: RunSpec, reduced, walls: list[float], keys: dict):
-        return {**error_row(setup.study, spec, reduced, full, full_flops, setup.quantity, full_quantity, **keys),
-                "wall_s": float(np.median(walls)), "wall_s_full": wall_full, "updates": len(reduced.windows) - 1,
-                "growing_windows": reduced.growing_windows,
-                "a_posteriori": needs_unreduced(spec), "unreduced_charged": False,
-                "basis_eval_flops": evaluations.flops("basis"), "solve_eval_flops": evaluations.flops("solve"),
-                "full_eval_flops": full_eval, "wall_spread": wall_spread(walls), "wall_repeats": len(walls)}
-
-    def counted(run):
-        """``run()``, its evaluations counted afresh (each timed repeat: the last one's are kept)."""
-        evaluations.start("solve")
-        return run()
-
-    def failure(spec: RunSpec, keys: dict, status: str, detail: str) -> dict:
-        """The row of a run that did not complete: the keys, ``status`` and ``detail`` only."""
-        return {**error_row(setup.study, spec, None, full, full_flops, setup.quantity, full_quantity, **keys),
-                "wall_s_full": wall_full, "a_posteriori": needs_unreduced(spec), "unreduced_charged": False,
-                "full_eval_flops": full_eval, "status": status, "detail": detail}
-
-    def attempt(spec: RunSpec, run, keys: dict, columns=lambda result: (result, {})) -> dict:
-        """The row of ``run`` timed, or of its failure; ``columns(result)``: its ReducedRun and any more columns."""
-        try:
-            result, _, walls = timed(lambda: counted(run), repeats, **timing)
-        except BREAKDOWNS as error:
-            return failure(spec, keys, breakdown_status(error), str(error))
-        reduced, more = columns(result)
-        return {**row(spec, reduced, walls, keys), **more,
-                "status": bounded_status(setup.quantity(reduced.u), full_quantity), "detail": ""}
+    peak = float(np.max(np.abs(measured.full_quantity)))
+    energy_per_output, outside_bound = _output_energy(setup, grid, peak) if targets else (None, None)
 
     def bound_columns(controlled) -> tuple:
         return controlled.run, {"err_bound": float(np.max(controlled.bound)) / energy_per_output,
@@ -216,21 +169,100 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
         keys = {"method": spec.method + CONTROLLED_SUFFIX, "T": float(control.t_min)}
         requested = {"target_rel": float(relative), "target": relative * peak}
         if outside_bound is not None:
-            return {**failure(spec, keys, "failed", outside_bound), **requested}
+            return {**measured.failure(spec, keys, "failed", outside_bound), **requested}
         def run():
             return run_controlled(setup.system, grid, spec, relative * peak * energy_per_output, control.t_min,
                                   control.rule, **setup.options)
 
-        return {**attempt(spec, run, keys, bound_columns), **requested}
+        return {**measured.attempt(spec, run, keys, bound_columns), **requested}
 
     rows = []
     for spec in specs:
-        rows.append(attempt(spec, lambda spec=spec: run_reduced(setup.system, grid, spec, full, **setup.options),
-                            {}))
+        rows.append(measured.attempt(
+            spec, lambda spec=spec: run_reduced(setup.system, grid, spec, measured.full, **setup.options), {}))
         if spec.method in CONTROLLED_METHODS and not needs_unreduced(spec):
             rows.extend(controlled_twin(spec, relative) for relative in targets)
-    evaluations.start(None)
+    measured.evaluations.start(None)
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
+
+
+def _output_energy(setup: StudySetup, grid: TimeGrid, peak: float) -> tuple[float | None, str | None]:
+    """The energy-norm target per unit output target, and why the bound does not apply (None if it does).
+
+    Raises
+    ------
+    ValueError
+        For a setup without ``output_rows``.
+    """
+    if setup.output_rows is None:
+        raise ValueError(f"setup.output_rows: required for controlled runs of study {setup.study!r}")
+    try:
+        check_bound_assumptions(setup.system)
+        # K(t) at every output time (positive definite there too).
+        energy_per_output = energy_target(setup.system, setup.output_rows, 1.0, times=grid.times)
+    except ValueError as error:
+        return None, f"no error bound for this system: {error}"
+    if not peak > 0:
+        return energy_per_output, "the unreduced quantity is zero throughout: no target relative to its peak"
+    return energy_per_output, None
+
+
+class _MeasuredRuns:
+    """The unreduced run of a study, counted and timed, and the rows of runs timed against it.
+
+    Parameters
+    ----------
+    setup : StudySetup
+    grid : TimeGrid
+    repeats : int
+    timing : dict
+        ``min_repeats`` and ``spread`` of :func:`~reducedbasis_studies.runs.timed`.
+    """
+
+    def __init__(self, setup: StudySetup, grid: TimeGrid, repeats: int, timing: dict) -> None:
+        self.setup, self.repeats, self.timing = setup, repeats, timing
+        counter = FlopCounter()
+        self.evaluations = Evaluations(setup.meter)
+        self.evaluations.start("full")
+        simulate_full(setup.system, grid, counter=counter)
+        self.full_flops, self.full_eval = counter["full"], self.evaluations.flops("full")
+        self.full, self.wall_full, _ = timed(lambda: simulate_full(setup.system, grid), repeats, **timing)
+        self.full_quantity = setup.quantity(self.full.u)
+
+    def _keys(self, spec: RunSpec, reduced, keys: dict) -> dict:
+        setup = self.setup
+        return error_row(setup.study, spec, reduced, self.full, self.full_flops, setup.quantity, self.full_quantity,
+                         **keys)
+
+    def row(self, spec: RunSpec, reduced, walls: list[float], keys: dict) -> dict:
+        """The row of a completed run with its timed ``walls`` (s)."""
+        evaluations = self.evaluations
+        return {**self._keys(spec, reduced, keys),
+                "wall_s": float(np.median(walls)), "wall_s_full": self.wall_full,
+                "updates": len(reduced.windows) - 1, "growing_windows": reduced.growing_windows,
+                "a_posteriori": needs_unreduced(spec), "unreduced_charged": False,
+                "basis_eval_flops": evaluations.flops("basis"), "solve_eval_flops": evaluations.flops("solve"),
+                "full_eval_flops": self.full_eval, "wall_spread": wall_spread(walls), "wall_repeats": len(walls)}
+
+    def counted(self, run):
+        """``run()``, its evaluations counted afresh (each timed repeat: the last one's are kept)."""
+        self.evaluations.start("solve")
+        return run()
+
+    def failure(self, spec: RunSpec, keys: dict, status: str, detail: str) -> dict:
+        """The row of a run that did not complete: the keys, ``status`` and ``detail`` only."""
+        return {**self._keys(spec, None, keys), "wall_s_full": self.wall_full, "a_posteriori": needs_unreduced(spec),
+                "unreduced_charged": False, "full_eval_flops": self.full_eval, "status": status, "detail": detail}
+
+    def attempt(self, spec: RunSpec, run, keys: dict, columns=lambda result: (result, {})) -> dict:
+        """The row of ``run`` timed, or of its failure; ``columns(result)``: its ReducedRun and any more columns."""
+        try:
+            result, _, walls = timed(lambda: self.counted(run), self.repeats, **self.timing)
+        except BREAKDOWNS as error:
+            return self.failure(spec, keys, breakdown_status(error), str(error))
+        reduced, more = columns(result)
+        return {**self.row(spec, reduced, walls, keys), **more,
+                "status": bounded_status(self.setup.quantity(reduced.u), self.full_quantity), "detail": ""}
 
 
 def total_flops(table: pd.DataFrame) -> pd.Series:

@@ -135,6 +135,30 @@ def crane_affine_system(crane: Crane, dtype=np.float64) -> AffineSystem:
     )
 
 
+def _load_shapes(crane: Crane, group: np.ndarray, n_groups: int, a, top, dtype, complex_dtype) -> np.ndarray:
+    """The DOF vectors ``[V_g, W_g]`` (n, 2 G) of the load's node coefficients per non-zero group.
+
+    ``a`` is the bay length and ``top`` the offset ``a + i h`` of a top node, in precision ``dtype``.
+    """
+    n, n_sections = crane.n, crane.n_sections
+    node_coefficients = np.zeros((2 * n_sections, n_groups), dtype=complex_dtype)  # free nodes B1, T1, ...
+    for j in range(1, n_sections + 1):
+        for k in range(1, j + 1):
+            if group[k]:
+                node_coefficients[2 * (j - 1), group[k] - 1] += a          # B_j
+        for k in range(1, j):
+            if group[k]:
+                node_coefficients[2 * (j - 1) + 1, group[k] - 1] += a      # T_j, k < j
+        if group[j]:
+            node_coefficients[2 * (j - 1) + 1, group[j] - 1] += top        # T_j, k = j
+    vectors = np.zeros((n, 2 * n_groups), dtype=dtype)
+    vectors[0::2, :n_groups] = node_coefficients.real
+    vectors[1::2, :n_groups] = node_coefficients.imag
+    vectors[0::2, n_groups:] = -node_coefficients.imag
+    vectors[1::2, n_groups:] = node_coefficients.real
+    return vectors
+
+
 def _affine_pieces(crane: Crane, dtype) -> _Pieces:
     """Every matrix and function of the affine form of ``crane`` in precision ``dtype``."""
     dtype = np.dtype(dtype)
@@ -198,24 +222,8 @@ def _affine_pieces(crane: Crane, dtype) -> _Pieces:
 
     mass = _mass(crane, dtype, m_b)
 
-    # Load: node coefficients per non-zero group, DOF vectors V_g, W_g.
     n_groups = amplitudes.size - 1
-    node_coefficients = np.zeros((2 * n_sections, n_groups), dtype=complex_dtype)  # free nodes B1, T1, ...
-    for j in range(1, n_sections + 1):
-        for k in range(1, j + 1):
-            if group[k]:
-                node_coefficients[2 * (j - 1), group[k] - 1] += a          # B_j
-        for k in range(1, j):
-            if group[k]:
-                node_coefficients[2 * (j - 1) + 1, group[k] - 1] += a      # T_j, k < j
-        if group[j]:
-            node_coefficients[2 * (j - 1) + 1, group[j] - 1] += top        # T_j, k = j
-    vectors = np.zeros((n, 2 * n_groups), dtype=dtype)
-    vectors[0::2, :n_groups] = node_coefficients.real
-    vectors[1::2, :n_groups] = node_coefficients.imag
-    vectors[0::2, n_groups:] = -node_coefficients.imag
-    vectors[1::2, n_groups:] = node_coefficients.real
-    load_vectors = -(mass @ vectors)
+    load_vectors = -(mass @ _load_shapes(crane, group, n_groups, a, top, dtype, complex_dtype))
     nonzero_amplitudes = amplitudes[1:]
 
     def load_weights(t):
