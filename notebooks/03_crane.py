@@ -100,10 +100,10 @@ from reducedbasis_studies.crane_findings import (
     crane_findings,
     deformed_frame_times,
     largest_jumps,
-    reference_findings,
     tip_figure_paths,
     update_times,
 )
+from reducedbasis_studies.crane_reference_findings import reference_findings
 from reducedbasis_studies.error_bounds import (
     bounded_runs,
     companion_runner,
@@ -347,7 +347,7 @@ Markdown(to_markdown(crane_findings(frame, errors, jumps, forms, costs, toleranc
 # tolerance") leads one to expect, and the paper's own statements: accuracy
 # improving with m, small jumps at the updates (Figs. 11–14), path derivatives
 # being expensive for the crane. Each reference value and its tolerance is a
-# named constant of `reducedbasis_studies.crane_findings`.
+# named constant of `reducedbasis_studies.crane_reference_findings`.
 
 # %%
 Markdown(to_markdown(reference_findings(frame, errors, jumps, costs, tolerance, exact, settings, time_grid,

@@ -13,6 +13,7 @@ import pytest
 
 from reducedbasis.grid import TimeGrid
 from reducedbasis_studies import crane_findings as cf
+from reducedbasis_studies import crane_reference_findings as crf
 from reducedbasis_studies.crane import crane_study
 from reducedbasis_studies.crane_checks import exact_vs_linear, integration_check, snapshot_tolerance_table
 from reducedbasis_studies.findings import Finding, to_markdown
@@ -133,8 +134,8 @@ def test_mass_normalised_form_better_for_k_of_n_sizes():
 
 
 def test_a_reference_value_within_or_outside_its_tolerance():
-    inside = cf.compare_with_reference("r", cf.TIP_PEAK, 0.0870)
-    outside = cf.compare_with_reference("r", cf.TIP_PEAK, 0.0874)
+    inside = crf.compare_with_reference("r", crf.TIP_PEAK, 0.0870)
+    outside = crf.compare_with_reference("r", crf.TIP_PEAK, 0.0874)
     assert inside.holds is True and outside.holds is False
     assert inside.values["difference"] == pytest.approx(0.0002)
     assert "0.087 m, within 0.0005 m of 0.0868 m (docs/models.md" in inside.text
@@ -146,22 +147,22 @@ def test_a_reference_value_within_or_outside_its_tolerance():
     no_costs = make_costs([1, 2], [3, 4]).iloc[:0]
     errors, jumps = make_errors([0.0392, 0.001]), make_jumps({})
     settings = CraneSettings()
-    findings = cf.reference_findings(frame, errors, jumps, no_costs, empty, exact, settings, PAPER_GRID)
+    findings = crf.reference_findings(frame, errors, jumps, no_costs, empty, exact, settings, PAPER_GRID)
     references = [f for f in findings if f.topic.startswith("Reference numbers")]
     assert [f.values["reference"] for f in references] == [0.0868, 1.14, 21.7, 7.5, 1.5, 5.0, 4.0,
                                                            0.039, 0.028]
     # everything agrees but the first specification's 5 % for the vector (3.36 % measured) and the
     # err_max of m = 5 (0.001 m here against 0.028 m)
     assert [f.holds for f in references] == [True, True, True, True, True, False, True, True, False]
-    other = cf.reference_findings(frame, errors, jumps, no_costs, empty, exact, CraneSettings(T=0.2),
+    other = crf.reference_findings(frame, errors, jumps, no_costs, empty, exact, CraneSettings(T=0.2),
                                   PAPER_GRID)
     assert len([f for f in other if f.topic.startswith("Reference numbers")]) == 7  # other runs: no err_max
     assert references[5].values["measured"] == pytest.approx(3.36)
-    off = cf.reference_findings(make_frame(tip_peak=0.09, tau_peaks=(21.9, 7.5)), errors, jumps, no_costs,
+    off = crf.reference_findings(make_frame(tip_peak=0.09, tau_peaks=(21.9, 7.5)), errors, jumps, no_costs,
                                 empty, exact, CraneSettings(), PAPER_GRID)
     assert [f.holds for f in off if f.topic.startswith("Reference")][:4] == [False, True, False, True]
     # not the paper case: nothing compared
-    short = cf.reference_findings(frame, errors, jumps, make_costs([1, 2], [3, 4]), empty, exact,
+    short = crf.reference_findings(frame, errors, jumps, make_costs([1, 2], [3, 4]), empty, exact,
                                   CraneSettings(), TimeGrid(0.005, 160))
     note = [f for f in short if f.topic.startswith("Reference")]
     assert len(note) == 1 and note[0].holds is None and "Not compared" in note[0].text
@@ -170,8 +171,8 @@ def test_a_reference_value_within_or_outside_its_tolerance():
 def test_path_derivative_basis_cheaper_or_dearer_than_snapshots():
     frame, errors = make_frame(), make_errors([0.04, 0.001], sizes=[4, 7])
     jumps = make_jumps({})
-    cheaper = cf.paper_findings(frame, errors, jumps, make_costs([2e4, 6e4], [9e5, 1.4e6]), ["snapshots"])
-    dearer = cf.paper_findings(frame, errors, jumps, make_costs([2e4, 2e6], [9e5, 1.4e6]), ["snapshots"])
+    cheaper = crf.paper_findings(frame, errors, jumps, make_costs([2e4, 6e4], [9e5, 1.4e6]), ["snapshots"])
+    dearer = crf.paper_findings(frame, errors, jumps, make_costs([2e4, 2e6], [9e5, 1.4e6]), ["snapshots"])
     claim = by_text(cheaper, "The paper argues")
     assert claim.holds is False and claim.values["dearer"] == 0
     np.testing.assert_allclose(claim.values["basis_ratio_path_over_snapshots"], [2e4 / 9e5, 6e4 / 1.4e6])
@@ -206,7 +207,7 @@ def test_snapshot_tolerance_expectations():
                 (0.01, 7, 1e-17, 0.0), (0.01, 7, 1e-11, 2e-9), (0.01, 7, 1e-8, 5.5e-5),
                 (0.01, 6, 1e-17, 0.0), (0.01, 6, 1e-11, 3.7e-6), (0.01, 6, 1e-8, 1.6e-3),
                 (0.005, 7, 1e-17, 0.0), (0.005, 7, 1e-11, 1.1e-3), (0.005, 7, 1e-8, 1.2e-3)]]
-    findings = cf.snapshot_tolerance_expectations(frame, pd.DataFrame(rows), 0.01)
+    findings = crf.snapshot_tolerance_expectations(frame, pd.DataFrame(rows), 0.01)
     at = {f.values["dt"]: f for f in findings if "expected" in f.values}
     # 1e-11 x 1.6e-3 m is nearest 1e-14 m: m = 6 moves by 3.7e-6 m > 1e-7 m at dt = 0.01
     assert at[0.01].holds is False and at[0.01].values["shift_max"] == [3.7e-6, 2e-9]
@@ -219,7 +220,7 @@ def test_snapshot_tolerance_expectations():
     # when the tolerance nearest 1e-14 m is the tightest run itself, nothing is compared
     tight = pd.DataFrame(rows[:2]).assign(atol_relative=[1e-14, 1e-8],
                                           atol_window0=lambda t: t.atol_relative * peak0)
-    degenerate = cf.snapshot_tolerance_expectations(frame, tight, 0.01)[0]
+    degenerate = crf.snapshot_tolerance_expectations(frame, tight, 0.01)[0]
     assert degenerate.holds is None and degenerate.values["compared"] is False
     measured = cf.tolerance_findings(pd.DataFrame(rows))
     assert [f.values.get("m") for f in measured[1:]] == [7, 6, 7]  # by (dt, m), dt ascending
@@ -325,7 +326,7 @@ def test_the_findings_of_a_real_study_report_its_tables(tables):
     assert linear.values["vector_percent"] == 100 * exact.vector_diff_relative.iloc[0]
     assert linear.values["halving_ratio"] == exact.halving_ratio.dropna().tolist()
 
-    references = cf.reference_findings(frame, errors, jumps, costs, tolerance, exact, settings,
+    references = crf.reference_findings(frame, errors, jumps, costs, tolerance, exact, settings,
                                        tables["grid"])
     assert references[0].holds is None and "Not compared" in references[0].text  # 0 to 0.8 s
     paper = {f.text[:30]: f for f in references if f.topic == "Against the paper"}
@@ -360,7 +361,7 @@ def test_the_figures_reading_is_judged_first_and_its_jumps_reported(tables):
     for finding in [f for f in findings if f.topic == topics[0] and "method" in f.values]:
         assert finding.values["err_max"] == drawn[drawn.method == finding.values["method"]].sort_values("m") \
             .err_max.tolist()
-    references = cf.reference_findings(frame, errors, jumps, costs, tolerance, exact, settings, tables["grid"],
+    references = crf.reference_findings(frame, errors, jumps, costs, tolerance, exact, settings, tables["grid"],
                                        figures)
     (under,) = [f for f in references if f.text.startswith("Under the figures' reading")]
     rows = jumps[(jumps.start == "unreduced") & (jumps.source == "reference") & (jumps.b == 0)

@@ -13,11 +13,12 @@ from __future__ import annotations
 import numpy as np
 
 from . import flops
-from .error_estimate import BoundCarrier, WindowResidual
+from .error_estimate import BoundCarrier
 from .flops import FlopCounter
 from .grid import TimeGrid
 from .integrators import Trajectory
 from .projection import ReducedModel
+from .residual import WindowResidual
 from .selector import BasisRankError
 from .systems import SecondOrderSystem
 from .window_march import Cut

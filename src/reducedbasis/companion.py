@@ -17,11 +17,12 @@ from __future__ import annotations
 import numpy as np
 
 from . import flops
-from .error_estimate import BoundCarrier, WindowResidual, companion_size, energy_norm
+from .error_estimate import BoundCarrier, companion_size
 from .flops import FlopCounter
 from .grid import TimeGrid
 from .integrators import march, relative_atol
 from .projection import project
+from .residual import WindowResidual, energy_norm
 from .selector import BasisRankError
 from .systems import SecondOrderSystem
 from .windows import basis_builder
