@@ -25,136 +25,28 @@ rtol 1e-12), whether it meets the target, the flops, and the cheapest fixed
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
 
-from reducedbasis.controlled import RULES, T_GROW_FACTOR, largest_output_factor, simulate_controlled
+from reducedbasis.controlled import largest_output_factor, simulate_controlled
 from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import integrate_adaptive
-from reducedbasis.model_files import rayleigh_damping
-from reducedbasis.models.crane import Crane, CraneParameters
-from reducedbasis.models.spring_mass import spring_mass_matrices, spring_mass_system
 from reducedbasis.selector import BasisRankError
-from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.windows import GrowingModeWarning
 
-from .settings import Settings, check_relative_targets
+from .error_control_systems import HELD_OUT, TUNING
+from .settings import ErrorControlSettings
 
 __all__ = ["HELD_OUT", "TUNING", "ErrorControlSettings", "COLUMNS", "evaluate", "scores", "score_table",
            "statements"]
 
-
-@dataclass(frozen=True)
-class Case:
-    """One system of the evaluation: its kind, its two starting basis sizes and snapshot spacing (s)."""
-
-    kind: str  # "chain" or "crane"
-    sizes: tuple[int, int]
-    dt: float
-
-
-def _chain(n, mass=1.0, spring=50.0, damping=None) -> SecondOrderSystem:
-    mass_matrix, stiffness = spring_mass_matrices(n, mass, spring)
-    plain = spring_mass_system(n, mass, spring)
-    c = None if damping is None else rayleigh_damping(mass_matrix, stiffness, *damping)
-    return SecondOrderSystem(mass_matrix, stiffness, u0=plain.u0, v0=plain.v0, damping=c)
-
-
-#: The held-out set (fixed before the controller was first run): name -> (builder, case).
-HELD_OUT = {
-    "chain10": (lambda: _chain(10), Case("chain", (3, 5), 0.005)),
-    "chain7_graded_masses": (lambda: _chain(7, mass=np.linspace(1.0, 3.0, 7)), Case("chain", (3, 5), 0.005)),
-    "chain12_random_springs": (lambda: _chain(12, spring=np.random.default_rng(11).uniform(30.0, 70.0, 12)),
-                               Case("chain", (3, 5), 0.005)),
-    "chain7_damped": (lambda: _chain(7, damping=(0.2, 0.002)), Case("chain", (3, 5), 0.005)),
-    "crane3": (lambda: Crane(CraneParameters.scaled(3)), Case("crane", (5, 7), 0.01)),
-    "crane_amplitude_0.5": (lambda: Crane(replace(CraneParameters(), amplitudes=(0.05, -0.05))),
-                            Case("crane", (5, 7), 0.01)),
-    "crane_amplitude_1.5": (lambda: Crane(replace(CraneParameters(), amplitudes=(0.15, -0.15))),
-                            Case("crane", (5, 7), 0.01)),
-}
-
-#: The tuning set: the paper's two studies (the only systems a setting may be chosen on).
-TUNING = {
-    "paper_chain": (lambda: spring_mass_system(), Case("chain", (3, 5), 0.005)),
-    "paper_crane": (lambda: Crane(), Case("crane", (5, 7), 0.01)),
-}
 
 #: Columns of ``results/tables/error_control.csv`` (docs/outputs.md, "Error control").
 COLUMNS = ["system", "kind", "rule", "method", "m", "m_max", "m_final", "target_rel", "target", "err_max", "met",
            "output_bound", "updates", "flops", "estimate_flops", "cheapest_fixed_T", "cheapest_fixed_m",
            "cheapest_fixed_flops", "flops_ratio", "cheapest_plain_flops", "flops_ratio_plain", "companion",
            "t_grow"]
-
-
-@dataclass(frozen=True)
-class ErrorControlSettings(Settings):
-    """The evaluation of error-controlled updates (``error_control:``).
-
-    Attributes
-    ----------
-    systems : tuple of str
-        Names from :data:`HELD_OUT` (or :data:`TUNING`).
-    methods : tuple of str
-        Basis methods (restarted: snapshots, path derivatives).
-    targets : tuple of float
-        Requested output errors, relative to the peak of the unreduced output.
-    periods : tuple of float
-        Update intervals of the fixed schedules compared with (s).
-    t_min : float
-        Least interval between the controller's updates (s).
-    rule : str
-        The controller's trigger rule (``reducedbasis.controlled.RULES``).
-    grow : bool
-        Also run each case with a growing basis, ``m_max = min(n, 2 m)``.
-    t_grow : float or None
-        A grown case switches to ``m_max`` at the first update within this
-        time of the last one (s), at least ``t_min``; ``None``: the
-        controller's default, ``3 t_min`` (:attr:`effective_t_grow`).
-    companion : bool
-        Controlled and fixed runs carry the hierarchical bound (a companion
-        run, :class:`reducedbasis.companion.CompanionTrack`).
-    """
-
-    systems: tuple[str, ...] = tuple(HELD_OUT)
-    methods: tuple[str, ...] = ("snapshots", "path_derivatives")
-    targets: tuple[float, ...] = (0.3, 0.1, 0.03, 0.01, 0.003)
-    periods: tuple[float, ...] = (0.05, 0.1, 0.2, 0.4, 0.8, 2.0)
-    t_min: float = 0.05
-    rule: str = "extrapolate"
-    grow: bool = True
-    companion: bool = False
-    t_grow: float | None = None
-
-    def __post_init__(self) -> None:
-        known = {**HELD_OUT, **TUNING}
-        for name in self.systems:
-            if name not in known:
-                raise ValueError(f"error_control.systems: unknown system {name!r}; known: {sorted(known)}")
-        for method in self.methods:
-            if method not in ("snapshots", "path_derivatives"):
-                raise ValueError(f"error_control.methods: {method!r} is not a restarted method "
-                                 "(snapshots, path_derivatives)")
-        check_relative_targets(self.targets, "error_control.targets")
-        for value in (*self.periods, self.t_min):
-            if not value > 0:
-                raise ValueError(f"error_control.periods and t_min must be positive, got {value!r}")
-        if self.t_grow is not None and (isinstance(self.t_grow, bool) or not isinstance(self.t_grow, (int, float))
-                                        or not self.t_grow >= self.t_min):
-            raise ValueError(f"error_control.t_grow must be a time of at least t_min = {self.t_min!r} s (or null), "
-                             f"got {self.t_grow!r}")
-        if self.rule not in RULES:
-            raise ValueError(f"error_control.rule must be one of {RULES}, got {self.rule!r}")
-        for key in ("grow", "companion"):
-            if not isinstance(getattr(self, key), (bool, np.bool_)):
-                raise ValueError(f"error_control.{key} must be true or false, got {getattr(self, key)!r}")
-
-    @property
-    def effective_t_grow(self) -> float:
-        """The ``t_grow`` the controller uses (s), for the table: ``t_grow``, or its default ``T_GROW_FACTOR t_min``."""
-        return float(self.t_grow) if self.t_grow is not None else round(T_GROW_FACTOR * self.t_min, 12)
 
 
 def setup(name: str):

@@ -1,0 +1,56 @@
+"""The systems of the error-control evaluation: the held-out set and the tuning set (issue 15).
+
+The held-out set (:data:`HELD_OUT`) was written down before the controller
+was first run (commit a8f5331); the controller's settings are chosen on the
+tuning set only, the paper's two studies (:data:`TUNING`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from reducedbasis.model_files import rayleigh_damping
+from reducedbasis.models.crane import Crane, CraneParameters
+from reducedbasis.models.spring_mass import spring_mass_matrices, spring_mass_system
+from reducedbasis.systems import SecondOrderSystem
+
+__all__ = ["Case", "HELD_OUT", "TUNING"]
+
+
+@dataclass(frozen=True)
+class Case:
+    """One system of the evaluation: its kind, its two starting basis sizes and snapshot spacing (s)."""
+
+    kind: str  # "chain" or "crane"
+    sizes: tuple[int, int]
+    dt: float
+
+
+def _chain(n, mass=1.0, spring=50.0, damping=None) -> SecondOrderSystem:
+    mass_matrix, stiffness = spring_mass_matrices(n, mass, spring)
+    plain = spring_mass_system(n, mass, spring)
+    c = None if damping is None else rayleigh_damping(mass_matrix, stiffness, *damping)
+    return SecondOrderSystem(mass_matrix, stiffness, u0=plain.u0, v0=plain.v0, damping=c)
+
+
+#: The held-out set (fixed before the controller was first run): name -> (builder, case).
+HELD_OUT = {
+    "chain10": (lambda: _chain(10), Case("chain", (3, 5), 0.005)),
+    "chain7_graded_masses": (lambda: _chain(7, mass=np.linspace(1.0, 3.0, 7)), Case("chain", (3, 5), 0.005)),
+    "chain12_random_springs": (lambda: _chain(12, spring=np.random.default_rng(11).uniform(30.0, 70.0, 12)),
+                               Case("chain", (3, 5), 0.005)),
+    "chain7_damped": (lambda: _chain(7, damping=(0.2, 0.002)), Case("chain", (3, 5), 0.005)),
+    "crane3": (lambda: Crane(CraneParameters.scaled(3)), Case("crane", (5, 7), 0.01)),
+    "crane_amplitude_0.5": (lambda: Crane(replace(CraneParameters(), amplitudes=(0.05, -0.05))),
+                            Case("crane", (5, 7), 0.01)),
+    "crane_amplitude_1.5": (lambda: Crane(replace(CraneParameters(), amplitudes=(0.15, -0.15))),
+                            Case("crane", (5, 7), 0.01)),
+}
+
+#: The tuning set: the paper's two studies (the only systems a setting may be chosen on).
+TUNING = {
+    "paper_chain": (lambda: spring_mass_system(), Case("chain", (3, 5), 0.005)),
+    "paper_crane": (lambda: Crane(), Case("crane", (5, 7), 0.01)),
+}

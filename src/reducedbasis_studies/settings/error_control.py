@@ -1,0 +1,82 @@
+"""The settings of the error-control evaluation (``error_control:``, notebook 09)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from reducedbasis.controlled import RULES, T_GROW_FACTOR
+
+from ..error_control_systems import HELD_OUT, TUNING
+from .core import Settings, check_relative_targets
+
+__all__ = ["ErrorControlSettings"]
+
+
+@dataclass(frozen=True)
+class ErrorControlSettings(Settings):
+    """The evaluation of error-controlled updates (``error_control:``).
+
+    Attributes
+    ----------
+    systems : tuple of str
+        Names from :data:`HELD_OUT` (or :data:`TUNING`).
+    methods : tuple of str
+        Basis methods (restarted: snapshots, path derivatives).
+    targets : tuple of float
+        Requested output errors, relative to the peak of the unreduced output.
+    periods : tuple of float
+        Update intervals of the fixed schedules compared with (s).
+    t_min : float
+        Least interval between the controller's updates (s).
+    rule : str
+        The controller's trigger rule (``reducedbasis.controlled.RULES``).
+    grow : bool
+        Also run each case with a growing basis, ``m_max = min(n, 2 m)``.
+    t_grow : float or None
+        A grown case switches to ``m_max`` at the first update within this
+        time of the last one (s), at least ``t_min``; ``None``: the
+        controller's default, ``3 t_min`` (:attr:`effective_t_grow`).
+    companion : bool
+        Controlled and fixed runs carry the hierarchical bound (a companion
+        run, :class:`reducedbasis.companion.CompanionTrack`).
+    """
+
+    systems: tuple[str, ...] = tuple(HELD_OUT)
+    methods: tuple[str, ...] = ("snapshots", "path_derivatives")
+    targets: tuple[float, ...] = (0.3, 0.1, 0.03, 0.01, 0.003)
+    periods: tuple[float, ...] = (0.05, 0.1, 0.2, 0.4, 0.8, 2.0)
+    t_min: float = 0.05
+    rule: str = "extrapolate"
+    grow: bool = True
+    companion: bool = False
+    t_grow: float | None = None
+
+    def __post_init__(self) -> None:
+        known = {**HELD_OUT, **TUNING}
+        for name in self.systems:
+            if name not in known:
+                raise ValueError(f"error_control.systems: unknown system {name!r}; known: {sorted(known)}")
+        for method in self.methods:
+            if method not in ("snapshots", "path_derivatives"):
+                raise ValueError(f"error_control.methods: {method!r} is not a restarted method "
+                                 "(snapshots, path_derivatives)")
+        check_relative_targets(self.targets, "error_control.targets")
+        for value in (*self.periods, self.t_min):
+            if not value > 0:
+                raise ValueError(f"error_control.periods and t_min must be positive, got {value!r}")
+        if self.t_grow is not None and (isinstance(self.t_grow, bool) or not isinstance(self.t_grow, (int, float))
+                                        or not self.t_grow >= self.t_min):
+            raise ValueError(f"error_control.t_grow must be a time of at least t_min = {self.t_min!r} s (or null), "
+                             f"got {self.t_grow!r}")
+        if self.rule not in RULES:
+            raise ValueError(f"error_control.rule must be one of {RULES}, got {self.rule!r}")
+        for key in ("grow", "companion"):
+            if not isinstance(getattr(self, key), (bool, np.bool_)):
+                raise ValueError(f"error_control.{key} must be true or false, got {getattr(self, key)!r}")
+
+    @property
+    def effective_t_grow(self) -> float:
+        """The ``t_grow`` the controller uses (s), for the table: ``t_grow``, or its default ``T_GROW_FACTOR t_min``."""
+        return float(self.t_grow) if self.t_grow is not None else round(T_GROW_FACTOR * self.t_min, 12)
