@@ -68,3 +68,35 @@ def test_restarted_copies_of_a_constant_system_share_one_factorisation_charged_o
     second = generalized_alpha(system.with_state(system.u0, system.v0, 0.6), 0.01, 10, rho_inf=0.8)
     assert own.flops == again.flops == first.flops > second.flops
     np.testing.assert_array_equal(own.u, again.u)
+
+
+def test_segments_and_windows_stepped_on_the_affine_crane_agree_with_the_assembled_one():
+    # Two independent evaluations of the same K(q(t)), p(t): the crane's AffineSystem (the scaling
+    # study's fast path) and its SecondOrderSystem; the reduced run through either must agree.
+    from reducedbasis.fixed_step_windows import reprojected
+    from reducedbasis.models.crane import Crane
+    from reducedbasis.models.crane_affine import crane_affine_system
+
+    crane = Crane()
+    system, affine = crane.system(), crane_affine_system(crane)
+    step, grid = 0.005, TimeGrid(0.01, 60)
+    options = dict(T=0.2, dt=0.01, output=crane.tip_rows())
+    assembled = simulate_reduced(system, "snapshots", 5, grid, segment_integrator=fixed_step_segments(step),
+                                 reduced_integrator=fixed_step_windows(step), **options)
+    windows = fixed_step_windows(step)
+    seen = []
+
+    def on_affine(model, times, counter):
+        moved = reprojected(affine, model, float(times[0]), counter)
+        seen.append((type(moved.system).__name__, moved.basis is model.basis, float(moved.system.t0)))
+        return windows(moved, times, counter)
+
+    fast = simulate_reduced(system, "snapshots", 5, grid, segment_integrator=fixed_step_segments(step, system=affine),
+                            reduced_integrator=on_affine, **options)
+    assert seen and all(kind == "AffineSystem" and same for kind, same, _ in seen)
+    assert [t0 for *_, t0 in seen] == pytest.approx([0.0, 0.2, 0.4])
+    peak = np.abs(assembled.u).max()
+    assert peak > 0
+    # measured 2.3e-11 of the peak (the snapshots' last directions amplify round-off): a 10x margin
+    np.testing.assert_allclose(fast.u, assembled.u, rtol=0, atol=2e-10 * peak)
+    assert not np.array_equal(fast.u, assembled.u)  # really the other evaluation, not the same arrays

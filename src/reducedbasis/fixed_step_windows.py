@@ -10,11 +10,17 @@ The two factories here give the ``segment_integrator`` and
 :func:`~reducedbasis.bases.snapshots`) as fixed-step generalized-alpha runs:
 one sparse factorisation per segment for the unreduced system (constant
 ``K``), ``m x m`` work per step for the reduced one; damping included.
+Both may step another system of the same structure, through the operator
+interface: the segments a fast evaluation of the unreduced system (e.g. an
+:class:`~reducedbasis.affine.AffineSystem`) restarted at each segment's
+state, the windows that system projected onto each window's basis
+(:func:`reprojected`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
@@ -22,8 +28,9 @@ from .fixed_step import generalized_alpha
 from .flops import FlopCounter
 from .grid import steps_in
 from .integrators import Trajectory
+from .projection import ReducedModel, project
 
-__all__ = ["fixed_step_segments", "fixed_step_windows"]
+__all__ = ["fixed_step_segments", "fixed_step_windows", "reprojected"]
 
 
 def _check(step: float, rho_inf: float) -> None:
@@ -42,13 +49,16 @@ def _check_times(times: np.ndarray, step: float, start: float | None = None) -> 
         raise ValueError(f"times must be evenly spaced, got spacings from {spacing.min():g} to {spacing.max():g} s")
 
 
-def fixed_step_segments(step: float, rho_inf: float = 0.8) -> Callable[..., Trajectory]:
+def fixed_step_segments(step: float, rho_inf: float = 0.8, system=None) -> Callable[..., Trajectory]:
     """Restarted snapshot segments by generalized-alpha with step ``step`` (s).
 
     Returns ``integrate(segment, times, counter)``: the unreduced ``segment``
     (restarted at its ``t0``) stepped to the snapshot ``times``, which must be
     whole multiples of ``step`` after ``t0`` and evenly spaced; displacements
     and velocities at ``times`` (not ``t0``), work charged under ``"basis"``.
+    With ``system`` (the same ``M``, ``C``, ``K(t)``, ``p(t)`` behind the
+    operator interface, with ``with_state``), that system is stepped from the
+    segment's state instead.
     """
     _check(step, rho_inf)
 
@@ -58,7 +68,8 @@ def fixed_step_segments(step: float, rho_inf: float = 0.8) -> Callable[..., Traj
         every = steps_in(float(times[0]) - float(segment.t0), step, "segment step")
         if times.size > 1 and abs(float(times[1] - times[0]) - every * step) > 1e-9 * step:
             raise ValueError(f"times must be spaced like their first, {every} steps of {step:g} s after t0")
-        run = generalized_alpha(segment, step, every * times.size, rho_inf=rho_inf, output_every=every,
+        stepped = segment if system is None else system.with_state(segment.u0, segment.v0, float(segment.t0))
+        run = generalized_alpha(stepped, step, every * times.size, rho_inf=rho_inf, output_every=every,
                                 counter=counter, category="basis", keep=("u", "v"))
         return Trajectory(run.t[1:], run.u[:, 1:], run.v[:, 1:], None, run.method, run.flops)
 
@@ -88,3 +99,16 @@ def fixed_step_windows(step: float, rho_inf: float = 0.8) -> Callable[..., Traje
                                  counter=counter, category="solve", keep=("u", "v"))
 
     return integrate
+
+
+def reprojected(system, model: ReducedModel, t0: float, counter: FlopCounter | None = None) -> ReducedModel:
+    """``model`` with ``system`` projected onto its basis, starting from ``model``'s state at ``t0`` (s).
+
+    ``system`` has the unreduced structure ``model`` was projected from (e.g.
+    its :class:`~reducedbasis.affine.AffineSystem`, whose projection is again
+    affine: ``O(m^2)`` per step). ``model.basis`` is orthonormal (the
+    projection's own), so no QR is charged; the projection is, to ``counter``
+    under ``"solve"``.
+    """
+    reduced = project(system, model.basis, counter=counter).system
+    return replace(model, system=reduced.with_state(model.system.u0, model.system.v0, float(t0)))

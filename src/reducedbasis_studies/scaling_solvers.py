@@ -81,6 +81,7 @@ from reducedbasis import flops
 from reducedbasis.affine import AffineSystem
 from reducedbasis.bases import pod_modes
 from reducedbasis.fixed_step import generalized_alpha
+from reducedbasis.fixed_step_windows import fixed_step_segments, fixed_step_windows, reprojected
 from reducedbasis.flops import FlopCounter
 from reducedbasis.grid import steps_in
 from reducedbasis.integrators import Trajectory
@@ -367,40 +368,31 @@ def solve_ivp_run(case: CraneCase, method: str, rtol: float, scale: tuple[float,
 
 # ------------------------------------------------------- reduced runs
 def _segment_integrator(system: AffineSystem, step: float, rho_inf: float, clock: dict):
-    """Fixed-step unreduced snapshot segments for :func:`~reducedbasis.bases.snapshots`."""
+    """The library's fixed-step snapshot segments on the affine system, timed into ``clock``."""
+    segments = fixed_step_segments(step, rho_inf, system=system)
 
     def integrate(segment, times, counter):
         begin = time.perf_counter()
-        start = float(segment.t0)
-        spacing = float(times[0]) - start
-        every = steps_in(spacing, step, "segment step")
-        n_steps = every * len(times)
-        run = generalized_alpha(system.with_state(segment.u0, segment.v0, start), step, n_steps,
-                                rho_inf=rho_inf, output_every=every, counter=counter, category="basis",
-                                keep=("u", "v"))
+        run = segments(segment, times, counter)
         clock["segments"] += time.perf_counter() - begin
-        clock["unreduced_steps"] += n_steps
-        return Trajectory(run.t[1:], run.u[:, 1:], run.v[:, 1:], None, run.method, run.flops)
+        clock["unreduced_steps"] += steps_in(float(times[-1]) - float(segment.t0), step, "segment span")
+        return run
 
     return integrate
 
 
 def _reduced_integrator(system: AffineSystem, step: float, rho_inf: float, clock: dict):
-    """Each window's reduced system from the projected affine pieces (O(m^2) per step)."""
+    """The library's fixed-step windows on the projected affine pieces (O(m^2) per step), timed into ``clock``."""
+    windows = fixed_step_windows(step, rho_inf)
 
     def integrate(model, times, counter):
         begin = time.perf_counter()
-        # model.basis is orthonormal (project's own output): no QR here.
-        reduced = project(system, model.basis, counter=counter).system
-        reduced = reduced.with_state(model.system.u0, model.system.v0, float(times[0]))
+        model = reprojected(system, model, float(times[0]), counter)
         clock["projection"] += time.perf_counter() - begin
         begin = time.perf_counter()
-        every = steps_in(float(times[1] - times[0]), step, "reduced_step")
-        n_steps = every * (len(times) - 1)
-        run = generalized_alpha(reduced, step, n_steps, rho_inf=rho_inf, output_every=every,
-                                counter=counter, category="solve", keep=("u", "v"))
+        run = windows(model, times, counter)
         clock["reduced_steps"] += time.perf_counter() - begin
-        clock["steps"] += n_steps
+        clock["steps"] += steps_in(float(times[-1] - times[0]), step, "window span")
         return run
 
     return integrate
