@@ -81,6 +81,9 @@ Markdown(to_markdown(data_agreement(summary, read_data(studies, data), data_runs
 
 # %% [markdown]
 # ## Error against operations
+#
+# The runs that stayed bounded (`status` `ok`); the others are in the table
+# above with their status and reason.
 
 # %%
 fig, axes = new_figure(width=max(9.0, 6.5 * len(studies)), height=6.2, ncols=len(studies))

@@ -47,7 +47,7 @@ fig_output = "../results/manual/model_cantilever_output.png"
 fig_cost = "../results/manual/model_cantilever_error_vs_cost.png"
 
 # %%
-from IPython.display import Markdown
+from IPython.display import Markdown, display
 
 from reducedbasis.io import save_figure, write_csv
 from reducedbasis.plotting import mark_updates, new_figure, plot_methods
@@ -56,7 +56,12 @@ from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.readings import PRACTICAL_READING, reading_frame
 from reducedbasis_studies.runs import OUTPUT_COLUMN, error_summary, tidy_frame, update_times
 from reducedbasis_studies.summary import CONTROLLED_SUFFIX
-from reducedbasis_studies.summary_findings import data_agreement, read_summary, table_findings
+from reducedbasis_studies.summary_findings import (
+    data_agreement,
+    read_summary,
+    table_findings,
+    twin_interval_statement,
+)
 from reducedbasis_studies.user_models import lowest_frequencies, model_grid, model_settings, model_setup, model_study
 
 settings = model_settings(name, model)
@@ -110,6 +115,7 @@ save_figure(fig, fig_output)
 
 # %%
 summary = read_summary([runs])
+display(Markdown(twin_interval_statement(summary, time_grid.step)))
 Markdown(to_markdown(data_agreement(summary, {name: frame})))
 
 # %% [markdown]

@@ -151,7 +151,7 @@ def test_schema_requires_sections_and_keys():
         ({"error_control": {"t_grow": 0.1525}},
          "error_control.t_grow = 0.1525: must be a whole multiple of grid.step"),
         ({"grid": {"samples": 8}, "adaptive": {"t_min": 0.02, "t_check": 0.01}, "error_control": {}},
-         "error_control.t_min = 0.05: must be > 0 and not exceed the run of grid (the controlled twins"),
+         "error_control.t_min = 0.05: must not exceed the run of grid (the controlled twins"),
         ({"spring_mass": {"methods": ["modal", "pod"]}},
          "spring_mass.reading = 'paper': only ['path_derivatives', 'snapshots'] run under every reading"),
         # found by review: the scaling study's own checks ran only when its rule was parsed, without the key

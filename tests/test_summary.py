@@ -221,3 +221,42 @@ def test_timing_stops_at_the_fewest_repeats_that_pin_the_median(monkeypatch):
     for kwargs in ({"min_repeats": 6}, {"min_repeats": 0}, {"spread": 0.0}, {"spread": float("nan")}):
         with pytest.raises(ValueError, match="min_repeats|spread"):
             timed(lambda: None, 5, **kwargs)
+
+
+def test_on_a_coarser_grid_the_twins_take_t_min_in_whole_steps():
+    # A model's own grid of 0.02 s does not divide the controller's default t_min = 0.05 s: the twins
+    # rebuild at most every 0.06 s there (issue 32), and say so; on the paper's grid t_min is kept.
+    from reducedbasis_studies.summary import twin_t_min
+    from reducedbasis_studies.summary_findings import twin_interval_statement
+
+    assert twin_t_min(0.05, 0.005) == 0.05 and twin_t_min(0.05, 0.02) == 0.06 and twin_t_min(0.06, 0.02) == 0.06
+    setup = study_setup(SETTINGS)
+    coarse = TimeGrid(0.02, 30)
+    table = measure_runs(setup, coarse, [RunSpec("snapshots", 4, T=0.2, dt=0.02)], repeats=1,
+                         control=Control((0.1,), t_min=0.05))
+    twins = table[table.method.str.endswith(CONTROLLED_SUFFIX)]
+    assert len(twins) == 1 and (twins["T"] == 0.06).all() and (table.status == "ok").all()
+    statement = twin_interval_statement(table, coarse.step)
+    assert "at most every 0.06 s" in statement and "0.02 s" in statement
+    assert "no error-controlled twins" in twin_interval_statement(table[~table.index.isin(twins.index)], 0.02).lower()
+
+
+def test_the_error_versus_cost_figure_shows_only_the_runs_that_stayed_bounded():
+    # An unstable run's err_max (1e272 on a coarse grid's mass-normalised run) broke the log axis's
+    # tick labels; the figure leaves such rows to the table.
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from reducedbasis_studies.figures import plot_error_vs_cost
+
+    rows = pd.DataFrame({"study": "s", "method": ["snapshots", "modal", "ritz"], "form": "standard", "m": [2, 3, 4],
+                         "err_max": [1e-3, 6.6e272, 2e-4], "basis_flops": 1e4, "solve_flops": 1e5,
+                         "start": "reduced", "status": ["ok", "unstable", "ok"]})
+    fig, ax = plt.subplots()
+    plot_error_vs_cost(rows, ax, "s")
+    plotted = np.concatenate([line.get_ydata() for line in ax.get_lines()])
+    assert sorted(plotted) == [2e-4, 1e-3]
+    fig.canvas.draw()  # the tick labels format
+    plt.close(fig)

@@ -147,12 +147,15 @@ def test_the_configuration_check_reads_the_files_and_names_the_defect(tmp_path):
         validate_config({**base_config(), "models": {"chain": bad}})
     assert str(error.value).startswith(f"config key models.chain: stiffness file '{tmp_path / 'K_bad.npy'}': "
                                        "not symmetric")
-    # The summary's controlled twins update at most every error_control.t_min, on the model's own grid too.
-    with pytest.raises(ValueError, match=r"config key error_control.t_min = 0.05: must be a whole multiple.*"
-                                         r"controlled twins of summary.targets .* models.chain's grid"):
-        validate_config({**base_config(), "models": {"chain": {**section, "grid": {"step": 0.02}, "dt": 0.02}}})
-    validate_config({**base_config(), "summary": {"repeats": 1, "targets": []},
-                     "models": {"chain": {**section, "grid": {"step": 0.02}, "dt": 0.02}}})
+    # A model's own coarse grid is not refused for the default of another section: the summary's
+    # controlled twins take error_control.t_min rounded up to the model's steps (0.05 s -> 0.06 s).
+    coarse = {**section, "grid": {"step": 0.02}, "dt": 0.02}
+    validate_config({**base_config(), "models": {"chain": coarse}})
+    validate_config({**base_config(), "summary": {"repeats": 1, "targets": []}, "models": {"chain": coarse}})
+    with pytest.raises(ValueError, match=r"config key error_control.t_min = 9: must not exceed the run of "
+                                         r"models.chain's grid \(the controlled twins of summary.targets"):
+        validate_config({**base_config(), "error_control": {"t_min": 9}, "paper_studies": False,
+                         "models": {"chain": coarse}})
     with pytest.raises(ValueError, match="config key models.chain.T = 0.0123: must be a whole multiple"):
         validate_config({**base_config(), "models": {"chain": {**section, "T": 0.0123}}})
     with pytest.raises(ValueError, match="config key models.chain: the model has no load and a zero initial"):

@@ -267,13 +267,14 @@ def _twin_t_min(config: Mapping[str, Any]) -> float | None:
 
 
 def _check_twin_t_min(t_min: float, step: float, samples: int, grid_name: str) -> None:
+    """The twins' ``t_min`` on a grid (rounded up to its steps: :func:`~reducedbasis_studies.summary.twin_t_min`)."""
+    from .summary import twin_t_min
+
     why = f"the controlled twins of summary.targets rebuild at most this often on {grid_name}"
-    try:
-        count = grid_multiple(t_min, step, "error_control.t_min")
-    except ValueError as error:
-        raise ValueError(f"{error} ({why})") from None
-    if not 1 <= count <= samples:
-        _fail("error_control.t_min", t_min, f"must be > 0 and not exceed the run of {grid_name} ({why})")
+    if not (isinstance(t_min, (int, float)) and not isinstance(t_min, bool) and t_min > 0):
+        _fail("error_control.t_min", t_min, f"must be > 0 ({why})")
+    if not twin_t_min(t_min, step) <= step * samples * (1 + 1e-9):
+        _fail("error_control.t_min", t_min, f"must not exceed the run of {grid_name} ({why})")
 
 
 def _study_size(config: Mapping[str, Any], study: str) -> int:

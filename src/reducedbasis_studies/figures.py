@@ -88,11 +88,16 @@ def plot_error_vs_cost(summary: pd.DataFrame, ax: Any, study: str) -> Any:
     mass-normalised one, with ``m`` written beside each point; error-controlled
     rows one series per target (``x`` the loosest, ``+`` the others). Rows of the
     a-posteriori reading ``start = unreduced`` are left out (they measure each
-    window's own error, not a run a user can make).
+    window's own error, not a run a user can make), and so are the runs that
+    did not stay bounded (``status`` other than ``ok``: an ``unstable`` run's
+    error can be 1e270, which no axis shows beside the others; the table lists
+    them).
     """
     require_columns(summary, ["study", "method", "form", "m", "err_max", "basis_flops", "solve_flops"],
                      "summary")
     rows = completed(summary)
+    if "status" in rows:
+        rows = rows[rows["status"] == "ok"]
     rows = rows[rows["study"] == study]
     if "start" in rows:
         rows = rows[rows["start"] == "reduced"]

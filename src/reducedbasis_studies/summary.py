@@ -10,8 +10,9 @@ failure (rank deficiency, blow-up) as a status instead of dropping it.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
@@ -19,7 +20,7 @@ import pandas as pd
 from reducedbasis.controlled import energy_target
 from reducedbasis.error_estimate import check_bound_assumptions
 from reducedbasis.flops import FlopCounter
-from reducedbasis.grid import TimeGrid
+from reducedbasis.grid import TimeGrid, whole_multiple
 from reducedbasis.metrics import err_max
 from reducedbasis.windows import simulate_full
 
@@ -95,6 +96,28 @@ class Control:
     t_min: float
     rule: str = "extrapolate"
 
+    def on_grid(self, step: float) -> Control:
+        """The twins on a grid of ``step`` (s): ``t_min`` rounded up to whole steps (:func:`twin_t_min`)."""
+        return replace(self, t_min=twin_t_min(self.t_min, step))
+
+
+def twin_t_min(t_min: float, step: float) -> float:
+    """The controlled twins' least interval between updates on a grid of ``step`` (s).
+
+    ``t_min`` where it is a whole number of steps, else the next whole number
+    of steps: a model's own grid may not divide the controller's default.
+
+    Examples
+    --------
+    >>> twin_t_min(0.05, 0.005), twin_t_min(0.05, 0.02)
+    (0.05, 0.06)
+    """
+    try:
+        whole_multiple(t_min, step, "t_min")
+        return float(t_min)
+    except ValueError:
+        return round(math.ceil(t_min / step) * step, 12)
+
 
 def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
                  repeats: int = 5, control: Control | None = None, *,
@@ -117,7 +140,8 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
         Each spec of a method of :data:`CONTROLLED_METHODS` a user can run
         (not an a-posteriori reading) is followed by its error-controlled
         twins (:func:`~reducedbasis_studies.runs.run_controlled`), one per
-        target, as method ``<method>_controlled`` with ``T = t_min``. The
+        target, as method ``<method>_controlled`` with ``T = t_min`` (rounded
+        up to whole grid steps, :func:`twin_t_min`). The
         target on the quantity, ``target_rel`` times the unreduced peak,
         becomes one on the energy norm through ``setup.output_rows``
         (:func:`~reducedbasis.controlled.energy_target`).
@@ -156,6 +180,7 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
     ValueError
         For a ``control`` with targets and a setup without ``output_rows``.
     """
+    control = None if control is None else control.on_grid(grid.step)
     measured = _MeasuredRuns(setup, grid, repeats, {"min_repeats": min_repeats, "spread": spread})
     targets = () if control is None else tuple(control.targets)
     peak = float(np.max(np.abs(measured.full_quantity)))

@@ -54,6 +54,7 @@ __all__ = [
     "form_findings",
     "table_findings",
     "controlled_findings",
+    "twin_interval_statement",
     "sweep_findings",
 ]
 
@@ -534,3 +535,17 @@ def sweep_findings(sweep: pd.DataFrame, studies: Sequence[str]) -> list[Finding]
             text = f"No point of the {len(points)} failed or was unstable."
         findings.append(Finding(study, text, values={"failed": failures, "points": len(points)}))
     return findings
+
+
+def twin_interval_statement(summary: pd.DataFrame, step: float) -> str:
+    """How often the error-controlled twins of ``summary`` may rebuild, on a grid of ``step`` (s).
+
+    The twins' ``T`` is the controller's ``t_min`` in whole grid steps, rounded up
+    where it is not (:func:`~reducedbasis_studies.summary.twin_t_min`).
+    """
+    twins = summary[summary.method.str.endswith(CONTROLLED_SUFFIX)]
+    if twins.empty:
+        return "No error-controlled twins were run (`summary.targets` is empty)."
+    intervals = ", ".join(f"{value:g}" for value in sorted(set(twins["T"].astype(float))))
+    return (f"The error-controlled twins (`<method>{CONTROLLED_SUFFIX}`) rebuild at most every {intervals} s: "
+            f"`error_control.t_min` in whole steps of this grid ({step:g} s), rounded up where it is not one.")
