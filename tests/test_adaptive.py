@@ -65,10 +65,22 @@ def test_zero_tolerance_updates_at_every_allowed_point(chain):
 
 
 def test_updates_follow_the_indicator(chain):
-    result = simulate_adaptive(chain, "snapshots", 4, GRID, tolerance=0.05, t_min=0.05, dt=0.005)
-    for t in result.update_times:  # an update is where the old window's indicator crossed
-        assert t >= 0.05
-    assert result.updates >= 1
+    tolerance, t_min = 0.05, 0.05
+    result = simulate_adaptive(chain, "snapshots", 4, GRID, tolerance=tolerance, t_min=t_min, dt=0.005)
+    assert result.updates >= 2
+    windows = result.run.windows
+    ends = [w.t0 for w in windows[1:]] + [float(GRID.times[-1])]
+    for window, end in zip(windows, ends):
+        # The window's own indicator, recomputed from its basis and start state: at most the
+        # tolerance at every checked sample from t0 + t_min until the update, above it at the update.
+        model = project(chain, window.basis, u0=window.u_after, v0=window.v_after, t0=window.t0)
+        checked = result.indicator_times[(result.indicator_times >= window.t0 + t_min - 1e-12)
+                                         & (result.indicator_times <= end + 1e-12)]
+        eta = residual_indicator(chain, model, propagate_exact(model.system, checked))
+        updated = window is not windows[-1]
+        assert np.all(eta[:-1] <= tolerance) and (eta[-1] > tolerance or not updated)
+        if updated:
+            assert checked[-1] == pytest.approx(end) and end - window.t0 >= t_min - 1e-12
     full = simulate_full(chain, GRID)
     fixed = simulate_reduced(chain, "snapshots", 4, GRID, T=1.0, dt=0.005)
     assert np.max(norm_over_time(result.run.u - full.u)) < np.max(norm_over_time(fixed.u - full.u))

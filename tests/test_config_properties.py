@@ -43,18 +43,32 @@ def test_verdicts(tmp_path_factory):
     return path
 
 
-def rejected_by_name_or_runs(config, verdicts, studies) -> None:
+def rejected_by_name_or_runs(config, verdicts, studies) -> str:
+    """``"rejected"`` or ``"ran"``; any other outcome fails."""
     outcome, key, message = judge(config, verdicts, studies)
     assert outcome != "unnamed", f"the rejection names no key of the configuration: {message}"
     assert outcome != "incomplete", message
     assert outcome in ("rejected", "ran")
+    return outcome
 
 
-@settings(max_examples=20, deadline=None, database=None, derandomize=True,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
-@given(config=drawn_configs(CHAIN_SECTIONS))
-def test_a_drawn_configuration_is_rejected_by_name_or_the_chain_rules_run(config, test_verdicts):
-    rejected_by_name_or_runs(config, test_verdicts, ("spring_mass",))
+#: Of the normal suite's 20 chain draws at least this many must run (10 of 20 ran when it was set):
+#: a property test whose every draw is rejected tests only the rejections.
+MIN_CHAIN_RUNS = 5
+
+
+def test_a_drawn_configuration_is_rejected_by_name_or_the_chain_rules_run(test_verdicts):
+    outcomes = []
+
+    @settings(max_examples=20, deadline=None, database=None, derandomize=True,
+              suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+    @given(config=drawn_configs(CHAIN_SECTIONS))
+    def draw(config):
+        outcomes.append(rejected_by_name_or_runs(config, test_verdicts, ("spring_mass",)))
+
+    draw()
+    print(f"chain draws: {outcomes.count('ran')} ran, {outcomes.count('rejected')} rejected")
+    assert outcomes.count("ran") >= MIN_CHAIN_RUNS, outcomes
 
 
 @pytest.mark.long

@@ -567,11 +567,15 @@ def test_reference_figures_of_the_paper_case(crane, linear_paper):
     u = linear_paper.sol(t)[: crane.n]
     tip = crane.tip_displacement(u)
     peak = np.argmax(tip)
-    assert tip[peak] == pytest.approx(0.0868, rel=0.02)
-    assert t[peak] == pytest.approx(1.14, abs=0.02)
+    # The reference numbers of docs/models.md, within the tolerances stated there (one source: the
+    # constants the crane notebook compares with).
+    from reducedbasis_studies.crane_reference_findings import TAU_PEAKS, TIP_PEAK, TIP_PEAK_TIME
+
+    assert abs(tip[peak] - TIP_PEAK.value) <= TIP_PEAK.tolerance
+    assert abs(t[peak] - TIP_PEAK_TIME.value) <= TIP_PEAK_TIME.tolerance
     tau = crane.lab_forces(t, u)
-    assert np.abs(tau[0]).max() == pytest.approx(21.7, rel=0.02)
-    assert np.abs(tau[1]).max() == pytest.approx(7.5, rel=0.03)
+    for k, reference in enumerate(TAU_PEAKS):
+        assert abs(np.abs(tau[k]).max() - reference.value) <= reference.tolerance
     np.testing.assert_array_equal(tau[:, 0], 0.0)
     # vectorised outputs equal column-by-column calls
     columns = [0, 700, 1140]

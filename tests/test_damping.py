@@ -208,7 +208,9 @@ def test_a_windowed_reduced_run_of_a_damped_system_is_exact_at_m_equals_n(method
     grid = TimeGrid(0.01, 100)
     full = simulate_full(system, grid)
     run = simulate_reduced(system, method, 7, grid, T=0.5, dt=0.01)
-    np.testing.assert_allclose(run.u, full.u, rtol=0, atol=1e-6 * np.abs(full.u).max())
+    # Measured 1.7e-10 to 2.9e-10 of the peak (the integrators' tolerances; m = 6 errs by 4e-2 to 2e-1):
+    # a 10x margin.
+    np.testing.assert_allclose(run.u, full.u, rtol=0, atol=3e-9 * np.abs(full.u).max())
 
 
 def test_the_flop_model_charges_the_damping_product():

@@ -106,16 +106,33 @@ def resolved(section, pool):
     return out
 
 
-@settings(max_examples=20, deadline=None, derandomize=True)
-@given(section=model_sections())
-def test_a_drawn_model_is_rejected_by_name_or_runs_to_complete_rows(pool, section):
+#: Of the 20 drawn models at least this many must run (11 of 20 ran when it was set): a property
+#: test whose every draw is rejected tests only the rejections.
+MIN_MODEL_RUNS = 5
+
+
+def test_a_drawn_model_is_rejected_by_name_or_runs_to_complete_rows(pool):
+    outcomes = []
+
+    @settings(max_examples=20, deadline=None, derandomize=True)
+    @given(section=model_sections())
+    def draw(section):
+        outcomes.append(_rejected_by_name_or_runs_to_complete_rows(pool, section))
+
+    draw()
+    print(f"model draws: {outcomes.count('ran')} ran, {outcomes.count('rejected')} rejected")
+    assert outcomes.count("ran") >= MIN_MODEL_RUNS, outcomes
+
+
+def _rejected_by_name_or_runs_to_complete_rows(pool, section) -> str:
+    """``"rejected"`` (by name) or ``"ran"`` (complete, finite rows); anything else fails."""
     section = resolved(section, pool)
     config = {"grid": GRID, "taylor": {"m": 3, "k": [4], "max_derivative": 3}, "models": {"drawn": section}}
     try:
         validate_config(config)
     except ValueError as error:
         assert str(error).startswith("config key models.drawn"), str(error)
-        return
+        return "rejected"
     settings_ = model_settings("drawn", section)
     setup, grid = model_setup("drawn", settings_), model_grid(settings_, GRID)
     with warnings.catch_warnings():
@@ -133,3 +150,4 @@ def test_a_drawn_model_is_rejected_by_name_or_runs_to_complete_rows(pool, sectio
     assert np.all(np.isfinite(done[["err_max", "err_rms", "basis_flops", "solve_flops", "wall_s"]].to_numpy()))
     failed = table[table.status.isin(FAILED_STATUSES)]
     assert failed.detail.str.len().gt(0).all() and pd.isna(failed.err_max).all()
+    return "ran"

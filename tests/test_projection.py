@@ -4,6 +4,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from reducedbasis.integrators import integrate_adaptive, propagate_exact
+from reducedbasis.models.spring_mass import spring_mass_system
 from reducedbasis.projection import orthonormalize, project
 from reducedbasis.systems import SecondOrderSystem
 from strategies import random_spd, small_systems
@@ -74,10 +75,23 @@ def test_time_varying_projection_evaluates_k_of_t():
     np.testing.assert_allclose(model.reconstruct(reduced.u), full.u, atol=1e-10)  # decoupled DOF 3 is at rest
 
 
-def test_initial_condition_is_the_euclidean_projection(chain):
-    basis = np.column_stack([chain.u0 + chain.v0, chain.u0 - chain.v0, np.ones(7)])
-    model = project(chain, basis)
-    np.testing.assert_allclose(model.reconstruct(model.system.u0), chain.u0, atol=1e-15)
+@pytest.mark.parametrize("form", ["standard", "mass_normalized"])
+def test_initial_condition_is_the_euclidean_projection(form):
+    # Eq. 6 transfers the state by the Euclidean projection Q Q^T, in both forms. With graded masses
+    # and a basis that holds neither u0 nor v0, it differs from the M-orthogonal projection, which
+    # would pass with M = I or with u0 in the span.
+    rng = np.random.default_rng(3)
+    system = spring_mass_system(7, np.linspace(1.0, 4.0, 7), 50.0).with_state(rng.standard_normal(7),
+                                                                              rng.standard_normal(7))
+    basis = rng.standard_normal((7, 3))
+    q, _ = np.linalg.qr(basis)
+    model = project(system, basis, form)
+    mass = system.mass
+    for start, reduced in ((system.u0, model.system.u0), (system.v0, model.system.v0)):
+        euclidean = q @ (q.T @ start)
+        m_orthogonal = q @ np.linalg.solve(q.T @ mass @ q, q.T @ (mass @ start))
+        assert np.linalg.norm(euclidean - m_orthogonal) > 1e-2 * np.linalg.norm(start)  # the two differ
+        np.testing.assert_allclose(model.reconstruct(reduced), euclidean, rtol=0, atol=1e-14 * np.abs(start).max())
 
 
 @pytest.mark.parametrize("basis, name", [(np.ones((7, 2)), "rank"), (np.ones((6, 2)), "rows"),

@@ -312,7 +312,9 @@ def test_snapshot_run_with_a_full_basis_reproduces_full(case, reference):
     """With m = n, the windowed method with the fixed-step integrators is the full solution."""
     run = snapshot_run(case, case.n, 0.0025)
     full = full_run(case, 0.0025)
-    assert tip_error(run.tip, full.tip) <= 2e-3  # reduced steps 0.0025 s as well; state transfer exact
+    # Measured 1.5e-6 (generalized-alpha restarted at each window, reduced steps 0.0025 s as well); a
+    # 10x margin, below the 6e-4 of the full run at twice the step and the 2e-2 of m = n - 1.
+    assert tip_error(run.tip, full.tip) <= 1.5e-5
     assert run.extra["unreduced_steps"] > 0 and run.m == case.n
 
 

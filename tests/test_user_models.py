@@ -17,7 +17,7 @@ from reducedbasis.models.spring_mass import spring_mass_system
 from reducedbasis.windows import simulate_full
 from reducedbasis_studies.config import validate_config
 from reducedbasis_studies.runs import RunSpec, error_summary
-from reducedbasis_studies.settings import GridSettings, SpringMassSettings
+from reducedbasis_studies.settings import BASIS_METHOD_NAMES, GridSettings, SpringMassSettings, method_readings
 from reducedbasis_studies.setups import study_setup
 from reducedbasis_studies.spring_mass import spring_mass_study
 from reducedbasis_studies.summary import measure_runs
@@ -257,9 +257,17 @@ def test_the_damped_example_runs_every_method_and_decays():
     np.testing.assert_allclose(alpha / (2 * omega) + beta * omega / 2, 0.02, rtol=0.01)  # as the file says
     grid = model_grid(settings, {})
     result, failures = model_study(setup, settings, grid)
-    assert len(result.runs) > 0
+    # Every method runs in the reading a user can make, and every reading of the paper's two methods
+    # either runs or is listed as failed.
+    ran = {(spec.method, spec.start, spec.source) for spec, _ in result.runs}
+    failed = {(spec.method, spec.start, spec.source) for spec, _ in failures}
+    assert {method for method, start, source in ran if (start, source) == ("reduced", "restart")} \
+        == set(BASIS_METHOD_NAMES)
+    expected = {(method, *reading) for method in BASIS_METHOD_NAMES for reading in method_readings(method)}
+    assert ran | failed == expected and not ran & failed
     # Runs that break down only for want of independent candidates: as the motion decays to the first
     # mode, snapshots 10 ms apart read from the unreduced run become collinear.
+    assert failed <= {("snapshots", start, "reference") for start in ("reduced", "unreduced")}
     assert all("linearly independent candidates" in reason for _, reason in failures)
     tip = setup.quantity(result.full.u)
     # The first mode's envelope exp(-zeta omega_1 t) from the release to the last 0.2 s (undamped: 1).
