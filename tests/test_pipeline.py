@@ -338,14 +338,18 @@ def test_workflow_runs_on_test_config(workflow_copy):
     assert again.returncode == 0, again.stdout + again.stderr
     assert "Nothing to be done" in again.stdout + again.stderr, again.stdout + again.stderr
 
-    # Data files are byte-identical after a forced rerun; the tables that change
-    # are among those the README and docs/outputs.md list as holding wall times.
+    # Data files are byte-identical after a forced rerun of the rules that write them (and of what
+    # depends on them); the tables that change are among those the README and docs/outputs.md list
+    # as holding wall times.
     before = {name: (workflow_copy / name).read_bytes() for name in EXPECTED_DATA}
     tables = {path: path.read_bytes() for path in (workflow_copy / "results/tables").iterdir()}
-    rerun = run_snakemake(workflow_copy, "-c2", "--forceall", "--configfile", "config/test.yaml")
+    mtimes = {path: path.stat().st_mtime_ns for path in tables}
+    rerun = run_snakemake(workflow_copy, "-c2", "--forcerun", *EXPECTED_DATA, "--configfile", "config/test.yaml")
     assert rerun.returncode == 0, rerun.stdout + rerun.stderr
     for name, content in before.items():
         assert (workflow_copy / name).read_bytes() == content, f"{name} changed between runs"
+    rewritten = {path for path in tables if path.stat().st_mtime_ns != mtimes[path]}
+    assert {"crane_errors.csv", "spring_mass_errors.csv", "summary.csv"} <= {path.name for path in rewritten}
     changed = {path.name for path, content in tables.items() if path.read_bytes() != content}
     listed = wall_time_tables()
     assert all(any(fnmatch.fnmatch(name, pattern) for pattern in listed) for name in changed), (changed, listed)
