@@ -25,6 +25,7 @@ rule, and the runs would be too long for a test.
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import re
@@ -241,8 +242,6 @@ def run_script(name: str, arguments: list[str]) -> None:
 
 
 def _json(value: Any) -> str:
-    import json
-
     return json.dumps(value, sort_keys=True)
 
 
@@ -256,7 +255,7 @@ def run_chain_rules(config: Mapping[str, Any], workdir: Path, verdicts: Callable
     """Run what the workflow runs on ``config`` for ``studies``, in-process; return the declared outputs.
 
     The taylor rule, and per study its study rule (``spring_mass``: notebook
-    02, ``crane``: notebook 03), ``summary_runs``, every ``sweep_point``, then
+    02, ``crane``: notebook 03), ``summary_runs``, the ``sweep`` of each study, then
     the adaptive and summary notebooks over ``studies``, with the parameters
     the rules pass (``workflow/rules/*.smk``). With ``crane`` in ``studies``
     the readings notebook runs too and gives the verdicts; otherwise
@@ -308,10 +307,9 @@ def run_chain_rules(config: Mapping[str, Any], workdir: Path, verdicts: Callable
         run_script("summary_runs", [study, _json(settings | {"summary": config["summary"],
                                                              "error_control": controller}),
                                     declare(tables / f"summary_runs_{study}.csv")[0]])
-        for period in sweep["T"]:
-            for spacing in sweep["dt"]:
-                run_script("sweep_point", [study, _json(settings), str(sweep["m"][study]), str(period), str(spacing),
-                                           declare(sweeps / study / f"T{period}_dt{spacing}.csv")[0]])
+        points = [[period, spacing, declare(sweeps / study / f"T{period}_dt{spacing}.csv")[0]]
+                  for period in sweep["T"] for spacing in sweep["dt"]]
+        run_script("sweep", [study, _json(settings), str(sweep["m"][study]), json.dumps(points)])
     run_notebook("06_adaptive", {
         "studies": list(studies), "grid": grid, "adaptive": adaptive,
         **{study: config[study] for study in studies},

@@ -3,8 +3,9 @@
 #
 #   summary_runs  one job per study, alone on the machine: every method x form
 #                 x m, errors + flop counts + median wall times
-#   sweep_point   one job per (study, T, dt): err_max and total flops, or the
-#                 reason the run failed
+#   sweep         one job per study, every (T, dt) point in one process (one
+#                 Python start-up): err_max and total flops, or the reason the
+#                 run failed, one file per point
 #   summary       the notebook: summary.csv/.md, the error-versus-cost figure
 #                 and the sweep heat maps
 
@@ -17,6 +18,8 @@ SUMMARY_STUDIES = PAPER_STUDIES + list(MODELS)
 SWEEP = config["sweep"]
 
 
+# (T, dt) of each sweep point, in the order of expand(T=..., dt=...).
+SWEEP_POINTS = [(T, dt) for T in SWEEP["T"] for dt in SWEEP["dt"]]
 SWEEP_FILES = expand(
     "results/sweeps/{study}/T{T}_dt{dt}.csv",
     study=PAPER_STUDIES,
@@ -44,24 +47,24 @@ rule summary_runs:
         "python {input.script:q} {wildcards.study} {params.settings:q} {output.csv:q} > {log:q} 2>&1"
 
 
-rule sweep_point:
+rule sweep:
     input:
-        script=source("workflow/scripts/sweep_point.py"),
-        src=script_sources("workflow/scripts/sweep_point.py"),
+        script=source("workflow/scripts/sweep.py"),
+        src=script_sources("workflow/scripts/sweep.py"),
     output:
-        csv="results/sweeps/{study}/T{T}_dt{dt}.csv",
+        csv=[f"results/sweeps/{{study}}/T{T}_dt{dt}.csv" for T, dt in SWEEP_POINTS],
     log:
-        "results/logs/sweeps/{study}_T{T}_dt{dt}.log",
-    wildcard_constraints:
-        T=r"[0-9.eE+-]+",
-        dt=r"[0-9.eE+-]+",
+        "results/logs/sweeps/{study}.log",
     threads: 1
     params:
         settings=lambda wildcards: study_settings(config, wildcards.study),
         m=lambda wildcards: SWEEP["m"][wildcards.study],
+        points=lambda wildcards, output: json.dumps(
+            [[T, dt, path] for (T, dt), path in zip(SWEEP_POINTS, output.csv)]
+        ),
     shell:
         "OMP_NUM_THREADS={threads} python {input.script:q} {wildcards.study} {params.settings:q} "
-        "{params.m} {wildcards.T} {wildcards.dt} {output.csv:q} > {log:q} 2>&1"
+        "{params.m} {params.points:q} > {log:q} 2>&1"
 
 
 rule summary:
