@@ -55,7 +55,7 @@ from reducedbasis_studies.figures import plot_error_vs_cost
 from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.readings import PRACTICAL_READING, reading_frame
 from reducedbasis_studies.runs import OUTPUT_COLUMN, error_summary, tidy_frame, update_times
-from reducedbasis_studies.summary import CONTROLLED_SUFFIX
+from reducedbasis_studies.summary import CONTROLLED_SUFFIX, bounded
 from reducedbasis_studies.summary_findings import (
     data_agreement,
     read_summary,
@@ -125,7 +125,8 @@ Markdown(to_markdown(data_agreement(summary, {name: frame})))
 # run stopped).
 
 # %%
-shown = summary[(summary.status == "ok") & ~summary.method.str.endswith(CONTROLLED_SUFFIX)]
+shown = bounded(summary)
+shown = shown[~shown.method.str.endswith(CONTROLLED_SUFFIX)]
 fig, ax = new_figure(width=9.0, height=6.2)
 plot_error_vs_cost(shown, ax, name)
 ax.legend(fontsize=7, loc="best")

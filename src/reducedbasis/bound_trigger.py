@@ -89,8 +89,7 @@ class BoundTrigger:
 
     def __init__(self, system: SecondOrderSystem, grid: TimeGrid, form: str, solver, target: float | None,
                  rule: str, samples: tuple[int, int, int | None], bases: GrowingBasis, track) -> None:
-        self.system, self.grid, self.form, self.solver, self.target, self.rule = (system, grid, form, solver,
-                                                                                  target, rule)
+        self.system, self.form, self.solver, self.target, self.rule = system, form, solver, target, rule
         self.min_samples, self.grow_samples, self.period = samples
         self.bases, self.track = bases, track
         self.times = grid.times

@@ -26,7 +26,7 @@ from reducedbasis.plotting import (
 
 from .readings import reading_label, reading_rows
 from .settings import PAPER_METHODS, READINGS
-from .summary import completed, total_flops
+from .summary import bounded, total_flops
 
 __all__ = ["COST_MARKERS", "SCALING_STYLES", "plot_error_control", "plot_error_vs_cost", "plot_readings",
            "plot_scaling", "plot_sweep", "plot_taylor_coefficients"]
@@ -95,9 +95,7 @@ def plot_error_vs_cost(summary: pd.DataFrame, ax: Any, study: str) -> Any:
     """
     require_columns(summary, ["study", "method", "form", "m", "err_max", "basis_flops", "solve_flops"],
                      "summary")
-    rows = completed(summary)
-    if "status" in rows:
-        rows = rows[rows["status"] == "ok"]
+    rows = bounded(summary)
     rows = rows[rows["study"] == study]
     if "start" in rows:
         rows = rows[rows["start"] == "reduced"]

@@ -50,6 +50,7 @@ __all__ = [
     "needs_unreduced",
     "carried",
     "completed",
+    "bounded",
     "FAILED_STATUSES",
     "total_flops",
     "EVALUATION_COLUMNS",
@@ -306,6 +307,13 @@ def completed(summary: pd.DataFrame) -> pd.DataFrame:
     if "status" not in summary:
         return summary
     return summary[~summary.status.isin(FAILED_STATUSES)]
+
+
+def bounded(summary: pd.DataFrame) -> pd.DataFrame:
+    """The rows of runs that completed and stayed bounded (``status`` ``ok``; all rows of a table without it)."""
+    if "status" not in summary:
+        return summary
+    return summary[summary.status == "ok"]
 
 
 def carried(summary: pd.DataFrame) -> pd.DataFrame:
