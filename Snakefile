@@ -1,6 +1,7 @@
 # Reproduction of Das, Utku & Wada (1990): entry point only.
 #   snakemake -c2                                   # the paper's settings
 #   snakemake -c2 --configfile config/test.yaml     # a quick run
+#   snakemake -c2 benchmarks                        # benchmark-grade runs: results/benchmarks/
 # Rules live in workflow/rules/*.smk; outputs are described in docs/outputs.md.
 #
 # snakemake --lint: the one finding left is "Specify a conda environment or
@@ -13,7 +14,7 @@ import os
 
 from snakemake.utils import min_version, validate
 
-from reducedbasis_studies.config import check_schema, validate_config
+from reducedbasis_studies.config import check_benchmarks, check_schema, validate_config
 
 min_version("9.0")
 
@@ -29,6 +30,9 @@ SCHEMA = os.path.join(workflow.current_basedir, "workflow/schemas/config.schema.
 check_schema(config, SCHEMA)
 validate(config, SCHEMA)
 validate_config(config)
+# The configuration of the benchmarks target: the benchmarks: sections merged
+# over the everyday ones, checked the same way.
+BENCHMARK_CONFIG = check_benchmarks(config, SCHEMA)
 
 
 report: "workflow/report/workflow.rst"
@@ -68,3 +72,14 @@ rule all:
         PAPER_OUTPUTS,
         expand(rules.model.output, model=MODELS),
         rules.summary.output,
+
+
+# Benchmark-grade measurements (repeated timings, the scaling study up to n = 4000,
+# the full held-out grid of the error-control evaluation) on the benchmarks:
+# settings; not part of the default target. Outputs under results/benchmarks/.
+rule benchmarks:
+    input:
+        [rules.error_control_benchmark.output, rules.scaling_benchmark.output]
+        if PAPER
+        else [],
+        rules.summary_benchmark.output,

@@ -1,5 +1,7 @@
 # The paper's settings (Das, Utku & Wada 1990). Schema: workflow/schemas/config.schema.yaml
 # Times in seconds. Run: snakemake -c2   (quick run: snakemake -c2 --configfile config/test.yaml)
+# Benchmark-grade settings (repeated timings, n up to 4000, the full held-out grid) are in
+# benchmarks: at the end, run by snakemake -c2 benchmarks into results/benchmarks/.
 
 grid:                       # output grid t_j = step*j, j = 0..samples (0 to 2 s)
   step: 0.005
@@ -42,8 +44,8 @@ crane:                      # Study 2, Figs. 11-14: the planar adaptive crane of
 summary:                    # Error versus cost over every method (results/tables/summary.csv)
   methods: [path_derivatives, snapshots, ritz, modal, guyan, pod]
   forms: [standard, mass_normalized]
-  repeats: 5                # wall times are medians of at most this many runs ...
-  min_repeats: 3            # ... and at least this many, stopping once (max - min) / median <= spread
+  repeats: 1                # wall times are medians of at most this many runs (1: a single run) ...
+  min_repeats: 1            # ... and at least this many, stopping once (max - min) / median <= spread
   spread: 0.10
   targets: [0.1, 0.01]      # error-controlled twins <method>_controlled of snapshots and path derivatives:
                             # requested err_max relative to the unreduced peak (controller: error_control)
@@ -63,11 +65,11 @@ adaptive:                   # Residual-triggered updates (notebook 06)
   m: {spring_mass: 4, crane: 5}
 
 error_control:              # Error-controlled updates on held-out systems (issue 15; notebook 09)
-  systems: [chain10, chain7_graded_masses, chain12_random_springs, chain7_damped, crane3,
-            crane_amplitude_0.5, crane_amplitude_1.5]   # never used to choose a setting
-  methods: [snapshots, path_derivatives]
-  targets: [0.3, 0.1, 0.03, 0.01, 0.003]     # requested err_max, relative to the output's peak
-  periods: [0.05, 0.1, 0.2, 0.4, 0.8, 2.0]   # fixed schedules compared, s
+  systems: [chain10, chain7_graded_masses, chain12_random_springs, chain7_damped,
+            crane_amplitude_1.5]   # never used to choose a setting (all seven: benchmarks)
+  methods: [snapshots]
+  targets: [0.1, 0.01]      # requested err_max, relative to the output's peak
+  periods: [0.1, 0.4, 2.0]  # fixed schedules compared, s
   t_min: 0.05               # least time between the controller's updates, s (but for a cut back)
   rule: extrapolate         # chosen on the paper's two studies (benchmarks/error_control.py tune)
   grow: true                # also let the basis grow to min(n, 2m) ...
@@ -75,7 +77,7 @@ error_control:              # Error-controlled updates on held-out systems (issu
   companion: false          # carry the hierarchical bound (a companion run with two more vectors)
 
 scaling:                    # Large cranes (issue 6): solver cost against n = 4N, results/tables/scaling.csv
-  sizes: [2, 5, 10, 20, 50, 100, 200, 500, 1000]   # N sections of CraneParameters.scaled(N)
+  sizes: [2, 5, 10, 20, 50] # N sections of CraneParameters.scaled(N) (up to 1000: benchmarks)
   rho_inf: 0.8              # generalized-alpha spectral radius at infinity (damps the unresolved modes)
   steps: [0.005, 0.0025, 0.00125, 0.001, 0.0005, 0.00025]   # full: the largest meeting full_tol is timed
   full_tol: 1.0e-3          # tip error target of full and solve_ivp (relative to the peak)
@@ -93,10 +95,10 @@ scaling:                    # Large cranes (issue 6): solver cost against n = 4N
   ivp_span: 0.05
   radau: true               # also solve_ivp Radau (what to use instead of BDF)
   floor: true               # float64 round-off floor (extended-precision run) at every size
-  repeats: 3                # wall times: medians of at most this many runs ...
-  min_repeats: 2            # ... and at least this many, stopping once (max - min) / median <= spread
+  repeats: 1                # wall times: medians of at most this many runs (1: a single run) ...
+  min_repeats: 1            # ... and at least this many, stopping once (max - min) / median <= spread
   spread: 0.1
-  slope_range: [400, 4000]  # n range of the fitted slopes
+  slope_range: [20, 200]    # n range of the fitted slopes
 
 # The paper's studies (every section above); false builds only the models below and their summary.
 paper_studies: true
@@ -105,3 +107,21 @@ paper_studies: true
 # rows in summary.csv (study = the name), notebook 08_model_<name>. Paths are relative to the
 # directory snakemake runs in. Example: config/examples/cantilever.yaml; docs/models.md.
 models: {}
+
+# snakemake -c2 benchmarks: each section below is merged over the one of the same name above,
+# into results/benchmarks/ (docs/outputs.md); the default run does not build it.
+benchmarks:
+  summary:                  # wall times: medians of 3 to 5 runs, until their spread <= 10 %
+    repeats: 5
+    min_repeats: 3
+  error_control:            # the full held-out grid
+    systems: [chain10, chain7_graded_masses, chain12_random_springs, chain7_damped, crane3,
+              crane_amplitude_0.5, crane_amplitude_1.5]
+    methods: [snapshots, path_derivatives]
+    targets: [0.3, 0.1, 0.03, 0.01, 0.003]
+    periods: [0.05, 0.1, 0.2, 0.4, 0.8, 2.0]
+  scaling:                  # n = 4N up to 4000, where the scaling targets are read
+    sizes: [2, 5, 10, 20, 50, 100, 200, 500, 1000]
+    slope_range: [400, 4000]
+    repeats: 3
+    min_repeats: 2

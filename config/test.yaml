@@ -94,3 +94,18 @@ scaling:
   min_repeats: 1
   spread: 0.1
   slope_range: [8, 12]
+
+benchmarks:
+  summary:
+    repeats: 2
+    min_repeats: 1
+  error_control:
+    systems: [chain7_damped]
+    methods: [snapshots]
+    targets: [0.1]
+    periods: [0.4]
+  scaling:
+    sizes: [2, 4]
+    slope_range: [8, 16]
+    repeats: 2
+    min_repeats: 1

@@ -14,7 +14,9 @@
 # a-posteriori best case), both Galerkin forms (standard, Eq. 5;
 # mass-normalised, Eq. 24) and every basis size: what each basis buys in
 # accuracy for what it costs. The runs were made by the `summary_runs` rule
-# (alone on the machine, wall times as medians); this notebook only reads
+# (alone on the machine; `wall_repeats` says how many timed runs each wall time
+# is the median of: one with the everyday settings, 3 to 5 in
+# `snakemake -c2 benchmarks`, results/benchmarks/); this notebook only reads
 # tables. It also reads the snapshot sweep over the update interval T and the
 # snapshot spacing Δt.
 #

@@ -75,8 +75,10 @@ from reducedbasis_studies.scaling_findings import (
     run_findings,
     small_size_findings,
     target_findings,
+    target_scope,
     time_profiles,
     unreduced_findings,
+    wall_time_label,
 )
 from reducedbasis_studies.settings import GridSettings
 
@@ -104,7 +106,7 @@ table.drop(columns="note")
 fitted = slopes(table, *slope_range)
 fig, ax = new_figure(7.6, 5.2)
 plot_scaling(table, ax=ax, slopes=fitted)
-ax.set_title(f"large cranes: medians of {study_settings.repeats} runs, "
+ax.set_title(f"large cranes: {wall_time_label(study_settings.repeats)}, "
              f"slopes over n = {slope_range[0]}..{slope_range[1]}", fontsize=10)
 save_figure(fig, out_fig)
 
@@ -174,7 +176,7 @@ Markdown(to_markdown(run_findings(table, details, study_settings, elapsed) + fam
 # and errors are read at the largest n.
 
 # %%
-Markdown(to_markdown(target_findings(targets)))
+Markdown(to_markdown([target_scope(table)] + target_findings(targets)))
 
 # %% [markdown]
 # ### The unreduced solvers

@@ -3,13 +3,20 @@
 from __future__ import annotations
 
 import copy
+import re
 from pathlib import Path
 
 import jsonschema
 import pytest
 import yaml
 
-from reducedbasis_studies.config import check_schema, grid_multiple, validate_config
+from reducedbasis_studies.config import (
+    benchmark_config,
+    check_benchmarks,
+    check_schema,
+    grid_multiple,
+    validate_config,
+)
 from reducedbasis_studies.config import schema_errors as short_errors
 
 REPO = Path(__file__).resolve().parents[1]
@@ -142,8 +149,8 @@ def test_schema_requires_sections_and_keys():
          "spring_mass.reading = ['reduced', 'restrat']: must be 'paper' or [start, source]"),
         ({"spring_mass": {"reading": "papers"}}, "spring_mass.reading = 'papers'"),
         ({"spring_mass": {"reading": ["unreduced"]}}, "spring_mass.reading = ['unreduced']"),
-        ({"summary": {"min_repeats": 6}}, "summary.min_repeats = 6: exceeds summary.repeats = 5"),
-        ({"scaling": {"min_repeats": 4}}, "scaling.min_repeats = 4: exceeds scaling.repeats = 3"),
+        ({"summary": {"min_repeats": 2}}, "summary.min_repeats = 2: exceeds summary.repeats = 1"),
+        ({"scaling": {"min_repeats": 2}}, "scaling.min_repeats = 2: exceeds scaling.repeats = 1"),
         ({"spring_mass": {"dt": 0.2}}, "spring_mass.dt = 0.2: the last window (t0 = 1.6 s) reads 6 reference"),
         ({"grid": {"samples": 10}}, "adaptive.t_min = 0.1: exceeds the run"),
         ({"error_control": {"t_min": 0.0525}},
@@ -304,3 +311,51 @@ def test_schema_problems_are_one_short_line_each():
         check_schema(config, path)
     assert str(raised.value).count("\n") == 3 and "properties" not in str(raised.value).split("\n")[0]
     check_schema(PAPER, path)  # the shipped configuration passes
+
+
+# -- the benchmarks target's configuration -------------------------------------------
+
+
+def test_benchmark_config_merges_its_sections_over_the_everyday_ones():
+    merged = benchmark_config(PAPER)
+    assert "benchmarks" not in merged
+    for name, section in PAPER["benchmarks"].items():
+        assert merged[name] == {**PAPER[name], **section}
+        assert merged[name] != PAPER[name]  # every benchmark section changes something
+    untouched = set(PAPER) - set(PAPER["benchmarks"]) - {"benchmarks"}
+    assert all(merged[name] == PAPER[name] for name in untouched)
+    # the full held-out grid and n up to 4000 (the scaling targets' size) are the benchmark's
+    assert merged["scaling"]["sizes"][-1] * 4 == 4000
+    assert set(merged["error_control"]["systems"]) > set(PAPER["error_control"]["systems"])
+    without = {key: value for key, value in PAPER.items() if key != "benchmarks"}
+    assert benchmark_config(without) == without
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ({"summary": {"min_repeats": 9}},
+         "benchmarks: config key summary.min_repeats = 9: exceeds summary.repeats = 5"),
+        ({"error_control": {"periods": [0.0051]}}, "benchmarks: config key error_control.periods = 0.0051"),
+        ({"scaling": {"repeats": 0}}, "benchmarks: the configuration breaks its schema"),
+    ],
+)
+def test_check_benchmarks_names_the_merged_key(override, message):
+    config = copy.deepcopy(PAPER)
+    for name, values in override.items():
+        config["benchmarks"][name].update(values)
+    validate_config(config)  # the everyday configuration is fine ...
+    with pytest.raises(ValueError, match=re.escape(message)):
+        check_benchmarks(config, str(REPO / "workflow/schemas/config.schema.yaml"))  # ... the merged one is not
+
+
+@pytest.mark.parametrize("key", ["rho_inf", "steps"])
+def test_benchmark_sections_take_only_the_timing_and_size_keys(key):
+    config = copy.deepcopy(PAPER)
+    config["benchmarks"]["scaling"][key] = PAPER["scaling"][key]
+    assert any(list(error.absolute_path) == ["benchmarks", "scaling"] for error in schema_errors(config))
+
+
+def test_benchmark_config_refuses_a_section_it_does_not_know():
+    with pytest.raises(ValueError, match=r"config key benchmarks.crane = \{\}: must be one of"):
+        benchmark_config({**PAPER, "benchmarks": {"crane": {}}})

@@ -64,9 +64,9 @@ def run_snakemake(workdir: Path, *args: str, timeout: float = 600,
     )
 
 
-def papermill_calls(workdir: Path, configfile: str) -> list[dict]:
-    """Parse every papermill call of a forced dry run."""
-    result = run_snakemake(workdir, "-n", "-p", "--forceall", "--configfile", configfile)
+def papermill_calls(workdir: Path, configfile: str, *targets: str) -> list[dict]:
+    """Parse every papermill call of a forced dry run (of the default target, or of ``targets``)."""
+    result = run_snakemake(workdir, *targets, "-n", "-p", "--forceall", "--configfile", configfile)
     assert result.returncode == 0, result.stdout + result.stderr
     calls = []
     for line in (result.stdout + result.stderr).splitlines():
@@ -148,9 +148,14 @@ def load_config(workdir: Path, configfile: str) -> dict:
 # -- (a) rules and notebooks agree ------------------------------------------
 
 
-@pytest.mark.parametrize("configfile", CONFIGS)
-def test_rule_parameters_exist_in_notebooks(workflow_copy, configfile, tmp_path):
-    calls = papermill_calls(workflow_copy, configfile)
+# The default target on both configurations, and the benchmarks target (its own rules' calls).
+TARGETS = [(configfile, ()) for configfile in CONFIGS] + [("config/test.yaml", ("benchmarks",))]
+
+
+@pytest.mark.slow  # Snakemake dry runs (about 5 s each)
+@pytest.mark.parametrize(("configfile", "targets"), TARGETS, ids=["config", "test", "test-benchmarks"])
+def test_rule_parameters_exist_in_notebooks(workflow_copy, configfile, targets, tmp_path):
+    calls = papermill_calls(workflow_copy, configfile, *targets)
     assert calls, "the dry run shows no papermill call"
     for call in calls:
         declared = set(notebook_parameters(workflow_copy / call["notebook"], tmp_path))
@@ -420,6 +425,7 @@ def planned_rules(workdir: Path, configfile: str) -> set[str]:
     return rules
 
 
+@pytest.mark.slow
 def test_the_workflow_runs_from_another_directory(workflow_copy, tmp_path):
     # Sources (config, notebooks, scripts, src/) are read beside the Snakefile;
     # outputs go under results/ of the working directory.
@@ -461,7 +467,7 @@ def test_bad_config_fails_before_any_job(workflow_copy, tmp_path, case, override
 @pytest.mark.slow
 def test_readme_commands_run(workflow_copy, tmp_path):
     """The README's commands that tests/test_readme.py says are run here."""
-    for command in (["-c2", "-n"], ["-n"], ["-c2", "scaling", "-n"]):  # the long runs: dry runs
+    for command in (["-c2", "-n"], ["-n"], ["-c2", "scaling", "-n"], ["-c2", "benchmarks", "-n"]):  # dry runs
         result = run_snakemake(workflow_copy, *command)
         assert result.returncode == 0, (command, result.stdout + result.stderr)
     env = dict(os.environ, PYTHONPATH=str(workflow_copy / "src"))

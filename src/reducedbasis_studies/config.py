@@ -8,7 +8,10 @@ and snapshot times that are whole multiples of the output grid step (windows
 are indexed by integer grid samples, never by floating-point times), and the
 figures' window-start ``reading``.  Both run
 before any job, so a bad configuration stops the workflow with a message
-naming the key and its value.
+naming the key and its value. :func:`benchmark_config` gives the
+configuration of the ``benchmarks`` target (its ``benchmarks:`` sections
+merged over the everyday ones), which :func:`check_benchmarks` checks the
+same way.
 """
 
 from __future__ import annotations
@@ -54,6 +57,66 @@ def check_schema(config: Mapping[str, Any], schema_path: str) -> None:
     if lines:
         raise ValueError("the configuration breaks its schema (" + schema_path + "):\n  "
                          + "\n  ".join(lines))
+
+#: The sections a ``benchmarks:`` section may override (the benchmark-grade studies).
+BENCHMARK_SECTIONS = ("summary", "error_control", "scaling")
+
+
+def benchmark_config(config: Mapping[str, Any]) -> dict[str, Any]:
+    """The configuration of ``snakemake benchmarks``: ``config`` with its ``benchmarks:`` merged in.
+
+    Each key of ``config["benchmarks"]`` (one of :data:`BENCHMARK_SECTIONS`)
+    is a partial section whose keys replace those of the everyday section of
+    the same name; every other section is the everyday one.
+
+    Parameters
+    ----------
+    config : mapping
+        The workflow configuration (the Snakemake ``config``).
+
+    Returns
+    -------
+    dict
+        A new configuration without the ``benchmarks`` key.
+
+    Raises
+    ------
+    ValueError
+        If ``benchmarks`` or one of its sections is not a mapping, or names a
+        section outside :data:`BENCHMARK_SECTIONS`.
+    """
+    overrides = config.get("benchmarks") or {}
+    if not isinstance(overrides, Mapping):
+        _fail("benchmarks", overrides, "must be a mapping")
+    merged = {key: value for key, value in config.items() if key != "benchmarks"}
+    for name, section in overrides.items():
+        if name not in BENCHMARK_SECTIONS:
+            _fail(f"benchmarks.{name}", section, f"must be one of {BENCHMARK_SECTIONS}")
+        if not isinstance(section, Mapping):
+            _fail(f"benchmarks.{name}", section, "must be a mapping")
+        merged[name] = {**(config.get(name) or {}), **section}
+    return merged
+
+
+def check_benchmarks(config: Mapping[str, Any], schema_path: str) -> dict[str, Any]:
+    """:func:`benchmark_config` of ``config``, checked by the schema and :func:`validate_config`.
+
+    Raises
+    ------
+    ValueError
+        As :func:`check_schema` and :func:`validate_config` would for the
+        merged configuration, the message starting ``benchmarks:`` (a merged
+        key ``scaling.sizes`` comes from ``benchmarks.scaling.sizes`` or,
+        where that leaves it out, from ``scaling.sizes``).
+    """
+    merged = benchmark_config(config)
+    try:
+        check_schema(merged, schema_path)
+        validate_config(merged)
+    except ValueError as error:
+        raise ValueError(f"benchmarks: {error}") from error
+    return merged
+
 
 def _fail(key: str, value: object, reason: str) -> None:
     raise ValueError(f"config key {key} = {value!r}: {reason}")

@@ -56,6 +56,9 @@ __all__ = [
     "run_findings",
     "family_findings",
     "target_findings",
+    "target_scope",
+    "wall_time_label",
+    "TARGET_N",
     "unreduced_findings",
     "profile_findings",
     "reduced_findings",
@@ -63,6 +66,9 @@ __all__ = [
     "accuracy_findings",
     "scaling_findings",
 ]
+
+#: The crane size the scaling targets are set for (issue 6); ``snakemake -c2 benchmarks`` reaches it.
+TARGET_N = 4000
 
 #: Profiled functions that factorise a matrix (flop-model helpers of ``reducedbasis/flops.py`` excluded).
 FACTORISATION = re.compile(r"cholesky|cho_factor|splu|gstrf|getrf|potrf|lu_factor|factoriz", re.IGNORECASE)
@@ -89,6 +95,35 @@ def _at_largest(table: pd.DataFrame) -> tuple[int, pd.DataFrame]:
     return n_max, table[table.n == n_max].set_index("solver")
 
 
+def wall_time_label(repeats: int) -> str:
+    """How the wall times of ``repeats`` timed runs are reported: ``"single runs"`` or ``"medians of up to k runs"``."""
+    return "single runs" if repeats == 1 else f"medians of up to {repeats} runs"
+
+
+def target_scope(table: pd.DataFrame) -> Finding:
+    """Where the targets are read: at the table's largest n, which may fall short of :data:`TARGET_N`.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The sweep's table (column ``n``).
+
+    Returns
+    -------
+    Finding
+        Topic ``targets``, a plain statement (``holds`` None); ``values``:
+        ``n_max`` and ``target_n``.
+    """
+    n_max = int(table.n.max())
+    if n_max >= TARGET_N:
+        text = f"The targets are set for n = {TARGET_N} and read at this run's largest n = {n_max}."
+    else:
+        text = (f"The targets are set for n = {TARGET_N}; this run's largest n is {n_max}, where the speed-ups and "
+                f"errors below are read: they say nothing about n = {TARGET_N}. `snakemake -c2 benchmarks` runs the "
+                f"sizes up to n = {TARGET_N} (results/benchmarks/tables/scaling_targets.csv).")
+    return Finding("targets", text, values={"n_max": n_max, "target_n": TARGET_N})
+
+
 def run_findings(table: pd.DataFrame, details: Sequence[Mapping], settings: ScalingSettings,
                  elapsed: float) -> list[Finding]:
     """What was run: sizes, the sweep's wall time, repeats and the settings that shape the numbers.
@@ -112,7 +147,7 @@ def run_findings(table: pd.DataFrame, details: Sequence[Mapping], settings: Scal
     return [Finding(
         "the sweep",
         f"Sweep over N = {', '.join(str(N) for N in sizes)} (n up to {n_max}) in {elapsed:.0f} s; wall times "
-        f"are medians of {settings.repeats} run(s). Every solver covers 0 to {settings.duration:g} s on the "
+        f"are {wall_time_label(settings.repeats)}. Every solver covers 0 to {settings.duration:g} s on the "
         f"output grid of {settings.grid_step:g} s; fixed-step runs use generalized-α with "
         f"ρ∞ = {settings.rho_inf:g}; targets: tip error {settings.full_tol:g} (unreduced), "
         f"{settings.reduced_tol:g} (reduced); reduced_snapshots with T = {settings.T:g} s, "

@@ -115,16 +115,21 @@ def script_sources(script):
     return _closure(_imported_modules((REPO / script).read_text()))
 
 
-def notebook_outputs(name):
-    """Paths of the executed notebook and its HTML rendering for `name`."""
+# Where the benchmarks target (snakemake -c2 benchmarks) writes: the same
+# layout as results/ (notebooks/, tables/, figures/, logs/, error_control/).
+BENCHMARKS = "results/benchmarks"
+
+
+def notebook_outputs(name, root="results"):
+    """Paths of the executed notebook and its HTML rendering for `name` (under `root`)."""
     return {
-        "nb": f"results/notebooks/{name}.ipynb",
-        "html": f"results/notebooks/{name}.html",
+        "nb": f"{root}/notebooks/{name}.ipynb",
+        "html": f"{root}/notebooks/{name}.html",
     }
 
 
-def log_path(name):
-    return f"results/logs/{name}.log"
+def log_path(name, root="results"):
+    return f"{root}/logs/{name}.log"
 
 
 def yaml_param(name, value):
@@ -211,6 +216,29 @@ def study_settings(config, study, with_summary=False):
         )
         settings["error_control"] = {"t_min": control.t_min, "rule": control.rule}
     return json.dumps(settings, sort_keys=True)
+
+
+def held_out_settings(config):
+    """The settings of one held-out system's job (rule error_control_system), as one JSON argument.
+
+    Without the list of systems: adding or dropping one does not rerun the others.
+    """
+    control = config.get("error_control", {})
+    return json.dumps(
+        {
+            "grid": config["grid"],
+            "error_control": {
+                key: value for key, value in control.items() if key != "systems"
+            },
+        },
+        sort_keys=True,
+    )
+
+
+def held_out_systems(config):
+    """The held-out systems of the error-control evaluation of ``config`` (defaults filled in)."""
+    control = config.get("error_control", {})
+    return list(ErrorControlSettings.from_config(control, "error_control").systems)
 
 
 def output_options(wildcards, output):

@@ -9,9 +9,7 @@
 
 ERROR_CONTROL_NB = "09_error_control"
 ERROR_CONTROL = config.get("error_control", {})
-ERROR_CONTROL_SYSTEMS = list(
-    ErrorControlSettings.from_config(ERROR_CONTROL, "error_control").systems
-)
+ERROR_CONTROL_SYSTEMS = held_out_systems(config)
 
 
 rule error_control_system:
@@ -26,18 +24,7 @@ rule error_control_system:
         system="|".join(re.escape(name) for name in ERROR_CONTROL_SYSTEMS),
     threads: 1
     params:
-        # Without the list of systems: adding or dropping one does not rerun the others.
-        settings=json.dumps(
-            {
-                "grid": config["grid"],
-                "error_control": {
-                    key: value
-                    for key, value in ERROR_CONTROL.items()
-                    if key != "systems"
-                },
-            },
-            sort_keys=True,
-        ),
+        settings=held_out_settings(config),
     shell:
         "OMP_NUM_THREADS={threads} python {input.script:q} {wildcards.system} {params.settings:q} "
         "{output.csv:q} > {log:q} 2>&1"
@@ -67,3 +54,42 @@ rule error_control:
         outputs=output_options,
     shell:
         notebook_shell("-y {params.error_control:q}", "-y {params.parts:q}")
+
+
+# snakemake -c2 benchmarks: the evaluation on the benchmarks: settings (the full
+# held-out grid) into results/benchmarks/.
+BENCHMARK_SYSTEMS = held_out_systems(BENCHMARK_CONFIG)
+
+
+use rule error_control_system as error_control_system_benchmark with:
+    output:
+        csv=f"{BENCHMARKS}/error_control/{{system}}.csv",
+    log:
+        f"{BENCHMARKS}/logs/error_control/{{system}}.log",
+    wildcard_constraints:
+        system="|".join(re.escape(name) for name in BENCHMARK_SYSTEMS),
+    params:
+        settings=held_out_settings(BENCHMARK_CONFIG),
+
+
+use rule error_control as error_control_benchmark with:
+    input:
+        nb=source(f"notebooks/{ERROR_CONTROL_NB}.py"),
+        src=notebook_sources(f"notebooks/{ERROR_CONTROL_NB}.py"),
+        parts=expand(
+            f"{BENCHMARKS}/error_control/{{system}}.csv", system=BENCHMARK_SYSTEMS
+        ),
+    output:
+        **notebook_outputs(ERROR_CONTROL_NB, BENCHMARKS),
+        table=f"{BENCHMARKS}/tables/error_control.csv",
+        scores_table=f"{BENCHMARKS}/tables/error_control_scores.csv",
+        figure=f"{BENCHMARKS}/figures/error_control.png",
+        pdf=f"{BENCHMARKS}/figures/error_control.pdf",
+    log:
+        log_path(ERROR_CONTROL_NB, BENCHMARKS),
+    params:
+        error_control=yaml_param(
+            "error_control", BENCHMARK_CONFIG.get("error_control", {})
+        ),
+        parts=lambda wildcards, input: yaml_param("parts", list(input.parts)),
+        outputs=output_options,

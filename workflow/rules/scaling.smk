@@ -40,3 +40,20 @@ rule scaling:
         notebook_shell("-y {params.grid:q}", "-y {params.scaling:q}").replace(
             "={threads}", "=1"
         )
+
+
+# snakemake -c2 benchmarks: the sweep on the benchmarks: settings (n up to 4000,
+# where the issue's targets are read) into results/benchmarks/.
+use rule scaling as scaling_benchmark with:
+    output:
+        **notebook_outputs(SCALING_NB, BENCHMARKS),
+        out_csv=f"{BENCHMARKS}/tables/scaling.csv",
+        out_targets=f"{BENCHMARKS}/tables/scaling_targets.csv",
+        out_fig=f"{BENCHMARKS}/figures/scaling.png",
+        pdf=f"{BENCHMARKS}/figures/scaling.pdf",
+    log:
+        log_path(SCALING_NB, BENCHMARKS),
+    params:
+        grid=yaml_param("grid", config["grid"]),
+        scaling=yaml_param("scaling", BENCHMARK_CONFIG["scaling"]),
+        outputs=output_options,

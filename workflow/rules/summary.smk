@@ -108,3 +108,38 @@ rule summary:
             "-y {params.data_runs:q}",
             "-y {params.sweeps:q}",
         )
+
+
+# snakemake -c2 benchmarks: the summary's runs timed on the benchmarks: settings
+# (medians of repeated runs) and the summary notebook on them, into
+# results/benchmarks/; the data files and sweeps are the everyday ones.
+use rule summary_runs as summary_runs_benchmark with:
+    output:
+        csv=f"{BENCHMARKS}/tables/summary_runs_{{study}}.csv",
+    log:
+        f"{BENCHMARKS}/logs/summary_runs_{{study}}.log",
+    params:
+        settings=lambda wildcards: study_settings(
+            BENCHMARK_CONFIG, wildcards.study, with_summary=True
+        ),
+
+
+use rule summary as summary_benchmark with:
+    input:
+        nb=source(f"notebooks/{SUMMARY_NB}.py"),
+        src=notebook_sources(f"notebooks/{SUMMARY_NB}.py"),
+        runs=expand(
+            f"{BENCHMARKS}/tables/summary_runs_{{study}}.csv", study=SUMMARY_STUDIES
+        ),
+        data=[f"results/data/{study}.csv" for study in SUMMARY_STUDIES],
+        sweeps=SWEEP_FILES,
+    output:
+        **notebook_outputs(SUMMARY_NB, BENCHMARKS),
+        out_csv=f"{BENCHMARKS}/tables/summary.csv",
+        out_md=f"{BENCHMARKS}/tables/summary.md",
+        out_fig=f"{BENCHMARKS}/figures/summary_error_vs_cost.png",
+        sweep_figs=expand(
+            f"{BENCHMARKS}/figures/sweep_T_dt_{{study}}.png", study=PAPER_STUDIES
+        ),
+    log:
+        log_path(SUMMARY_NB, BENCHMARKS),

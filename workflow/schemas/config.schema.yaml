@@ -650,6 +650,44 @@ properties:
           type: integer
           minimum: 1
 
+  benchmarks:
+    description: >
+      The benchmark-grade settings of `snakemake -c2 benchmarks` (results/benchmarks/): each key
+      is a partial summary, error_control or scaling section (only the keys that set how long
+      and how often runs are timed, or the evaluation's grid) merged over the everyday one;
+      the merged configuration is checked again by this schema and validate_config
+      (reducedbasis_studies.config.check_benchmarks).
+    type: object
+    additionalProperties: false
+    properties:
+      summary:
+        description: How the summary's runs are timed.
+        type: object
+        additionalProperties: false
+        properties:
+          repeats: {$ref: "#/properties/summary/properties/repeats"}
+          min_repeats: {$ref: "#/properties/summary/properties/min_repeats"}
+          spread: {$ref: "#/properties/summary/properties/spread"}
+      error_control:
+        description: The grid of the held-out evaluation.
+        type: object
+        additionalProperties: false
+        properties:
+          systems: {$ref: "#/properties/error_control/properties/systems"}
+          methods: {$ref: "#/properties/error_control/properties/methods"}
+          targets: {$ref: "#/properties/error_control/properties/targets"}
+          periods: {$ref: "#/properties/error_control/properties/periods"}
+      scaling:
+        description: The sizes of the scaling study and how they are timed.
+        type: object
+        additionalProperties: false
+        properties:
+          sizes: {$ref: "#/properties/scaling/properties/sizes"}
+          slope_range: {$ref: "#/properties/scaling/properties/slope_range"}
+          repeats: {$ref: "#/properties/scaling/properties/repeats"}
+          min_repeats: {$ref: "#/properties/scaling/properties/min_repeats"}
+          spread: {$ref: "#/properties/scaling/properties/spread"}
+
 $defs:
   file:
     description: "A file path (.npy, .npz, .mtx, .mat), or {file: <path>, key: <array name>}."
