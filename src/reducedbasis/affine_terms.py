@@ -42,6 +42,24 @@ __all__ = ["AffineStiffness", "AffineLoad", "AffineAcceleration", "rank_one_appl
            "block_index"]
 
 
+def _at_times(many: Callable | None, single: Callable, times, shape: tuple[int, ...], name: str) -> np.ndarray:
+    """A model's scalar function at every time of ``times``: ``many(times)``, or ``single(t)`` time by time.
+
+    Raises ``ValueError`` (naming ``name``) unless the result has shape ``(T, *shape)``.
+    """
+    times = np.asarray(times, dtype=float)
+    if times.size == 0:
+        return np.empty((0, *shape))
+    if many is not None:
+        values = np.asarray(many(times), dtype=float)
+    else:
+        values = np.array([np.asarray(single(float(t)), dtype=float) for t in times])
+    if values.shape != (times.size, *shape):
+        raise ValueError(f"{name} at {times.size} times returned shape {values.shape}; "
+                         f"expected {(times.size, *shape)}")
+    return values
+
+
 def _dense(matrix) -> np.ndarray:
     return np.asarray(matrix.toarray() if sp.issparse(matrix) else matrix, dtype=float)
 
@@ -67,6 +85,9 @@ class AffineStiffness:
         (:mod:`reducedbasis.models.series`); needed for :meth:`derivative`.
     directions_flops : float
         Flops of one evaluation of ``directions``.
+    directions_many : callable, optional
+        ``times -> g``, shape (T, J, d): ``directions`` at many times in one
+        call (what :meth:`directions_for` uses; without it, one call per time).
 
     Attributes
     ----------
@@ -90,7 +111,8 @@ class AffineStiffness:
     """
 
     def __init__(self, constant, vectors, weights, directions: Callable, *, right_vectors=None,
-                 outer_series: Callable | None = None, directions_flops: float = 0.0) -> None:
+                 outer_series: Callable | None = None, directions_flops: float = 0.0,
+                 directions_many: Callable | None = None) -> None:
         self.sparse = sp.issparse(constant)
         if self.sparse:
             self.constant = sp.csr_matrix(constant, dtype=float)
@@ -122,6 +144,7 @@ class AffineStiffness:
             right[self.active].reshape(self.active.size, j, d))
         self._all_rows = self.active.size == n
         self.directions = directions
+        self.directions_many = directions_many
         self.outer_series = outer_series
         self.directions_flops = float(directions_flops)
         self._cache: tuple = (None, None)  # (t, g(t)) of the last time asked
@@ -141,12 +164,14 @@ class AffineStiffness:
         self._cache = (None, None)
 
     def with_functions(self, directions: Callable | None = None,
-                       outer_series: Callable | None = None) -> "AffineStiffness":
+                       outer_series: Callable | None = None,
+                       directions_many: Callable | None = None) -> "AffineStiffness":
         """The same matrices with other scalar functions (e.g. counting wrappers)."""
         copy = object.__new__(AffineStiffness)
         copy.__dict__.update(self.__dict__)
         copy.directions = self.directions if directions is None else directions
         copy.outer_series = self.outer_series if outer_series is None else outer_series
+        copy.directions_many = self.directions_many if directions_many is None else directions_many
         copy._cache = (None, None)
         return copy
 
@@ -185,6 +210,10 @@ class AffineStiffness:
                                  f"expected ({self.n_terms}, {self.d})")
             self._cache = (t, g)
         return g
+
+    def directions_for(self, times: np.ndarray) -> np.ndarray:
+        """``g`` at every time of ``times`` (s), shape (T, J, d), by ``directions_many`` if the model gives it."""
+        return _at_times(self.directions_many, self.directions, times, (self.n_terms, self.d), "directions")
 
     def __call__(self, t):
         """``K(t)`` (N/m): sparse CSR for a sparse ``K_c``, else a dense array."""
@@ -245,7 +274,8 @@ class AffineStiffness:
         cost = (flops.matvec(self.constant, m) + flops.dense_matmat(m, self.n, m)
                 + flops.dense_matmat(m, self.active.size, j * d) * (1 if same else 2))
         reduced = AffineStiffness(constant, left, self.weights, self.directions, right_vectors=right,
-                                  outer_series=self.outer_series, directions_flops=self.directions_flops)
+                                  outer_series=self.outer_series, directions_flops=self.directions_flops,
+                                  directions_many=self.directions_many)
         return reduced, cost
 
     def __repr__(self) -> str:
@@ -267,6 +297,9 @@ class AffineLoad:
         coefficients of ``phi`` about ``t``; needed for :meth:`derivative`.
     weights_flops : float
         Flops of one evaluation of ``weights``.
+    weights_many : callable, optional
+        ``times -> phi``, shape (T, L): ``weights`` at many times in one call
+        (what :meth:`weights_for` uses; without it, one call per time).
 
     Examples
     --------
@@ -277,12 +310,13 @@ class AffineLoad:
     """
 
     def __init__(self, vectors, weights: Callable, *, weight_series: Callable | None = None,
-                 weights_flops: float = 0.0) -> None:
+                 weights_flops: float = 0.0, weights_many: Callable | None = None) -> None:
         self.vectors = _dense(vectors)
         if self.vectors.ndim != 2:
             raise ValueError(f"vectors must have shape (n, L), got {self.vectors.shape}")
         self.n = self.vectors.shape[0]
         self.weights = weights
+        self.weights_many = weights_many
         self.weight_series = weight_series
         self.weights_flops = float(weights_flops)
         self._cache: tuple = (None, None)
@@ -294,10 +328,12 @@ class AffineLoad:
         self._cache = (None, None)
 
     def with_functions(self, weights: Callable | None = None,
-                       weight_series: Callable | None = None) -> "AffineLoad":
+                       weight_series: Callable | None = None,
+                       weights_many: Callable | None = None) -> "AffineLoad":
         """The same vectors with other scalar functions (e.g. counting wrappers)."""
         copy = object.__new__(AffineLoad)
         copy.__dict__.update(self.__dict__)
+        copy.weights_many = self.weights_many if weights_many is None else weights_many
         copy.weights = self.weights if weights is None else weights
         copy.weight_series = self.weight_series if weight_series is None else weight_series
         copy._cache = (None, None)
@@ -318,6 +354,10 @@ class AffineLoad:
         """``p(t)`` (N)."""
         return self.vectors @ self._phi(t)
 
+    def weights_for(self, times: np.ndarray) -> np.ndarray:
+        """``phi`` at every time of ``times`` (s), shape (T, L), by ``weights_many`` if the model gives it."""
+        return _at_times(self.weights_many, self.weights, times, (self.vectors.shape[1],), "weights")
+
     def derivative(self, t, order: int) -> np.ndarray:
         """``d^order p / dt^order`` at ``t`` (N/s^order), exact, from ``weight_series``."""
         if order == 0:
@@ -331,7 +371,7 @@ class AffineLoad:
         """``W^T p(t)`` as an affine load, and the flops of computing it once."""
         w = np.asarray(left_basis, dtype=float)
         reduced = AffineLoad(w.T @ self.vectors, self.weights, weight_series=self.weight_series,
-                             weights_flops=self.weights_flops)
+                             weights_flops=self.weights_flops, weights_many=self.weights_many)
         return reduced, flops.dense_matmat(w.shape[1], self.n, self.vectors.shape[1])
 
     def __repr__(self) -> str:

@@ -122,7 +122,7 @@ def path_derivatives(system: SecondOrderSystem, m: int, t0: float | None = None,
 
 
 def _snapshot_candidates(system, t0, u, v, dt, chunk, counter, rtol, atol_relative,
-                         integrator=None):
+                         integrator=None, integration="dop853"):
     """Deflections at ``t0 + i dt``, integrated ``chunk`` snapshots at a time."""
     yield u
     state_u, state_v, start = u, v, t0
@@ -133,7 +133,7 @@ def _snapshot_candidates(system, t0, u, v, dt, chunk, counter, rtol, atol_relati
             trajectory = integrator(segment, times, counter)
         else:
             trajectory = integrate(segment, times, rtol, atol_relative, counter=counter,
-                                   category="basis")
+                                   category="basis", integration=integration)
         yield from trajectory.u.T
         state_u, state_v, start = trajectory.u[:, -1], trajectory.v[:, -1], float(times[-1])
 
@@ -141,7 +141,7 @@ def _snapshot_candidates(system, t0, u, v, dt, chunk, counter, rtol, atol_relati
 def snapshots(system: SecondOrderSystem, m: int, dt: float, t0: float | None = None, u=None, v=None,
               *, reference: Trajectory | None = None, rtol: float = SNAPSHOT_RTOL,
               atol_relative: float = SNAPSHOT_ATOL_RELATIVE, counter: FlopCounter | None = None,
-              integrator: Callable[..., Trajectory] | None = None,
+              integrator: Callable[..., Trajectory] | None = None, integration: str = "dop853",
               **options) -> BasisSelection:
     """The paper's suggested basis: deflections ``u(t0 + i dt)``, ``i = 0, 1, ...``.
 
@@ -177,6 +177,10 @@ def snapshots(system: SecondOrderSystem, m: int, dt: float, t0: float | None = N
         ``counter`` (if not None) under ``"basis"``. Segments then hold
         ``m - 1`` snapshots after a non-zero start (which is the first
         candidate), ``m`` after a zero one.
+    integration : {"dop853", "gauss"}
+        Without ``integrator``: what :func:`~reducedbasis.integrators.integrate`
+        runs on a segment it cannot propagate exactly (``"gauss"``:
+        collocation; ``rtol``, ``atol_relative`` then unused).
     **options
         Passed to :class:`IndependentSetSelector`.
     """
@@ -189,7 +193,7 @@ def snapshots(system: SecondOrderSystem, m: int, dt: float, t0: float | None = N
     else:
         chunk = m if not np.any(u) else max(1, m - 1)  # the start itself is a candidate
         candidates = _snapshot_candidates(system, t0, u, v, dt, chunk, counter, rtol, atol_relative,
-                                          integrator)
+                                          integrator, integration)
     return select_basis(candidates, system.n, m, method="snapshots", counter=counter, **options)
 
 

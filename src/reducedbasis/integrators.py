@@ -33,7 +33,7 @@ from .systems import SecondOrderSystem
 from .tolerances import IVP_ATOL_RELATIVE, IVP_RTOL, REDUCED_RTOL, SYMMETRY_TOL
 
 __all__ = ["Trajectory", "ExactPropagator", "IVP_METHODS", "propagate_exact", "march", "relative_atol",
-           "integrate", "integrate_adaptive", "check_times", "first_order_rhs"]
+           "integrate", "integrate_adaptive", "check_times", "first_order_rhs", "INTEGRATIONS"]
 
 
 @dataclass(frozen=True)
@@ -549,15 +549,29 @@ def march(system: SecondOrderSystem, times, rtol: float = REDUCED_RTOL, atol=Non
             index = stop
 
 
+#: What :func:`integrate` runs on a system it cannot propagate exactly: DOP853 (adaptive, to
+#: ``rtol``) or 4-stage Gauss--Legendre collocation (:mod:`reducedbasis.collocation`).
+INTEGRATIONS = ("dop853", "gauss")
+
+
 def integrate(system: SecondOrderSystem, times, rtol: float, atol_relative: float, atol=None,
-              counter: FlopCounter | None = None, category: str = "full") -> Trajectory:
+              counter: FlopCounter | None = None, category: str = "full",
+              integration: str = "dop853") -> Trajectory:
     """The most accurate integrator that applies to ``system``.
 
     Exact propagation for a constant load-free system, otherwise DOP853 at
     ``rtol`` (absolute tolerance ``atol``, or ``atol_relative`` times the
-    solution's size).
+    solution's size), or with ``integration="gauss"`` Gauss--Legendre
+    collocation (:func:`~reducedbasis.collocation.collocate`, its defaults;
+    ``rtol`` and ``atol`` are then not used).
     """
+    if integration not in INTEGRATIONS:
+        raise ValueError(f"integration must be one of {INTEGRATIONS}, got {integration!r}")
     if system.time_invariant and system.load_free:
         return propagate_exact(system, times, counter=counter, category=category)
+    if integration == "gauss":
+        from .collocation import collocate  # collocation builds on this module's Trajectory
+
+        return collocate(system, times, counter=counter, category=category)
     return integrate_adaptive(system, times, method="DOP853", rtol=rtol, atol=atol,
                               atol_relative=atol_relative, counter=counter, category=category)

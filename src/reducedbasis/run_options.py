@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .integrators import INTEGRATIONS
 from .selector import DEFAULT_TOL
 from .tolerances import REDUCED_ATOL_RELATIVE, REDUCED_RTOL, SNAPSHOT_ATOL_RELATIVE, SNAPSHOT_RTOL
 
@@ -36,6 +37,14 @@ class RunOptions:
         (DOP853; the absolute tolerance relative to the solution's size).
     snapshot_rtol, snapshot_atol_relative : float
         Error control of restarted snapshot segments.
+    integration : {"dop853", "gauss"}
+        What integrates the reduced windows and the restarted snapshot
+        segments when they are not propagated exactly
+        (:func:`~reducedbasis.integrators.integrate`): DOP853 at the
+        tolerances above, or Gauss--Legendre collocation (the tolerances then
+        unused). The residual-triggered and error-controlled schedules march
+        their windows with DOP853 step by step either way; their segments
+        follow this choice.
 
     The arguments are checked by
     :func:`~reducedbasis.windows.check_run_arguments` with the schedule's own.
@@ -49,12 +58,17 @@ class RunOptions:
     atol_relative: float = REDUCED_ATOL_RELATIVE
     snapshot_rtol: float = SNAPSHOT_RTOL
     snapshot_atol_relative: float = SNAPSHOT_ATOL_RELATIVE
+    integration: str = "dop853"
+
+    def __post_init__(self) -> None:
+        if self.integration not in INTEGRATIONS:
+            raise ValueError(f"integration must be one of {INTEGRATIONS}, got {self.integration!r}")
 
     @property
     def builder_options(self) -> dict:
         """The keywords of :func:`~reducedbasis.windows.basis_builder` among them."""
         return dict(dt=self.dt, tol=self.tol, basis_options=self.basis_options, snapshot_rtol=self.snapshot_rtol,
-                    snapshot_atol_relative=self.snapshot_atol_relative)
+                    snapshot_atol_relative=self.snapshot_atol_relative, snapshot_integration=self.integration)
 
     @property
     def recorded_dt(self) -> float | None:

@@ -108,11 +108,15 @@ class WholeWindow:
     reduced_integrator : callable, optional
         ``(model, times, counter) -> Trajectory`` instead (the ``reduced_integrator``
         of :func:`~reducedbasis.windows.simulate_reduced`).
+    integration : {"dop853", "gauss"}
+        The ``integration`` of :func:`~reducedbasis.integrators.integrate`
+        (``"gauss"``: collocation, the tolerances unused).
     """
 
     def __init__(self, rtol: float, atol_relative: float,
-                 reduced_integrator: Callable[..., Trajectory] | None = None) -> None:
+                 reduced_integrator: Callable[..., Trajectory] | None = None, integration: str = "dop853") -> None:
         self.rtol, self.atol_relative, self.reduced_integrator = rtol, atol_relative, reduced_integrator
+        self.integration = integration
         self.scale: tuple[float, float] | None = None  # largest |c|, |c'| so far
 
     #: The whole window comes in one piece.
@@ -129,7 +133,7 @@ class WholeWindow:
                 atol = np.concatenate([np.full(n, self.atol_relative * self.scale[0]),
                                        np.full(n, self.atol_relative * self.scale[1])])
             reduced = integrate(model.system, times, self.rtol, self.atol_relative, atol=atol, counter=counter,
-                                category="solve")
+                                category="solve", integration=self.integration)
         peaks = (float(np.max(np.abs(reduced.u))), float(np.max(np.abs(reduced.v))))
         self.scale = peaks if self.scale is None else (max(self.scale[0], peaks[0]), max(self.scale[1], peaks[1]))
         yield reduced

@@ -203,15 +203,18 @@ class ReducedRun:
 
 
 def simulate_full(system: SecondOrderSystem, grid: TimeGrid, rtol: float = FULL_RTOL,
-                  atol_relative: float = FULL_ATOL_RELATIVE, counter: FlopCounter | None = None) -> Trajectory:
+                  atol_relative: float = FULL_ATOL_RELATIVE, counter: FlopCounter | None = None,
+                  integration: str = "dop853") -> Trajectory:
     """The unreduced ("actual") response on ``grid``.
 
     Exact propagation for a constant load-free system, otherwise DOP853 at
     ``rtol`` with the absolute tolerance ``atol_relative`` times the largest
-    response. Flops are charged under ``"full"``.
+    response, or with ``integration="gauss"`` Gauss--Legendre collocation
+    (:func:`~reducedbasis.integrators.integrate`). Flops are charged under ``"full"``.
     """
     _check_grid_start(system, grid)
-    return integrate(_own_copy(system), grid.times, rtol, atol_relative, counter=counter, category="full")
+    return integrate(_own_copy(system), grid.times, rtol, atol_relative, counter=counter, category="full",
+                     integration=integration)
 
 
 def _own_copy(system: SecondOrderSystem) -> SecondOrderSystem:
@@ -270,6 +273,7 @@ def basis_builder(system: SecondOrderSystem, method: str, m: int, *, dt: float |
                   snapshot_rtol: float = SNAPSHOT_RTOL,
                   snapshot_atol_relative: float = SNAPSHOT_ATOL_RELATIVE,
                   snapshot_integrator: Callable[..., Trajectory] | None = None,
+                  snapshot_integration: str = "dop853",
                   ) -> Callable[..., BasisSelection]:
     """The per-window basis construction of a schedule.
 
@@ -281,7 +285,8 @@ def basis_builder(system: SecondOrderSystem, method: str, m: int, *, dt: float |
     restarted snapshot segments of a constant system share one modal
     decomposition per run.
     ``snapshot_integrator`` is the ``integrator`` of
-    :func:`~reducedbasis.bases.snapshots` (restarted segments). With
+    :func:`~reducedbasis.bases.snapshots` (restarted segments),
+    ``snapshot_integration`` its ``integration``. With
     ``source="reference"`` snapshots are read from ``reference`` from the
     second window on; the first window starts from the initial conditions in
     every reading, so its snapshots are restarted there, as with
@@ -290,7 +295,7 @@ def basis_builder(system: SecondOrderSystem, method: str, m: int, *, dt: float |
     options = dict(basis_options or {})
     if method == "snapshots":
         options.update(dt=dt, rtol=snapshot_rtol, atol_relative=snapshot_atol_relative,
-                       reference=reference if source == "reference" else None)
+                       reference=reference if source == "reference" else None, integration=snapshot_integration)
         if snapshot_integrator is not None:
             options["integrator"] = snapshot_integrator
     method_function = BASIS_METHODS[method]
@@ -492,7 +497,7 @@ def simulate_reduced(
         spacing, s; required for ``snapshots``), ``form``
         (``"standard"``, Eq. 5, or ``"mass_normalized"``, Eq. 24), ``tol``,
         ``basis_options``, ``rtol``, ``atol_relative``, ``snapshot_rtol``,
-        ``snapshot_atol_relative``.
+        ``snapshot_atol_relative``, ``integration``.
 
     Returns
     -------
@@ -520,7 +525,8 @@ def simulate_reduced(
     build = basis_builder(system, method, int(m), source=source, reference=reference,
                           snapshot_integrator=segment_integrator, **options.builder_options)
     u_out, v_out, records = run_windows(
-        system, grid, options.form, build, WholeWindow(options.rtol, options.atol_relative, reduced_integrator),
+        system, grid, options.form, build,
+        WholeWindow(options.rtol, options.atol_relative, reduced_integrator, options.integration),
         FixedPeriod(window_samples, int(grid.samples)), back_samples, method, start=start, source=source,
         reference=reference, output=output)
     return ReducedRun.from_windows(grid, u_out, v_out, records, method, m, options, T, backtrack, source, start)

@@ -287,6 +287,20 @@ def crane_affine_terms(crane: Crane) -> tuple[AffineStiffness, AffineLoad]:
         d = coefficients @ exponentials(float(t))
         return (d / np.abs(d)).view(float).reshape(n_bars, 2)
 
+    # The same functions at many times (collocation's stage times), on arrays.
+    def exponentials_many(times: np.ndarray) -> np.ndarray:
+        return np.exp(1j * amplitudes[None, :] * (np.cos(np.pi * times) - 1.0)[:, None])   # (T, G + 1)
+
+    def directions_many(times) -> np.ndarray:
+        d = exponentials_many(times) @ coefficients.T                                       # (T, J)
+        return (d / np.abs(d)).view(float).reshape(times.size, n_bars, 2)
+
+    def load_weights_many(times) -> np.ndarray:
+        rate = -np.pi * np.sin(np.pi * times)[:, None] * amplitudes[None, 1:]
+        curvature = -np.pi**2 * np.cos(np.pi * times)[:, None] * amplitudes[None, 1:]
+        f = (1j * curvature - rate**2) * exponentials_many(times)[:, 1:]
+        return np.concatenate([f.real, f.imag], axis=1)
+
     def load_weights(t) -> np.ndarray:
         t = float(t)
         rate = -math.pi * math.sin(math.pi * t)           # theta_g' / A_g
@@ -339,9 +353,9 @@ def crane_affine_terms(crane: Crane) -> tuple[AffineStiffness, AffineLoad]:
 
     stiffness = AffineStiffness(
         pieces.stiffness_constant, pieces.stiffness_vectors, pieces.stiffness_weights, directions,
-        outer_series=outer_series, directions_flops=pieces.directions_flops)
+        outer_series=outer_series, directions_flops=pieces.directions_flops, directions_many=directions_many)
     load = AffineLoad(pieces.load_vectors, load_weights, weight_series=weight_series,
-                      weights_flops=pieces.load_weights_flops)
+                      weights_flops=pieces.load_weights_flops, weights_many=load_weights_many)
     return stiffness, load
 
 
