@@ -38,8 +38,8 @@ import scipy.sparse as sp
 
 from . import flops
 from .flops import FlopCounter
-from .integrators import Trajectory, check_times
 from .systems import SecondOrderSystem
+from .trajectory import Trajectory, check_times
 
 __all__ = ["GaussLegendre", "gauss_legendre", "StageOperators", "stage_operators", "collocate",
            "COLLOCATION_STAGES", "COLLOCATION_PHASE"]
