@@ -29,12 +29,14 @@ from reducedbasis.controlled import RULES
 from reducedbasis.io import write_csv
 from reducedbasis_studies.error_control import TUNING, ErrorControlSettings, evaluate, score_table
 from reducedbasis_studies.settings import GridSettings
+from reducedbasis_studies.settings.error_control import FULL_EVALUATION
 
 
 def tune(output: str) -> pd.DataFrame:
     """Every rule on the tuning set; writes the cases and prints the scores per rule."""
     grid = GridSettings().grid
-    table = pd.concat([evaluate(ErrorControlSettings(systems=tuple(TUNING), rule=rule), grid, print)
+    table = pd.concat([evaluate(ErrorControlSettings(**{**FULL_EVALUATION, "systems": tuple(TUNING)}, rule=rule),
+                                grid, print)
                        for rule in RULES], ignore_index=True)
     write_csv(table, output)
     for rule, part in table.groupby("rule"):
@@ -46,7 +48,7 @@ def tune(output: str) -> pd.DataFrame:
 def tune_grow(output: str, factors=(1, 2, 3, 4), systems=tuple(TUNING)) -> pd.DataFrame:
     """The grown cases of the tuning set at ``t_grow = factor * t_min``; writes them, prints their scores."""
     grid = GridSettings().grid
-    settings = ErrorControlSettings(systems=tuple(systems))
+    settings = ErrorControlSettings(**{**FULL_EVALUATION, "systems": tuple(systems)})
     parts = []
     for factor in factors:
         t_grow = round(factor * settings.t_min, 12)
@@ -62,7 +64,7 @@ def tune_grow(output: str, factors=(1, 2, 3, 4), systems=tuple(TUNING)) -> pd.Da
 
 def main(output: str) -> pd.DataFrame:
     """The held-out set with the chosen settings; writes the table, prints its scores."""
-    table = evaluate(ErrorControlSettings(), GridSettings().grid, print)
+    table = evaluate(ErrorControlSettings(**FULL_EVALUATION), GridSettings().grid, print)
     write_csv(table, output)
     print(score_table(table).to_string(index=False))
     return table

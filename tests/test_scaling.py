@@ -402,7 +402,7 @@ def test_timed_runs_stop_once_their_spread_is_small():
     assert _enough([1.0, 1.05], settings)  # two runs within 10 %: the median is pinned down
     assert not _enough([1.0, 1.5], settings) and not _enough([1.0, 1.5, 1.0, 1.6], settings)
     assert _enough([1.0, 1.5, 1.0, 1.6, 1.2], settings)  # at most repeats
-    assert ScalingSettings(repeats=1).min_repeats == 1 and ScalingSettings().min_repeats == 2
+    assert ScalingSettings(repeats=1).min_repeats == 1 and ScalingSettings(repeats=3).min_repeats == 2
     with pytest.raises(ValueError, match="min_repeats = 4: exceeds repeats = 3"):
         ScalingSettings(repeats=3, min_repeats=4)
 

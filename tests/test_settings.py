@@ -84,3 +84,10 @@ def test_a_reading_setting_is_paper_or_one_of_the_four():
             reading_setting(bad, "spring_mass.reading")
     with pytest.raises(ValueError, match="crane.reading = 'auto'"):
         CraneSettings(reading="auto")
+
+
+def test_the_benchmarks_section_spells_out_the_full_evaluation(config):
+    from reducedbasis_studies.settings.error_control import FULL_EVALUATION
+
+    section = config["benchmarks"]["error_control"]
+    assert {key: tuple(value) for key, value in section.items()} == FULL_EVALUATION

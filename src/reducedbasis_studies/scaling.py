@@ -407,8 +407,8 @@ def profile_run(function: Callable[[], object], top: int = 12) -> pd.DataFrame:
 #: Keys of the ``scaling:`` config section that are not ScalingSettings fields.
 CONFIG_ONLY = ("sizes", "slope_range")
 #: Defaults of the two keys of the ``scaling:`` section that are not ScalingSettings.
-DEFAULT_SIZES = (2, 5, 10, 20, 50, 100, 200, 500, 1000)
-DEFAULT_SLOPE_RANGE = (400, 4000)
+DEFAULT_SIZES = (2, 5, 10, 20, 50)
+DEFAULT_SLOPE_RANGE = (20, 200)
 
 
 def settings_from_config(config: dict) -> tuple[list[int], ScalingSettings, tuple[int, int]]:

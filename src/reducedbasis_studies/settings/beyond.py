@@ -36,8 +36,8 @@ class SummarySettings(Settings):
 
     methods: tuple[str, ...] = BASIS_METHOD_NAMES
     forms: tuple[str, ...] = ("standard", "mass_normalized")
-    repeats: int = 5
-    min_repeats: int = 3
+    repeats: int = 1
+    min_repeats: int = 1
     spread: float = 0.10
     targets: tuple[float, ...] = (0.1, 0.01)
 
@@ -172,7 +172,7 @@ class ScalingSettings:
     ivp_span: float = 0.05
     radau: bool = True
     floor: bool = True
-    repeats: int = 3
+    repeats: int = 1
     min_repeats: int | None = None
     spread: float = 0.1
 

@@ -11,7 +11,14 @@ from reducedbasis.controlled import RULES, T_GROW_FACTOR
 from ..error_control_systems import HELD_OUT, TUNING
 from .core import Settings, check_relative_targets
 
-__all__ = ["ErrorControlSettings"]
+__all__ = ["ErrorControlSettings", "FULL_EVALUATION"]
+
+
+#: The full evaluation grid (``snakemake -c2 benchmarks``, ``benchmarks/error_control.py``): every
+#: held-out system, both restarted methods, five targets, six fixed periods. The defaults of
+#: :class:`ErrorControlSettings` are the everyday run's smaller grid.
+FULL_EVALUATION = {"systems": tuple(HELD_OUT), "methods": ("snapshots", "path_derivatives"),
+                   "targets": (0.3, 0.1, 0.03, 0.01, 0.003), "periods": (0.05, 0.1, 0.2, 0.4, 0.8, 2.0)}
 
 
 @dataclass(frozen=True)
@@ -43,10 +50,10 @@ class ErrorControlSettings(Settings):
         run, :class:`reducedbasis.companion.CompanionTrack`).
     """
 
-    systems: tuple[str, ...] = tuple(HELD_OUT)
-    methods: tuple[str, ...] = ("snapshots", "path_derivatives")
-    targets: tuple[float, ...] = (0.3, 0.1, 0.03, 0.01, 0.003)
-    periods: tuple[float, ...] = (0.05, 0.1, 0.2, 0.4, 0.8, 2.0)
+    systems: tuple[str, ...] = tuple(name for name in HELD_OUT if name not in ("crane3", "crane_amplitude_0.5"))
+    methods: tuple[str, ...] = ("snapshots",)
+    targets: tuple[float, ...] = (0.1, 0.01)
+    periods: tuple[float, ...] = (0.1, 0.4, 2.0)
     t_min: float = 0.05
     rule: str = "extrapolate"
     grow: bool = True
