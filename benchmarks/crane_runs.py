@@ -1,7 +1,9 @@
 """Benchmark: the two-section crane's runs, affine evaluation against bar-by-bar assembly.
 
 Side by side in one process, medians of ``REPEATS`` interleaved runs, with the
-study's tolerances (``reducedbasis_studies.crane.crane_run_options``) on the
+study's DOP853 tolerances (``reducedbasis_studies.crane.crane_run_options``,
+``integration="dop853"``; ``benchmarks/collocation.py`` compares with the
+collocation the study now runs) on the
 paper grid (0.005 s, 0-2 s):
 
 * ``full``: the unreduced run through the affine terms (``Crane.system``)
@@ -107,7 +109,7 @@ def main(output: str, repeats: int = REPEATS) -> pd.DataFrame:
                  "wall_s": floor_s, "ratio_to_full": floor_s / full_s,
                  "rhs_evaluations": int(floor_result.nfev), "tip_difference_m": np.nan})
 
-    options = crane_run_options()
+    options = crane_run_options(integration="dop853")  # this benchmark measures DOP853 (collocation.py: both)
     for method in METHODS:
         for m in SIZES:
             wall, run = _median_time(lambda: simulate_reduced(affine, method, m, grid, T=T, dt=DT,

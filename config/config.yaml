@@ -32,7 +32,8 @@ crane:                      # Study 2, Figs. 11-14: the planar adaptive crane of
   m: [4, 5, 6, 7]           # basis sizes, each <= 4 n_sections (Figs. 11-14)
   T: 0.4                    # basis update interval, a whole multiple of grid.step
   dt: 0.01                  # snapshot spacing (docs/models.md: why not 0.005); a multiple of grid.step
-  rtol: 1.0e-12             # reduced integration (DOP853); measured: its share of the tip error < 1e-7 m
+  rtol: 1.0e-12             # DOP853 where it runs (integration: dop853, the controlled twins, the check)
+  integration: gauss        # unreduced run, reduced windows, snapshot segments: gauss (collocation) or dop853
   compared: [path_derivatives, snapshots]   # accuracy against cost, and both Galerkin forms
   backtracks: [0.0, 0.01, 0.02]             # jumps at updates, restart and reference snapshots
   tolerance:                # how the tip moves with the snapshot segments' absolute tolerance

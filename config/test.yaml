@@ -30,6 +30,7 @@ crane:
   T: 0.4
   dt: 0.01
   rtol: 1.0e-12
+  integration: gauss
   compared: [path_derivatives, snapshots]
   backtracks: [0.0, 0.02]
   tolerance:

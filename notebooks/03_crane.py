@@ -273,8 +273,9 @@ tolerance
 # %% [markdown]
 # ## How much of the result is the integrator's
 #
-# The data runs of the reading (reduced, restart) again at a looser and a tighter reduced-integration rtol;
-# `tip_change_max` against the tightest.
+# The data runs of the reading (reduced, restart) again with DOP853 at a looser and a tighter rtol
+# (10 times and a tenth of `crane.rtol`); `tip_change_max` against the tightest DOP853 run, the study's
+# own runs (`study`, integrated as `crane.integration` says) included.
 
 # %%
 integration = integration_check(study, rtols=[10 * settings.rtol, settings.rtol / 10])

@@ -188,14 +188,18 @@ def test_path_derivative_basis_cheaper_or_dearer_than_snapshots():
 
 
 def test_integration_share_below_or_above_the_budget():
-    table = pd.DataFrame({"method": "snapshots", "m": [4, 4, 4, 7, 7, 7], "rtol": [1e-13, 1e-12, 1e-11] * 2,
-                          "tip_change_max": [0.0, 2e-11, 3e-10, 0.0, 1.6e-10, 1.2e-9]})
-    below = cf.integration_findings(table, 1e-12)
+    table = pd.DataFrame({"method": "snapshots", "m": [4, 4, 4, 7, 7, 7],
+                          "integration": ["gauss", "dop853", "dop853"] * 2, "rtol": [np.nan, 1e-13, 1e-11] * 2,
+                          "tip_change_max": [2e-11, 0.0, 3e-10, 1.6e-10, 0.0, 1.2e-9],
+                          "study": [True, False, False] * 2})
+    below = cf.integration_findings(table)
     assert below[1].holds is True and below[1].values["tip_change_max"] == 1.6e-10
-    assert below[0].values["tip_change_max"] == {1e-13: 0.0, 1e-12: 1.6e-10, 1e-11: 1.2e-9}
-    above = cf.integration_findings(table.assign(tip_change_max=table.tip_change_max * 1e3), 1e-12)
+    assert "collocation" in below[1].text
+    assert below[0].values["tip_change_max"] == {"collocation (Gauss, 4 stages)": 1.6e-10,
+                                                 "DOP853 rtol 1e-13": 0.0, "DOP853 rtol 1e-11": 1.2e-9}
+    above = cf.integration_findings(table.assign(tip_change_max=table.tip_change_max * 1e3))
     assert above[1].holds is False
-    assert cf.integration_findings(table, 1e-10)[1].holds is None
+    assert cf.integration_findings(table.assign(study=False))[1].holds is None
 
 
 def test_snapshot_tolerance_expectations():
@@ -318,9 +322,10 @@ def test_the_findings_of_a_real_study_report_its_tables(tables):
     loosest_first = tolerance.sort_values("atol_relative", ascending=False)
     assert shifts.values["shift_max"] == loosest_first.shift_max.tolist()
 
-    share = by_text(findings, "The study's rtol")
-    worst = integration[integration.rtol == settings.rtol].tip_change_max.max()
+    share = by_text(findings, "The study's own integration")
+    worst = integration[integration.study].tip_change_max.max()
     assert share.values["tip_change_max"] == worst and share.holds == (worst < cf.TIP_SHARE_BUDGET)
+    assert "collocation" in share.text and share.holds is True
 
     linear = [f for f in findings if f.topic.startswith("Linearisation")][0]
     assert linear.values["vector_percent"] == 100 * exact.vector_diff_relative.iloc[0]

@@ -223,10 +223,13 @@ def test_sensitivity_tables(study):
     assert list(tolerance.atol_relative) == [1e-14, 1e-8]
     assert tolerance.shift_max.iloc[0] == 0.0 and tolerance.shift_max.iloc[1] > 0
     assert (tolerance.min_kept_ratio > 0).all() and (tolerance.atol_window0 > 0).all()
-    check = integration_check(study, rtols=[1e-10])
-    assert set(check.rtol) == {1e-10, study.options["rtol"]}
+    check = integration_check(study, rtols=[1e-10, 1e-12])
+    own = check[check.study]
+    assert study.options["integration"] == "gauss" and set(own.integration) == {"gauss"} and own.rtol.isna().all()
+    assert set(check[~check.study].rtol) == {1e-10, 1e-12}
+    assert (check[check.rtol == 1e-12].tip_change_max == 0).all()  # the tightest: the comparison itself
     assert (check[check.rtol == 1e-10].tip_change_max > 0).all()
-    assert (check.tip_change_max < 1e-6).all()
+    assert (own.tip_change_max < 1e-7).all()  # the integrator's share of the study's tip, below the budget
 
 
 def test_exact_vs_linear_on_a_short_run():

@@ -488,6 +488,12 @@ def test_readme_commands_run(workflow_copy, tmp_path):
     assert benchmark.returncode == 0, benchmark.stdout + benchmark.stderr
     runs = pd.read_csv(table)
     assert set(runs.run) == {"full", "floor", "reduced"} and "machine_cpu" in runs
+    table = tmp_path / "collocation.csv"
+    benchmark = subprocess.run([sys.executable, "benchmarks/collocation.py", str(table), "1"], cwd=workflow_copy,
+                               env=env, capture_output=True, text=True, timeout=300)
+    assert benchmark.returncode == 0, benchmark.stdout + benchmark.stderr
+    timings = pd.read_csv(table)
+    assert set(timings.integrator) == {"dop853", "gauss4"} and (timings.u_difference < 1e-9).all()
     assert runs.tip_difference_m[runs.evaluation == "bar_by_bar"].iloc[0] < 1e-10
 
 

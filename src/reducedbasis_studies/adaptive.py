@@ -58,7 +58,7 @@ def compare_schedules(system: SecondOrderSystem, quantity, grid: TimeGrid, metho
         ``updated`` (1 at the updates).
     """
     options = dict(options or {})
-    full = simulate_full(system, grid)
+    full = simulate_full(system, grid, integration=options.get("integration", "dop853"))
     if method == "pod":  # the global basis of the unreduced run's snapshots (as in the summary's runs)
         options["basis_options"] = {**dict(options.get("basis_options") or {}), "snapshot_matrix": full.u}
     reference = quantity(full.u)

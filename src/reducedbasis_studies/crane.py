@@ -87,8 +87,12 @@ def crane_parameters(n_sections: int = 2) -> CraneParameters:
     return CraneParameters.scaled(int(n_sections))
 
 
-def crane_run_options(rtol: float = CRANE_RTOL) -> dict[str, float]:
-    """Tolerances of :func:`~reducedbasis.windows.simulate_reduced` for crane runs.
+def crane_run_options(rtol: float = CRANE_RTOL, integration: str = "gauss") -> dict[str, float | str]:
+    """Integration options of :func:`~reducedbasis.windows.simulate_reduced` for crane runs.
+
+    ``integration`` (``RunOptions.integration``): collocation (``"gauss"``,
+    the study's default: the crane's K(q(t)) and p(t) are known in advance,
+    and a DOP853 run costs its Python calls, not its arithmetic) or DOP853.
 
     The reduced integration at ``rtol`` (absolute tolerance relative to the
     response, in the ratio of :data:`CRANE_ATOL_RELATIVE` to
@@ -102,7 +106,8 @@ def crane_run_options(rtol: float = CRANE_RTOL) -> dict[str, float]:
     if not (np.isfinite(rtol) and rtol > 0):
         raise ValueError(f"rtol must be a positive number, got {rtol!r}")
     return {"rtol": float(rtol), "atol_relative": float(rtol) * CRANE_ATOL_RELATIVE / CRANE_RTOL,
-            "snapshot_rtol": tolerances.SNAPSHOT_RTOL, "snapshot_atol_relative": tolerances.SNAPSHOT_ATOL_RELATIVE}
+            "snapshot_rtol": tolerances.SNAPSHOT_RTOL, "snapshot_atol_relative": tolerances.SNAPSHOT_ATOL_RELATIVE,
+            "integration": integration}
 
 
 def crane_quantities(crane: Crane, times) -> dict[str, Callable[[np.ndarray], np.ndarray]]:
@@ -420,12 +425,13 @@ def crane_study(
     crane = Crane(crane_parameters(settings.n_sections))
     meter = EvaluationMeter(crane)
     system = meter.system()
-    options = crane_run_options(settings.rtol)
+    options = crane_run_options(settings.rtol, settings.integration)
 
     counter = FlopCounter()
     meter.reset()
     meter.phase = "full"
-    full, full_wall, _ = timed(lambda: simulate_full(system, grid, counter=counter), 1)
+    full, full_wall, _ = timed(lambda: simulate_full(system, grid, counter=counter,
+                                                     integration=options["integration"]), 1)
     full_evaluations = meter.counts["full"]
 
     records = []

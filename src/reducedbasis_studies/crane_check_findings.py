@@ -201,36 +201,37 @@ def tolerance_findings(tolerance: pd.DataFrame) -> list[Finding]:
     return findings
 
 
-def integration_findings(integration: pd.DataFrame, rtol: float) -> list[Finding]:
-    """How much of the data runs' tip is the reduced integrator's.
+def integration_findings(integration: pd.DataFrame) -> list[Finding]:
+    """How much of the data runs' tip is the integrator's.
 
     Parameters
     ----------
     integration : pandas.DataFrame
-        The integration table: ``method, m, rtol, tip_change_max`` (m, against the tightest rtol).
-    rtol : float
-        The study's reduced-integration rtol.
+        The integration table (:func:`~reducedbasis_studies.crane_checks.integration_check`):
+        ``integration, rtol, tip_change_max`` (m, against the tightest DOP853 run), ``study``.
 
     Returns
     -------
     list of Finding
-        The largest tip change (m) per rtol; the claim that the study's rtol
-        keeps it below :data:`TIP_SHARE_BUDGET`.
+        The largest tip change (m) per integrator and rtol; the claim that
+        the study's own integration keeps it below :data:`TIP_SHARE_BUDGET`.
     """
     topic = "Integration"
-    worst = integration.groupby("rtol").tip_change_max.max()
-    findings = [Finding(topic, "Largest tip change over the data runs against the tightest rtol: "
-                        + ", ".join(f"rtol {r:g}: {v:.2g} m" for r, v in worst.items()) + ".", None,
-                        {"tip_change_max": {float(r): float(v) for r, v in worst.items()}})]
-    study = [float(v) for r, v in worst.items() if _close([r], rtol)[0]]
-    if study:
+    labels = integration.apply(lambda row: "collocation (Gauss, 4 stages)" if row.integration == "gauss"
+                               else f"DOP853 rtol {row.rtol:g}", axis=1)
+    worst = integration.groupby(labels, sort=False).tip_change_max.max()
+    findings = [Finding(topic, "Largest tip change over the data runs against DOP853 at the tightest rtol: "
+                        + ", ".join(f"{label}: {v:.2g} m" for label, v in worst.items()) + ".", None,
+                        {"tip_change_max": {str(label): float(v) for label, v in worst.items()}})]
+    own = integration[integration.study]
+    if len(own):
+        largest = float(own.tip_change_max.max())
         findings.append(Finding(
-            topic, f"The study's rtol {rtol:g} keeps the integrator's share of the tip below "
-            f"{_e(TIP_SHARE_BUDGET)} m (largest change {study[0]:.2g} m).", study[0] < TIP_SHARE_BUDGET,
-            {"rtol": float(rtol), "tip_change_max": study[0], "budget": TIP_SHARE_BUDGET}))
+            topic, f"The study's own integration ({labels[own.index[0]]}) keeps the integrator's share of the "
+            f"tip below {_e(TIP_SHARE_BUDGET)} m (largest change {largest:.2g} m).", largest < TIP_SHARE_BUDGET,
+            {"tip_change_max": largest, "budget": TIP_SHARE_BUDGET}))
     else:
-        findings.append(Finding(topic, f"The study's rtol {rtol:g} is not in the integration table.", None,
-                                {"rtol": float(rtol)}))
+        findings.append(Finding(topic, "The study's own runs are not in the integration table.", None, {}))
     return findings
 
 

@@ -44,9 +44,11 @@ def snapshot_tolerance_table(
     """How the reduced tip moves when only the snapshot segments' absolute tolerance changes.
 
     For every snapshot spacing and basis size, restart snapshots (standard
-    form, the study's T and reduced tolerances) with the segments'
+    form, the study's T and reduced tolerances) with DOP853 segments'
     ``atol = atol_relative * max |u|`` of the segment, for each
-    ``atol_relative`` (rtol stays the study's).
+    ``atol_relative`` (rtol stays the study's). The runs integrate with
+    DOP853 whatever the study's ``integration``: the table measures DOP853's
+    absolute tolerance (collocation has none).
 
     Returns
     -------
@@ -70,7 +72,7 @@ def snapshot_tolerance_table(
             for m in sizes:
                 tips = {}
                 for atol in atol_relatives:
-                    options = dict(study.options, snapshot_atol_relative=atol)
+                    options = dict(study.options, snapshot_atol_relative=atol, integration="dop853")
                     run = simulate_reduced(study.system, "snapshots", int(m), grid, T=T,
                                            dt=float(spacing), **options)
                     tips[atol] = crane.tip_displacement(run.u)
@@ -96,44 +98,49 @@ def snapshot_tolerance_table(
 
 
 def integration_check(study: CraneStudy, rtols: Sequence[float] = (1e-11, 1e-13)) -> pd.DataFrame:
-    """How much of the data runs' tip is the reduced integrator's.
+    """How much of the data runs' tip is the integrator's.
 
-    Reruns every data run of the reading (reduced, restart) (``data_methods`` x sizes) at each of ``rtols``
-    (``atol_relative`` scaled with rtol as in the study) and compares the tip
-    with the run at the smallest rtol (the study's own included).
+    Reruns every data run of the reading (reduced, restart) (``data_methods``
+    x sizes) with DOP853 at each of ``rtols`` (``atol_relative`` scaled with
+    rtol as in the study; the study's own run where it is DOP853 at that
+    rtol) and compares every tip, the study's own run included, with the
+    DOP853 run at the smallest rtol.
 
     Returns
     -------
     pandas.DataFrame
-        Columns ``method, m, rtol, tip_change_max`` (m, against the tightest
-        run), ``err_max`` (tip against the unreduced run), ``wall_s``.
+        Columns ``method, m, integration`` (``gauss`` or ``dop853``),
+        ``rtol`` (DOP853's; empty for collocation), ``tip_change_max`` (m,
+        against the tightest DOP853 run), ``err_max`` (tip against the
+        unreduced run), ``wall_s``, ``study`` (whether the row is the study's
+        own run).
     """
     crane, grid = study.crane, study.grid
     tip_full = crane.tip_displacement(study.full.u)
-    base_rtol = study.options["rtol"]
+    base_rtol, own = study.options["rtol"], study.options.get("integration", "dop853")
     ratio = study.options["atol_relative"] / base_rtol
-    all_rtols = sorted(set(float(r) for r in rtols) | {float(base_rtol)})
+    all_rtols = sorted(set(float(r) for r in rtols) | ({float(base_rtol)} if own == "dop853" else set()))
     rows = []
     previous_phase, study.system.meter.phase = study.system.meter.phase, None
     try:
         for method in study.data_methods:
             for m in study.sizes:
                 spec = RunSpec(method, m, T=study.T, dt=study.dt)
-                tips, walls = {}, {}
+                record = next(r for r in study.runs if r.spec == spec)
+                runs = {(own, base_rtol if own == "dop853" else np.nan): (record.run, record.wall_s)}
                 for rtol in all_rtols:
-                    if rtol == base_rtol:
-                        record = next(r for r in study.runs if r.spec == spec)
-                        tips[rtol], walls[rtol] = crane.tip_displacement(record.run.u), record.wall_s
+                    if own == "dop853" and rtol == base_rtol:
                         continue
-                    options = dict(study.options, rtol=rtol, atol_relative=ratio * rtol)
-                    run, walls[rtol], _ = timed(
-                        lambda: run_reduced(study.system, grid, spec, study.full, **options), 1)
-                    tips[rtol] = crane.tip_displacement(run.u)
-                tightest = tips[all_rtols[0]]
-                for rtol in all_rtols:
-                    rows.append({"method": method, "m": m, "rtol": rtol,
-                                 "tip_change_max": float(np.max(np.abs(tips[rtol] - tightest))),
-                                 "err_max": err_max(tips[rtol], tip_full), "wall_s": walls[rtol]})
+                    options = dict(study.options, rtol=rtol, atol_relative=ratio * rtol, integration="dop853")
+                    run, wall, _ = timed(lambda: run_reduced(study.system, grid, spec, study.full, **options), 1)
+                    runs["dop853", rtol] = (run, wall)
+                tightest = crane.tip_displacement(runs["dop853", all_rtols[0]][0].u)
+                for (integration, rtol), (run, wall) in runs.items():
+                    tip = crane.tip_displacement(run.u)
+                    rows.append({"method": method, "m": m, "integration": integration, "rtol": rtol,
+                                 "tip_change_max": float(np.max(np.abs(tip - tightest))),
+                                 "err_max": err_max(tip, tip_full), "wall_s": wall,
+                                 "study": bool(run is record.run)})
     finally:
         study.system.meter.phase = previous_phase
     return pd.DataFrame(rows)

@@ -205,6 +205,7 @@ class EvaluationMeter:
             return self._current(self.phase if phase == "current" else phase)
 
         directions, weights = self._stiffness.directions, self._load.weights
+        directions_many, weights_many = self._stiffness.directions_many, self._load.weights_many
         outer_series, weight_series = self._stiffness.outer_series, self._load.weight_series
 
         def counted_directions(t):
@@ -216,6 +217,16 @@ class EvaluationMeter:
             if (c := counts()) is not None:
                 c.load += 1
             return weights(t)
+
+        def counted_directions_many(times):  # one evaluation per time, as time by time
+            if (c := counts()) is not None:
+                c.stiffness += len(times)
+            return directions_many(times)
+
+        def counted_weights_many(times):
+            if (c := counts()) is not None:
+                c.load += len(times)
+            return weights_many(times)
 
         def counted_outer(t, order):
             basis = self.counts["basis"]
@@ -229,8 +240,10 @@ class EvaluationMeter:
             self._need(basis, t, int(order) + 2, 0)
             return weight_series(t, order)
 
-        stiffness = self._stiffness.with_functions(counted_directions, counted_outer)
-        load = self._load.with_functions(counted_weights, counted_weight_series)
+        stiffness = self._stiffness.with_functions(counted_directions, counted_outer, counted_directions_many
+                                                   if directions_many is not None else None)
+        load = self._load.with_functions(counted_weights, counted_weight_series, counted_weights_many
+                                         if weights_many is not None else None)
         self._handed.update((stiffness, load))
         return stiffness, load
 

@@ -398,7 +398,7 @@ def crane_findings(frame: pd.DataFrame, errors: pd.DataFrame, jumps: pd.DataFram
             *form_findings(forms, settings.compared),
             *cost_findings(costs, n),
             *tolerance_findings(tolerance),
-            *integration_findings(integration, settings.rtol),
+            *integration_findings(integration),
             *linearisation_findings(exact)]
 
 

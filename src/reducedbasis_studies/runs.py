@@ -198,7 +198,7 @@ def run_study(study: str, system: SecondOrderSystem, grid: TimeGrid,
     is given: then ``(spec, reason)`` is appended to it and the run left out.
     """
     counter = FlopCounter()
-    full = simulate_full(system, grid, counter=counter)
+    full = simulate_full(system, grid, counter=counter, integration=options.get("integration", "dop853"))
     runs = []
     for spec in specs:
         try:

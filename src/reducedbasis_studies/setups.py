@@ -105,7 +105,7 @@ def study_setup(settings: SpringMassSettings | CraneSettings) -> StudySetup:
         crane = Crane(crane_parameters(settings.n_sections))
         meter = EvaluationMeter(crane)
         return StudySetup("crane", meter.system(), crane.tip_displacement,
-                          crane_run_options(settings.rtol), meter, output_rows=crane.tip_rows())
+                          crane_run_options(settings.rtol, settings.integration), meter, output_rows=crane.tip_rows())
     raise ValueError(f"settings must be SpringMassSettings or CraneSettings, got {type(settings).__name__}")
 
 

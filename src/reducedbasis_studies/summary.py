@@ -250,9 +250,11 @@ class _MeasuredRuns:
         counter = FlopCounter()
         self.evaluations = Evaluations(setup.meter)
         self.evaluations.start("full")
-        simulate_full(setup.system, grid, counter=counter)
+        integration = setup.options.get("integration", "dop853")
+        simulate_full(setup.system, grid, counter=counter, integration=integration)
         self.full_flops, self.full_eval = counter["full"], self.evaluations.flops("full")
-        self.full, self.wall_full, _ = timed(lambda: simulate_full(setup.system, grid), repeats, **timing)
+        self.full, self.wall_full, _ = timed(lambda: simulate_full(setup.system, grid, integration=integration),
+                                             repeats, **timing)
         self.full_quantity = setup.quantity(self.full.u)
 
     def _keys(self, spec: RunSpec, reduced, keys: dict) -> dict:
@@ -453,7 +455,7 @@ def sweep_point(setup: StudySetup, grid: TimeGrid, method: str, m: int, T: float
     candidates) or ``"failed"`` (the integration broke down); failed points
     have empty err_max and total_flops and the reason in ``detail``.
     """
-    full = simulate_full(setup.system, grid)
+    full = simulate_full(setup.system, grid, integration=setup.options.get("integration", "dop853"))
     full_quantity = setup.quantity(full.u)
     row = {"study": setup.study, "method": method, "m": int(m), "T": float(T), "dt": float(dt),
            "status": "ok", "err_max": np.nan, "total_flops": np.nan, "detail": ""}

@@ -236,7 +236,7 @@ properties:
       backtracks whole multiples of grid.step; backtracks < T.
     type: object
     additionalProperties: false
-    required: [n_sections, methods, m, T, dt, rtol, compared, backtracks, tolerance, reading]
+    required: [n_sections, methods, m, T, dt, rtol, integration, compared, backtracks, tolerance, reading]
     properties:
       n_sections:
         description: Number of crane sections N (n = 4N DOF); 2 is the paper's crane.
@@ -269,10 +269,18 @@ properties:
         type: number
         exclusiveMinimum: 0
       rtol:
-        description: Relative tolerance of the reduced integration (DOP853).
+        description: >
+          Relative tolerance of DOP853 where it integrates a crane run (integration dop853, the
+          controlled twins' step-by-step marches, the integration check).
         type: number
         exclusiveMinimum: 0
         maximum: 1.0e-6
+      integration:
+        description: >
+          What integrates the unreduced run, the reduced windows and the snapshot segments:
+          gauss (Gauss-Legendre collocation, 4 stages) or dop853 (at rtol).
+        type: string
+        enum: [gauss, dop853]
       compared:
         description: Basis methods compared for accuracy, cost and Galerkin form (at least one).
         type: array

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from reducedbasis.grid import TimeGrid
+from reducedbasis.integrators import INTEGRATIONS
 
 from .core import BASIS_METHOD_NAMES, PAPER_METHODS, PAPER_READING, Settings, reading_setting
 
@@ -134,7 +135,13 @@ class CraneSettings(Settings):
     dt : float
         Snapshot spacing (s), a whole multiple of ``grid.step``.
     rtol : float
-        Relative tolerance of the reduced integration (DOP853).
+        Relative tolerance of DOP853 where it integrates a crane run: every
+        run with ``integration = "dop853"``, the step-by-step marches of the
+        controlled twins, the integration check.
+    integration : {"gauss", "dop853"}
+        What integrates the unreduced run, the reduced windows and the
+        snapshot segments (:func:`~reducedbasis.integrators.integrate`):
+        Gauss--Legendre collocation (the default) or DOP853 at ``rtol``.
     compared : tuple of str
         Methods compared in accuracy, cost and Galerkin form.
     backtracks : tuple of float
@@ -151,6 +158,7 @@ class CraneSettings(Settings):
     T: float = 0.4
     dt: float = 0.01
     rtol: float = 1e-12
+    integration: str = "gauss"
     compared: tuple[str, ...] = PAPER_METHODS
     backtracks: tuple[float, ...] = (0.0, 0.01, 0.02)
     tolerance: CraneToleranceSettings = field(default_factory=CraneToleranceSettings)
@@ -158,3 +166,5 @@ class CraneSettings(Settings):
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "reading", reading_setting(self.reading, "crane.reading"))
+        if self.integration not in INTEGRATIONS:
+            raise ValueError(f"config key crane.integration = {self.integration!r}: must be one of {INTEGRATIONS}")
