@@ -62,6 +62,7 @@ from .integrators import Trajectory
 from .interface import StructuralSystem, missing_members
 from .step_maps import applies as step_maps_apply
 from .step_maps import constant_applies, constant_step_powers, step_maps
+from .trajectory import check_finite
 
 __all__ = ["check_fixed_step", "generalized_alpha", "generalized_alpha_parameters", "newmark", "Storage"]
 
@@ -340,7 +341,7 @@ def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: flo
     maps = step_maps if step_maps_apply(system) else constant_step_powers if constant_applies(system) else None
     if maps is not None:
         _, u_out, v_out, a_out, work = maps(system, step, n_steps, alpha_m, alpha_f, beta, gamma, output_every, a0)
-        _check_finite(u_out[:, -1], v_out[:, -1], name)
+        check_finite(u_out[:, -1], v_out[:, -1], name)
         for j, t in enumerate(times):
             storage.record(arrays, j, float(t), u_out[:, j], v_out[:, j], a_out[:, j])
         if counter is not None:
@@ -410,13 +411,8 @@ def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: flo
     if damped:
         per_step += (2 if interpolated else 1) * (system.damping_apply_flops + flops.vector_op(n))
     work += n_steps * (per_step + system.load_flops + solver.solve_flops() + per_time)
-    _check_finite(u, v, name)
+    check_finite(u, v, name)
     if counter is not None:
         counter.add(category, work)
     return storage.trajectory(arrays, times, name, work)
 
-
-def _check_finite(u: np.ndarray, v: np.ndarray, name: str) -> None:
-    """``FloatingPointError`` unless the last state is finite (a non-finite state stays so: the run blew up)."""
-    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
-        raise FloatingPointError(f"{name}: the response is not finite (the run blew up)")

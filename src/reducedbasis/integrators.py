@@ -31,7 +31,7 @@ from .flops import FlopCounter
 from .linalg import as_dense, symmetry_defect
 from .systems import SecondOrderSystem
 from .tolerances import IVP_ATOL_RELATIVE, IVP_RTOL, REDUCED_RTOL, SYMMETRY_TOL
-from .trajectory import Trajectory, check_times
+from .trajectory import Trajectory, check_finite, check_times
 
 __all__ = ["Trajectory", "ExactPropagator", "IVP_METHODS", "propagate_exact", "march", "relative_atol",
            "integrate", "integrate_adaptive", "check_times", "first_order_rhs", "INTEGRATIONS"]
@@ -136,7 +136,7 @@ class ExactPropagator:
             a = self.first_order[n:, :n] @ u
             work = (n_t * (flops.matrix_exponential(2 * n) + flops.dense_matvec(2 * n, 2 * n))
                     + flops.dense_matmat(n, n, n_t))
-        _check_finite(u, v, "propagate_exact")
+        check_finite(u, v, "propagate_exact")
         _charge(self.counter, self.category, work)
         self.work += work
         return Trajectory(times, u, v, a, "exact", work)
@@ -228,11 +228,6 @@ def _modal_closed_form(eigenvalues, eta0, eta_dot0, elapsed, scale):
         position[zero] = e0[zero] + ed0[zero] * tau
         velocity[zero] = np.broadcast_to(ed0[zero], (int(zero.sum()), elapsed.size))
     return position, velocity
-
-
-def _check_finite(u, v, method: str) -> None:
-    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
-        raise FloatingPointError(f"{method}: the response is not finite (the run blew up)")
 
 
 def _jacobian(system: SecondOrderSystem):
@@ -345,7 +340,7 @@ def integrate_adaptive(
         work += nfev * rhs_work + _implicit_work(result, n)
         u, v = result.y[:n], result.y[n:]
         solution = result.sol
-    _check_finite(u, v, f"solve_ivp ({method})")
+    check_finite(u, v, f"solve_ivp ({method})")
     a = np.column_stack([system.acceleration(t, u[:, j], v[:, j]) for j, t in enumerate(times)])
     work += times.size * system.acceleration_flops()
     _charge(counter, category, work)
@@ -478,7 +473,7 @@ def march(system: SecondOrderSystem, times, rtol: float = REDUCED_RTOL, atol=Non
 
     def piece(sample_times, states):
         u, v = states[:n], states[n:]
-        _check_finite(u, v, "march (DOP853)")
+        check_finite(u, v, "march (DOP853)")
         a = np.column_stack([system.acceleration(float(t), u[:, j], v[:, j])
                              for j, t in enumerate(sample_times)])
         _charge(counter, category, sample_times.size * system.acceleration_flops())

@@ -1,4 +1,4 @@
-"""The result type of every integrator (:class:`Trajectory`) and the check of output times."""
+"""The result type of every integrator (:class:`Trajectory`), the check of output times and of a finite response."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Trajectory", "check_times"]
+__all__ = ["Trajectory", "check_times", "check_finite"]
 
 
 @dataclass(frozen=True)
@@ -52,3 +52,9 @@ def check_times(times, t0: float, name: str = "times") -> np.ndarray:
     if times[0] < t0 - 1e-12 * max(1.0, abs(t0)):
         raise ValueError(f"{name} must not start before t0 = {t0}, got {times[0]}")
     return times
+
+
+def check_finite(u: np.ndarray, v: np.ndarray, name: str) -> None:
+    """``FloatingPointError`` naming the integrator ``name`` unless ``u`` and ``v`` are finite (the run blew up)."""
+    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
+        raise FloatingPointError(f"{name}: the response is not finite (the run blew up)")
