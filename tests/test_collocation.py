@@ -166,3 +166,27 @@ def test_an_unknown_integration_is_named():
         RunOptions(integration="rk4")
     with pytest.raises(ValueError, match="integration must be one of .*got 'rk4'"):
         simulate_full(_rotating_spring(), TimeGrid(0.1, 3), integration="rk4")
+
+
+def test_steps_solved_in_blocks_give_the_one_batch_result(monkeypatch):
+    import reducedbasis.collocation as collocation
+
+    system = Crane().system()
+    whole = collocate(system, GRID.times)
+    monkeypatch.setattr(collocation, "COLLOCATION_BLOCK", 7 * (4 * system.n) ** 2)  # blocks of 7 steps
+    blocked = collocate(system, GRID.times)
+    np.testing.assert_allclose(blocked.u, whole.u, rtol=0, atol=1e-14 * np.max(np.abs(whole.u)))  # 2e-15
+    assert blocked.flops > whole.flops  # M^-1 applied to the affine pieces once per block
+
+
+def test_a_run_that_blows_up_is_refused_not_returned():
+    growing = SecondOrderSystem(np.eye(2), -1e6 * np.eye(2), load=lambda t: np.array([1.0, 0.0]))  # e^(1000 t)
+    with pytest.raises(FloatingPointError, match=r"collocation \(gauss4\): the response is not finite"):
+        collocate(growing, np.linspace(0.0, 2.0, 5))
+
+
+def test_output_only_at_t0_takes_no_step():
+    system = _rotating_spring()
+    run = collocate(system, [0.0, 0.0])
+    np.testing.assert_array_equal(run.u, np.column_stack([system.u0, system.u0]))
+    np.testing.assert_allclose(run.a[:, 0], system.acceleration(0.0, system.u0), rtol=1e-12)

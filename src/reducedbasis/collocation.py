@@ -39,7 +39,7 @@ import scipy.sparse as sp
 from . import flops
 from .flops import FlopCounter
 from .systems import SecondOrderSystem
-from .trajectory import Trajectory, check_times
+from .trajectory import Trajectory, check_finite, check_times
 
 __all__ = ["GaussLegendre", "gauss_legendre", "StageOperators", "stage_operators", "collocate",
            "COLLOCATION_STAGES", "COLLOCATION_PHASE"]
@@ -48,6 +48,9 @@ __all__ = ["GaussLegendre", "gauss_legendre", "StageOperators", "stage_operators
 COLLOCATION_STAGES = 4
 #: Largest ``omega_max h`` of a step (rad): with 4 stages a relative error of about 1e-12 per step.
 COLLOCATION_PHASE = 0.4
+#: Entries of the stage matrices ``(s n)^2`` per step times steps solved in one batch (32 MB of
+#: float64): a stiff system's many steps go in blocks instead of one array that outgrows memory.
+COLLOCATION_BLOCK = 2**22
 
 
 @dataclass(frozen=True)
@@ -227,6 +230,8 @@ def collocate(system: SecondOrderSystem, times, *, stages: int = COLLOCATION_STA
     ValueError
         For ``times`` before ``system.t0`` or not non-decreasing, a ``stages``
         outside [1, 8] or a ``phase`` that is not a positive number.
+    FloatingPointError
+        If the response is not finite (a growing mode blew it up).
     """
     tableau = gauss_legendre(stages)
     if isinstance(phase, bool) or not (np.isfinite(phase) and phase > 0):
@@ -234,16 +239,22 @@ def collocate(system: SecondOrderSystem, times, *, stages: int = COLLOCATION_STA
     times = check_times(times, system.t0)
     n, s = system.n, tableau.stages
     starts, sizes, reached, work = _steps(system, times, float(phase))
-    operators = stage_operators(system, (starts[:, None] + sizes[:, None] * tableau.c[None, :]).ravel())
-    maps, offsets, step_work = _step_maps(operators, sizes, tableau, n)
     states = np.empty((sizes.size + 1, 2 * n))
     states[0] = np.concatenate([system.u0, system.v0])
-    for k in range(sizes.size):
-        states[k + 1] = maps[k] @ states[k] + offsets[k]
+    block = max(1, COLLOCATION_BLOCK // (s * n) ** 2)
+    for first in range(0, sizes.size, block):
+        last = min(first + block, sizes.size)
+        stage_times = starts[first:last, None] + sizes[first:last, None] * tableau.c[None, :]
+        operators = stage_operators(system, stage_times.ravel())
+        maps, offsets, step_work = _step_maps(operators, sizes[first:last], tableau, n)
+        with np.errstate(over="ignore", invalid="ignore"):  # a blow-up is reported below, by name
+            for k in range(last - first):
+                states[first + k + 1] = maps[k] @ states[first + k] + offsets[k]
+        work += operators.flops + step_work
+    check_finite(states[-1, :n], states[-1, n:], f"collocation (gauss{s})")
     u, v = states[reached, :n].T.copy(), states[reached, n:].T.copy()
     accelerations = _accelerations(system, times, u, v)
-    work += operators.flops + step_work + sizes.size * (flops.dense_matvec(2 * n, 2 * n) + flops.vector_op(2 * n))
-    work += accelerations[1]
+    work += sizes.size * (flops.dense_matvec(2 * n, 2 * n) + flops.vector_op(2 * n)) + accelerations[1]
     if counter is not None:
         counter.add(category, work)
     return Trajectory(t=times, u=u, v=v, a=accelerations[0], method=f"gauss{s}", flops=work)
