@@ -176,7 +176,7 @@ def test_steps_solved_in_blocks_give_the_one_batch_result(monkeypatch):
     monkeypatch.setattr(collocation, "COLLOCATION_BLOCK", 7 * (4 * system.n) ** 2)  # blocks of 7 steps
     blocked = collocate(system, GRID.times)
     np.testing.assert_allclose(blocked.u, whole.u, rtol=0, atol=1e-14 * np.max(np.abs(whole.u)))  # 2e-15
-    assert blocked.flops > whole.flops  # M^-1 applied to the affine pieces once per block
+    assert blocked.flops == pytest.approx(whole.flops, rel=1e-12)  # the constant pieces are formed once
 
 
 def test_a_run_that_blows_up_is_refused_not_returned():

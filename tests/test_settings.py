@@ -11,6 +11,7 @@ from reducedbasis_studies.settings import (
     AdaptiveSettings,
     CraneSettings,
     CraneToleranceSettings,
+    ErrorControlSettings,
     GridSettings,
     ScalingSettings,
     SpringMassSettings,
@@ -24,7 +25,7 @@ REPO = Path(__file__).resolve().parents[1]
 SECTIONS = {
     "grid": GridSettings, "taylor": TaylorSettings, "spring_mass": SpringMassSettings,
     "crane": CraneSettings, "summary": SummarySettings, "sweep": SweepSettings,
-    "adaptive": AdaptiveSettings,
+    "adaptive": AdaptiveSettings, "error_control": ErrorControlSettings,
 }
 
 

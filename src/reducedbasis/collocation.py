@@ -34,14 +34,14 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-import scipy.sparse as sp
 
 from . import flops
 from .flops import FlopCounter
+from .linalg import as_dense
 from .systems import SecondOrderSystem
 from .trajectory import Trajectory, check_finite, check_times
 
-__all__ = ["GaussLegendre", "gauss_legendre", "StageOperators", "stage_operators", "collocate",
+__all__ = ["GaussLegendre", "gauss_legendre", "StageOperators", "stage_operators", "constant_pieces_flops", "collocate",
            "COLLOCATION_STAGES", "COLLOCATION_PHASE"]
 
 #: Stages of the default method (order 8).
@@ -107,7 +107,10 @@ class StageOperators:
     damping : ndarray, shape (n, n), or None
         ``M^{-1} C`` (1/s); None for an undamped system.
     flops : float
-        Their cost by the flop model (the model's scalar functions not included).
+        Their per-time cost by the flop model (the model's scalar functions
+        at their declared ``directions_flops``, ``weights_flops`` included;
+        the constant pieces, ``M^{-1}`` and ``M^{-1} K_c`` say, are
+        :func:`constant_pieces_flops`).
     """
 
     stiffness: np.ndarray
@@ -116,57 +119,101 @@ class StageOperators:
     flops: float
 
 
-def _dense(matrix) -> np.ndarray:
-    return matrix.toarray() if sp.issparse(matrix) else np.asarray(matrix, dtype=float)
+@dataclass(frozen=True)
+class _ConstantPieces:
+    """What :func:`stage_operators` needs that does not change in time, formed once per system.
+
+    ``stiffness``: ``M^{-1} K_c`` (affine terms) or ``M^{-1} K`` (constant
+    ``K``), None for another time-dependent ``K``; ``left``: ``k_j M^{-1} A_j``
+    and ``right``: ``B_j`` on every row, (n, J, d); ``load``: ``M^{-1} P``
+    (affine load); ``damping``: ``M^{-1} C``; ``inverse``: ``M^{-1}``;
+    ``flops``: their cost.
+    """
+
+    inverse: np.ndarray
+    stiffness: np.ndarray | None
+    left: np.ndarray | None
+    right: np.ndarray | None
+    load: np.ndarray | None
+    damping: np.ndarray | None
+    flops: float
+
+
+def _constant_pieces(system: SecondOrderSystem) -> _ConstantPieces:
+    n = system.n
+    inverse = system.mass_factor.solve(np.eye(n))
+    work = system.mass_factor.solve_flops(n)
+    terms, stiffness, left, right = system.affine_stiffness, None, None, None
+    if terms is not None and terms.n_terms:
+        j_d = terms.n_terms * terms.d
+        left, right = np.zeros((n, j_d)), np.zeros((n, j_d))
+        left[terms.active] = terms._left.reshape(terms.active.size, j_d)
+        right[terms.active] = terms._right.reshape(terms.active.size, j_d)
+        left = (inverse @ left).reshape(n, terms.n_terms, terms.d) * terms.weights[None, :, None]
+        right = right.reshape(n, terms.n_terms, terms.d)
+        stiffness = inverse @ as_dense(terms.constant)
+        work += flops.dense_matmat(n, n, n + j_d)
+    elif system.time_invariant:
+        stiffness = inverse @ as_dense(system.stiffness_at(system.t0))
+        work += flops.dense_matmat(n, n, n)
+    load = None
+    if system.affine_load is not None:
+        load = inverse @ system.affine_load.vectors
+        work += flops.dense_matmat(n, n, load.shape[1])
+    damping = None if not system.damped else inverse @ as_dense(system.damping)
+    if damping is not None:
+        work += flops.dense_matmat(n, n, n)
+    return _ConstantPieces(inverse, stiffness, left, right, load, damping, work)
+
+
+def _pieces(system: SecondOrderSystem) -> _ConstantPieces:
+    """The constant pieces of ``system``, formed once for it and its ``with_state`` copies."""
+    return system.shared("collocation_pieces", lambda: _constant_pieces(system))[0]
+
+
+def constant_pieces_flops(system: SecondOrderSystem) -> float:
+    """Flops of forming ``M^{-1}`` and the constant pieces of :func:`stage_operators` (charged once per run)."""
+    return _pieces(system).flops
 
 
 def stage_operators(system: SecondOrderSystem, times: np.ndarray) -> StageOperators:
     """:class:`StageOperators` of ``system`` at ``times`` (s), shape (T,).
 
-    ``M^{-1}`` is formed once as a dense matrix (the operators are dense
-    anyway). Affine terms are evaluated at all times in one call where the
-    model gives its functions on arrays (``directions_many``,
-    ``weights_many``) and assembled by batched products
+    ``M^{-1}`` and the constant pieces are dense matrices (the operators are
+    dense anyway) formed once for the system and its
+    :meth:`~reducedbasis.systems.SecondOrderSystem.with_state` copies; their
+    cost is :func:`constant_pieces_flops`, which :func:`collocate` charges to
+    every run, so that a run's count does not depend on the runs before it.
+    Affine terms are evaluated at all times in one call where the model
+    gives its functions on arrays (``directions_many``, ``weights_many``)
+    and assembled by batched products
     (``M^{-1} K_c + sum_j (k_j M^{-1} A_j g_j)(B_j g_j)^T``); other
     time-dependent operators are evaluated time by time.
     """
     n, count = system.n, times.size
-    inverse, new = system.shared("mass_inverse", lambda: system.mass_factor.solve(np.eye(n)))
-    work = system.mass_factor.solve_flops(n) if new else 0.0
+    pieces = _pieces(system)
+    work = 0.0
     terms = system.affine_stiffness
-    if terms is not None and terms.n_terms:
+    if pieces.left is not None:
         g = terms.directions_for(times)                                           # (T, J, d)
-        j_d = terms.n_terms * terms.d
-        left = np.zeros((n, j_d))
-        left[terms.active] = terms._left.reshape(terms.active.size, j_d)
-        right = np.zeros((n, j_d))
-        right[terms.active] = terms._right.reshape(terms.active.size, j_d)
-        left = (inverse @ left).reshape(n, terms.n_terms, terms.d) * terms.weights[None, :, None]
-        z_left = np.einsum("njd,tjd->tnj", left, g)
-        z_right = np.einsum("njd,tjd->tnj", right.reshape(n, terms.n_terms, terms.d), g)
-        stiffness = (inverse @ _dense(terms.constant))[None] + z_left @ np.swapaxes(z_right, 1, 2)
-        work += (flops.dense_matmat(n, n, n + j_d) + count * (terms.directions_flops
-                 + 2 * terms.n_terms * flops.dense_matvec(n, terms.d) + flops.dense_matmat(n, terms.n_terms, n)
-                 + flops.vector_op(n * n)))
-    elif system.time_invariant:
-        stiffness = np.broadcast_to(inverse @ _dense(system.stiffness_at(system.t0)), (count, n, n))
-        work += flops.dense_matmat(n, n, n)
+        z_left = np.einsum("njd,tjd->tnj", pieces.left, g)
+        z_right = np.einsum("njd,tjd->tnj", pieces.right, g)
+        stiffness = pieces.stiffness[None] + z_left @ np.swapaxes(z_right, 1, 2)
+        work += count * (terms.directions_flops + 2 * terms.n_terms * flops.dense_matvec(n, terms.d)
+                         + flops.dense_matmat(n, terms.n_terms, n) + flops.vector_op(n * n))
+    elif pieces.stiffness is not None:
+        stiffness = np.broadcast_to(pieces.stiffness, (count, n, n))
     else:
-        stiffness = np.stack([inverse @ _dense(system.stiffness_at(float(t))) for t in times])
+        stiffness = np.stack([pieces.inverse @ as_dense(system.stiffness_at(float(t))) for t in times])
         work += count * flops.dense_matmat(n, n, n)
     load = None
-    if system.affine_load is not None:
-        vectors = inverse @ system.affine_load.vectors                            # M^{-1} P, (n, L)
-        load = system.affine_load.weights_for(times) @ vectors.T
-        work += flops.dense_matmat(n, n, vectors.shape[1]) + count * (
-            system.affine_load.weights_flops + flops.dense_matvec(n, vectors.shape[1]))
+    if pieces.load is not None:
+        load = system.affine_load.weights_for(times) @ pieces.load.T
+        work += count * (system.affine_load.weights_flops + flops.dense_matvec(n, pieces.load.shape[1]))
     elif not system.load_free:
-        load = np.stack([system.load_at(float(t)) for t in times]) @ inverse.T
+        load = np.stack([system.load_at(float(t)) for t in times]) @ pieces.inverse.T
         work += count * flops.dense_matvec(n, n)
-    damping = None if not system.damped else inverse @ _dense(system.damping)
-    if damping is not None:
-        work += flops.dense_matmat(n, n, n)
-    return StageOperators(stiffness=np.asarray(stiffness), load=load, damping=damping, flops=work)
+    return StageOperators(stiffness=np.asarray(stiffness), load=load, damping=pieces.damping, flops=work)
 
 
 def _omega_max(operators: StageOperators) -> float:
@@ -194,7 +241,7 @@ def _steps(system: SecondOrderSystem, times: np.ndarray,
     local = np.arange(int(pieces.sum())) - np.repeat(first, pieces)
     sizes = np.repeat(intervals / np.maximum(pieces, 1), pieces)
     starts = np.repeat(ends[:-1], pieces) + sizes * local
-    work = start.flops + 2 * flops.symmetric_eig(system.n)
+    work = start.flops + (1 + system.damped) * flops.symmetric_eig(system.n)  # one eigvals per matrix
     return starts, sizes, np.cumsum(pieces), work
 
 
@@ -221,9 +268,9 @@ def collocate(system: SecondOrderSystem, times, *, stages: int = COLLOCATION_STA
     -------
     Trajectory
         ``u``, ``v`` and ``a = M^{-1}(p - K u - C v)`` at ``times``; method
-        ``"gauss<s>"``; flops by the flop model (stage operators, one batched
-        LU of size ``n s`` per step with ``2 n + 1`` right-hand sides, the
-        recurrence, the accelerations).
+        ``"gauss<s>"``; flops by the flop model (stage operators, one LU of
+        order ``n s`` per step with ``2 n`` right-hand sides, one more with a
+        load, the recurrence, the accelerations).
 
     Raises
     ------
@@ -239,6 +286,7 @@ def collocate(system: SecondOrderSystem, times, *, stages: int = COLLOCATION_STA
     times = check_times(times, system.t0)
     n, s = system.n, tableau.stages
     starts, sizes, reached, work = _steps(system, times, float(phase))
+    work += constant_pieces_flops(system)
     states = np.empty((sizes.size + 1, 2 * n))
     states[0] = np.concatenate([system.u0, system.v0])
     block = max(1, COLLOCATION_BLOCK // (s * n) ** 2)
@@ -246,7 +294,7 @@ def collocate(system: SecondOrderSystem, times, *, stages: int = COLLOCATION_STA
         last = min(first + block, sizes.size)
         stage_times = starts[first:last, None] + sizes[first:last, None] * tableau.c[None, :]
         operators = stage_operators(system, stage_times.ravel())
-        maps, offsets, step_work = _step_maps(operators, sizes[first:last], tableau, n)
+        maps, offsets, step_work = _step_maps(operators, sizes[first:last], tableau)
         with np.errstate(over="ignore", invalid="ignore"):  # a blow-up is reported below, by name
             for k in range(last - first):
                 states[first + k + 1] = maps[k] @ states[first + k] + offsets[k]
@@ -260,10 +308,14 @@ def collocate(system: SecondOrderSystem, times, *, stages: int = COLLOCATION_STA
     return Trajectory(t=times, u=u, v=v, a=accelerations[0], method=f"gauss{s}", flops=work)
 
 
-def _step_maps(operators: StageOperators, sizes: np.ndarray, tableau: GaussLegendre,
-               n: int) -> tuple[np.ndarray, np.ndarray, float]:
-    """Every step's ``Phi_k`` (2n x 2n) and ``psi_k`` (2n) from its stage equations, batched."""
-    s, steps = tableau.stages, sizes.size
+def _step_maps(operators: StageOperators, sizes: np.ndarray,
+               tableau: GaussLegendre) -> tuple[np.ndarray, np.ndarray, float]:
+    """Every step's ``Phi_k`` (2n x 2n) and ``psi_k`` (2n) from its stage equations, batched.
+
+    One LU of order ``s n`` per step, solved for ``2 n`` right-hand sides
+    (``u0``, ``v0``), one more with a load.
+    """
+    s, steps, n = tableau.stages, sizes.size, operators.stiffness.shape[-1]
     h = sizes[:, None, None, None, None]
     stiffness = operators.stiffness.reshape(steps, s, n, n)                   # M^{-1} K at the stages
     A, A2 = tableau.A, tableau.A @ tableau.A
@@ -295,7 +347,7 @@ def _step_maps(operators: StageOperators, sizes: np.ndarray, tableau: GaussLegen
     if operators.load is not None:
         offsets[:, :n], offsets[:, n:] = position[..., 2 * n], velocity[..., 2 * n]
     nrhs = rhs.shape[2]
-    work = steps * (flops.dense_solve(s * n, nrhs) + s * s * flops.vector_op(n * n, 2)
+    work = steps * (flops.dense_lu(s * n) + flops.dense_solve(s * n, nrhs) + s * s * flops.vector_op(n * n, 2)
                     + 2 * s * flops.vector_op(n * nrhs, 2))
     return maps, offsets, work
 

@@ -73,9 +73,8 @@ from .systems import SecondOrderSystem
 from .tolerances import DAMPING_RTOL
 from .windows import ReducedRun
 
-__all__ = ["COMPANION_EXTRA", "BoundCarrier", "ErrorBound", "HierarchicalBound", "ResidualSamples", "WindowResidual",
-           "check_bound_assumptions", "companion_size", "error_bound", "energy_error", "energy_norm",
-           "hierarchical_bound", "output_factor"]
+__all__ = ["COMPANION_EXTRA", "BoundCarrier", "ErrorBound", "HierarchicalBound", "check_bound_assumptions",
+           "companion_size", "error_bound", "energy_error", "hierarchical_bound", "output_factor"]
 
 
 def check_bound_assumptions(system: SecondOrderSystem) -> None:

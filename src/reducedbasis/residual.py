@@ -29,7 +29,6 @@ def energy_norm(system: SecondOrderSystem, t: float, u: np.ndarray, v: np.ndarra
     return float(np.sqrt(max(elastic + kinetic, 0.0)))
 
 
-
 @dataclass(frozen=True)
 class ResidualSamples:
     """The residual of a window's reduced solution at some times (columns), and its quasi-static part.

@@ -47,7 +47,8 @@ class RunOptions:
         follow this choice.
 
     The arguments are checked by
-    :func:`~reducedbasis.windows.check_run_arguments` with the schedule's own.
+    :func:`~reducedbasis.windows.check_run_arguments` with the schedule's own,
+    ``integration`` at construction.
     """
 
     dt: float | None = None

@@ -11,9 +11,10 @@ from reducedbasis.adaptive import simulate_adaptive
 from reducedbasis.grid import TimeGrid
 from reducedbasis.metrics import err_max, norm_over_time
 from reducedbasis.systems import SecondOrderSystem
-from reducedbasis.windows import simulate_full, simulate_reduced
+from reducedbasis.windows import simulate_reduced
 
 from .crane_cost import EvaluationMeter
+from .runs import unreduced_run
 from .settings import AdaptiveSettings, CraneSettings, SpringMassSettings
 from .setups import Evaluations, StudySetup
 
@@ -58,7 +59,7 @@ def compare_schedules(system: SecondOrderSystem, quantity, grid: TimeGrid, metho
         ``updated`` (1 at the updates).
     """
     options = dict(options or {})
-    full = simulate_full(system, grid, integration=options.get("integration", "dop853"))
+    full = unreduced_run(system, grid, options)
     if method == "pod":  # the global basis of the unreduced run's snapshots (as in the summary's runs)
         options["basis_options"] = {**dict(options.get("basis_options") or {}), "snapshot_matrix": full.u}
     reference = quantity(full.u)

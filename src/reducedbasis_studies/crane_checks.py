@@ -117,7 +117,7 @@ def integration_check(study: CraneStudy, rtols: Sequence[float] = (1e-11, 1e-13)
     """
     crane, grid = study.crane, study.grid
     tip_full = crane.tip_displacement(study.full.u)
-    base_rtol, own = study.options["rtol"], study.options.get("integration", "dop853")
+    base_rtol, own = study.options["rtol"], study.options["integration"]
     ratio = study.options["atol_relative"] / base_rtol
     all_rtols = sorted(set(float(r) for r in rtols) | ({float(base_rtol)} if own == "dop853" else set()))
     rows = []

@@ -23,6 +23,7 @@ from reducedbasis.flops import FlopCounter
 from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import Trajectory
 from reducedbasis.metrics import err_max, err_rms, traj_err_rel
+from reducedbasis.run_options import RunOptions
 from reducedbasis.selector import BasisRankError
 from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.windows import ReducedRun, simulate_full, simulate_reduced
@@ -31,6 +32,7 @@ from .settings import READINGS
 
 __all__ = [
     "RunSpec",
+    "unreduced_run",
     "StudyResult",
     "run_reduced",
     "run_controlled",
@@ -145,6 +147,18 @@ def update_times(result: StudyResult) -> list[float]:
     return [float(window.t0) for window in result.runs[0][1].windows[1:]] if result.runs else []
 
 
+def unreduced_run(system: SecondOrderSystem, grid: TimeGrid, options: Mapping,
+                  counter: FlopCounter | None = None) -> Trajectory:
+    """:func:`~reducedbasis.windows.simulate_full` integrated as the reduced runs' ``options`` say.
+
+    ``options["integration"]`` (:class:`~reducedbasis.run_options.RunOptions`'
+    default where absent): the unreduced run of a study is integrated as its
+    windows and segments are.
+    """
+    integration = options.get("integration", RunOptions.integration)
+    return simulate_full(system, grid, counter=counter, integration=integration)
+
+
 def run_reduced(system: SecondOrderSystem, grid: TimeGrid, spec: RunSpec, full: Trajectory,
                 **options) -> ReducedRun:
     """The reduced run of ``spec``: the one place a run specification becomes a run.
@@ -198,7 +212,7 @@ def run_study(study: str, system: SecondOrderSystem, grid: TimeGrid,
     is given: then ``(spec, reason)`` is appended to it and the run left out.
     """
     counter = FlopCounter()
-    full = simulate_full(system, grid, counter=counter, integration=options.get("integration", "dop853"))
+    full = unreduced_run(system, grid, options, counter)
     runs = []
     for spec in specs:
         try:

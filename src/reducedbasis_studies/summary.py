@@ -22,7 +22,6 @@ from reducedbasis.error_estimate import check_bound_assumptions
 from reducedbasis.flops import FlopCounter
 from reducedbasis.grid import TimeGrid, whole_multiple
 from reducedbasis.metrics import err_max
-from reducedbasis.windows import simulate_full
 
 from .runs import (
     BREAKDOWNS,
@@ -33,6 +32,7 @@ from .runs import (
     run_controlled,
     run_reduced,
     timed,
+    unreduced_run,
     wall_spread,
 )
 from .setups import Evaluations, StudySetup
@@ -250,11 +250,10 @@ class _MeasuredRuns:
         counter = FlopCounter()
         self.evaluations = Evaluations(setup.meter)
         self.evaluations.start("full")
-        integration = setup.options.get("integration", "dop853")
-        simulate_full(setup.system, grid, counter=counter, integration=integration)
+        unreduced_run(setup.system, grid, setup.options, counter)
         self.full_flops, self.full_eval = counter["full"], self.evaluations.flops("full")
-        self.full, self.wall_full, _ = timed(lambda: simulate_full(setup.system, grid, integration=integration),
-                                             repeats, **timing)
+        self.full, self.wall_full, _ = timed(lambda: unreduced_run(setup.system, grid, setup.options), repeats,
+                                             **timing)
         self.full_quantity = setup.quantity(self.full.u)
 
     def _keys(self, spec: RunSpec, reduced, keys: dict) -> dict:
@@ -455,7 +454,7 @@ def sweep_point(setup: StudySetup, grid: TimeGrid, method: str, m: int, T: float
     candidates) or ``"failed"`` (the integration broke down); failed points
     have empty err_max and total_flops and the reason in ``detail``.
     """
-    full = simulate_full(setup.system, grid, integration=setup.options.get("integration", "dop853"))
+    full = unreduced_run(setup.system, grid, setup.options)
     full_quantity = setup.quantity(full.u)
     row = {"study": setup.study, "method": method, "m": int(m), "T": float(T), "dt": float(dt),
            "status": "ok", "err_max": np.nan, "total_flops": np.nan, "detail": ""}

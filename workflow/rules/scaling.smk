@@ -2,8 +2,9 @@
 # the crane size n = 4N, on the family CraneParameters.scaled(N). One notebook
 # times every solver on every size: the wall times are the result, so the job
 # runs alone (threads: ALL_CORES) with one BLAS thread (OMP_NUM_THREADS=1).
-# The whole sweep of config/config.yaml (N up to 1000) takes 3-4 minutes on
-# the 2-core development machine; config/test.yaml runs N = 2, 3 only.
+# The everyday sweep of config/config.yaml (N up to 50) takes about a minute on
+# the 2-core development machine, the benchmarks target's (N up to 1000, rule
+# scaling_benchmark below) 3-4 minutes; config/test.yaml runs N = 2, 3 only.
 
 from reducedbasis_studies.scaling import settings_from_config
 

@@ -365,7 +365,9 @@ properties:
           type: string
           enum: [standard, mass_normalized]
       repeats:
-        description: Wall times are medians of at most this many runs (5 for the paper settings).
+        description: >
+          Wall times are medians of at most this many runs (1, a single run, in config/config.yaml;
+          5 in its benchmarks: section).
         type: integer
         minimum: 1
       min_repeats:
