@@ -70,13 +70,12 @@ def papermill_calls(workdir: Path, configfile: str, *targets: str) -> list[dict]
     assert result.returncode == 0, result.stdout + result.stderr
     calls = []
     for line in (result.stdout + result.stderr).splitlines():
-        if not line.startswith("Shell command:") or "papermill" not in line:
+        if not line.startswith("Shell command:") or "run_notebook.py" not in line:
             continue
         words = shlex.split(line.removeprefix("Shell command:"))
-        # jupytext --to ipynb --output - <source> 2> <log> | papermill - <output> ...
-        source = words[words.index("jupytext") + 5]
-        start = words.index("papermill")
-        call = {"notebook": source, "p": {}, "r": {}, "y": {}}
+        # python .../run_notebook.py <source> <output> <papermill options> > <log> 2>&1
+        start = next(i for i, word in enumerate(words) if word.endswith("run_notebook.py"))
+        call = {"notebook": words[start + 1], "p": {}, "r": {}, "y": {}}
         index = start + 3
         while index < len(words) and words[index] not in {">", "&&", ";", "|"}:
             option = words[index]

@@ -95,6 +95,42 @@ def test_stiffness_is_evaluated_once_per_new_time():
     assert calls == [0.5, 0.75, 0.5]
 
 
+def test_a_remembering_copy_computes_each_time_value_once_and_the_same():
+    calls = []
+
+    def stiffness(t):
+        calls.append(("K", t))
+        return (1.0 + t) * np.eye(2)
+
+    def stiffness_derivative(t, order):
+        calls.append(("dK", t, order))
+        return np.eye(2) if order == 1 else np.zeros((2, 2))
+
+    def load(t):
+        calls.append(("p", t))
+        return np.array([t, 1.0])
+
+    def load_derivative(t, order):
+        calls.append(("dp", t, order))
+        return np.array([1.0 if order == 1 else 0.0, 0.0])
+
+    system = SecondOrderSystem(np.eye(2), stiffness, load, stiffness_derivative=stiffness_derivative,
+                               load_derivative=load_derivative)
+    remembering = system.remembering()
+    calls.clear()
+    for _ in range(3):
+        for t in (0.5, 0.75):
+            np.testing.assert_array_equal(remembering.stiffness_at(t), system.stiffness_at(t))
+            np.testing.assert_array_equal(remembering.stiffness_derivative_at(t, 1),
+                                          system.stiffness_derivative_at(t, 1))
+            np.testing.assert_array_equal(remembering.load_at(t), system.load_at(t))
+            np.testing.assert_array_equal(remembering.load_derivative_at(t, 2), system.load_derivative_at(t, 2))
+            assert remembering.remembered(("twice", t), lambda: [t]) is remembering.remembered(("twice", t), list)
+    # The plain system computed at every call (3 rounds x 2 times x 4 values), the copy once per value and time.
+    assert len(calls) == 3 * 2 * 4 + 2 * 4
+    assert system.remembered(("twice", 0.5), list) == []  # a plain system keeps nothing
+
+
 def test_effective_solver_factorises_once_or_per_new_time():
     mass, base = np.diag([2.0, 1.0]), np.array([[3.0, -1.0], [-1.0, 2.0]])
     constant = SecondOrderSystem(mass, base).effective_solver(0.5, 0.1)

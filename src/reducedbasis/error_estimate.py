@@ -251,7 +251,14 @@ def output_factor(system: SecondOrderSystem, rows, t: float | None = None) -> fl
 
 
 def _kappa(system: SecondOrderSystem, t: float) -> float:
-    """``max(0, lambda_max(K'(t), K(t)))``: how fast the stiffness can pump energy into the error."""
+    """``max(0, lambda_max(K'(t), K(t)))``: how fast the stiffness can pump energy into the error.
+
+    Kept by time on a :meth:`~reducedbasis.systems.SecondOrderSystem.remembering` system.
+    """
+    return system.remembered(("kappa", t), lambda: _kappa_value(system, t))
+
+
+def _kappa_value(system: SecondOrderSystem, t: float) -> float:
     derivative = as_dense(system.stiffness_derivative_at(t, 1))
     if not np.any(derivative):
         return 0.0

@@ -12,6 +12,7 @@ integrators.
 
 from __future__ import annotations
 
+import copy as copy_module
 from collections.abc import Callable
 from functools import cached_property
 from typing import Any
@@ -228,6 +229,7 @@ class SecondOrderSystem:
         self._shared: dict = {} if _shared is None else _shared
         # Whether this system is a with_state copy (copies share effective-matrix factorisations).
         self._is_copy = _shared is not None
+        self._remembered: dict | None = None  # see remembering()
 
     # ------------------------------------------------------------------ kind
     @property
@@ -267,6 +269,9 @@ class SecondOrderSystem:
         """
         if self._stiffness_fn is None:
             return self._stiffness
+        return self.remembered(("stiffness", t, 0), lambda: self._checked_stiffness(t))
+
+    def _checked_stiffness(self, t: float) -> Matrix:
         value = self._stiffness_fn(t)
         shape = getattr(value, "shape", None)
         data = value.data if sp.issparse(value) else np.asarray(value)
@@ -285,18 +290,21 @@ class SecondOrderSystem:
             If the load callable returns a vector of another shape or a
             non-finite entry, naming the time.
         """
-        if self.affine_load is not None:
-            return self.affine_load(t)  # its shape is checked by the terms; finiteness by the run
+        if self.affine_load is not None:  # its shape is checked by the terms; finiteness by the run
+            return self.remembered(("load", t, 0), lambda: self.affine_load(t))
         if self._load_fn is not None:
-            value = np.asarray(self._load_fn(t), dtype=float)
-            if value.shape != (self.n,) or not np.all(np.isfinite(value)):
-                what = "non-finite entries" if value.shape == (self.n,) else f"shape {value.shape}"
-                raise ValueError(f"load(t) at t = {float(t):.10g} s returned {what}; "
-                                 f"expected a finite vector of length {self.n}")
-            return value
+            return self.remembered(("load", t, 0), lambda: self._checked_load(t))
         if self._load is not None:
             return self._load
         return np.zeros(self.n)
+
+    def _checked_load(self, t: float) -> np.ndarray:
+        value = np.asarray(self._load_fn(t), dtype=float)
+        if value.shape != (self.n,) or not np.all(np.isfinite(value)):
+            what = "non-finite entries" if value.shape == (self.n,) else f"shape {value.shape}"
+            raise ValueError(f"load(t) at t = {float(t):.10g} s returned {what}; "
+                             f"expected a finite vector of length {self.n}")
+        return value
 
     def load_derivative_at(self, t: float, order: int) -> np.ndarray:
         """``d^order p / dt^order`` at ``t`` (exact; N/s^order).
@@ -311,12 +319,13 @@ class SecondOrderSystem:
         if self._load_fn is None:
             return np.zeros(self.n)
         if self._load_derivative is None and self.affine_load is not None:
-            return self.affine_load.derivative(t, order)
+            return self.remembered(("load", t, order), lambda: self.affine_load.derivative(t, order))
         if self._load_derivative is None:
             raise ValueError(
                 "load_derivative is required for derivatives of a time-varying load"
             )
-        return np.asarray(self._load_derivative(t, order), dtype=float)
+        return self.remembered(("load", t, order),
+                               lambda: np.asarray(self._load_derivative(t, order), dtype=float))
 
     def stiffness_derivative_at(self, t: float, order: int) -> Matrix:
         """``d^order K / dt^order`` at ``t`` (exact), zero for constant ``K``.
@@ -331,12 +340,12 @@ class SecondOrderSystem:
         if self._stiffness_fn is None:
             return sp.csr_matrix((self.n, self.n)) if self.sparse else np.zeros((self.n, self.n))
         if self._stiffness_derivative is None and self.affine_stiffness is not None:
-            return self.affine_stiffness.derivative(t, order)
+            return self.remembered(("stiffness", t, order), lambda: self.affine_stiffness.derivative(t, order))
         if self._stiffness_derivative is None:
             raise ValueError(
                 "stiffness_derivative is required for derivatives of a time-varying stiffness"
             )
-        return self._stiffness_derivative(t, order)
+        return self.remembered(("stiffness", t, order), lambda: self._stiffness_derivative(t, order))
 
     @cached_property
     def _stiffness_matvec_flops(self) -> float:
@@ -506,6 +515,32 @@ class SecondOrderSystem:
         copy._shared = {}
         copy._is_copy = False
         return copy
+
+    def remembering(self) -> "SecondOrderSystem":
+        """A copy that keeps every value of ``K``, ``p`` and their derivatives it computes, by time.
+
+        For analyses that visit the same times many times over, such as the
+        error bounds of many runs of one system: each ``K^(k)(t)``,
+        ``p^(k)(t)`` (and each :meth:`remembered` value) is computed once,
+        the same numbers as without. Memory grows with the distinct times
+        asked, a few hundred matrices for a study's output grid: meant for
+        post-processing small and medium systems, not for integrating. The
+        values returned are shared: callers must not modify them in place.
+        """
+        copy = copy_module.copy(self)
+        copy._remembered = {}
+        return copy
+
+    def remembered(self, key: tuple, compute: Callable[[], Any]) -> Any:
+        """``compute()``, kept under ``key`` (e.g. ``(name, t, order)``) by a :meth:`remembering` copy.
+
+        Any other system computes it at every call.
+        """
+        if self._remembered is None:
+            return compute()
+        if key not in self._remembered:
+            self._remembered[key] = compute()
+        return self._remembered[key]
 
     def shared(self, key: str, compute: Callable[[], object]) -> tuple[object, bool]:
         """``compute()``, once for this system and all its :meth:`with_state` copies.

@@ -36,6 +36,9 @@ def schema_errors(config: Mapping[str, Any], schema_path: str) -> list[str]:
     or equal to the minimum of 0`` -- without the schema and config dumps of
     Snakemake's own ``validate``.
     """
+    from .jsonschema_import import without_iri_format
+
+    without_iri_format()
     import jsonschema
     import yaml
 

@@ -103,6 +103,7 @@ def effectivity_frame(system: SecondOrderSystem, full: Trajectory, pairs: Iterab
     No rows (the same columns) if ``pairs`` is empty. ``companion`` gives each specification's companion
     run (:func:`companion_runner`).
     """
+    system = system.remembering()  # every run is bounded at the same times: K(t), p(t) once per time
     parts = []
     for spec, run in pairs:
         true = energy_error(system, full.t, full.u, full.v, run.u, run.v)

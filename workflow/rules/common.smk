@@ -17,6 +17,7 @@
 #            config value or input.
 
 import ast
+import functools
 import json
 import re
 import shlex
@@ -96,8 +97,14 @@ def _closure(modules):
         if name in seen:
             continue
         seen.add(name)
-        queue.extend(_imported_modules(_module_file(name).read_text(), name) - seen)
+        queue.extend(_module_imports(name) - seen)
     return sorted(str(_module_file(name)) for name in seen)
+
+
+@functools.cache
+def _module_imports(name):
+    """:func:`_imported_modules` of the PACKAGES module ``name``, parsed once per Snakemake run."""
+    return frozenset(_imported_modules(_module_file(name).read_text(), name))
 
 
 def notebook_sources(notebook):
@@ -264,25 +271,25 @@ def notebook_shell(*parameter_options):
     """Shell command: run the notebook source ``{input.nb}`` with papermill, render HTML.
 
     The source is a jupytext percent-format script (``notebooks/*.py``, a
-    diff that reads as code); jupytext turns it into a notebook on the fly and
-    papermill reads that from standard input. ``parameter_options`` are
-    papermill options with Snakemake placeholders, one per notebook
-    parameter that is not an output: ``-y {params.section:q}`` for a config
-    section or a list (see ``yaml_param``), ``-r name {input.x:q}`` for
-    strings and paths, ``-p name {params.x}`` for numbers; the outputs follow
-    from ``params.outputs`` (:func:`output_options`). The rule must define
-    input.nb, output.nb, params.outputs, log and threads. The executed notebook is written to {output.nb};
-    nbconvert writes the HTML beside it with the same name ({output.html}).
+    diff that reads as code); ``workflow/scripts/run_notebook.py`` turns it
+    into a notebook, executes it with papermill and renders the HTML, in one
+    process (the three tools' start-ups would cost seconds per notebook).
+    ``parameter_options`` are papermill options with Snakemake placeholders,
+    one per notebook parameter that is not an output: ``-y {params.section:q}``
+    for a config section or a list (see ``yaml_param``), ``-r name {input.x:q}``
+    for strings and paths, ``-p name {params.x}`` for numbers; the outputs
+    follow from ``params.outputs`` (:func:`output_options`). The rule must
+    define input.nb, output.nb, params.outputs, log and threads. The executed
+    notebook is written to {output.nb}, the HTML beside it with the same name
+    ({output.html}).
     """
     threads = (
         "export OMP_NUM_THREADS={threads} OPENBLAS_NUM_THREADS={threads}"
         " MKL_NUM_THREADS={threads}; "
     )
     options = " ".join([*parameter_options, "{params.outputs}"])
-    papermill = (
-        "jupytext --to ipynb --output - {input.nb:q} 2> {log:q} | "
-        "papermill - {output.nb:q} -k python3 --no-progress-bar --log-output "
-        f"{options} >> {{log:q}} 2>&1"
+    runner = shlex.quote(source("workflow/scripts/run_notebook.py"))
+    return (
+        f"{threads}python {runner} {{input.nb:q}} {{output.nb:q}} -k python3 --no-progress-bar "
+        f"--log-output {options} > {{log:q}} 2>&1"
     )
-    nbconvert = "jupyter nbconvert --to html {output.nb:q} >> {log:q} 2>&1"
-    return f"{threads}{papermill} && {nbconvert}"

@@ -1,0 +1,42 @@
+"""Run one notebook source and render it: jupytext, papermill and nbconvert in one process.
+
+The three command-line tools would each pay a Python start-up and the same
+imports (nbformat, jsonschema, traitlets: seconds per notebook); here they are
+paid once. The papermill options are papermill's own command line, parsed by
+papermill itself, so every option means what ``papermill --help`` says.
+
+Usage: python run_notebook.py SOURCE OUTPUT_IPYNB [papermill options...]
+  SOURCE: a jupytext percent-format script (notebooks/*.py)
+  OUTPUT_IPYNB: the executed notebook; its HTML rendering is written beside it
+  (same name, ``.html``).
+"""
+
+import io
+import sys
+from pathlib import Path
+
+from reducedbasis_studies.jsonschema_import import without_iri_format
+
+
+def run_notebook(source: str, output: str, options: list[str]) -> None:
+    """Execute ``source`` with papermill ``options`` into ``output``, then write its HTML."""
+    without_iri_format()  # before nbformat imports jsonschema
+    import jupytext
+    import nbformat
+    from nbconvert import HTMLExporter
+    from papermill.cli import papermill
+
+    notebook = jupytext.read(source)
+    # papermill reads the input notebook "-" from standard input, as in the
+    # pipeline `jupytext ... | papermill - out.ipynb`: the executed notebook's
+    # metadata records the same input path whichever way it is run.
+    sys.stdin = io.StringIO(nbformat.writes(notebook))
+    papermill.main(["-", output, *options], standalone_mode=False)
+    html, _ = HTMLExporter().from_filename(output)
+    Path(output).with_suffix(".html").write_text(html, encoding="utf-8")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    run_notebook(sys.argv[1], sys.argv[2], sys.argv[3:])
