@@ -20,6 +20,8 @@ def pytest_addoption(parser: pytest.Parser) -> None:
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    # The Snakemake runs first: under pytest-xdist a long test started last would set the wall time.
+    items.sort(key=lambda item: "slow" not in item.keywords)
     if config.getoption("--long"):
         return
     skip = pytest.mark.skip(reason="marked long: run with pytest --long")

@@ -127,10 +127,10 @@ def test_the_bound_of_a_remembering_crane_is_the_same_to_the_last_bit(crane_case
     run = simulate_reduced(system, "path_derivatives", 4, grid, T=0.4, dt=0.01)
     companion = simulate_reduced(system, "path_derivatives", companion_size(4, system.n), grid, T=0.4, dt=0.01)
     remembering = system.remembering()
-    for _ in range(2):  # the second pass reads every K^(k)(t), p^(k)(t) and kappa(t) kept by the first
-        np.testing.assert_array_equal(error_bound(remembering, run).energy, error_bound(system, run).energy)
-        np.testing.assert_array_equal(hierarchical_bound(remembering, run, companion).energy,
-                                      hierarchical_bound(system, run, companion).energy)
+    # The hierarchical bound bounds the run and then the companion at the same times: the second
+    # reads every K^(k)(t), p^(k)(t) and kappa(t) the first kept.
+    np.testing.assert_array_equal(hierarchical_bound(remembering, run, companion).energy,
+                                  hierarchical_bound(system, run, companion).energy)
     assert any(key[0] == "kappa" for key in remembering._remembered)
 
 

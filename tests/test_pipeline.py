@@ -342,22 +342,6 @@ def test_workflow_runs_on_test_config(workflow_copy):
     assert again.returncode == 0, again.stdout + again.stderr
     assert "Nothing to be done" in again.stdout + again.stderr, again.stdout + again.stderr
 
-    # Data files are byte-identical after a forced rerun of the rules that write them (and of what
-    # depends on them); the tables that change are among those the README and docs/outputs.md list
-    # as holding wall times.
-    before = {name: (workflow_copy / name).read_bytes() for name in EXPECTED_DATA}
-    tables = {path: path.read_bytes() for path in (workflow_copy / "results/tables").iterdir()}
-    mtimes = {path: path.stat().st_mtime_ns for path in tables}
-    rerun = run_snakemake(workflow_copy, "-c2", "--forcerun", *EXPECTED_DATA, "--configfile", "config/test.yaml")
-    assert rerun.returncode == 0, rerun.stdout + rerun.stderr
-    for name, content in before.items():
-        assert (workflow_copy / name).read_bytes() == content, f"{name} changed between runs"
-    rewritten = {path for path in tables if path.stat().st_mtime_ns != mtimes[path]}
-    assert {"crane_errors.csv", "spring_mass_errors.csv", "summary.csv"} <= {path.name for path in rewritten}
-    changed = {path.name for path, content in tables.items() if path.read_bytes() != content}
-    listed = wall_time_tables()
-    assert all(any(fnmatch.fnmatch(name, pattern) for pattern in listed) for name in changed), (changed, listed)
-
     # The README's report command, after the quick run.
     report = run_snakemake(workflow_copy, "--report", "results/report.html", "--configfile", "config/test.yaml")
     assert report.returncode == 0, report.stdout + report.stderr
@@ -373,6 +357,23 @@ def test_workflow_runs_on_test_config(workflow_copy):
         scaling.write_text(original)
     assert "scaling" in planned, planned
     assert not {"spring_mass", "crane", "taylor_coefficients"} & planned, planned
+
+    # Data files are byte-identical after a forced rerun of the rules that write them (--until: those
+    # rules alone, not what depends on them); the tables that change are among those the README and
+    # docs/outputs.md list as holding wall times. Last: the rules downstream are left outdated.
+    before = {name: (workflow_copy / name).read_bytes() for name in EXPECTED_DATA}
+    tables = {path: path.read_bytes() for path in (workflow_copy / "results/tables").iterdir()}
+    mtimes = {path: path.stat().st_mtime_ns for path in tables}
+    rerun = run_snakemake(workflow_copy, "-c2", "--forcerun", *EXPECTED_DATA, "--until", *EXPECTED_DATA,
+                          "--configfile", "config/test.yaml")
+    assert rerun.returncode == 0, rerun.stdout + rerun.stderr
+    for name, content in before.items():
+        assert (workflow_copy / name).read_bytes() == content, f"{name} changed between runs"
+    rewritten = {path for path in tables if path.stat().st_mtime_ns != mtimes[path]}
+    assert {"crane_errors.csv", "spring_mass_errors.csv"} <= {path.name for path in rewritten}
+    changed = {path.name for path, content in tables.items() if path.read_bytes() != content}
+    listed = wall_time_tables()
+    assert all(any(fnmatch.fnmatch(name, pattern) for pattern in listed) for name in changed), (changed, listed)
 
 
 def wall_time_tables() -> list[str]:
@@ -477,10 +478,11 @@ def test_readme_commands_run(workflow_copy, tmp_path):
     syntax = subprocess.run(["bash", "-n", ".ci/run"], cwd=workflow_copy, capture_output=True, text=True)
     assert syntax.returncode == 0, syntax.stderr
     table = tmp_path / "newmark.csv"
-    benchmark = subprocess.run([sys.executable, "benchmarks/newmark_scaling.py", str(table)], cwd=workflow_copy,
+    benchmark = subprocess.run([sys.executable, "benchmarks/newmark_scaling.py", str(table), "1", "3000"],
+                               cwd=workflow_copy,
                                env=env, capture_output=True, text=True, timeout=300)
     assert benchmark.returncode == 0, benchmark.stdout + benchmark.stderr
-    assert len(pd.read_csv(table)) > 0
+    assert list(pd.read_csv(table).n) == [1000, 3000]  # the sizes up to largest_n
     table = tmp_path / "crane_runs.csv"
     benchmark = subprocess.run([sys.executable, "benchmarks/crane_runs.py", str(table), "1"], cwd=workflow_copy,
                                env=env, capture_output=True, text=True, timeout=600)

@@ -30,7 +30,7 @@ README_COMMANDS = {
     "snakefmt --check workflow Snakefile": "run by .ci/run",
     "snakemake -c2 scaling": "dry run",
     "snakemake -c2 benchmarks": "dry run (its rules' parameters: test_rule_parameters_exist_in_notebooks)",
-    "python benchmarks/newmark_scaling.py [out.csv]": "run with an output path",
+    "python benchmarks/newmark_scaling.py [out.csv] [repeats] [largest_n]": "run with an output path",
     "python benchmarks/crane_runs.py [out.csv]": "run with an output path",
     "python benchmarks/collocation.py [out.csv] [repeats]": "run with an output path and 1 repeat",
     "python benchmarks/peer_pymor.py [out.csv]":
