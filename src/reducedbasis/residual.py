@@ -1,4 +1,4 @@
-"""The residual of a window's reduced solution and its quasi-static part, sample by sample.
+"""The residual of a window's reduced solution and its quasi-static part, at many samples at once.
 
 :class:`WindowResidual` forms ``rho = p - M u~'' - C u~' - K(t) u~`` of one
 window's reduced solution ``u~ = Q c`` at the times asked for, with its
@@ -79,7 +79,7 @@ class WindowResidual:
                  stiffness_solver) -> None:
         self.system, self.basis, self.form, self.counter = system, basis, form, counter
         self.stiffness_solver = stiffness_solver
-        self._derivatives: tuple = (None, {})  # (t, {order: K^(order)(t)}) of the last time
+        self._derivatives: dict = {}  # {(t, order): K^(order)(t)} of the samples of one evaluate()
         # The quasi-static part needs p', p'' and K', K'': a system given without them gets the
         # residual integral alone.
         self.split = True
@@ -108,103 +108,137 @@ class WindowResidual:
         counter.add("solve", work)
 
     def _reduced(self, force: np.ndarray) -> np.ndarray:
-        """The reduced equations' response ``c`` derivative to a force (the map ``force -> c''``)."""
+        """The reduced equations' response ``c`` derivative to forces (columns; the map ``force -> c''``)."""
         n, m = self.basis.shape
+        k = 1 if force.ndim == 1 else force.shape[1]
         if self.form == "mass_normalized":
-            self.counter.add("solve", self.system.mass_factor.solve_flops(1) + flops.dense_matvec(m, n))
+            self.counter.add("solve", k * (self.system.mass_factor.solve_flops(1) + flops.dense_matvec(m, n)))
             return self.basis.T @ self.system.mass_factor.solve(force)
-        self.counter.add("solve", flops.dense_matvec(m, n) + flops.dense_solve(m))
+        self.counter.add("solve", k * (flops.dense_matvec(m, n) + flops.dense_solve(m)))
         return la.cho_solve(self.reduced_mass, self.basis.T @ force)
+
+    def _damp(self, x: np.ndarray) -> np.ndarray:
+        """``C x`` for the columns of ``x`` (zero for an undamped system)."""
+        if not self.system.damped:
+            return np.zeros_like(x)
+        self.counter.add("solve", flops.matvec(self.system.damping, x.shape[1]))
+        return self.system.damping @ x
 
     def accelerations(self, t: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
         """``c''`` of the window's reduced equations at the reduced states ``u = Q c``, ``v = Q c'`` (columns)."""
+        times = np.asarray(t, dtype=float)
+        return self._reduced(self._loads(times, 0) - self._stiffness_columns(times, 0, u) - self._damp(v))
+
+    def _stiffness_columns(self, times: np.ndarray, order: int, x: np.ndarray) -> np.ndarray:
+        """``K^(order)(t_j) x_j`` for each column ``j`` of ``x``: one product for a constant ``K``."""
         system = self.system
-        columns = []
-        for j, time in enumerate(np.asarray(t, dtype=float)):
-            force = self._load(float(time), 0) - self._stiffness_times(float(time), 0, u[:, j])
-            if system.damped:
-                self.counter.add("solve", flops.matvec(system.damping))
-                force = force - system.damping @ v[:, j]
-            columns.append(self._reduced(force))
-        return np.column_stack(columns)
+        if system.time_invariant:
+            if order:
+                return np.zeros_like(x)
+            self.counter.add("solve", times.size * system.stiffness_apply_flops)
+            return system.stiffness_apply(system.t0, x)
+        return np.column_stack([self._stiffness_times(float(time), order, x[:, j]) for j, time in enumerate(times)])
 
     def _stiffness_times(self, t: float, order: int, x: np.ndarray) -> np.ndarray:
-        """``K^(order)(t) x`` (zero for a constant ``K`` and order > 0); the derivatives formed once per time."""
+        """``K^(order)(t) x`` of a time-varying ``K``; the derivatives formed once per time."""
         system = self.system
         if order == 0:
             self.counter.add("solve", system.stiffness_apply_flops)
             return system.stiffness_apply(t, x)
-        if system.time_invariant:
-            return np.zeros_like(x)
-        if self._derivatives[0] != t:
-            self._derivatives = (t, {})
-        formed = self._derivatives[1]
-        if order not in formed:
-            formed[order] = system.stiffness_derivative_at(t, order)
+        key = (t, order)
+        if key not in self._derivatives:
+            self._derivatives[key] = system.stiffness_derivative_at(t, order)
         self.counter.add("solve", system.stiffness_apply_flops)
-        return formed[order] @ x
+        return self._derivatives[key] @ x
 
-    def _load(self, t: float, order: int) -> np.ndarray:
+    def _loads(self, times: np.ndarray, order: int) -> np.ndarray:
+        """``p^(order)(t_j)`` as columns, shape (n, len(times))."""
         system = self.system
         if system.load_free or (order and system.load_constant):
-            return np.zeros(system.n)
-        self.counter.add("solve", system.load_flops)
-        return system.load_derivative_at(t, order)
+            return np.zeros((system.n, times.size))
+        self.counter.add("solve", times.size * system.load_flops)
+        return np.column_stack([system.load_derivative_at(float(time), order) for time in times])
+
+    def _quasi_static(self, times: np.ndarray, rho: np.ndarray, rho_dot: np.ndarray,
+                      rho_ddot: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``s = K^-1 rho`` and its first two time derivatives at each sample (columns).
+
+        A constant ``K``: three solves with many right-hand sides. A
+        time-varying one: the three solves of a sample together, so that
+        ``K(t)`` is factorised once per sample.
+        """
+        solver = self.stiffness_solver
+        if self.system.time_invariant:
+            s = solver.solve(float(times[0]), rho)
+            s_dot = solver.solve(float(times[0]), rho_dot)
+            return s, s_dot, solver.solve(float(times[0]), rho_ddot)
+        s, s_dot, s_ddot = np.empty_like(rho), np.empty_like(rho), np.empty_like(rho)
+        for j, time in enumerate(times):
+            time = float(time)
+            s[:, j] = solver.solve(time, rho[:, j])
+            s_dot[:, j] = solver.solve(time, rho_dot[:, j] - self._stiffness_times(time, 1, s[:, j]))
+            s_ddot[:, j] = solver.solve(time, rho_ddot[:, j] - 2 * self._stiffness_times(time, 1, s_dot[:, j])
+                                        - self._stiffness_times(time, 2, s[:, j]))
+        return s, s_dot, s_ddot
+
+    def _mass_norms(self, *forces: np.ndarray) -> list[np.ndarray]:
+        """``||f||_{M^-1}`` of each column of each of ``forces`` (round-off below zero clipped)."""
+        weighted = self.system.mass_factor.solve(np.hstack(forces))
+        norms, start = [], 0
+        for force in forces:
+            part = weighted[:, start:start + force.shape[1]]
+            norms.append(np.sqrt(np.maximum(np.einsum("ij,ij->j", force, part), 0.0)))
+            start += force.shape[1]
+        return norms
+
+    def _energy_norms(self, times: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """:func:`energy_norm` of each column pair."""
+        elastic = np.einsum("ij,ij->j", u, self._stiffness_columns(times, 0, u))
+        kinetic = np.einsum("ij,ij->j", v, self.system.mass @ v)
+        return np.sqrt(np.maximum(elastic + kinetic, 0.0))
 
     def evaluate(self, t: np.ndarray, c: np.ndarray, c_dot: np.ndarray, c_ddot: np.ndarray) -> ResidualSamples:
-        """The residual and its quasi-static part at the times ``t`` of reduced states (columns)."""
+        """The residual and its quasi-static part at the times ``t`` of reduced states (columns).
+
+        Every operation takes all the samples at once (as columns), except the
+        products and solves with a time-varying ``K(t)``, made sample by sample.
+        """
         system, basis, counter = self.system, self.basis, self.counter
         n, m = basis.shape
-        mass, damping = system.mass, system.damping
-        columns = {name: [] for name in ("rate", "static", "drive", "s", "s_dot")}
-        damp = (lambda x: damping @ x) if system.damped else (lambda x: np.zeros_like(x))
-        damping_work = flops.matvec(damping) if system.damped else 0.0
-        for j, time in enumerate(np.asarray(t, dtype=float)):
-            time = float(time)
-            u, v, a = basis @ c[:, j], basis @ c_dot[:, j], basis @ c_ddot[:, j]
-            counter.add("solve", 3 * flops.dense_matvec(n, m))
-            if self.stiffness_basis is not None:
-                ku = self.stiffness_basis @ c[:, j]
-            else:
-                ku = self._stiffness_times(time, 0, u)
-            counter.add("solve", flops.matvec(mass) + damping_work)
-            rho = self._load(time, 0) - mass @ a - damp(v) - ku
-            if not self.split:  # the residual integral alone: no quasi-static part, an infinite load on e - s
-                columns["rate"].append(np.sqrt(max(float(rho @ system.mass_factor.solve(rho)), 0.0)))
-                counter.add("solve", system.mass_factor.solve_flops(1) + flops.vector_op(n, 4))
-                columns["drive"].append(np.inf)
-                columns["static"].append(0.0)
-                columns["s"].append(np.zeros(n))
-                columns["s_dot"].append(np.zeros(n))
-                continue
-            damped_a = damp(a)
-            jerk = basis @ self._reduced(self._load(time, 1) - self._stiffness_times(time, 1, u)
-                                         - self._stiffness_times(time, 0, v) - damped_a)
-            damped_jerk = damp(jerk)
-            snap = basis @ self._reduced(self._load(time, 2) - self._stiffness_times(time, 2, u)
-                                         - 2 * self._stiffness_times(time, 1, v) - self._stiffness_times(time, 0, a)
-                                         - damped_jerk)
-            counter.add("solve", 2 * flops.dense_matvec(n, m) + 2 * flops.matvec(mass) + 2 * damping_work)
-            rho_dot = (self._load(time, 1) - mass @ jerk - damped_a - self._stiffness_times(time, 1, u)
-                       - self._stiffness_times(time, 0, v))
-            rho_ddot = (self._load(time, 2) - mass @ snap - damped_jerk - self._stiffness_times(time, 2, u)
-                        - 2 * self._stiffness_times(time, 1, v) - self._stiffness_times(time, 0, a))
-            solver = self.stiffness_solver
-            s = solver.solve(time, rho)
-            s_dot = solver.solve(time, rho_dot - self._stiffness_times(time, 1, s))
-            s_ddot = solver.solve(time, rho_ddot - 2 * self._stiffness_times(time, 1, s_dot)
-                                  - self._stiffness_times(time, 2, s))
-            again = solver.solve_flops() - (0.0 if system.time_invariant else solver.factor_flops)
-            counter.add("solve", solver.solve_flops() + 2 * again + flops.vector_op(n, 24))
-            drive = mass @ s_ddot + damp(s_dot)
-            weighted = system.mass_factor.solve(np.column_stack([rho, drive]))
-            # M s'' + C s', then the energy of (s, s'): K(t) s and M s'.
-            counter.add("solve", system.mass_factor.solve_flops(2) + 2 * flops.matvec(mass) + damping_work
-                        + system.stiffness_apply_flops + flops.vector_op(n, 8))
-            columns["rate"].append(np.sqrt(max(float(rho @ weighted[:, 0]), 0.0)))
-            columns["drive"].append(np.sqrt(max(float(drive @ weighted[:, 1]), 0.0)))
-            columns["static"].append(energy_norm(system, time, s, s_dot))
-            columns["s"].append(s)
-            columns["s_dot"].append(s_dot)
-        return ResidualSamples(np.array(columns["rate"]), np.array(columns["static"]), np.array(columns["drive"]),
-                               np.column_stack(columns["s"]), np.column_stack(columns["s_dot"]))
+        times = np.asarray(t, dtype=float)
+        k = times.size
+        mass = system.mass
+        self._derivatives = {}  # each K'(t_j), K''(t_j) formed once for this call's products
+        u, v, a = basis @ c, basis @ c_dot, basis @ c_ddot
+        counter.add("solve", k * (3 * flops.dense_matvec(n, m) + flops.matvec(mass)))
+        if self.stiffness_basis is not None:
+            ku = self.stiffness_basis @ c
+        else:
+            ku = self._stiffness_columns(times, 0, u)
+        rho = self._loads(times, 0) - mass @ a - self._damp(v) - ku
+        if not self.split:  # the residual integral alone: no quasi-static part, an infinite load on e - s
+            counter.add("solve", k * (system.mass_factor.solve_flops(1) + flops.vector_op(n, 4)))
+            zeros = np.zeros((n, k))
+            return ResidualSamples(self._mass_norms(rho)[0], np.zeros(k), np.full(k, np.inf), zeros, zeros.copy())
+        damped_a = self._damp(a)
+        load_1, load_2 = self._loads(times, 1), self._loads(times, 2)
+        k1_u, k2_u = self._stiffness_columns(times, 1, u), self._stiffness_columns(times, 2, u)
+        k0_v, k1_v = self._stiffness_columns(times, 0, v), self._stiffness_columns(times, 1, v)
+        jerk = basis @ self._reduced(load_1 - k1_u - k0_v - damped_a)
+        damped_jerk = self._damp(jerk)
+        k0_a = self._stiffness_columns(times, 0, a)
+        snap = basis @ self._reduced(load_2 - k2_u - 2 * k1_v - k0_a - damped_jerk)
+        counter.add("solve", k * (2 * flops.dense_matvec(n, m) + 2 * flops.matvec(mass)))
+        rho_dot = load_1 - mass @ jerk - damped_a - k1_u - k0_v
+        rho_ddot = load_2 - mass @ snap - damped_jerk - k2_u - 2 * k1_v - k0_a
+        solver = self.stiffness_solver
+        s, s_dot, s_ddot = self._quasi_static(times, rho, rho_dot, rho_ddot)
+        again = solver.solve_flops() - (0.0 if system.time_invariant else solver.factor_flops)
+        counter.add("solve", k * (solver.solve_flops() + 2 * again + flops.vector_op(n, 24)))
+        drive = mass @ s_ddot + self._damp(s_dot)
+        # M s'' + C s', then the energy of (s, s'): M s' here, K(t) s in _energy_norms.
+        counter.add("solve", k * (system.mass_factor.solve_flops(2) + 2 * flops.matvec(mass) + flops.vector_op(n, 8)))
+        rate, drive_norm = self._mass_norms(rho, drive)
+        static = self._energy_norms(times, s, s_dot)
+        self._derivatives = {}
+        return ResidualSamples(rate, static, drive_norm, s, s_dot)
