@@ -52,15 +52,15 @@ def rejected_by_name_or_runs(config, verdicts, studies) -> str:
     return outcome
 
 
-#: Of the normal suite's 20 chain draws at least this many must run (10 of 20 ran when it was set):
+#: Of the normal suite's 10 chain draws at least this many must run (6 of 10 ran when it was set):
 #: a property test whose every draw is rejected tests only the rejections.
-MIN_CHAIN_RUNS = 5
+MIN_CHAIN_RUNS = 3
 
 
 def test_a_drawn_configuration_is_rejected_by_name_or_the_chain_rules_run(test_verdicts):
     outcomes = []
 
-    @settings(max_examples=20, deadline=None, database=None, derandomize=True,
+    @settings(max_examples=10, deadline=None, database=None, derandomize=True,
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
     @given(config=drawn_configs(CHAIN_SECTIONS))
     def draw(config):

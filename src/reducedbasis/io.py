@@ -222,11 +222,18 @@ def save_figure(
     written.append(target)
     if pdf:
         pdf_target = target.with_suffix(".pdf")
-        with atomic_open(pdf_target, "wb") as handle:
-            fig.savefig(
-                handle,
-                format="pdf",
-                metadata={"CreationDate": None, "ModDate": None, "Producer": None},
-            )
+        # The PDF keeps the layout the PNG's draw computed (a constrained layout would be worked
+        # out again: half of the PDF's time, for the same positions to a fraction of a point).
+        engine = fig.get_layout_engine()
+        fig.set_layout_engine("none")
+        try:
+            with atomic_open(pdf_target, "wb") as handle:
+                fig.savefig(
+                    handle,
+                    format="pdf",
+                    metadata={"CreationDate": None, "ModDate": None, "Producer": None},
+                )
+        finally:
+            fig.set_layout_engine(engine)
         written.append(pdf_target)
     return written
