@@ -48,7 +48,7 @@ summary:                    # Error versus cost over every method (results/table
   repeats: 1                # wall times are medians of at most this many runs (1: a single run) ...
   min_repeats: 1            # ... and at least this many, stopping once (max - min) / median <= spread
   spread: 0.10
-  targets: [0.1, 0.01]      # error-controlled twins <method>_controlled of snapshots and path derivatives:
+  targets: [0.1]            # error-controlled twins <method>_controlled of snapshots and path derivatives:
                             # requested err_max relative to the unreduced peak (controller: error_control)
 
 sweep:                      # Snapshot method: update interval T x snapshot spacing dt
@@ -92,7 +92,7 @@ scaling:                    # Large cranes (issue 6): solver cost against n = 4N
   reduced_step: 0.0025      # step of every reduced integration
   training_scale: 0.5       # reduced_global trains on another manoeuvre: amplitudes x this
   ivp_rtols: [1.0e-3, 3.0e-4, 1.0e-4, 3.0e-5, 1.0e-5]   # solve_ivp: the loosest meeting full_tol is timed
-  ivp_full_span_max_sections: 10   # BDF over the whole 2 s up to this N; above: 0.05 s and extrapolated
+  ivp_full_span_max_sections: 5    # BDF over the whole 2 s up to this N; above: 0.05 s and extrapolated
   ivp_span: 0.05
   radau: true               # also solve_ivp Radau (what to use instead of BDF)
   floor: true               # float64 round-off floor (extended-precision run) at every size
@@ -112,9 +112,10 @@ models: {}
 # snakemake -c2 benchmarks: each section below is merged over the one of the same name above,
 # into results/benchmarks/ (docs/outputs.md); the default run does not build it.
 benchmarks:
-  summary:                  # wall times: medians of 3 to 5 runs, until their spread <= 10 %
-    repeats: 5
+  summary:                  # wall times: medians of 3 to 5 runs, until their spread <= 10 %;
+    repeats: 5              # error-controlled twins at two targets
     min_repeats: 3
+    targets: [0.1, 0.01]
   error_control:            # the full held-out grid
     systems: [chain10, chain7_graded_masses, chain12_random_springs, chain7_damped, crane3,
               crane_amplitude_0.5, crane_amplitude_1.5]
@@ -126,3 +127,4 @@ benchmarks:
     slope_range: [400, 4000]
     repeats: 3
     min_repeats: 2
+    ivp_full_span_max_sections: 10

@@ -55,6 +55,8 @@ rule crane:
     log:
         log_path(CRANE_NB),
     threads: 1
+    # Next after the readings: the longest job on the way to the summary.
+    priority: 1
     params:
         grid=yaml_param("grid", config["grid"]),
         crane=yaml_param("crane", CRANE),

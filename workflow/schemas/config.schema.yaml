@@ -671,13 +671,14 @@ properties:
     additionalProperties: false
     properties:
       summary:
-        description: How the summary's runs are timed.
+        description: How the summary's runs are timed, and the targets of its controlled twins.
         type: object
         additionalProperties: false
         properties:
           repeats: {$ref: "#/properties/summary/properties/repeats"}
           min_repeats: {$ref: "#/properties/summary/properties/min_repeats"}
           spread: {$ref: "#/properties/summary/properties/spread"}
+          targets: {$ref: "#/properties/summary/properties/targets"}
       error_control:
         description: The grid of the held-out evaluation.
         type: object
@@ -697,6 +698,7 @@ properties:
           repeats: {$ref: "#/properties/scaling/properties/repeats"}
           min_repeats: {$ref: "#/properties/scaling/properties/min_repeats"}
           spread: {$ref: "#/properties/scaling/properties/spread"}
+          ivp_full_span_max_sections: {$ref: "#/properties/scaling/properties/ivp_full_span_max_sections"}
 
 $defs:
   file:

@@ -39,7 +39,7 @@ class SummarySettings(Settings):
     repeats: int = 1
     min_repeats: int = 1
     spread: float = 0.10
-    targets: tuple[float, ...] = (0.1, 0.01)
+    targets: tuple[float, ...] = (0.1,)
 
     def __post_init__(self) -> None:
         check_relative_targets(self.targets, "summary.targets")
@@ -168,7 +168,7 @@ class ScalingSettings:
     reduced_step: float = 0.0025
     training_scale: float = 0.5
     ivp_rtols: tuple[float, ...] = (1e-3, 3e-4, 1e-4, 3e-5, 1e-5)
-    ivp_full_span_max_sections: int = 10
+    ivp_full_span_max_sections: int = 5
     ivp_span: float = 0.05
     radau: bool = True
     floor: bool = True
