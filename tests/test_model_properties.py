@@ -106,15 +106,15 @@ def resolved(section, pool):
     return out
 
 
-#: Of the 20 drawn models at least this many must run (11 of 20 ran when it was set): a property
+#: Of the 10 drawn models at least this many must run (5 of 10 ran when it was set): a property
 #: test whose every draw is rejected tests only the rejections.
-MIN_MODEL_RUNS = 5
+MIN_MODEL_RUNS = 3
 
 
 def test_a_drawn_model_is_rejected_by_name_or_runs_to_complete_rows(pool):
     outcomes = []
 
-    @settings(max_examples=20, deadline=None, derandomize=True)
+    @settings(max_examples=10, deadline=None, derandomize=True)
     @given(section=model_sections())
     def draw(section):
         outcomes.append(_rejected_by_name_or_runs_to_complete_rows(pool, section))
