@@ -54,9 +54,9 @@ rule crane:
         extra_pdfs=[f"results/figures/crane_{name}.pdf" for name in CRANE_EXTRA_FIGURES],
     log:
         log_path(CRANE_NB),
-    threads: 1
     # Next after the readings: the longest job on the way to the summary.
     priority: 1
+    threads: 1
     params:
         grid=yaml_param("grid", config["grid"]),
         crane=yaml_param("crane", CRANE),

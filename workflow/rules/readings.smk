@@ -23,9 +23,9 @@ rule readings:
         ),
     log:
         log_path(READINGS_NB),
-    threads: 1
     # First: the two studies' figures wait for its verdicts, and the crane is the longest job.
     priority: 2
+    threads: 1
     params:
         grid=yaml_param("grid", config["grid"]),
         spring_mass=yaml_param("spring_mass", without_reading(config["spring_mass"])),

@@ -15,6 +15,7 @@ import io
 import sys
 from pathlib import Path
 
+from reducedbasis.io import atomic_open
 from reducedbasis_studies.jsonschema_import import without_iri_format
 
 
@@ -33,7 +34,8 @@ def run_notebook(source: str, output: str, options: list[str]) -> None:
     sys.stdin = io.StringIO(nbformat.writes(notebook))
     papermill.main(["-", output, *options], standalone_mode=False)
     html, _ = HTMLExporter().from_filename(output)
-    Path(output).with_suffix(".html").write_text(html, encoding="utf-8")
+    with atomic_open(Path(output).with_suffix(".html"), "w", encoding="utf-8") as handle:
+        handle.write(html)
 
 
 if __name__ == "__main__":
