@@ -139,6 +139,13 @@ def log_path(name, root="results"):
     return f"{root}/logs/{name}.log"
 
 
+def reported(path, root, caption, category):
+    """``path`` in the Snakemake report (under ``results/``); a plain path under another root."""
+    if root != "results":
+        return path
+    return report(path, caption=caption, category=category)
+
+
 def yaml_param(name, value):
     """One papermill `-y` argument: `name: value` as a one-line YAML mapping.
 
@@ -293,3 +300,81 @@ def notebook_shell(*parameter_options):
         f"{threads}python {runner} {{input.nb:q}} {{output.nb:q}} -k python3 --no-progress-bar "
         f"--log-output {options} > {{log:q}} 2>&1"
     )
+
+
+# The inputs and outputs of the rules that the benchmarks target copies,
+# under results/ or BENCHMARKS: one list for both. Each names the notebook constant of its
+# rule file (SCALING_NB, ...), defined there before the rule.
+def scaling_outputs(root):
+    """The scaling rule's outputs under ``root`` (``results`` or BENCHMARKS)."""
+    return {
+        **notebook_outputs(SCALING_NB, root),
+        "out_csv": f"{root}/tables/scaling.csv",
+        "out_targets": f"{root}/tables/scaling_targets.csv",
+        "out_fig": reported(
+            f"{root}/figures/scaling.png",
+            root,
+            "../report/scaling.rst",
+            "Large cranes (scaling)",
+        ),
+        "pdf": f"{root}/figures/scaling.pdf",
+    }
+
+
+def error_control_inputs(root, systems):
+    """The error_control rule's inputs: its notebook and the per-system tables under ``root``."""
+    return {
+        "nb": source(f"notebooks/{ERROR_CONTROL_NB}.py"),
+        "src": notebook_sources(f"notebooks/{ERROR_CONTROL_NB}.py"),
+        "parts": expand(f"{root}/error_control/{{system}}.csv", system=systems),
+    }
+
+
+def error_control_outputs(root):
+    """The error_control rule's outputs under ``root`` (``results`` or BENCHMARKS)."""
+    return {
+        **notebook_outputs(ERROR_CONTROL_NB, root),
+        "table": f"{root}/tables/error_control.csv",
+        "scores_table": f"{root}/tables/error_control_scores.csv",
+        "figure": reported(
+            f"{root}/figures/error_control.png",
+            root,
+            "../report/error_control.rst",
+            "Error-controlled updates",
+        ),
+        "pdf": f"{root}/figures/error_control.pdf",
+    }
+
+
+def summary_inputs(root):
+    """The summary rule's inputs: its timed runs under ``root``, the everyday data files and sweeps."""
+    return {
+        "nb": source(f"notebooks/{SUMMARY_NB}.py"),
+        "src": notebook_sources(f"notebooks/{SUMMARY_NB}.py"),
+        "runs": expand(
+            f"{root}/tables/summary_runs_{{study}}.csv", study=SUMMARY_STUDIES
+        ),
+        "data": [f"results/data/{study}.csv" for study in SUMMARY_STUDIES],
+        "sweeps": SWEEP_FILES,
+    }
+
+
+def summary_outputs(root):
+    """The summary rule's outputs under ``root`` (``results`` or BENCHMARKS)."""
+    return {
+        **notebook_outputs(SUMMARY_NB, root),
+        "out_csv": f"{root}/tables/summary.csv",
+        "out_md": f"{root}/tables/summary.md",
+        "out_fig": reported(
+            f"{root}/figures/summary_error_vs_cost.png",
+            root,
+            "../report/summary.rst",
+            "Error versus cost",
+        ),
+        "sweep_figs": reported(
+            expand(f"{root}/figures/sweep_T_dt_{{study}}.png", study=PAPER_STUDIES),
+            root,
+            "../report/sweep.rst",
+            "Error versus cost",
+        ),
+    }

@@ -32,19 +32,9 @@ rule error_control_system:
 
 rule error_control:
     input:
-        nb=source(f"notebooks/{ERROR_CONTROL_NB}.py"),
-        src=notebook_sources(f"notebooks/{ERROR_CONTROL_NB}.py"),
-        parts=expand("results/error_control/{system}.csv", system=ERROR_CONTROL_SYSTEMS),
+        **error_control_inputs("results", ERROR_CONTROL_SYSTEMS),
     output:
-        **notebook_outputs(ERROR_CONTROL_NB),
-        table="results/tables/error_control.csv",
-        scores_table="results/tables/error_control_scores.csv",
-        figure=report(
-            "results/figures/error_control.png",
-            caption="../report/error_control.rst",
-            category="Error-controlled updates",
-        ),
-        pdf="results/figures/error_control.pdf",
+        **error_control_outputs("results"),
     log:
         log_path(ERROR_CONTROL_NB),
     threads: 1
@@ -74,17 +64,9 @@ use rule error_control_system as error_control_system_benchmark with:
 
 use rule error_control as error_control_benchmark with:
     input:
-        nb=source(f"notebooks/{ERROR_CONTROL_NB}.py"),
-        src=notebook_sources(f"notebooks/{ERROR_CONTROL_NB}.py"),
-        parts=expand(
-            f"{BENCHMARKS}/error_control/{{system}}.csv", system=BENCHMARK_SYSTEMS
-        ),
+        **error_control_inputs(BENCHMARKS, BENCHMARK_SYSTEMS),
     output:
-        **notebook_outputs(ERROR_CONTROL_NB, BENCHMARKS),
-        table=f"{BENCHMARKS}/tables/error_control.csv",
-        scores_table=f"{BENCHMARKS}/tables/error_control_scores.csv",
-        figure=f"{BENCHMARKS}/figures/error_control.png",
-        pdf=f"{BENCHMARKS}/figures/error_control.pdf",
+        **error_control_outputs(BENCHMARKS),
     log:
         log_path(ERROR_CONTROL_NB, BENCHMARKS),
     params:

@@ -20,15 +20,7 @@ rule scaling:
         nb=source(f"notebooks/{SCALING_NB}.py"),
         src=notebook_sources(f"notebooks/{SCALING_NB}.py"),
     output:
-        **notebook_outputs(SCALING_NB),
-        out_csv="results/tables/scaling.csv",
-        out_targets="results/tables/scaling_targets.csv",
-        out_fig=report(
-            "results/figures/scaling.png",
-            caption="../report/scaling.rst",
-            category="Large cranes (scaling)",
-        ),
-        pdf="results/figures/scaling.pdf",
+        **scaling_outputs("results"),
     log:
         log_path(SCALING_NB),
     threads: ALL_CORES  # alone on the machine: the wall times are measured here
@@ -47,11 +39,7 @@ rule scaling:
 # where the issue's targets are read) into results/benchmarks/.
 use rule scaling as scaling_benchmark with:
     output:
-        **notebook_outputs(SCALING_NB, BENCHMARKS),
-        out_csv=f"{BENCHMARKS}/tables/scaling.csv",
-        out_targets=f"{BENCHMARKS}/tables/scaling_targets.csv",
-        out_fig=f"{BENCHMARKS}/figures/scaling.png",
-        pdf=f"{BENCHMARKS}/figures/scaling.pdf",
+        **scaling_outputs(BENCHMARKS),
     log:
         log_path(SCALING_NB, BENCHMARKS),
     params:

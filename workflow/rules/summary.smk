@@ -69,25 +69,9 @@ rule sweep:
 
 rule summary:
     input:
-        nb=source(f"notebooks/{SUMMARY_NB}.py"),
-        src=notebook_sources(f"notebooks/{SUMMARY_NB}.py"),
-        runs=expand("results/tables/summary_runs_{study}.csv", study=SUMMARY_STUDIES),
-        data=[f"results/data/{study}.csv" for study in SUMMARY_STUDIES],
-        sweeps=SWEEP_FILES,
+        **summary_inputs("results"),
     output:
-        **notebook_outputs(SUMMARY_NB),
-        out_csv="results/tables/summary.csv",
-        out_md="results/tables/summary.md",
-        out_fig=report(
-            "results/figures/summary_error_vs_cost.png",
-            caption="../report/summary.rst",
-            category="Error versus cost",
-        ),
-        sweep_figs=report(
-            expand("results/figures/sweep_T_dt_{study}.png", study=PAPER_STUDIES),
-            caption="../report/sweep.rst",
-            category="Error versus cost",
-        ),
+        **summary_outputs("results"),
     log:
         log_path(SUMMARY_NB),
     threads: 1
@@ -126,20 +110,8 @@ use rule summary_runs as summary_runs_benchmark with:
 
 use rule summary as summary_benchmark with:
     input:
-        nb=source(f"notebooks/{SUMMARY_NB}.py"),
-        src=notebook_sources(f"notebooks/{SUMMARY_NB}.py"),
-        runs=expand(
-            f"{BENCHMARKS}/tables/summary_runs_{{study}}.csv", study=SUMMARY_STUDIES
-        ),
-        data=[f"results/data/{study}.csv" for study in SUMMARY_STUDIES],
-        sweeps=SWEEP_FILES,
+        **summary_inputs(BENCHMARKS),
     output:
-        **notebook_outputs(SUMMARY_NB, BENCHMARKS),
-        out_csv=f"{BENCHMARKS}/tables/summary.csv",
-        out_md=f"{BENCHMARKS}/tables/summary.md",
-        out_fig=f"{BENCHMARKS}/figures/summary_error_vs_cost.png",
-        sweep_figs=expand(
-            f"{BENCHMARKS}/figures/sweep_T_dt_{{study}}.png", study=PAPER_STUDIES
-        ),
+        **summary_outputs(BENCHMARKS),
     log:
         log_path(SUMMARY_NB, BENCHMARKS),
