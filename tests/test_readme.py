@@ -16,7 +16,7 @@ COMMAND_WORDS = ("snakemake", "pytest", "pip", "python", "bash", "ruff", "snakef
 README_COMMANDS = {
     "pip install -r environment.txt && snakemake -c2": "install: .ci/run; snakemake -c2: dry run",
     "pytest": "collected (pytest --collect-only)",
-    "snakemake -c2": "dry run (the full run takes 10-20 minutes)",
+    "snakemake -c2": "dry run (the full run takes about 3 minutes)",
     "snakemake -c2 --configfile config/test.yaml": "run (test_workflow_runs_on_test_config)",
     "snakemake -n": "run",
     "snakemake --report results/report.html": "run with --configfile config/test.yaml after the quick run",
