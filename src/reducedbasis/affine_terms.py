@@ -149,6 +149,7 @@ class AffineStiffness:
         self.directions_flops = float(directions_flops)
         self._cache: tuple = (None, None)  # (t, g(t)) of the last time asked
         self._pattern: tuple | None = None
+        self._block_pattern: tuple | None = None
         n_a = self.active.size
         self.apply_flops = (flops.matvec(self.constant) + 2 * flops.dense_matvec(n_a, j * d)
                             + flops.vector_op(j * d, 2))
@@ -252,7 +253,13 @@ class AffineStiffness:
         block = np.einsum("ajc,jcd,bjd->ab", self._left, coefficient * self.weights[:, None, None],
                           self._right)
         if self.sparse:
-            return sp.csr_matrix((block.ravel(), block_index(self.active)), shape=(self.n, self.n))
+            if self._block_pattern is None:  # the CSR index arrays of the active block, row-major
+                counts = np.zeros(self.n + 1, dtype=np.int32)
+                counts[self.active + 1] = self.active.size
+                self._block_pattern = (np.tile(self.active, self.active.size).astype(np.int32),
+                                       np.cumsum(counts, dtype=np.int32))
+            indices, indptr = self._block_pattern
+            return sp.csr_matrix((block.ravel(), indices.copy(), indptr.copy()), shape=(self.n, self.n))
         return self._matrix(block, with_constant=False)
 
     # ------------------------------------------------------------ projection
