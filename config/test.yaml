@@ -4,7 +4,7 @@
 
 grid:
   step: 0.005
-  samples: 400
+  samples: 200
 
 taylor:
   m: 3

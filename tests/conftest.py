@@ -2,10 +2,27 @@
 
 from __future__ import annotations
 
-import pytest
+import os
 
-from reducedbasis.models.spring_mass import spring_mass_system
-from reducedbasis.systems import SecondOrderSystem
+# One BLAS thread per test process (a user's own setting is kept): the two pytest-xdist workers, and
+# the Snakemake jobs the workflow tests start, share the machine's cores, and OpenBLAS's default of a
+# spinning thread per core made the small products of the tests up to a thousand times slower
+# (6 ms for an 8 x 8 product inside expm). Set before numpy loads its BLAS; the Snakemake rules set
+# their own thread counts. Also inherited by the subprocesses the tests start.
+for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_variable, "1")
+
+import pytest  # noqa: E402
+from threadpoolctl import threadpool_limits  # noqa: E402
+
+from reducedbasis.models.spring_mass import spring_mass_system  # noqa: E402
+from reducedbasis.systems import SecondOrderSystem  # noqa: E402
+from reducedbasis_studies.jsonschema_import import without_iri_format  # noqa: E402
+
+# The same limit if numpy was imported before this file (by a plugin): the libraries loaded by now.
+threadpool_limits(limits=int(os.environ["OPENBLAS_NUM_THREADS"]), user_api="blas")
+# Before any test module imports jsonschema: its "iri" checker's import costs 1.5 s per process.
+without_iri_format()
 
 
 @pytest.fixture
@@ -19,9 +36,23 @@ def pytest_addoption(parser: pytest.Parser) -> None:
                      help="also run the tests marked long (many drawn examples, tens of minutes)")
 
 
+#: Tests of a minute or more, started first (after which the Snakemake runs, then the property tests).
+LONGEST = ("test_workflow_runs_on_test_config", "test_a_drawn_configuration_is_rejected_by_name_or_the_chain_rules_run")
+#: Modules of drawn examples (tens of seconds each), started after the Snakemake runs.
+PROPERTY_MODULES = ("test_config_properties.py", "test_model_properties.py")
+
+
+def start_order(item: pytest.Item) -> int:
+    """Longest first: under pytest-xdist (tests handed out two at a time) a long test started last sets the wall."""
+    if item.name in LONGEST:
+        return 0
+    if "slow" in item.keywords:
+        return 1
+    return 2 if item.path.name in PROPERTY_MODULES else 3
+
+
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    # The Snakemake runs first: under pytest-xdist a long test started last would set the wall time.
-    items.sort(key=lambda item: "slow" not in item.keywords)
+    items.sort(key=start_order)
     if config.getoption("--long"):
         return
     skip = pytest.mark.skip(reason="marked long: run with pytest --long")

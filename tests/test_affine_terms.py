@@ -121,7 +121,7 @@ def test_crane_runs_through_the_terms_agree_with_the_bar_by_bar_runs():
     assembled = SecondOrderSystem(crane.mass, crane.stiffness, crane.load,
                                   load_derivative=crane.load_derivative,
                                   stiffness_derivative=crane.stiffness_derivative)
-    grid = TimeGrid(0.005, 120)
+    grid = TimeGrid(0.005, 60)  # 0.3 s: two windows (T = 0.2 s), the second restarted from a reduced state
     full = simulate_full(affine, grid)
     np.testing.assert_allclose(full.u, simulate_full(assembled, grid).u, rtol=0, atol=1e-12)
     for form in ("standard", "mass_normalized"):

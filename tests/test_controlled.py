@@ -11,6 +11,33 @@ from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.windows import simulate_full
 
 GRID = TimeGrid(0.005, 400)
+# Shorter grids, for tests whose situation occurs on them as well (each asserts or notes that it does).
+SHORT_GRID = TimeGrid(0.005, 200)  # 1 s
+CRANE_GRID = TimeGrid(0.005, 100)  # 0.5 s of the crane: one update at 0.4 s with a period of 0.4 s
+
+
+def _record_steps(monkeypatch, module):
+    """Record the output times of every piece ``module.march`` yields (one per DOP853 step), one list per march."""
+    marches = []
+    march = module.march
+
+    def recording(*args, **kwargs):
+        steps = []
+        marches.append(steps)
+        pieces = march(*args, **kwargs)
+        try:
+            for piece in pieces:
+                steps.append(np.array(piece.t))
+                yield piece
+        finally:
+            pieces.close()
+
+    monkeypatch.setattr(module, "march", recording)
+    return marches
+
+
+def _samples(times, grid):
+    return np.rint((np.asarray(times) - grid.t0) / grid.step).astype(int)
 
 
 def _energy(system):
@@ -20,7 +47,8 @@ def _energy(system):
 @pytest.mark.parametrize("method", ["snapshots", "path_derivatives"])
 def test_the_bound_carried_online_is_the_offline_bound_of_the_same_run(method):
     system = spring_mass_system()
-    controlled = simulate_controlled(system, method, 4, GRID, target=0.2 * _energy(system), t_min=0.05, dt=0.005)
+    controlled = simulate_controlled(system, method, 4, SHORT_GRID, target=0.2 * _energy(system), t_min=0.05,
+                                     dt=0.005)
     offline = error_bound(system, controlled.run)
     np.testing.assert_allclose(controlled.bound, offline.energy, rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(controlled.residual, offline.residual, rtol=1e-9, atol=1e-12)
@@ -37,17 +65,18 @@ def test_a_met_bound_is_a_met_target(seed, relative, rule):
     system = SecondOrderSystem(np.eye(n), 40.0 * (a @ a.T / n + 0.2 * np.eye(n)), u0=rng.standard_normal(n),
                                v0=rng.standard_normal(n), damping=0.05 * np.eye(n) if seed % 2 else None)
     target = relative * _energy(system)
-    controlled = simulate_controlled(system, "snapshots", 4, GRID, target=target, t_min=0.05, dt=0.005,
+    controlled = simulate_controlled(system, "snapshots", 4, SHORT_GRID, target=target, t_min=0.05, dt=0.005,
                                      rule=rule)
-    full = simulate_full(system, GRID)
-    true = energy_error(system, GRID.times, full.u, full.v, controlled.run.u, controlled.run.v)
+    assert controlled.updates > 0  # (on this 1 s grid too, every case has to update to keep its bound)
+    full = simulate_full(system, SHORT_GRID)
+    true = energy_error(system, SHORT_GRID.times, full.u, full.v, controlled.run.u, controlled.run.v)
     assert np.all(true <= controlled.bound + 1e-12)
     # The schedule keeps the bound it was asked for whenever the last window could (here: the loose
     # target, at every seed); the achieved error is then within the target.
     if relative == 0.3:
         assert controlled.bound[-1] <= target and np.max(true) <= target
     # Asking for less error never updates less often.
-    looser = simulate_controlled(system, "snapshots", 4, GRID, target=3 * target, t_min=0.05, dt=0.005,
+    looser = simulate_controlled(system, "snapshots", 4, SHORT_GRID, target=3 * target, t_min=0.05, dt=0.005,
                                  rule=rule)
     assert looser.updates <= controlled.updates
 
@@ -116,29 +145,36 @@ def test_a_growing_basis_meets_a_target_its_first_size_cannot():
 def test_a_later_growth_trigger_grows_no_later():
     # The larger t_grow, the sooner in the run an update counts as soon enough to grow. Until the first
     # growth the runs are the same, so this holds for every run; at m = 4 and this target the first
-    # updates come 0.065-0.2 s apart. The default is 3 t_min.
+    # updates come 0.05-0.15 s apart (on this 1 s grid; 0.05-0.115 s on 2 s). The default is 3 t_min.
     system = spring_mass_system()
     target = 0.1 * _energy(system)
 
     def first_grown(t_grow):
-        run = simulate_controlled(system, "snapshots", 4, GRID, target=target, t_min=0.05, dt=0.005,
+        run = simulate_controlled(system, "snapshots", 4, SHORT_GRID, target=target, t_min=0.05, dt=0.005,
                                   m_max=6, t_grow=t_grow)
         return next(w.t0 for w in run.run.windows if w.basis.shape[1] == 6)
 
     assert first_grown(0.05) > first_grown(0.1) > first_grown(0.15) == first_grown(None)
 
 
-def test_on_the_crane_a_window_cut_back_inside_a_dop853_step_carries_the_offline_bound():
+def test_on_the_crane_a_window_cut_back_inside_a_dop853_step_carries_the_offline_bound(monkeypatch):
     # DOP853 steps cover several samples: the first step's sample lies in an earlier step than the one
     # where the bound passes the target; the carried bound goes back to it as the offline bound does.
+    from reducedbasis import window_march
     from reducedbasis.models.crane import Crane
 
     system = Crane().system()
     target = 2e-6  # the size kept passes it within t_min (1.2 times it)
-    kept = simulate_controlled(system, "snapshots", 4, GRID, target=target, t_min=0.05, dt=0.01)
+    kept = simulate_controlled(system, "snapshots", 4, CRANE_GRID, target=target, t_min=0.05, dt=0.01)
     assert np.max(kept.bound[:10]) > target
-    grown = simulate_controlled(system, "snapshots", 4, GRID, target=target, t_min=0.05, dt=0.01, m_max=6)
-    assert grown.run.windows[1].t0 == pytest.approx(GRID.step) and set(grown.sizes[1:]) == {6}
+    marches = _record_steps(monkeypatch, window_march)  # the grown run's windows, one march each
+    grown = simulate_controlled(system, "snapshots", 4, CRANE_GRID, target=target, t_min=0.05, dt=0.01, m_max=6)
+    assert grown.run.windows[1].t0 == pytest.approx(CRANE_GRID.step) and set(grown.sizes[1:]) == {6}
+    # The first window's steps: the one holding sample 1 (where it is cut back to) comes before the last,
+    # the step in which the bound passed the target.
+    steps = [_samples(times, CRANE_GRID) for times in marches[0]]
+    holding = next(i for i, samples in enumerate(steps) if 1 in samples)
+    assert holding < len(steps) - 1
     offline = error_bound(system, grown.run).energy
     resolved = offline > 1e-8 * np.max(offline)
     np.testing.assert_allclose(grown.bound[resolved], offline[resolved], rtol=1e-8)
@@ -151,14 +187,14 @@ def test_a_window_that_loses_the_target_before_t_min_is_cut_back_to_its_first_st
     # carried back to that step, stays within the target.
     system = spring_mass_system()
     target = 0.002 * _energy(system)
-    kept = simulate_controlled(system, "snapshots", 3, GRID, target=target, t_min=0.05, dt=0.005)
+    kept = simulate_controlled(system, "snapshots", 3, SHORT_GRID, target=target, t_min=0.05, dt=0.005)
     assert np.max(kept.bound[:10]) > target
-    grown = simulate_controlled(system, "snapshots", 3, GRID, target=target, t_min=0.05, dt=0.005, m_max=6,
+    grown = simulate_controlled(system, "snapshots", 3, SHORT_GRID, target=target, t_min=0.05, dt=0.005, m_max=6,
                                 companion=companion)
-    assert grown.run.windows[1].t0 == pytest.approx(GRID.step) and grown.sizes[:2] == (3, 6)
+    assert grown.run.windows[1].t0 == pytest.approx(SHORT_GRID.step) and grown.sizes[:2] == (3, 6)
     assert set(grown.sizes[1:]) == {6}
-    full = simulate_full(system, GRID)
-    true = energy_error(system, GRID.times, full.u, full.v, grown.run.u, grown.run.v)
+    full = simulate_full(system, SHORT_GRID)
+    true = energy_error(system, SHORT_GRID.times, full.u, full.v, grown.run.u, grown.run.v)
     # (With the companion, of n vectors from the growth on, the bound is the error up to the integrators':
     # 3e-9 below it, 3e-10 of the energy.)
     assert np.all(true <= grown.bound + 1e-9 * _energy(system)) and np.max(grown.bound) <= target
@@ -188,11 +224,11 @@ def test_a_growing_basis_on_the_crane_resizes_its_integration_and_keeps_the_boun
     from reducedbasis.models.crane import Crane
 
     system = Crane().system()
-    reference = integrate_adaptive(system, GRID.times, rtol=1e-12, atol=1e-14)
-    controlled = simulate_controlled(system, "snapshots", 4, GRID, target=1e-4, t_min=0.05, dt=0.01,
+    reference = integrate_adaptive(system, CRANE_GRID.times, rtol=1e-12, atol=1e-14)
+    controlled = simulate_controlled(system, "snapshots", 4, CRANE_GRID, target=1e-4, t_min=0.05, dt=0.01,
                                      rule="budget", m_max=6)
-    assert controlled.sizes[0] == 4 and set(controlled.sizes) == {4, 6}
-    true = energy_error(system, GRID.times, reference.u, reference.v, controlled.run.u, controlled.run.v)
+    assert controlled.sizes[0] == 4 and set(controlled.sizes) == {4, 6}  # (it grows at the first update, 0.05 s)
+    true = energy_error(system, CRANE_GRID.times, reference.u, reference.v, controlled.run.u, controlled.run.v)
     resolved = true > 1e-6 * np.max(true)  # below: the integrators' tolerances, not the basis
     assert np.all(controlled.bound[resolved] >= true[resolved])
 
@@ -203,13 +239,15 @@ def test_the_companion_carried_online_gives_the_offline_hierarchical_bound(metho
     # those of the run with two more vectors. (Exact propagation here, one sample at a time; the crane's
     # DOP853 steps are the test below.)
     system = spring_mass_system()
-    run = simulate_controlled(system, method, 3, GRID, period=0.4, dt=0.005, companion=True)
-    plain = simulate_controlled(system, method, 3, GRID, period=0.4, dt=0.005)
-    companion = simulate_controlled(system, method, 5, GRID, period=0.4, dt=0.005)
+    run = simulate_controlled(system, method, 3, SHORT_GRID, period=0.4, dt=0.005, companion=True)
+    plain = simulate_controlled(system, method, 3, SHORT_GRID, period=0.4, dt=0.005)
+    companion = simulate_controlled(system, method, 5, SHORT_GRID, period=0.4, dt=0.005)
+    assert len(run.run.windows) == 3  # (two updates on this 1 s grid)
     np.testing.assert_array_equal(run.run.u, plain.run.u)
     offline = hierarchical_bound(system, run.run, companion.run).energy
     np.testing.assert_allclose(run.bound, offline, rtol=1e-8, atol=1e-12)
-    assert np.median(run.bound / np.maximum(plain.bound, 1e-300)) < 0.9  # tighter than the residual bound (0.85)
+    # tighter than the residual bound (0.77 on this 1 s grid, 0.85 on 2 s)
+    assert np.median(run.bound / np.maximum(plain.bound, 1e-300)) < 0.9
     assert run.estimate_flops > plain.estimate_flops  # the companion's work is the bound's
 
 
@@ -231,18 +269,25 @@ def test_a_met_target_with_a_companion_is_a_met_target(seed):
     assert np.max(true) <= target
 
 
-def test_on_the_crane_a_companion_integrated_by_dop853_hands_on_the_sample_the_window_ends_at():
+def test_on_the_crane_a_companion_integrated_by_dop853_hands_on_the_sample_the_window_ends_at(monkeypatch):
     # DOP853 steps pass several output samples: the companion is marched past an update and must carry
     # its bound on from the sample it hands on, as the offline bound does (equal to 1e-8).
+    from reducedbasis import companion as companion_module
     from reducedbasis.models.crane import Crane
 
     system = Crane().system()
-    run = simulate_controlled(system, "snapshots", 4, GRID, period=0.4, dt=0.01, companion=True)
-    companion = simulate_controlled(system, "snapshots", 6, GRID, period=0.4, dt=0.01)
+    marches = _record_steps(monkeypatch, companion_module)  # the companion's windows, one march each
+    run = simulate_controlled(system, "snapshots", 4, CRANE_GRID, period=0.4, dt=0.01, companion=True)
+    monkeypatch.undo()
+    # The companion's first window is marched by a step that passes its end, the update at 0.4 s.
+    ends = [round(window.t0 / CRANE_GRID.step) for window in run.run.windows[1:]]
+    assert ends == [80] and len(marches) == 2
+    assert any(80 in samples and samples[-1] > 80 for samples in (_samples(t, CRANE_GRID) for t in marches[0]))
+    companion = simulate_controlled(system, "snapshots", 6, CRANE_GRID, period=0.4, dt=0.01)
     offline = hierarchical_bound(system, run.run, companion.run).energy
     resolved = offline > 1e-8 * np.max(offline)
     np.testing.assert_allclose(run.bound[resolved], offline[resolved], rtol=1e-8)
-    plain = simulate_controlled(system, "snapshots", 4, GRID, period=0.4, dt=0.01)
+    plain = simulate_controlled(system, "snapshots", 4, CRANE_GRID, period=0.4, dt=0.01)
     # The companion's whole run (its bases, its integration, its bound), and the differences, are the
     # bound's work: the companion track builds the bases of the m = 6 run from the same states.
     extra = run.estimate_flops - plain.estimate_flops

@@ -8,6 +8,8 @@ also accept complex time (for Cauchy-integral derivatives).
 
 from __future__ import annotations
 
+import functools
+import importlib
 from math import factorial
 
 import numpy as np
@@ -141,6 +143,9 @@ def cauchy_derivatives(function, t0: float, orders, radius: float = 0.4, points:
 
 
 def relative(a, b) -> float:
+    """``||a - b||_F / ||b||_F``: on sparse pairs without forming them (n = 4000 dense is 128 MB)."""
+    if sp.issparse(a) and sp.issparse(b):
+        return float(spla.norm(sp.csr_matrix(a) - sp.csr_matrix(b)) / spla.norm(b))
     a = a.toarray() if sp.issparse(a) else np.asarray(a)
     b = b.toarray() if sp.issparse(b) else np.asarray(b)
     return float(np.linalg.norm(a - b) / np.linalg.norm(b))
@@ -169,9 +174,27 @@ def integrate_linear(crane: Crane, t_end: float = 2.0):
 GRID = np.linspace(0.0, 2.0, 401)
 
 
+@functools.cache
+def _paper_linear_run():
+    return integrate_linear(Crane(PAPER))
+
+
+def paper_linear_run():
+    """:func:`integrate_linear` of the paper case, once per process.
+
+    Deterministic, read only (``.sol``): the paper-case figures here, the exact-model comparison at
+    alpha (the paper's amplitudes) and the reference of ``tests/test_scaling.py``
+    (``CraneParameters.scaled(2)`` is the paper case) are one and the same integration. The cache
+    is that of the module ``test_crane`` on the ``tests`` path, which ``tests/test_scaling.py``
+    imports: pytest's importlib mode loads this file a second time, as ``tests.test_crane``.
+    """
+    return importlib.import_module("test_crane")._paper_linear_run()
+
+
 @pytest.fixture(scope="module")
 def linear_paper(crane):
-    return integrate_linear(crane)
+    assert crane.parameters == PAPER
+    return paper_linear_run()
 
 
 @pytest.fixture(scope="module")
@@ -181,7 +204,8 @@ def exact_vs_linear():
     for factor in (1.0, 0.5):
         params = CraneParameters(amplitudes=(0.1 * factor, -0.1 * factor))
         model = Crane(params)
-        u_lin = integrate_linear(model).sol(GRID)[: model.n]
+        linear = paper_linear_run() if params == PAPER else integrate_linear(model)
+        u_lin = linear.sol(GRID)[: model.n]
         exact = simulate_exact(model, GRID)
         difference = np.linalg.norm(exact.deflection - u_lin, axis=0)
         tip_lin = model.tip_displacement(u_lin)

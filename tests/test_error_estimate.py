@@ -99,11 +99,20 @@ def test_the_bound_is_an_upper_bound_on_random_constant_systems(seed, method, m,
 
 @pytest.fixture(scope="module")
 def crane_case():
-    """The paper's crane, its system, a 2 s grid and a tight unreduced run on it."""
+    """The paper's crane, its system, a 1 s grid and a tight unreduced run on it."""
     crane = Crane()
     system = crane.system()
-    grid = TimeGrid(0.005, 400)
+    grid = TimeGrid(0.005, 200)
     return crane, system, grid, integrate_adaptive(system, grid.times, rtol=1e-12, atol=1e-14)
+
+
+@pytest.fixture(scope="module")
+def crane_hierarchy(crane_case):
+    """On the crane case: a run of 4 path derivatives, its companion and their hierarchical bound."""
+    _, system, grid, _ = crane_case
+    run = simulate_reduced(system, "path_derivatives", 4, grid, T=0.4, dt=0.01)
+    companion = simulate_reduced(system, "path_derivatives", companion_size(4, system.n), grid, T=0.4, dt=0.01)
+    return run, companion, hierarchical_bound(system, run, companion)
 
 
 def test_the_bound_holds_on_the_crane_with_its_time_varying_stiffness(crane_case):
@@ -113,7 +122,7 @@ def test_the_bound_holds_on_the_crane_with_its_time_varying_stiffness(crane_case
     true = energy_error(system, grid.times, reference.u, reference.v, run.u, run.v)
     resolved = true > 1e-6 * np.max(true)  # below: the integrators' tolerances, not the basis
     assert np.all(bound.energy[resolved] >= true[resolved])
-    assert bound.growth[-1] > 1.0  # K(q(t)) pumps energy: the Gronwall factor enters
+    assert bound.growth[-1] > 1.0  # K(q(t)) pumps energy: the Gronwall factor enters (1.4 at 1 s)
     # The tip (the norm of the tip node's two DOF) is bounded through the output factor.
     rows = np.zeros((2, system.n))
     rows[0, -2] = rows[1, -1] = 1.0
@@ -122,15 +131,13 @@ def test_the_bound_holds_on_the_crane_with_its_time_varying_stiffness(crane_case
     assert np.all(bound.output(factors)[resolved] >= tip_error[resolved])
 
 
-def test_the_bound_of_a_remembering_crane_is_the_same_to_the_last_bit(crane_case):
+def test_the_bound_of_a_remembering_crane_is_the_same_to_the_last_bit(crane_case, crane_hierarchy):
     _, system, grid, reference = crane_case
-    run = simulate_reduced(system, "path_derivatives", 4, grid, T=0.4, dt=0.01)
-    companion = simulate_reduced(system, "path_derivatives", companion_size(4, system.n), grid, T=0.4, dt=0.01)
+    run, companion, bound = crane_hierarchy  # bound: hierarchical_bound(system, run, companion)
     remembering = system.remembering()
     # The hierarchical bound bounds the run and then the companion at the same times: the second
     # reads every K^(k)(t), p^(k)(t) and kappa(t) the first kept.
-    np.testing.assert_array_equal(hierarchical_bound(remembering, run, companion).energy,
-                                  hierarchical_bound(system, run, companion).energy)
+    np.testing.assert_array_equal(hierarchical_bound(remembering, run, companion).energy, bound.energy)
     assert any(key[0] == "kappa" for key in remembering._remembered)
 
 
@@ -250,15 +257,14 @@ def test_a_companion_with_every_vector_makes_the_bound_the_error():
     assert np.max(error_bound(system, run).energy[resolved] / true[resolved]) > 1.5  # the run's own: not tight
 
 
-def test_the_hierarchical_bound_holds_on_the_crane_and_is_far_tighter_at_small_sizes(crane_case):
+def test_the_hierarchical_bound_holds_on_the_crane_and_is_far_tighter_at_small_sizes(crane_case, crane_hierarchy):
     crane, system, grid, reference = crane_case
-    run = simulate_reduced(system, "path_derivatives", 4, grid, T=0.4, dt=0.01)
-    companion = simulate_reduced(system, "path_derivatives", companion_size(4, system.n), grid, T=0.4, dt=0.01)
-    bound = hierarchical_bound(system, run, companion)
+    run, companion, bound = crane_hierarchy
     true = energy_error(system, grid.times, reference.u, reference.v, run.u, run.v)
     resolved = true > 1e-6 * np.max(true)
     assert np.all(bound.energy[resolved] >= true[resolved])
     plain = error_bound(system, run).energy
+    # (0.46 times as pessimistic on this 1 s grid, 0.36 on 2 s)
     assert np.median(bound.energy[resolved] / true[resolved]) < 0.7 * np.median(plain[resolved] / true[resolved])
     rows = crane.tip_rows()
     tip_error = np.abs(crane.tip_displacement(reference.u) - crane.tip_displacement(run.u))

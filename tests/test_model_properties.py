@@ -23,7 +23,10 @@ from reducedbasis_studies.summary import FAILED_STATUSES, measure_runs
 from reducedbasis_studies.user_models import model_grid, model_settings, model_setup, model_study
 
 N = 5
-GRID = {"step": 0.01, "samples": 100}
+# A run over 0.4 s: every window length drawn near the grid (T <= 0.3 s) still gives two or more
+# windows (restarts, reference snapshots read from the unreduced run). A drawn run costs the windows
+# it marches: the 1 s grid this had cost about twice as much, with the same draws run and rejected.
+GRID = {"step": 0.01, "samples": 40}
 
 
 @pytest.fixture(scope="module")

@@ -467,14 +467,20 @@ def test_bad_config_fails_before_any_job(workflow_copy, tmp_path, case, override
 @pytest.mark.slow
 def test_readme_commands_run(workflow_copy, tmp_path):
     """The README's commands that tests/test_readme.py says are run here."""
-    for command in (["-c2", "-n"], ["-n"], ["-c2", "scaling", "-n"], ["-c2", "benchmarks", "-n"]):  # dry runs
+    # Dry runs: `snakemake -n`, and `snakemake -c2` with each of its targets (one DAG for the three).
+    for command in (["-n"], ["-c2", "-n", "all", "scaling", "benchmarks"]):
         result = run_snakemake(workflow_copy, *command)
         assert result.returncode == 0, (command, result.stdout + result.stderr)
     env = dict(os.environ, PYTHONPATH=str(workflow_copy / "src"))
-    for arguments in ([], ["-m", "not slow"]):
-        collected = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", *arguments],
-                                   cwd=workflow_copy, env=env, capture_output=True, text=True, timeout=300)
-        assert collected.returncode == 0 and "tests collected" in collected.stdout, collected.stdout
+    # `pytest` is this run; `pytest -m "not slow"` must select all but the workflow tests (collected
+    # in one process: the two workers would collect it twice more).
+    collected = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "-n0", "-m", "not slow"],
+                               cwd=workflow_copy, env=env, capture_output=True, text=True, timeout=300)
+    counts = re.search(r"(\d+)/(\d+) tests collected \((\d+) deselected\)", collected.stdout)
+    assert collected.returncode == 0 and counts, collected.stdout
+    assert int(counts.group(1)) > 0 and int(counts.group(3)) > 0, collected.stdout
+    assert "test_workflow_runs_on_test_config" not in collected.stdout, collected.stdout  # slow: deselected
+    assert "test_every_notebook_source_has_one_tagged_parameters_cell" in collected.stdout, collected.stdout
     syntax = subprocess.run(["bash", "-n", ".ci/run"], cwd=workflow_copy, capture_output=True, text=True)
     assert syntax.returncode == 0, syntax.stderr
     table = tmp_path / "newmark.csv"

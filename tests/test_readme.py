@@ -15,7 +15,7 @@ COMMAND_WORDS = ("snakemake", "pytest", "pip", "python", "bash", "ruff", "snakef
 #: README command -> how the tests exercise it.
 README_COMMANDS = {
     "pip install -r environment.txt && snakemake -c2": "install: .ci/run; snakemake -c2: dry run",
-    "pytest": "collected (pytest --collect-only)",
+    "pytest": "this run (the suite itself)",
     "snakemake -c2": "dry run (the full run takes about 3 minutes)",
     "snakemake -c2 --configfile config/test.yaml": "run (test_workflow_runs_on_test_config)",
     "snakemake -n": "run",
@@ -23,7 +23,7 @@ README_COMMANDS = {
     "snakemake --report results/report.html --configfile config/test.yaml": "run after the quick run",
     "snakemake --profile profiles/slurm --default-resources slurm_account=<acct>":
         "dry run with the profile (test_the_slurm_profile_plans_every_job_with_the_slurm_executor)",
-    'pytest -m "not slow"': "collected (pytest --collect-only)",
+    'pytest -m "not slow"': "collected (pytest --collect-only -n0): the slow tests deselected",
     "bash .ci/run": "syntax-checked (bash -n); CI runs it",
     "snakemake --lint": "run by .ci/run",
     "ruff check .": "run by .ci/run",

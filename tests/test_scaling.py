@@ -14,7 +14,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.integrate import solve_ivp
 
@@ -47,7 +46,9 @@ from reducedbasis_studies.scaling_solvers import (
 from reducedbasis_studies.settings import ScalingSettings
 from test_crane import (
     FIVE,
+    PAPER,
     cauchy_derivatives,
+    paper_linear_run,
     reference_angles,
     reference_mass,
     reference_positions,
@@ -274,23 +275,24 @@ def case():
 
 @pytest.fixture(scope="module")
 def reference(case):
-    """The crane integrated by DOP853 at rtol 1e-11 (independent of the package's integrators)."""
+    """The crane integrated by DOP853 at rtol 1e-11 (independent of the package's integrators).
+
+    N = 2 is the paper case: the integration of ``tests/test_crane.py`` (``integrate_linear``, M by
+    sparse LU, over [0, 2] s), done once per process, on this grid.
+    """
     crane = case.crane
-    n = crane.n
-    mass_solve = spla.factorized(sp.csc_matrix(crane.mass))
-    result = solve_ivp(
-        lambda t, y: np.concatenate([y[n:], mass_solve(crane.load(t) - crane.stiffness(t) @ y[:n])]),
-        (0.0, 2.0), np.zeros(2 * n), method="DOP853", t_eval=SMALL.grid.times, rtol=1e-11, atol=1e-13,
-    )
-    return crane.tip_displacement(result.y[:n])
+    assert crane.parameters == PAPER and SMALL.duration == 2.0
+    return crane.tip_displacement(paper_linear_run().sol(SMALL.grid.times)[: crane.n])
 
 
 def test_full_equals_a_reference_solve_at_small_n(case, reference):
-    for step, tolerance in ((0.0025, 3e-3), (2.5e-4, 3e-5)):
-        run = full_run(case, step)
-        assert run.steps == round(2.0 / step) and run.flops > 0
-        assert tip_error(run.tip, reference) <= tolerance
+    # The reference run is the float64 full run at reference_step = 2.5e-4 (and its halving check at
+    # 5e-4): the full run at 2.5e-4 is checked on it rather than integrated a second time.
     ref, accuracy = reference_run(case)
+    assert ref.step == SMALL.reference_step == 2.5e-4 and not ref.extra["extended"]
+    for run, step, tolerance in ((full_run(case, 0.0025), 0.0025, 3e-3), (ref, 2.5e-4, 3e-5)):
+        assert run.step == step and run.steps == round(2.0 / step) and run.flops > 0
+        assert tip_error(run.tip, reference) <= tolerance
     assert tip_error(ref.tip, reference) <= 1e-5 and accuracy <= 1e-5
 
 
@@ -375,8 +377,10 @@ def test_global_offline_online_split(case, reference):
 
 
 def test_scaling_study_table_and_figure():
+    # Over 1 s (200 samples) instead of 2 s: every solver, the windows (T = 0.4 s), the BDF
+    # extrapolation above N = 2 and the figure all show, at half the cost.
     settings = ScalingSettings(repeats=1, reference_step=5e-4, ivp_rtols=(1e-4,), max_m=8,
-                               ivp_full_span_max_sections=2, steps=(0.005, 0.0025))
+                               ivp_full_span_max_sections=2, steps=(0.005, 0.0025), samples=200)
     table, details = scaling_study([3, 2], settings)
     assert list(table.columns[:9]) == ["solver", "N", "n", "m", "steps", "wall_s", "wall_per_step_s",
                                        "flops", "tip_err_rel"]

@@ -178,8 +178,10 @@ def test_small_sizes_and_profile():
 # ----------------------------------------------------------- a real small run
 @pytest.fixture(scope="module")
 def quick_study():
+    # Over 1 s (200 samples) instead of 2 s: every solver and finding of a real sweep (windows of
+    # T = 0.4 s, BDF extrapolated above N = 2, the profile of a full run), at half the cost.
     settings = ScalingSettings(steps=(0.005, 0.0025, 0.00125, 0.001), reference_step=5e-4, max_m=12,
-                               ivp_rtols=(1e-4, 3e-5), ivp_full_span_max_sections=2, repeats=1)
+                               ivp_rtols=(1e-4, 3e-5), ivp_full_span_max_sections=2, repeats=1, samples=200)
     table, details = scaling_study([2, 3], settings)
     return table, details, settings
 
