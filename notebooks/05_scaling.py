@@ -64,7 +64,7 @@ from reducedbasis.plotting import new_figure
 from reducedbasis_studies.figures import plot_scaling
 from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.machine import with_machine
-from reducedbasis_studies.scaling import evaluate_targets, scaling_study, settings_from_config, slopes
+from reducedbasis_studies.scaling import evaluate_targets, scaling_study, slopes
 from reducedbasis_studies.scaling_findings import (
     accuracy_findings,
     accuracy_table,
@@ -81,6 +81,7 @@ from reducedbasis_studies.scaling_findings import (
     wall_time_label,
 )
 from reducedbasis_studies.settings import GridSettings
+from reducedbasis_studies.settings.beyond import settings_from_config
 
 pd.set_option("display.width", 200)
 pd.set_option("display.max_columns", 20)

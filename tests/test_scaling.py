@@ -29,7 +29,6 @@ from reducedbasis.windows import simulate_reduced
 from reducedbasis_studies.figures import plot_scaling
 from reducedbasis_studies.scaling import (
     scaling_study,
-    settings_from_config,
     slopes,
 )
 from reducedbasis_studies.scaling_solvers import (
@@ -44,6 +43,7 @@ from reducedbasis_studies.scaling_solvers import (
     tip_error,
 )
 from reducedbasis_studies.settings import ScalingSettings
+from reducedbasis_studies.settings.beyond import settings_from_config
 from test_crane import (
     FIVE,
     PAPER,

@@ -5,7 +5,6 @@ from pathlib import Path
 import pytest
 import yaml
 
-from reducedbasis_studies.scaling import DEFAULT_SIZES, DEFAULT_SLOPE_RANGE, settings_from_config
 from reducedbasis_studies.settings import (
     READINGS,
     AdaptiveSettings,
@@ -20,6 +19,7 @@ from reducedbasis_studies.settings import (
     TaylorSettings,
     reading_setting,
 )
+from reducedbasis_studies.settings.beyond import DEFAULT_SIZES, DEFAULT_SLOPE_RANGE, settings_from_config
 
 REPO = Path(__file__).resolve().parents[1]
 SECTIONS = {

@@ -226,7 +226,7 @@ def test_timing_stops_at_the_fewest_repeats_that_pin_the_median(monkeypatch):
 def test_on_a_coarser_grid_the_twins_take_t_min_in_whole_steps():
     # A model's own grid of 0.02 s does not divide the controller's default t_min = 0.05 s: the twins
     # rebuild at most every 0.06 s there (issue 32), and say so; on the paper's grid t_min is kept.
-    from reducedbasis_studies.summary import twin_t_min
+    from reducedbasis_studies.settings.beyond import twin_t_min
     from reducedbasis_studies.summary_findings import twin_interval_statement
 
     assert twin_t_min(0.05, 0.005) == 0.05 and twin_t_min(0.05, 0.02) == 0.06 and twin_t_min(0.06, 0.02) == 0.06

@@ -18,12 +18,12 @@ from reducedbasis.windows import simulate_full
 from reducedbasis_studies.config import validate_config
 from reducedbasis_studies.runs import RunSpec, error_summary
 from reducedbasis_studies.settings import BASIS_METHOD_NAMES, GridSettings, SpringMassSettings, method_readings
+from reducedbasis_studies.settings.models import model_file_paths
 from reducedbasis_studies.setups import study_setup
 from reducedbasis_studies.spring_mass import spring_mass_study
 from reducedbasis_studies.summary import measure_runs
 from reducedbasis_studies.user_models import (
     lowest_frequencies,
-    model_file_paths,
     model_grid,
     model_settings,
     model_setup,

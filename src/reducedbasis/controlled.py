@@ -55,22 +55,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from .bound_trigger import BoundTrigger, GrowingBasis
+from .choices import RULES
 from .companion import CompanionTrack
 from .error_estimate import check_bound_assumptions, output_factor
 from .grid import TimeGrid
 from .run_options import RunOptions
 from .systems import SecondOrderSystem
+from .tolerances import T_GROW_FACTOR
 from .window_march import Stepwise
 from .windows import ReducedRun, check_run_arguments, run_windows
 
 __all__ = ["ControlledRun", "RULES", "T_GROW_FACTOR", "simulate_controlled", "energy_target", "largest_output_factor"]
-
-#: The rules of a target run (module docstring).
-RULES = ("extrapolate", "budget")
-
-#: The default ``t_grow``, in multiples of ``t_min`` (module docstring: chosen on the tuning set).
-T_GROW_FACTOR = 3
-
 
 @dataclass(frozen=True)
 class ControlledRun:

@@ -26,6 +26,7 @@ import scipy.sparse as sp
 from scipy.integrate import DOP853, solve_ivp
 
 from . import flops
+from .choices import INTEGRATIONS
 from .collocation import collocate
 from .flops import FlopCounter
 from .linalg import as_dense, symmetry_defect
@@ -498,11 +499,6 @@ def march(system: SecondOrderSystem, times, rtol: float = REDUCED_RTOL, atol=Non
         if stop > index:
             yield piece(times[index:stop], solver.dense_output()(times[index:stop]))
             index = stop
-
-
-#: What :func:`integrate` runs on a system it cannot propagate exactly: DOP853 (adaptive, to
-#: ``rtol``) or 4-stage Gauss--Legendre collocation (:mod:`reducedbasis.collocation`).
-INTEGRATIONS = ("dop853", "gauss")
 
 
 def integrate(system: SecondOrderSystem, times, rtol: float, atol_relative: float, atol=None,

@@ -17,6 +17,7 @@ __all__ = [
     "SYMMETRY_TOL",
     "MULTIPLE_RTOL", "GROWTH_TOL", "DAMPING_RTOL", "SEMIDEFINITE_RTOL",
     "SNAPSHOTS_RTOL", "ORTHONORMALITY_TOL", "SHIFT_RTOL",
+    "T_GROW_FACTOR",
 ]
 
 #: Candidate selector: a residual below this times the largest candidate norm
@@ -64,3 +65,6 @@ SNAPSHOTS_RTOL = 1e-6
 ORTHONORMALITY_TOL = 1e-13
 #: The shift of the shift-invert mode, relative to ``max K_ii / max M_ii`` (negative: below every eigenvalue).
 SHIFT_RTOL = 1e-8
+#: The error-controlled run's default ``t_grow``, in multiples of ``t_min``
+#: (:mod:`reducedbasis.controlled`, module docstring: chosen on the tuning set).
+T_GROW_FACTOR = 3

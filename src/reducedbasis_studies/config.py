@@ -23,7 +23,8 @@ from typing import Any
 
 from reducedbasis.grid import whole_multiple
 
-from .settings import PAPER_METHODS, READINGS, reading_setting
+from .settings import PAPER_METHODS, READINGS, ErrorControlSettings, SummarySettings, reading_setting
+from .settings.beyond import settings_from_config, twin_t_min
 
 __all__ = ["grid_multiple", "schema_errors", "check_schema", "validate_config"]
 
@@ -234,14 +235,12 @@ def validate_config(config: Mapping[str, Any]) -> None:
         _validate_repeats(_section(config, "summary"), "summary")
     if "scaling" in config:
         _validate_repeats(_section(config, "scaling"), "scaling")
-        from .scaling import settings_from_config  # the scaling study's own checks (steps dividing grid.step, ...)
-
-        settings_from_config(config)
-    twin_t_min = _twin_t_min(config)
-    if twin_t_min is not None and config.get("paper_studies", True):  # the paper studies' twins run on grid
-        _check_twin_t_min(twin_t_min, step, samples, "grid")
+        settings_from_config(config)  # the scaling study's own checks (steps dividing grid.step, ...)
+    twins_t_min = _twin_t_min(config)
+    if twins_t_min is not None and config.get("paper_studies", True):  # the paper studies' twins run on grid
+        _check_twin_t_min(twins_t_min, step, samples, "grid")
     for name, section in (config.get("models") or {}).items():
-        _validate_model(name, section, grid, twin_t_min)
+        _validate_model(name, section, grid, twins_t_min)
     _validate_studies_of(config, "sweep", step)
     _validate_studies_of(config, "adaptive", step)
     if "adaptive" in config:
@@ -323,9 +322,6 @@ def _validate_error_control(control: Mapping[str, Any], step: float, samples: in
 
 def _twin_t_min(config: Mapping[str, Any]) -> float | None:
     """The controller's ``t_min`` of the summary's controlled twins (``None`` when ``summary.targets`` is empty)."""
-    from .error_control import ErrorControlSettings
-    from .settings import SummarySettings
-
     summary = config.get("summary") or {}
     if not summary.get("targets", SummarySettings().targets):
         return None
@@ -333,9 +329,7 @@ def _twin_t_min(config: Mapping[str, Any]) -> float | None:
 
 
 def _check_twin_t_min(t_min: float, step: float, samples: int, grid_name: str) -> None:
-    """The twins' ``t_min`` on a grid (rounded up to its steps: :func:`~reducedbasis_studies.summary.twin_t_min`)."""
-    from .summary import twin_t_min
-
+    """The twins' ``t_min`` on a grid (rounded up to its steps: :func:`.settings.beyond.twin_t_min`)."""
     why = f"the controlled twins of summary.targets rebuild at most this often on {grid_name}"
     if not (isinstance(t_min, (int, float)) and not isinstance(t_min, bool) and t_min > 0):
         _fail("error_control.t_min", t_min, f"must be > 0 ({why})")
@@ -420,8 +414,8 @@ def _validate_crane(crane: Mapping[str, Any], step: float, samples: int) -> None
 
 
 def _validate_model(name: str, section: Mapping[str, Any], grid: Mapping[str, Any],
-                    twin_t_min: float | None = None) -> None:
-    """A model from files: its settings, its times on its grid (and ``twin_t_min``'s), then its files."""
+                    twins_t_min: float | None = None) -> None:
+    """A model from files: its settings, its times on its grid (and ``twins_t_min``'s), then its files."""
     from .user_models import model_grid, model_settings, model_setup
 
     try:
@@ -435,8 +429,8 @@ def _validate_model(name: str, section: Mapping[str, Any], grid: Mapping[str, An
     if grid_multiple(settings.dt, step, f"{key}.dt") < 1:
         _fail(f"{key}.dt", settings.dt, "must be > 0")
     _reference_span(key, {"T": settings.T, "dt": settings.dt}, max(settings.m), samples, step)
-    if twin_t_min is not None:
-        _check_twin_t_min(twin_t_min, step, samples, f"{key}'s grid")
+    if twins_t_min is not None:
+        _check_twin_t_min(twins_t_min, step, samples, f"{key}'s grid")
     try:
         model_setup(name, settings)
     except ValueError as error:

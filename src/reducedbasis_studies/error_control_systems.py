@@ -8,13 +8,13 @@ tuning set only, the paper's two studies (:data:`TUNING`).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from reducedbasis.model_files import rayleigh_damping
-from reducedbasis.models.crane import Crane, CraneParameters
-from reducedbasis.models.spring_mass import spring_mass_matrices, spring_mass_system
-from reducedbasis.systems import SecondOrderSystem
+if TYPE_CHECKING:
+    from reducedbasis.models.crane import Crane
+    from reducedbasis.systems import SecondOrderSystem
 
 __all__ = ["Case", "HELD_OUT", "TUNING"]
 
@@ -28,11 +28,36 @@ class Case:
     dt: float
 
 
+# The builders import the models when called: the workflow's configuration check reads the
+# names of these sets before any job, and the models' imports (scipy) would cost every
+# Snakemake start-up half a second.
+
+
 def _chain(n, mass=1.0, spring=50.0, damping=None) -> SecondOrderSystem:
+    from reducedbasis.model_files import rayleigh_damping
+    from reducedbasis.models.spring_mass import spring_mass_matrices, spring_mass_system
+    from reducedbasis.systems import SecondOrderSystem
+
     mass_matrix, stiffness = spring_mass_matrices(n, mass, spring)
     plain = spring_mass_system(n, mass, spring)
     c = None if damping is None else rayleigh_damping(mass_matrix, stiffness, *damping)
     return SecondOrderSystem(mass_matrix, stiffness, u0=plain.u0, v0=plain.v0, damping=c)
+
+
+def _crane(sections: int = 2, amplitude: float | None = None) -> Crane:
+    """The crane of ``sections`` sections (``CraneParameters.scaled``), its amplitudes ``(a, -a)`` if given (rad)."""
+    from reducedbasis.models.crane import Crane, CraneParameters
+
+    parameters = CraneParameters() if sections == 2 else CraneParameters.scaled(sections)
+    if amplitude is not None:
+        parameters = replace(parameters, amplitudes=(amplitude, -amplitude))
+    return Crane(parameters)
+
+
+def _paper_chain() -> SecondOrderSystem:
+    from reducedbasis.models.spring_mass import spring_mass_system
+
+    return spring_mass_system()
 
 
 #: The held-out set (fixed before the controller was first run): name -> (builder, case).
@@ -42,15 +67,13 @@ HELD_OUT = {
     "chain12_random_springs": (lambda: _chain(12, spring=np.random.default_rng(11).uniform(30.0, 70.0, 12)),
                                Case("chain", (3, 5), 0.005)),
     "chain7_damped": (lambda: _chain(7, damping=(0.2, 0.002)), Case("chain", (3, 5), 0.005)),
-    "crane3": (lambda: Crane(CraneParameters.scaled(3)), Case("crane", (5, 7), 0.01)),
-    "crane_amplitude_0.5": (lambda: Crane(replace(CraneParameters(), amplitudes=(0.05, -0.05))),
-                            Case("crane", (5, 7), 0.01)),
-    "crane_amplitude_1.5": (lambda: Crane(replace(CraneParameters(), amplitudes=(0.15, -0.15))),
-                            Case("crane", (5, 7), 0.01)),
+    "crane3": (lambda: _crane(3), Case("crane", (5, 7), 0.01)),
+    "crane_amplitude_0.5": (lambda: _crane(amplitude=0.05), Case("crane", (5, 7), 0.01)),
+    "crane_amplitude_1.5": (lambda: _crane(amplitude=0.15), Case("crane", (5, 7), 0.01)),
 }
 
 #: The tuning set: the paper's two studies (the only systems a setting may be chosen on).
 TUNING = {
-    "paper_chain": (lambda: spring_mass_system(), Case("chain", (3, 5), 0.005)),
-    "paper_crane": (lambda: Crane(), Case("crane", (5, 7), 0.01)),
+    "paper_chain": (_paper_chain, Case("chain", (3, 5), 0.005)),
+    "paper_crane": (_crane, Case("crane", (5, 7), 0.01)),
 }

@@ -49,7 +49,6 @@ __all__ = [
     "fit_slope",
     "slopes",
     "profile_run",
-    "settings_from_config",
     "evaluate_targets",
     "run_size",
     "TABLE_COLUMNS",
@@ -403,45 +402,7 @@ def profile_run(function: Callable[[], object], top: int = 12) -> pd.DataFrame:
     return frame.reset_index(drop=True)
 
 
-# ----------------------------------------------------------- config, targets
-#: Keys of the ``scaling:`` config section that are not ScalingSettings fields.
-CONFIG_ONLY = ("sizes", "slope_range")
-#: Defaults of the two keys of the ``scaling:`` section that are not ScalingSettings.
-DEFAULT_SIZES = (2, 5, 10, 20, 50)
-DEFAULT_SLOPE_RANGE = (20, 200)
-
-
-def settings_from_config(config: dict) -> tuple[list[int], ScalingSettings, tuple[int, int]]:
-    """Sizes, settings and slope range from the workflow config (``grid`` and ``scaling``).
-
-    Raises
-    ------
-    ValueError
-        Naming ``config key scaling.<name>`` for a value the settings reject
-        (e.g. a step that does not divide ``grid.step``).
-    """
-    section = dict(config.get("scaling") or {})
-    sizes = [int(size) for size in section.pop("sizes", DEFAULT_SIZES)]
-    low, high = (int(x) for x in section.pop("slope_range", DEFAULT_SLOPE_RANGE))
-    if any(size < 2 for size in sizes) or len(set(sizes)) != len(sizes):
-        raise ValueError(f"config key scaling.sizes = {sizes!r}: distinct integers >= 2 expected")
-    if not 0 < low < high:
-        raise ValueError(f"config key scaling.slope_range = {[low, high]!r}: 0 < low < high expected")
-    for key in ("steps", "ivp_rtols"):
-        if key in section:
-            section[key] = tuple(section[key])
-    try:
-        settings = ScalingSettings(grid_step=float(config["grid"]["step"]),
-                                   samples=int(config["grid"]["samples"]), **section)
-    except (TypeError, ValueError) as error:
-        message = str(error)
-        field = message.split(" = ")[0]
-        if field in section:  # "<field> = <value>: ..." names a key of the section
-            raise ValueError(f"config key scaling.{message}") from error
-        raise ValueError(f"config key scaling (with grid.step = {config['grid']['step']!r}): {message}") from error
-    return sizes, settings, (low, high)
-
-
+# ----------------------------------------------------------- targets
 def evaluate_targets(table: pd.DataFrame, slope_range: tuple[int, int] = (400, 4000),
                      full_tol: float = 1e-3, reduced_tol: float = 1e-2) -> pd.DataFrame:
     """The issue's targets, measured in ``table``: one row per target.

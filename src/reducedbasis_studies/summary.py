@@ -10,7 +10,6 @@ failure (rank deficiency, blow-up) as a status instead of dropping it.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
@@ -20,7 +19,7 @@ import pandas as pd
 from reducedbasis.controlled import energy_target
 from reducedbasis.error_estimate import check_bound_assumptions
 from reducedbasis.flops import FlopCounter
-from reducedbasis.grid import TimeGrid, whole_multiple
+from reducedbasis.grid import TimeGrid
 from reducedbasis.metrics import err_max
 
 from .runs import (
@@ -35,6 +34,7 @@ from .runs import (
     unreduced_run,
     wall_spread,
 )
+from .settings.beyond import twin_t_min
 from .setups import Evaluations, StudySetup
 
 __all__ = [
@@ -100,24 +100,6 @@ class Control:
     def on_grid(self, step: float) -> Control:
         """The twins on a grid of ``step`` (s): ``t_min`` rounded up to whole steps (:func:`twin_t_min`)."""
         return replace(self, t_min=twin_t_min(self.t_min, step))
-
-
-def twin_t_min(t_min: float, step: float) -> float:
-    """The controlled twins' least interval between updates on a grid of ``step`` (s).
-
-    ``t_min`` where it is a whole number of steps, else the next whole number
-    of steps: a model's own grid may not divide the controller's default.
-
-    Examples
-    --------
-    >>> twin_t_min(0.05, 0.005), twin_t_min(0.05, 0.02)
-    (0.05, 0.06)
-    """
-    try:
-        whole_multiple(t_min, step, "t_min")
-        return float(t_min)
-    except ValueError:
-        return round(math.ceil(t_min / step) * step, 12)
 
 
 def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],

@@ -541,7 +541,7 @@ def twin_interval_statement(summary: pd.DataFrame, step: float) -> str:
     """How often the error-controlled twins of ``summary`` may rebuild, on a grid of ``step`` (s).
 
     The twins' ``T`` is the controller's ``t_min`` in whole grid steps, rounded up
-    where it is not (:func:`~reducedbasis_studies.summary.twin_t_min`).
+    where it is not (:func:`~reducedbasis_studies.settings.beyond.twin_t_min`).
     """
     twins = summary[summary.method.str.endswith(CONTROLLED_SUFFIX)]
     if twins.empty:

@@ -29,7 +29,7 @@ from .settings import BASIS_METHOD_NAMES, GridSettings, method_readings
 from .settings.models import RESERVED_NAMES, ModelSettings, _damping_spec, _file_spec, check_model_name
 from .setups import StudySetup
 
-__all__ = ["MAX_WORKFLOW_N", "ModelSettings", "model_settings", "model_file_paths", "model_setup", "model_grid",
+__all__ = ["MAX_WORKFLOW_N", "ModelSettings", "model_settings", "model_setup", "model_grid",
            "model_study", "lowest_frequencies", "check_model_name", "RESERVED_NAMES"]
 
 #: Largest model the workflow's model study runs (DOF): its integrators are dense or explicit.
@@ -50,28 +50,6 @@ def model_settings(name: str, section: Mapping | None) -> ModelSettings:
     except ValueError as error:
         message = str(error)
         raise ValueError(message if message.startswith(prefix) else f"{prefix}.{message}") from None
-
-
-def model_file_paths(section: Mapping) -> list[str]:
-    """Every file path a model section names (mass, stiffness, loads, states, output), sorted.
-
-    Examples
-    --------
-    >>> model_file_paths({"mass": "M.mtx", "stiffness": {"file": "K.npz", "key": "K"},
-    ...                   "output": {"dofs": [0]}})
-    ['K.npz', 'M.mtx']
-    """
-    specs = [section.get(key) for key in ("mass", "stiffness", "u0", "v0")]
-    damping = section.get("damping")
-    if not (isinstance(damping, Mapping) and "rayleigh" in damping):
-        specs.append(damping)
-    specs += [load.get("vector") for load in section.get("loads") or [] if isinstance(load, Mapping)]
-    output = section.get("output")
-    if isinstance(output, Mapping):
-        specs.append(output.get("vector"))
-    paths = {spec if isinstance(spec, str) else spec.get("file") if isinstance(spec, Mapping) else None
-             for spec in specs}
-    return sorted(path for path in paths if isinstance(path, str) and path)
 
 
 def model_grid(settings: ModelSettings, grid: Mapping | None = None) -> TimeGrid:

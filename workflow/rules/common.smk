@@ -25,8 +25,9 @@ from pathlib import Path
 
 import yaml
 
-from reducedbasis_studies.error_control import ErrorControlSettings
-from reducedbasis_studies.user_models import model_file_paths
+# Only modules without scipy: this runs at every Snakemake start-up (reducedbasis.choices).
+from reducedbasis_studies.settings import ErrorControlSettings
+from reducedbasis_studies.settings.models import model_file_paths
 
 # Threads of the timing rules: every core given with --cores, so that nothing
 # runs beside them; 1 where no core count is given (--report, --lint, -n).

@@ -6,7 +6,7 @@
 # the 2-core development machine, the benchmarks target's (N up to 1000, rule
 # scaling_benchmark below) 3-4 minutes; config/test.yaml runs N = 2, 3 only.
 
-from reducedbasis_studies.scaling import settings_from_config
+from reducedbasis_studies.settings.beyond import settings_from_config
 
 SCALING_NB = "05_scaling"
 SCALING = config["scaling"]

@@ -547,7 +547,7 @@ properties:
     description: >
       Large cranes (issue 6): unreduced and reduced solvers on the scaled family
       of N sections (n = 4N), wall time against n (results/tables/scaling.csv).
-      Steps must divide grid.step; checked by reducedbasis.scaling.settings_from_config.
+      Steps must divide grid.step; checked by reducedbasis_studies.settings.beyond.settings_from_config.
     type: object
     additionalProperties: false
     required: [sizes, rho_inf, steps, full_tol, reduced_tol, reference_step, reference_tol,

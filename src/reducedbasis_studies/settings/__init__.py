@@ -16,7 +16,7 @@ function takes the settings object.
 
 The large-crane benchmark's :class:`ScalingSettings` is built from the
 ``grid`` and ``scaling`` sections by
-:func:`reducedbasis_studies.scaling.settings_from_config` (two keys of that
+:func:`reducedbasis_studies.settings.beyond.settings_from_config` (two keys of that
 section, ``sizes`` and ``slope_range``, are not settings of one run).
 """
 

@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from reducedbasis.grid import TimeGrid, steps_in
+from reducedbasis.grid import TimeGrid, steps_in, whole_multiple
 
 from .core import BASIS_METHOD_NAMES, Settings, check_relative_targets
 
-__all__ = ["SummarySettings", "SweepSettings", "AdaptiveSettings", "ScalingSettings"]
+__all__ = ["SummarySettings", "SweepSettings", "AdaptiveSettings", "ScalingSettings", "DEFAULT_SIZES",
+           "DEFAULT_SLOPE_RANGE", "settings_from_config", "twin_t_min"]
 
 
 @dataclass(frozen=True)
@@ -216,3 +218,57 @@ class ScalingSettings:
     def duration(self) -> float:
         """Simulated span (s)."""
         return self.grid_step * int(self.samples)
+
+
+#: Defaults of the two keys of the ``scaling:`` section that are not ScalingSettings.
+DEFAULT_SIZES = (2, 5, 10, 20, 50)
+DEFAULT_SLOPE_RANGE = (20, 200)
+
+
+def settings_from_config(config: dict) -> tuple[list[int], ScalingSettings, tuple[int, int]]:
+    """Sizes, settings and slope range from the workflow config (``grid`` and ``scaling``).
+
+    Raises
+    ------
+    ValueError
+        Naming ``config key scaling.<name>`` for a value the settings reject
+        (e.g. a step that does not divide ``grid.step``).
+    """
+    section = dict(config.get("scaling") or {})
+    sizes = [int(size) for size in section.pop("sizes", DEFAULT_SIZES)]
+    low, high = (int(x) for x in section.pop("slope_range", DEFAULT_SLOPE_RANGE))
+    if any(size < 2 for size in sizes) or len(set(sizes)) != len(sizes):
+        raise ValueError(f"config key scaling.sizes = {sizes!r}: distinct integers >= 2 expected")
+    if not 0 < low < high:
+        raise ValueError(f"config key scaling.slope_range = {[low, high]!r}: 0 < low < high expected")
+    for key in ("steps", "ivp_rtols"):
+        if key in section:
+            section[key] = tuple(section[key])
+    try:
+        settings = ScalingSettings(grid_step=float(config["grid"]["step"]),
+                                   samples=int(config["grid"]["samples"]), **section)
+    except (TypeError, ValueError) as error:
+        message = str(error)
+        field = message.split(" = ")[0]
+        if field in section:  # "<field> = <value>: ..." names a key of the section
+            raise ValueError(f"config key scaling.{message}") from error
+        raise ValueError(f"config key scaling (with grid.step = {config['grid']['step']!r}): {message}") from error
+    return sizes, settings, (low, high)
+
+
+def twin_t_min(t_min: float, step: float) -> float:
+    """The controlled twins' least interval between updates on a grid of ``step`` (s).
+
+    ``t_min`` where it is a whole number of steps, else the next whole number
+    of steps: a model's own grid may not divide the controller's default.
+
+    Examples
+    --------
+    >>> twin_t_min(0.05, 0.005), twin_t_min(0.05, 0.02)
+    (0.05, 0.06)
+    """
+    try:
+        whole_multiple(t_min, step, "t_min")
+        return float(t_min)
+    except ValueError:
+        return round(math.ceil(t_min / step) * step, 12)

@@ -6,7 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reducedbasis.controlled import RULES, T_GROW_FACTOR
+from reducedbasis.choices import RULES
+from reducedbasis.tolerances import T_GROW_FACTOR
 
 from ..error_control_systems import HELD_OUT, TUNING
 from .core import Settings, check_relative_targets

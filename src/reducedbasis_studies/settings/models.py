@@ -14,7 +14,7 @@ from reducedbasis.time_functions import time_function
 from .core import Settings
 from .paper import GridSettings
 
-__all__ = ["RESERVED_NAMES", "ModelSettings", "check_model_name"]
+__all__ = ["RESERVED_NAMES", "ModelSettings", "check_model_name", "model_file_paths"]
 
 #: Study names a model may not take: the paper's studies.
 RESERVED_NAMES = ("spring_mass", "crane")
@@ -149,3 +149,25 @@ class ModelSettings(Settings):
         except ValueError as error:  # TimeGrid's messages start with the field's name
             message = str(error)
             raise ValueError(message if message.startswith("grid") else f"grid.{message}") from None
+
+
+def model_file_paths(section: Mapping) -> list[str]:
+    """Every file path a model section names (mass, stiffness, loads, states, output), sorted.
+
+    Examples
+    --------
+    >>> model_file_paths({"mass": "M.mtx", "stiffness": {"file": "K.npz", "key": "K"},
+    ...                   "output": {"dofs": [0]}})
+    ['K.npz', 'M.mtx']
+    """
+    specs = [section.get(key) for key in ("mass", "stiffness", "u0", "v0")]
+    damping = section.get("damping")
+    if not (isinstance(damping, Mapping) and "rayleigh" in damping):
+        specs.append(damping)
+    specs += [load.get("vector") for load in section.get("loads") or [] if isinstance(load, Mapping)]
+    output = section.get("output")
+    if isinstance(output, Mapping):
+        specs.append(output.get("vector"))
+    paths = {spec if isinstance(spec, str) else spec.get("file") if isinstance(spec, Mapping) else None
+             for spec in specs}
+    return sorted(path for path in paths if isinstance(path, str) and path)

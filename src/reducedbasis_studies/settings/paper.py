@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from reducedbasis.choices import INTEGRATIONS
 from reducedbasis.grid import TimeGrid
-from reducedbasis.integrators import INTEGRATIONS
 
 from .core import BASIS_METHOD_NAMES, PAPER_METHODS, PAPER_READING, Settings, reading_setting
 

@@ -1,0 +1,16 @@
+"""The names of the library's choices, importable without scipy.
+
+The workflow checks a configuration against these before any job runs (its
+``Snakefile`` imports the settings, which import this module): keeping them
+out of the modules that implement the choices keeps scipy, and a second of
+start-up, out of every Snakemake run.
+"""
+
+__all__ = ["INTEGRATIONS", "RULES"]
+
+#: What :func:`~reducedbasis.integrators.integrate` runs on a system it cannot propagate exactly:
+#: DOP853 (adaptive, to ``rtol``) or 4-stage Gauss--Legendre collocation (:mod:`reducedbasis.collocation`).
+INTEGRATIONS = ("dop853", "gauss")
+
+#: The rules of a target run of :func:`~reducedbasis.controlled.simulate_controlled` (its module docstring).
+RULES = ("extrapolate", "budget")
