@@ -20,6 +20,7 @@ from reducedbasis_studies.summary_findings import (
     snapshots_vs_path_derivatives,
     sweep_findings,
     table_findings,
+    wall_time_findings,
 )
 
 
@@ -227,3 +228,28 @@ def test_controlled_findings_count_the_targets_met_and_compare_with_the_fixed_sc
     failed.loc[twins, "status"], failed.loc[twins, "detail"] = "failed", "no error bound for this system: K"
     (finding,) = controlled_findings(failed, "s")
     assert finding.text == "Error-controlled runs: all 4 failed (no error bound for this system: K)."
+
+
+def test_wall_time_findings_judge_every_run_faster_and_give_the_operation_ratios():
+    # Operations over the unreduced run's 1e6 (+ 0 evaluations): 0.1, 0.2, 0.5, 0.9;
+    # wall over its 0.2 s: 0.5, 0.75, 1.1, 1.5 -- two faster, the ranks agree.
+    table = summary_table([
+        ("s", "modal", "standard", 2, 0.1, 5e4, 5e4),
+        ("s", "modal", "standard", 4, 0.1, 1e5, 1e5),
+        ("s", "snapshots", "standard", 4, 0.1, 2.5e5, 2.5e5),
+        ("s", "snapshots", "standard", 6, 0.1, 4.5e5, 4.5e5),
+        ("s", "snapshots_controlled", "standard", 6, 0.1, 9e6, 9e6),  # not a fixed schedule
+        ("c", "modal", "standard", 2, 0.1, 5e4, 5e4),                  # another study
+    ])
+    table["wall_s"] = [0.1, 0.15, 0.22, 0.3, 10.0, 0.5]
+    (finding,) = wall_time_findings(table, "s")
+    assert finding.holds is False
+    values = finding.values
+    assert (values["runs"], values["faster"]) == (4, 2)
+    assert values["wall_ratio"] == pytest.approx((0.925, 0.5, 1.5))
+    assert values["flops_ratio_slower"] == pytest.approx(0.7) and values["flops_ratio_faster"] == pytest.approx(0.15)
+    assert values["spearman"] == pytest.approx(1.0)
+    assert "2 of 4 are" in finding.text and "median of 3 timed runs" in finding.text
+    (faster,) = wall_time_findings(table.iloc[:2], "s")
+    assert faster.holds is True and np.isnan(faster.values["flops_ratio_slower"])
+    assert wall_time_findings(table[table.study == "x"], "x") == []

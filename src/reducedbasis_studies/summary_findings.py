@@ -413,7 +413,50 @@ def table_findings(summary: pd.DataFrame, studies: Sequence[str]) -> list[Findin
         findings += form_findings(summary, study)
         findings += reading_findings(summary, study)
         findings += controlled_findings(summary, study)
+        findings += wall_time_findings(summary, study)
     return findings
+
+
+def wall_time_findings(summary: pd.DataFrame, study: str) -> list[Finding]:
+    """The fixed-schedule runs' wall times against the unreduced run's, and what they follow.
+
+    The claim "every reduced run is faster than the unreduced one" (``wall_s
+    < wall_s_full``) over the carried fixed-schedule rows that were timed,
+    with the reason a ratio above one has on this table: the runs' operations
+    (:func:`~reducedbasis_studies.summary.total_flops`) over the unreduced
+    run's (``full_flops + full_eval_flops``), for the slower and the faster
+    runs, and the rank correlation of the two ratios. ``values``: ``runs``,
+    ``faster``, ``wall_ratio`` (median, min, max), ``flops_ratio_slower``,
+    ``flops_ratio_faster`` (medians; NaN without such runs), ``spearman``.
+    Empty without timed rows.
+    """
+    rows = carried(summary)
+    rows = rows[(rows.study == study) & ~rows.method.str.endswith(CONTROLLED_SUFFIX)]
+    rows = rows[np.isfinite(rows.wall_s) & np.isfinite(rows.wall_s_full) & (rows.wall_s_full > 0)]
+    if rows.empty:
+        return []
+    wall = rows.wall_s / rows.wall_s_full
+    flops = total_flops(rows) / (rows.full_flops + rows.full_eval_flops.fillna(0.0))
+    faster = wall < 1.0
+    spearman = float(wall.corr(flops, method="spearman")) if len(rows) > 2 else float("nan")
+    values = {"runs": len(rows), "faster": int(faster.sum()),
+              "wall_ratio": (float(wall.median()), float(wall.min()), float(wall.max())),
+              "flops_ratio_slower": float(flops[~faster].median()) if (~faster).any() else float("nan"),
+              "flops_ratio_faster": float(flops[faster].median()) if faster.any() else float("nan"),
+              "spearman": spearman}
+    repeats = sorted({int(r) for r in rows.wall_repeats}) if "wall_repeats" in rows else []
+    timing = f"median of {repeats[0]}–{repeats[-1]} timed runs" if len(repeats) > 1 else \
+        (f"median of {repeats[0]} timed runs" if repeats and repeats[0] > 1 else "single timed runs")
+    text = (f"Every fixed-schedule run faster than the unreduced run (wall times: {timing}, this machine): "
+            f"{values['faster']} of {values['runs']} are (wall_s / wall_s_full a median "
+            f"{values['wall_ratio'][0]:.3g}, {values['wall_ratio'][1]:.3g}–{values['wall_ratio'][2]:.3g}).")
+    if (~faster).any():
+        text += (f" The slower runs do a median {values['flops_ratio_slower']:.2g} of the unreduced run's "
+                 "operations" + (f", the faster ones {values['flops_ratio_faster']:.2g}" if faster.any() else "")
+                 + ".")
+    if np.isfinite(spearman):
+        text += f" Rank correlation of the wall-time and operation ratios: {spearman:.2f}."
+    return [Finding(study, text, holds=bool(faster.all()), values=values)]
 
 
 def controlled_findings(summary: pd.DataFrame, study: str) -> list[Finding]:
