@@ -78,10 +78,13 @@ fig_frames = "../results/manual/crane_frames.png"
 fig_jumps = "../results/manual/crane_jumps.png"
 
 # %%
+import warnings
+
 import pandas as pd
 from IPython.display import Markdown, display
 
 from reducedbasis.io import save_figure, write_csv
+from reducedbasis.windows import GrowingModeWarning
 from reducedbasis_studies.crane import crane_study
 from reducedbasis_studies.crane_checks import (
     exact_vs_linear,
@@ -113,7 +116,7 @@ from reducedbasis_studies.error_bounds import (
     effectivity_summary,
 )
 from reducedbasis_studies.figures import plot_reading_panels
-from reducedbasis_studies.findings import to_markdown
+from reducedbasis_studies.findings import growing_mode_findings, to_markdown
 from reducedbasis_studies.readings import drawn_reading, figure_methods, reading_frame, reading_label
 from reducedbasis_studies.settings import PAPER_METHODS, CraneSettings, GridSettings
 
@@ -131,11 +134,15 @@ Markdown(sentence)
 # Every run of the study: the data file's (path derivatives and snapshots under
 # every reading), both forms for the comparison, restart and reference
 # snapshots with each backtrack time for the jumps.
-study = crane_study(settings, time_grid, sources=["restart", "reference"])
+# (A growing mode is stated below from the table's growing_windows, not shown as a raw warning.)
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore", GrowingModeWarning)
+    study = crane_study(settings, time_grid, sources=["restart", "reference"])
 frame = study.frame()
 errors = study.errors()
 write_csv(frame, out_csv)
 write_csv(errors, out_errors)
+display(Markdown(to_markdown(growing_mode_findings(errors))))
 errors[["method", "form", "start", "source", "b", "m", "err_max", "err_rms", "traj_err_rel", "tau_err_max",
         "wall_s"]]
 

@@ -16,7 +16,7 @@ from reducedbasis_studies import crane_findings as cf
 from reducedbasis_studies import crane_reference_findings as crf
 from reducedbasis_studies.crane import crane_study
 from reducedbasis_studies.crane_checks import exact_vs_linear, integration_check, snapshot_tolerance_table
-from reducedbasis_studies.findings import Finding, to_markdown
+from reducedbasis_studies.findings import Finding, growing_mode_findings, to_markdown
 from reducedbasis_studies.settings import CraneSettings, CraneToleranceSettings
 
 PAPER_GRID = TimeGrid(0.005, 400)
@@ -374,3 +374,19 @@ def test_the_figures_reading_is_judged_first_and_its_jumps_reported(tables):
     assert under.values["jump_tip"] == [rows[rows.method == m].jump_tip.abs().max()
                                         for m in ("path_derivatives", "snapshots")]
     assert under.holds is True  # the unreduced start makes the tip jump at every update
+
+
+def test_growing_modes_are_stated_from_the_errors_table():
+    errors = pd.DataFrame({"method": ["snapshots", "snapshots", "path_derivatives"],
+                           "form": ["mass_normalized", "standard", "standard"], "m": [7, 7, 4],
+                           "start": "reduced", "source": "restart", "b": [0.0, 0.02, 0.0],
+                           "growing_windows": [1, 3, 0]})
+    (finding,) = growing_mode_findings(errors)
+    assert finding.values["growing"] == 2 and finding.values["runs"] == 3
+    assert finding.values["windows"] == {"snapshots, mass_normalized, m = 7, (reduced, restart)": 1,
+                                         "snapshots, standard, m = 7, (reduced, restart), b = 0.02 s": 3}
+    assert finding.text.startswith("2 of 3 runs had windows whose projected system has a growing mode")
+    assert "m = 7, (reduced, restart), b = 0.02 s: 3 windows" in finding.text
+    (none,) = growing_mode_findings(errors.assign(growing_windows=0))
+    assert none.values["growing"] == 0 and none.text == "No run's projected system had a growing mode (3 runs)."
+    assert growing_mode_findings(errors.drop(columns="growing_windows")) == []

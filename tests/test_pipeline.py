@@ -290,6 +290,8 @@ def test_workflow_runs_on_test_config(workflow_copy):
     for relative in EXPECTED_FILES:
         path = workflow_copy / relative
         assert path.is_file() and path.stat().st_size > 0, f"missing {relative}"
+    for page in (workflow_copy / "results/notebooks").glob("*.html"):  # no path of the build machine
+        assert str(workflow_copy) not in page.read_text(encoding="utf-8"), page.name  # (a raw warning's file)
     for relative, (columns, rows) in EXPECTED_DATA.items():
         frame = pd.read_csv(workflow_copy / relative)
         assert list(frame.columns[: len(columns)]) == columns, relative

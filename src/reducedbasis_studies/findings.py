@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Finding", "to_markdown", "falls_monotonically", "fmt"]
+__all__ = ["Finding", "to_markdown", "falls_monotonically", "fmt", "growing_mode_findings"]
 
 
 @dataclass(frozen=True)
@@ -88,3 +88,29 @@ def fmt(values: Iterable[float], spec: str = ".3g") -> str:
     '0.123, 2'
     """
     return ", ".join(f"{float(value):{spec}}" for value in values)
+
+
+def growing_mode_findings(errors, topic: str = "growing modes") -> list[Finding]:
+    """The runs whose projected system had a growing mode, from an errors table's ``growing_windows``.
+
+    What :class:`~reducedbasis.windows.GrowingModeWarning` says run by run,
+    stated once: how many runs had a window whose projected system can grow
+    (a complex or negative eigenvalue), and which (method, form, m, reading,
+    backtrack: windows). ``values``: ``runs``, ``growing`` (the count) and
+    ``windows`` (the growing windows of each such run, by its label).
+    Empty for a table without the column.
+    """
+    if "growing_windows" not in errors:
+        return []
+    growing = errors[errors.growing_windows > 0]
+    labels = {f"{row.method}, {row.form}, m = {row.m}, ({row.start}, {row.source})"
+              + (f", b = {row.b:g} s" if "b" in errors and row.b > 0 else ""): int(row.growing_windows)
+              for row in growing.itertuples()}
+    if not labels:
+        text = f"No run's projected system had a growing mode ({len(errors)} runs)."
+    else:
+        listed = "; ".join(f"{label}: {windows} window{'s' if windows > 1 else ''}"
+                           for label, windows in labels.items())
+        text = (f"{len(labels)} of {len(errors)} runs had windows whose projected system has a growing mode "
+                f"(a complex or negative eigenvalue): {listed}.")
+    return [Finding(topic, text, values={"runs": len(errors), "growing": len(labels), "windows": labels})]
