@@ -2,7 +2,7 @@
 
 The workflow checks a configuration against these before any job runs (its
 ``Snakefile`` imports the settings, which import this module): keeping them
-out of the modules that implement the choices keeps scipy, and a second of
+out of the modules that implement the choices keeps scipy, and half a second of
 start-up, out of every Snakemake run.
 """
 
