@@ -19,8 +19,10 @@ from reducedbasis.models.spring_mass import spring_mass_system  # noqa: E402
 from reducedbasis.systems import SecondOrderSystem  # noqa: E402
 from reducedbasis_studies.jsonschema_import import without_iri_format  # noqa: E402
 
-# The same limit if numpy was imported before this file (by a plugin): the libraries loaded by now.
-threadpool_limits(limits=int(os.environ["OPENBLAS_NUM_THREADS"]), user_api="blas")
+# The same limit if numpy was imported before this file (by a plugin): the libraries loaded by now
+# (a user's own setting that is not a count is left to OpenBLAS).
+if os.environ["OPENBLAS_NUM_THREADS"].strip().isdigit():
+    threadpool_limits(limits=int(os.environ["OPENBLAS_NUM_THREADS"]), user_api="blas")
 # Before any test module imports jsonschema: its "iri" checker's import costs 1.5 s per process.
 without_iri_format()
 
