@@ -289,7 +289,9 @@ def notebook_shell(*parameter_options):
     follow from ``params.outputs`` (:func:`output_options`). The rule must
     define input.nb, output.nb, params.outputs, log and threads. The executed
     notebook is written to {output.nb}, the HTML beside it with the same name
-    ({output.html}).
+    ({output.html}), once at the end (papermill would rewrite it after every
+    cell: 0.9 s of the crane notebook's 15 s; a failed job's outputs are
+    removed anyway, and its log holds every cell's output).
     """
     threads = (
         "export OMP_NUM_THREADS={threads} OPENBLAS_NUM_THREADS={threads}"
@@ -299,7 +301,7 @@ def notebook_shell(*parameter_options):
     runner = shlex.quote(source("workflow/scripts/run_notebook.py"))
     return (
         f"{threads}python {runner} {{input.nb:q}} {{output.nb:q}} -k python3 --no-progress-bar "
-        f"--log-output {options} > {{log:q}} 2>&1"
+        f"--log-output --no-request-save-on-cell-execute {options} > {{log:q}} 2>&1"
     )
 
 
