@@ -8,8 +8,6 @@ also accept complex time (for Cauchy-integral derivatives).
 
 from __future__ import annotations
 
-import functools
-import importlib
 from math import factorial
 
 import numpy as np
@@ -18,8 +16,8 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.integrate import solve_ivp
 
+from crane_reference import integrate_linear, paper_linear_run
 from reducedbasis.models import series
 from reducedbasis.models.crane import Crane, CraneParameters, angles, crane_system
 from reducedbasis.models.crane_exact import exact_internal_force, simulate_exact
@@ -157,38 +155,7 @@ def crane() -> Crane:
     return Crane()
 
 
-def integrate_linear(crane: Crane, t_end: float = 2.0):
-    """The lower partition integrated with DOP853 (rtol 1e-11), M by sparse LU."""
-    n = crane.n
-    mass_solve = spla.factorized(sp.csc_matrix(crane.mass))
-
-    def rhs(t, y):
-        return np.concatenate([y[n:], mass_solve(crane.load(t) - crane.stiffness(t) @ y[:n])])
-
-    return solve_ivp(
-        rhs, (0.0, t_end), np.zeros(2 * n), method="DOP853", rtol=1e-11, atol=1e-13,
-        dense_output=True,
-    )
-
-
 GRID = np.linspace(0.0, 2.0, 401)
-
-
-@functools.cache
-def _paper_linear_run():
-    return integrate_linear(Crane(PAPER))
-
-
-def paper_linear_run():
-    """:func:`integrate_linear` of the paper case, once per process.
-
-    Deterministic, read only (``.sol``): the paper-case figures here, the exact-model comparison at
-    alpha (the paper's amplitudes) and the reference of ``tests/test_scaling.py``
-    (``CraneParameters.scaled(2)`` is the paper case) are one and the same integration. The cache
-    is that of the module ``test_crane`` on the ``tests`` path, which ``tests/test_scaling.py``
-    imports: pytest's importlib mode loads this file a second time, as ``tests.test_crane``.
-    """
-    return importlib.import_module("test_crane")._paper_linear_run()
 
 
 @pytest.fixture(scope="module")

@@ -17,6 +17,7 @@ import pytest
 import scipy.sparse.linalg as spla
 from scipy.integrate import solve_ivp
 
+from crane_reference import paper_linear_run
 from reducedbasis.fixed_step import generalized_alpha, generalized_alpha_parameters
 from reducedbasis.flops import FlopCounter
 from reducedbasis.grid import TimeGrid
@@ -48,7 +49,6 @@ from test_crane import (
     FIVE,
     PAPER,
     cauchy_derivatives,
-    paper_linear_run,
     reference_angles,
     reference_mass,
     reference_positions,
@@ -277,7 +277,7 @@ def case():
 def reference(case):
     """The crane integrated by DOP853 at rtol 1e-11 (independent of the package's integrators).
 
-    N = 2 is the paper case: the integration of ``tests/test_crane.py`` (``integrate_linear``, M by
+    N = 2 is the paper case: the integration of ``tests/crane_reference.py`` (``integrate_linear``, M by
     sparse LU, over [0, 2] s), done once per process, on this grid.
     """
     crane = case.crane
