@@ -442,13 +442,11 @@ def test_the_workflow_runs_from_another_directory(workflow_copy, tmp_path):
     assert (elsewhere / "results/notebooks/01_taylor_coefficients.html").is_file()
 
 
-# One case per kind of check; tests/test_config.py covers every rule quickly.
+# One case per check the Snakefile calls before the DAG (the schema, then validate_config);
+# tests/test_config.py covers every rule of both quickly, in-process.
 BAD_CONFIGS = [
-    ("unknown key", {"taylor": {"kk": [4]}}, "'kk' was unexpected"),
     ("m = 0", {"taylor": {"m": 0}}, "config key taylor.m = 0: 0 is less than the minimum of 1"),
     ("m > n", {"spring_mass": {"m": [2, 8]}}, "spring_mass.m = 8"),
-    ("unknown reading", {"crane": {"reading": ["unreduced", "restrat"]}},
-     "config key crane.reading = ['unreduced', 'restrat']"),
 ]
 
 
