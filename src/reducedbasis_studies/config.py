@@ -16,6 +16,7 @@ same way.
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
 from collections.abc import Mapping
@@ -37,15 +38,7 @@ def schema_errors(config: Mapping[str, Any], schema_path: str) -> list[str]:
     or equal to the minimum of 0`` -- without the schema and config dumps of
     Snakemake's own ``validate``.
     """
-    from .jsonschema_import import without_iri_format
-
-    without_iri_format()
-    import jsonschema
-    import yaml
-
-    with open(schema_path, encoding="utf-8") as handle:
-        schema = yaml.safe_load(handle)
-    validator = jsonschema.validators.validator_for(schema)(schema)
+    validator = _schema_validator(str(schema_path))
     lines = []
     for error in sorted(validator.iter_errors(dict(config)), key=lambda e: [str(p) for p in e.absolute_path]):
         key = ".".join(str(part) for part in error.absolute_path) or "(top level)"
@@ -53,6 +46,27 @@ def schema_errors(config: Mapping[str, Any], schema_path: str) -> list[str]:
         shown = repr(value) if not isinstance(value, Mapping) else "{...}"
         lines.append(f"config key {key} = {shown}: {error.message}")
     return lines
+
+
+@functools.cache
+def _schema_validator(schema_path: str):
+    """The JSON-schema validator of the YAML schema at ``schema_path``, read once per process.
+
+    The Snakefile checks the everyday and the benchmarks configurations
+    against the same schema; libyaml's loader, where PyYAML has it, reads the
+    700-line schema in a tenth of the pure-Python loader's time (the same
+    mapping: both are PyYAML's safe constructor).
+    """
+    from .jsonschema_import import without_iri_format
+
+    without_iri_format()
+    import jsonschema
+    import yaml
+
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    with open(schema_path, encoding="utf-8") as handle:
+        schema = yaml.load(handle, Loader=loader)
+    return jsonschema.validators.validator_for(schema)(schema)
 
 
 def check_schema(config: Mapping[str, Any], schema_path: str) -> None:
