@@ -250,8 +250,31 @@ def _figures(directory: Path, stem: str, sizes: list[int], offset: int) -> list[
     return [str(directory / f"fig{m + offset:02d}_{stem}_m{m}.png") for m in sizes]
 
 
+def rule_sections(studies: tuple[str, ...]) -> dict[str, set[str]]:
+    """The config sections each rule of :func:`run_chain_rules` reads, through its params or its inputs.
+
+    As the rules' params in ``workflow/rules/*.smk``: a drawn section reruns
+    the rules that read it, as Snakemake reruns a job whose parameters changed.
+    The study notebooks read the readings study's verdicts when it runs here
+    (``crane`` in ``studies``); otherwise the verdicts are those of
+    ``config/test.yaml``, whatever was drawn.
+    """
+    reads = {"taylor_coefficients": {"taylor"}}
+    verdicts = {"grid", "spring_mass", "crane"} if "crane" in studies else set()
+    if verdicts:
+        reads["readings"] = verdicts
+    for study in studies:
+        reads[study] = {"grid", study} | verdicts
+        reads[f"summary_runs_{study}"] = {"grid", study, "summary", "error_control"}
+        reads[f"sweep_{study}"] = {"grid", study, "sweep"}
+    reads["adaptive"] = {"grid", "adaptive", *studies}
+    # The summary notebook reads the study data files, the summary runs and the sweeps.
+    reads["summary"] = set().union(*(reads[name] for name in reads if name not in ("taylor_coefficients", "adaptive")))
+    return reads
+
+
 def run_chain_rules(config: Mapping[str, Any], workdir: Path, verdicts: Callable[[], Path],
-                    studies: tuple[str, ...] = ("spring_mass",)) -> list[Path]:
+                    studies: tuple[str, ...] = ("spring_mass",), changed: set[str] | None = None) -> list[Path]:
     """Run what the workflow runs on ``config`` for ``studies``, in-process; return the declared outputs.
 
     The taylor rule, and per study its study rule (``spring_mass``: notebook
@@ -261,22 +284,35 @@ def run_chain_rules(config: Mapping[str, Any], workdir: Path, verdicts: Callable
     the readings notebook runs too and gives the verdicts; otherwise
     ``verdicts()`` is called for the path of a verdicts table when a study's
     figures take the paper's reading.
+
+    With ``changed`` (config sections), only the rules that read one of them
+    run (:func:`rule_sections`), on the other rules' outputs already in
+    ``workdir``; the outputs returned are those of the rules that ran, each
+    removed before its rule runs.
     """
     data, tables, figures, sweeps = (workdir / name for name in ("data", "tables", "figures", "sweeps"))
     for directory in (data, tables, figures, sweeps):
         directory.mkdir(parents=True, exist_ok=True)
+    reads = rule_sections(studies)
     outputs: list[Path] = []
 
+    def runs(rule: str) -> bool:
+        return changed is None or bool(reads[rule] & changed)
+
     def declare(*paths) -> list[str]:
-        outputs.extend(Path(p) for p in paths)
-        outputs.extend(Path(p).with_suffix(".pdf") for p in paths if str(p).endswith(".png"))
+        declared = [Path(p) for p in paths]
+        declared += [path.with_suffix(".pdf") for path in declared if path.suffix == ".png"]
+        for path in declared:
+            path.unlink(missing_ok=True)
+        outputs.extend(declared)
         return [str(p) for p in paths]
 
     grid, sweep, adaptive = config["grid"], config["sweep"], config["adaptive"]
-    run_notebook("01_taylor_coefficients", {
-        "taylor": config["taylor"], "out_csv": declare(data / "taylor_coefficients.csv")[0],
-        "out_fig": declare(figures / "fig02_taylor.png")[0]}, workdir)
-    if "crane" in studies:
+    if runs("taylor_coefficients"):
+        run_notebook("01_taylor_coefficients", {
+            "taylor": config["taylor"], "out_csv": declare(data / "taylor_coefficients.csv")[0],
+            "out_fig": declare(figures / "fig02_taylor.png")[0]}, workdir)
+    if "crane" in studies and runs("readings"):
         run_notebook("07_readings", {
             "grid": grid, "spring_mass": without_reading(config["spring_mass"]),
             "crane": without_reading(config["crane"]),
@@ -286,7 +322,36 @@ def run_chain_rules(config: Mapping[str, Any], workdir: Path, verdicts: Callable
             workdir)
     verdicts_path = (lambda: tables / "readings_verdicts.csv") if "crane" in studies else verdicts
     for study in studies:
-        section = config[study]
+        _run_study_rules(config, study, workdir, declare, verdicts_path, runs)
+    if runs("adaptive"):
+        run_notebook("06_adaptive", {
+            "studies": list(studies), "grid": grid, "adaptive": adaptive,
+            **{study: config[study] for study in studies},
+            "tables": declare(*(tables / f"adaptive_{study}.csv" for study in studies)),
+            "indicator_figs": declare(*(figures / f"indicator_vs_error_{study}.png" for study in studies)),
+            "comparison_figs": declare(*(figures / f"adaptive_vs_fixed_{study}.png" for study in studies))},
+            workdir)
+    if runs("summary"):
+        run_notebook("04_summary", {
+            "studies": list(studies),
+            "sweep_studies": list(studies),
+            "runs": [str(tables / f"summary_runs_{study}.csv") for study in studies],
+            "data": [str(data / f"{study}.csv") for study in studies],
+            "data_runs": _data_runs(config, studies),
+            "sweeps": [str(sweeps / study / f"T{period}_dt{spacing}.csv") for study in studies
+                       for period in sweep["T"] for spacing in sweep["dt"]],
+            "sweep_figs": declare(*(figures / f"sweep_T_dt_{study}.png" for study in studies)),
+            "out_csv": declare(tables / "summary.csv")[0], "out_md": declare(tables / "summary.md")[0],
+            "out_fig": declare(figures / "summary_error_vs_cost.png")[0]}, workdir)
+    return outputs
+
+
+def _run_study_rules(config: Mapping[str, Any], study: str, workdir: Path, declare: Callable,
+                     verdicts_path: Callable[[], Path], runs: Callable[[str], bool]) -> None:
+    """The rules of one study in :func:`run_chain_rules`: its notebook, ``summary_runs`` and ``sweep``."""
+    data, tables, figures, sweeps = (workdir / name for name in ("data", "tables", "figures", "sweeps"))
+    grid, section, sweep = config["grid"], config[study], config["sweep"]
+    if runs(study):
         notebook, offset = {"spring_mass": ("02_spring_mass", 2), "crane": ("03_crane", 7)}[study]
         parameters = {"grid": grid, study: section, "figs": declare(*_figures(figures, study, section["m"], offset)),
                       "out_csv": declare(data / f"{study}.csv")[0]}
@@ -298,7 +363,8 @@ def run_chain_rules(config: Mapping[str, Any], workdir: Path, verdicts: Callable
         if section.get("reading", "paper") == "paper":
             parameters["verdicts"] = str(verdicts_path())
         run_notebook(notebook, parameters, workdir)
-        settings = {"grid": grid, "study": section}
+    settings = {"grid": grid, "study": section}
+    if runs(f"summary_runs_{study}"):
         # The controller's settings, as the workflow passes them to the summary's controlled twins.
         from reducedbasis_studies.error_control import ErrorControlSettings
 
@@ -307,27 +373,10 @@ def run_chain_rules(config: Mapping[str, Any], workdir: Path, verdicts: Callable
         run_script("summary_runs", [study, _json(settings | {"summary": config["summary"],
                                                              "error_control": controller}),
                                     declare(tables / f"summary_runs_{study}.csv")[0]])
+    if runs(f"sweep_{study}"):
         points = [[period, spacing, declare(sweeps / study / f"T{period}_dt{spacing}.csv")[0]]
                   for period in sweep["T"] for spacing in sweep["dt"]]
         run_script("sweep", [study, _json(settings), str(sweep["m"][study]), json.dumps(points)])
-    run_notebook("06_adaptive", {
-        "studies": list(studies), "grid": grid, "adaptive": adaptive,
-        **{study: config[study] for study in studies},
-        "tables": declare(*(tables / f"adaptive_{study}.csv" for study in studies)),
-        "indicator_figs": declare(*(figures / f"indicator_vs_error_{study}.png" for study in studies)),
-        "comparison_figs": declare(*(figures / f"adaptive_vs_fixed_{study}.png" for study in studies))}, workdir)
-    run_notebook("04_summary", {
-        "studies": list(studies),
-        "sweep_studies": list(studies),
-        "runs": [str(tables / f"summary_runs_{study}.csv") for study in studies],
-        "data": [str(data / f"{study}.csv") for study in studies],
-        "data_runs": _data_runs(config, studies),
-        "sweeps": [str(sweeps / study / f"T{period}_dt{spacing}.csv") for study in studies
-                   for period in sweep["T"] for spacing in sweep["dt"]],
-        "sweep_figs": declare(*(figures / f"sweep_T_dt_{study}.png" for study in studies)),
-        "out_csv": declare(tables / "summary.csv")[0], "out_md": declare(tables / "summary.md")[0],
-        "out_fig": declare(figures / "summary_error_vs_cost.png")[0]}, workdir)
-    return outputs
 
 
 def without_reading(section: Mapping[str, Any]) -> dict:
@@ -397,8 +446,28 @@ def readings_verdicts(directory: Path) -> Path:
     return verdicts
 
 
+@dataclass(frozen=True)
+class BaseRun:
+    """The outputs of every rule of :func:`run_chain_rules` on ``config/test.yaml``, in ``directory``."""
+
+    directory: Path
+    outputs: tuple[Path, ...]
+
+
+def base_run(directory: Path, verdicts: Callable[[], Path], studies: tuple[str, ...]) -> BaseRun:
+    """Run every rule on ``config/test.yaml`` into ``directory``; raises if an output is incomplete."""
+    directory.mkdir(parents=True, exist_ok=True)
+    with redirect_stdout(StringIO()), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        outputs = run_chain_rules(load_test_config(), directory, verdicts, studies)
+    problems = incomplete_outputs(outputs)
+    if problems:
+        raise AssertionError(f"config/test.yaml: {'; '.join(problems)}")
+    return BaseRun(directory, tuple(outputs))
+
+
 def judge(config: Mapping[str, Any], verdicts: Callable[[], Path],
-          studies: tuple[str, ...]) -> tuple[str, str, str]:
+          studies: tuple[str, ...], base: Callable[[], BaseRun] | None = None) -> tuple[str, str, str]:
     """What becomes of ``config``: ``(outcome, key, message)``.
 
     ``rejected`` (validate_config named ``key``), ``unnamed`` (a rejection
@@ -406,6 +475,12 @@ def judge(config: Mapping[str, Any], verdicts: Callable[[], Path],
     :func:`run_chain_rules` wrote complete outputs) or ``incomplete``
     (``message`` lists what is missing). Any other exception propagates. As
     in the workflow, the rules' warnings are not errors.
+
+    With ``base`` (the outputs of ``config/test.yaml``, made once), only the
+    rules that read a section in which ``config`` differs from
+    ``config/test.yaml`` run, on a copy of the others' outputs (what
+    Snakemake would rerun); a configuration equal to it is judged by the
+    base's own outputs.
     """
     from reducedbasis_studies.config import validate_config
 
@@ -416,9 +491,18 @@ def judge(config: Mapping[str, Any], verdicts: Callable[[], Path],
         return ("rejected", key, str(error)) if key else ("unnamed", "", str(error))
     workdir = Path(tempfile.mkdtemp(prefix="drawn-config-"))
     try:
+        changed = None
+        if base is not None:
+            made = base()
+            shutil.copytree(made.directory, workdir, dirs_exist_ok=True)
+            test_config = load_test_config()
+            changed = {name for name, section in config.items() if section != test_config.get(name)}
         with redirect_stdout(StringIO()), warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            problems = incomplete_outputs(run_chain_rules(config, workdir, verdicts, studies))
+            outputs = run_chain_rules(config, workdir, verdicts, studies, changed)
+        if changed == set():
+            outputs = [workdir / path.relative_to(made.directory) for path in made.outputs]
+        problems = incomplete_outputs(outputs)
     finally:
         shutil.rmtree(workdir)
     return ("incomplete", "", "; ".join(problems)) if problems else ("ran", "", "")

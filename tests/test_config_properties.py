@@ -13,6 +13,10 @@ workflow runs on them: the taylor and spring_mass rules, summary_runs and the
 sweep points for the chain, and the adaptive and summary notebooks over the
 chain alone (the workflow runs them over both studies); figures under the
 paper's reading take the readings study's verdicts on ``config/test.yaml``.
+Every rule runs once on ``config/test.yaml``; a drawn configuration then
+reruns the rules that read a section it changed, on the others' outputs
+(``config_draws.rule_sections``: what Snakemake would rerun), so a draw that
+changes the taylor section alone costs the taylor notebook, not the chain.
 The ``long`` marker (``pytest --long``) draws every section, the crane's and
 the scaling study's too, and runs the crane's rules and the readings study
 on the drawn configuration as well. The scaling rule itself is not run
@@ -27,7 +31,7 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, Phase, given, settings
 
-from config_draws import ALL_SECTIONS, CHAIN_SECTIONS, drawn_configs, judge, readings_verdicts
+from config_draws import ALL_SECTIONS, CHAIN_SECTIONS, base_run, drawn_configs, judge, readings_verdicts
 
 
 @pytest.fixture(scope="module")
@@ -43,28 +47,42 @@ def test_verdicts(tmp_path_factory):
     return path
 
 
-def rejected_by_name_or_runs(config, verdicts, studies) -> str:
+@pytest.fixture(scope="module")
+def test_base(tmp_path_factory, test_verdicts):
+    """Every chain rule's outputs on config/test.yaml, made once and only if a draw needs them."""
+    made = []
+
+    def base():
+        if not made:
+            made.append(base_run(tmp_path_factory.mktemp("base"), test_verdicts, ("spring_mass",)))
+        return made[0]
+
+    return base
+
+
+def rejected_by_name_or_runs(config, verdicts, studies, base=None) -> str:
     """``"rejected"`` or ``"ran"``; any other outcome fails."""
-    outcome, key, message = judge(config, verdicts, studies)
+    outcome, key, message = judge(config, verdicts, studies, base)
     assert outcome != "unnamed", f"the rejection names no key of the configuration: {message}"
     assert outcome != "incomplete", message
     assert outcome in ("rejected", "ran")
     return outcome
 
 
-#: Of the normal suite's 10 chain draws at least this many must run (6 of 10 ran when it was set):
-#: a property test whose every draw is rejected tests only the rejections.
+#: Of the normal suite's 10 chain draws at least this many must run (6 of 10 ran when it was set, 5
+#: since the draws became reruns; derandomize: the draws follow from this test's source): a property
+#: test whose every draw is rejected tests only the rejections.
 MIN_CHAIN_RUNS = 3
 
 
-def test_a_drawn_configuration_is_rejected_by_name_or_the_chain_rules_run(test_verdicts):
+def test_a_drawn_configuration_is_rejected_by_name_or_the_chain_rules_run(test_verdicts, test_base):
     outcomes = []
 
     @settings(max_examples=10, deadline=None, database=None, derandomize=True,
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
     @given(config=drawn_configs(CHAIN_SECTIONS))
     def draw(config):
-        outcomes.append(rejected_by_name_or_runs(config, test_verdicts, ("spring_mass",)))
+        outcomes.append(rejected_by_name_or_runs(config, test_verdicts, ("spring_mass",), test_base))
 
     draw()
     print(f"chain draws: {outcomes.count('ran')} ran, {outcomes.count('rejected')} rejected")

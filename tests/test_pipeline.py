@@ -147,12 +147,13 @@ def load_config(workdir: Path, configfile: str) -> dict:
 # -- (a) rules and notebooks agree ------------------------------------------
 
 
-# The default target on both configurations, and the benchmarks target (its own rules' calls).
-TARGETS = [(configfile, ()) for configfile in CONFIGS] + [("config/test.yaml", ("benchmarks",))]
+# The default target on config.yaml; on test.yaml the default target and the benchmarks target
+# (its own rules' calls) in one DAG.
+TARGETS = [("config/config.yaml", ()), ("config/test.yaml", ("all", "benchmarks"))]
 
 
-@pytest.mark.slow  # Snakemake dry runs (about 5 s each)
-@pytest.mark.parametrize(("configfile", "targets"), TARGETS, ids=["config", "test", "test-benchmarks"])
+@pytest.mark.slow  # Snakemake dry runs (about 3 s each)
+@pytest.mark.parametrize(("configfile", "targets"), TARGETS, ids=["config", "test-all-benchmarks"])
 def test_rule_parameters_exist_in_notebooks(workflow_copy, configfile, targets, tmp_path):
     calls = papermill_calls(workflow_copy, configfile, *targets)
     assert calls, "the dry run shows no papermill call"
@@ -472,9 +473,10 @@ def test_readme_commands_run(workflow_copy, tmp_path):
         result = run_snakemake(workflow_copy, *command)
         assert result.returncode == 0, (command, result.stdout + result.stderr)
     env = dict(os.environ, PYTHONPATH=str(workflow_copy / "src"))
-    # `pytest` is this run; `pytest -m "not slow"` must select all but the workflow tests (collected
-    # in one process: the two workers would collect it twice more).
-    collected = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "-n0", "-m", "not slow"],
+    # `pytest` is this run; `pytest -m "not slow"` must select all but the workflow tests (this file's,
+    # collected in one process: the two workers would collect it twice more, the whole suite 3 s more).
+    collected = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "-n0", "-m", "not slow",
+                                "tests/test_pipeline.py"],
                                cwd=workflow_copy, env=env, capture_output=True, text=True, timeout=300)
     counts = re.search(r"(\d+)/(\d+) tests collected \((\d+) deselected\)", collected.stdout)
     assert collected.returncode == 0 and counts, collected.stdout
@@ -590,9 +592,11 @@ use rule * from reducedbasis as rb_*
 ''')
     dry = run_snakemake(workflow_copy, "-n", cwd=host)
     assert dry.returncode == 0 and "rb_summary" in dry.stdout + dry.stderr, dry.stdout + dry.stderr
-    run = run_snakemake(workflow_copy, "-c1", "results/data/taylor_coefficients.csv", cwd=host)
+    # A script rule's job (the test from another directory runs a notebook rule's): its script and
+    # the package sources are found beside the module's Snakefile, its output lands under the host.
+    run = run_snakemake(workflow_copy, "-c1", "results/error_control/chain7_graded_masses.csv", cwd=host)
     assert run.returncode == 0, run.stdout + run.stderr
-    assert (host / "results/notebooks/01_taylor_coefficients.html").is_file()
+    assert (host / "results/error_control/chain7_graded_masses.csv").is_file()
 
 
 @pytest.mark.slow
