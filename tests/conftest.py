@@ -13,6 +13,7 @@ for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_variable, "1")
 
 import pytest  # noqa: E402
+from _pytest.doctest import DoctestItem  # noqa: E402
 from threadpoolctl import threadpool_limits  # noqa: E402
 
 from reducedbasis.models.spring_mass import spring_mass_system  # noqa: E402
@@ -38,15 +39,15 @@ def pytest_addoption(parser: pytest.Parser) -> None:
                      help="also run the tests marked long (many drawn examples, tens of minutes)")
 
 
-#: Tests of a minute or more, started first (after which the Snakemake runs, then the property tests).
-LONGEST = ("test_workflow_runs_on_test_config", "test_a_drawn_configuration_is_rejected_by_name_or_the_chain_rules_run")
+#: The longest test (the workflow run, about 100 s), started first.
+LONGEST = "test_workflow_runs_on_test_config"
 #: Modules of drawn examples (tens of seconds each), started after the Snakemake runs.
 PROPERTY_MODULES = ("test_config_properties.py", "test_model_properties.py")
 
 
 def start_order(item: pytest.Item) -> int:
     """Longest first: under pytest-xdist (tests handed out two at a time) a long test started last sets the wall."""
-    if item.name in LONGEST:
+    if item.name == LONGEST:
         return 0
     if "slow" in item.keywords:
         return 1
@@ -55,6 +56,16 @@ def start_order(item: pytest.Item) -> int:
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     items.sort(key=start_order)
+    # pytest-xdist's load scheduling first sends each worker two tests and tops a worker up as its
+    # tests finish; a worker runs a test while it holds the next. Whatever reaches the worker of the
+    # workflow run before that run starts waits for it to end (the property test before it, and the
+    # two slow tests it was topped up with: 179 s of work on that worker, 142 s on the other). So
+    # the workflow run goes first and a doctest (milliseconds) second: nothing else is sent to that
+    # worker until the workflow run is done.
+    short = next((item for item in items if isinstance(item, DoctestItem)), None)
+    if short is not None and len(items) > 2:
+        items.remove(short)
+        items.insert(1, short)
     if config.getoption("--long"):
         return
     skip = pytest.mark.skip(reason="marked long: run with pytest --long")
