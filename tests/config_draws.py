@@ -448,9 +448,10 @@ def readings_verdicts(directory: Path) -> Path:
 
 @dataclass(frozen=True)
 class BaseRun:
-    """The outputs of every rule of :func:`run_chain_rules` on ``config/test.yaml``, in ``directory``."""
+    """The outputs of every rule of :func:`run_chain_rules` for ``studies`` on ``config/test.yaml``."""
 
     directory: Path
+    studies: tuple[str, ...]
     outputs: tuple[Path, ...]
 
 
@@ -463,11 +464,16 @@ def base_run(directory: Path, verdicts: Callable[[], Path], studies: tuple[str, 
     problems = incomplete_outputs(outputs)
     if problems:
         raise AssertionError(f"config/test.yaml: {'; '.join(problems)}")
-    return BaseRun(directory, tuple(outputs))
+    return BaseRun(directory, tuple(studies), tuple(outputs))
+
+
+def changed_sections(config: Mapping[str, Any], base: Mapping[str, Any]) -> set[str]:
+    """The sections in which ``config`` and ``base`` differ, compared as the JSON the rules pass."""
+    return {name for name in config.keys() | base.keys() if _json(config.get(name)) != _json(base.get(name))}
 
 
 def judge(config: Mapping[str, Any], verdicts: Callable[[], Path],
-          studies: tuple[str, ...], base: Callable[[], BaseRun] | None = None) -> tuple[str, str, str]:
+          studies: tuple[str, ...], base: BaseRun | None = None) -> tuple[str, str, str]:
     """What becomes of ``config``: ``(outcome, key, message)``.
 
     ``rejected`` (validate_config named ``key``), ``unnamed`` (a rejection
@@ -476,11 +482,11 @@ def judge(config: Mapping[str, Any], verdicts: Callable[[], Path],
     (``message`` lists what is missing). Any other exception propagates. As
     in the workflow, the rules' warnings are not errors.
 
-    With ``base`` (the outputs of ``config/test.yaml``, made once), only the
-    rules that read a section in which ``config`` differs from
-    ``config/test.yaml`` run, on a copy of the others' outputs (what
-    Snakemake would rerun); a configuration equal to it is judged by the
-    base's own outputs.
+    With ``base`` (the outputs of ``config/test.yaml`` for the same
+    ``studies``), only the rules that read a section in which ``config``
+    differs from ``config/test.yaml`` run, on a copy of the others' outputs
+    (what Snakemake would rerun); where none does, ``config`` is judged by
+    the base's own outputs.
     """
     from reducedbasis_studies.config import validate_config
 
@@ -493,15 +499,15 @@ def judge(config: Mapping[str, Any], verdicts: Callable[[], Path],
     try:
         changed = None
         if base is not None:
-            made = base()
-            shutil.copytree(made.directory, workdir, dirs_exist_ok=True)
-            test_config = load_test_config()
-            changed = {name for name, section in config.items() if section != test_config.get(name)}
+            if base.studies != tuple(studies):
+                raise ValueError(f"base: made for the studies {base.studies}, not {tuple(studies)}")
+            shutil.copytree(base.directory, workdir, dirs_exist_ok=True)
+            changed = changed_sections(config, load_test_config())
         with redirect_stdout(StringIO()), warnings.catch_warnings():
             warnings.simplefilter("ignore")
             outputs = run_chain_rules(config, workdir, verdicts, studies, changed)
-        if changed == set():
-            outputs = [workdir / path.relative_to(made.directory) for path in made.outputs]
+        if base is not None and not outputs:  # no rule reads a changed section: the base's outputs stand
+            outputs = [workdir / path.relative_to(base.directory) for path in base.outputs]
         problems = incomplete_outputs(outputs)
     finally:
         shutil.rmtree(workdir)

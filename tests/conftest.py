@@ -13,7 +13,6 @@ for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_variable, "1")
 
 import pytest  # noqa: E402
-from _pytest.doctest import DoctestItem  # noqa: E402
 from threadpoolctl import threadpool_limits  # noqa: E402
 
 from reducedbasis.models.spring_mass import spring_mass_system  # noqa: E402
@@ -62,7 +61,7 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     # two slow tests it was topped up with: 179 s of work on that worker, 142 s on the other). So
     # the workflow run goes first and a doctest (milliseconds) second: nothing else is sent to that
     # worker until the workflow run is done.
-    short = next((item for item in items if isinstance(item, DoctestItem)), None)
+    short = next((item for item in items if isinstance(item, pytest.DoctestItem)), None)
     if short is not None and len(items) > 2:
         items.remove(short)
         items.insert(1, short)

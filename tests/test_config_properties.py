@@ -49,15 +49,8 @@ def test_verdicts(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def test_base(tmp_path_factory, test_verdicts):
-    """Every chain rule's outputs on config/test.yaml, made once and only if a draw needs them."""
-    made = []
-
-    def base():
-        if not made:
-            made.append(base_run(tmp_path_factory.mktemp("base"), test_verdicts, ("spring_mass",)))
-        return made[0]
-
-    return base
+    """Every chain rule's outputs on config/test.yaml, made once, before any draw (a failure is its own)."""
+    return base_run(tmp_path_factory.mktemp("base"), test_verdicts, ("spring_mass",))
 
 
 def rejected_by_name_or_runs(config, verdicts, studies, base=None) -> str:

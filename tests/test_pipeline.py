@@ -157,6 +157,8 @@ TARGETS = [("config/config.yaml", ()), ("config/test.yaml", ("all", "benchmarks"
 def test_rule_parameters_exist_in_notebooks(workflow_copy, configfile, targets, tmp_path):
     calls = papermill_calls(workflow_copy, configfile, *targets)
     assert calls, "the dry run shows no papermill call"
+    if "benchmarks" in targets:  # the benchmarks target's own notebook calls are among them
+        assert any(value.startswith("results/benchmarks/") for call in calls for value in call["r"].values())
     for call in calls:
         declared = set(notebook_parameters(workflow_copy / call["notebook"], tmp_path))
         passed = set(call["p"]) | set(call["r"]) | set(call["y"])

@@ -19,6 +19,7 @@ from __future__ import annotations
 import functools
 import math
 import numbers
+import os
 from collections.abc import Mapping
 from typing import Any
 
@@ -38,7 +39,9 @@ def schema_errors(config: Mapping[str, Any], schema_path: str) -> list[str]:
     or equal to the minimum of 0`` -- without the schema and config dumps of
     Snakemake's own ``validate``.
     """
-    validator = _schema_validator(str(schema_path))
+    path = os.path.abspath(schema_path)
+    stat = os.stat(path)
+    validator = _schema_validator(path, stat.st_mtime_ns, stat.st_size)
     lines = []
     for error in sorted(validator.iter_errors(dict(config)), key=lambda e: [str(p) for p in e.absolute_path]):
         key = ".".join(str(part) for part in error.absolute_path) or "(top level)"
@@ -49,12 +52,13 @@ def schema_errors(config: Mapping[str, Any], schema_path: str) -> list[str]:
 
 
 @functools.cache
-def _schema_validator(schema_path: str):
-    """The JSON-schema validator of the YAML schema at ``schema_path``, read once per process.
+def _schema_validator(schema_path: str, mtime_ns: int, size: int):
+    """The JSON-schema validator of the YAML schema at the absolute ``schema_path``, read once per version.
 
     The Snakefile checks the everyday and the benchmarks configurations
-    against the same schema; libyaml's loader, where PyYAML has it, reads the
-    700-line schema in a tenth of the pure-Python loader's time (the same
+    against the same schema; ``mtime_ns`` and ``size`` (its ``os.stat``) make
+    an edited file a new entry. libyaml's loader, where PyYAML has it, reads
+    the 700-line schema in a tenth of the pure-Python loader's time (the same
     mapping: both are PyYAML's safe constructor).
     """
     from .jsonschema_import import without_iri_format
