@@ -1,9 +1,10 @@
 """The residual of a window's reduced solution and its quasi-static part, at many samples at once.
 
-:class:`WindowResidual` forms ``rho = p - M u~'' - C u~' - K(t) u~`` of one
-window's reduced solution ``u~ = Q c`` at the times asked for, with its
-time derivatives (from the window's reduced equations) and the quasi-static
-error ``s = K(t)^-1 rho``: what the error bound of
+:class:`Residual` forms ``rho = p - M u~'' - C u~' - K(t) u~`` of a reduced
+solution ``u~ = Q c`` at the times asked for, with its operation count, and
+the ``M^-1`` norms of forces. :class:`WindowResidual` adds the residual's
+time derivatives (from the window's reduced equations) and the
+quasi-static error ``s = K(t)^-1 rho``: what the error bound of
 :mod:`reducedbasis.error_estimate` carries (:class:`ResidualSamples`).
 :func:`energy_norm` is the norm both measure the error in.
 """
@@ -19,7 +20,7 @@ from . import flops
 from .flops import FlopCounter
 from .systems import SecondOrderSystem
 
-__all__ = ["ResidualSamples", "WindowResidual", "energy_norm"]
+__all__ = ["Residual", "ResidualForces", "ResidualSamples", "WindowResidual", "energy_norm"]
 
 
 def energy_norm(system: SecondOrderSystem, t: float, u: np.ndarray, v: np.ndarray) -> float:
@@ -52,45 +53,48 @@ class ResidualSamples:
     s_dot: np.ndarray
 
 
-class WindowResidual:
-    """The residual ``rho`` of one window's reduced solution and its quasi-static part (module docstring).
+@dataclass(frozen=True)
+class ResidualForces:
+    """The residual of a reduced solution at some times (columns), and the states and forces it is made of.
 
-    ``rho = p - M u~'' - C u~' - K(t) u~`` for ``u~ = Q c``; its time
-    derivatives follow from the window's reduced equations (the reduced jerk
-    and snap), so that ``s = K^-1 rho``, ``s'`` and ``s''`` are exact at each
-    sample. ``M Q``, ``C Q`` and (constant ``K``) ``K Q`` are formed once;
-    each sample then costs products with ``Q``, three solves with ``K(t)``
-    (``stiffness_solver``) and two with ``M``. Charged to ``counter`` under
-    ``"solve"``.
+    Attributes
+    ----------
+    rho : ndarray, shape (n, k)
+        ``p - M u'' - C u' - K(t) u`` (N).
+    load : ndarray, shape (n, k)
+        ``p(t)`` (N; zeros for a load-free system).
+    elastic : ndarray, shape (n, k)
+        ``K(t) u`` (N).
+    u, v, a : ndarray, shape (n, k)
+        The reduced solution ``Q c`` (m), ``Q c'`` (m/s) and ``Q c''`` (m/s^2).
+    """
+
+    rho: np.ndarray
+    load: np.ndarray
+    elastic: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+
+
+class Residual:
+    """The residual ``rho = p - M Q c'' - C Q c' - K(t) Q c`` of reduced solutions in the basis ``Q``.
+
+    ``M Q`` and (constant ``K``) ``K Q`` are formed once; each sample then
+    costs three products with ``Q``, one with ``M``, one with ``C`` (damped)
+    and, for a time-varying ``K``, one product with ``K(t)``. Charged to
+    ``counter`` under ``"solve"``.
 
     Parameters
     ----------
     system : SecondOrderSystem
     basis : ndarray, shape (n, m)
-        The window's basis ``Q``.
-    form : {"standard", "mass_normalized"}
-        The form the window's reduced equations were projected in.
+        The basis ``Q``.
     counter : FlopCounter
-    stiffness_solver : RefactorisingSolver
-        ``K(t)^-1`` (``system.effective_solver(0, 1)``), shared by the windows of a run.
     """
 
-    def __init__(self, system: SecondOrderSystem, basis: np.ndarray, form: str, counter: FlopCounter,
-                 stiffness_solver) -> None:
-        self.system, self.basis, self.form, self.counter = system, basis, form, counter
-        self.stiffness_solver = stiffness_solver
-        self._derivatives: dict = {}  # {(t, order): K^(order)(t)} of the samples of one evaluate()
-        # The quasi-static part needs p', p'' and K', K'': a system given without them gets the
-        # residual integral alone.
-        self.split = True
-        try:
-            for order in (1, 2):
-                if not system.load_constant:
-                    system.load_derivative_at(system.t0, order)
-                if not system.time_invariant:
-                    system.stiffness_derivative_at(system.t0, order)
-        except ValueError:  # p', p'' or K'' not given: the residual integral alone
-            self.split = False
+    def __init__(self, system: SecondOrderSystem, basis: np.ndarray, counter: FlopCounter) -> None:
+        self.system, self.basis, self.counter = system, basis, counter
         n, m = basis.shape
         self.mass_basis = system.mass @ basis
         self.damping_basis = None if not system.damped else system.damping @ basis
@@ -102,20 +106,12 @@ class WindowResidual:
             work += flops.matvec(stiffness, m)
         if system.damped:
             work += flops.matvec(system.damping, m)
-        if form == "standard":  # the reduced mass, factorised: c'' = (Q^T M Q)^-1 Q^T force
-            self.reduced_mass = la.cho_factor(basis.T @ self.mass_basis)
-            work += flops.dense_matmat(m, n, m) + flops.dense_cholesky(m)
-        counter.add("solve", work)
+        counter.add("solve", work + self._extra_setup())  # one charge: flop counts are not whole numbers
+        self._derivatives: dict = {}  # {(t, order): K^(order)(t)} of the samples of one call
 
-    def _reduced(self, force: np.ndarray) -> np.ndarray:
-        """The reduced equations' response ``c`` derivative to forces (columns; the map ``force -> c''``)."""
-        n, m = self.basis.shape
-        k = 1 if force.ndim == 1 else force.shape[1]
-        if self.form == "mass_normalized":
-            self.counter.add("solve", k * (self.system.mass_factor.solve_flops(1) + flops.dense_matvec(m, n)))
-            return self.basis.T @ self.system.mass_factor.solve(force)
-        self.counter.add("solve", k * (flops.dense_matvec(m, n) + flops.dense_solve(m)))
-        return la.cho_solve(self.reduced_mass, self.basis.T @ force)
+    def _extra_setup(self) -> float:
+        """Set-up a subclass adds to the residual's, after ``M Q``; its flops (charged with the residual's)."""
+        return 0.0
 
     def _damp(self, x: np.ndarray) -> np.ndarray:
         """``C x`` for the columns of ``x`` (zero for an undamped system)."""
@@ -123,11 +119,6 @@ class WindowResidual:
             return np.zeros_like(x)
         self.counter.add("solve", flops.matvec(self.system.damping, x.shape[1]))
         return self.system.damping @ x
-
-    def accelerations(self, t: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """``c''`` of the window's reduced equations at the reduced states ``u = Q c``, ``v = Q c'`` (columns)."""
-        times = np.asarray(t, dtype=float)
-        return self._reduced(self._loads(times, 0) - self._stiffness_columns(times, 0, u) - self._damp(v))
 
     def _stiffness_columns(self, times: np.ndarray, order: int, x: np.ndarray) -> np.ndarray:
         """``K^(order)(t_j) x_j`` for each column ``j`` of ``x``: one product for a constant ``K``."""
@@ -159,6 +150,94 @@ class WindowResidual:
         self.counter.add("solve", times.size * system.load_flops)
         return np.column_stack([system.load_derivative_at(float(time), order) for time in times])
 
+    def forces(self, times: np.ndarray, c: np.ndarray, c_dot: np.ndarray, c_ddot: np.ndarray) -> ResidualForces:
+        """``rho`` at the times ``times`` (s) of the reduced states ``c``, ``c'``, ``c''`` (columns)."""
+        system, basis, counter = self.system, self.basis, self.counter
+        n, m = basis.shape
+        mass = system.mass
+        u, v, a = basis @ c, basis @ c_dot, basis @ c_ddot
+        counter.add("solve", times.size * (3 * flops.dense_matvec(n, m) + flops.matvec(mass)))
+        if self.stiffness_basis is not None:
+            elastic = self.stiffness_basis @ c
+        else:
+            elastic = self._stiffness_columns(times, 0, u)
+        load = self._loads(times, 0)
+        rho = load - mass @ a - self._damp(v) - elastic
+        return ResidualForces(rho, load, elastic, u, v, a)
+
+    def mass_norms(self, *forces: np.ndarray) -> list[np.ndarray]:
+        """``||f||_{M^-1}`` of each column of each of ``forces`` (round-off below zero clipped; not charged)."""
+        weighted = self.system.mass_factor.solve(np.hstack(forces))
+        norms, start = [], 0
+        for force in forces:
+            part = weighted[:, start:start + force.shape[1]]
+            norms.append(np.sqrt(np.maximum(np.einsum("ij,ij->j", force, part), 0.0)))
+            start += force.shape[1]
+        return norms
+
+
+class WindowResidual(Residual):
+    """The residual ``rho`` of one window's reduced solution and its quasi-static part (module docstring).
+
+    ``rho`` as :class:`Residual` forms it; its time derivatives follow from
+    the window's reduced equations (the reduced jerk and snap), so that
+    ``s = K^-1 rho``, ``s'`` and ``s''`` are exact at each sample. Each
+    sample costs, beyond ``rho``, products with ``Q``, three solves with
+    ``K(t)`` (``stiffness_solver``) and two with ``M``. Charged to
+    ``counter`` under ``"solve"``.
+
+    Parameters
+    ----------
+    system : SecondOrderSystem
+    basis : ndarray, shape (n, m)
+        The window's basis ``Q``.
+    form : {"standard", "mass_normalized"}
+        The form the window's reduced equations were projected in.
+    counter : FlopCounter
+    stiffness_solver : RefactorisingSolver
+        ``K(t)^-1`` (``system.effective_solver(0, 1)``), shared by the windows of a run.
+    """
+
+    def __init__(self, system: SecondOrderSystem, basis: np.ndarray, form: str, counter: FlopCounter,
+                 stiffness_solver) -> None:
+        self.form = form
+        super().__init__(system, basis, counter)
+        self.stiffness_solver = stiffness_solver
+        # The quasi-static part needs p', p'' and K', K'': a system given without them gets the
+        # residual integral alone.
+        self.split = True
+        try:
+            for order in (1, 2):
+                if not system.load_constant:
+                    system.load_derivative_at(system.t0, order)
+                if not system.time_invariant:
+                    system.stiffness_derivative_at(system.t0, order)
+        except ValueError:  # p', p'' or K'' not given: the residual integral alone
+            self.split = False
+
+    def _extra_setup(self) -> float:
+        """The standard form's reduced mass, factorised: ``c'' = (Q^T M Q)^-1 Q^T force``."""
+        if self.form != "standard":
+            return 0.0
+        n, m = self.basis.shape
+        self.reduced_mass = la.cho_factor(self.basis.T @ self.mass_basis)
+        return flops.dense_matmat(m, n, m) + flops.dense_cholesky(m)
+
+    def _reduced(self, force: np.ndarray) -> np.ndarray:
+        """The reduced equations' response ``c`` derivative to forces (columns; the map ``force -> c''``)."""
+        n, m = self.basis.shape
+        k = 1 if force.ndim == 1 else force.shape[1]
+        if self.form == "mass_normalized":
+            self.counter.add("solve", k * (self.system.mass_factor.solve_flops(1) + flops.dense_matvec(m, n)))
+            return self.basis.T @ self.system.mass_factor.solve(force)
+        self.counter.add("solve", k * (flops.dense_matvec(m, n) + flops.dense_solve(m)))
+        return la.cho_solve(self.reduced_mass, self.basis.T @ force)
+
+    def accelerations(self, t: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """``c''`` of the window's reduced equations at the reduced states ``u = Q c``, ``v = Q c'`` (columns)."""
+        times = np.asarray(t, dtype=float)
+        return self._reduced(self._loads(times, 0) - self._stiffness_columns(times, 0, u) - self._damp(v))
+
     def _quasi_static(self, times: np.ndarray, rho: np.ndarray, rho_dot: np.ndarray,
                       rho_ddot: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``s = K^-1 rho`` and its first two time derivatives at each sample (columns).
@@ -181,16 +260,6 @@ class WindowResidual:
                                         - self._stiffness_times(time, 2, s[:, j]))
         return s, s_dot, s_ddot
 
-    def _mass_norms(self, *forces: np.ndarray) -> list[np.ndarray]:
-        """``||f||_{M^-1}`` of each column of each of ``forces`` (round-off below zero clipped)."""
-        weighted = self.system.mass_factor.solve(np.hstack(forces))
-        norms, start = [], 0
-        for force in forces:
-            part = weighted[:, start:start + force.shape[1]]
-            norms.append(np.sqrt(np.maximum(np.einsum("ij,ij->j", force, part), 0.0)))
-            start += force.shape[1]
-        return norms
-
     def _energy_norms(self, times: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
         """:func:`energy_norm` of each column pair."""
         elastic = np.einsum("ij,ij->j", u, self._stiffness_columns(times, 0, u))
@@ -209,17 +278,12 @@ class WindowResidual:
         k = times.size
         mass = system.mass
         self._derivatives = {}  # each K'(t_j), K''(t_j) formed once for this call's products
-        u, v, a = basis @ c, basis @ c_dot, basis @ c_ddot
-        counter.add("solve", k * (3 * flops.dense_matvec(n, m) + flops.matvec(mass)))
-        if self.stiffness_basis is not None:
-            ku = self.stiffness_basis @ c
-        else:
-            ku = self._stiffness_columns(times, 0, u)
-        rho = self._loads(times, 0) - mass @ a - self._damp(v) - ku
+        forces = self.forces(times, c, c_dot, c_ddot)
+        rho, u, v, a = forces.rho, forces.u, forces.v, forces.a
         if not self.split:  # the residual integral alone: no quasi-static part, an infinite load on e - s
             counter.add("solve", k * (system.mass_factor.solve_flops(1) + flops.vector_op(n, 4)))
             zeros = np.zeros((n, k))
-            return ResidualSamples(self._mass_norms(rho)[0], np.zeros(k), np.full(k, np.inf), zeros, zeros.copy())
+            return ResidualSamples(self.mass_norms(rho)[0], np.zeros(k), np.full(k, np.inf), zeros, zeros.copy())
         damped_a = self._damp(a)
         load_1, load_2 = self._loads(times, 1), self._loads(times, 2)
         k1_u, k2_u = self._stiffness_columns(times, 1, u), self._stiffness_columns(times, 2, u)
@@ -238,7 +302,7 @@ class WindowResidual:
         drive = mass @ s_ddot + self._damp(s_dot)
         # M s'' + C s', then the energy of (s, s'): M s' here, K(t) s in _energy_norms.
         counter.add("solve", k * (system.mass_factor.solve_flops(2) + 2 * flops.matvec(mass) + flops.vector_op(n, 8)))
-        rate, drive_norm = self._mass_norms(rho, drive)
+        rate, drive_norm = self.mass_norms(rho, drive)
         static = self._energy_norms(times, s, s_dot)
         self._derivatives = {}
         return ResidualSamples(rate, static, drive_norm, s, s_dot)
