@@ -80,10 +80,13 @@ class ResidualForces:
 class Residual:
     """The residual ``rho = p - M Q c'' - C Q c' - K(t) Q c`` of reduced solutions in the basis ``Q``.
 
-    ``M Q`` and (constant ``K``) ``K Q`` are formed once; each sample then
-    costs three products with ``Q``, one with ``M``, one with ``C`` (damped)
-    and, for a time-varying ``K``, one product with ``K(t)``. Charged to
-    ``counter`` under ``"solve"``.
+    ``M Q``, ``C Q`` (damped) and (constant ``K``) ``K Q`` are formed once;
+    each sample then costs three products with ``Q``, one with ``M``, one
+    with ``C`` (damped) and, for a time-varying ``K``, one product with
+    ``K(t)``. Charged to ``counter`` under ``"solve"``, as the error bound
+    has counted them: ``C Q`` is charged though the samples use ``C (Q c')``,
+    and the product of ``K Q`` with ``c`` is not (both kept so that the
+    bound's counts stay those of its tables).
 
     Parameters
     ----------
