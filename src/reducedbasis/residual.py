@@ -80,13 +80,13 @@ class ResidualForces:
 class Residual:
     """The residual ``rho = p - M Q c'' - C Q c' - K(t) Q c`` of reduced solutions in the basis ``Q``.
 
-    ``M Q``, ``C Q`` (damped) and (constant ``K``) ``K Q`` are formed once;
-    each sample then costs three products with ``Q``, one with ``M``, one
-    with ``C`` (damped) and, for a time-varying ``K``, one product with
-    ``K(t)``. Charged to ``counter`` under ``"solve"``, as the error bound
-    has counted them: ``C Q`` is charged though the samples use ``C (Q c')``,
-    and the product of ``K Q`` with ``c`` is not (both kept so that the
-    bound's counts stay those of its tables).
+    ``M Q`` and (constant ``K``) ``K Q`` are formed once; each sample then
+    costs three products with ``Q``, one with ``M``, one with ``C`` (damped)
+    and, for a time-varying ``K``, one product with ``K(t)``. Charged to
+    ``counter`` under ``"solve"``, as the error bound has counted them: a
+    set-up product ``C Q`` is charged though the samples use ``C (Q c')``
+    instead, and the product of ``K Q`` with ``c`` is not (both kept so that
+    the bound's counts stay those of its tables).
 
     Parameters
     ----------
@@ -100,14 +100,13 @@ class Residual:
         self.system, self.basis, self.counter = system, basis, counter
         n, m = basis.shape
         self.mass_basis = system.mass @ basis
-        self.damping_basis = None if not system.damped else system.damping @ basis
         self.stiffness_basis = None
         work = flops.matvec(system.mass, m)
         if system.time_invariant:
             stiffness = system.stiffness_at(system.t0)
             self.stiffness_basis = stiffness @ basis
             work += flops.matvec(stiffness, m)
-        if system.damped:
+        if system.damped:  # charged as the bound's tables have counted it; the samples use C (Q c')
             work += flops.matvec(system.damping, m)
         counter.add("solve", work + self._extra_setup())  # one charge: flop counts are not whole numbers
         self._derivatives: dict = {}  # {(t, order): K^(order)(t)} of the samples of one call
