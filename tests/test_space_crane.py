@@ -212,6 +212,25 @@ def test_derivatives_of_stiffness_and_load_are_their_taylor_series(crane):
     assert relative(crane.stiffness_derivative(t, 1), first) <= 1e-6
 
 
+def test_affine_stiffness_is_the_element_loop_with_its_derivatives(crane):
+    """The 45 N rotation terms, the LAB terms and the springs sum to K(t); their derivatives are exact."""
+    terms = crane.affine_stiffness()
+    assert terms.matrix_terms.count == 45 * crane.n_booms and terms.n_terms == crane.n_booms and terms.symmetric
+    u = np.random.default_rng(4).standard_normal(crane.n)
+    for t in times_of(crane):
+        reference = reference_stiffness(crane, t)
+        assert relative(terms(t), reference) <= 1e-13
+        assert np.abs(terms.apply(t, u) - reference @ u).max() <= 1e-13 * np.abs(reference @ u).max()
+    t = 0.41 * crane.parameters.duration
+    for order in (1, 2, 5):
+        assert relative(terms.derivative(t, order), crane.stiffness_derivative(t, order)) <= 1e-12
+    # projected once, each reduced evaluation is the projection of K(t)
+    basis = np.linalg.qr(np.random.default_rng(5).standard_normal((crane.n, 7)))[0]
+    reduced, _ = terms.project(basis, basis)
+    for t in times_of(crane):
+        assert relative(reduced(t), basis.T @ reference_stiffness(crane, t) @ basis) <= 1e-12
+
+
 def test_joint_rotations_strain_only_their_lab(crane):
     """R = dx_r/dtheta: the stiffness without the LABs annihilates it, and G R is diagonal."""
     geometry = crane.geometry

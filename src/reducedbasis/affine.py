@@ -138,6 +138,9 @@ class AffineSystem:
             raise ValueError(f"stiffness weights must be positive, got {weights}")
         if stiffness.right_active is not stiffness.left_active:
             raise ValueError("stiffness must be symmetric (no right_vectors): the solvers need K(t) symmetric")
+        if stiffness.matrix_terms is not None:
+            raise ValueError(f"stiffness must have rank-one terms only (its factorisation is updated on few "
+                             f"active DOF), got {stiffness.matrix_terms!r}; use a SecondOrderSystem")
         self.affine_stiffness, self.affine_load = stiffness, load
         self.active = stiffness.active
         self.u0 = np.zeros(n, dtype=self.dtype) if u0 is None else np.asarray(u0, dtype=self.dtype)

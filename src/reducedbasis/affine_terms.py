@@ -8,8 +8,11 @@ the callables ``t -> K(t)`` and ``t -> p(t)``, the affine terms
 ``K_c`` a constant matrix, ``A_j``, ``B_j`` fixed ``n x d`` blocks (``B = A``
 for a symmetric stiffness; for a truss, ``A_j = B_j = R_j`` the incidence of
 bar ``j`` and ``g_j`` its unit direction, ``d = 2``), ``k_j`` weights (N/m) and
-``P`` a fixed ``n x L`` matrix. Everything that changes in time is the
-``J d + L`` numbers ``g(t)``, ``phi(t)``; so
+``P`` a fixed ``n x L`` matrix. Where many bars turn together, the stiffness
+may also hold matrix terms ``sum_i theta_i(t) K_i``
+(:class:`~reducedbasis.affine_matrices.MatrixTerms`): fixed sparse ``K_i``
+whose projections are again formed once. Everything that changes in time is
+the ``J d + I + L`` numbers ``g(t)``, ``theta(t)``, ``phi(t)``; so
 
 * ``K(t) u`` costs one product with ``K_c`` and ``O(|A| J d)`` on the few
   *active* rows (those where ``A`` or ``B`` is non-zero), without assembling
@@ -38,6 +41,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import flops
+from .affine_matrices import MatrixTerms, as_matrix_terms
 from .linalg import symmetry_defect
 from .tolerances import SYMMETRY_TOL
 
@@ -68,7 +72,7 @@ def _dense(matrix, dtype=np.float64) -> np.ndarray:
 
 
 class AffineStiffness:
-    """``K(t) = K_c + sum_j k_j (A_j g_j(t)) (B_j g_j(t))^T`` (N/m).
+    """``K(t) = K_c + sum_j k_j (A_j g_j(t)) (B_j g_j(t))^T [+ sum_i theta_i(t) K_i]`` (N/m).
 
     Parameters
     ----------
@@ -96,6 +100,9 @@ class AffineStiffness:
         ``np.longdouble`` (extended precision, for
         :class:`~reducedbasis.affine.AffineSystem`); projections and
         derivatives are float64.
+    matrix_terms : MatrixTerms, optional
+        ``sum_i theta_i(t) K_i``, of order ``n`` and stored as ``K_c``
+        (sparse or dense), converted to ``dtype``.
 
     Attributes
     ----------
@@ -122,7 +129,8 @@ class AffineStiffness:
 
     def __init__(self, constant, vectors, weights, directions: Callable, *, right_vectors=None,
                  outer_series: Callable | None = None, directions_flops: float = 0.0,
-                 directions_many: Callable | None = None, dtype=np.float64) -> None:
+                 directions_many: Callable | None = None, dtype=np.float64,
+                 matrix_terms: MatrixTerms | None = None) -> None:
         self.dtype = np.dtype(dtype)
         self.sparse = sp.issparse(constant)
         if self.sparse:
@@ -145,8 +153,16 @@ class AffineStiffness:
                                  f"got {array.shape}")
         if right.shape != left.shape:
             raise ValueError(f"right_vectors must have the shape of vectors {left.shape}, got {right.shape}")
-        #: B = A and a symmetric K_c: K(t) is symmetric (a projection W = V keeps it so).
-        self.symmetric = right_vectors is None and symmetry_defect(self.constant) <= SYMMETRY_TOL
+        matrix_terms = as_matrix_terms(matrix_terms)
+        if matrix_terms is not None:
+            if matrix_terms.n != n or matrix_terms.sparse != self.sparse:
+                raise ValueError(f"matrix_terms must be {'sparse' if self.sparse else 'dense'} of order {n}, "
+                                 f"got {matrix_terms!r}")
+            matrix_terms = matrix_terms if matrix_terms.dtype == self.dtype else matrix_terms.astype(self.dtype)
+        self.matrix_terms = matrix_terms
+        #: B = A, symmetric K_c and K_i: K(t) is symmetric (a projection W = V keeps it so).
+        self.symmetric = (right_vectors is None and symmetry_defect(self.constant) <= SYMMETRY_TOL
+                          and (matrix_terms is None or matrix_terms.symmetric))
         self.d = left.shape[1] // weights.size if weights.size else 0
         self.active = np.flatnonzero(np.any(left != 0, axis=1) | np.any(right != 0, axis=1))
         j, d = weights.size, self.d
@@ -164,6 +180,8 @@ class AffineStiffness:
         n_a = self.active.size
         self.apply_flops = (flops.matvec(self.constant) + 2 * flops.dense_matvec(n_a, j * d)
                             + flops.vector_op(j * d, 2))
+        if matrix_terms is not None:
+            self.apply_flops += matrix_terms.apply_flops + flops.vector_op(n)
 
     # ------------------------------------------------------------- structure
     @property
@@ -172,18 +190,24 @@ class AffineStiffness:
         return int(self.weights.size)
 
     def clear_cache(self) -> None:
-        """Forget the ``g(t)`` kept for the last time (so that its next evaluation is made, and counted)."""
+        """Forget the ``g(t)`` and ``theta(t)`` kept for the last time (the next evaluation is made, and counted)."""
         self._cache = (None, None)
+        if self.matrix_terms is not None:
+            self.matrix_terms.clear_cache()
 
     def with_functions(self, directions: Callable | None = None,
                        outer_series: Callable | None = None,
-                       directions_many: Callable | None = None) -> "AffineStiffness":
+                       directions_many: Callable | None = None,
+                       coefficients: Callable | None = None,
+                       coefficient_series: Callable | None = None) -> "AffineStiffness":
         """The same matrices with other scalar functions (e.g. counting wrappers)."""
         copy = object.__new__(AffineStiffness)
         copy.__dict__.update(self.__dict__)
         copy.directions = self.directions if directions is None else directions
         copy.outer_series = self.outer_series if outer_series is None else outer_series
         copy.directions_many = self.directions_many if directions_many is None else directions_many
+        if self.matrix_terms is not None:
+            copy.matrix_terms = self.matrix_terms.with_functions(coefficients, coefficient_series)
         copy._cache = (None, None)
         return copy
 
@@ -207,6 +231,8 @@ class AffineStiffness:
         copy.left_active = self.left_active.astype(copy.dtype)
         copy.right_active = (copy.left_active if self.right_active is self.left_active
                              else self.right_active.astype(copy.dtype))
+        if self.matrix_terms is not None:
+            copy.matrix_terms = self.matrix_terms.astype(copy.dtype)
         copy._cache, copy._pattern, copy._block_pattern = (None, None), None, None
         return copy
 
@@ -232,6 +258,8 @@ class AffineStiffness:
                 out += out_part
             else:
                 out[self.active] += out_part
+        if self.matrix_terms is not None:
+            out += self.matrix_terms.apply(t, u)
         return out
 
     def directions_at(self, t) -> np.ndarray:
@@ -251,12 +279,16 @@ class AffineStiffness:
 
     def __call__(self, t):
         """``K(t)`` (N/m): sparse CSR for a sparse ``K_c``, else a dense array."""
-        if not self.n_terms:
-            return self.constant.copy()
-        return self.matrix_at(self.directions_at(t))
+        out = self.matrix_at(self.directions_at(t)) if self.n_terms else self.constant.copy()
+        if self.matrix_terms is not None:
+            out = out + self.matrix_terms.matrix(self.matrix_terms.coefficients_at(t))
+        return out
 
     def matrix_at(self, g: np.ndarray):
-        """``K`` (N/m) for the directions ``g`` (J, d), stored as :meth:`__call__`'s."""
+        """``K_c`` plus the rank-one terms (N/m) for the directions ``g`` (J, d), stored as :meth:`__call__`'s.
+
+        The matrix terms are not included (they depend on ``theta``, not on ``g``).
+        """
         left, right = self.rank_one_vectors(g)
         return self._matrix((left * self.weights) @ right.T, with_constant=True)
 
@@ -284,6 +316,16 @@ class AffineStiffness:
         """
         if order == 0:
             return self(t)
+        out = self._rank_one_derivative(t, order) if self.n_terms else None
+        if self.matrix_terms is not None:
+            part = self.matrix_terms.derivative(t, order)
+            out = part if out is None else out + part
+        if out is None:
+            return sp.csr_matrix((self.n, self.n)) if self.sparse else np.zeros((self.n, self.n))
+        return out
+
+    def _rank_one_derivative(self, t, order: int):
+        """The rank-one terms' part of :meth:`derivative` (``order >= 1``)."""
         if self.outer_series is None:
             raise ValueError("outer_series is required for derivatives of an affine stiffness")
         coefficient = np.asarray(self.outer_series(t, order), dtype=float)[order] * float(factorial(order))
@@ -318,14 +360,19 @@ class AffineStiffness:
             constant = 0.5 * (constant + constant.T)
         cost = (flops.matvec(self.constant, m) + flops.dense_matmat(m, self.n, m)
                 + flops.dense_matmat(m, self.active.size, j * d) * (1 if same else 2))
+        matrix_terms = None
+        if self.matrix_terms is not None:
+            matrix_terms, matrix_cost = terms.matrix_terms.project(w, v, symmetrize=same and self.symmetric)
+            cost += matrix_cost
         reduced = AffineStiffness(constant, left, terms.weights, self.directions, right_vectors=right,
                                   outer_series=self.outer_series, directions_flops=self.directions_flops,
-                                  directions_many=self.directions_many)
+                                  directions_many=self.directions_many, matrix_terms=matrix_terms)
         return reduced, cost
 
     def __repr__(self) -> str:
         kind = "sparse" if self.sparse else "dense"
-        return f"AffineStiffness(n={self.n}, {kind}, J={self.n_terms}, active={self.active.size})"
+        matrices = "" if self.matrix_terms is None else f", I={self.matrix_terms.count}"
+        return f"AffineStiffness(n={self.n}, {kind}, J={self.n_terms}, active={self.active.size}{matrices})"
 
 
 class AffineLoad:
@@ -465,6 +512,8 @@ class AffineAcceleration:
     """
 
     def __init__(self, mass_solve: Callable, stiffness: AffineStiffness, load) -> None:
+        if stiffness.matrix_terms is not None:
+            raise ValueError(f"stiffness must have rank-one terms only, got {stiffness.matrix_terms!r}")
         n, j, d = stiffness.n, stiffness.n_terms, stiffness.d
         self.stiffness = stiffness
         self._constant = np.asarray(mass_solve(_dense(stiffness.constant)))

@@ -144,7 +144,7 @@ def _constant_pieces(system: SecondOrderSystem) -> _ConstantPieces:
     inverse = system.mass_factor.solve(np.eye(n))
     work = system.mass_factor.solve_flops(n)
     terms, stiffness, left, right = system.affine_stiffness, None, None, None
-    if terms is not None and terms.n_terms:
+    if terms is not None and terms.n_terms and terms.matrix_terms is None:
         j_d = terms.n_terms * terms.d
         left, right = terms.full_vectors()
         left = (inverse @ left.reshape(n, j_d)).reshape(n, terms.n_terms, terms.d) * terms.weights[None, :, None]

@@ -363,6 +363,8 @@ class SecondOrderSystem:
         """The acceleration with ``M^{-1}`` applied to the affine pieces once, where that pays."""
         if self.affine_stiffness is None or (self.sparse and self.n > PREMULTIPLIED_MAX_N) or self.damped:
             return None
+        if self.affine_stiffness.matrix_terms is not None:  # (M^{-1} K_i would be I dense matrices)
+            return None
         if self.affine_load is None and self._load_fn is not None:
             return None
         return AffineAcceleration(self.mass_factor.solve, self.affine_stiffness,

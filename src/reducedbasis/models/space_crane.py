@@ -29,10 +29,10 @@ from math import factorial
 import numpy as np
 import scipy.sparse as sp
 
-from ..affine_terms import AffineLoad
+from ..affine_terms import AffineLoad, AffineStiffness
 from ..eigen import lowest_modes
 from ..systems import SecondOrderSystem
-from . import series
+from . import series, space_crane_stiffness
 from .crane_parameters import _as_order, _as_scalar_time, _as_time
 from .space_crane_geometry import LAB, SpaceCraneGeometry
 from .space_crane_motion import body_numbers, body_series, body_shapes, joint_rates
@@ -40,8 +40,11 @@ from .space_crane_parameters import SpaceCraneParameters
 
 __all__ = ["SpaceCrane", "SpaceCraneParameters"]
 
-#: Least number of Taylor terms the series are cached with (as the planar crane's).
+#: Least number of Taylor terms the series are cached with when derivatives are asked (as the planar
+#: crane's), so that path derivatives of growing order at one time reuse one expansion.
 MIN_SERIES_ORDER = 12
+#: Orders up to this one (a time step's K, p = P phi'') are expanded to that order only.
+STEPPING_ORDER = 2
 
 
 class SpaceCrane:
@@ -67,6 +70,8 @@ class SpaceCrane:
         ``Phi``: the rigid positions are ``Phi phi(t)``.
     load_vectors : ndarray, shape (n, 12 N)
         ``P = -M Phi`` (kg m): ``p(t) = P phi''(t)``.
+    reference_directions : ndarray, shape (n_bars, 3)
+        Every bar's unit direction in the straight configuration.
     """
 
     def __init__(self, parameters: SpaceCraneParameters | None = None) -> None:
@@ -83,7 +88,7 @@ class SpaceCrane:
         reference = geometry.reference
         bars = geometry.bars
         offsets = reference[bars[:, 1]] - reference[bars[:, 0]]
-        self._reference_directions = offsets / np.linalg.norm(offsets, axis=1)[:, None]
+        self.reference_directions = offsets / np.linalg.norm(offsets, axis=1)[:, None]
         self._boom_bars = np.flatnonzero(geometry.bar_kind != LAB)
         self._series_cache: tuple = (None, -1, None, None)
 
@@ -143,6 +148,10 @@ class SpaceCrane:
         self._k_springs = np.bincount(position[int(bar_keep.sum()):], weights=spring_values.ravel()[spring_keep],
                                       minlength=unique.size)
 
+    def spring_stiffness(self) -> sp.csr_matrix:
+        """The bending springs' part of ``K`` (N/m): constant, on ``K``'s pattern."""
+        return self._stiffness_from(np.zeros((self.geometry.n_bars, 3, 3)))
+
     def _stiffness_from(self, outer: np.ndarray, springs: bool = True) -> sp.csr_matrix:
         """``K`` from the bars' ``g g^T`` (n_bars, 3, 3), with the springs' constant part or without."""
         data = self._k_scatter @ outer.reshape(-1)
@@ -160,7 +169,7 @@ class SpaceCrane:
         t, order = _as_scalar_time(t), _as_order(order)
         cached_t, cached_order, bodies, numbers = self._series_cache
         if cached_t != t or cached_order < order:
-            terms = max(order, MIN_SERIES_ORDER)
+            terms = order if order <= STEPPING_ORDER else max(order, MIN_SERIES_ORDER)
             rotations, translations = body_series(self.geometry, t, terms)
             bodies = (rotations[:, 0], translations[:, 0])
             numbers = body_numbers(*bodies)
@@ -209,17 +218,26 @@ class SpaceCrane:
         A boom's bar turns with its boom, ``g = R_k g_ref``; a LAB's is ``d / |d|`` of its end nodes.
         """
         geometry = self.geometry
-        rotations, translations, _ = self.body_numbers_series(t, order)
+        rotations, _, _ = self.body_numbers_series(t, order)
         g = np.empty((order + 1, geometry.n_bars, 3))
         boom = self._boom_bars
         g[:, boom] = np.einsum("jnab,nb->jna", rotations[:, geometry.bar_owner[boom]],
-                               self._reference_directions[boom])
+                               self.reference_directions[boom])
+        g[:, geometry.labs] = self.lab_direction_series(t, order)
+        return g
+
+    def lab_direction_series(self, t: float, order: int) -> np.ndarray:
+        """Taylor coefficients of the LABs' unit directions ``d / |d|`` about ``t``: (order + 1, N, 3).
+
+        ``d`` is a LAB's end node minus its start node, each on its own body.
+        """
+        geometry = self.geometry
+        rotations, translations, _ = self.body_numbers_series(t, order)
         labs = geometry.labs
         d = (self._node_positions(rotations, translations, geometry.bars[labs, 1])
              - self._node_positions(rotations, translations, geometry.bars[labs, 0]))
         length = series.sqrt(np.sum(series.mul(d, d), axis=-1))
-        g[:, labs] = series.div(d, length[..., None])
-        return g
+        return series.div(d, length[..., None])
 
     def stiffness(self, t: float) -> sp.csr_matrix:
         """``K(q(t))`` (N/m), sparse CSR, on the free DOF."""
@@ -350,10 +368,17 @@ class SpaceCrane:
 
         return AffineLoad(self.load_vectors, weights, weight_series=self._load_weight_series, weights_many=many)
 
+    def affine_stiffness(self) -> AffineStiffness:
+        """``K(q(t))`` as affine terms: 45 per boom turning with it, one per LAB, the springs constant.
+
+        Its projections cost ``O(m^2)`` per evaluation, nothing of ``n``
+        (:mod:`~reducedbasis.models.space_crane_stiffness`).
+        """
+        return space_crane_stiffness.affine_stiffness(self)
+
     def system(self) -> SecondOrderSystem:
-        """``M u'' + K(q(t)) u = p(t)`` at rest at ``t = 0``, with exact derivatives of ``K`` and ``p``."""
-        return SecondOrderSystem(self.mass, self.stiffness, self.affine_load(),
-                                 stiffness_derivative=self.stiffness_derivative)
+        """``M u'' + K(q(t)) u = p(t)`` at rest at ``t = 0``: the affine ``K`` and ``p``, their exact derivatives."""
+        return SecondOrderSystem(self.mass, self.affine_stiffness(), self.affine_load())
 
     def __repr__(self) -> str:
         p = self.parameters
