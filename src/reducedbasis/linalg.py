@@ -39,12 +39,19 @@ import numpy as np
 import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from . import flops
+from .tolerances import SYMMETRY_TOL
+
+#: SuperLU's diagonal pivot threshold with a symmetric order: the diagonal is kept unless it is
+#: below this fraction of its column's largest entry (SPD effective matrices: never).
+SYMMETRIC_PIVOT_THRESHOLD = 1e-3
 
 __all__ = [
     "Factorization",
     "factorize",
+    "symmetric_order",
     "symmetry_defect",
     "is_positive_definite",
     "as_dense",
@@ -69,6 +76,14 @@ class Factorization:
     spd : bool
         Whether ``matrix`` is known symmetric positive definite (dense:
         Cholesky instead of LU).
+    order : ndarray of int, optional
+        A symmetric permutation of a sparse, symmetric ``matrix``, computed
+        once for its pattern (:func:`symmetric_order`): the LU of
+        ``A[order][:, order]`` in that order, the diagonal as pivot where
+        SuperLU's symmetric mode allows, with no column ordering of its own.
+        Without it SuperLU orders the columns (COLAMD) at every
+        factorisation, which costs more than the factorisation itself for a
+        large banded matrix.
 
     Attributes
     ----------
@@ -78,13 +93,18 @@ class Factorization:
         Flops charged for the factorisation.
     """
 
-    def __init__(self, matrix, spd: bool = False) -> None:
+    def __init__(self, matrix, spd: bool = False, order: np.ndarray | None = None) -> None:
         self.n = matrix.shape[0]
         self.sparse = sp.issparse(matrix)
+        self._order = order if self.sparse else None
         if self.sparse:
             csc = sp.csc_matrix(matrix, dtype=float)
-            self._lu = spla.splu(csc)
-            self._half_band = flops.half_bandwidth(csc)
+            if order is None:
+                self._lu = spla.splu(csc)
+            else:
+                self._lu = spla.splu(csc[order][:, order].tocsc(), permc_spec="NATURAL",
+                                     diag_pivot_thresh=SYMMETRIC_PIVOT_THRESHOLD, options={"SymmetricMode": True})
+            self._half_band = flops.half_bandwidth(csc)  # the model's charge, whatever the ordering
             self.factor_flops = flops.banded_factor(self.n, self._half_band)
         elif spd:
             self._cho = la.cho_factor(np.asarray(matrix, dtype=float))
@@ -97,6 +117,10 @@ class Factorization:
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """Solve ``A x = rhs`` for a vector or the columns of a matrix."""
         rhs = np.asarray(rhs, dtype=float)
+        if self._order is not None:
+            solution = np.empty_like(rhs)
+            solution[self._order] = self._lu.solve(rhs[self._order])
+            return solution
         if self.sparse:
             return self._lu.solve(rhs)
         if self._spd:
@@ -110,9 +134,14 @@ class Factorization:
         return flops.dense_solve(self.n, nrhs)
 
 
-def factorize(matrix, spd: bool = False) -> Factorization:
+def factorize(matrix, spd: bool = False, order: np.ndarray | None = None) -> Factorization:
     """Factorise ``matrix`` (dense or sparse); see :class:`Factorization`."""
-    return Factorization(matrix, spd=spd)
+    return Factorization(matrix, spd=spd, order=order)
+
+
+def symmetric_order(matrix) -> np.ndarray:
+    """A bandwidth-reducing symmetric permutation of a sparse symmetric ``matrix`` (reverse Cuthill-McKee)."""
+    return reverse_cuthill_mckee(sp.csr_matrix(matrix), symmetric_mode=True)
 
 
 def symmetry_defect(matrix) -> float:
@@ -204,7 +233,9 @@ class RefactorisingSolver:
 
     The effective-matrix solver of a
     :class:`~reducedbasis.systems.SecondOrderSystem`: dense or sparse, LU
-    (:func:`factorize`) of ``c_M M + c_K K(t)``.
+    (:func:`factorize`) of ``c_M M + c_K K(t)``. A sparse ``S`` of a
+    time-varying ``K`` that is symmetric at ``t0`` is factorised at every
+    time in one symmetric order computed then (:func:`symmetric_order`).
 
     Parameters
     ----------
@@ -242,16 +273,24 @@ class RefactorisingSolver:
         self._t: float | None = None
         self._factor = None
         self.constant = constant
+        self._order = None  # for a sparse symmetric S(t): one ordering for the run (symmetric_order)
+        if not constant and sp.issparse(mass):
+            start = self._matrix(t0)
+            if symmetry_defect(start) <= SYMMETRY_TOL:
+                self._order = symmetric_order(start)
         first = self._factorize(t0)
         self.factor_flops = first.factor_flops
         self._solve = first.solve_flops()
         self._refactor = 0.0 if self.constant else first.factor_flops
 
-    def _factorize(self, t: float) -> Factorization:
+    def _matrix(self, t: float):
         matrix = self._c_mass * self._mass + self._c_stiffness * self._stiffness(t)
         if self._damping is not None:
             matrix = matrix + self._c_damping * self._damping
-        self._factor, self._t = factorize(matrix), t
+        return matrix
+
+    def _factorize(self, t: float) -> Factorization:
+        self._factor, self._t = factorize(self._matrix(t), order=self._order), t
         return self._factor
 
     def solve_flops(self) -> float:

@@ -1,0 +1,47 @@
+"""Sparse factorisations in a symmetric order computed once, against scipy's own solve."""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from reducedbasis.linalg import RefactorisingSolver, factorize, symmetric_order
+
+
+def _random_spd(seed: int, n: int = 60) -> sp.csc_matrix:
+    """A sparse SPD matrix with a scrambled numbering (so that an ordering has something to do)."""
+    rng = np.random.default_rng(seed)
+    chain = sp.diags([np.full(n, 4.0), -np.ones(n - 1), -np.ones(n - 1)], [0, 1, -1])
+    extra = sp.random(n, n, density=0.02, random_state=rng)
+    scramble = rng.permutation(n)
+    matrix = (chain + 0.1 * (extra @ extra.T) + sp.eye(n)).tocsc()
+    return matrix[scramble][:, scramble].tocsc()
+
+
+def test_a_factorisation_in_a_given_order_solves_the_matrix():
+    matrix = _random_spd(1)
+    order = symmetric_order(matrix)
+    assert sorted(order) == list(range(matrix.shape[0]))
+    rhs = np.random.default_rng(2).standard_normal((matrix.shape[0], 3))
+    expected = spla.spsolve(matrix, rhs)
+    np.testing.assert_allclose(factorize(matrix, order=order).solve(rhs), expected, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(factorize(matrix, order=order).solve(rhs[:, 0]), expected[:, 0], rtol=1e-12)
+    # the flop charge is the matrix's own, whatever the ordering
+    assert factorize(matrix, order=order).factor_flops == factorize(matrix).factor_flops
+
+
+def test_a_time_varying_symmetric_matrix_keeps_one_order_and_a_non_symmetric_one_none():
+    base, change = _random_spd(3), _random_spd(4)
+    mass = sp.eye(base.shape[0], format="csr")
+    solver = RefactorisingSolver(mass, lambda t: base + np.sin(t) * change, 1.0, 0.5, 0.0, constant=False)
+    assert solver._order is not None
+    rhs = np.ones(base.shape[0])
+    for t in (0.0, 0.7, 1.9):
+        effective = (mass + 0.5 * (base + np.sin(t) * change)).tocsc()
+        np.testing.assert_allclose(solver.solve(t, rhs), spla.spsolve(effective, rhs), rtol=1e-12)
+    skew = sp.random(base.shape[0], base.shape[0], density=0.05, random_state=5)
+    unsymmetric = RefactorisingSolver(mass, lambda t: base + (1 + t) * skew, 1.0, 0.5, 0.0, constant=False)
+    assert unsymmetric._order is None
+    effective = (mass + 0.5 * (base + 2 * skew)).tocsc()
+    np.testing.assert_allclose(unsymmetric.solve(1.0, rhs), spla.spsolve(effective, rhs), rtol=1e-12)
