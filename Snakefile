@@ -48,6 +48,7 @@ include: "workflow/rules/error_control.smk"
 include: "workflow/rules/scaling.smk"
 include: "workflow/rules/readings.smk"
 include: "workflow/rules/models.smk"
+include: "workflow/rules/space_crane.smk"
 
 
 # The paper's studies unless paper_studies: false; then the models from files; the summary of both.
@@ -60,6 +61,7 @@ PAPER_OUTPUTS = (
         rules.error_control.output,
         rules.scaling.output,  # 3-4 minutes alone with config/config.yaml (N up to 1000)
         rules.readings.output,
+        rules.space_crane.output,
     ]
     if PAPER
     else []

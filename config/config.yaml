@@ -101,6 +101,21 @@ scaling:                    # Large cranes (issue 6): solver cost against n = 4N
   spread: 0.1
   slope_range: [20, 200]    # n range of the fitted slopes
 
+space_crane:                # The 3-D space crane (issue 29, docs/models.md): every basis, notebook 10
+  n_booms: 3                # booms (joints, LABs) ...
+  bays: 2                   # ... of this many bays ...
+  segments: 1               # ... every strut in this many bar elements: n = 54 (n = 10 503: benchmarks/space_crane.py)
+  duration: 48.0            # the rest-to-rest manoeuvre, s (about three first periods, 15.74 s)
+  amplitudes: [0.4, -0.3, 0.5]   # each joint's turn, rad (one per boom)
+  step: 0.02                # generalized-alpha step of the unreduced run and of snapshot segments, s
+  output_step: 0.2          # output spacing, s (a whole multiple of step)
+  reduced_step: 0.1         # step of the reduced windows, s (divides output_step)
+  methods: [modal, snapshots, path_derivatives, ritz, pod]   # modal: also of `points` configurations
+  m: [15]                   # basis sizes (the benchmark adds 30)
+  T: 16.0                   # update interval, s (a whole multiple of output_step)
+  points: 3                 # configurations per window of the modal basis (docs/methods.md, "Modal")
+  dt: 0.2                   # snapshot spacing, s (a whole multiple of step)
+
 # The paper's studies (every section above); false builds only the models below and their summary.
 paper_studies: true
 

@@ -96,6 +96,21 @@ scaling:
   spread: 0.1
   slope_range: [8, 12]
 
+space_crane:
+  n_booms: 3
+  bays: 2
+  segments: 1
+  duration: 8.0
+  amplitudes: [0.4, -0.3, 0.5]
+  step: 0.02
+  output_step: 0.2
+  reduced_step: 0.1
+  methods: [modal, snapshots, path_derivatives]
+  m: [15]
+  T: 4.0
+  points: 3
+  dt: 0.2
+
 benchmarks:
   summary:
     repeats: 2

@@ -134,6 +134,43 @@ def test_modal_basis_holds_the_lowest_modes(chain):
     np.testing.assert_allclose(np.sort(rayleigh), eigenvalues[:3], rtol=1e-12)
 
 
+def _turning_chain():
+    """A chain whose springs stiffen and soften in time (K(t) = K_0 + sin(t) K_1), so that its modes change."""
+    rng = np.random.default_rng(11)
+    n = 8
+    base = np.diag(np.full(n, 2.0)) - np.diag(np.ones(n - 1), 1) - np.diag(np.ones(n - 1), -1)
+    change = np.diag(rng.uniform(0.5, 1.5, n))
+    return SecondOrderSystem(np.diag(rng.uniform(1.0, 2.0, n)), lambda t: 40 * base + 30 * np.sin(t) * change,
+                             stiffness_derivative=lambda t, k: 30 * np.sin(t + k * np.pi / 2) * change)
+
+
+def test_modal_basis_of_several_configurations_spans_the_modes_of_each():
+    system = _turning_chain()
+    selection = modal(system, 6, t0=0.3, points=3, span=2.0)
+    x = selection.basis
+    np.testing.assert_allclose(x.T @ system.mass @ x, np.eye(6), atol=1e-12)
+    for t in (0.3, 1.3, 2.3):  # t0 + i span / (points - 1)
+        _, vectors = eigh_modes(system, t)
+        assert _span_contains(x, vectors[:, :2], tol=1e-10)
+    assert not _span_contains(x, eigh_modes(system, 1.8)[1][:, :2], tol=1e-6)  # not a configuration asked for
+    # one point is the plain modal basis, and a constant K has one configuration
+    np.testing.assert_array_equal(modal(system, 4, t0=0.3).basis, modal(system, 4, t0=0.3, points=1, span=5.0).basis)
+    constant = SecondOrderSystem(system.mass, system.stiffness_at(0.3))
+    np.testing.assert_array_equal(modal(constant, 4, points=3, span=2.0).basis, modal(constant, 4).basis)
+
+
+def eigh_modes(system, t):
+    import scipy.linalg as la
+    return la.eigh(system.stiffness_at(t), system.mass)
+
+
+@pytest.mark.parametrize("points, span, name", [(0, 1.0, "points"), (1.5, 1.0, "points"), (True, 1.0, "points"),
+                                                (2, -1.0, "span"), (2, float("nan"), "span"), (3, 0.0, "span")])
+def test_modal_points_and_span_are_checked_by_name(points, span, name):
+    with pytest.raises(ValueError, match=name):
+        modal(_turning_chain(), 4, points=points, span=span)
+
+
 def test_modal_basis_of_a_large_sparse_system_by_shift_invert_spans_the_dense_modes(monkeypatch):
     from reducedbasis import eigen, flops
     from reducedbasis.flops import FlopCounter

@@ -164,6 +164,11 @@ def test_schema_requires_sections_and_keys():
         # found by review: the scaling study's own checks ran only when its rule was parsed, without the key
         ({"scaling": {"steps": [0.005, 0.003]}}, "scaling.steps = 0.003: must divide the grid step 0.005"),
         ({"scaling": {"reference_step": 0.0007}}, "scaling.reference_step = 0.0007: must divide the grid step"),
+        ({"space_crane": {"T": 16.1}}, "space_crane.T = 16.1: must be a whole multiple of output_step = 0.2"),
+        ({"space_crane": {"m": [15, 60]}}, "space_crane.m = 60: exceeds n = 54 of the crane"),
+        ({"space_crane": {"reduced_step": 0.15}}, "space_crane.output_step = 0.2: must be a whole multiple of "
+                                                   "reduced_step = 0.15"),
+        ({"space_crane": {"amplitudes": [0.1]}}, "space_crane.amplitudes must be 3 finite real numbers"),
         # found by the property test: T / step overflowed to inf (an OverflowError)
         ({"grid": {"step": 5e-324}}, "spring_mass.T = 0.4: is too many steps of grid.step = 5e-324"),
     ],

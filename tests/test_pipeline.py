@@ -216,7 +216,16 @@ EXPECTED_DATA = {
         ["method", "m", "start", "source", "t", "tip", "tau_1", "tau_2"],
         lambda c: (1 + data_runs(c["crane"]["methods"]) * len(c["crane"]["m"])) * (c["grid"]["samples"] + 1),
     ),
+    "results/data/space_crane.csv": (
+        ["method", "points", "m", "t", "tip_x", "tip_y", "tip_z", "tau_1"],
+        lambda c: (1 + (len(c["space_crane"]["methods"]) + ("modal" in c["space_crane"]["methods"]))
+                   * len(c["space_crane"]["m"]))
+        * (round(c["space_crane"]["duration"] / c["space_crane"]["output_step"]) + 1),
+    ),
 }
+# The data files rerun for byte-identity here; the space crane's is checked the same way, without the
+# workflow, by tests/test_space_crane.py (test_the_study_writes_the_same_bytes_twice).
+RERUN_DATA = [name for name in EXPECTED_DATA if name != "results/data/space_crane.csv"]
 # Tables that hold wall times: checked for layout, exempt from byte-identity.
 SUMMARY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source", "start", "err_max", "err_rms",
                    "traj_err_rel", "basis_flops", "solve_flops", "full_flops", "wall_s", "wall_s_full",
@@ -278,6 +287,12 @@ EXPECTED_FILES = [
     "results/tables/error_control_scores.csv",
     "results/figures/error_control.png",
     "results/notebooks/09_error_control.html",
+    "results/notebooks/10_space_crane.html",
+    "results/tables/space_crane_runs.csv",
+    "results/figures/space_crane_truss.png",
+    "results/figures/space_crane_tip.png",
+    "results/figures/space_crane_lab_forces.png",
+    "results/figures/space_crane_error_vs_cost.png",
 ]
 # The scaling table holds wall times: layout checked, exempt from byte-identity.
 SCALING_COLUMNS = ["solver", "N", "n", "m", "steps", "wall_s", "wall_per_step_s", "flops", "tip_err_rel"]
@@ -366,10 +381,10 @@ def test_workflow_runs_on_test_config(workflow_copy):
     # Data files are byte-identical after a forced rerun of the rules that write them (--until: those
     # rules alone, not what depends on them); the tables that change are among those the README and
     # docs/outputs.md list as holding wall times. Last: the rules downstream are left outdated.
-    before = {name: (workflow_copy / name).read_bytes() for name in EXPECTED_DATA}
+    before = {name: (workflow_copy / name).read_bytes() for name in RERUN_DATA}
     tables = {path: path.read_bytes() for path in (workflow_copy / "results/tables").iterdir()}
     mtimes = {path: path.stat().st_mtime_ns for path in tables}
-    rerun = run_snakemake(workflow_copy, "-c2", "--forcerun", *EXPECTED_DATA, "--until", *EXPECTED_DATA,
+    rerun = run_snakemake(workflow_copy, "-c2", "--forcerun", *RERUN_DATA, "--until", *RERUN_DATA,
                           "--configfile", "config/test.yaml")
     assert rerun.returncode == 0, rerun.stdout + rerun.stderr
     for name, content in before.items():

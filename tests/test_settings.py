@@ -13,6 +13,7 @@ from reducedbasis_studies.settings import (
     ErrorControlSettings,
     GridSettings,
     ScalingSettings,
+    SpaceCraneSettings,
     SpringMassSettings,
     SummarySettings,
     SweepSettings,
@@ -25,7 +26,7 @@ REPO = Path(__file__).resolve().parents[1]
 SECTIONS = {
     "grid": GridSettings, "taylor": TaylorSettings, "spring_mass": SpringMassSettings,
     "crane": CraneSettings, "summary": SummarySettings, "sweep": SweepSettings,
-    "adaptive": AdaptiveSettings, "error_control": ErrorControlSettings,
+    "adaptive": AdaptiveSettings, "error_control": ErrorControlSettings, "space_crane": SpaceCraneSettings,
 }
 
 

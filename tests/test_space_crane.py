@@ -10,15 +10,19 @@ from __future__ import annotations
 from math import factorial
 
 import numpy as np
+import pandas as pd
 import pytest
 import scipy.sparse as sp
 from scipy.spatial.transform import Rotation
 
 from reducedbasis.fixed_step import generalized_alpha
+from reducedbasis.fixed_step_windows import fixed_step_segments, fixed_step_windows
 from reducedbasis.models.space_crane import SpaceCrane, SpaceCraneParameters
 from reducedbasis.models.space_crane_geometry import LAB, SpaceCraneGeometry
 from reducedbasis.models.space_crane_motion import body_series
 from reducedbasis.projection import project
+from reducedbasis.windows import TimeGrid, simulate_reduced
+from reducedbasis_studies.space_crane import reduced_accelerations
 from space_crane_exudyn import simulate_exudyn
 
 SMALL = SpaceCraneParameters()
@@ -266,6 +270,13 @@ def test_lab_forces_by_both_routes_agree(unreduced):
     assert np.abs(crane.lab_forces_from_upper(run.t, 0 * run.a) - tau).max() > 0.05 * scale
     np.testing.assert_allclose(crane.lab_forces(run.t[7], run.u[:, 7]), tau[:, 7], rtol=1e-13)
     assert np.all(tau[:, 0] == 0) and crane.tip_displacement(run.u).max() > 0.01
+    # the reduced route (u'' = Q c'', nothing n-sized per time) is the same computation
+    basis = np.linalg.qr(np.random.default_rng(6).standard_normal((crane.n, 9)))[0]
+    c_ddot = np.random.default_rng(7).standard_normal((9, run.t.size))
+    np.testing.assert_allclose(crane.lab_forces_from_upper(run.t, c_ddot, basis),
+                               crane.lab_forces_from_upper(run.t, basis @ c_ddot), rtol=1e-10, atol=1e-9 * scale)
+    with pytest.raises(ValueError, match=r"acceleration must be a finite array of shape \(9,\)"):
+        crane.lab_forces_from_upper(run.t, basis @ c_ddot, basis)
 
 
 def test_a_complete_basis_reproduces_the_unreduced_run(unreduced):
@@ -275,6 +286,23 @@ def test_a_complete_basis_reproduces_the_unreduced_run(unreduced):
     again = generalized_alpha(reduced.system, 0.02, 1200, rho_inf=0.8, output_every=10)
     scale = np.abs(run.u).max()
     assert np.abs(reduced.reconstruct(again.u) - run.u).max() <= 1e-9 * scale
+
+
+def test_modes_of_each_windows_configurations_give_the_unreduced_tip_and_lab_forces(unreduced):
+    """Modal bases of three configurations per window follow the turning booms; those of its start alone do not."""
+    crane, run = unreduced
+    system, grid = crane.system(), TimeGrid(0.2, 120)
+    peaks = np.abs(crane.tip_rows() @ run.u).max(), np.abs(crane.lab_forces_from_upper(run.t, run.a)).max()
+    errors = {}
+    for points in (1, 3):
+        reduced = simulate_reduced(system, "modal", 30, grid, 8.0, basis_options={"points": points, "span": 8.0},
+                                   segment_integrator=fixed_step_segments(0.02),
+                                   reduced_integrator=fixed_step_windows(0.02))
+        forces = np.hstack([crane.lab_forces_from_upper(t, c_ddot, basis)
+                            for t, c_ddot, basis in reduced_accelerations(system, reduced)])
+        errors[points] = (np.abs(crane.tip_rows() @ (reduced.u - run.u)).max() / peaks[0],
+                          np.abs(forces - crane.lab_forces_from_upper(run.t, run.a)).max() / peaks[1])
+    assert max(errors[3]) <= 1e-3 and min(errors[1]) > 10 * max(errors[3]), errors
 
 
 def test_bad_arguments_are_refused_by_name():
@@ -325,3 +353,27 @@ def test_exudyns_geometrically_exact_run_agrees_to_the_linearisation_error():
         differences.append(np.abs(tip - tip_linear).max() / tip_linear.max())
     assert differences[2] < 0.01
     assert differences[0] > differences[1] > differences[2] and differences[0] > 4 * differences[2]
+
+
+# ------------------------------------------------------------ the study
+def test_the_study_writes_the_same_bytes_twice(tmp_path):
+    """data/space_crane.csv repeats byte for byte (docs/outputs.md); its tables and findings are complete."""
+    from reducedbasis.io import write_csv
+    from reducedbasis_studies.settings import SpaceCraneSettings
+    from reducedbasis_studies.space_crane import runs_table, series_table, space_crane_study
+    from reducedbasis_studies.space_crane_findings import space_crane_findings
+
+    settings = SpaceCraneSettings.from_config({"duration": 4.0, "T": 2.0, "methods": ["modal", "snapshots",
+                                               "path_derivatives"], "dt": 0.1}, "space_crane")
+    paths = []
+    for run in range(2):
+        study = space_crane_study(settings)
+        paths.append(write_csv(series_table(study), tmp_path / f"space_crane{run}.csv"))
+    assert paths[0].read_bytes() == paths[1].read_bytes()
+    table = runs_table(study)
+    assert list(table.method) == ["full", "modal", "modal", "snapshots", "path_derivatives"]
+    assert list(table.points) == [0, 1, 3, 1, 1] and np.isfinite(table[["tip_error", "lab_force_error"]]).all().all()
+    series = pd.read_csv(paths[0])
+    assert len(series) == 5 * 21 and series.groupby(["method", "points"]).t.max().eq(4.0).all()
+    topics = {finding.topic for finding in space_crane_findings(table)}
+    assert {"which basis meets the target", "the paper: small jumps at updates (snapshots)"} <= topics

@@ -256,8 +256,9 @@ def ritz(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=N
 
 
 def modal(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=None,
-          *, counter: FlopCounter | None = None, **options) -> BasisSelection:
-    """The ``m`` lowest eigenvectors of ``(K(t0), M)``, M-orthonormal.
+          *, counter: FlopCounter | None = None, points: int = 1, span: float = 0.0,
+          **options) -> BasisSelection:
+    """The ``m`` lowest eigenvectors of ``(K(t0), M)``, M-orthonormal; or of several ``K(t)`` of a window.
 
     :func:`~reducedbasis.eigen.lowest_modes`: a dense generalised symmetric
     eigensolver (``scipy.linalg.eigh``), or for a sparse system above
@@ -266,23 +267,54 @@ def modal(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=
     used. Damping ``C`` is not used either: these are the undamped modes
     (they diagonalise a proportional ``C``; a non-proportional one couples
     them through the projected ``Q^T C Q``).
+
+    With ``points > 1`` and ``span > 0`` (s) the candidates are the lowest
+    ``ceil(m / points)`` modes of ``K(t)`` at each of the ``points`` times
+    ``t0 + i span / (points - 1)``, time by time: a prescribed motion makes
+    ``K`` over a window known when it starts, and modes of several of its
+    configurations span the deflections of all of them (a basis concatenated
+    from several parameter points, as in parametric model reduction). A
+    constant ``K`` has one configuration: ``points`` is then 1.
     """
     del u, v
     _check_size(system, m)
+    points, span = _check_points(points, span)
     t0 = system.t0 if t0 is None else float(t0)
-    stiffness = system.stiffness_at(t0)
+    if points == 1 or system.time_invariant:
+        times, count = [t0], min(m, system.n)
+    else:
+        times, count = [t0 + span * i / (points - 1) for i in range(points)], min(-(-m // points), system.n)
+    candidates = [vector for t in times for vector in _lowest_modes_at(system, t, count, counter).T]
+    return select_basis(candidates, system.n, m, inner=system.mass, method="modal", counter=counter, **options)
+
+
+def _check_points(points, span) -> tuple[int, float]:
+    """``points`` (an integer >= 1) and ``span`` (finite, >= 0; > 0 when ``points > 1``), or a ``ValueError``."""
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 1:
+        raise ValueError(f"points must be an integer >= 1, got {points!r}")
+    if isinstance(span, bool) or not isinstance(span, (int, float, np.floating)) or not (
+            np.isfinite(span) and span >= 0):
+        raise ValueError(f"span must be a finite time >= 0 (s), got {span!r}")
+    if points > 1 and span == 0:
+        raise ValueError(f"span must be > 0 (s) with points = {points} > 1, got {span!r}")
+    return int(points), float(span)
+
+
+def _lowest_modes_at(system: SecondOrderSystem, t: float, count: int, counter: FlopCounter | None) -> np.ndarray:
+    """The ``count`` lowest eigenvectors of ``(K(t), M)``, (n, count), their work charged under ``"basis"``."""
+    stiffness = system.stiffness_at(t)
     defect = symmetry_defect(stiffness)
     if defect > SYMMETRY_TOL:
-        raise ValueError(f"modal: K(t0 = {t0:g} s) is not symmetric (max |K - K^T| / max |K| = {defect:.2g}); "
+        raise ValueError(f"modal: K(t0 = {t:g} s) is not symmetric (max |K - K^T| / max |K| = {defect:.2g}); "
                          "the modal basis needs a symmetric K")
     work: list[float] = []
     mass = system.mass
     if not uses_shift_invert(stiffness, mass):
         stiffness, mass = as_dense(stiffness), as_dense(mass)
-    _, vectors = lowest_modes(stiffness, mass, min(m, system.n), work=work)
+    _, vectors = lowest_modes(stiffness, mass, count, work=work)
     if counter is not None:
         counter.add("basis", sum(work))
-    return select_basis(vectors.T, system.n, m, inner=system.mass, method="modal", counter=counter, **options)
+    return vectors
 
 
 def guyan_masters(system: SecondOrderSystem, m: int, t0: float | None = None) -> np.ndarray:

@@ -25,7 +25,14 @@ from typing import Any
 
 from reducedbasis.grid import whole_multiple
 
-from .settings import PAPER_METHODS, READINGS, ErrorControlSettings, SummarySettings, reading_setting
+from .settings import (
+    PAPER_METHODS,
+    READINGS,
+    ErrorControlSettings,
+    SpaceCraneSettings,
+    SummarySettings,
+    reading_setting,
+)
 from .settings.beyond import settings_from_config, twin_t_min
 
 __all__ = ["grid_multiple", "schema_errors", "check_schema", "validate_config"]
@@ -265,6 +272,18 @@ def validate_config(config: Mapping[str, Any]) -> None:
         _validate_adaptive(_section(config, "adaptive"), step, samples)
     if "error_control" in config:
         _validate_error_control(_section(config, "error_control"), step, samples)
+    if "space_crane" in config:
+        _validate_space_crane(_section(config, "space_crane"))
+
+
+def _validate_space_crane(section: Mapping[str, Any]) -> None:
+    """``space_crane:``: the settings' own checks (whole multiples of the steps), named as config keys."""
+    try:
+        SpaceCraneSettings.from_config(section, "space_crane")
+    except ValueError as error:
+        message = str(error)
+        prefix = "" if message.startswith("space_crane") else "space_crane."
+        raise ValueError(f"config key {prefix}{message}") from error
 
 
 def _validate_taylor(taylor: Mapping[str, Any]) -> None:

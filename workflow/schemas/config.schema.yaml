@@ -543,6 +543,77 @@ properties:
             type: integer
             minimum: 1
 
+  space_crane:
+    description: >
+      The 3-D space crane (issue 29, docs/models.md, "The space crane"): the unreduced
+      run and every basis's windowed reduced run, notebook 10_space_crane. The whole-multiple
+      rules (output_step of step and reduced_step, duration and T of output_step, dt of step)
+      are checked by reducedbasis_studies.settings.SpaceCraneSettings before any job.
+    type: object
+    additionalProperties: false
+    properties:
+      n_booms:
+        description: Booms, also joints and LABs.
+        type: integer
+        minimum: 1
+      bays:
+        description: Triangular truss bays per boom.
+        type: integer
+        minimum: 1
+      segments:
+        description: Bar elements per strut (n grows with it).
+        type: integer
+        minimum: 1
+      duration:
+        description: The rest-to-rest manoeuvre, s.
+        type: number
+        exclusiveMinimum: 0
+      amplitudes:
+        description: Each joint's turn over the manoeuvre, rad (one per boom).
+        type: array
+        minItems: 1
+        items:
+          type: number
+      step:
+        description: Generalized-alpha step of the unreduced run and of restarted snapshot segments, s.
+        type: number
+        exclusiveMinimum: 0
+      output_step:
+        description: Output spacing, s (a whole multiple of step).
+        type: number
+        exclusiveMinimum: 0
+      reduced_step:
+        description: Generalized-alpha step of the reduced windows, s (divides output_step).
+        type: number
+        exclusiveMinimum: 0
+      methods:
+        description: Bases run (modal also of `points` configurations per window).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          enum: [path_derivatives, snapshots, ritz, modal, pod]
+      m:
+        description: Basis sizes (each <= n).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: integer
+          minimum: 1
+      T:
+        description: Basis update interval, s (a whole multiple of output_step).
+        type: number
+        exclusiveMinimum: 0
+      points:
+        description: Configurations per window of the modal basis (1 - the window's start only).
+        type: integer
+        minimum: 1
+      dt:
+        description: Snapshot spacing, s (a whole multiple of step).
+        type: number
+        exclusiveMinimum: 0
+
   scaling:
     description: >
       Large cranes (issue 6): unreduced and reduced solvers on the scaled family

@@ -43,7 +43,7 @@ __all__ = ["SpaceCrane", "SpaceCraneParameters"]
 #: Least number of Taylor terms the series are cached with when derivatives are asked (as the planar
 #: crane's), so that path derivatives of growing order at one time reuse one expansion.
 MIN_SERIES_ORDER = 12
-#: Orders up to this one (a time step's K, p = P phi'') are expanded to that order only.
+#: Orders up to this one (a time step's K and p = P phi'', one expansion for both) are expanded to it only.
 STEPPING_ORDER = 2
 
 
@@ -84,6 +84,7 @@ class SpaceCrane:
         self.shapes = body_shapes(geometry)
         self.mass = self._mass()
         self.load_vectors = -(self.mass @ self.shapes).toarray()
+        self._rigid_mass = -(self.shapes.T @ self.load_vectors)            # Phi^T M Phi (12 N x 12 N)
         self._build_stiffness_pattern()
         reference = geometry.reference
         bars = geometry.bars
@@ -91,6 +92,7 @@ class SpaceCrane:
         self.reference_directions = offsets / np.linalg.norm(offsets, axis=1)[:, None]
         self._boom_bars = np.flatnonzero(geometry.bar_kind != LAB)
         self._series_cache: tuple = (None, -1, None, None)
+        self._affine_stiffness: AffineStiffness | None = None
 
     # ------------------------------------------------------------- assembly
     def _mass(self) -> sp.csr_matrix:
@@ -169,7 +171,7 @@ class SpaceCrane:
         t, order = _as_scalar_time(t), _as_order(order)
         cached_t, cached_order, bodies, numbers = self._series_cache
         if cached_t != t or cached_order < order:
-            terms = order if order <= STEPPING_ORDER else max(order, MIN_SERIES_ORDER)
+            terms = STEPPING_ORDER if order <= STEPPING_ORDER else max(order, MIN_SERIES_ORDER)
             rotations, translations = body_series(self.geometry, t, terms)
             bodies = (rotations[:, 0], translations[:, 0])
             numbers = body_numbers(*bodies)
@@ -295,13 +297,14 @@ class SpaceCrane:
         keep = dofs >= 0
         return sp.csr_matrix((values[keep], (rows[keep], dofs[keep])), shape=(self.n_booms, self.n))
 
-    def _columns(self, t, array, name: str) -> tuple[np.ndarray, np.ndarray]:
-        """``t`` as one time per column of ``array`` (n,) or (n, n_t), both checked."""
+    def _columns(self, t, array, name: str, rows: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """``t`` as one time per column of ``array`` (rows,) or (rows, n_t), both checked (rows: n by default)."""
+        rows = self.n if rows is None else rows
         array = np.asarray(array, dtype=float)
-        if array.ndim not in (1, 2) or array.shape[0] != self.n or not np.all(np.isfinite(array)):
-            raise ValueError(f"{name} must be a finite array of shape ({self.n},) or ({self.n}, n_t), "
+        if array.ndim not in (1, 2) or array.shape[0] != rows or not np.all(np.isfinite(array)):
+            raise ValueError(f"{name} must be a finite array of shape ({rows},) or ({rows}, n_t), "
                              f"got shape {array.shape}")
-        columns = array.reshape(self.n, -1)
+        columns = array.reshape(rows, -1)
         times = np.broadcast_to(np.asarray(t, dtype=float), (columns.shape[1],)) if np.ndim(t) == 0 \
             else np.asarray(t, dtype=float)
         if times.shape != (columns.shape[1],) or not np.all(np.isfinite(times)):
@@ -321,17 +324,27 @@ class SpaceCrane:
         tau = self.geometry.bar_stiffness[self.geometry.labs][:, None] * np.einsum("tka,kat->kt", g, stretch)
         return tau[:, 0] if np.ndim(u) == 1 else tau
 
-    def lab_forces_from_upper(self, t, acceleration) -> np.ndarray:
+    def lab_forces_from_upper(self, t, acceleration, basis=None) -> np.ndarray:
         """LAB forces from the upper partition: ``(G R)^T tau = -R^T M (u'' + x_r'')``, ``G R`` diagonal.
 
-        ``acceleration`` is the flexible ``u''`` (m/s^2), shaped as ``u`` of :meth:`lab_forces`.
+        ``acceleration`` is the flexible ``u''`` (m/s^2), shaped as ``u`` of
+        :meth:`lab_forces`; with ``basis`` ``Q`` (n, m) it is reduced, ``c''``
+        (m,) or (m, n_t) with ``u'' = Q c''``. ``R = Phi J(t)`` with
+        ``J = d phi / d theta`` (12 N x N) and ``Phi^T M = -P^T``, so only
+        ``P^T Q`` (or ``P^T u''``) is n-sized, formed once per call: the
+        reduced route costs ``O(m N)`` per time.
         """
-        times, columns = self._columns(t, acceleration, "acceleration")
+        rows = self.n if basis is None else np.shape(basis)[1]
+        times, columns = self._columns(t, acceleration, "acceleration", rows=rows)
+        projected = self.load_vectors.T if basis is None else self.load_vectors.T @ np.asarray(basis, dtype=float)
+        body_inertia = -(projected @ columns)                            # Phi^T M u'', (12 N, n_t)
+        rigid_inertia = self._rigid_mass @ self._phi(times, 2).T         # Phi^T M x_r''
         tau = np.empty((self.n_booms, times.size))
         for j, time in enumerate(times):
-            jacobian = self.rigid_jacobian(float(time))
-            rhs = -jacobian.T @ (self.mass @ (columns[:, j] + self.rigid_accelerations(float(time))))
-            lever = self.lab_matrix(float(time)) @ jacobian
+            rotations, translations, _ = self.body_numbers_series(float(time), 0)
+            rates = joint_rates(self.geometry, rotations[0], translations[0])         # J (12 N, N)
+            rhs = -rates.T @ (body_inertia[:, j] + rigid_inertia[:, j])
+            lever = (self.lab_matrix(float(time)) @ self.shapes) @ rates
             tau[:, j] = rhs / np.diag(lever)
         return tau[:, 0] if np.ndim(acceleration) == 1 else tau
 
@@ -372,9 +385,12 @@ class SpaceCrane:
         """``K(q(t))`` as affine terms: 45 per boom turning with it, one per LAB, the springs constant.
 
         Its projections cost ``O(m^2)`` per evaluation, nothing of ``n``
-        (:mod:`~reducedbasis.models.space_crane_stiffness`).
+        (:mod:`~reducedbasis.models.space_crane_stiffness`). The matrices are
+        built once per crane; each call hands out a copy with caches of its own.
         """
-        return space_crane_stiffness.affine_stiffness(self)
+        if self._affine_stiffness is None:
+            self._affine_stiffness = space_crane_stiffness.affine_stiffness(self)
+        return self._affine_stiffness.with_functions()
 
     def system(self) -> SecondOrderSystem:
         """``M u'' + K(q(t)) u = p(t)`` at rest at ``t = 0``: the affine ``K`` and ``p``, their exact derivatives."""

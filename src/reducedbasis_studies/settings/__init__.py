@@ -5,7 +5,8 @@ settings): the machinery and the method and reading names in
 :mod:`~reducedbasis_studies.settings.core`, the paper's studies in
 :mod:`~reducedbasis_studies.settings.paper`, the studies beyond it in
 :mod:`~reducedbasis_studies.settings.beyond`, the error-control evaluation
-in :mod:`~reducedbasis_studies.settings.error_control` and the models from
+in :mod:`~reducedbasis_studies.settings.error_control`, the space crane in
+:mod:`~reducedbasis_studies.settings.space_crane` and the models from
 files in :mod:`~reducedbasis_studies.settings.models`; all are importable
 from here. ``config/config.yaml`` spells the same values out for the user to
 edit, and a test checks that it agrees with the defaults here. Field names are
@@ -36,6 +37,7 @@ from .core import (
 from .error_control import ErrorControlSettings
 from .models import RESERVED_NAMES, ModelSettings, check_model_name
 from .paper import CraneSettings, CraneToleranceSettings, GridSettings, SpringMassSettings, TaylorSettings
+from .space_crane import SpaceCraneSettings
 
 __all__ = [
     "Settings",
@@ -50,6 +52,7 @@ __all__ = [
     "ScalingSettings",
     "ErrorControlSettings",
     "ModelSettings",
+    "SpaceCraneSettings",
     "BASIS_METHOD_NAMES",
     "PAPER_METHODS",
     "READINGS",

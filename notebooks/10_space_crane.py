@@ -1,0 +1,130 @@
+# ---
+# jupyter:
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # The space crane: reduced inverse dynamics of a 3-D articulated truss (issue 29)
+#
+# The crane of the paper's Fig. 1 (docs/models.md, "The space crane"): N booms
+# of triangular truss bays, hinged on shared frame edges, each joint angle set
+# by a length-adjustable bar (LAB), a 300 000 lbm payload, a rest-to-rest
+# manoeuvre of about three first periods. The deflection obeys
+# $M\ddot u + K(q(t))\,u = p(t)$ with the affine $K(q(t))$ of the turning
+# booms; the LAB forces come from the upper partition,
+# $(GR)^T\tau = -R^T M(\ddot u + \ddot x_r)$, the reduced ones from each
+# window's own reduced acceleration $Q\ddot c$.
+#
+# Every run is stepped by generalized-α (ρ∞ = 0.8): the unreduced one with
+# `step`, the reduced windows with `reduced_step`, restarted snapshot segments
+# with `step`. Each basis of the package is rebuilt every `T`; the modal basis
+# also as the modes of `points` configurations of its window (the motion is
+# prescribed, so K over a window is known when it starts); POD is of the
+# unreduced run itself, the offline best case, not a causal method. Errors
+# are the largest tip and LAB-force differences from the unreduced run over
+# its peaks; jumps are the new window's value at an update minus the previous
+# window's. The statements below are computed from the runs table by
+# `reducedbasis_studies.space_crane_findings`; the real-time question at
+# n ≥ 10⁴ is answered by `benchmarks/space_crane.py` (README).
+
+# %% tags=["parameters"]
+# Parameters (papermill replaces them). Keys left out take the defaults of
+# reducedbasis_studies.settings.SpaceCraneSettings.
+space_crane = {}
+out_csv = "../results/manual/space_crane.csv"
+out_runs = "../results/manual/space_crane_runs.csv"
+out_truss = "../results/manual/space_crane_truss.png"
+out_tip = "../results/manual/space_crane_tip.png"
+out_forces = "../results/manual/space_crane_lab_forces.png"
+out_cost = "../results/manual/space_crane_error_vs_cost.png"
+
+# %%
+import warnings
+
+import numpy as np
+from IPython.display import Markdown
+
+from reducedbasis.io import save_figure, write_csv
+from reducedbasis.windows import GrowingModeWarning
+from reducedbasis_studies.findings import to_markdown
+from reducedbasis_studies.settings import SpaceCraneSettings
+from reducedbasis_studies.space_crane import runs_table, series_table, space_crane_study
+from reducedbasis_studies.space_crane_figures import plot_error_vs_cost, plot_lab_forces, plot_tip, plot_truss
+from reducedbasis_studies.space_crane_findings import space_crane_findings
+
+settings = SpaceCraneSettings.from_config(space_crane, "space_crane")
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always", GrowingModeWarning)
+    study = space_crane_study(settings)
+growing = sum(issubclass(w.category, GrowingModeWarning) for w in caught)
+table = runs_table(study)
+series = series_table(study)
+write_csv(series, out_csv)
+write_csv(table, out_runs)
+findings = space_crane_findings(table)
+
+# %% [markdown]
+# ## What the runs show
+
+# %%
+crane = study.crane
+Markdown(f"Crane: {crane!r}, n = {crane.n}, first period {crane.first_period():.2f} s, manoeuvre "
+         f"{settings.duration:g} s; {len(study.reduced)} reduced runs, T = {settings.T:g} s. "
+         f"Windows whose projected system could grow: {growing} warning(s) (counted, not shown).\n\n"
+         + to_markdown(findings))
+
+# %% [markdown]
+# ## The truss in motion
+#
+# Rigid configuration (grey) and the unreduced deflection (blue), magnified
+# so that its largest node displacement is about half a bay, at the start, a
+# quarter and half of the manoeuvre and at the tip's largest deflection.
+
+# %%
+tip_norm = np.linalg.norm(study.unreduced.tip, axis=0)
+samples = sorted({0, study.unreduced.t.size // 4, study.unreduced.t.size // 2, int(np.argmax(tip_norm))})
+deflections = study.unreduced.u[:, samples]
+peak = float(np.abs(study.unreduced.u).max())
+magnification = float(f"{0.5 * crane.parameters.bay_length / peak:.0g}") if peak > 0 else 1.0
+save_figure(plot_truss(crane, study.unreduced.t[samples], deflections, magnification), out_truss);
+
+# %% [markdown]
+# ## Tip and LAB forces
+#
+# Unreduced against the cheapest causal run meeting the target (POD, built
+# from the unreduced run itself, is left out) and against the modal basis of
+# the window's start at the same m.
+
+# %%
+reduced = table[~table.method.isin(["full", "pod"])].assign(
+    error=table[["tip_error", "lab_force_error"]].max(axis=1))
+met = reduced[reduced.meets]
+best = (met.loc[met.flops.idxmin()] if not met.empty else reduced.loc[reduced.error.idxmin()])
+shown = [(best.method, int(best.points), int(best.m))]
+start_only = reduced[(reduced.method == "modal") & (reduced.points == 1) & (reduced.m == best.m)]
+if not start_only.empty and (best.method, int(best.points)) != ("modal", 1):
+    shown.append(("modal", 1, int(best.m)))
+save_figure(plot_tip(crane, series, shown), out_tip);
+
+# %%
+save_figure(plot_lab_forces(series, shown), out_forces);
+
+# %% [markdown]
+# ## Error against cost
+#
+# The larger of the two errors against the flops of each reduced run (bases,
+# projections and reduced steps; `docs/flops.md`), m beside each point.
+
+# %%
+save_figure(plot_error_vs_cost(table), out_cost);
+
+# %% [markdown]
+# ## The runs (`out_runs`)
+
+# %%
+table.style.format({"tip_error": "{:.2e}", "lab_force_error": "{:.2e}", "tip_jump": "{:.2e}",
+                    "lab_force_jump": "{:.2e}", "basis_flops": "{:.3g}", "solve_flops": "{:.3g}",
+                    "flops": "{:.3g}", "wall_s": "{:.2f}", "speedup": "{:.2f}", "real_time_factor": "{:.1f}"})

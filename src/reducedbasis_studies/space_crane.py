@@ -1,0 +1,265 @@
+"""The space crane's reduced inverse dynamics: LAB forces and tip of reduced runs against the unreduced one.
+
+:func:`unreduced_run` steps the crane by generalized-alpha; :func:`reduced_run`
+runs the windowed reduced simulation (:func:`~reducedbasis.windows.simulate_reduced`,
+segments and windows by generalized-alpha; the modal basis optionally of
+several configurations of each window, :func:`~reducedbasis.bases.modal`'s
+``points``); both give the tip deflection and the LAB forces of the upper partition
+(``(G R)^T tau = -R^T M (u'' + x_r'')``, the route of the paper's inverse
+dynamics), the reduced ones from each window's own reduced acceleration
+``Q c''``. :func:`errors` compares a reduced run with the unreduced one,
+:func:`update_jumps` measures the jumps at basis updates, and
+:func:`space_crane_study` runs the ``space_crane:`` settings (notebook 10)
+into :func:`runs_table` and :func:`series_table`.
+"""
+
+from __future__ import annotations
+
+import resource
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from reducedbasis.fixed_step import generalized_alpha
+from reducedbasis.fixed_step_windows import fixed_step_segments, fixed_step_windows
+from reducedbasis.grid import TimeGrid, whole_multiple
+from reducedbasis.models.space_crane import SpaceCrane, SpaceCraneParameters
+from reducedbasis.projection import project
+from reducedbasis.windows import ReducedRun, simulate_reduced
+
+from .settings import SpaceCraneSettings
+
+__all__ = ["CraneRun", "unreduced_run", "reduced_run", "reduced_accelerations", "errors", "update_jumps",
+           "SpaceCraneStudy", "space_crane_study", "runs_table", "series_table", "step_time", "RHO_INF"]
+
+#: Generalized-alpha spectral radius at infinity of every space-crane run (damps the unresolved strut modes).
+RHO_INF = 0.8
+
+
+@dataclass(frozen=True)
+class CraneRun:
+    """Outputs of one space-crane run on its grid.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n_t,)
+        Output times (s).
+    tip : ndarray, shape (3, n_t)
+        End-effector deflection (m).
+    lab_forces : ndarray, shape (N, n_t)
+        LAB forces of the upper partition (N, tension positive).
+    wall : float
+        Wall time of the run, LAB forces included (s).
+    run : ReducedRun or None
+        The reduced run (None for the unreduced one).
+    u : ndarray or None
+        The unreduced deflections (n, n_t) (m); None for a reduced run (``run.u``).
+    """
+
+    t: np.ndarray
+    tip: np.ndarray
+    lab_forces: np.ndarray
+    wall: float
+    run: ReducedRun | None = None
+    u: np.ndarray | None = None
+
+
+def _grid(crane: SpaceCrane, step: float, every: int) -> TimeGrid:
+    """The output grid over the manoeuvre: every ``every`` steps of ``step`` (s)."""
+    steps = whole_multiple(crane.parameters.duration, step * every, "duration", step_name="output spacing")
+    return TimeGrid(step * every, steps)
+
+
+def unreduced_run(crane: SpaceCrane, step: float, every: int) -> CraneRun:
+    """Generalized-alpha over the manoeuvre with step ``step`` (s), outputs every ``every`` steps."""
+    start = time.perf_counter()
+    grid = _grid(crane, step, every)
+    run = generalized_alpha(crane.system(), step, grid.samples * every, rho_inf=RHO_INF, output_every=every,
+                            keep=("u", "a"))
+    forces = crane.lab_forces_from_upper(run.t, run.a)
+    return CraneRun(run.t, crane.tip_rows() @ run.u, forces, time.perf_counter() - start, u=run.u)
+
+
+def reduced_run(crane: SpaceCrane, method: str, m: int, T: float, step: float, every: int, *,
+                reduced_step: float | None = None, dt: float | None = None, points: int = 1,
+                snapshot_matrix: np.ndarray | None = None) -> CraneRun:
+    """The windowed reduced run: basis ``method`` of size ``m`` rebuilt every ``T`` (s).
+
+    Restarted snapshot segments (spacing ``dt``) are stepped with ``step``, the
+    reduced windows with ``reduced_step`` (``step`` by default); a modal basis
+    with ``points > 1`` holds the modes of ``points`` configurations of its
+    window (``m / points`` each); ``pod`` needs ``snapshot_matrix``.
+    """
+    start = time.perf_counter()
+    system = crane.system()
+    grid = _grid(crane, step, every)
+    options = {} if dt is None else {"dt": dt}
+    if points > 1:
+        options["basis_options"] = {"points": points, "span": T}
+    if method == "pod":
+        options["basis_options"] = {"snapshot_matrix": snapshot_matrix}
+    run = simulate_reduced(system, method, m, grid, T, segment_integrator=fixed_step_segments(step, RHO_INF),
+                           reduced_integrator=fixed_step_windows(reduced_step or step, RHO_INF), **options)
+    accelerations = reduced_accelerations(system, run)
+    forces = np.hstack([crane.lab_forces_from_upper(times, c_ddot, basis) for times, c_ddot, basis in accelerations])
+    return CraneRun(run.t, crane.tip_rows() @ run.u, forces, time.perf_counter() - start, run)
+
+
+def reduced_accelerations(system, run: ReducedRun) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Each window's samples, reduced accelerations ``c''`` there (m, n_w) and basis ``Q``.
+
+    Window ``w`` owns the samples from its update time to the next's (the
+    last also the final sample); ``c = Q^T u`` (``Q`` Euclidean-orthonormal)
+    and ``c'' = M_r^{-1}(f_r(t) - K_r(t) c)`` of its own projection.
+    """
+    starts = [int(np.searchsorted(run.t, window.t0 - 1e-9 * max(1.0, abs(window.t0)))) for window in run.windows]
+    ends = starts[1:] + [run.t.size]
+    out = []
+    for window, first, last in zip(run.windows, starts, ends):
+        model = project(system, window.basis, run.form, t0=window.t_start)
+        coordinates = window.basis.T @ run.u[:, first:last]
+        c_ddot = np.column_stack([model.system.acceleration(float(t), coordinates[:, j])
+                                  for j, t in enumerate(run.t[first:last])])
+        out.append((run.t[first:last], c_ddot, window.basis))
+    return out
+
+
+def errors(reduced: CraneRun, unreduced: CraneRun) -> dict[str, float]:
+    """Largest tip and LAB-force differences, each over its unreduced peak (the grids must agree)."""
+    if reduced.t.shape != unreduced.t.shape or not np.allclose(reduced.t, unreduced.t):
+        raise ValueError("the two runs must share their output grid")
+    tip_peak = float(np.linalg.norm(unreduced.tip, axis=0).max())
+    force_peak = float(np.abs(unreduced.lab_forces).max())
+    return {
+        "tip_error": float(np.linalg.norm(reduced.tip - unreduced.tip, axis=0).max()) / tip_peak,
+        "lab_force_error": float(np.abs(reduced.lab_forces - unreduced.lab_forces).max()) / force_peak,
+    }
+
+
+def update_jumps(crane: SpaceCrane, system, run: ReducedRun) -> tuple[np.ndarray, np.ndarray]:
+    """At every update t0 (window >= 1): the jump of the tip (m) and of the LAB forces (N, largest over the LABs).
+
+    New window's value at t0 minus the previous window's there (``docs/methods.md``),
+    the LAB forces from each window's own reduced acceleration.
+    """
+    tips, forces = [], []
+    for previous, window in zip(run.windows[:-1], run.windows[1:]):
+        values = []
+        for basis, u in ((previous.basis, window.u_before), (window.basis, window.u_after)):
+            model = project(system, basis, run.form, t0=window.t0)
+            c_ddot = model.system.acceleration(window.t0, basis.T @ u)
+            values.append((crane.tip_rows() @ u, crane.lab_forces_from_upper(window.t0, c_ddot, basis)))
+        tips.append(float(np.linalg.norm(values[1][0] - values[0][0])))
+        forces.append(float(np.abs(values[1][1] - values[0][1]).max()))
+    return np.array(tips), np.array(forces)
+
+
+@dataclass(frozen=True)
+class SpaceCraneStudy:
+    """The runs of one ``space_crane:`` configuration.
+
+    Attributes
+    ----------
+    crane : SpaceCrane
+    settings : SpaceCraneSettings
+    unreduced : CraneRun
+    reduced : list of (dict, CraneRun)
+        Each run's specification (``method, points, m``) and outputs.
+    """
+
+    crane: SpaceCrane
+    settings: SpaceCraneSettings
+    unreduced: CraneRun
+    reduced: list
+
+
+def run_specs(settings: SpaceCraneSettings) -> list[dict]:
+    """``method, points, m`` of every reduced run: modal of the window's start and of ``points`` configurations."""
+    specs = []
+    for method in settings.methods:
+        variants = (1, settings.points) if method == "modal" and settings.points > 1 else (1,)
+        specs += [{"method": method, "points": points, "m": m} for points in variants for m in settings.m]
+    return specs
+
+
+def space_crane_study(settings: SpaceCraneSettings) -> SpaceCraneStudy:
+    """The unreduced run and every reduced run of ``settings`` (POD of the unreduced run: the offline best case)."""
+    crane = SpaceCrane(settings.parameters)
+    unreduced = unreduced_run(crane, settings.step, settings.every)
+    reduced = []
+    for spec in run_specs(settings):
+        run = reduced_run(crane, spec["method"], spec["m"], settings.T, settings.step, settings.every,
+                          reduced_step=settings.reduced_step, points=spec["points"],
+                          dt=settings.dt if spec["method"] == "snapshots" else None,
+                          snapshot_matrix=unreduced.u if spec["method"] == "pod" else None)
+        reduced.append((spec, run))
+    return SpaceCraneStudy(crane, settings, unreduced, reduced)
+
+
+def runs_table(study: SpaceCraneStudy) -> pd.DataFrame:
+    """One row per run: errors, the largest jumps at updates, flops, wall time, real-time factor.
+
+    Columns ``method, points, m, n, T, tip_error, lab_force_error, tip_jump,
+    lab_force_jump`` (jumps relative to the unreduced peaks), ``basis_flops,
+    solve_flops, flops, meets`` (both errors <= 1 %), ``wall_s, speedup,
+    real_time_factor``.
+    """
+    crane, unreduced = study.crane, study.unreduced
+    tip_peak = float(np.linalg.norm(unreduced.tip, axis=0).max())
+    force_peak = float(np.abs(unreduced.lab_forces).max())
+    duration = crane.parameters.duration
+    rows = [{"method": "full", "points": 0, "m": crane.n, "tip_error": 0.0, "lab_force_error": 0.0,
+             "tip_jump": 0.0, "lab_force_jump": 0.0, "basis_flops": 0.0, "solve_flops": np.nan, "flops": np.nan,
+             "wall_s": unreduced.wall}]
+    system = crane.system()
+    for spec, run in study.reduced:
+        tips, forces = update_jumps(crane, system, run.run)
+        rows.append({**spec, **errors(run, unreduced),
+                     "tip_jump": float(tips.max(initial=0.0)) / tip_peak,
+                     "lab_force_jump": float(forces.max(initial=0.0)) / force_peak,
+                     "basis_flops": run.run.basis_flops, "solve_flops": run.run.solve_flops,
+                     "flops": run.run.total_flops, "wall_s": run.wall})
+    table = pd.DataFrame(rows).assign(n=crane.n, T=study.settings.T)
+    table["meets"] = (table.tip_error <= 0.01) & (table.lab_force_error <= 0.01)
+    table["speedup"] = unreduced.wall / table.wall_s
+    table["real_time_factor"] = duration / table.wall_s
+    columns = ["method", "points", "m", "n", "T", "tip_error", "lab_force_error", "tip_jump", "lab_force_jump",
+               "basis_flops", "solve_flops", "flops", "meets", "wall_s", "speedup", "real_time_factor"]
+    return table[columns]
+
+
+def series_table(study: SpaceCraneStudy) -> pd.DataFrame:
+    """Tip (m) and LAB forces (N) of every run on the output grid: ``method, points, m, t, tip_x.., tau_1..``."""
+    parts = []
+    runs = [({"method": "full", "points": 0, "m": study.crane.n}, study.unreduced), *study.reduced]
+    for spec, run in runs:
+        frame = pd.DataFrame({"method": spec["method"], "points": spec["points"], "m": spec["m"],
+                              "t": np.round(run.t, 10)})
+        for axis, values in zip("xyz", run.tip):
+            frame[f"tip_{axis}"] = values
+        for k, values in enumerate(run.lab_forces):
+            frame[f"tau_{k + 1}"] = values
+        parts.append(frame)
+    return pd.concat(parts, ignore_index=True)
+
+
+def step_time(parameters: SpaceCraneParameters, step: float, steps: int) -> dict[str, float]:
+    """Wall time per unreduced generalized-alpha step (s, the median of three runs of ``steps``) and peak memory.
+
+    Returns ``segments, n, wall_per_step_s`` and ``peak_rss_gb``, the process's
+    peak resident memory so far (GB; run it in a fresh process to have the
+    crane's own).
+    """
+    crane = SpaceCrane(parameters)
+    system = crane.system()
+    generalized_alpha(system, step, 2, rho_inf=RHO_INF, output_every=2, keep=("u",))  # warm up
+    walls = []
+    for _ in range(3):
+        start = time.perf_counter()
+        generalized_alpha(system, step, steps, rho_inf=RHO_INF, output_every=steps, keep=("u",))
+        walls.append((time.perf_counter() - start) / steps)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6  # kB on Linux
+    return {"segments": parameters.segments, "n": crane.n, "wall_per_step_s": float(np.median(walls)),
+            "peak_rss_gb": peak}

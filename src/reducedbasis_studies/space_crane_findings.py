@@ -1,0 +1,103 @@
+"""The statements of notebook 10 (the space crane), computed from its runs table (:func:`~.space_crane.runs_table`)."""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from .findings import Finding
+from .space_crane_figures import run_label
+
+__all__ = ["space_crane_findings", "TARGET"]
+
+#: The issue's accuracy target: tip and LAB-force errors at most 1 % of their unreduced peaks.
+TARGET = 0.01
+
+
+def _label(row) -> str:
+    return run_label(row.method, int(row.points), int(row.m))
+
+
+def _error(rows: pd.DataFrame) -> pd.Series:
+    return rows[["tip_error", "lab_force_error"]].max(axis=1)
+
+
+def meeting_findings(table: pd.DataFrame) -> list[Finding]:
+    """Which runs meet the target, the cheapest by flops, and the modal basis of one configuration against several."""
+    reduced = table[~table.method.isin(["full", "pod"])].assign(error=lambda frame: _error(frame))
+    met = reduced[reduced.meets]
+    findings = []
+    pod = table[table.method == "pod"]
+    if not pod.empty:
+        findings.append(Finding("which basis meets the target", f"POD of the unreduced run itself (the offline "
+                                f"best case, not a causal method) gives {_error(pod).min():.2g} at m = "
+                                f"{int(pod.m.iloc[int(_error(pod).argmin())])}; the other bases below are built "
+                                "from the reduced run as it goes.", None, {"pod": float(_error(pod).min())}))
+    if met.empty:
+        findings.append(Finding("which basis meets the target", f"No reduced run meets tip and LAB-force errors "
+                                f"≤ {TARGET:.0%}; the best is {_label(reduced.loc[reduced.error.idxmin()])} "
+                                f"({reduced.error.min():.2g}).", False, {"met": 0}))
+    else:
+        cheapest = met.loc[met.flops.idxmin()]
+        names = ", ".join(_label(row) for row in met.itertuples())
+        findings.append(Finding("which basis meets the target", f"{len(met)} of {len(reduced)} causal runs meet "
+                                f"tip and LAB-force errors ≤ {TARGET:.0%}: {names}. The cheapest is "
+                                f"{_label(cheapest)}: tip {cheapest.tip_error:.2g}, LAB forces "
+                                f"{cheapest.lab_force_error:.2g}, {cheapest.flops:.3g} flops.", True,
+                                {"met": len(met), "cheapest": _label(cheapest)}))
+    modal = reduced[reduced.method == "modal"]
+    several = modal[modal.points > 1]
+    for row in several.itertuples():
+        single = modal[(modal.points == 1) & (modal.m == row.m)]
+        if single.empty:
+            continue
+        single_error = float(_error(single).iloc[0])
+        findings.append(Finding(
+            "modes of the window's configurations", f"At m = {row.m}, modes of {row.points} configurations per "
+            f"window give {row.error:.2g} where the modes of the window's start alone give {single_error:.2g}: "
+            f"the booms turn away from the latter within a window (T = {row.T:g} s).",
+            None, {"m": row.m, "several": row.error, "single": single_error}))
+    return findings
+
+
+def paper_claim_findings(table: pd.DataFrame) -> list[Finding]:
+    """The paper's claims on the 3-D crane: snapshots better than path derivatives; small jumps at updates."""
+    reduced = table[table.method != "full"].assign(error=lambda frame: _error(frame))
+    snapshots, derivatives = reduced[reduced.method == "snapshots"], reduced[reduced.method == "path_derivatives"]
+    findings = []
+    if not snapshots.empty and not derivatives.empty:
+        pairs = snapshots.merge(derivatives, on="m", suffixes=("_snapshots", "_derivatives"))
+        better = bool((pairs.error_snapshots < pairs.error_derivatives).all()) if not pairs.empty else None
+        detail = "; ".join(f"m = {row.m}: {row.error_snapshots:.2g} against {row.error_derivatives:.2g}, "
+                           f"{row.flops_snapshots / row.flops_derivatives:.2g}× the flops"
+                           for row in pairs.itertuples())
+        findings.append(Finding(
+            "the paper: snapshots better than path derivatives for a time-varying K",
+            f"Snapshots against path derivatives at the same m (larger error of tip and LAB forces): {detail}.",
+            better, {"pairs": len(pairs)}))
+        jumps = snapshots[["tip_jump", "lab_force_jump"]].max()
+        findings.append(Finding(
+            "the paper: small jumps at updates (snapshots)",
+            f"Largest jumps at updates of the snapshot runs: tip {jumps.tip_jump:.2g}, LAB forces "
+            f"{jumps.lab_force_jump:.2g} of their peaks (a snapshot basis holds the state it starts from, so "
+            "the deflection does not jump; the LAB forces of the upper partition follow the new basis's "
+            "acceleration).", bool(jumps.max() <= TARGET), {**jumps.to_dict()}))
+    return findings
+
+
+def cost_findings(table: pd.DataFrame) -> list[Finding]:
+    """Wall time of the runs at this size (the real-time claim at n >= 10^4 is the benchmark's)."""
+    full = table[table.method == "full"].iloc[0]
+    met = table[~table.method.isin(["full", "pod"]) & table.meets]
+    if met.empty:
+        return []
+    best = met.loc[met.wall_s.idxmin()]
+    return [Finding("cost at this size", f"The unreduced run (n = {int(full.n)}) takes {full.wall_s:.2g} s, "
+                    f"{full.real_time_factor:.3g}× faster than real time; the fastest run meeting the target, "
+                    f"{_label(best)}, {best.wall_s:.2g} s ({best.speedup:.2g}× the unreduced run). At this size "
+                    "reduction hardly pays; benchmarks/space_crane.py measures it at n = 10 503.", None,
+                    {"speedup": float(best.speedup)})]
+
+
+def space_crane_findings(table: pd.DataFrame) -> list[Finding]:
+    """Every statement of notebook 10, in order."""
+    return meeting_findings(table) + paper_claim_findings(table) + cost_findings(table)
