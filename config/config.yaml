@@ -107,7 +107,8 @@ space_crane:                # The 3-D space crane (issue 29, docs/models.md): ev
   segments: 1               # ... every strut in this many bar elements: n = 54 (n = 10 503: benchmarks/space_crane.py)
   duration: 48.0            # the rest-to-rest manoeuvre, s (about three first periods, 15.74 s)
   amplitudes: [0.4, -0.3, 0.5]   # each joint's turn, rad (one per boom)
-  step: 0.02                # generalized-alpha step of the unreduced run and of snapshot segments, s
+  step: 0.05                # generalized-alpha step of the unreduced run and of snapshot segments, s (within
+                            # 1e-4 of a 0.01-s run on this crane; the benchmark's reference: 0.02)
   output_step: 0.2          # output spacing, s (a whole multiple of step)
   reduced_step: 0.1         # step of the reduced windows, s (divides output_step)
   methods: [modal, snapshots, path_derivatives, ritz, pod]   # modal: also of `points` configurations

@@ -102,7 +102,7 @@ space_crane:
   segments: 1
   duration: 8.0
   amplitudes: [0.4, -0.3, 0.5]
-  step: 0.02
+  step: 0.05
   output_step: 0.2
   reduced_step: 0.1
   methods: [modal, snapshots, path_derivatives]

@@ -37,7 +37,7 @@ README_COMMANDS = {
         "not run: needs the optional pyMOR; its closed-form reference is tested (tests/test_peer_benchmark.py)",
     "pip install pymor==2026.1.1": "not run: optional, benchmark-only dependency",
     "python benchmarks/space_crane.py [prefix] [repeats]":
-        "its main() on the default crane over 16 s (tests/test_space_crane_benchmark.py)",
+        "its main() on the default crane over 8 s (tests/test_space_crane_benchmark.py)",
     "python benchmarks/large_model.py [out.csv] [repeats] [elements]":
         "its main() on an 8-element bar (tests/test_large_model_benchmark.py)",
     "python benchmarks/config_robustness.py [out.csv] [examples]":

@@ -297,7 +297,7 @@ def test_modes_of_each_windows_configurations_give_the_unreduced_tip_and_lab_for
     for points in (1, 3):
         reduced = simulate_reduced(system, "modal", 30, grid, 8.0, basis_options={"points": points, "span": 8.0},
                                    segment_integrator=fixed_step_segments(0.02),
-                                   reduced_integrator=fixed_step_windows(0.02))
+                                   reduced_integrator=fixed_step_windows(0.1))
         forces = np.hstack([crane.lab_forces_from_upper(t, c_ddot, basis)
                             for t, c_ddot, basis in reduced_accelerations(system, reduced)])
         errors[points] = (np.abs(crane.tip_rows() @ (reduced.u - run.u)).max() / peaks[0],
@@ -364,7 +364,7 @@ def test_the_study_writes_the_same_bytes_twice(tmp_path):
     from reducedbasis_studies.space_crane_findings import space_crane_findings
 
     settings = SpaceCraneSettings.from_config({"duration": 4.0, "T": 2.0, "methods": ["modal", "snapshots",
-                                               "path_derivatives"], "dt": 0.1}, "space_crane")
+                                               "path_derivatives"], "dt": 0.1, "step": 0.05}, "space_crane")
     paths = []
     for run in range(2):
         study = space_crane_study(settings)

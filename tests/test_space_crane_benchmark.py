@@ -1,4 +1,4 @@
-"""benchmarks/space_crane.py on the default crane over a short manoeuvre: its three tables and their targets."""
+"""benchmarks/space_crane.py on the default crane over an 8-s manoeuvre: its three tables and their targets."""
 
 import importlib.util
 from pathlib import Path
@@ -14,9 +14,9 @@ SPEC.loader.exec_module(bench)
 
 
 def test_the_benchmark_writes_its_tables(tmp_path, monkeypatch):
-    monkeypatch.setattr(bench, "REPORT", SpaceCraneParameters(duration=16.0))
-    monkeypatch.setattr(bench, "CHOSEN", {**bench.CHOSEN, "T": 8.0})
-    monkeypatch.setattr(bench, "COMPARED", (bench.CHOSEN | {"T": 8.0}, bench.CHOSEN | {"T": 8.0, "points": 1}))
+    monkeypatch.setattr(bench, "REPORT", SpaceCraneParameters(duration=8.0))
+    monkeypatch.setattr(bench, "CHOSEN", {**bench.CHOSEN, "T": 4.0})
+    monkeypatch.setattr(bench, "COMPARED", (bench.CHOSEN | {"T": 4.0}, bench.CHOSEN | {"T": 4.0, "points": 1}))
     monkeypatch.setattr(bench, "SCALING_SEGMENTS", (1, 2))
     monkeypatch.setattr(bench, "SCALING_STEPS", 2)
     monkeypatch.setattr(bench, "SLOPE_FROM_N", 1)

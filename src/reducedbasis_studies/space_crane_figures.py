@@ -35,7 +35,7 @@ def _bars(ax, crane: SpaceCrane, positions: np.ndarray, **style) -> None:
 
 def plot_truss(crane: SpaceCrane, times: Sequence[float], deflections: np.ndarray, magnification: float) -> Figure:
     """The truss at ``times`` (s): rigid (grey) and deflected by ``magnification`` x ``deflections`` (n, len(times))."""
-    figure = plt.figure(figsize=(3.2 * len(times), 3.4), layout="constrained")
+    figure = plt.figure(figsize=(3.2 * len(times), 3.9), layout="constrained")
     every = np.vstack([node_positions(crane, t) for t in times])
     low, high = every.min(axis=0), every.max(axis=0)
     centre, half = (low + high) / 2, (high - low).max() / 2 * 1.05

@@ -49,7 +49,7 @@ class SpaceCraneSettings(Settings):
     segments: int = 1
     duration: float = 48.0
     amplitudes: tuple[float, ...] = (0.4, -0.3, 0.5)
-    step: float = 0.02
+    step: float = 0.05
     output_step: float = 0.2
     reduced_step: float = 0.1
     methods: tuple[str, ...] = ("modal", "snapshots", "path_derivatives", "ritz", "pod")
