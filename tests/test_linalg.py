@@ -6,6 +6,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from reducedbasis import linalg
 from reducedbasis.linalg import RefactorisingSolver, factorize, symmetric_order
 
 
@@ -31,9 +32,12 @@ def test_a_factorisation_in_a_given_order_solves_the_matrix():
     assert factorize(matrix, order=order).factor_flops == factorize(matrix).factor_flops
 
 
-def test_a_time_varying_symmetric_matrix_keeps_one_order_and_a_non_symmetric_one_none():
+def test_a_time_varying_symmetric_matrix_keeps_one_order_and_a_non_symmetric_one_none(monkeypatch):
     base, change = _random_spd(3), _random_spd(4)
     mass = sp.eye(base.shape[0], format="csr")
+    small = RefactorisingSolver(mass, lambda t: base + np.sin(t) * change, 1.0, 0.5, 0.0, constant=False)
+    assert small._order is None  # below FIXED_ORDER_MIN_N: SuperLU's own ordering
+    monkeypatch.setattr(linalg, "FIXED_ORDER_MIN_N", 10)
     solver = RefactorisingSolver(mass, lambda t: base + np.sin(t) * change, 1.0, 0.5, 0.0, constant=False)
     assert solver._order is not None
     rhs = np.ones(base.shape[0])

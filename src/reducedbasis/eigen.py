@@ -17,7 +17,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from . import flops
-from .linalg import as_dense, factorize, symmetric_order
+from .linalg import FIXED_ORDER_MIN_N, as_dense, factorize, symmetric_order
 from .tolerances import SHIFT_RTOL
 
 __all__ = ["DENSE_EIGEN_MAX_N", "SHIFT_RTOL", "lowest_modes", "uses_shift_invert"]
@@ -77,8 +77,8 @@ def lowest_modes(stiffness, mass, count: int, vectors: bool = True, work: list |
     symmetric = sp.csc_matrix(0.5 * (stiffness + stiffness.T))
     mass = sp.csc_matrix(mass)
     sigma = -SHIFT_RTOL * float(np.max(symmetric.diagonal()) / np.max(mass.diagonal()))
-    shifted = symmetric - sigma * mass  # symmetric positive definite: factorised in a bandwidth-reducing order
-    factor = factorize(shifted, order=symmetric_order(shifted))
+    shifted = symmetric - sigma * mass  # symmetric positive definite: large ones in a bandwidth-reducing order
+    factor = factorize(shifted, order=symmetric_order(shifted) if n >= FIXED_ORDER_MIN_N else None)
     counts = {"solves": 0, "products": 0}
 
     def shifted_solve(x):

@@ -47,11 +47,16 @@ from .tolerances import SYMMETRY_TOL
 #: SuperLU's diagonal pivot threshold with a symmetric order: the diagonal is kept unless it is
 #: below this fraction of its column's largest entry (SPD effective matrices: never).
 SYMMETRIC_PIVOT_THRESHOLD = 1e-3
+#: Order below which a fixed symmetric order does not pay: permuting the matrix costs more than the
+#: COLAMD ordering it saves (measured on the space crane: 2.5 against 2.8 ms at n = 1 053, 16.3 against
+#: 10.7 ms at n = 3 573); smaller matrices keep SuperLU's own ordering.
+FIXED_ORDER_MIN_N = 2000
 
 __all__ = [
     "Factorization",
     "factorize",
     "symmetric_order",
+    "FIXED_ORDER_MIN_N",
     "symmetry_defect",
     "is_positive_definite",
     "as_dense",
@@ -233,9 +238,10 @@ class RefactorisingSolver:
 
     The effective-matrix solver of a
     :class:`~reducedbasis.systems.SecondOrderSystem`: dense or sparse, LU
-    (:func:`factorize`) of ``c_M M + c_K K(t)``. A sparse ``S`` of a
-    time-varying ``K`` that is symmetric at ``t0`` is factorised at every
-    time in one symmetric order computed then (:func:`symmetric_order`).
+    (:func:`factorize`) of ``c_M M + c_K K(t)``. A sparse ``S`` of order at
+    least :data:`FIXED_ORDER_MIN_N` of a time-varying ``K`` that is symmetric
+    at ``t0`` is factorised at every time in one symmetric order computed
+    then (:func:`symmetric_order`).
 
     Parameters
     ----------
@@ -274,7 +280,7 @@ class RefactorisingSolver:
         self._factor = None
         self.constant = constant
         self._order = None  # for a sparse symmetric S(t): one ordering for the run (symmetric_order)
-        if not constant and sp.issparse(mass):
+        if not constant and sp.issparse(mass) and mass.shape[0] >= FIXED_ORDER_MIN_N:
             start = self._matrix(t0)
             if symmetry_defect(start) <= SYMMETRY_TOL:
                 self._order = symmetric_order(start)
