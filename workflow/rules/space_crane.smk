@@ -38,10 +38,10 @@ rule space_crane:
         ),
     log:
         log_path(SPACE_CRANE_NB),
-    threads: 1
     # Last among the jobs ready at once: it fills a core the long chain of the other
-    # studies leaves idle, instead of delaying that chain (measured: snakemake -c2 179 s -> 171 s).
+    # studies leaves idle instead of delaying it (one run: snakemake -c2 179 s -> 171 s).
     priority: -1
+    threads: 1
     params:
         space_crane=yaml_param("space_crane", config.get("space_crane", {})),
         outputs=output_options,
