@@ -44,7 +44,6 @@ out_cost = "../results/manual/space_crane_error_vs_cost.png"
 # %%
 import warnings
 
-import numpy as np
 from IPython.display import Markdown
 
 from reducedbasis.io import save_figure, write_csv
@@ -52,8 +51,14 @@ from reducedbasis.windows import GrowingModeWarning
 from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.settings import SpaceCraneSettings
 from reducedbasis_studies.space_crane import runs_table, series_table, space_crane_study
-from reducedbasis_studies.space_crane_figures import plot_error_vs_cost, plot_lab_forces, plot_tip, plot_truss
-from reducedbasis_studies.space_crane_findings import space_crane_findings
+from reducedbasis_studies.space_crane_figures import (
+    plot_error_vs_cost,
+    plot_lab_forces,
+    plot_tip,
+    plot_truss,
+    truss_instants,
+)
+from reducedbasis_studies.space_crane_findings import shown_runs, space_crane_findings
 
 settings = SpaceCraneSettings.from_config(space_crane, "space_crane")
 with warnings.catch_warnings(record=True) as caught:
@@ -84,12 +89,8 @@ Markdown(f"Crane: {crane!r}, n = {crane.n}, first period {crane.first_period():.
 # quarter and half of the manoeuvre and at the tip's largest deflection.
 
 # %%
-tip_norm = np.linalg.norm(study.unreduced.tip, axis=0)
-samples = sorted({0, study.unreduced.t.size // 4, study.unreduced.t.size // 2, int(np.argmax(tip_norm))})
-deflections = study.unreduced.u[:, samples]
-peak = float(np.abs(study.unreduced.u).max())
-magnification = float(f"{0.5 * crane.parameters.bay_length / peak:.0g}") if peak > 0 else 1.0
-save_figure(plot_truss(crane, study.unreduced.t[samples], deflections, magnification), out_truss);
+samples, magnification = truss_instants(study.unreduced.tip, study.unreduced.u, crane.parameters.bay_length)
+save_figure(plot_truss(crane, study.unreduced.t[samples], study.unreduced.u[:, samples], magnification), out_truss);
 
 # %% [markdown]
 # ## Tip and LAB forces
@@ -99,14 +100,7 @@ save_figure(plot_truss(crane, study.unreduced.t[samples], deflections, magnifica
 # the window's start at the same m.
 
 # %%
-reduced = table[~table.method.isin(["full", "pod"])].assign(
-    error=table[["tip_error", "lab_force_error"]].max(axis=1))
-met = reduced[reduced.meets]
-best = (met.loc[met.flops.idxmin()] if not met.empty else reduced.loc[reduced.error.idxmin()])
-shown = [(best.method, int(best.points), int(best.m))]
-start_only = reduced[(reduced.method == "modal") & (reduced.points == 1) & (reduced.m == best.m)]
-if not start_only.empty and (best.method, int(best.points)) != ("modal", 1):
-    shown.append(("modal", 1, int(best.m)))
+shown = shown_runs(table)
 save_figure(plot_tip(crane, series, shown), out_tip);
 
 # %%

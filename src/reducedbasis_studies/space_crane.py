@@ -31,7 +31,8 @@ from reducedbasis.windows import ReducedRun, simulate_reduced
 
 from .settings import SpaceCraneSettings
 
-__all__ = ["CraneRun", "unreduced_run", "reduced_run", "reduced_accelerations", "errors", "update_jumps",
+__all__ = ["SpaceCraneRun", "unreduced_run", "reduced_run", "window_models", "reduced_accelerations", "errors",
+           "update_jumps",
            "SpaceCraneStudy", "space_crane_study", "runs_table", "series_table", "step_time", "RHO_INF"]
 
 #: Generalized-alpha spectral radius at infinity of every space-crane run (damps the unresolved strut modes).
@@ -39,7 +40,7 @@ RHO_INF = 0.8
 
 
 @dataclass(frozen=True)
-class CraneRun:
+class SpaceCraneRun:
     """Outputs of one space-crane run on its grid.
 
     Attributes
@@ -56,6 +57,8 @@ class CraneRun:
         The reduced run (None for the unreduced one).
     u : ndarray or None
         The unreduced deflections (n, n_t) (m); None for a reduced run (``run.u``).
+    models : tuple of ReducedModel
+        Each window's projection, made once (empty for the unreduced run).
     """
 
     t: np.ndarray
@@ -64,6 +67,7 @@ class CraneRun:
     wall: float
     run: ReducedRun | None = None
     u: np.ndarray | None = None
+    models: tuple = ()
 
 
 def _grid(crane: SpaceCrane, step: float, every: int) -> TimeGrid:
@@ -72,19 +76,19 @@ def _grid(crane: SpaceCrane, step: float, every: int) -> TimeGrid:
     return TimeGrid(step * every, steps)
 
 
-def unreduced_run(crane: SpaceCrane, step: float, every: int) -> CraneRun:
+def unreduced_run(crane: SpaceCrane, step: float, every: int) -> SpaceCraneRun:
     """Generalized-alpha over the manoeuvre with step ``step`` (s), outputs every ``every`` steps."""
     start = time.perf_counter()
     grid = _grid(crane, step, every)
     run = generalized_alpha(crane.system(), step, grid.samples * every, rho_inf=RHO_INF, output_every=every,
                             keep=("u", "a"))
     forces = crane.lab_forces_from_upper(run.t, run.a)
-    return CraneRun(run.t, crane.tip_rows() @ run.u, forces, time.perf_counter() - start, u=run.u)
+    return SpaceCraneRun(run.t, crane.tip_rows() @ run.u, forces, time.perf_counter() - start, u=run.u)
 
 
 def reduced_run(crane: SpaceCrane, method: str, m: int, T: float, step: float, every: int, *,
                 reduced_step: float | None = None, dt: float | None = None, points: int = 1,
-                snapshot_matrix: np.ndarray | None = None) -> CraneRun:
+                snapshot_matrix: np.ndarray | None = None) -> SpaceCraneRun:
     """The windowed reduced run: basis ``method`` of size ``m`` rebuilt every ``T`` (s).
 
     Restarted snapshot segments (spacing ``dt``) are stepped with ``step``, the
@@ -102,31 +106,44 @@ def reduced_run(crane: SpaceCrane, method: str, m: int, T: float, step: float, e
         options["basis_options"] = {"snapshot_matrix": snapshot_matrix}
     run = simulate_reduced(system, method, m, grid, T, segment_integrator=fixed_step_segments(step, RHO_INF),
                            reduced_integrator=fixed_step_windows(reduced_step or step, RHO_INF), **options)
-    accelerations = reduced_accelerations(system, run)
+    models = window_models(system, run)
+    accelerations = reduced_accelerations(system, run, models)
     forces = np.hstack([crane.lab_forces_from_upper(times, c_ddot, basis) for times, c_ddot, basis in accelerations])
-    return CraneRun(run.t, crane.tip_rows() @ run.u, forces, time.perf_counter() - start, run)
+    return SpaceCraneRun(run.t, crane.tip_rows() @ run.u, forces, time.perf_counter() - start, run,
+                         models=tuple(models))
 
 
-def reduced_accelerations(system, run: ReducedRun) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+def window_models(system, run: ReducedRun) -> list:
+    """Each window's projection of ``system`` onto its basis (its affine terms: valid at every time of it)."""
+    return [project(system, window.basis, run.form, t0=window.t_start) for window in run.windows]
+
+
+def _reduced_acceleration(model, t: float, u: np.ndarray) -> np.ndarray:
+    """``c'' = M_r^{-1}(f_r(t) - K_r(t) c)`` of ``model`` at one state ``c = Q^T u`` (Q Euclidean-orthonormal)."""
+    return model.system.acceleration(float(t), model.basis.T @ u)
+
+
+def reduced_accelerations(system, run: ReducedRun,
+                          models: list | None = None) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Each window's samples, reduced accelerations ``c''`` there (m, n_w) and basis ``Q``.
 
     Window ``w`` owns the samples from its update time to the next's (the
-    last also the final sample); ``c = Q^T u`` (``Q`` Euclidean-orthonormal)
-    and ``c'' = M_r^{-1}(f_r(t) - K_r(t) c)`` of its own projection.
+    last also the final sample); ``c''`` is that of its own projection
+    (``models``, from :func:`window_models` if not given).
     """
+    models = window_models(system, run) if models is None else models
     starts = [int(np.searchsorted(run.t, window.t0 - 1e-9 * max(1.0, abs(window.t0)))) for window in run.windows]
     ends = starts[1:] + [run.t.size]
     out = []
-    for window, first, last in zip(run.windows, starts, ends):
-        model = project(system, window.basis, run.form, t0=window.t_start)
-        coordinates = window.basis.T @ run.u[:, first:last]
+    for model, first, last in zip(models, starts, ends):
+        coordinates = model.basis.T @ run.u[:, first:last]
         c_ddot = np.column_stack([model.system.acceleration(float(t), coordinates[:, j])
                                   for j, t in enumerate(run.t[first:last])])
-        out.append((run.t[first:last], c_ddot, window.basis))
+        out.append((run.t[first:last], c_ddot, model.basis))
     return out
 
 
-def errors(reduced: CraneRun, unreduced: CraneRun) -> dict[str, float]:
+def errors(reduced: SpaceCraneRun, unreduced: SpaceCraneRun) -> dict[str, float]:
     """Largest tip and LAB-force differences, each over its unreduced peak (the grids must agree)."""
     if reduced.t.shape != unreduced.t.shape or not np.allclose(reduced.t, unreduced.t):
         raise ValueError("the two runs must share their output grid")
@@ -138,19 +155,18 @@ def errors(reduced: CraneRun, unreduced: CraneRun) -> dict[str, float]:
     }
 
 
-def update_jumps(crane: SpaceCrane, system, run: ReducedRun) -> tuple[np.ndarray, np.ndarray]:
+def update_jumps(crane: SpaceCrane, run: SpaceCraneRun) -> tuple[np.ndarray, np.ndarray]:
     """At every update t0 (window >= 1): the jump of the tip (m) and of the LAB forces (N, largest over the LABs).
 
     New window's value at t0 minus the previous window's there (``docs/methods.md``),
-    the LAB forces from each window's own reduced acceleration.
+    the LAB forces from each window's own reduced acceleration (``run.models``).
     """
     tips, forces = [], []
-    for previous, window in zip(run.windows[:-1], run.windows[1:]):
-        values = []
-        for basis, u in ((previous.basis, window.u_before), (window.basis, window.u_after)):
-            model = project(system, basis, run.form, t0=window.t0)
-            c_ddot = model.system.acceleration(window.t0, basis.T @ u)
-            values.append((crane.tip_rows() @ u, crane.lab_forces_from_upper(window.t0, c_ddot, basis)))
+    windows = run.run.windows
+    for previous, model, window in zip(run.models[:-1], run.models[1:], windows[1:]):
+        values = [(crane.tip_rows() @ u, crane.lab_forces_from_upper(window.t0, _reduced_acceleration(m, window.t0, u),
+                                                                     m.basis))
+                  for m, u in ((previous, window.u_before), (model, window.u_after))]
         tips.append(float(np.linalg.norm(values[1][0] - values[0][0])))
         forces.append(float(np.abs(values[1][1] - values[0][1]).max()))
     return np.array(tips), np.array(forces)
@@ -164,14 +180,14 @@ class SpaceCraneStudy:
     ----------
     crane : SpaceCrane
     settings : SpaceCraneSettings
-    unreduced : CraneRun
-    reduced : list of (dict, CraneRun)
+    unreduced : SpaceCraneRun
+    reduced : list of (dict, SpaceCraneRun)
         Each run's specification (``method, points, m``) and outputs.
     """
 
     crane: SpaceCrane
     settings: SpaceCraneSettings
-    unreduced: CraneRun
+    unreduced: SpaceCraneRun
     reduced: list
 
 
@@ -213,9 +229,8 @@ def runs_table(study: SpaceCraneStudy) -> pd.DataFrame:
     rows = [{"method": "full", "points": 0, "m": crane.n, "tip_error": 0.0, "lab_force_error": 0.0,
              "tip_jump": 0.0, "lab_force_jump": 0.0, "basis_flops": 0.0, "solve_flops": np.nan, "flops": np.nan,
              "wall_s": unreduced.wall}]
-    system = crane.system()
     for spec, run in study.reduced:
-        tips, forces = update_jumps(crane, system, run.run)
+        tips, forces = update_jumps(crane, run)
         rows.append({**spec, **errors(run, unreduced),
                      "tip_jump": float(tips.max(initial=0.0)) / tip_peak,
                      "lab_force_jump": float(forces.max(initial=0.0)) / force_peak,

@@ -14,7 +14,8 @@ from reducedbasis.models.space_crane import SpaceCrane
 
 from .figures import COST_MARKERS
 
-__all__ = ["node_positions", "plot_truss", "plot_tip", "plot_lab_forces", "plot_error_vs_cost", "run_label"]
+__all__ = ["node_positions", "truss_instants", "plot_truss", "plot_tip", "plot_lab_forces", "plot_error_vs_cost",
+           "run_label"]
 
 
 def node_positions(crane: SpaceCrane, t: float, u: np.ndarray | None = None, magnification: float = 1.0) -> np.ndarray:
@@ -31,6 +32,19 @@ def node_positions(crane: SpaceCrane, t: float, u: np.ndarray | None = None, mag
 def _bars(ax, crane: SpaceCrane, positions: np.ndarray, **style) -> None:
     segments = positions[crane.geometry.bars]                               # (n_bars, 2, 3)
     ax.add_collection3d(Line3DCollection(segments, **style))
+
+
+def truss_instants(tip: np.ndarray, u: np.ndarray, bay_length: float) -> tuple[list[int], float]:
+    """Samples to draw, and the magnification of the deflection (one significant digit).
+
+    The samples: the start, a quarter and half of the run, and the tip's
+    largest deflection; the magnification makes the largest node
+    displacement about half a bay (``bay_length``, m).
+    """
+    count = u.shape[1]
+    samples = sorted({0, count // 4, count // 2, int(np.argmax(np.linalg.norm(tip, axis=0)))})
+    peak = float(np.abs(u).max())
+    return samples, (float(f"{0.5 * bay_length / peak:.0g}") if peak > 0 else 1.0)
 
 
 def plot_truss(crane: SpaceCrane, times: Sequence[float], deflections: np.ndarray, magnification: float) -> Figure:

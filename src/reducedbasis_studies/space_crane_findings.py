@@ -7,7 +7,7 @@ import pandas as pd
 from .findings import Finding
 from .space_crane_figures import run_label
 
-__all__ = ["space_crane_findings", "TARGET"]
+__all__ = ["space_crane_findings", "causal_runs", "shown_runs", "TARGET"]
 
 #: The issue's accuracy target: tip and LAB-force errors at most 1 % of their unreduced peaks.
 TARGET = 0.01
@@ -21,9 +21,30 @@ def _error(rows: pd.DataFrame) -> pd.Series:
     return rows[["tip_error", "lab_force_error"]].max(axis=1)
 
 
+def causal_runs(table: pd.DataFrame) -> pd.DataFrame:
+    """The reduced runs built as the run goes (not ``full``, not POD of the unreduced run), with their ``error``."""
+    return table[~table.method.isin(["full", "pod"])].assign(error=lambda frame: _error(frame))
+
+
+def shown_runs(table: pd.DataFrame) -> list[tuple[str, int, int]]:
+    """``(method, points, m)`` of the runs the figures show.
+
+    The cheapest causal run meeting the target (else the most accurate), and
+    the modal basis of the window's start at its m.
+    """
+    reduced = causal_runs(table)
+    met = reduced[reduced.meets]
+    best = met.loc[met.flops.idxmin()] if not met.empty else reduced.loc[reduced.error.idxmin()]
+    shown = [(best.method, int(best.points), int(best.m))]
+    start_only = reduced[(reduced.method == "modal") & (reduced.points == 1) & (reduced.m == best.m)]
+    if not start_only.empty and (best.method, int(best.points)) != ("modal", 1):
+        shown.append(("modal", 1, int(best.m)))
+    return shown
+
+
 def meeting_findings(table: pd.DataFrame) -> list[Finding]:
     """Which runs meet the target, the cheapest by flops, and the modal basis of one configuration against several."""
-    reduced = table[~table.method.isin(["full", "pod"])].assign(error=lambda frame: _error(frame))
+    reduced = causal_runs(table)
     met = reduced[reduced.meets]
     findings = []
     pod = table[table.method == "pod"]
@@ -87,7 +108,8 @@ def paper_claim_findings(table: pd.DataFrame) -> list[Finding]:
 def cost_findings(table: pd.DataFrame) -> list[Finding]:
     """Wall time of the runs at this size (the real-time claim at n >= 10^4 is the benchmark's)."""
     full = table[table.method == "full"].iloc[0]
-    met = table[~table.method.isin(["full", "pod"]) & table.meets]
+    met = causal_runs(table)
+    met = met[met.meets]
     if met.empty:
         return []
     best = met.loc[met.wall_s.idxmin()]
