@@ -13,12 +13,13 @@
 # suggested snapshots, load-dependent Ritz vectors, modal, Guyan, and POD as an
 # a-posteriori best case), both Galerkin forms (standard, Eq. 5;
 # mass-normalised, Eq. 24) and every basis size: what each basis buys in
-# accuracy for what it costs. The runs were made by the `summary_runs` rule
-# (alone on the machine; `wall_repeats` says how many timed runs each wall time
-# is the median of: one with the everyday settings, 3 to 5 in
-# `snakemake -c2 benchmarks`, results/benchmarks/); this notebook only reads
-# tables. It also reads the snapshot sweep over the update interval T and the
-# snapshot spacing Δt.
+# accuracy for what it costs. The runs on fixed schedules were made by the
+# `summary_runs` rule (alone on the machine; `wall_repeats` says how many timed
+# runs each wall time is the median of: one with the everyday settings, 3 to 5
+# in `snakemake -c2 benchmarks`, results/benchmarks/), their error-controlled
+# twins by the `summary_twins` rule; this notebook only reads tables. It also
+# reads the snapshot sweep over the update interval T and the snapshot spacing
+# Δt.
 #
 # Outputs: `out_csv` and `out_md` (the summary table), `out_fig` (error against
 # operations) and `sweep_figs` (one heat map per study). Every statement below
@@ -27,7 +28,8 @@
 # %% tags=["parameters"]
 # Parameters (papermill replaces them; these defaults read a finished pipeline run by hand)
 studies = ["spring_mass", "crane"]
-runs = ["../results/tables/summary_runs_spring_mass.csv", "../results/tables/summary_runs_crane.csv"]
+# the fixed-schedule runs and the controlled twins of every study (summary_runs, summary_twins)
+runs = [f"../results/tables/summary_{kind}_{study}.csv" for kind in ("runs", "twins") for study in studies]
 data = ["../results/data/spring_mass.csv", "../results/data/crane.csv"]
 # form and backtrack time b (s) of the runs each data file holds (spring_mass.form, spring_mass.backtrack)
 data_runs = {"spring_mass": {"form": "standard", "b": 0.0}, "crane": {"form": "standard", "b": 0.0}}

@@ -23,8 +23,8 @@
 # Outputs: `out_csv` (columns `method, m, start, source, t, output`, the
 # standard Galerkin form), `fig_output` (the output of every method at the
 # largest `m`) and `fig_cost` (err_max against operations, both forms, read from
-# the timed runs `runs` of the `summary_runs` rule, whose rows are also in
-# `summary.csv`).
+# the timed runs `runs` of the `summary_runs` rule and their controlled twins
+# `twins` of the `summary_twins` rule, whose rows are also in `summary.csv`).
 
 # %% tags=["parameters"]
 # Parameters (papermill replaces them). By hand: name a model and give its
@@ -42,6 +42,7 @@ model = {
     "dt": 0.01,
 }
 runs = "../results/tables/summary_runs_cantilever.csv"
+twins = "../results/tables/summary_twins_cantilever.csv"
 out_csv = "../results/manual/cantilever.csv"
 fig_output = "../results/manual/model_cantilever_output.png"
 fig_cost = "../results/manual/model_cantilever_error_vs_cost.png"
@@ -109,12 +110,13 @@ save_figure(fig, fig_output)
 # %% [markdown]
 # ## Error against operations (timed runs, both forms)
 #
-# The rows the `summary_runs` rule timed alone on the machine. The errors of
+# The rows the `summary_runs` rule timed alone on the machine, and their
+# error-controlled twins (`summary_twins`). The errors of
 # its standard-form rows are recomputed from the data file written above (a
 # disagreement stops the notebook):
 
 # %%
-summary = read_summary([runs])
+summary = read_summary([runs, twins])
 display(Markdown(twin_interval_statement(summary, time_grid.step)))
 Markdown(to_markdown(data_agreement(summary, {name: frame})))
 

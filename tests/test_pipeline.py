@@ -256,6 +256,7 @@ EXPECTED_FILES = [
     "results/tables/spring_mass_errors.csv",
     "results/notebooks/02_spring_mass.html",
     "results/tables/summary.md",
+    "results/tables/summary_twins_crane.csv",
     "results/figures/summary_error_vs_cost.png",
     "results/figures/sweep_T_dt_spring_mass.png",
     "results/notebooks/04_summary.html",

@@ -21,6 +21,7 @@ from reducedbasis_studies.summary import (
     sweep_point,
     total_flops,
 )
+from reducedbasis_studies.summary_findings import read_summary
 
 GRID = TimeGrid(0.005, 120)
 SETTINGS = SpringMassSettings()
@@ -37,7 +38,8 @@ def measured():
 
 def test_measured_runs_match_an_independent_study_run(measured):
     setup, specs, table = measured
-    assert list(table.columns) == SUMMARY_COLUMNS and len(table) == len(specs)
+    assert list(table.columns) == SUMMARY_COLUMNS + ["row"] and len(table) == len(specs)
+    assert list(table.row) == list(range(len(specs)))
     reference = error_summary(run_study("spring_mass", setup.system, GRID, specs), norm_over_time)
     for column in ("err_max", "err_rms", "traj_err_rel", "basis_flops", "solve_flops", "full_flops"):
         np.testing.assert_array_equal(table[column], reference[column])
@@ -143,6 +145,28 @@ def test_controlled_twins_bound_their_error_and_follow_the_runs_a_user_can_make(
     for method in ("snapshots", "path_derivatives"):
         pair = twins[twins.method == method + CONTROLLED_SUFFIX]
         assert pair.updates.iloc[1] >= pair.updates.iloc[0]
+
+
+def test_the_fixed_runs_and_the_twins_of_two_jobs_merge_into_the_table_of_one(tmp_path):
+    # summary_runs and summary_twins split measure_runs's rows; read_summary puts them back in order.
+    setup = study_setup(SETTINGS)
+    specs = [RunSpec("snapshots", 3, T=0.2, dt=0.005), RunSpec("modal", 2, T=0.2),
+             RunSpec("path_derivatives", 3, T=0.2, form="mass_normalized")]
+    control = Control((0.1, 0.01), t_min=0.05)
+    paths = {}
+    for rows in ("all", "fixed", "controlled"):
+        paths[rows] = tmp_path / f"{rows}.csv"
+        measure_runs(setup, GRID, specs, repeats=1, control=control, rows=rows).to_csv(paths[rows], index=False)
+    fixed, twins = pd.read_csv(paths["fixed"]), pd.read_csv(paths["controlled"])
+    assert not fixed.method.str.endswith(CONTROLLED_SUFFIX).any() and len(fixed) == len(specs)
+    assert twins.method.str.endswith(CONTROLLED_SUFFIX).all() and len(twins) == 4
+    whole = read_summary([paths["all"]])
+    for order in ([paths["fixed"], paths["controlled"]], [paths["controlled"], paths["fixed"]]):
+        merged = read_summary(order)
+        timed = ["wall_s", "wall_s_full", "wall_spread"]
+        pd.testing.assert_frame_equal(merged.drop(columns=timed), whole.drop(columns=timed))
+    with pytest.raises(ValueError, match="rows must be one of"):
+        measure_runs(setup, GRID, specs, repeats=1, rows="twins")
 
 
 def test_a_system_outside_the_bounds_assumptions_gets_failed_twins_and_its_other_rows():

@@ -158,7 +158,7 @@ def test_real_run_agrees_with_its_data_and_forms_coincide(real_run, tmp_path):
     summary, data = real_run
     path = tmp_path / "runs.csv"
     summary.to_csv(path, index=False)
-    assert read_summary([path]).shape == summary.shape
+    assert list(read_summary([path]).columns) == SUMMARY_COLUMNS and len(read_summary([path])) == len(summary)
     (agreement,) = data_agreement(summary, data)
     assert agreement.holds and agreement.values["rows"] == 6  # both readings' rows matched to their own runs
     assert agreement.values["largest_difference"] <= 1e-12

@@ -44,6 +44,7 @@ __all__ = [
     "KEY_COLUMNS",
     "SUMMARY_COLUMNS",
     "measure_runs",
+    "ROW_KINDS",
     "best_methods",
     "summary_markdown",
     "sweep_point",
@@ -69,6 +70,8 @@ FAILED_STATUSES = ("rank_deficient", "failed")
 #: The model's own evaluations of K(t), p(t) and their derivatives (crane_cost's model; 0 for constant K, p).
 EVALUATION_COLUMNS = ["basis_eval_flops", "solve_eval_flops", "full_eval_flops"]
 
+#: The ``rows`` of :func:`measure_runs`: every row, the fixed-schedule runs, the controlled twins.
+ROW_KINDS = ("all", "fixed", "controlled")
 #: Suffix of the method names of error-controlled runs (:func:`measure_runs`).
 CONTROLLED_SUFFIX = "_controlled"
 #: The methods with controlled twins: restarted bases, rebuilt from the carried state (the others do not change
@@ -104,7 +107,7 @@ class Control:
 
 def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
                  repeats: int = 5, control: Control | None = None, *,
-                 min_repeats: int | None = None, spread: float | None = None) -> pd.DataFrame:
+                 min_repeats: int | None = None, spread: float | None = None, rows: str = "all") -> pd.DataFrame:
     """Errors, operation counts and median wall times of every run of ``specs``.
 
     The unreduced run is timed the same way and is the reference of the
@@ -132,6 +135,9 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
         ... and at least ``min_repeats``, stopping once the times' range is
         within ``spread`` of their median (:func:`~reducedbasis_studies.runs.timed`);
         by default every run is repeated ``repeats`` times.
+    rows : {"all", "fixed", "controlled"}
+        Every row, or the fixed-schedule runs or the twins only (two jobs;
+        :func:`~reducedbasis_studies.summary_findings.read_summary` merges them).
 
     Returns
     -------
@@ -156,13 +162,15 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
         the largest output factor over the grid: a bound of the quantity's
         error at every sample) and ``bound_flops`` (the part of
         ``solve_flops`` the bound costs); a twin is also ``failed`` when the
-        unreduced quantity is zero throughout (no relative target).
+        unreduced quantity is zero throughout (no relative target). ``row``: its place among all rows.
 
     Raises
     ------
     ValueError
-        For a ``control`` with targets and a setup without ``output_rows``.
+        For a ``control`` with targets and a setup without ``output_rows``; for another ``rows``.
     """
+    if rows not in ROW_KINDS:
+        raise ValueError(f"rows must be one of {ROW_KINDS}, got {rows!r}")
     control = None if control is None else control.on_grid(grid.step)
     measured = _MeasuredRuns(setup, grid, repeats, {"min_repeats": min_repeats, "spread": spread})
     targets = () if control is None else tuple(control.targets)
@@ -184,14 +192,18 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
 
         return {**measured.attempt(spec, run, keys, bound_columns), **requested}
 
-    rows = []
+    table, position = [], 0
     for spec in specs:
-        rows.append(measured.attempt(
-            spec, lambda spec=spec: run_reduced(setup.system, grid, spec, measured.full, **setup.options), {}))
-        if spec.method in CONTROLLED_METHODS and not needs_unreduced(spec):
-            rows.extend(controlled_twin(spec, relative) for relative in targets)
+        if rows != "controlled":
+            table.append({"row": position, **measured.attempt(
+                spec, lambda spec=spec: run_reduced(setup.system, grid, spec, measured.full, **setup.options), {})})
+        position += 1
+        for relative in targets if spec.method in CONTROLLED_METHODS and not needs_unreduced(spec) else ():
+            if rows != "fixed":
+                table.append({"row": position, **controlled_twin(spec, relative)})
+            position += 1
     measured.evaluations.start(None)
-    return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
+    return pd.DataFrame(table, columns=SUMMARY_COLUMNS + ["row"])
 
 
 def _output_energy(setup: StudySetup, grid: TimeGrid, peak: float) -> tuple[float | None, str | None]:

@@ -69,19 +69,29 @@ COINCIDE_RTOL = 1e-9
 
 # ------------------------------------------------------------------ tables
 def read_summary(paths: Sequence[str | PathLike]) -> pd.DataFrame:
-    """The summary table: the ``summary_runs_<study>.csv`` tables, concatenated.
+    """The summary table: the ``summary_runs_<study>.csv`` and ``summary_twins_<study>.csv`` tables, merged.
 
     Parameters
     ----------
     paths : sequence of path-like
-        One table per study, columns at least :data:`SUMMARY_COLUMNS`.
+        Tables of :func:`~reducedbasis_studies.summary.measure_runs`, columns
+        at least :data:`SUMMARY_COLUMNS`: a study's fixed-schedule runs and
+        its controlled twins may be in two tables.
 
     Returns
     -------
     pandas.DataFrame
-        Columns :data:`SUMMARY_COLUMNS`, the rows of the tables in order.
+        Columns :data:`SUMMARY_COLUMNS`: the studies in the order they first
+        appear, each study's rows in the order of its column ``row`` (that of
+        one ``rows="all"`` table; tables without it are kept in order).
     """
-    return pd.concat([pd.read_csv(path) for path in paths], ignore_index=True)[SUMMARY_COLUMNS]
+    tables = [pd.read_csv(path) for path in paths]
+    table = pd.concat([table for table in tables if len(table)] or tables[:1], ignore_index=True)
+    if "row" in table:
+        studies = {study: k for k, study in enumerate(dict.fromkeys(table.study))}
+        table = table.assign(study_order=table.study.map(studies)).sort_values(["study_order", "row"],
+                                                                               kind="stable")
+    return table.reset_index(drop=True)[SUMMARY_COLUMNS]
 
 
 def summary_view(summary: pd.DataFrame) -> pd.DataFrame:

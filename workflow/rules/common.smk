@@ -367,7 +367,9 @@ def summary_inputs(root):
         "nb": source(f"notebooks/{SUMMARY_NB}.py"),
         "src": notebook_sources(f"notebooks/{SUMMARY_NB}.py"),
         "runs": expand(
-            f"{root}/tables/summary_runs_{{study}}.csv", study=SUMMARY_STUDIES
+            f"{root}/tables/summary_{{kind}}_{{study}}.csv",
+            kind=("runs", "twins"),
+            study=SUMMARY_STUDIES,
         ),
         "data": [f"results/data/{study}.csv" for study in SUMMARY_STUDIES],
         "sweeps": SWEEP_FILES,

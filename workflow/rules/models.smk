@@ -1,6 +1,7 @@
 # Structures a user brings as matrix files (config section models:). For each
 # model <name>: summary_runs (summary.smk) times every method x form x m x
-# reading on it, alone on the machine, into results/tables/summary_runs_<name>.csv;
+# reading on it, alone on the machine, into results/tables/summary_runs_<name>.csv
+# (summary_twins: their error-controlled twins, summary_twins_<name>.csv);
 # the model rule below runs the notebook: the data file, the output history
 # and the error-versus-cost figure. The summary rule adds the model's rows to
 # summary.csv (study = <name>). The files are read and checked when the
@@ -14,6 +15,7 @@ rule model:
         nb=source(f"notebooks/{MODEL_NB}.py"),
         src=notebook_sources(f"notebooks/{MODEL_NB}.py"),
         runs="results/tables/summary_runs_{model}.csv",
+        twins="results/tables/summary_twins_{model}.csv",
         files=lambda wildcards: model_file_paths(MODELS[wildcards.model]),
     output:
         nb=f"results/notebooks/{MODEL_NB}_{{model}}.ipynb",
@@ -47,4 +49,5 @@ rule model:
             "-y {params.grid:q}",
             "-y {params.model:q}",
             "-r runs {input.runs:q}",
+            "-r twins {input.twins:q}",
         )

@@ -3,6 +3,10 @@
 #
 #   summary_runs  one job per study, alone on the machine: every method x form
 #                 x m, errors + flop counts + median wall times
+#   summary_twins one job per study, on one core beside the others: the
+#                 error-controlled twins of those runs (no finding reads their
+#                 wall times; in summary_runs they were 27 of its 30 s on the
+#                 crane, with the other core idle)
 #   sweep         one job per study, every (T, dt) point in one process (one
 #                 Python start-up): err_max and total flops, or the reason the
 #                 run failed, one file per point
@@ -37,14 +41,32 @@ rule summary_runs:
         csv="results/tables/summary_runs_{study}.csv",
     log:
         "results/logs/summary_runs_{study}.log",
+    # First: the machine is idle at the start, so running alone costs no other job a core.
+    priority: 5
     threads: ALL_CORES  # alone on the machine: the wall times are measured here
     params:
         settings=lambda wildcards: study_settings(
             config, wildcards.study, with_summary=True
         ),
+        rows="fixed",
     shell:
         "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 "
-        "python {input.script:q} {wildcards.study} {params.settings:q} {output.csv:q} > {log:q} 2>&1"
+        "python {input.script:q} {wildcards.study} {params.settings:q} {output.csv:q} {params.rows} "
+        "> {log:q} 2>&1"
+
+
+use rule summary_runs as summary_twins with:
+    output:
+        csv="results/tables/summary_twins_{study}.csv",
+    log:
+        "results/logs/summary_twins_{study}.log",
+    priority: 0
+    threads: 1
+    params:
+        settings=lambda wildcards: study_settings(
+            config, wildcards.study, with_summary=True
+        ),
+        rows="controlled",
 
 
 rule sweep:
@@ -106,6 +128,21 @@ use rule summary_runs as summary_runs_benchmark with:
         settings=lambda wildcards: study_settings(
             BENCHMARK_CONFIG, wildcards.study, with_summary=True
         ),
+        rows="fixed",
+
+
+use rule summary_runs as summary_twins_benchmark with:
+    output:
+        csv=f"{BENCHMARKS}/tables/summary_twins_{{study}}.csv",
+    log:
+        f"{BENCHMARKS}/logs/summary_twins_{{study}}.log",
+    priority: 0
+    threads: 1
+    params:
+        settings=lambda wildcards: study_settings(
+            BENCHMARK_CONFIG, wildcards.study, with_summary=True
+        ),
+        rows="controlled",
 
 
 use rule summary as summary_benchmark with:

@@ -1,12 +1,15 @@
 """Errors, operation counts and wall times of one study's runs (summary table).
 
-Thin command-line wrapper over ``reducedbasis_studies.summary.measure_runs``,
-run by the ``summary_runs`` rule alone on the machine (OMP_NUM_THREADS=1), so
-that wall times are not disturbed by other jobs.
+Thin command-line wrapper over ``reducedbasis_studies.summary.measure_runs``.
+The ``summary_runs`` rule runs the fixed-schedule rows alone on the machine
+(OMP_NUM_THREADS=1), so that their wall times are not disturbed by other
+jobs; the ``summary_twins`` rule runs the error-controlled twins on one core
+beside other jobs (no finding reads their wall times).
 
-Usage: python summary_runs.py STUDY SETTINGS_JSON OUT_CSV
+Usage: python summary_runs.py STUDY SETTINGS_JSON OUT_CSV [ROWS]
   SETTINGS_JSON: {"grid": {...}, "study": {...}, "summary": {...}, "error_control": {"t_min": s, "rule": ...}},
   or for a model from files (models.<STUDY>) "model": {...} in place of "study".
+  ROWS: all (default), fixed or controlled (measure_runs's rows).
 """
 
 import json
@@ -25,6 +28,7 @@ from reducedbasis_studies.summary import Control, measure_runs
 from reducedbasis_studies.user_models import model_grid, model_settings, model_setup
 
 study, settings_json, out_csv = sys.argv[1:4]
+rows = sys.argv[4] if len(sys.argv) > 4 else "all"
 sections = json.loads(settings_json)
 summary = SummarySettings.from_config(sections["summary"], "summary")
 if "model" in sections:
@@ -58,5 +62,5 @@ specs += [
 controller = sections["error_control"]
 table = measure_runs(setup, grid, specs, repeats=summary.repeats,
                      control=Control(summary.targets, float(controller["t_min"]), str(controller["rule"])),
-                     min_repeats=summary.min_repeats, spread=summary.spread)
+                     min_repeats=summary.min_repeats, spread=summary.spread, rows=rows)
 write_csv(table, out_csv)
