@@ -17,7 +17,8 @@ with a fixed absolute tolerance of 1e-16 m: the accuracy of each run.
 ``speedup`` is the DOP853 median over the collocation median of the same
 system.
 
-Usage: python benchmarks/collocation.py [output.csv] [repeats]   (repeats: 7 by default)
+Usage: python benchmarks/collocation.py [output.csv] [repeats] [samples]   (repeats: 7 by default;
+samples: the grid's 0.005-s steps, 400 (the paper's 2 s) by default)
 """
 
 from __future__ import annotations
@@ -42,32 +43,32 @@ REPEATS = 7
 GRID = TimeGrid(step=0.005, samples=400)
 
 
-def systems():
-    """(name, system) of the benchmark: two unreduced cranes and one reduced model."""
+def systems(grid: TimeGrid = GRID):
+    """(name, system) of the benchmark: two unreduced cranes and one reduced model (POD of its run on ``grid``)."""
     paper = Crane().system()
     yield "crane_n8", paper
     yield "crane3_n12", Crane(CraneParameters.scaled(3)).system()
-    full = integrate_adaptive(paper, GRID.times, rtol=1e-12, atol=1e-15)
+    full = integrate_adaptive(paper, grid.times, rtol=1e-12, atol=1e-15)
     yield "crane_pod6_reduced", project(paper, pod_modes(full.u)[0][:, :6]).system
 
 
-def _integrators():
+def _integrators(grid: TimeGrid):
     return {
-        "dop853": lambda system: integrate(system.fresh(), GRID.times, FULL_RTOL, FULL_ATOL_RELATIVE),
-        "gauss4": lambda system: collocate(system.fresh(), GRID.times),
+        "dop853": lambda system: integrate(system.fresh(), grid.times, FULL_RTOL, FULL_ATOL_RELATIVE),
+        "gauss4": lambda system: collocate(system.fresh(), grid.times),
     }
 
 
-def measure(repeats: int = REPEATS) -> pd.DataFrame:
-    """One row per (system, integrator): median wall time, repeats, accuracy, flops."""
+def measure(repeats: int = REPEATS, grid: TimeGrid = GRID) -> pd.DataFrame:
+    """One row per (system, integrator) on ``grid``: median wall time, repeats, accuracy, flops."""
     rows = []
-    for name, system in systems():
-        reference = integrate_adaptive(system, GRID.times, rtol=1e-13, atol=1e-16)
+    for name, system in systems(grid):
+        reference = integrate_adaptive(system, grid.times, rtol=1e-13, atol=1e-16)
         scale = float(np.max(np.abs(reference.u)))
-        walls = {key: [] for key in _integrators()}
+        walls = {key: [] for key in _integrators(grid)}
         results = {}
         for _ in range(repeats):  # interleaved, so that a slow spell of the machine hits both
-            for key, run in _integrators().items():
+            for key, run in _integrators(grid).items():
                 start = time.perf_counter()
                 results[key] = run(system)
                 walls[key].append(time.perf_counter() - start)
@@ -86,6 +87,7 @@ def measure(repeats: int = REPEATS) -> pd.DataFrame:
 if __name__ == "__main__":
     out = sys.argv[1] if len(sys.argv) > 1 else "collocation.csv"
     repeats = int(sys.argv[2]) if len(sys.argv) > 2 else REPEATS
-    table = with_machine(measure(repeats))
+    samples = int(sys.argv[3]) if len(sys.argv) > 3 else GRID.samples
+    table = with_machine(measure(repeats, TimeGrid(GRID.step, samples)))
     write_csv(table, out)
     print(table.drop(columns=[c for c in table.columns if c.startswith("machine_")]).to_string(index=False))

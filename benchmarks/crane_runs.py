@@ -22,7 +22,8 @@ paper grid (0.005 s, 0-2 s):
 the unreduced affine run: round-off for the bar-by-bar run, the tip error
 ``err_max`` for a reduced run.
 
-Usage: python benchmarks/crane_runs.py [output.csv] [repeats]   (repeats: 7 by default)
+Usage: python benchmarks/crane_runs.py [output.csv] [repeats] [samples]   (repeats: 7 by default;
+samples: the grid's 0.005-s steps, 400 (the paper's 2 s) by default)
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ import numpy as np
 import pandas as pd
 from scipy.integrate import solve_ivp
 
+from reducedbasis.grid import TimeGrid
 from reducedbasis.io import write_csv
 from reducedbasis.models.crane import Crane
 from reducedbasis.systems import SecondOrderSystem
@@ -65,14 +67,18 @@ def _median_time(run, repeats: int = REPEATS) -> tuple[float, object]:
     return float(np.median(samples)), result
 
 
-def main(output: str, repeats: int = REPEATS) -> pd.DataFrame:
-    """Write the table to ``output`` (CSV) and return it; medians of ``repeats`` runs (reduced: at most 3)."""
-    if isinstance(repeats, bool) or int(repeats) != repeats or repeats < 1:
-        raise ValueError(f"repeats must be a positive integer, got {repeats!r}")
+def main(output: str, repeats: int = REPEATS, samples: int = PAPER_GRID.samples) -> pd.DataFrame:
+    """Write the table to ``output`` (CSV) and return it; medians of ``repeats`` runs (reduced: at most 3).
+
+    The runs cover ``samples`` steps of the paper grid's 0.005 s (all of its 2 s by default).
+    """
+    for name, value in (("repeats", repeats), ("samples", samples)):
+        if isinstance(value, bool) or int(value) != value or value < 1:
+            raise ValueError(f"{name} must be a positive integer, got {value!r}")
     repeats = int(repeats)
     crane = Crane()
     affine, assembled = crane.system(), bar_by_bar_system(crane)
-    grid = PAPER_GRID
+    grid = TimeGrid(PAPER_GRID.step, int(samples))
     simulate_full(affine, grid), simulate_full(assembled, grid)  # warm-up
     samples = {"affine": [], "assembled": []}
     for _ in range(repeats):  # interleaved: both see the same machine
@@ -101,8 +107,9 @@ def main(output: str, repeats: int = REPEATS) -> pd.DataFrame:
     steps = max(1, full.nfev // 12)  # DOP853: 12 evaluations per step
 
     def floor():
-        return solve_ivp(lambda t, y: zero, (0.0, 2.0), zero + 1.0, method="DOP853", rtol=FULL_RTOL,
-                         atol=1.0, t_eval=grid.times, first_step=2.0 / steps, max_step=2.0 / steps)
+        span = float(grid.times[-1])
+        return solve_ivp(lambda t, y: zero, (0.0, span), zero + 1.0, method="DOP853", rtol=FULL_RTOL,
+                         atol=1.0, t_eval=grid.times, first_step=span / steps, max_step=span / steps)
 
     floor_s, floor_result = _median_time(floor, repeats)
     rows.append({"run": "floor", "method": "none", "m": 0, "evaluation": "zero_cost_rhs",
@@ -126,4 +133,5 @@ def main(output: str, repeats: int = REPEATS) -> pd.DataFrame:
 if __name__ == "__main__":
     path = sys.argv[1] if len(sys.argv) > 1 else "results/benchmarks/crane_runs.csv"
     count = int(sys.argv[2]) if len(sys.argv) > 2 else REPEATS
-    print(main(path, count).to_string(index=False))
+    samples = int(sys.argv[3]) if len(sys.argv) > 3 else PAPER_GRID.samples
+    print(main(path, count, samples).to_string(index=False))

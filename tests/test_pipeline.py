@@ -510,13 +510,14 @@ def test_readme_commands_run(workflow_copy, tmp_path):
     assert benchmark.returncode == 0, benchmark.stdout + benchmark.stderr
     assert list(pd.read_csv(table).n) == [1000, 3000]  # the sizes up to largest_n
     table = tmp_path / "crane_runs.csv"
-    benchmark = subprocess.run([sys.executable, "benchmarks/crane_runs.py", str(table), "1"], cwd=workflow_copy,
+    # The two DOP853 benchmarks over 0.5 s of the paper's 2 s (their third argument): what is checked holds on any span.
+    benchmark = subprocess.run([sys.executable, "benchmarks/crane_runs.py", str(table), "1", "100"], cwd=workflow_copy,
                                env=env, capture_output=True, text=True, timeout=600)
     assert benchmark.returncode == 0, benchmark.stdout + benchmark.stderr
     runs = pd.read_csv(table)
     assert set(runs.run) == {"full", "floor", "reduced"} and "machine_cpu" in runs
     table = tmp_path / "collocation.csv"
-    benchmark = subprocess.run([sys.executable, "benchmarks/collocation.py", str(table), "1"], cwd=workflow_copy,
+    benchmark = subprocess.run([sys.executable, "benchmarks/collocation.py", str(table), "1", "100"], cwd=workflow_copy,
                                env=env, capture_output=True, text=True, timeout=300)
     assert benchmark.returncode == 0, benchmark.stdout + benchmark.stderr
     timings = pd.read_csv(table)
