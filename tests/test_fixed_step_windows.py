@@ -9,6 +9,7 @@ from reducedbasis.fixed_step_windows import fixed_step_segments, fixed_step_wind
 from reducedbasis.grid import TimeGrid
 from reducedbasis.model_files import rayleigh_damping, structure_system
 from reducedbasis.models.spring_mass import spring_mass_system
+from reducedbasis.systems import SecondOrderSystem
 from reducedbasis.time_functions import Ramp
 from reducedbasis.windows import simulate_reduced
 
@@ -100,3 +101,16 @@ def test_segments_and_windows_stepped_on_the_affine_crane_agree_with_the_assembl
     # measured 2.3e-11 of the peak (the snapshots' last directions amplify round-off): a 10x margin
     np.testing.assert_allclose(fast.u, assembled.u, rtol=0, atol=2e-10 * peak)
     assert not np.array_equal(fast.u, assembled.u)  # really the other evaluation, not the same arrays
+
+
+def test_a_run_that_overflows_says_it_blew_up_dense_or_sparse():
+    # A negative stiffness grows as exp(200 t): the state overflows within the 4 s. The dense LU
+    # solve refuses the overflowed right-hand side, the sparse one carries it on to the end's check;
+    # both must say that the run blew up (a breakdown of the studies), not raise scipy's ValueError.
+    for sparse in (False, True):
+        as_matrix = sp.csc_array if sparse else np.asarray
+        system = SecondOrderSystem(as_matrix(np.eye(2)), lambda t: as_matrix(np.diag([-4e4, 1.0 + 0.0 * t])),
+                                   lambda t: np.zeros(2), u0=np.array([1.0, 0.0]), v0=np.zeros(2))
+        with np.errstate(over="ignore", invalid="ignore"), \
+                pytest.raises(FloatingPointError, match="the response is not finite"):
+            generalized_alpha(system, 0.01, 400, rho_inf=0.8, output_every=4)

@@ -393,7 +393,11 @@ def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: flo
             rhs = rhs - system.damping_apply(v_pred)
         if interpolated:
             rhs = w_new * rhs + w_old * force - w_mass * mass_a
-        a = np.asarray(solver.solve(t, rhs), dtype=dtype)
+        try:
+            a = np.asarray(solver.solve(t, rhs), dtype=dtype)
+        except ValueError:  # a dense LU solve refuses a right-hand side that overflowed: say so
+            check_finite(rhs, v_pred, name)
+            raise
         u = u_pred + c_ua * a
         v = v_pred + c_va * a
         if interpolated:
