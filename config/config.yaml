@@ -116,6 +116,7 @@ space_crane:                # The 3-D space crane (issue 29, docs/models.md): ev
   T: 16.0                   # update interval, s (a whole multiple of output_step)
   points: 3                 # configurations per window of the modal basis (docs/methods.md, "Modal")
   dt: 0.2                   # snapshot spacing, s (a whole multiple of step)
+  forms: [standard, mass_normalized]   # Galerkin forms of every reduced run
 
 # The paper's studies (every section above); false builds only the models below and their summary.
 paper_studies: true

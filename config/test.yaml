@@ -110,6 +110,7 @@ space_crane:
   T: 4.0
   points: 3
   dt: 0.2
+  forms: [standard, mass_normalized]
 
 benchmarks:
   summary:

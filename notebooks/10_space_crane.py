@@ -23,7 +23,9 @@
 # with `step`. Each basis of the package is rebuilt every `T`; the modal basis
 # also as the modes of `points` configurations of its window (the motion is
 # prescribed, so K over a window is known when it starts); POD is of the
-# unreduced run itself, the offline best case, not a causal method. Errors
+# unreduced run itself, the offline best case, not a causal method. Every run
+# is made in each Galerkin form of `forms` (standard, Eq. 5; mass-normalised,
+# Eq. 24); the figures and the data file hold the standard form's. Errors
 # are the largest tip and LAB-force differences from the unreduced run over
 # its peaks; jumps are the new window's value at an update minus the previous
 # window's. The statements below are computed from the runs table by
@@ -42,12 +44,9 @@ out_forces = "../results/manual/space_crane_lab_forces.png"
 out_cost = "../results/manual/space_crane_error_vs_cost.png"
 
 # %%
-import warnings
-
 from IPython.display import Markdown
 
 from reducedbasis.io import save_figure, write_csv
-from reducedbasis.windows import GrowingModeWarning
 from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.settings import SpaceCraneSettings
 from reducedbasis_studies.space_crane import runs_table, series_table, space_crane_study
@@ -61,10 +60,7 @@ from reducedbasis_studies.space_crane_figures import (
 from reducedbasis_studies.space_crane_findings import shown_runs, space_crane_findings
 
 settings = SpaceCraneSettings.from_config(space_crane, "space_crane")
-with warnings.catch_warnings(record=True) as caught:
-    warnings.simplefilter("always", GrowingModeWarning)
-    study = space_crane_study(settings)
-growing = sum(issubclass(w.category, GrowingModeWarning) for w in caught)
+study = space_crane_study(settings)
 table = runs_table(study)
 series = series_table(study)
 write_csv(series, out_csv)
@@ -77,8 +73,9 @@ findings = space_crane_findings(table)
 # %%
 crane = study.crane
 Markdown(f"Crane: {crane!r}, n = {crane.n}, first period {crane.first_period():.2f} s, manoeuvre "
-         f"{settings.duration:g} s; {len(study.reduced)} reduced runs, T = {settings.T:g} s. "
-         f"Windows whose projected system could grow: {growing} warning(s) (counted, not shown).\n\n"
+         f"{settings.duration:g} s; {len(table) - 1} reduced runs ({len(study.failed)} broke down), "
+         f"T = {settings.T:g} s. Windows whose projected system could grow: {int(table.growing_windows.sum())} "
+         "(counted in the runs table, column `growing_windows`).\n\n"
          + to_markdown(findings))
 
 # %% [markdown]
@@ -109,7 +106,7 @@ save_figure(plot_lab_forces(series, shown), out_forces);
 # %% [markdown]
 # ## Error against cost
 #
-# The larger of the two errors against the flops of each reduced run (bases,
+# The larger of the two errors against the flops of each standard-form reduced run (bases,
 # projections and reduced steps; `docs/flops.md`), m beside each point.
 
 # %%

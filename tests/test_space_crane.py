@@ -371,9 +371,20 @@ def test_the_study_writes_the_same_bytes_twice(tmp_path):
         paths.append(write_csv(series_table(study), tmp_path / f"space_crane{run}.csv"))
     assert paths[0].read_bytes() == paths[1].read_bytes()
     table = runs_table(study)
-    assert list(table.method) == ["full", "modal", "modal", "snapshots", "path_derivatives"]
-    assert list(table.points) == [0, 1, 3, 1, 1] and np.isfinite(table[["tip_error", "lab_force_error"]]).all().all()
-    series = pd.read_csv(paths[0])
+    assert list(table.method) == ["full"] + 4 * ["modal"] + 2 * ["snapshots"] + 2 * ["path_derivatives"]
+    assert list(table.points) == [0, 1, 3, 1, 3, 1, 1, 1, 1]
+    assert list(table.form) == ["none"] + 2 * ["standard"] + 2 * ["mass_normalized"] + 2 * ["standard",
+                                                                                             "mass_normalized"]
+    standard = table[table.form != "mass_normalized"]
+    assert np.isfinite(standard[["tip_error", "lab_force_error"]]).all().all() and (standard.status == "ok").all()
+    # The mass-normalised form's reduced K is not symmetric: on this crane its windows can grow, and
+    # every one of its runs is worse than the same basis in the standard form (notebook 10's finding).
+    normalised = table[table.form == "mass_normalized"].reset_index(drop=True)
+    assert (normalised.growing_windows.fillna(1) > 0).any() and (normalised.status != "ok").any()
+    errors = normalised[["tip_error", "lab_force_error"]].max(axis=1).fillna(np.inf).to_numpy()
+    assert (errors > standard.iloc[1:][["tip_error", "lab_force_error"]].max(axis=1).to_numpy()).all()
+    series = pd.read_csv(paths[0])  # the standard form's runs only
     assert len(series) == 5 * 21 and series.groupby(["method", "points"]).t.max().eq(4.0).all()
-    topics = {finding.topic for finding in space_crane_findings(table)}
-    assert {"which basis meets the target", "the paper: small jumps at updates (snapshots)"} <= topics
+    findings = {finding.topic: finding for finding in space_crane_findings(table)}
+    assert {"which basis meets the target", "the paper: small jumps at updates (snapshots)"} <= set(findings)
+    assert findings["the mass-normalised form"].values["runs"] == 4

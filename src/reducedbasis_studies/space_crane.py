@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import resource
 import time
-from dataclasses import dataclass
+import warnings
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -27,9 +28,11 @@ from reducedbasis.fixed_step_windows import fixed_step_segments, fixed_step_wind
 from reducedbasis.grid import TimeGrid, whole_multiple
 from reducedbasis.models.space_crane import SpaceCrane, SpaceCraneParameters
 from reducedbasis.projection import project
-from reducedbasis.windows import ReducedRun, simulate_reduced
+from reducedbasis.windows import GrowingModeWarning, ReducedRun, simulate_reduced
 
+from .runs import BREAKDOWNS
 from .settings import SpaceCraneSettings
+from .summary import bounded_status
 
 __all__ = ["SpaceCraneRun", "unreduced_run", "reduced_run", "window_models", "reduced_accelerations", "errors",
            "update_jumps",
@@ -88,8 +91,8 @@ def unreduced_run(crane: SpaceCrane, step: float, every: int) -> SpaceCraneRun:
 
 def reduced_run(crane: SpaceCrane, method: str, m: int, T: float, step: float, every: int, *,
                 reduced_step: float | None = None, dt: float | None = None, points: int = 1,
-                snapshot_matrix: np.ndarray | None = None) -> SpaceCraneRun:
-    """The windowed reduced run: basis ``method`` of size ``m`` rebuilt every ``T`` (s).
+                snapshot_matrix: np.ndarray | None = None, form: str = "standard") -> SpaceCraneRun:
+    """The windowed reduced run: basis ``method`` of size ``m`` rebuilt every ``T`` (s), Galerkin ``form``.
 
     Restarted snapshot segments (spacing ``dt``) are stepped with ``step``, the
     reduced windows with ``reduced_step`` (``step`` by default); a modal basis
@@ -99,7 +102,7 @@ def reduced_run(crane: SpaceCrane, method: str, m: int, T: float, step: float, e
     start = time.perf_counter()
     system = crane.system()
     grid = _grid(crane, step, every)
-    options = {} if dt is None else {"dt": dt}
+    options = {"form": form} if dt is None else {"dt": dt, "form": form}
     if points > 1:
         options["basis_options"] = {"points": points, "span": T}
     if method == "pod":
@@ -182,73 +185,109 @@ class SpaceCraneStudy:
     settings : SpaceCraneSettings
     unreduced : SpaceCraneRun
     reduced : list of (dict, SpaceCraneRun)
-        Each run's specification (``method, points, m``) and outputs.
+        Each completed run's specification (``method, points, form, m``) and outputs.
+    failed : list of (dict, str)
+        The specification of each run that broke down (it blew up, a basis
+        lost rank) and why.
     """
 
     crane: SpaceCrane
     settings: SpaceCraneSettings
     unreduced: SpaceCraneRun
     reduced: list
+    failed: list = field(default_factory=list)
 
 
 def run_specs(settings: SpaceCraneSettings) -> list[dict]:
-    """``method, points, m`` of every reduced run: modal of the window's start and of ``points`` configurations."""
+    """``method, points, form, m`` of every reduced run: modal of the window's start and of ``points`` configurations.
+
+    Each method's standard-form runs come in the same order whatever the forms.
+    """
     specs = []
     for method in settings.methods:
         variants = (1, settings.points) if method == "modal" and settings.points > 1 else (1,)
-        specs += [{"method": method, "points": points, "m": m} for points in variants for m in settings.m]
+        specs += [{"method": method, "points": points, "form": form, "m": m}
+                  for form in settings.forms for points in variants for m in settings.m]
     return specs
 
 
 def space_crane_study(settings: SpaceCraneSettings) -> SpaceCraneStudy:
-    """The unreduced run and every reduced run of ``settings`` (POD of the unreduced run: the offline best case)."""
+    """The unreduced run and every reduced run of ``settings`` (POD of the unreduced run: the offline best case).
+
+    A window whose projected system can grow is counted in its run's
+    ``growing_windows`` (its warning is not shown), an overflow in its
+    ``status`` (:func:`runs_table`); a run that breaks down is kept in
+    ``failed``, with why.
+    """
     crane = SpaceCrane(settings.parameters)
     unreduced = unreduced_run(crane, settings.step, settings.every)
-    reduced = []
+    reduced, failed = [], []
     for spec in run_specs(settings):
-        run = reduced_run(crane, spec["method"], spec["m"], settings.T, settings.step, settings.every,
-                          reduced_step=settings.reduced_step, points=spec["points"],
-                          dt=settings.dt if spec["method"] == "snapshots" else None,
-                          snapshot_matrix=unreduced.u if spec["method"] == "pod" else None)
+        try:
+            # A run that grows (the mass-normalised form's non-symmetric K_r) overflows: its status says so.
+            with warnings.catch_warnings(), np.errstate(over="ignore", invalid="ignore"):
+                warnings.simplefilter("ignore", GrowingModeWarning)
+                run = reduced_run(crane, spec["method"], spec["m"], settings.T, settings.step, settings.every,
+                                  reduced_step=settings.reduced_step, points=spec["points"], form=spec["form"],
+                                  dt=settings.dt if spec["method"] == "snapshots" else None,
+                                  snapshot_matrix=unreduced.u if spec["method"] == "pod" else None)
+        except BREAKDOWNS as error:
+            failed.append((spec, str(error)))
+            continue
         reduced.append((spec, run))
-    return SpaceCraneStudy(crane, settings, unreduced, reduced)
+    return SpaceCraneStudy(crane, settings, unreduced, reduced, failed)
 
 
 def runs_table(study: SpaceCraneStudy) -> pd.DataFrame:
-    """One row per run: errors, the largest jumps at updates, flops, wall time, real-time factor.
+    """One row per run: errors, the largest jumps at updates, flops, wall time, real-time factor, status.
 
-    Columns ``method, points, m, n, T, tip_error, lab_force_error, tip_jump,
-    lab_force_jump`` (jumps relative to the unreduced peaks), ``basis_flops,
-    solve_flops, flops, meets`` (both errors <= 1 %), ``wall_s, speedup,
-    real_time_factor``.
+    Columns ``method, points, form, m, n, T, tip_error, lab_force_error,
+    tip_jump, lab_force_jump`` (jumps relative to the unreduced peaks),
+    ``basis_flops, solve_flops, flops, meets`` (both errors <= 1 %),
+    ``wall_s, speedup, real_time_factor, growing_windows, status`` (``ok``;
+    ``unstable``: the tip exceeds ten times the unreduced peak; ``failed``: the
+    run broke down, its numbers empty) and ``detail`` (why it failed). The
+    unreduced run is the first row (method ``full``, form ``none``).
     """
     crane, unreduced = study.crane, study.unreduced
     tip_peak = float(np.linalg.norm(unreduced.tip, axis=0).max())
     force_peak = float(np.abs(unreduced.lab_forces).max())
     duration = crane.parameters.duration
-    rows = [{"method": "full", "points": 0, "m": crane.n, "tip_error": 0.0, "lab_force_error": 0.0,
+    rows = [{"method": "full", "points": 0, "form": "none", "m": crane.n, "tip_error": 0.0, "lab_force_error": 0.0,
              "tip_jump": 0.0, "lab_force_jump": 0.0, "basis_flops": 0.0, "solve_flops": np.nan, "flops": np.nan,
-             "wall_s": unreduced.wall}]
+             "wall_s": unreduced.wall, "growing_windows": 0, "status": "ok", "detail": ""}]
     for spec, run in study.reduced:
-        tips, forces = update_jumps(crane, run)
-        rows.append({**spec, **errors(run, unreduced),
-                     "tip_jump": float(tips.max(initial=0.0)) / tip_peak,
-                     "lab_force_jump": float(forces.max(initial=0.0)) / force_peak,
-                     "basis_flops": run.run.basis_flops, "solve_flops": run.run.solve_flops,
-                     "flops": run.run.total_flops, "wall_s": run.wall})
+        with np.errstate(over="ignore", invalid="ignore"):  # an unstable run's numbers overflow: inf, not a warning
+            tips, forces = update_jumps(crane, run)
+            status = bounded_status(np.linalg.norm(run.tip, axis=0), np.linalg.norm(unreduced.tip, axis=0))
+            rows.append({**spec, **errors(run, unreduced),
+                         "tip_jump": float(tips.max(initial=0.0)) / tip_peak,
+                         "lab_force_jump": float(forces.max(initial=0.0)) / force_peak})
+        rows[-1].update({"basis_flops": run.run.basis_flops, "solve_flops": run.run.solve_flops,
+                         "flops": run.run.total_flops, "wall_s": run.wall,
+                         "growing_windows": run.run.growing_windows, "status": status, "detail": ""})
+    rows += [{**spec, "status": "failed", "detail": detail} for spec, detail in study.failed]
+    order = [tuple(spec.values()) for spec in run_specs(study.settings)]
+    rows[1:] = sorted(rows[1:], key=lambda row: order.index((row["method"], row["points"], row["form"], row["m"])))
     table = pd.DataFrame(rows).assign(n=crane.n, T=study.settings.T)
+    table["growing_windows"] = table.growing_windows.astype("Int64")  # empty for a run that failed
     table["meets"] = (table.tip_error <= 0.01) & (table.lab_force_error <= 0.01)
     table["speedup"] = unreduced.wall / table.wall_s
     table["real_time_factor"] = duration / table.wall_s
-    columns = ["method", "points", "m", "n", "T", "tip_error", "lab_force_error", "tip_jump", "lab_force_jump",
-               "basis_flops", "solve_flops", "flops", "meets", "wall_s", "speedup", "real_time_factor"]
+    columns = ["method", "points", "form", "m", "n", "T", "tip_error", "lab_force_error", "tip_jump",
+               "lab_force_jump", "basis_flops", "solve_flops", "flops", "meets", "wall_s", "speedup",
+               "real_time_factor", "growing_windows", "status", "detail"]
     return table[columns]
 
 
 def series_table(study: SpaceCraneStudy) -> pd.DataFrame:
-    """Tip (m) and LAB forces (N) of every run on the output grid: ``method, points, m, t, tip_x.., tau_1..``."""
+    """Tip (m) and LAB forces (N) of the unreduced and each standard-form run: ``method, points, m, t, tip_*, tau_*``.
+
+    The runs of the mass-normalised form are in :func:`runs_table` only.
+    """
     parts = []
-    runs = [({"method": "full", "points": 0, "m": study.crane.n}, study.unreduced), *study.reduced]
+    runs = [({"method": "full", "points": 0, "m": study.crane.n}, study.unreduced),
+            *[(spec, run) for spec, run in study.reduced if spec["form"] == "standard"]]
     for spec, run in runs:
         frame = pd.DataFrame({"method": spec["method"], "points": spec["points"], "m": spec["m"],
                               "t": np.round(run.t, 10)})

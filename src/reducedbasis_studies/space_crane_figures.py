@@ -120,9 +120,11 @@ def plot_lab_forces(series: pd.DataFrame, runs: Sequence[tuple[str, int, int]]) 
 
 
 def plot_error_vs_cost(table: pd.DataFrame, target: float = 0.01) -> Figure:
-    """The larger of the tip and LAB-force errors against the run's flops, one line per basis, the target dashed."""
+    """The larger of the tip and LAB-force errors against the flops of each standard-form run, the target dashed."""
     figure, ax = plt.subplots(figsize=(6, 4), layout="constrained")
     reduced = table[table.method != "full"]
+    if "form" in reduced:
+        reduced = reduced[reduced.form == "standard"]
     for (method, points), rows in reduced.groupby(["method", "points"], sort=False):
         rows = rows.sort_values("m")
         error = np.maximum(rows.tip_error, rows.lab_force_error)

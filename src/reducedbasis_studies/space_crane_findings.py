@@ -7,7 +7,7 @@ import pandas as pd
 from .findings import Finding
 from .space_crane_figures import run_label
 
-__all__ = ["space_crane_findings", "causal_runs", "shown_runs", "TARGET"]
+__all__ = ["space_crane_findings", "causal_runs", "standard_runs", "shown_runs", "form_findings", "TARGET"]
 
 #: The issue's accuracy target: tip and LAB-force errors at most 1 % of their unreduced peaks.
 TARGET = 0.01
@@ -21,8 +21,14 @@ def _error(rows: pd.DataFrame) -> pd.Series:
     return rows[["tip_error", "lab_force_error"]].max(axis=1)
 
 
+def standard_runs(table: pd.DataFrame) -> pd.DataFrame:
+    """The unreduced run and the standard-form runs (tables without ``form``: every row)."""
+    return table[table.form.isin(["none", "standard"])] if "form" in table else table
+
+
 def causal_runs(table: pd.DataFrame) -> pd.DataFrame:
-    """The reduced runs built as the run goes (not ``full``, not POD of the unreduced run), with their ``error``."""
+    """The standard-form runs built as the run goes (not ``full``, not POD of the unreduced run), with ``error``."""
+    table = standard_runs(table)
     return table[~table.method.isin(["full", "pod"])].assign(error=lambda frame: _error(frame))
 
 
@@ -47,7 +53,8 @@ def meeting_findings(table: pd.DataFrame) -> list[Finding]:
     reduced = causal_runs(table)
     met = reduced[reduced.meets]
     findings = []
-    pod = table[table.method == "pod"]
+    pod = standard_runs(table)
+    pod = pod[pod.method == "pod"]
     if not pod.empty:
         findings.append(Finding("which basis meets the target", f"POD of the unreduced run itself (the offline "
                                 f"best case, not a causal method) gives {_error(pod).min():.2g} at m = "
@@ -82,6 +89,7 @@ def meeting_findings(table: pd.DataFrame) -> list[Finding]:
 
 def paper_claim_findings(table: pd.DataFrame) -> list[Finding]:
     """The paper's claims on the 3-D crane: snapshots better than path derivatives; small jumps at updates."""
+    table = standard_runs(table)
     reduced = table[table.method != "full"].assign(error=lambda frame: _error(frame))
     snapshots, derivatives = reduced[reduced.method == "snapshots"], reduced[reduced.method == "path_derivatives"]
     findings = []
@@ -120,6 +128,32 @@ def cost_findings(table: pd.DataFrame) -> list[Finding]:
                     {"speedup": float(best.speedup)})]
 
 
+def form_findings(table: pd.DataFrame) -> list[Finding]:
+    """The mass-normalised form (Eq. 24) against the standard one, run for run."""
+    if "form" not in table:
+        return []
+    normalised = table[table.form == "mass_normalized"]
+    if normalised.empty:
+        return []
+    ok = normalised[normalised.status == "ok"]
+    met = ok[ok.meets]
+    growing = normalised[normalised.growing_windows.fillna(0) > 0]
+    pairs = normalised.merge(standard_runs(table), on=["method", "points", "m"], suffixes=("", "_standard"))
+    worse = int((_error(pairs).fillna(float("inf")) > pairs[["tip_error_standard", "lab_force_error_standard"]]
+                 .max(axis=1)).sum())
+    failed = normalised[normalised.status == "failed"]
+    text = (f"Mass-normalised form (Eq. 24, neither reduced matrix symmetric): of {len(normalised)} runs, "
+            f"{len(ok)} stayed bounded, {int((normalised.status == 'unstable').sum())} grew past ten times the "
+            f"unreduced tip peak and {len(failed)} blew up; {len(growing)} had windows whose projected system can "
+            f"grow ({int(normalised.growing_windows.fillna(0).sum())} windows). {len(met)} meet the "
+            f"{TARGET:.0%} target; {worse} of {len(pairs)} are worse than the same basis in the standard form.")
+    if not met.empty:
+        text += " Meeting it: " + ", ".join(_label(row) for row in met.itertuples()) + "."
+    return [Finding("the mass-normalised form", text, len(met) > 0,
+                    {"runs": len(normalised), "bounded": len(ok), "met": len(met), "worse": worse,
+                     "failed": len(failed), "growing_runs": len(growing)})]
+
+
 def space_crane_findings(table: pd.DataFrame) -> list[Finding]:
     """Every statement of notebook 10, in order."""
-    return meeting_findings(table) + paper_claim_findings(table) + cost_findings(table)
+    return meeting_findings(table) + paper_claim_findings(table) + cost_findings(table) + form_findings(table)

@@ -38,9 +38,9 @@ rule space_crane:
         ),
     log:
         log_path(SPACE_CRANE_NB),
-    # Last among the jobs ready at once: it fills a core the long chain of the other
-    # studies leaves idle instead of delaying it (one run: snakemake -c2 179 s -> 171 s).
-    priority: -1
+    # Early, with the other long jobs (24 s of one core with both Galerkin forms): started
+    # last (priority -1) it was the run's tail, the other core idle (snakemake -c2 154 s).
+    priority: 1
     threads: 1
     params:
         space_crane=yaml_param("space_crane", config.get("space_crane", {})),

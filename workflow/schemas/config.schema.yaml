@@ -613,6 +613,13 @@ properties:
         description: Snapshot spacing, s (a whole multiple of step).
         type: number
         exclusiveMinimum: 0
+      forms:
+        description: Galerkin forms of every reduced run (standard, Eq. 5; mass_normalized, Eq. 24).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          enum: [standard, mass_normalized]
 
   scaling:
     description: >

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from reducedbasis.grid import whole_multiple
 from reducedbasis.models.space_crane_geometry import SpaceCraneGeometry
 from reducedbasis.models.space_crane_parameters import SpaceCraneParameters
+from reducedbasis.projection import FORMS
 
 from .core import BASIS_METHOD_NAMES, Settings
 
@@ -42,6 +43,8 @@ class SpaceCraneSettings(Settings):
         Configurations per window of the modal basis (:func:`reducedbasis.bases.modal`).
     dt : float
         Snapshot spacing (s), a whole multiple of ``step``.
+    forms : tuple of str
+        Galerkin forms of every reduced run (:data:`reducedbasis.projection.FORMS`).
     """
 
     n_booms: int = 3
@@ -57,6 +60,7 @@ class SpaceCraneSettings(Settings):
     T: float = 16.0
     points: int = 3
     dt: float = 0.2
+    forms: tuple[str, ...] = FORMS
 
     def __post_init__(self) -> None:
         # Every message starts "<field> = <value>: ", so that the workflow's check can name the config key.
@@ -73,6 +77,8 @@ class SpaceCraneSettings(Settings):
                              f"{[m for m in BASIS_METHOD_NAMES if m != 'guyan']}")
         if not self.m:
             raise ValueError(f"m = {list(self.m)!r}: must be a non-empty list of integers >= 1")
+        if not self.forms or any(form not in FORMS for form in self.forms):
+            raise ValueError(f"forms = {list(self.forms)!r}: must be a non-empty list of {list(FORMS)}")
         for size in self.m:
             _integer("m", size)
         whole_multiple(self.output_step, self.step, "output_step", step_name="step", minimum=1)
