@@ -311,6 +311,16 @@ def test_workflow_runs_on_test_config(workflow_copy):
         assert path.is_file() and path.stat().st_size > 0, f"missing {relative}"
     for page in (workflow_copy / "results/notebooks").glob("*.html"):  # no path of the build machine
         assert str(workflow_copy) not in page.read_text(encoding="utf-8"), page.name  # (a raw warning's file)
+    from reducedbasis_studies.mathml import MATH
+
+    for page in (workflow_copy / "results/notebooks").glob("*.html"):  # formulas typeset offline: MathML, no TeX
+        html = " ".join(page.read_text(encoding="utf-8").split())
+        stem = page.stem if (REPO / "notebooks" / f"{page.stem}.py").is_file() else "08_model"  # 08_model_<name>
+        source = (REPO / "notebooks" / f"{stem}.py").read_text()
+        formulas = MATH.findall("\n".join(line[2:] for line in source.splitlines() if line.startswith("# ")))
+        assert html.count("<math") >= len(formulas), page.name
+        for display, inline in formulas:
+            assert " ".join(f"${display or inline}$".split()) not in html, (page.name, display or inline)
     for relative, (columns, rows) in EXPECTED_DATA.items():
         frame = pd.read_csv(workflow_copy / relative)
         assert list(frame.columns[: len(columns)]) == columns, relative

@@ -8,7 +8,8 @@ papermill itself, so every option means what ``papermill --help`` says.
 Usage: python run_notebook.py SOURCE OUTPUT_IPYNB [papermill options...]
   SOURCE: a jupytext percent-format script (notebooks/*.py)
   OUTPUT_IPYNB: the executed notebook; its HTML rendering is written beside it
-  (same name, ``.html``).
+  (same name, ``.html``), its formulas as MathML (reducedbasis_studies.mathml:
+  typeset by the browser, with no network).
 """
 
 import io
@@ -17,6 +18,7 @@ from pathlib import Path
 
 from reducedbasis.io import atomic_open
 from reducedbasis_studies.jsonschema_import import without_iri_format
+from reducedbasis_studies.mathml import notebook_with_mathml
 
 
 def run_notebook(source: str, output: str, options: list[str]) -> None:
@@ -33,7 +35,7 @@ def run_notebook(source: str, output: str, options: list[str]) -> None:
     # metadata records the same input path whichever way it is run.
     sys.stdin = io.StringIO(nbformat.writes(notebook))
     papermill.main(["-", output, *options], standalone_mode=False)
-    html, _ = HTMLExporter().from_filename(output)
+    html, _ = HTMLExporter().from_notebook_node(notebook_with_mathml(nbformat.read(output, as_version=4)))
     with atomic_open(Path(output).with_suffix(".html"), "w", encoding="utf-8") as handle:
         handle.write(html)
 
