@@ -14,6 +14,7 @@
 from __future__ import annotations
 
 import fnmatch
+import json
 import os
 import re
 import shlex
@@ -311,6 +312,10 @@ def test_workflow_runs_on_test_config(workflow_copy):
         assert path.is_file() and path.stat().st_size > 0, f"missing {relative}"
     for page in (workflow_copy / "results/notebooks").glob("*.html"):  # no path of the build machine
         assert str(workflow_copy) not in page.read_text(encoding="utf-8"), page.name  # (a raw warning's file)
+    for executed in (workflow_copy / "results/notebooks").glob("*.ipynb"):  # no raw warning box in any page
+        cells = json.loads(executed.read_text(encoding="utf-8"))["cells"]
+        stderr = [output for cell in cells for output in cell.get("outputs", []) if output.get("name") == "stderr"]
+        assert not stderr, (executed.name, stderr[:1])
     from reducedbasis_studies.mathml import MATH
 
     for page in (workflow_copy / "results/notebooks").glob("*.html"):  # formulas typeset offline: MathML, no TeX
