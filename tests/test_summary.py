@@ -167,6 +167,19 @@ def test_the_fixed_runs_and_the_twins_of_two_jobs_merge_into_the_table_of_one(tm
         pd.testing.assert_frame_equal(merged.drop(columns=timed), whole.drop(columns=timed))
     with pytest.raises(ValueError, match="rows must be one of"):
         measure_runs(setup, GRID, specs, repeats=1, rows="twins")
+    # Two studies, as the workflow lists them (every fixed table, then every twins table): each study
+    # stays where it first appears, its rows in their place; the same row twice is refused.
+    other = fixed.assign(study="another")
+    other.to_csv(tmp_path / "other_fixed.csv", index=False)
+    twins.assign(study="another").to_csv(tmp_path / "other_twins.csv", index=False)
+    both = read_summary([paths["fixed"], tmp_path / "other_fixed.csv", paths["controlled"],
+                         tmp_path / "other_twins.csv"])
+    assert list(both.study) == len(whole) * ["spring_mass"] + len(whole) * ["another"]
+    assert list(both.method) == 2 * list(whole.method)
+    with pytest.raises(ValueError, match="a study's row appears twice"):
+        read_summary([paths["all"], paths["fixed"]])
+    with pytest.raises(ValueError, match="no summary table"):
+        read_summary([])
 
 
 def test_a_system_outside_the_bounds_assumptions_gets_failed_twins_and_its_other_rows():

@@ -9,7 +9,9 @@ default-resources:
   slurm_account: "none"      # replace with your account
   runtime: 30                # minutes per job
   mem_mb: 2000
-# The timing rules ask for every core given with --cores; on a cluster give them a node's worth.
+# The timing rules ask for every core given with --cores; on a cluster give them a node's worth
+# (the everyday scaling sweep and the summary's twins run on one core).
 set-threads:
   summary_runs: 8
-  scaling: 8
+  summary_runs_benchmark: 8
+  scaling_benchmark: 8

@@ -237,6 +237,8 @@ def generalized_alpha(
         Naming the argument: ``system`` not a ``StructuralSystem``, or a bad
         ``step``, ``n_steps``, ``output_every``, ``rho_inf``, ``a0``, ``keep``
         or ``out``.
+    FloatingPointError
+        The response is not finite: the run blew up.
 
     Examples
     --------
@@ -305,6 +307,8 @@ def newmark(
         Naming the argument: ``system`` not a ``StructuralSystem``, or a bad
         ``step``, ``n_steps``, ``output_every``, ``beta``, ``gamma``, ``keep``
         or ``out``.
+    FloatingPointError
+        The response is not finite: the run blew up.
 
     Examples
     --------

@@ -30,7 +30,7 @@ from reducedbasis.models.space_crane import SpaceCrane, SpaceCraneParameters
 from reducedbasis.projection import project
 from reducedbasis.windows import GrowingModeWarning, ReducedRun, simulate_reduced
 
-from .runs import BREAKDOWNS
+from .runs import BREAKDOWNS, breakdown_status
 from .settings import SpaceCraneSettings
 from .summary import bounded_status
 
@@ -186,9 +186,9 @@ class SpaceCraneStudy:
     unreduced : SpaceCraneRun
     reduced : list of (dict, SpaceCraneRun)
         Each completed run's specification (``method, points, form, m``) and outputs.
-    failed : list of (dict, str)
-        The specification of each run that broke down (it blew up, a basis
-        lost rank) and why.
+    failed : list of (dict, str, str)
+        The specification of each run that broke down, its status
+        (``failed``: it blew up; ``rank_deficient``: a basis lost rank) and why.
     """
 
     crane: SpaceCrane
@@ -232,7 +232,7 @@ def space_crane_study(settings: SpaceCraneSettings) -> SpaceCraneStudy:
                                   dt=settings.dt if spec["method"] == "snapshots" else None,
                                   snapshot_matrix=unreduced.u if spec["method"] == "pod" else None)
         except BREAKDOWNS as error:
-            failed.append((spec, str(error)))
+            failed.append((spec, breakdown_status(error), str(error)))
             continue
         reduced.append((spec, run))
     return SpaceCraneStudy(crane, settings, unreduced, reduced, failed)
@@ -246,7 +246,7 @@ def runs_table(study: SpaceCraneStudy) -> pd.DataFrame:
     ``basis_flops, solve_flops, flops, meets`` (both errors <= 1 %),
     ``wall_s, speedup, real_time_factor, growing_windows, status`` (``ok``;
     ``unstable``: the tip exceeds ten times the unreduced peak; ``failed``: the
-    run broke down, its numbers empty) and ``detail`` (why it failed). The
+    run blew up; ``rank_deficient``: a basis lost rank; their numbers empty) and ``detail`` (why). The
     unreduced run is the first row (method ``full``, form ``none``).
     """
     crane, unreduced = study.crane, study.unreduced
@@ -266,7 +266,7 @@ def runs_table(study: SpaceCraneStudy) -> pd.DataFrame:
         rows[-1].update({"basis_flops": run.run.basis_flops, "solve_flops": run.run.solve_flops,
                          "flops": run.run.total_flops, "wall_s": run.wall,
                          "growing_windows": run.run.growing_windows, "status": status, "detail": ""})
-    rows += [{**spec, "status": "failed", "detail": detail} for spec, detail in study.failed]
+    rows += [{**spec, "status": status, "detail": detail} for spec, status, detail in study.failed]
     order = [tuple(spec.values()) for spec in run_specs(study.settings)]
     rows[1:] = sorted(rows[1:], key=lambda row: order.index((row["method"], row["points"], row["form"], row["m"])))
     table = pd.DataFrame(rows).assign(n=crane.n, T=study.settings.T)

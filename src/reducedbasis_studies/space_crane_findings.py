@@ -141,11 +141,12 @@ def form_findings(table: pd.DataFrame) -> list[Finding]:
     pairs = normalised.merge(standard_runs(table), on=["method", "points", "m"], suffixes=("", "_standard"))
     worse = int((_error(pairs).fillna(float("inf")) > pairs[["tip_error_standard", "lab_force_error_standard"]]
                  .max(axis=1)).sum())
-    failed = normalised[normalised.status == "failed"]
+    failed = normalised[normalised.status.isin(["failed", "rank_deficient"])]
     text = (f"Mass-normalised form (Eq. 24, neither reduced matrix symmetric): of {len(normalised)} runs, "
             f"{len(ok)} stayed bounded, {int((normalised.status == 'unstable').sum())} grew past ten times the "
-            f"unreduced tip peak and {len(failed)} blew up; {len(growing)} had windows whose projected system can "
-            f"grow ({int(normalised.growing_windows.fillna(0).sum())} windows). {len(met)} meet the "
+            f"unreduced tip peak and {len(failed)} broke down (blew up or lost rank); {len(growing)} had "
+            f"windows whose projected system can grow ({int(normalised.growing_windows.fillna(0).sum())} "
+            f"windows). {len(met)} meet the "
             f"{TARGET:.0%} target; {worse} of {len(pairs)} are worse than the same basis in the standard form.")
     if not met.empty:
         text += " Meeting it: " + ", ".join(_label(row) for row in met.itertuples()) + "."

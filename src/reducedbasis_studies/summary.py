@@ -382,7 +382,8 @@ crane's, counted as in `crane_cost.csv`; 0 for the chain, whose K and p are
 constant). Totals ("flops" below) are basis + solve + both evaluations. `wall_s`, `wall_s_full`:
 median wall times over `summary.min_repeats` to `summary.repeats` repeats (3 to 5:
 the fewest whose range is within `summary.spread`, 10 %, of the median;
-`wall_spread`, `wall_repeats`), measured alone on the build machine.
+`wall_spread`, `wall_repeats`), measured alone on the build machine; those of the
+`_controlled` rows on one core beside other jobs (rule `summary_twins`, single runs).
 `updates`: basis updates after the first; `growing_windows`: windows whose
 projected system had a growing mode (mass-normalised form). `status`: `ok`,
 `unstable` (the plotted quantity exceeds 10 times the unreduced peak),

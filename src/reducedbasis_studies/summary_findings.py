@@ -1,7 +1,8 @@
 """What ``notebooks/04_summary`` states, computed from its tables.
 
-The summary notebook reads the tables of the ``summary_runs`` rule (one per
-study, columns :data:`~reducedbasis_studies.summary.SUMMARY_COLUMNS`), the
+The summary notebook reads the tables of the ``summary_runs`` and
+``summary_twins`` rules (two per study, columns
+:data:`~reducedbasis_studies.summary.SUMMARY_COLUMNS` and ``row``), the
 study data files (``results/data/<study>.csv``) and the points of the (T, Δt)
 sweep (columns :data:`~reducedbasis_studies.summary.SWEEP_COLUMNS`). This
 module reads them (:func:`read_summary`, :func:`read_data`,
@@ -83,11 +84,24 @@ def read_summary(paths: Sequence[str | PathLike]) -> pd.DataFrame:
     pandas.DataFrame
         Columns :data:`SUMMARY_COLUMNS`: the studies in the order they first
         appear, each study's rows in the order of its column ``row`` (that of
-        one ``rows="all"`` table; tables without it are kept in order).
+        one ``rows="all"`` table), or in the tables' order if none has it.
+
+    Raises
+    ------
+    ValueError
+        For no ``paths``, tables of which only some have ``row``, or a study's
+        ``row`` twice (tables of different settings).
     """
+    if not paths:
+        raise ValueError("paths: no summary table given")
     tables = [pd.read_csv(path) for path in paths]
+    numbered = {"row" in table for table in tables}
+    if len(numbered) > 1:
+        raise ValueError(f"paths: only some of {[str(path) for path in paths]} have the column 'row'")
     table = pd.concat([table for table in tables if len(table)] or tables[:1], ignore_index=True)
-    if "row" in table:
+    if numbered == {True}:
+        if table.duplicated(["study", "row"]).any():
+            raise ValueError(f"paths: a study's row appears twice in {[str(path) for path in paths]}")
         studies = {study: k for k, study in enumerate(dict.fromkeys(table.study))}
         table = table.assign(study_order=table.study.map(studies)).sort_values(["study_order", "row"],
                                                                                kind="stable")

@@ -38,7 +38,7 @@ rule space_crane:
         ),
     log:
         log_path(SPACE_CRANE_NB),
-    # Early, with the other long jobs (24 s of one core with both Galerkin forms): started
+    # Early, with the other long jobs (24-31 s of one core with both Galerkin forms): started
     # last (priority -1) it was the run's tail, the other core idle (snakemake -c2 154 s).
     priority: 1
     threads: 1

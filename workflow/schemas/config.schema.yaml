@@ -614,10 +614,14 @@ properties:
         type: number
         exclusiveMinimum: 0
       forms:
-        description: Galerkin forms of every reduced run (standard, Eq. 5; mass_normalized, Eq. 24).
+        description: >
+          Galerkin forms of every reduced run (standard, Eq. 5; mass_normalized, Eq. 24);
+          standard among them (the figures and the data file are its runs).
         type: array
         minItems: 1
         uniqueItems: true
+        contains:
+          const: standard
         items:
           enum: [standard, mass_normalized]
 

@@ -35,7 +35,9 @@ def run_notebook(source: str, output: str, options: list[str]) -> None:
     # metadata records the same input path whichever way it is run.
     sys.stdin = io.StringIO(nbformat.writes(notebook))
     papermill.main(["-", output, *options], standalone_mode=False)
-    html, _ = HTMLExporter().from_notebook_node(notebook_with_mathml(nbformat.read(output, as_version=4)))
+    resources = {"metadata": {"name": Path(output).stem, "path": str(Path(output).parent)}}  # the page's title
+    html, _ = HTMLExporter().from_notebook_node(notebook_with_mathml(nbformat.read(output, as_version=4)),
+                                                resources=resources)
     with atomic_open(Path(output).with_suffix(".html"), "w", encoding="utf-8") as handle:
         handle.write(html)
 

@@ -60,7 +60,10 @@ specs += [
 # defaults filled in by the workflow; not imported from the held-out study, which would make its code
 # an input of this job).
 controller = sections["error_control"]
-table = measure_runs(setup, grid, specs, repeats=summary.repeats,
+# The twins' wall times are read by no finding: timed once (the fixed runs: the summary's repeats).
+repeats = {"repeats": 1, "min_repeats": 1} if rows == "controlled" else {
+    "repeats": summary.repeats, "min_repeats": summary.min_repeats}
+table = measure_runs(setup, grid, specs, **repeats,
                      control=Control(summary.targets, float(controller["t_min"]), str(controller["rule"])),
-                     min_repeats=summary.min_repeats, spread=summary.spread, rows=rows)
+                     spread=summary.spread, rows=rows)
 write_csv(table, out_csv)

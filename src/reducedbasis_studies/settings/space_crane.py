@@ -44,7 +44,7 @@ class SpaceCraneSettings(Settings):
     dt : float
         Snapshot spacing (s), a whole multiple of ``step``.
     forms : tuple of str
-        Galerkin forms of every reduced run (:data:`reducedbasis.projection.FORMS`).
+        Galerkin forms of every reduced run (:data:`reducedbasis.projection.FORMS`), ``standard`` among them.
     """
 
     n_booms: int = 3
@@ -77,8 +77,10 @@ class SpaceCraneSettings(Settings):
                              f"{[m for m in BASIS_METHOD_NAMES if m != 'guyan']}")
         if not self.m:
             raise ValueError(f"m = {list(self.m)!r}: must be a non-empty list of integers >= 1")
-        if not self.forms or any(form not in FORMS for form in self.forms):
-            raise ValueError(f"forms = {list(self.forms)!r}: must be a non-empty list of {list(FORMS)}")
+        if (any(form not in FORMS for form in self.forms) or len(set(self.forms)) != len(self.forms)
+                or "standard" not in self.forms):
+            raise ValueError(f"forms = {list(self.forms)!r}: must list 'standard' (the figures and the data "
+                             f"file are its runs), each of {list(FORMS)} at most once")
         for size in self.m:
             _integer("m", size)
         whole_multiple(self.output_step, self.step, "output_step", step_name="step", minimum=1)
