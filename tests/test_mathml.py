@@ -14,7 +14,7 @@ REPO = Path(__file__).resolve().parents[1]
 def notebook_formulas(source: Path) -> list[str]:
     """Every formula of a jupytext notebook source's markdown cells (comment lines)."""
     markdown = "\n".join(line[2:] for line in source.read_text().splitlines() if line.startswith("# "))
-    return [match.group(0) for match in MATH.finditer(markdown)]
+    return [match.group(0) for match in MATH.finditer(markdown) if match.group("code") is None]
 
 
 def test_every_formula_of_every_notebook_converts():
@@ -32,6 +32,8 @@ def test_display_and_inline_formulas_and_what_is_not_one():
     assert text.count('display="inline"') == 1 and text.count('display="block"') == 1
     assert text.endswith("for 5 $ and \\$3, \\$4")  # a lone dollar and escaped dollars stay
     assert "<mfrac>" in text and "<msub>" in text
+    assert tex_to_mathml("code `$a$` and ``$b$``, then $c$").startswith("code `$a$` and ``$b$``, then <math")
+    assert tex_to_mathml("\\$$ not display \\$$") == "\\$$ not display \\$$"
     with pytest.raises(ValueError, match=r"formula '\\\\frac\{': latex2mathml cannot convert it"):
         tex_to_mathml("$\\frac{$")
 

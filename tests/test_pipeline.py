@@ -322,10 +322,12 @@ def test_workflow_runs_on_test_config(workflow_copy):
         html = " ".join(page.read_text(encoding="utf-8").split())
         stem = page.stem if (REPO / "notebooks" / f"{page.stem}.py").is_file() else "08_model"  # 08_model_<name>
         source = (REPO / "notebooks" / f"{stem}.py").read_text()
-        formulas = MATH.findall("\n".join(line[2:] for line in source.splitlines() if line.startswith("# ")))
+        markdown = "\n".join(line[2:] for line in source.splitlines() if line.startswith("# "))
+        formulas = [match.group("display") or match.group("inline") for match in MATH.finditer(markdown)
+                    if match.group("code") is None]
         assert html.count("<math") >= len(formulas), page.name
-        for display, inline in formulas:
-            assert " ".join(f"${display or inline}$".split()) not in html, (page.name, display or inline)
+        for formula in formulas:
+            assert " ".join(f"${formula}$".split()) not in html, (page.name, formula)
     for relative, (columns, rows) in EXPECTED_DATA.items():
         frame = pd.read_csv(workflow_copy / relative)
         assert list(frame.columns[: len(columns)]) == columns, relative

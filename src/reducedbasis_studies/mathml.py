@@ -17,10 +17,12 @@ from latex2mathml.converter import convert
 
 __all__ = ["tex_to_mathml", "notebook_with_mathml"]
 
-#: ``$$...$$`` (display, may span lines) or ``$...$`` (inline, on one line), by Pandoc's rule for
-#: inline math: the opening ``$`` (not after a backslash) is followed by a non-space, the closing one
-#: follows a non-space (not a backslash) and is not followed by a digit; "5 $ and \\$3" holds none.
-MATH = re.compile(r"\$\$(?P<display>.+?)\$\$|(?<![\\$])\$(?![\s$])(?P<inline>[^$\n]*?[^\s\\$])\$(?!\d)", re.S)
+#: A code span (left as it is), ``$$...$$`` (display, may span lines) or ``$...$`` (inline, on one
+#: line), neither after a backslash; inline by Pandoc's rule: the opening ``$`` is followed by a
+#: non-space, the closing one follows a non-space (not a backslash) and is not followed by a digit
+#: ("5 $ and \\$3" holds none).
+MATH = re.compile(r"(?P<code>(`+)[^`]*?\2)|(?<!\\)\$\$(?P<display>.+?)\$\$"
+                  r"|(?<![\\$])\$(?![\s$])(?P<inline>[^$\n]*?[^\s\\$])\$(?!\d)", re.S)
 
 
 def tex_to_mathml(text: str) -> str:
@@ -39,6 +41,8 @@ def tex_to_mathml(text: str) -> str:
     'no formula, 5 $ only'
     """
     def replace(match: re.Match) -> str:
+        if match.group("code") is not None:
+            return match.group("code")
         display = match.group("display") is not None
         tex = match.group("display") if display else match.group("inline")
         try:
