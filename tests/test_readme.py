@@ -31,8 +31,10 @@ README_COMMANDS = {
     "snakemake -c2 scaling": "dry run",
     "snakemake -c2 benchmarks": "dry run (its rules' parameters: test_rule_parameters_exist_in_notebooks)",
     "python benchmarks/newmark_scaling.py [out.csv] [repeats] [largest_n]": "run with an output path",
-    "python benchmarks/crane_runs.py [out.csv]": "run with an output path, 1 repeat and 100 samples (0.5 s)",
-    "python benchmarks/collocation.py [out.csv] [repeats]": "run with an output path, 1 repeat and 100 samples (0.5 s)",
+    "python benchmarks/crane_runs.py [out.csv] [repeats] [samples]":
+        "run with an output path, 1 repeat and 100 samples (0.5 s)",
+    "python benchmarks/collocation.py [out.csv] [repeats] [samples]":
+        "run with an output path, 1 repeat and 100 samples (0.5 s)",
     "python benchmarks/peer_pymor.py [out.csv]":
         "not run: needs the optional pyMOR; its closed-form reference is tested (tests/test_peer_benchmark.py)",
     "pip install pymor==2026.1.1": "not run: optional, benchmark-only dependency",
