@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import os
 import sys
-import warnings
 
 import numpy as np
 import pandas as pd
@@ -39,7 +38,7 @@ from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import integrate_adaptive
 from reducedbasis.io import write_csv
 from reducedbasis.selector import BasisRankError
-from reducedbasis.windows import GrowingModeWarning, simulate_reduced
+from reducedbasis.windows import growing_modes_unwarned, simulate_reduced
 from reducedbasis_studies import error_control
 from reducedbasis_studies.error_bounds import RESOLVED, effectivity_statistics
 from reducedbasis_studies.settings import CraneSettings, SpringMassSettings
@@ -65,8 +64,7 @@ def _systems():
 
 
 def _quiet_run(system, method, m, dt, options):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", GrowingModeWarning)
+    with growing_modes_unwarned():
         return simulate_reduced(system, method, m, GRID, T=T, dt=dt, **options)
 
 

@@ -78,13 +78,11 @@ fig_frames = "../results/manual/crane_frames.png"
 fig_jumps = "../results/manual/crane_jumps.png"
 
 # %%
-import warnings
-
 import pandas as pd
 from IPython.display import Markdown, display
 
 from reducedbasis.io import save_figure, write_csv
-from reducedbasis.windows import GrowingModeWarning
+from reducedbasis.windows import growing_modes_unwarned
 from reducedbasis_studies.crane import crane_study
 from reducedbasis_studies.crane_checks import (
     exact_vs_linear,
@@ -135,8 +133,7 @@ Markdown(sentence)
 # every reading), both forms for the comparison, restart and reference
 # snapshots with each backtrack time for the jumps.
 # (A growing mode is stated below from the table's growing_windows, not shown as a raw warning.)
-with warnings.catch_warnings():
-    warnings.simplefilter("ignore", GrowingModeWarning)
+with growing_modes_unwarned():
     study = crane_study(settings, time_grid, sources=["restart", "reference"])
 frame = study.frame()
 errors = study.errors()

@@ -24,6 +24,7 @@ window's value at ``t0``.
 
 from __future__ import annotations
 
+import contextlib
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -46,6 +47,7 @@ __all__ = [
     "WindowRecord",
     "ReducedRun",
     "GrowingModeWarning",
+    "growing_modes_unwarned",
     "SOURCES",
     "STARTS",
     "GLOBAL_METHODS",
@@ -61,6 +63,14 @@ __all__ = [
 
 class GrowingModeWarning(RuntimeWarning):
     """A window's projected system can grow instead of oscillating (warned once per run)."""
+
+
+@contextlib.contextmanager
+def growing_modes_unwarned():
+    """Runs inside it do not warn of growing modes: each run counts them (:attr:`ReducedRun.growing_windows`)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GrowingModeWarning)
+        yield
 
 
 SOURCES = ("restart", "reference")

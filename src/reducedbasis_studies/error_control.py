@@ -24,8 +24,6 @@ rtol 1e-12), whether it meets the target, the flops, and the cheapest fixed
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pandas as pd
 
@@ -33,7 +31,7 @@ from reducedbasis.controlled import largest_output_factor, simulate_controlled
 from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import integrate_adaptive
 from reducedbasis.selector import BasisRankError
-from reducedbasis.windows import GrowingModeWarning
+from reducedbasis.windows import growing_modes_unwarned
 
 from .error_control_systems import HELD_OUT, TUNING
 from .settings import ErrorControlSettings
@@ -67,8 +65,7 @@ def _output(rows, u):
 
 
 def _quiet(run):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", GrowingModeWarning)
+    with growing_modes_unwarned():
         return run()
 
 

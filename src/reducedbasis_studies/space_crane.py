@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import resource
 import time
-import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -28,7 +27,7 @@ from reducedbasis.fixed_step_windows import fixed_step_segments, fixed_step_wind
 from reducedbasis.grid import TimeGrid, whole_multiple
 from reducedbasis.models.space_crane import SpaceCrane, SpaceCraneParameters
 from reducedbasis.projection import project
-from reducedbasis.windows import GrowingModeWarning, ReducedRun, simulate_reduced
+from reducedbasis.windows import ReducedRun, growing_modes_unwarned, simulate_reduced
 
 from .runs import BREAKDOWNS, breakdown_status
 from .settings import SpaceCraneSettings
@@ -225,8 +224,7 @@ def space_crane_study(settings: SpaceCraneSettings) -> SpaceCraneStudy:
     for spec in run_specs(settings):
         try:
             # A run that grows (the mass-normalised form's non-symmetric K_r) overflows: its status says so.
-            with warnings.catch_warnings(), np.errstate(over="ignore", invalid="ignore"):
-                warnings.simplefilter("ignore", GrowingModeWarning)
+            with growing_modes_unwarned(), np.errstate(over="ignore", invalid="ignore"):
                 run = reduced_run(crane, spec["method"], spec["m"], settings.T, settings.step, settings.every,
                                   reduced_step=settings.reduced_step, points=spec["points"], form=spec["form"],
                                   dt=settings.dt if spec["method"] == "snapshots" else None,

@@ -15,7 +15,7 @@ from reducedbasis.models.space_crane import SpaceCrane
 from .figures import COST_MARKERS
 
 __all__ = ["node_positions", "truss_instants", "plot_truss", "plot_tip", "plot_lab_forces", "plot_error_vs_cost",
-           "run_label"]
+           "run_label", "standard_runs"]
 
 
 def node_positions(crane: SpaceCrane, t: float, u: np.ndarray | None = None, magnification: float = 1.0) -> np.ndarray:
@@ -70,6 +70,11 @@ def plot_truss(crane: SpaceCrane, times: Sequence[float], deflections: np.ndarra
     return figure
 
 
+def standard_runs(table: pd.DataFrame) -> pd.DataFrame:
+    """The unreduced run and the standard-form runs of a runs table (tables without ``form``: every row)."""
+    return table[table.form.isin(["none", "standard"])] if "form" in table else table
+
+
 def run_label(method: str, points: int, m: int) -> str:
     """``modal (3 configurations), m = 15`` and the like."""
     name = method.replace("_", " ")
@@ -122,9 +127,8 @@ def plot_lab_forces(series: pd.DataFrame, runs: Sequence[tuple[str, int, int]]) 
 def plot_error_vs_cost(table: pd.DataFrame, target: float = 0.01) -> Figure:
     """The larger of the tip and LAB-force errors against the flops of each standard-form run, the target dashed."""
     figure, ax = plt.subplots(figsize=(6, 4), layout="constrained")
-    reduced = table[table.method != "full"]
-    if "form" in reduced:
-        reduced = reduced[reduced.form == "standard"]
+    reduced = standard_runs(table)
+    reduced = reduced[reduced.method != "full"]
     for (method, points), rows in reduced.groupby(["method", "points"], sort=False):
         rows = rows.sort_values("m")
         error = np.maximum(rows.tip_error, rows.lab_force_error)

@@ -5,9 +5,10 @@ from __future__ import annotations
 import pandas as pd
 
 from .findings import Finding
-from .space_crane_figures import run_label
+from .space_crane_figures import run_label, standard_runs
 
-__all__ = ["space_crane_findings", "causal_runs", "standard_runs", "shown_runs", "form_findings", "TARGET"]
+__all__ = ["space_crane_findings", "causal_runs", "standard_runs", "shown_runs", "mass_normalised_findings",
+           "TARGET"]
 
 #: The issue's accuracy target: tip and LAB-force errors at most 1 % of their unreduced peaks.
 TARGET = 0.01
@@ -19,11 +20,6 @@ def _label(row) -> str:
 
 def _error(rows: pd.DataFrame) -> pd.Series:
     return rows[["tip_error", "lab_force_error"]].max(axis=1)
-
-
-def standard_runs(table: pd.DataFrame) -> pd.DataFrame:
-    """The unreduced run and the standard-form runs (tables without ``form``: every row)."""
-    return table[table.form.isin(["none", "standard"])] if "form" in table else table
 
 
 def causal_runs(table: pd.DataFrame) -> pd.DataFrame:
@@ -128,7 +124,7 @@ def cost_findings(table: pd.DataFrame) -> list[Finding]:
                     {"speedup": float(best.speedup)})]
 
 
-def form_findings(table: pd.DataFrame) -> list[Finding]:
+def mass_normalised_findings(table: pd.DataFrame) -> list[Finding]:
     """The mass-normalised form (Eq. 24) against the standard one, run for run."""
     if "form" not in table:
         return []
@@ -157,4 +153,5 @@ def form_findings(table: pd.DataFrame) -> list[Finding]:
 
 def space_crane_findings(table: pd.DataFrame) -> list[Finding]:
     """Every statement of notebook 10, in order."""
-    return meeting_findings(table) + paper_claim_findings(table) + cost_findings(table) + form_findings(table)
+    return (meeting_findings(table) + paper_claim_findings(table) + cost_findings(table)
+            + mass_normalised_findings(table))

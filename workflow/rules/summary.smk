@@ -63,10 +63,7 @@ use rule summary_runs as summary_twins with:
     priority: 0
     threads: 1
     params:
-        settings=lambda wildcards: study_settings(
-            config, wildcards.study, with_summary=True
-        ),
-        rows="controlled",
+        rows="controlled",  # (params are replaced key by key: settings as summary_runs')
 
 
 rule sweep:
@@ -128,10 +125,9 @@ use rule summary_runs as summary_runs_benchmark with:
         settings=lambda wildcards: study_settings(
             BENCHMARK_CONFIG, wildcards.study, with_summary=True
         ),
-        rows="fixed",
 
 
-use rule summary_runs as summary_twins_benchmark with:
+use rule summary_runs_benchmark as summary_twins_benchmark with:
     output:
         csv=f"{BENCHMARKS}/tables/summary_twins_{{study}}.csv",
     log:
@@ -139,9 +135,6 @@ use rule summary_runs as summary_twins_benchmark with:
     priority: 0
     threads: 1
     params:
-        settings=lambda wildcards: study_settings(
-            BENCHMARK_CONFIG, wildcards.study, with_summary=True
-        ),
         rows="controlled",
 
 
