@@ -114,3 +114,53 @@ def test_a_run_that_overflows_says_it_blew_up_dense_or_sparse():
         with np.errstate(over="ignore", invalid="ignore"), \
                 pytest.raises(FloatingPointError, match="the response is not finite"):
             generalized_alpha(system, 0.01, 400, rho_inf=0.8, output_every=4)
+
+
+@pytest.mark.parametrize("batch", [1, 3])
+def test_a_controlled_run_marched_at_a_fixed_step_is_the_fixed_step_window_run_and_carries_its_bound(batch):
+    # The same fixed schedule twice: windows stepped whole by simulate_reduced, and piece by piece by the
+    # controller, each piece restarted from the generalized-alpha state reached. The coarse segment step
+    # makes DOP853 segments differ (a basis not built by the segment integrator would fail here).
+    from reducedbasis.controlled import simulate_controlled
+    from reducedbasis.error_estimate import error_bound
+    from reducedbasis.fixed_step_windows import FixedStepMarch
+
+    system = sparse_damped_chain()
+    grid, segments = TimeGrid(0.01, 100), fixed_step_segments(0.005, 0.8)
+    whole = simulate_reduced(system, "snapshots", 4, grid, T=0.25, dt=0.01, segment_integrator=segments,
+                             reduced_integrator=fixed_step_windows(0.0025, 0.8))
+    marched = simulate_controlled(system, "snapshots", 4, grid, period=0.25, dt=0.01, segment_integrator=segments,
+                                  reduced_march=FixedStepMarch(0.0025, 0.8, batch))
+    dop853 = simulate_controlled(system, "snapshots", 4, grid, period=0.25, dt=0.01)
+    peak = np.abs(whole.u).max()
+    np.testing.assert_allclose(marched.run.u, whole.u, rtol=0, atol=1e-11 * peak)
+    assert np.abs(dop853.run.u - whole.u).max() > 1e-6 * peak
+    # The bound carried online is the offline bound of the same run: the pieces' accelerations are the
+    # reduced equations' own (generalized-alpha's own would not give it).
+    np.testing.assert_allclose(marched.bound, error_bound(system, marched.run).energy, rtol=1e-10)
+
+
+def test_a_companion_marched_at_a_fixed_step_gives_the_offline_hierarchical_bound():
+    from reducedbasis.controlled import simulate_controlled
+    from reducedbasis.error_estimate import hierarchical_bound
+    from reducedbasis.fixed_step_windows import FixedStepMarch
+
+    system = sparse_damped_chain()
+    grid = TimeGrid(0.01, 100)
+    options = dict(period=0.25, dt=0.01, segment_integrator=fixed_step_segments(0.005, 0.8),
+                   reduced_march=FixedStepMarch(0.0025, 0.8))
+    run = simulate_controlled(system, "snapshots", 3, grid, companion=True, **options)
+    companion = simulate_controlled(system, "snapshots", 5, grid, **options)
+    offline = hierarchical_bound(system, run.run, companion.run).energy
+    np.testing.assert_allclose(run.bound, offline, rtol=1e-8, atol=1e-12)
+
+
+def test_a_march_that_is_not_stepwise_is_refused_by_name():
+    from reducedbasis.controlled import simulate_controlled
+    from reducedbasis.fixed_step_windows import FixedStepMarch
+
+    with pytest.raises(ValueError, match="reduced_march must march step by step"):
+        simulate_controlled(sparse_damped_chain(), "modal", 3, TimeGrid(0.01, 10), period=0.05,
+                            reduced_march=fixed_step_windows(0.01))
+    with pytest.raises(ValueError, match="batch must be a whole number >= 1, got 0"):
+        FixedStepMarch(0.01, 0.8, 0)

@@ -46,13 +46,17 @@ class CompanionTrack:
         The reduced integration's tolerances (DOP853), as the controlled run's.
     builder_options : dict
         Keywords of :func:`~reducedbasis.windows.basis_builder` (``dt``, ``tol``, ...).
+    reduced_march : optional
+        The controlled run's stepwise integrator instead of DOP853 (its
+        ``pieces(model, times, counter)``, e.g.
+        :class:`~reducedbasis.fixed_step_windows.FixedStepMarch`).
     """
 
     def __init__(self, system: SecondOrderSystem, method: str, grid: TimeGrid, form: str, stiffness_solver,
-                 rtol: float, atol_relative: float, builder_options: dict) -> None:
+                 rtol: float, atol_relative: float, builder_options: dict, reduced_march=None) -> None:
         self.system, self.method, self.grid, self.form = system, method, grid, form
         self.solver, self.rtol, self.atol_relative = stiffness_solver, rtol, atol_relative
-        self.builder_options = builder_options
+        self.builder_options, self.reduced_march = builder_options, reduced_march
         self.carrier = BoundCarrier(system, FlopCounter())
         self.state = (system.u0, system.v0)  # the companion's state where its next window opens
         self._builders, self._atols = {}, {}
@@ -94,13 +98,16 @@ class CompanionTrack:
         self.model, self.first, self.active = model, first, True
         self.jump = (u - model.reconstruct(model.system.u0), v - model.reconstruct(model.system.v0))
         self.window = WindowResidual(self.system, model.basis, self.form, counter, self.solver)
+        self._samples = {}
+        if self.reduced_march is not None:
+            self._pieces = self.reduced_march.pieces(model, times[first:], counter)
+            return True
         exact = model.system.time_invariant and model.system.load_free
         width = model.basis.shape[1]
         if not exact and width not in self._atols:  # sized once per size over the run, as the controlled run's
             self._atols[width] = relative_atol(model.system, float(times[-1]), self.atol_relative, counter, "solve")
         self._pieces = march(model.system, times[first:], self.rtol, self._atols.get(width), counter, "solve",
                              batch=1)
-        self._samples = {}
         return True
 
     def _advance(self) -> None:

@@ -50,6 +50,7 @@ below the target meets it. The price is the bound's pessimism
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,6 +60,7 @@ from .choices import RULES
 from .companion import CompanionTrack
 from .error_estimate import check_bound_assumptions, output_factor
 from .grid import TimeGrid
+from .integrators import Trajectory
 from .run_options import RunOptions
 from .systems import SecondOrderSystem
 from .tolerances import T_GROW_FACTOR
@@ -150,6 +152,8 @@ def simulate_controlled(
     m_max: int | None = None,
     companion: bool = False,
     t_grow: float | None = None,
+    segment_integrator: Callable[..., Trajectory] | None = None,
+    reduced_march=None,
     **options,
 ) -> ControlledRun:
     """A reduced run that keeps its energy-norm error bound within ``target`` (module docstring).
@@ -186,6 +190,17 @@ def simulate_controlled(
         :func:`~reducedbasis.error_estimate.companion_size` vectors marched
         beside each window (:class:`~reducedbasis.companion.CompanionTrack`;
         the hierarchical bound). Its work is the bound's.
+    segment_integrator : callable, optional
+        As for :func:`~reducedbasis.windows.simulate_reduced`: what steps the
+        restarted snapshot segments (e.g.
+        :func:`~reducedbasis.fixed_step_windows.fixed_step_segments`, for a
+        stiff system DOP853 would crawl through). The companion's too.
+    reduced_march : optional
+        What marches each window's reduced system (and the companion's) step
+        by step: an object with ``pieces(model, times, counter)`` and
+        ``whole = False``, e.g.
+        :class:`~reducedbasis.fixed_step_windows.FixedStepMarch`. Default
+        DOP853 (:class:`~reducedbasis.window_march.Stepwise`).
     **options
         The fields of :class:`~reducedbasis.run_options.RunOptions` (``dt``,
         ``form``, ``tol``, ``basis_options``, ``rtol``, ``atol_relative``,
@@ -211,16 +226,25 @@ def simulate_controlled(
             raise ValueError(f"m_max = {m_max!r} applies to a target run, not to a fixed period")
         if not (isinstance(m_max, (int, np.integer)) and m <= m_max <= system.n):
             raise ValueError(f"m_max must be a whole number from m = {m} to n = {system.n}, got {m_max!r}")
-    bases = GrowingBasis(system, method, m, m if m_max is None else int(m_max), options.builder_options)
+    builder_options = options.builder_options
+    if segment_integrator is not None:
+        builder_options["snapshot_integrator"] = segment_integrator
+    if reduced_march is not None and (getattr(reduced_march, "whole", None) is not False
+                                      or not callable(getattr(reduced_march, "pieces", None))):
+        raise ValueError(f"reduced_march must march step by step (pieces(model, times, counter), whole = False), "
+                         f"got {reduced_march!r}")
+    bases = GrowingBasis(system, method, m, m if m_max is None else int(m_max), builder_options)
     solver = system.effective_solver(0.0, 1.0)  # K(t)^-1, for the run's and the companion's residuals
     track = None
     if companion:
         track = CompanionTrack(system, method, grid, options.form, solver, options.rtol, options.atol_relative,
-                               options.builder_options)
+                               builder_options, reduced_march)
     trigger = BoundTrigger(system, grid, options.form, solver, target, rule, (min_samples, grow_samples, every),
                            bases, track)
     # the absolute tolerance is sized over the run (both schedules alike), again when the basis grows
-    integrator = Stepwise(options.rtol, options.atol_relative, float(grid.times[-1]))
+    integrator = reduced_march
+    if integrator is None:
+        integrator = Stepwise(options.rtol, options.atol_relative, float(grid.times[-1]))
     u_out, v_out, records = run_windows(system, grid, options.form, bases, integrator, trigger, 0, method)
     run = ReducedRun.from_windows(grid, u_out, v_out, records, method, m, options,
                                   period if period is not None else t_min)

@@ -14,12 +14,15 @@ Both may step another system of the same structure, through the operator
 interface: the segments a fast evaluation of the unreduced system (e.g. an
 :class:`~reducedbasis.affine.AffineSystem`) restarted at each segment's
 state, the windows that system projected onto each window's basis
-(:func:`reprojected`).
+(:func:`reprojected`). :class:`FixedStepMarch` is the stepwise counterpart of
+the window integrator, for the schedules that end a window where a trigger
+says (the ``reduced_march`` of
+:func:`~reducedbasis.controlled.simulate_controlled`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import replace
 
 import numpy as np
@@ -30,7 +33,7 @@ from .grid import steps_in
 from .integrators import Trajectory
 from .projection import ReducedModel, project
 
-__all__ = ["fixed_step_segments", "fixed_step_windows", "reprojected"]
+__all__ = ["FixedStepMarch", "fixed_step_segments", "fixed_step_windows", "reprojected"]
 
 
 def _check(step: float, rho_inf: float) -> None:
@@ -99,6 +102,66 @@ def fixed_step_windows(step: float, rho_inf: float = 0.8) -> Callable[..., Traje
                                  counter=counter, category="solve", keep=("u", "v"))
 
     return integrate
+
+
+class FixedStepMarch:
+    """Each window's reduced system by generalized-alpha, ``batch`` output samples at a time.
+
+    Yields the pieces :func:`~reducedbasis.window_march.march_window` asks of
+    a stepwise integrator (no work past the sample a trigger ends the window
+    at, up to ``batch - 1`` samples). Each piece restarts generalized-alpha
+    from the displacement, velocity and acceleration its last step reached,
+    so the pieces together are one run of :func:`fixed_step_windows` (up to
+    round-off). The accelerations a piece carries are the reduced equations'
+    own, ``M_r^-1 (f_r(t) - K_r(t) c - C_r c')``, as DOP853's are: the
+    residual of the error bound is formed from them (generalized-alpha's own
+    acceleration satisfies the equations at its shifted times only), so the
+    bound is that of the reduced solution the steps sample, not of their
+    time-discretisation error.
+
+    Parameters
+    ----------
+    step : float
+        Time step (s); the output spacing must be a whole multiple of it.
+    rho_inf : float
+        Spectral radius at infinity, in [0, 1].
+    batch : int
+        Output samples per piece, >= 1.
+    """
+
+    #: The window comes step by step.
+    whole = False
+
+    def __init__(self, step: float, rho_inf: float = 0.8, batch: int = 1) -> None:
+        _check(step, rho_inf)
+        if not (isinstance(batch, (int, np.integer)) and batch >= 1):
+            raise ValueError(f"batch must be a whole number >= 1, got {batch!r}")
+        self.step, self.rho_inf, self.batch = float(step), float(rho_inf), int(batch)
+
+    def pieces(self, model: ReducedModel, times, counter: FlopCounter | None) -> Iterator[Trajectory]:
+        """``model.system`` (starting at ``times[0]``) over the evenly spaced ``times`` (s), piece by piece."""
+        times = np.asarray(times, dtype=float)
+        _check_times(times, self.step, float(model.system.t0))
+        system = model.system
+        every = steps_in(float(times[1] - times[0]), self.step, "reduced step") if times.size > 1 else 1
+        yield self._piece(system, times[:1], system.u0[:, None], system.v0[:, None], counter)
+        a = None
+        for first in range(1, times.size, self.batch):
+            stop = min(first + self.batch, times.size)
+            run = generalized_alpha(system, self.step, every * (stop - first), rho_inf=self.rho_inf,
+                                    output_every=every, a0=a, counter=counter, category="solve",
+                                    keep=("u", "v", "a"))
+            yield self._piece(system, times[first:stop], run.u[:, 1:], run.v[:, 1:], counter)
+            a = run.a[:, -1]
+            system = system.with_state(run.u[:, -1], run.v[:, -1], float(times[stop - 1]))
+
+    @staticmethod
+    def _piece(system, times: np.ndarray, u: np.ndarray, v: np.ndarray, counter: FlopCounter | None) -> Trajectory:
+        """The samples ``u``, ``v`` at ``times`` with the reduced equations' accelerations there."""
+        a = np.column_stack([system.acceleration(float(t), u[:, j], v[:, j]) for j, t in enumerate(times)])
+        if counter is not None:
+            counter.add("solve", times.size * system.acceleration_flops())
+        return Trajectory(times, u, v, a, "generalized_alpha", 0.0)
 
 
 def reprojected(system, model: ReducedModel, t0: float, counter: FlopCounter | None = None) -> ReducedModel:
