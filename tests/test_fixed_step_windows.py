@@ -123,14 +123,13 @@ def test_a_controlled_run_marched_at_a_fixed_step_is_the_fixed_step_window_run_a
     # makes DOP853 segments differ (a basis not built by the segment integrator would fail here).
     from reducedbasis.controlled import simulate_controlled
     from reducedbasis.error_estimate import error_bound
-    from reducedbasis.fixed_step_windows import FixedStepMarch
 
     system = sparse_damped_chain()
     grid, segments = TimeGrid(0.01, 100), fixed_step_segments(0.005, 0.8)
     whole = simulate_reduced(system, "snapshots", 4, grid, T=0.25, dt=0.01, segment_integrator=segments,
                              reduced_integrator=fixed_step_windows(0.0025, 0.8))
     marched = simulate_controlled(system, "snapshots", 4, grid, period=0.25, dt=0.01, segment_integrator=segments,
-                                  reduced_march=FixedStepMarch(0.0025, 0.8, batch))
+                                  reduced_integrator=fixed_step_windows(0.0025, 0.8, batch))
     dop853 = simulate_controlled(system, "snapshots", 4, grid, period=0.25, dt=0.01)
     peak = np.abs(whole.u).max()
     np.testing.assert_allclose(marched.run.u, whole.u, rtol=0, atol=1e-11 * peak)
@@ -143,12 +142,11 @@ def test_a_controlled_run_marched_at_a_fixed_step_is_the_fixed_step_window_run_a
 def test_a_companion_marched_at_a_fixed_step_gives_the_offline_hierarchical_bound():
     from reducedbasis.controlled import simulate_controlled
     from reducedbasis.error_estimate import hierarchical_bound
-    from reducedbasis.fixed_step_windows import FixedStepMarch
 
     system = sparse_damped_chain()
     grid = TimeGrid(0.01, 100)
     options = dict(period=0.25, dt=0.01, segment_integrator=fixed_step_segments(0.005, 0.8),
-                   reduced_march=FixedStepMarch(0.0025, 0.8))
+                   reduced_integrator=fixed_step_windows(0.0025, 0.8))
     run = simulate_controlled(system, "snapshots", 3, grid, companion=True, **options)
     companion = simulate_controlled(system, "snapshots", 5, grid, **options)
     offline = hierarchical_bound(system, run.run, companion.run).energy
@@ -157,10 +155,10 @@ def test_a_companion_marched_at_a_fixed_step_gives_the_offline_hierarchical_boun
 
 def test_a_march_that_is_not_stepwise_is_refused_by_name():
     from reducedbasis.controlled import simulate_controlled
-    from reducedbasis.fixed_step_windows import FixedStepMarch
+    from reducedbasis.window_march import WholeWindow
 
-    with pytest.raises(ValueError, match="reduced_march must march step by step"):
+    with pytest.raises(ValueError, match="reduced_integrator must march step by step"):
         simulate_controlled(sparse_damped_chain(), "modal", 3, TimeGrid(0.01, 10), period=0.05,
-                            reduced_march=fixed_step_windows(0.01))
+                            reduced_integrator=WholeWindow(1e-8, 1e-8, fixed_step_windows(0.01)))
     with pytest.raises(ValueError, match="batch must be a whole number >= 1, got 0"):
-        FixedStepMarch(0.01, 0.8, 0)
+        fixed_step_windows(0.01, 0.8, 0)

@@ -46,17 +46,17 @@ class CompanionTrack:
         The reduced integration's tolerances (DOP853), as the controlled run's.
     builder_options : dict
         Keywords of :func:`~reducedbasis.windows.basis_builder` (``dt``, ``tol``, ...).
-    reduced_march : optional
+    reduced_integrator : optional
         The controlled run's stepwise integrator instead of DOP853 (its
         ``pieces(model, times, counter)``, e.g.
-        :class:`~reducedbasis.fixed_step_windows.FixedStepMarch`).
+        :class:`~reducedbasis.fixed_step_windows.FixedStepWindows`).
     """
 
     def __init__(self, system: SecondOrderSystem, method: str, grid: TimeGrid, form: str, stiffness_solver,
-                 rtol: float, atol_relative: float, builder_options: dict, reduced_march=None) -> None:
+                 rtol: float, atol_relative: float, builder_options: dict, reduced_integrator=None) -> None:
         self.system, self.method, self.grid, self.form = system, method, grid, form
         self.solver, self.rtol, self.atol_relative = stiffness_solver, rtol, atol_relative
-        self.builder_options, self.reduced_march = builder_options, reduced_march
+        self.builder_options, self.reduced_integrator = builder_options, reduced_integrator
         self.carrier = BoundCarrier(system, FlopCounter())
         self.state = (system.u0, system.v0)  # the companion's state where its next window opens
         self._builders, self._atols = {}, {}
@@ -99,8 +99,8 @@ class CompanionTrack:
         self.jump = (u - model.reconstruct(model.system.u0), v - model.reconstruct(model.system.v0))
         self.window = WindowResidual(self.system, model.basis, self.form, counter, self.solver)
         self._samples = {}
-        if self.reduced_march is not None:
-            self._pieces = self.reduced_march.pieces(model, times[first:], counter)
+        if self.reduced_integrator is not None:
+            self._pieces = self.reduced_integrator.pieces(model, times[first:], counter)
             return True
         exact = model.system.time_invariant and model.system.load_free
         width = model.basis.shape[1]

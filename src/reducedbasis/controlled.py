@@ -153,7 +153,7 @@ def simulate_controlled(
     companion: bool = False,
     t_grow: float | None = None,
     segment_integrator: Callable[..., Trajectory] | None = None,
-    reduced_march=None,
+    reduced_integrator=None,
     **options,
 ) -> ControlledRun:
     """A reduced run that keeps its energy-norm error bound within ``target`` (module docstring).
@@ -195,12 +195,13 @@ def simulate_controlled(
         restarted snapshot segments (e.g.
         :func:`~reducedbasis.fixed_step_windows.fixed_step_segments`, for a
         stiff system DOP853 would crawl through). The companion's too.
-    reduced_march : optional
+    reduced_integrator : optional
         What marches each window's reduced system (and the companion's) step
         by step: an object with ``pieces(model, times, counter)`` and
         ``whole = False``, e.g.
-        :class:`~reducedbasis.fixed_step_windows.FixedStepMarch`. Default
-        DOP853 (:class:`~reducedbasis.window_march.Stepwise`).
+        :func:`~reducedbasis.fixed_step_windows.fixed_step_windows`' (the
+        ``reduced_integrator`` of :func:`~reducedbasis.windows.simulate_reduced`
+        too). Default DOP853 (:class:`~reducedbasis.window_march.Stepwise`).
     **options
         The fields of :class:`~reducedbasis.run_options.RunOptions` (``dt``,
         ``form``, ``tol``, ``basis_options``, ``rtol``, ``atol_relative``,
@@ -229,20 +230,20 @@ def simulate_controlled(
     builder_options = options.builder_options
     if segment_integrator is not None:
         builder_options["snapshot_integrator"] = segment_integrator
-    if reduced_march is not None and (getattr(reduced_march, "whole", None) is not False
-                                      or not callable(getattr(reduced_march, "pieces", None))):
-        raise ValueError(f"reduced_march must march step by step (pieces(model, times, counter), whole = False), "
-                         f"got {reduced_march!r}")
+    if reduced_integrator is not None and (getattr(reduced_integrator, "whole", None) is not False
+                                      or not callable(getattr(reduced_integrator, "pieces", None))):
+        raise ValueError(f"reduced_integrator must march step by step (pieces(model, times, counter), whole = False), "
+                         f"got {reduced_integrator!r}")
     bases = GrowingBasis(system, method, m, m if m_max is None else int(m_max), builder_options)
     solver = system.effective_solver(0.0, 1.0)  # K(t)^-1, for the run's and the companion's residuals
     track = None
     if companion:
         track = CompanionTrack(system, method, grid, options.form, solver, options.rtol, options.atol_relative,
-                               builder_options, reduced_march)
+                               builder_options, reduced_integrator)
     trigger = BoundTrigger(system, grid, options.form, solver, target, rule, (min_samples, grow_samples, every),
                            bases, track)
     # the absolute tolerance is sized over the run (both schedules alike), again when the basis grows
-    integrator = reduced_march
+    integrator = reduced_integrator
     if integrator is None:
         integrator = Stepwise(options.rtol, options.atol_relative, float(grid.times[-1]))
     u_out, v_out, records = run_windows(system, grid, options.form, bases, integrator, trigger, 0, method)

@@ -14,10 +14,9 @@ Both may step another system of the same structure, through the operator
 interface: the segments a fast evaluation of the unreduced system (e.g. an
 :class:`~reducedbasis.affine.AffineSystem`) restarted at each segment's
 state, the windows that system projected onto each window's basis
-(:func:`reprojected`). :class:`FixedStepMarch` is the stepwise counterpart of
-the window integrator, for the schedules that end a window where a trigger
-says (the ``reduced_march`` of
-:func:`~reducedbasis.controlled.simulate_controlled`).
+(:func:`reprojected`). The window integrator also steps a window piece by
+piece, for the schedules that end a window where a trigger says (the
+``reduced_integrator`` of :func:`~reducedbasis.controlled.simulate_controlled`).
 """
 
 from __future__ import annotations
@@ -33,7 +32,7 @@ from .grid import steps_in
 from .integrators import Trajectory
 from .projection import ReducedModel, project
 
-__all__ = ["FixedStepMarch", "fixed_step_segments", "fixed_step_windows", "reprojected"]
+__all__ = ["FixedStepWindows", "fixed_step_segments", "fixed_step_windows", "reprojected"]
 
 
 def _check(step: float, rho_inf: float) -> None:
@@ -79,44 +78,33 @@ def fixed_step_segments(step: float, rho_inf: float = 0.8, system=None) -> Calla
     return integrate
 
 
-def fixed_step_windows(step: float, rho_inf: float = 0.8) -> Callable[..., Trajectory]:
-    """Each window's reduced system by generalized-alpha with step ``step`` (s).
+def fixed_step_windows(step: float, rho_inf: float = 0.8, batch: int = 1) -> "FixedStepWindows":
+    """Each window's reduced system by generalized-alpha with step ``step`` (s): :class:`FixedStepWindows`."""
+    return FixedStepWindows(step, rho_inf, batch)
 
-    Returns ``integrate(model, times, counter)``: ``model.system`` (a
+
+class FixedStepWindows:
+    """Each window's reduced system by generalized-alpha: whole, or ``batch`` output samples at a time.
+
+    Called as ``integrate(model, times, counter)`` (the ``reduced_integrator``
+    of :func:`~reducedbasis.windows.simulate_reduced`): ``model.system`` (a
     :class:`~reducedbasis.projection.ReducedModel`'s, starting at
     ``times[0]``) stepped over the evenly spaced ``times`` (spacing a whole
     multiple of ``step``); reduced coordinates and rates at ``times``, work
     charged under ``"solve"``.
-    """
-    _check(step, rho_inf)
 
-    def integrate(model, times, counter: FlopCounter | None) -> Trajectory:
-        times = np.asarray(times, dtype=float)
-        _check_times(times, step, float(model.system.t0))
-        every = steps_in(float(times[1] - times[0]), step, "reduced step") if times.size > 1 else 1
-        n_steps = every * (times.size - 1)
-        if n_steps == 0:
-            state = model.system
-            return Trajectory(times, state.u0[:, None], state.v0[:, None], None, "generalized_alpha", 0.0)
-        return generalized_alpha(model.system, step, n_steps, rho_inf=rho_inf, output_every=every,
-                                 counter=counter, category="solve", keep=("u", "v"))
-
-    return integrate
-
-
-class FixedStepMarch:
-    """Each window's reduced system by generalized-alpha, ``batch`` output samples at a time.
-
-    Yields the pieces :func:`~reducedbasis.window_march.march_window` asks of
-    a stepwise integrator (no work past the sample a trigger ends the window
-    at, up to ``batch - 1`` samples). Each piece restarts generalized-alpha
-    from the displacement, velocity and acceleration its last step reached,
-    so the pieces together are one run of :func:`fixed_step_windows` (up to
-    round-off). The accelerations a piece carries are the reduced equations'
-    own, ``M_r^-1 (f_r(t) - K_r(t) c - C_r c')``, as DOP853's are: the
-    residual of the error bound is formed from them (generalized-alpha's own
-    acceleration satisfies the equations at its shifted times only), so the
-    bound is that of the reduced solution the steps sample, not of their
+    :meth:`pieces` yields the same run piece by piece, as
+    :func:`~reducedbasis.window_march.march_window` asks of a stepwise
+    integrator (the ``reduced_integrator`` of
+    :func:`~reducedbasis.controlled.simulate_controlled`: no work past the
+    sample a trigger ends the window at, up to ``batch - 1`` samples). Each
+    piece restarts generalized-alpha from the displacement, velocity and
+    acceleration its last step reached, so the pieces together are the whole
+    run (up to round-off). The accelerations a piece carries are the reduced
+    equations' own, ``M_r^-1 (f_r(t) - K_r(t) c - C_r c')``, as DOP853's are:
+    the residual of the error bound is formed from them (generalized-alpha's
+    own acceleration satisfies the equations at its shifted times only), so
+    the bound is that of the reduced solution the steps sample, not of their
     time-discretisation error.
 
     Parameters
@@ -129,14 +117,27 @@ class FixedStepMarch:
         Output samples per piece, >= 1.
     """
 
-    #: The window comes step by step.
+    #: :meth:`pieces` yields the window step by step.
     whole = False
 
     def __init__(self, step: float, rho_inf: float = 0.8, batch: int = 1) -> None:
         _check(step, rho_inf)
         if not (isinstance(batch, (int, np.integer)) and batch >= 1):
             raise ValueError(f"batch must be a whole number >= 1, got {batch!r}")
-        self.step, self.rho_inf, self.batch = float(step), float(rho_inf), int(batch)
+        self.step, self.rho_inf, self.batch = step, rho_inf, int(batch)
+
+    def __call__(self, model: ReducedModel, times, counter: FlopCounter | None) -> Trajectory:
+        """The whole window at ``times`` (s) in one run."""
+        step, rho_inf = self.step, self.rho_inf
+        times = np.asarray(times, dtype=float)
+        _check_times(times, step, float(model.system.t0))
+        every = steps_in(float(times[1] - times[0]), step, "reduced step") if times.size > 1 else 1
+        n_steps = every * (times.size - 1)
+        if n_steps == 0:
+            state = model.system
+            return Trajectory(times, state.u0[:, None], state.v0[:, None], None, "generalized_alpha", 0.0)
+        return generalized_alpha(model.system, step, n_steps, rho_inf=rho_inf, output_every=every,
+                                 counter=counter, category="solve", keep=("u", "v"))
 
     def pieces(self, model: ReducedModel, times, counter: FlopCounter | None) -> Iterator[Trajectory]:
         """``model.system`` (starting at ``times[0]``) over the evenly spaced ``times`` (s), piece by piece."""
