@@ -117,6 +117,8 @@ space_crane:                # The 3-D space crane (issue 29, docs/models.md): ev
   points: 3                 # configurations per window of the modal basis (docs/methods.md, "Modal")
   dt: 0.2                   # snapshot spacing, s (a whole multiple of step)
   forms: [standard, mass_normalized]   # Galerkin forms of every reduced run
+  control_targets: [0.01]   # error-controlled twins of snapshots and path derivatives: tip error / peak
+  control_t_min: 4.0        # their least interval between updates, s (a quarter of T; a whole multiple of output_step)
 
 # The paper's studies (every section above); false builds only the models below and their summary.
 paper_studies: true

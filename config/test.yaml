@@ -111,6 +111,8 @@ space_crane:
   points: 3
   dt: 0.2
   forms: [standard, mass_normalized]
+  control_targets: [0.01]
+  control_t_min: 2.0
 
 benchmarks:
   summary:

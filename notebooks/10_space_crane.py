@@ -25,7 +25,11 @@
 # prescribed, so K over a window is known when it starts); POD is of the
 # unreduced run itself, the offline best case, not a causal method. Every run
 # is made in each Galerkin form of `forms` (standard, Eq. 5; mass-normalised,
-# Eq. 24); the figures and the data file hold the standard form's. Errors
+# Eq. 24); the figures and the data file hold the standard form's. Snapshots
+# and path derivatives also get error-controlled twins (`control_targets`,
+# `control_t_min`; `reducedbasis.controlled`, the same integrators): the
+# basis is rebuilt when the energy-norm error bound, turned into a bound of
+# the tip error, would pass the requested tip error. Errors
 # are the largest tip and LAB-force differences from the unreduced run over
 # its peaks; jumps are the new window's value at an update minus the previous
 # window's. The statements below are computed from the runs table by
@@ -65,7 +69,7 @@ table = runs_table(study)
 series = series_table(study)
 write_csv(series, out_csv)
 write_csv(table, out_runs)
-findings = space_crane_findings(table)
+findings = space_crane_findings(table, settings.duration)
 
 # %% [markdown]
 # ## What the runs show
@@ -118,4 +122,5 @@ save_figure(plot_error_vs_cost(table), out_cost);
 # %%
 table.style.format({"tip_error": "{:.2e}", "lab_force_error": "{:.2e}", "tip_jump": "{:.2e}",
                     "lab_force_jump": "{:.2e}", "basis_flops": "{:.3g}", "solve_flops": "{:.3g}",
-                    "flops": "{:.3g}", "wall_s": "{:.2f}", "speedup": "{:.2f}", "real_time_factor": "{:.1f}"})
+                    "flops": "{:.3g}", "wall_s": "{:.2f}", "speedup": "{:.2f}", "real_time_factor": "{:.1f}",
+                    "err_bound": "{:.2e}", "bound_flops": "{:.3g}"}, na_rep="")

@@ -169,6 +169,9 @@ def test_schema_requires_sections_and_keys():
         ({"space_crane": {"reduced_step": 0.15}}, "space_crane.output_step = 0.2: must be a whole multiple of "
                                                    "reduced_step = 0.15"),
         ({"space_crane": {"amplitudes": [0.1]}}, "space_crane.amplitudes must be 3 finite real numbers"),
+        ({"space_crane": {"control_t_min": 4.1}},
+         "space_crane.control_t_min = 4.1: must be a whole multiple of output_step = 0.2"),
+        ({"space_crane": {"control_t_min": 60.0}}, "space_crane.control_t_min = 60.0: must not exceed duration"),
         # found by the property test: T / step overflowed to inf (an OverflowError)
         ({"grid": {"step": 5e-324}}, "spring_mass.T = 0.4: is too many steps of grid.step = 5e-324"),
     ],

@@ -364,17 +364,26 @@ def test_the_study_writes_the_same_bytes_twice(tmp_path):
     from reducedbasis_studies.space_crane_findings import space_crane_findings
 
     settings = SpaceCraneSettings.from_config({"duration": 4.0, "T": 2.0, "methods": ["modal", "snapshots",
-                                               "path_derivatives"], "dt": 0.1, "step": 0.05}, "space_crane")
+                                               "path_derivatives"], "dt": 0.1, "step": 0.05,
+                                               "control_targets": [0.01], "control_t_min": 1.0}, "space_crane")
     paths = []
     for run in range(2):
         study = space_crane_study(settings)
         paths.append(write_csv(series_table(study), tmp_path / f"space_crane{run}.csv"))
     assert paths[0].read_bytes() == paths[1].read_bytes()
     table = runs_table(study)
+    twins = table[table.target_rel.notna()]
+    table = table[table.target_rel.isna()]
     assert list(table.method) == ["full"] + 4 * ["modal"] + 2 * ["snapshots"] + 2 * ["path_derivatives"]
     assert list(table.points) == [0, 1, 3, 1, 3, 1, 1, 1, 1]
     assert list(table.form) == ["none"] + 2 * ["standard"] + 2 * ["mass_normalized"] + 2 * ["standard",
                                                                                              "mass_normalized"]
+    # The error-controlled twins: their bound is an upper bound of the tip error they reach, its work
+    # part of theirs; never an update sooner than t_min (4 s / 1 s: at most 3).
+    assert list(twins.method) == ["snapshots_controlled", "path_derivatives_controlled"]
+    assert (twins.status == "ok").all() and (twins["T"] == 1.0).all() and (twins.updates <= 3).all()
+    assert (twins.err_bound >= twins.tip_error).all() and (twins.bound_flops < twins.solve_flops).all()
+    assert table.updates.tolist() == [0] + 8 * [1]
     standard = table[table.form != "mass_normalized"]
     assert np.isfinite(standard[["tip_error", "lab_force_error"]]).all().all() and (standard.status == "ok").all()
     # The mass-normalised form's reduced K is not symmetric: on this crane its windows can grow, and
@@ -385,6 +394,15 @@ def test_the_study_writes_the_same_bytes_twice(tmp_path):
     assert (errors > standard.iloc[1:][["tip_error", "lab_force_error"]].max(axis=1).to_numpy()).all()
     series = pd.read_csv(paths[0])  # the standard form's runs only
     assert len(series) == 5 * 21 and series.groupby(["method", "points"]).t.max().eq(4.0).all()
-    findings = {finding.topic: finding for finding in space_crane_findings(table)}
+    findings = {finding.topic: finding for finding in space_crane_findings(runs_table(study), 4.0)}
+    assert findings["error-controlled updates"].values["twins"] == 2
     assert {"which basis meets the target", "the paper: small jumps at updates (snapshots)"} <= set(findings)
     assert findings["the mass-normalised form"].values["runs"] == 4
+
+
+def test_control_targets_outside_zero_one_are_refused_by_name():
+    from reducedbasis_studies.settings import SpaceCraneSettings
+
+    for targets in ([1.5], [0.01, 0.01], [True]):
+        with pytest.raises(ValueError, match=r"^control_targets = .*: must be distinct numbers in \(0, 1\)"):
+            SpaceCraneSettings(control_targets=tuple(targets))

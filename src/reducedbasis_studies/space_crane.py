@@ -4,7 +4,9 @@
 runs the windowed reduced simulation (:func:`~reducedbasis.windows.simulate_reduced`,
 segments and windows by generalized-alpha; the modal basis optionally of
 several configurations of each window, :func:`~reducedbasis.bases.modal`'s
-``points``); both give the tip deflection and the LAB forces of the upper partition
+``points``), :func:`controlled_run` its error-controlled twin
+(:func:`~reducedbasis.controlled.simulate_controlled`, the same integrators);
+all give the tip deflection and the LAB forces of the upper partition
 (``(G R)^T tau = -R^T M (u'' + x_r'')``, the route of the paper's inverse
 dynamics), the reduced ones from each window's own reduced acceleration
 ``Q c''``. :func:`errors` compares a reduced run with the unreduced one,
@@ -22,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from reducedbasis.controlled import energy_target, simulate_controlled
 from reducedbasis.fixed_step import generalized_alpha
 from reducedbasis.fixed_step_windows import fixed_step_segments, fixed_step_windows
 from reducedbasis.grid import TimeGrid, whole_multiple
@@ -31,10 +34,10 @@ from reducedbasis.windows import ReducedRun, growing_modes_unwarned, simulate_re
 
 from .runs import BREAKDOWNS, breakdown_status
 from .settings import SpaceCraneSettings
-from .summary import bounded_status
+from .summary import CONTROLLED_METHODS, CONTROLLED_SUFFIX, bounded_status
 
-__all__ = ["SpaceCraneRun", "unreduced_run", "reduced_run", "window_models", "reduced_accelerations", "errors",
-           "update_jumps",
+__all__ = ["SpaceCraneRun", "unreduced_run", "reduced_run", "controlled_run", "window_models", "reduced_accelerations",
+           "errors", "update_jumps", "control_specs",
            "SpaceCraneStudy", "space_crane_study", "runs_table", "series_table", "step_time", "RHO_INF"]
 
 #: Generalized-alpha spectral radius at infinity of every space-crane run (damps the unresolved strut modes).
@@ -61,6 +64,9 @@ class SpaceCraneRun:
         The unreduced deflections (n, n_t) (m); None for a reduced run (``run.u``).
     models : tuple of ReducedModel
         Each window's projection, made once (empty for the unreduced run).
+    control : dict
+        Of an error-controlled run: ``err_bound`` (the bound of the tip error over the run, over the
+        unreduced tip peak) and ``bound_flops`` (the bound's part of the solve flops); else empty.
     """
 
     t: np.ndarray
@@ -70,6 +76,7 @@ class SpaceCraneRun:
     run: ReducedRun | None = None
     u: np.ndarray | None = None
     models: tuple = ()
+    control: dict = field(default_factory=dict)
 
 
 def _grid(crane: SpaceCrane, step: float, every: int) -> TimeGrid:
@@ -108,11 +115,39 @@ def reduced_run(crane: SpaceCrane, method: str, m: int, T: float, step: float, e
         options["basis_options"] = {"snapshot_matrix": snapshot_matrix}
     run = simulate_reduced(system, method, m, grid, T, segment_integrator=fixed_step_segments(step, RHO_INF),
                            reduced_integrator=fixed_step_windows(reduced_step or step, RHO_INF), **options)
+    return _crane_outputs(crane, system, run, start)
+
+
+def _crane_outputs(crane: SpaceCrane, system, run: ReducedRun, start: float, control: dict | None = None):
+    """The tip and the LAB forces of a reduced ``run`` (each window's own acceleration), timed from ``start``."""
     models = window_models(system, run)
     accelerations = reduced_accelerations(system, run, models)
     forces = np.hstack([crane.lab_forces_from_upper(times, c_ddot, basis) for times, c_ddot, basis in accelerations])
     return SpaceCraneRun(run.t, crane.tip_rows() @ run.u, forces, time.perf_counter() - start, run,
-                         models=tuple(models))
+                         models=tuple(models), control=control or {})
+
+
+def controlled_run(crane: SpaceCrane, method: str, m: int, target: float, t_min: float, step: float, every: int,
+                   tip_peak: float, *, reduced_step: float | None = None, dt: float | None = None) -> SpaceCraneRun:
+    """The error-controlled run: a bound on the tip error of ``target`` times ``tip_peak`` (m), size ``m`` kept.
+
+    The tip target becomes one on the energy norm through the largest
+    output factor over the grid (:func:`~reducedbasis.controlled.energy_target`);
+    the basis is rebuilt when the bound would pass it (rule ``extrapolate``),
+    never sooner than ``t_min`` (s) after the last update. Segments and
+    windows are stepped as by :func:`reduced_run`.
+    """
+    start = time.perf_counter()
+    system = crane.system()
+    grid = _grid(crane, step, every)
+    energy = energy_target(system, crane.tip_rows(), target * tip_peak, grid.times)
+    controlled = simulate_controlled(system, method, m, grid, target=energy, t_min=t_min,
+                                     segment_integrator=fixed_step_segments(step, RHO_INF),
+                                     reduced_integrator=fixed_step_windows(reduced_step or step, RHO_INF),
+                                     **({} if dt is None else {"dt": dt}))
+    control = {"err_bound": float(np.max(controlled.bound)) / energy * target,
+               "bound_flops": controlled.estimate_flops}
+    return _crane_outputs(crane, system, controlled.run, start, control)
 
 
 def window_models(system, run: ReducedRun) -> list:
@@ -184,7 +219,8 @@ class SpaceCraneStudy:
     settings : SpaceCraneSettings
     unreduced : SpaceCraneRun
     reduced : list of (dict, SpaceCraneRun)
-        Each completed run's specification (``method, points, form, m``) and outputs.
+        Each completed run's specification (``method, points, form, m``; a twin's also
+        ``target_rel``: :func:`control_specs`) and outputs.
     failed : list of (dict, str, str)
         The specification of each run that broke down, its status
         (``failed``: it blew up; ``rank_deficient``: a basis lost rank) and why.
@@ -210,6 +246,35 @@ def run_specs(settings: SpaceCraneSettings) -> list[dict]:
     return specs
 
 
+def control_specs(settings: SpaceCraneSettings) -> list[dict]:
+    """``method, points, form, m, target_rel`` of every error-controlled twin (after every run of :func:`run_specs`).
+
+    Methods ``<method>_controlled`` of :data:`~reducedbasis_studies.summary.CONTROLLED_METHODS`
+    among ``settings.methods``, standard form, at each m and target.
+    """
+    return [{"method": method + CONTROLLED_SUFFIX, "points": 1, "form": "standard", "m": m, "target_rel": target}
+            for method in settings.methods if method in CONTROLLED_METHODS
+            for m in settings.m for target in settings.control_targets]
+
+
+def _spec_key(spec) -> tuple:
+    """A run's place in the runs table: its specification (``target_rel`` 0 for a fixed schedule)."""
+    return spec["method"], spec["points"], spec["form"], spec["m"], spec.get("target_rel", 0.0)
+
+
+def _spec_run(crane: SpaceCrane, settings: SpaceCraneSettings, unreduced: SpaceCraneRun, spec: dict) -> SpaceCraneRun:
+    """The reduced run of ``spec`` (:func:`run_specs`, :func:`control_specs`)."""
+    method = spec["method"].removesuffix(CONTROLLED_SUFFIX)
+    dt = settings.dt if method == "snapshots" else None
+    if "target_rel" in spec:
+        tip_peak = float(np.linalg.norm(unreduced.tip, axis=0).max())
+        return controlled_run(crane, method, spec["m"], spec["target_rel"], settings.control_t_min, settings.step,
+                              settings.every, tip_peak, reduced_step=settings.reduced_step, dt=dt)
+    return reduced_run(crane, method, spec["m"], settings.T, settings.step, settings.every,
+                       reduced_step=settings.reduced_step, points=spec["points"], form=spec["form"], dt=dt,
+                       snapshot_matrix=unreduced.u if method == "pod" else None)
+
+
 def space_crane_study(settings: SpaceCraneSettings) -> SpaceCraneStudy:
     """The unreduced run and every reduced run of ``settings`` (POD of the unreduced run: the offline best case).
 
@@ -221,14 +286,11 @@ def space_crane_study(settings: SpaceCraneSettings) -> SpaceCraneStudy:
     crane = SpaceCrane(settings.parameters)
     unreduced = unreduced_run(crane, settings.step, settings.every)
     reduced, failed = [], []
-    for spec in run_specs(settings):
+    for spec in run_specs(settings) + control_specs(settings):
         try:
             # A run that grows (the mass-normalised form's non-symmetric K_r) overflows: its status says so.
             with growing_modes_unwarned(), np.errstate(over="ignore", invalid="ignore"):
-                run = reduced_run(crane, spec["method"], spec["m"], settings.T, settings.step, settings.every,
-                                  reduced_step=settings.reduced_step, points=spec["points"], form=spec["form"],
-                                  dt=settings.dt if spec["method"] == "snapshots" else None,
-                                  snapshot_matrix=unreduced.u if spec["method"] == "pod" else None)
+                run = _spec_run(crane, settings, unreduced, spec)
         except BREAKDOWNS as error:
             failed.append((spec, breakdown_status(error), str(error)))
             continue
@@ -244,7 +306,10 @@ def runs_table(study: SpaceCraneStudy) -> pd.DataFrame:
     ``basis_flops, solve_flops, flops, meets`` (both errors <= 1 %),
     ``wall_s, speedup, real_time_factor, growing_windows, status`` (``ok``;
     ``unstable``: the tip exceeds ten times the unreduced peak; ``failed``: the
-    run blew up; ``rank_deficient``: a basis lost rank; their numbers empty) and ``detail`` (why). The
+    run blew up; ``rank_deficient``: a basis lost rank; their numbers empty), ``detail`` (why),
+    ``updates`` (basis updates after the first), and of the error-controlled twins
+    (method ``<method>_controlled``, ``T`` their ``control_t_min``) ``target_rel``,
+    ``err_bound`` (the bound of the tip error over the tip peak) and ``bound_flops``. The
     unreduced run is the first row (method ``full``, form ``none``).
     """
     crane, unreduced = study.crane, study.unreduced
@@ -253,7 +318,8 @@ def runs_table(study: SpaceCraneStudy) -> pd.DataFrame:
     duration = crane.parameters.duration
     rows = [{"method": "full", "points": 0, "form": "none", "m": crane.n, "tip_error": 0.0, "lab_force_error": 0.0,
              "tip_jump": 0.0, "lab_force_jump": 0.0, "basis_flops": 0.0, "solve_flops": np.nan, "flops": np.nan,
-             "wall_s": unreduced.wall, "growing_windows": 0, "status": "ok", "detail": ""}]
+             "wall_s": unreduced.wall, "growing_windows": 0, "status": "ok", "detail": "", "updates": 0,
+             "T": study.settings.T}]
     for spec, run in study.reduced:
         with np.errstate(over="ignore", invalid="ignore"):  # an unstable run's numbers overflow: inf, not a warning
             tips, forces = update_jumps(crane, run)
@@ -263,29 +329,37 @@ def runs_table(study: SpaceCraneStudy) -> pd.DataFrame:
                          "lab_force_jump": float(forces.max(initial=0.0)) / force_peak})
         rows[-1].update({"basis_flops": run.run.basis_flops, "solve_flops": run.run.solve_flops,
                          "flops": run.run.total_flops, "wall_s": run.wall,
-                         "growing_windows": run.run.growing_windows, "status": status, "detail": ""})
+                         "growing_windows": run.run.growing_windows, "status": status, "detail": "",
+                         "updates": len(run.run.windows) - 1, **run.control})
     rows += [{**spec, "status": status, "detail": detail} for spec, status, detail in study.failed]
-    order = [tuple(spec.values()) for spec in run_specs(study.settings)]
-    rows[1:] = sorted(rows[1:], key=lambda row: order.index((row["method"], row["points"], row["form"], row["m"])))
-    table = pd.DataFrame(rows).assign(n=crane.n, T=study.settings.T)
-    table["growing_windows"] = table.growing_windows.astype("Int64")  # empty for a run that failed
+    settings = study.settings
+    order = [_spec_key(spec) for spec in run_specs(settings) + control_specs(settings)]
+    rows[1:] = sorted(rows[1:], key=lambda row: order.index(_spec_key(row)))
+    for row in rows[1:]:
+        row["T"] = settings.control_t_min if "target_rel" in row else settings.T
+    table = pd.DataFrame(rows).assign(n=crane.n)
+    for name in ("target_rel", "err_bound", "bound_flops"):  # (no twins: the columns are empty)
+        table[name] = table.get(name, np.nan)
+    for name in ("growing_windows", "updates"):
+        table[name] = table[name].astype("Int64")  # empty for a run that failed
     table["meets"] = (table.tip_error <= 0.01) & (table.lab_force_error <= 0.01)
     table["speedup"] = unreduced.wall / table.wall_s
     table["real_time_factor"] = duration / table.wall_s
     columns = ["method", "points", "form", "m", "n", "T", "tip_error", "lab_force_error", "tip_jump",
                "lab_force_jump", "basis_flops", "solve_flops", "flops", "meets", "wall_s", "speedup",
-               "real_time_factor", "growing_windows", "status", "detail"]
+               "real_time_factor", "growing_windows", "status", "detail", "updates", "target_rel", "err_bound",
+               "bound_flops"]
     return table[columns]
 
 
 def series_table(study: SpaceCraneStudy) -> pd.DataFrame:
     """Tip (m) and LAB forces (N) of the unreduced and each standard-form run: ``method, points, m, t, tip_*, tau_*``.
 
-    The runs of the mass-normalised form are in :func:`runs_table` only.
+    The runs of the mass-normalised form and the error-controlled twins are in :func:`runs_table` only.
     """
     parts = []
     runs = [({"method": "full", "points": 0, "m": study.crane.n}, study.unreduced),
-            *[(spec, run) for spec, run in study.reduced if spec["form"] == "standard"]]
+            *[(spec, run) for spec, run in study.reduced if spec["form"] == "standard" and "target_rel" not in spec]]
     for spec, run in runs:
         frame = pd.DataFrame({"method": spec["method"], "points": spec["points"], "m": spec["m"],
                               "t": np.round(run.t, 10)})

@@ -71,7 +71,9 @@ def plot_truss(crane: SpaceCrane, times: Sequence[float], deflections: np.ndarra
 
 
 def standard_runs(table: pd.DataFrame) -> pd.DataFrame:
-    """The unreduced run and the standard-form runs of a runs table (tables without ``form``: every row)."""
+    """The unreduced run and the standard-form runs of a fixed schedule (tables without ``form``: every row)."""
+    if "target_rel" in table:
+        table = table[table.target_rel.isna()]  # not the error-controlled twins
     return table[table.form.isin(["none", "standard"])] if "form" in table else table
 
 

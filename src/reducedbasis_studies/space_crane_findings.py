@@ -7,8 +7,8 @@ import pandas as pd
 from .findings import Finding
 from .space_crane_figures import run_label, standard_runs
 
-__all__ = ["space_crane_findings", "causal_runs", "standard_runs", "shown_runs", "mass_normalised_findings",
-           "TARGET"]
+__all__ = ["space_crane_findings", "control_findings", "causal_runs", "standard_runs", "shown_runs",
+           "mass_normalised_findings", "TARGET"]
 
 #: The issue's accuracy target: tip and LAB-force errors at most 1 % of their unreduced peaks.
 TARGET = 0.01
@@ -151,7 +151,35 @@ def mass_normalised_findings(table: pd.DataFrame) -> list[Finding]:
                      "failed": len(failed), "growing_runs": len(growing)})]
 
 
-def space_crane_findings(table: pd.DataFrame) -> list[Finding]:
-    """Every statement of notebook 10, in order."""
+def control_findings(table: pd.DataFrame, duration: float | None = None) -> list[Finding]:
+    """The error-controlled twins: whether the bound steers their updates, and what they cost.
+
+    With the manoeuvre's ``duration`` (s) a twin that updates at every ``t_min`` is said to.
+    """
+    if "target_rel" not in table:
+        return []
+    ran = table[table.target_rel.notna() & (table.status == "ok")]
+    if ran.empty:
+        return []
+    fixed = standard_runs(table).set_index(["method", "m"])
+    parts = []
+    for row in ran.itertuples():
+        key = (row.method.removesuffix("_controlled"), row.m)
+        cost = "" if key not in fixed.index else \
+            f", {row.flops / fixed['flops'][key]:.2g}× the flops of the fixed T = {fixed['T'][key]:g} s run"
+        clock = duration is not None and int(row.updates) == round(duration / row.T) - 1
+        parts.append(f"{_label(row)} at {row.target_rel:.0%}: bound {row.err_bound:.2g} of the tip peak "
+                     f"({row.err_bound / row.target_rel:.2g}× the target), {int(row.updates)} updates"
+                     f"{' (at every t_min)' if clock else ''}, tip {row.tip_error:.2g}, LAB forces "
+                     f"{row.lab_force_error:.2g}{cost}, {row.bound_flops / row.flops:.0%} of them the bound's")
+    certified = int((ran.err_bound <= ran.target_rel).sum())
+    return [Finding("error-controlled updates", "Error-controlled twins (the bound of the tip error kept within "
+                    f"the target, t_min = {ran['T'].iloc[0]:g} s, m kept): " + "; ".join(parts) + ". A bound above "
+                    "its target makes the controller update as often as t_min allows: the schedule is then "
+                    "t_min's.", certified == len(ran), {"twins": len(ran), "certified": certified})]
+
+
+def space_crane_findings(table: pd.DataFrame, duration: float | None = None) -> list[Finding]:
+    """Every statement of notebook 10, in order (``duration``: :func:`control_findings`)."""
     return (meeting_findings(table) + paper_claim_findings(table) + cost_findings(table)
-            + mass_normalised_findings(table))
+            + mass_normalised_findings(table) + control_findings(table, duration))

@@ -624,6 +624,21 @@ properties:
           const: standard
         items:
           enum: [standard, mass_normalized]
+      control_targets:
+        description: >
+          Requested tip errors relative to the unreduced tip peak: every run of snapshots and path
+          derivatives (standard form) gets an error-controlled twin <method>_controlled per target.
+          Empty: none.
+        type: array
+        uniqueItems: true
+        items:
+          type: number
+          exclusiveMinimum: 0
+          exclusiveMaximum: 1
+      control_t_min:
+        description: The twins' least interval between updates, s (a whole multiple of output_step).
+        type: number
+        exclusiveMinimum: 0
 
   scaling:
     description: >

@@ -45,6 +45,13 @@ class SpaceCraneSettings(Settings):
         Snapshot spacing (s), a whole multiple of ``step``.
     forms : tuple of str
         Galerkin forms of every reduced run (:data:`reducedbasis.projection.FORMS`), ``standard`` among them.
+    control_targets : tuple of float
+        Requested tip errors, relative to the unreduced tip peak, each in (0, 1): every run of
+        snapshots and path derivatives (standard form, each m) gets an error-controlled twin per
+        target (:func:`reducedbasis.controlled.simulate_controlled`). Empty: none.
+    control_t_min : float
+        The twins' least interval between updates (s), a whole multiple of ``output_step``, at most
+        ``duration``.
     """
 
     n_booms: int = 3
@@ -61,12 +68,14 @@ class SpaceCraneSettings(Settings):
     points: int = 3
     dt: float = 0.2
     forms: tuple[str, ...] = FORMS
+    control_targets: tuple[float, ...] = (0.01,)
+    control_t_min: float = 4.0
 
     def __post_init__(self) -> None:
         # Every message starts "<field> = <value>: ", so that the workflow's check can name the config key.
         for name in ("n_booms", "bays", "segments", "points"):
             _integer(name, getattr(self, name))
-        for name in ("duration", "step", "output_step", "reduced_step", "T", "dt"):
+        for name in ("duration", "step", "output_step", "reduced_step", "T", "dt", "control_t_min"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
                     math.isfinite(value) and value > 0):
@@ -85,8 +94,13 @@ class SpaceCraneSettings(Settings):
             _integer("m", size)
         whole_multiple(self.output_step, self.step, "output_step", step_name="step", minimum=1)
         whole_multiple(self.output_step, self.reduced_step, "output_step", step_name="reduced_step", minimum=1)
-        for name in ("duration", "T"):
+        for name in ("duration", "T", "control_t_min"):
             whole_multiple(getattr(self, name), self.output_step, name, step_name="output_step", minimum=1)
+        if self.control_t_min > self.duration:
+            raise ValueError(f"control_t_min = {self.control_t_min!r}: must not exceed duration = {self.duration!r} s")
+        if (len(set(self.control_targets)) != len(self.control_targets) or any(
+                isinstance(x, bool) or not isinstance(x, (int, float)) or not 0 < x < 1 for x in self.control_targets)):
+            raise ValueError(f"control_targets = {list(self.control_targets)!r}: must be distinct numbers in (0, 1)")
         whole_multiple(self.dt, self.step, "dt", step_name="step", minimum=1)
         n = SpaceCraneGeometry(self.parameters).n  # (the parameters' own checks name their field)
         if max(self.m) > n:
