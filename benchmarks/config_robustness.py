@@ -11,7 +11,7 @@ keys), ``ran`` (every declared output written, data finite), or a failure
 ``crashed``: any other exception). The table has one row per outcome and
 key, with its count, one example message and, for a failure, the sections
 of its first configuration that differ from ``config/test.yaml``; the
-README quotes it.
+user guide (docs/usage.md) quotes it.
 
 Usage: python benchmarks/config_robustness.py [output.csv] [examples] [--crane]   (examples: 200)
 """

@@ -6,7 +6,7 @@ it). This script runs it outside the pipeline:
 
 - ``tune``: every trigger rule on the tuning set (the paper's two studies),
   the only systems a setting may be chosen on; prints the scores per rule
-  (README: the numbers);
+  (docs/results.md, "Error control": the numbers);
 - ``tune-grow``: the default rule on the tuning set at ``t_grow`` = 1, 2, 3
   and 4 ``t_min`` (where a growing basis switches to ``m_max``); prints the
   scores of the grown cases per ``t_grow``;

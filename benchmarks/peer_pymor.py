@@ -31,7 +31,7 @@ the relative agreement of each side's displacements with the closed-form
 solution (max over 41 sampled times of ``||u - u_exact|| / max ||u_exact||``),
 the peak of new memory during one run (``tracemalloc``, numpy's allocations
 included; a separate, untimed run) beside the output each side returns, and
-the machine. pyMOR is an optional, benchmark-only dependency (README).
+the machine. pyMOR is an optional, benchmark-only dependency (docs/benchmarks.md).
 
 Usage: python benchmarks/peer_pymor.py [output.csv] [repeats] [sizes...]
 (defaults: peer_pymor.csv, 3, 1000 10000 100000)

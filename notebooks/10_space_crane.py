@@ -34,7 +34,7 @@
 # its peaks; jumps are the new window's value at an update minus the previous
 # window's. The statements below are computed from the runs table by
 # `reducedbasis_studies.space_crane_findings`; the real-time question at
-# n ≥ 10⁴ is answered by `benchmarks/space_crane.py` (README).
+# n ≥ 10⁴ is answered by `benchmarks/space_crane.py` (docs/benchmarks.md).
 
 # %% tags=["parameters"]
 # Parameters (papermill replaces them). Keys left out take the defaults of

@@ -415,8 +415,8 @@ def test_workflow_runs_on_test_config(workflow_copy):
 
 
 def wall_time_tables() -> list[str]:
-    """The tables the README says hold wall times (file-name patterns); docs/outputs.md lists the same."""
-    readme = " ".join((REPO / "README.md").read_text().split())
+    """The tables docs/usage.md says hold wall times (file-name patterns); docs/outputs.md lists the same."""
+    readme = " ".join((REPO / "docs/usage.md").read_text().split())
     listed = re.search(r"tables with wall times \((.*?)\) are not", readme).group(1)
     patterns = sorted(re.findall(r"`([^`]+)`", listed))
     outputs = " ".join((REPO / "docs/outputs.md").read_text().split())

@@ -1,7 +1,8 @@
-"""Every command the README shows is run by a test, as written or as a dry run.
+"""Every command the README and the user documents show is run by a test, as written or as a dry run.
 
 ``README_COMMANDS`` says how each command is exercised; a command added to
-the README without an entry here fails :func:`test_every_readme_command_is_covered`.
+the README or to :data:`USER_DOCUMENTS` without an entry here fails
+:func:`test_every_readme_command_is_covered`.
 The runs themselves are in ``tests/test_pipeline.py`` (they need the workflow
 copy and, for the report, a finished run).
 """
@@ -11,6 +12,8 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 COMMAND_WORDS = ("snakemake", "pytest", "pip", "python", "bash", "ruff", "snakefmt")
+#: The documents a user follows commands from: the README and what it points to for running things.
+USER_DOCUMENTS = ("README.md", "docs/usage.md", "docs/results.md", "docs/benchmarks.md", "docs/code.md")
 
 #: README command -> how the tests exercise it.
 README_COMMANDS = {
@@ -74,10 +77,10 @@ def readme_commands(text: str) -> set[str]:
 
 
 def test_every_readme_command_is_covered():
-    found = readme_commands((REPO / "README.md").read_text())
+    found = set().union(*(readme_commands((REPO / name).read_text()) for name in USER_DOCUMENTS))
     assert found, "no command found in the README"
     assert found == set(README_COMMANDS), (
-        f"README commands without a test: {sorted(found - set(README_COMMANDS))}; "
+        f"commands of {USER_DOCUMENTS} without a test: {sorted(found - set(README_COMMANDS))}; "
         f"listed but gone from the README: {sorted(set(README_COMMANDS) - found)}"
     )
 
