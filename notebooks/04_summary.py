@@ -9,7 +9,8 @@
 # %% [markdown]
 # # Error versus cost of every reduced basis
 #
-# For both paper studies, every basis method (path derivatives, the paper's
+# For both paper studies (and the 3-D space crane of notebook 10, whose rows
+# that notebook writes from its own runs), every basis method (path derivatives, the paper's
 # suggested snapshots, load-dependent Ritz vectors, modal, Guyan, and POD as an
 # a-posteriori best case), both Galerkin forms (standard, Eq. 5;
 # mass-normalised, Eq. 24) and every basis size: what each basis buys in
@@ -27,9 +28,14 @@
 
 # %% tags=["parameters"]
 # Parameters (papermill replaces them; these defaults read a finished pipeline run by hand)
-studies = ["spring_mass", "crane"]
-# the fixed-schedule runs and the controlled twins of every study (summary_runs, summary_twins)
-runs = [f"../results/tables/summary_{kind}_{study}.csv" for kind in ("runs", "twins") for study in studies]
+studies = ["spring_mass", "crane", "space_crane"]
+# the studies whose data files the table is checked against (the space crane's rows come from its own
+# notebook's runs, in the same process as its data file)
+data_studies = ["spring_mass", "crane"]
+# the fixed-schedule runs and the controlled twins of every study (summary_runs, summary_twins), and the
+# space crane's rows (notebook 10)
+runs = [f"../results/tables/summary_{kind}_{study}.csv" for kind in ("runs", "twins") for study in data_studies]
+runs += ["../results/tables/space_crane_summary.csv"]
 data = ["../results/data/spring_mass.csv", "../results/data/crane.csv"]
 # form and backtrack time b (s) of the runs each data file holds (spring_mass.form, spring_mass.backtrack)
 data_runs = {"spring_mass": {"form": "standard", "b": 0.0}, "crane": {"form": "standard", "b": 0.0}}
@@ -81,7 +87,7 @@ summary_view(summary)
 # disagreement stops the notebook; a summary sharing no run with them says so):
 
 # %%
-Markdown(to_markdown(data_agreement(summary, read_data(studies, data), data_runs=data_runs)))
+Markdown(to_markdown(data_agreement(summary, read_data(data_studies, data), data_runs=data_runs)))
 
 # %% [markdown]
 # ## Error against operations
@@ -94,8 +100,12 @@ fig, axes = new_figure(width=max(9.0, 6.5 * len(studies)), height=6.2, ncols=len
 axes = np.atleast_1d(axes)
 for ax, study in zip(axes, studies):
     plot_error_vs_cost(summary, ax, study)
-handles, labels = axes[0].get_legend_handles_labels()
-fig.legend(handles, labels, loc="outside lower center", ncols=min(3, len(labels)), fontsize=8, frameon=False)
+legend = {}  # every study's series, each label once
+for ax in axes:
+    for handle, label in zip(*ax.get_legend_handles_labels()):
+        legend.setdefault(label, handle)
+fig.legend(legend.values(), legend.keys(), loc="outside lower center", ncols=min(3, len(legend)), fontsize=8,
+           frameon=False)
 save_figure(fig, out_fig)
 
 # %% [markdown]

@@ -42,6 +42,7 @@
 space_crane = {}
 out_csv = "../results/manual/space_crane.csv"
 out_runs = "../results/manual/space_crane_runs.csv"
+out_summary = "../results/manual/space_crane_summary.csv"
 out_truss = "../results/manual/space_crane_truss.png"
 out_tip = "../results/manual/space_crane_tip.png"
 out_forces = "../results/manual/space_crane_lab_forces.png"
@@ -62,6 +63,7 @@ from reducedbasis_studies.space_crane_figures import (
     truss_instants,
 )
 from reducedbasis_studies.space_crane_findings import shown_runs, space_crane_findings
+from reducedbasis_studies.space_crane_summary import summary_rows
 
 settings = SpaceCraneSettings.from_config(space_crane, "space_crane")
 study = space_crane_study(settings)
@@ -69,6 +71,7 @@ table = runs_table(study)
 series = series_table(study)
 write_csv(series, out_csv)
 write_csv(table, out_runs)
+write_csv(summary_rows(study), out_summary)  # the space crane's rows of summary.csv (notebook 04)
 findings = space_crane_findings(table, settings.duration)
 
 # %% [markdown]

@@ -334,6 +334,7 @@ def run_chain_rules(config: Mapping[str, Any], workdir: Path, verdicts: Callable
     if runs("summary"):
         run_notebook("04_summary", {
             "studies": list(studies),
+            "data_studies": list(studies),
             "sweep_studies": list(studies),
             "runs": [str(tables / f"summary_runs_{study}.csv") for study in studies],
             "data": [str(data / f"{study}.csv") for study in studies],

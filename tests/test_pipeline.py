@@ -240,8 +240,16 @@ def summary_rows(config):
     summary = config["summary"]
     restarted = [method for method in summary["methods"] if method in ("path_derivatives", "snapshots")]
     twins = len(restarted) * len(summary["targets"])  # error-controlled, per target
-    return sum((len(summary["methods"]) + twins + len(restarted)) * len(summary["forms"]) * len(config[study]["m"])
-               for study in SUMMARY_STUDIES if study in config)  # fixed, controlled; the paper's reading
+    paper = sum((len(summary["methods"]) + twins + len(restarted)) * len(summary["forms"]) * len(config[study]["m"])
+                for study in SUMMARY_STUDIES if study in config)  # fixed, controlled; the paper's reading
+    return paper + space_crane_rows(config["space_crane"])
+
+
+def space_crane_rows(crane):
+    """The space crane's rows of summary.csv: every run of its runs table but the unreduced one."""
+    variants = sum(2 if method == "modal" and crane["points"] > 1 else 1 for method in crane["methods"])
+    twins = sum(method in ("path_derivatives", "snapshots") for method in crane["methods"])
+    return len(crane["m"]) * (variants * len(crane["forms"]) + twins * len(crane["control_targets"]))
 
 
 EXPECTED_FILES = [
@@ -291,6 +299,7 @@ EXPECTED_FILES = [
     "results/notebooks/09_error_control.html",
     "results/notebooks/10_space_crane.html",
     "results/tables/space_crane_runs.csv",
+    "results/tables/space_crane_summary.csv",
     "results/figures/space_crane_truss.png",
     "results/figures/space_crane_tip.png",
     "results/figures/space_crane_lab_forces.png",
@@ -334,7 +343,8 @@ def test_workflow_runs_on_test_config(workflow_copy):
         assert len(frame) == rows(config), relative
     summary = pd.read_csv(workflow_copy / "results/tables/summary.csv")
     assert list(summary.columns) == SUMMARY_COLUMNS and len(summary) == summary_rows(config)
-    assert (summary.status == "ok").all()  # every run of the paper studies completes and stays bounded
+    paper = summary[summary.study.isin(SUMMARY_STUDIES)]
+    assert (paper.status == "ok").all()  # every run of the paper studies completes and stays bounded
     # err_max of the summary's rows, recomputed from the data file, matches the table
     # (the carried rows and those of the paper's reading, start = unreduced).
     springs = pd.read_csv(workflow_copy / "results/data/spring_mass.csv")

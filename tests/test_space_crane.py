@@ -398,6 +398,26 @@ def test_the_study_writes_the_same_bytes_twice(tmp_path):
     assert findings["error-controlled updates"].values["twins"] == 2
     assert {"which basis meets the target", "the paper: small jumps at updates (snapshots)"} <= set(findings)
     assert findings["the mass-normalised form"].values["runs"] == 4
+    check_summary_rows(study, series)
+
+
+def check_summary_rows(study, series):
+    """The space crane's summary rows agree with its data file, in the runs table's order; twins bounded."""
+    from reducedbasis_studies.space_crane_summary import summary_rows
+
+    rows = summary_rows(study)
+    assert rows.row.tolist() == list(range(len(rows))) and (rows.study == "space_crane").all()
+    tips = series.assign(tip=np.linalg.norm(series[["tip_x", "tip_y", "tip_z"]].to_numpy(), axis=1))
+    full = tips[tips.method == "full"].tip.to_numpy()
+    fixed = rows[(rows.form == "standard") & rows.target_rel.isna()]
+    assert list(fixed.method) == ["modal", "modal_configurations", "snapshots", "path_derivatives"]
+    for row, (_, block) in zip(fixed.itertuples(), tips[tips.method != "full"].groupby(["method", "points"],
+                                                                                        sort=False)):
+        # two computations of the same error: the summary's from the run, this one from the data file
+        assert row.err_max == pytest.approx(np.abs(block.tip.to_numpy() - full).max(), rel=1e-9, abs=1e-15)
+    twins = rows[rows.target_rel.notna()]
+    assert (twins.err_bound >= twins.err_max).all() and (twins["T"] == 1.0).all()
+    assert np.isfinite(rows.full_flops).all() and (rows.full_flops > 0).all()
 
 
 def test_control_targets_outside_zero_one_are_refused_by_name():

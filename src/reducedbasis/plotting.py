@@ -77,6 +77,9 @@ METHOD_STYLES: dict[str, dict[str, Any]] = {
               "markerfacecolor": "none"},
     "pod": {"label": "POD", "color": "tab:orange", "linestyle": "none", "marker": "d",
             "markerfacecolor": "none"},
+    # the space crane's modal basis of several configurations per window (summary.csv)
+    "modal_configurations": {"label": "modal, several configurations", "color": "tab:pink", "linestyle": "none",
+                             "marker": "s"},
 }
 
 

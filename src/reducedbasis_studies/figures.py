@@ -78,6 +78,7 @@ def plot_taylor_coefficients(table: pd.DataFrame, ax: Any = None) -> Any:
 #: Marker of each basis method on the error-versus-cost plane.
 COST_MARKERS: dict[str, str] = {
     "path_derivatives": "P", "snapshots": "o", "ritz": "s", "modal": "^", "guyan": "D", "pod": "v",
+    "modal_configurations": "<",
 }
 
 

@@ -37,7 +37,7 @@ from .settings import SpaceCraneSettings
 from .summary import CONTROLLED_METHODS, CONTROLLED_SUFFIX, bounded_status
 
 __all__ = ["SpaceCraneRun", "unreduced_run", "reduced_run", "controlled_run", "window_models", "reduced_accelerations",
-           "errors", "update_jumps", "control_specs",
+           "errors", "update_jumps", "control_specs", "study_specs", "spec_key",
            "SpaceCraneStudy", "space_crane_study", "runs_table", "series_table", "step_time", "RHO_INF"]
 
 #: Generalized-alpha spectral radius at infinity of every space-crane run (damps the unresolved strut modes).
@@ -64,6 +64,8 @@ class SpaceCraneRun:
         The unreduced deflections (n, n_t) (m); None for a reduced run (``run.u``).
     models : tuple of ReducedModel
         Each window's projection, made once (empty for the unreduced run).
+    flops : float
+        The unreduced run's operation count (NaN for a reduced run: ``run`` has its own).
     control : dict
         Of an error-controlled run: ``err_bound`` (the bound of the tip error over the run, over the
         unreduced tip peak) and ``bound_flops`` (the bound's part of the solve flops); else empty.
@@ -76,6 +78,7 @@ class SpaceCraneRun:
     run: ReducedRun | None = None
     u: np.ndarray | None = None
     models: tuple = ()
+    flops: float = float("nan")
     control: dict = field(default_factory=dict)
 
 
@@ -92,7 +95,8 @@ def unreduced_run(crane: SpaceCrane, step: float, every: int) -> SpaceCraneRun:
     run = generalized_alpha(crane.system(), step, grid.samples * every, rho_inf=RHO_INF, output_every=every,
                             keep=("u", "a"))
     forces = crane.lab_forces_from_upper(run.t, run.a)
-    return SpaceCraneRun(run.t, crane.tip_rows() @ run.u, forces, time.perf_counter() - start, u=run.u)
+    return SpaceCraneRun(run.t, crane.tip_rows() @ run.u, forces, time.perf_counter() - start, u=run.u,
+                         flops=run.flops)
 
 
 def reduced_run(crane: SpaceCrane, method: str, m: int, T: float, step: float, every: int, *,
@@ -257,8 +261,13 @@ def control_specs(settings: SpaceCraneSettings) -> list[dict]:
             for m in settings.m for target in settings.control_targets]
 
 
-def _spec_key(spec) -> tuple:
-    """A run's place in the runs table: its specification (``target_rel`` 0 for a fixed schedule)."""
+def study_specs(settings: SpaceCraneSettings) -> list[dict]:
+    """Every reduced run of ``settings`` in the study's order: :func:`run_specs`, then :func:`control_specs`."""
+    return run_specs(settings) + control_specs(settings)
+
+
+def spec_key(spec) -> tuple:
+    """A run's identity in the study's order: its specification (``target_rel`` 0 for a fixed schedule)."""
     return spec["method"], spec["points"], spec["form"], spec["m"], spec.get("target_rel", 0.0)
 
 
@@ -286,7 +295,7 @@ def space_crane_study(settings: SpaceCraneSettings) -> SpaceCraneStudy:
     crane = SpaceCrane(settings.parameters)
     unreduced = unreduced_run(crane, settings.step, settings.every)
     reduced, failed = [], []
-    for spec in run_specs(settings) + control_specs(settings):
+    for spec in study_specs(settings):
         try:
             # A run that grows (the mass-normalised form's non-symmetric K_r) overflows: its status says so.
             with growing_modes_unwarned(), np.errstate(over="ignore", invalid="ignore"):
@@ -333,8 +342,8 @@ def runs_table(study: SpaceCraneStudy) -> pd.DataFrame:
                          "updates": len(run.run.windows) - 1, **run.control})
     rows += [{**spec, "status": status, "detail": detail} for spec, status, detail in study.failed]
     settings = study.settings
-    order = [_spec_key(spec) for spec in run_specs(settings) + control_specs(settings)]
-    rows[1:] = sorted(rows[1:], key=lambda row: order.index(_spec_key(row)))
+    order = [spec_key(spec) for spec in study_specs(settings)]
+    rows[1:] = sorted(rows[1:], key=lambda row: order.index(spec_key(row)))
     for row in rows[1:]:
         row["T"] = settings.control_t_min if "target_rel" in row else settings.T
     table = pd.DataFrame(rows).assign(n=crane.n)

@@ -370,6 +370,12 @@ def summary_inputs(root):
             f"{root}/tables/summary_{{kind}}_{{study}}.csv",
             kind=("runs", "twins"),
             study=SUMMARY_STUDIES,
+        )
+        # the space crane's rows, from its everyday notebook (single timed runs)
+        + (
+            ["results/tables/space_crane_summary.csv"]
+            if "space_crane" in SUMMARY_TABLE_STUDIES
+            else []
         ),
         "data": [f"results/data/{study}.csv" for study in SUMMARY_STUDIES],
         "sweeps": SWEEP_FILES,

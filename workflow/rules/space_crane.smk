@@ -12,6 +12,7 @@ rule space_crane:
         **notebook_outputs(SPACE_CRANE_NB),
         out_csv="results/data/space_crane.csv",
         out_runs="results/tables/space_crane_runs.csv",
+        out_summary="results/tables/space_crane_summary.csv",
         out_truss=report(
             "results/figures/space_crane_truss.png",
             caption="../report/space_crane.rst",

@@ -19,6 +19,10 @@ PAPER_STUDIES = [
     study for study in ("spring_mass", "crane") if PAPER and study in config
 ]
 SUMMARY_STUDIES = PAPER_STUDIES + list(MODELS)
+# The space crane's rows come from its own notebook's runs (results/tables/space_crane_summary.csv).
+SUMMARY_TABLE_STUDIES = SUMMARY_STUDIES + (
+    ["space_crane"] if PAPER and "space_crane" in config else []
+)
 SWEEP = config["sweep"]
 
 
@@ -95,7 +99,8 @@ rule summary:
         log_path(SUMMARY_NB),
     threads: 1
     params:
-        studies=yaml_param("studies", SUMMARY_STUDIES),
+        studies=yaml_param("studies", SUMMARY_TABLE_STUDIES),
+        data_studies=yaml_param("data_studies", SUMMARY_STUDIES),
         sweep_studies=yaml_param("sweep_studies", PAPER_STUDIES),
         runs=lambda wildcards, input: yaml_param("runs", list(input.runs)),
         data=lambda wildcards, input: yaml_param("data", list(input.data)),
@@ -105,6 +110,7 @@ rule summary:
     shell:
         notebook_shell(
             "-y {params.studies:q}",
+            "-y {params.data_studies:q}",
             "-y {params.sweep_studies:q}",
             "-y {params.runs:q}",
             "-y {params.data:q}",
