@@ -68,12 +68,16 @@ PAPER_OUTPUTS = (
 )
 
 
+include: "workflow/rules/index.smk"
+
+
 rule all:
     default_target: True
     input:
         PAPER_OUTPUTS,
         expand(rules.model.output, model=MODELS),
         rules.summary.output,
+        rules.index.output,
 
 
 # Benchmark-grade measurements (repeated timings, the scaling study up to n = 4000,

@@ -300,6 +300,7 @@ EXPECTED_FILES = [
     "results/notebooks/10_space_crane.html",
     "results/tables/space_crane_runs.csv",
     "results/tables/space_crane_summary.csv",
+    "results/index.html",
     "results/figures/space_crane_truss.png",
     "results/figures/space_crane_tip.png",
     "results/figures/space_crane_lab_forces.png",
@@ -337,6 +338,12 @@ def test_workflow_runs_on_test_config(workflow_copy):
         assert html.count("<math") >= len(formulas), page.name
         for formula in formulas:
             assert " ".join(f"${formula}$".split()) not in html, (page.name, formula)
+    index = (workflow_copy / "results/index.html").read_text(encoding="utf-8")  # the front page links every page
+    pages = sorted(page.relative_to(workflow_copy / "results").as_posix()
+                   for page in (workflow_copy / "results/notebooks").glob("*.html"))
+    assert pages and all(f'href="{page}"' in index for page in pages), pages
+    assert all(f'href="{relative.removeprefix("results/")}"' in index for relative in EXPECTED_FILES
+               if relative.endswith(".png") and "/benchmarks/" not in relative)
     for relative, (columns, rows) in EXPECTED_DATA.items():
         frame = pd.read_csv(workflow_copy / relative)
         assert list(frame.columns[: len(columns)]) == columns, relative
