@@ -55,6 +55,7 @@ from IPython.display import Markdown, display
 from reducedbasis.io import save_figure, write_csv
 from reducedbasis.metrics import norm_over_time
 from reducedbasis.plotting import mark_updates, new_figure, plot_methods
+from reducedbasis_studies.display import findings_table, table_preview
 from reducedbasis_studies.error_bounds import (
     bounded_runs,
     companion_runner,
@@ -64,7 +65,6 @@ from reducedbasis_studies.error_bounds import (
     effectivity_summary,
 )
 from reducedbasis_studies.figures import plot_reading_panels
-from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.readings import drawn_reading, figure_methods, reading_label
 from reducedbasis_studies.runs import error_summary, tidy_frame
 from reducedbasis_studies.settings import GridSettings, SpringMassSettings
@@ -85,7 +85,20 @@ frame = tidy_frame(result, {"norm_u": norm_over_time})
 errors = error_summary(result, norm_over_time)
 write_csv(frame, out_csv)
 write_csv(errors, out_errors)
-errors[["method", "start", "source", "m", "err_max", "err_rms", "traj_err_rel", "basis_flops", "solve_flops"]]
+findings = spring_mass_findings(frame, errors, settings, reading)
+
+# %% [markdown]
+# ## What this notebook found
+#
+# Each statement is computed from the data file and the error table
+# (`reducedbasis_studies.spring_mass_findings`). A statement that tests the
+# paper is marked *holds* or *does not hold*, per reading: that the reduced
+# errors fall as m grows, and that the suggested method is better than path
+# derivatives at most basis sizes. The errors are those of `‖u(t)‖`, in m.
+# The error table is at the end.
+
+# %%
+Markdown(findings_table(findings))
 
 # %% [markdown]
 # ## ‖u(t)‖: actual against the reduced runs, under the figures' reading
@@ -116,18 +129,6 @@ axes = plot_reading_panels(frame, "norm_u", settings.m, figure_methods(settings)
 save_figure(axes[0, 0].figure, fig_readings)
 
 # %% [markdown]
-# ## What the runs show (computed from the tables above)
-#
-# Each statement below is computed from the data file and the error table
-# (`reducedbasis_studies.spring_mass_findings`). A statement that tests the
-# paper is marked *holds* or *does not hold*, per reading: that the reduced
-# errors fall as m grows, and that the suggested method is better than path
-# derivatives at most basis sizes. The errors are those of `‖u(t)‖`, in m.
-
-# %%
-Markdown(to_markdown(spring_mass_findings(frame, errors, settings, reading)))
-
-# %% [markdown]
 # ## The error bound over time
 #
 # `reducedbasis.error_estimate.error_bound` bounds each run's energy-norm
@@ -152,3 +153,14 @@ effectivity_summary(effectivity)
 # propagated exactly for its basis (a test checks that m = n reproduces the
 # actual deflections to 1e-10 m), so the differences are the bases' and the
 # readings', not an integrator's.
+
+# %% [markdown]
+# ## The error table (`out_errors`)
+#
+# One row per reduced run: errors of `‖u(t)‖` and of the whole trajectory,
+# operation counts.
+
+# %%
+Markdown(table_preview(errors[["method", "start", "source", "m", "err_max", "err_rms", "traj_err_rel",
+                               "basis_flops", "solve_flops"]], out_errors,
+                       units={"err_max": "m", "err_rms": "m", "basis_flops": "flops", "solve_flops": "flops"}))

@@ -53,8 +53,8 @@ from IPython.display import Markdown
 
 from reducedbasis.io import save_figure, write_csv, write_text
 from reducedbasis.plotting import new_figure
+from reducedbasis_studies.display import findings_table, table_preview
 from reducedbasis_studies.figures import plot_error_vs_cost, plot_sweep
-from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.summary import summary_markdown
 from reducedbasis_studies.summary_findings import (
     data_agreement,
@@ -66,34 +66,37 @@ from reducedbasis_studies.summary_findings import (
     table_findings,
 )
 
-# %% [markdown]
-# ## The summary table
-#
-# The runs of every study, written as `out_csv` and, with the best methods per
-# m, as `out_md`; below the columns worth reading (total flops = basis + solve,
-# the model's evaluations of K(t), p(t) and their derivatives included).
-
 # %%
 summary = read_summary(runs)
 write_csv(summary, out_csv)
 write_text(summary_markdown(summary), out_md)
-summary_view(summary)
+# the data files check the table first: a disagreement stops the notebook
+agreement = data_agreement(summary, read_data(data_studies, data), data_runs=data_runs)
+sweep = read_sweep(sweeps)
+findings = agreement + table_findings(summary, studies) + sweep_findings(sweep, sweep_studies)
 
 # %% [markdown]
-# ## The table agrees with the data files
+# ## What this notebook found
 #
-# err_max and err_rms of every row of the data files' form and backtrack time,
-# recomputed from the plotted quantity in `results/data/<study>.csv` (a
-# disagreement stops the notebook; a summary sharing no run with them says so):
+# First whether the table agrees with the data files (err_max and err_rms of
+# every row of the data files' form and backtrack time, recomputed from the
+# plotted quantity in `results/data/<study>.csv`; a disagreement stops the
+# notebook). Then, per study: the most accurate run at each basis size m over
+# every method and form, the cheapest run nearly as accurate, where the
+# paper's snapshots beat Noor's path derivatives, what the mass-normalised
+# form changes for path derivatives, how often the error-controlled twins
+# (`<method>_controlled`) meet their target and at what cost against the
+# fixed schedule, the wall times; last, what the (T, Δt) sweep shows. The
+# summary table is at the end.
 
 # %%
-Markdown(to_markdown(data_agreement(summary, read_data(data_studies, data), data_runs=data_runs)))
+Markdown(findings_table(findings))
 
 # %% [markdown]
 # ## Error against operations
 #
 # The runs that stayed bounded (`status` `ok`); the others are in the table
-# above with their status and reason.
+# at the end with their status and reason.
 
 # %%
 fig, axes = new_figure(width=max(9.0, 6.5 * len(studies)), height=6.2, ncols=len(studies))
@@ -109,25 +112,12 @@ fig.legend(legend.values(), legend.keys(), loc="outside lower center", ncols=min
 save_figure(fig, out_fig)
 
 # %% [markdown]
-# ## What the table shows (computed)
-#
-# Per study: the most accurate run at each basis size m over every method and
-# form, the cheapest run nearly as accurate, where the paper's snapshots beat
-# Noor's path derivatives, what the mass-normalised form changes for path
-# derivatives, and how often the error-controlled twins (`<method>_controlled`)
-# meet their target and at what cost against the fixed schedule.
-
-# %%
-Markdown(to_markdown(table_findings(summary, studies)))
-
-# %% [markdown]
 # ## Update interval and snapshot spacing (snapshot method)
 #
 # err_max over the (T, Δt) grid of the sweep, one heat map per study; points
 # that failed or were unstable are kept and named.
 
 # %%
-sweep = read_sweep(sweeps)
 for study, path in zip(sweep_studies, sweep_figs, strict=True):
     points = sweep[sweep.study == study]
     if points.empty:
@@ -137,5 +127,14 @@ for study, path in zip(sweep_studies, sweep_figs, strict=True):
     ax.set_title(f"{study}, snapshots, m = {int(points.m.iloc[0])}")
     save_figure(fig, path)
 
+# %% [markdown]
+# ## The summary table (`out_csv`)
+#
+# The runs of every study (`out_md` holds them all, with the best methods per
+# m); below the columns worth reading, errors in the unit of each study's
+# plotted quantity (m), total flops = basis + solve, the model's evaluations of
+# K(t), p(t) and their derivatives included.
+
 # %%
-Markdown(to_markdown(sweep_findings(sweep, sweep_studies)))
+Markdown(table_preview(summary_view(summary), out_csv, units={"total_flops": "flops", "wall_s": "s",
+                                                              "wall_s_full": "s"}))

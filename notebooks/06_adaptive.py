@@ -47,7 +47,7 @@ from reducedbasis.io import save_figure, write_csv
 from reducedbasis.plotting import mark_updates, new_figure
 from reducedbasis_studies.adaptive import adaptive_study
 from reducedbasis_studies.adaptive_findings import adaptive_findings, checked_samples, schedule_groups
-from reducedbasis_studies.findings import to_markdown
+from reducedbasis_studies.display import findings_table, table_preview
 from reducedbasis_studies.settings import AdaptiveSettings, GridSettings
 from reducedbasis_studies.setups import STUDY_SETTINGS, study_setup
 
@@ -60,7 +60,20 @@ for study, table_path in zip(studies, tables):
     table, traces = adaptive_study(study_setup(settings[study]), time_grid, adaptive, settings[study])
     write_csv(table.assign(study=study), table_path)
     results[study] = (table, traces)
-    display(Markdown(f"**{study}**, {adaptive.method}, m = {adaptive.m[study]}"), table)
+findings = adaptive_findings(results, adaptive, settings)
+
+# %% [markdown]
+# ## What this notebook found
+#
+# Per study, from the comparison table and the chosen run's traces
+# (`reducedbasis_studies.adaptive_findings`): whether the chosen settings beat
+# the study's own fixed `T` (lower err_max *and* fewer flops; marked *holds* or
+# *does not hold*), how closely the indicator follows the error, and which
+# adaptive runs of the scan a fixed schedule dominates. The comparison tables
+# are at the end.
+
+# %%
+Markdown(findings_table(findings))
 
 # %% [markdown]
 # ## The indicator against the true error
@@ -105,18 +118,6 @@ for study, path in zip(studies, comparison_figs):
     save_figure(fig, path)
 
 # %% [markdown]
-# ## Does the documented setting beat the fixed T of the paper? (computed)
-#
-# Per study, from the comparison table and the chosen run's traces
-# (`reducedbasis_studies.adaptive_findings`): whether the chosen settings beat
-# the study's own fixed `T` (lower err_max *and* fewer flops; marked *holds* or
-# *does not hold*), how closely the indicator follows the error, and which
-# adaptive runs of the scan a fixed schedule dominates.
-
-# %%
-Markdown(to_markdown(adaptive_findings(results, adaptive, settings)))
-
-# %% [markdown]
 # **Reading.** The documented settings were chosen from a scan on these two
 # problems (snapshots, m = 4 and 5), so the check above is not an independent
 # test. The held-out evaluation of issue 15 (notebook `09_error_control`) is,
@@ -126,3 +127,15 @@ Markdown(to_markdown(adaptive_findings(results, adaptive, settings)))
 # (`docs/flops.md`), so an adaptive schedule can only save the basis
 # constructions it skips, and must spend less than that on the indicator —
 # hence the coarse `t_check`.
+
+# %% [markdown]
+# ## The comparison tables (`tables`)
+#
+# Per study: the fixed schedules, the tolerance scan and the chosen settings,
+# err_max relative to the unreduced peak of the plotted quantity.
+
+# %%
+for study, table_path in zip(studies, tables):
+    display(Markdown(f"**{study}**, {adaptive.method}, m = {adaptive.m[study]}\n\n"
+                     + table_preview(results[study][0], table_path,
+                                     units={"T": "s", "t_min": "s", "total_flops": "flops"})))

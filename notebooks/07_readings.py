@@ -44,8 +44,8 @@ from IPython.display import Markdown
 
 from reducedbasis.io import save_figure, write_csv
 from reducedbasis.plotting import new_figure
+from reducedbasis_studies.display import findings_table, table_preview
 from reducedbasis_studies.figures import plot_readings
-from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.readings import (
     PRINTED_AXES,
     mark_paper_reading,
@@ -75,7 +75,16 @@ selected = select_paper_reading(verdicts)
 table = mark_paper_reading(table, selected)
 write_csv(table, out_csv)
 write_csv(verdicts, out_verdicts)
-verdicts
+findings = readings_findings(table, verdicts, selected)
+
+# %% [markdown]
+# ## What this notebook found
+#
+# Computed from the readings table and its verdicts
+# (`reducedbasis_studies.readings_findings`); the verdicts table is at the end.
+
+# %%
+Markdown(findings_table(findings))
 
 # %% [markdown]
 # ## err_max against m under each reading (b = 0)
@@ -87,7 +96,7 @@ for study, path in zip(["spring_mass", "crane"], figs):
     save_figure(fig, path)
 
 # %% [markdown]
-# ## What the runs show (computed from the tables above)
+# ## The verdicts of each reading (`out_verdicts`)
 
 # %%
-Markdown(to_markdown(readings_findings(table, verdicts, selected)))
+Markdown(table_preview(verdicts, out_verdicts))

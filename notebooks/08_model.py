@@ -52,8 +52,8 @@ from IPython.display import Markdown, display
 
 from reducedbasis.io import save_figure, write_csv
 from reducedbasis.plotting import mark_updates, new_figure, plot_methods
+from reducedbasis_studies.display import findings_table, markdown_table, table_preview
 from reducedbasis_studies.figures import plot_error_vs_cost
-from reducedbasis_studies.findings import to_markdown
 from reducedbasis_studies.readings import PRACTICAL_READING, reading_frame
 from reducedbasis_studies.runs import OUTPUT_COLUMN, error_summary, tidy_frame, update_times
 from reducedbasis_studies.summary import CONTROLLED_SUFFIX, bounded
@@ -91,7 +91,21 @@ Markdown("Every run reached the end of the grid." if not failures else
 
 # %%
 errors = error_summary(result, setup.quantity)
-errors[["method", "m", "start", "source", "err_max", "err_rms", "traj_err_rel", "basis_flops", "solve_flops"]]
+summary = read_summary([runs, twins])
+# the timed rows' errors recomputed from the data file written above (a disagreement stops the notebook)
+findings = data_agreement(summary, {name: frame}) + table_findings(summary, [name])
+
+# %% [markdown]
+# ## What this notebook found
+#
+# Whether the timed rows of the `summary_runs` rule agree with the data file
+# written above, then the best and cheapest runs, snapshots against path
+# derivatives, the two forms, the error-controlled twins and the wall times
+# (`reducedbasis_studies.summary_findings`). The tables are at the end.
+
+# %%
+display(Markdown(twin_interval_statement(summary, time_grid.step)))
+Markdown(findings_table(findings))
 
 # %% [markdown]
 # ## The output at the largest basis size
@@ -110,18 +124,8 @@ save_figure(fig, fig_output)
 # %% [markdown]
 # ## Error against operations (timed runs, both forms)
 #
-# The rows the `summary_runs` rule timed alone on the machine, and their
-# error-controlled twins (`summary_twins`). The errors of
-# its standard-form rows are recomputed from the data file written above (a
-# disagreement stops the notebook):
-
-# %%
-summary = read_summary([runs, twins])
-display(Markdown(twin_interval_statement(summary, time_grid.step)))
-Markdown(to_markdown(data_agreement(summary, {name: frame})))
-
-# %% [markdown]
-# The figure shows the runs on a fixed schedule that stayed bounded (`status`
+# The rows the `summary_runs` rule timed alone on the machine. The figure
+# shows the runs on a fixed schedule that stayed bounded (`status`
 # `ok`); the runs that did not, and why, are listed under it (`unstable`: the
 # output exceeds 10 times the unreduced peak; `failed`, `rank_deficient`: the
 # run stopped).
@@ -133,10 +137,13 @@ fig, ax = new_figure(width=9.0, height=6.2)
 plot_error_vs_cost(shown, ax, name)
 ax.legend(fontsize=7, loc="best")
 save_figure(fig, fig_cost)
-summary[summary.status != "ok"][["method", "form", "m", "start", "source", "status", "err_max", "detail"]]
+Markdown(markdown_table(summary[summary.status != "ok"][["method", "form", "m", "start", "source", "status",
+                                                         "err_max", "detail"]], digits=3))
 
 # %% [markdown]
-# ## What the runs show (computed)
+# ## The error table (the standard form's runs of the data file)
 
 # %%
-Markdown(to_markdown(table_findings(summary, [name])))
+Markdown(table_preview(errors[["method", "m", "start", "source", "err_max", "err_rms", "traj_err_rel",
+                               "basis_flops", "solve_flops"]], None,
+                       units={"basis_flops": "flops", "solve_flops": "flops"}))

@@ -52,7 +52,7 @@ out_cost = "../results/manual/space_crane_error_vs_cost.png"
 from IPython.display import Markdown
 
 from reducedbasis.io import save_figure, write_csv
-from reducedbasis_studies.findings import to_markdown
+from reducedbasis_studies.display import findings_table, table_preview
 from reducedbasis_studies.settings import SpaceCraneSettings
 from reducedbasis_studies.space_crane import runs_table, series_table, space_crane_study
 from reducedbasis_studies.space_crane_figures import (
@@ -75,7 +75,7 @@ write_csv(summary_rows(study), out_summary)  # the space crane's rows of summary
 findings = space_crane_findings(table, settings.duration)
 
 # %% [markdown]
-# ## What the runs show
+# ## What this notebook found
 
 # %%
 crane = study.crane
@@ -83,7 +83,7 @@ Markdown(f"Crane: {crane!r}, n = {crane.n}, first period {crane.first_period():.
          f"{settings.duration:g} s; {len(table) - 1} reduced runs ({len(study.failed)} broke down), "
          f"T = {settings.T:g} s. Windows whose projected system could grow: {int(table.growing_windows.sum())} "
          "(counted in the runs table, column `growing_windows`).\n\n"
-         + to_markdown(findings))
+         + findings_table(findings))
 
 # %% [markdown]
 # ## The truss in motion
@@ -121,9 +121,11 @@ save_figure(plot_error_vs_cost(table), out_cost);
 
 # %% [markdown]
 # ## The runs (`out_runs`)
+#
+# Errors and jumps relative to the unreduced peaks (tip: its Euclidean norm;
+# LAB forces: the largest), operation counts, wall times of single runs.
 
 # %%
-table.style.format({"tip_error": "{:.2e}", "lab_force_error": "{:.2e}", "tip_jump": "{:.2e}",
-                    "lab_force_jump": "{:.2e}", "basis_flops": "{:.3g}", "solve_flops": "{:.3g}",
-                    "flops": "{:.3g}", "wall_s": "{:.2f}", "speedup": "{:.2f}", "real_time_factor": "{:.1f}",
-                    "err_bound": "{:.2e}", "bound_flops": "{:.3g}"}, na_rep="")
+Markdown(table_preview(table.drop(columns=["detail"]), out_runs,
+                       units={"T": "s", "basis_flops": "flops", "solve_flops": "flops", "flops": "flops",
+                              "wall_s": "s", "bound_flops": "flops"}))

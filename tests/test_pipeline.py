@@ -306,6 +306,8 @@ EXPECTED_FILES = [
     "results/figures/space_crane_lab_forces.png",
     "results/figures/space_crane_error_vs_cost.png",
 ]
+# The notebooks that open with their findings table (issue 30, item 2; 01, 03, 05 and 09 not yet).
+FINDINGS_FIRST = ["02_spring_mass", "04_summary", "06_adaptive", "07_readings", "10_space_crane"]
 # The scaling table holds wall times: layout checked, exempt from byte-identity.
 SCALING_COLUMNS = ["solver", "N", "n", "m", "steps", "wall_s", "wall_per_step_s", "flops", "tip_err_rel"]
 SCALING_SOLVERS = {"reference", "roundoff_floor", "full", "full_solve_ivp", "full_solve_ivp_radau",
@@ -338,6 +340,10 @@ def test_workflow_runs_on_test_config(workflow_copy):
         assert html.count("<math") >= len(formulas), page.name
         for formula in formulas:
             assert " ".join(f"${formula}$".split()) not in html, (page.name, formula)
+    for stem in FINDINGS_FIRST:  # what a notebook found is its first section, before any figure
+        page = (workflow_copy / "results/notebooks" / f"{stem}.html").read_text(encoding="utf-8")
+        first = page.index("<h2")
+        assert "What this notebook found" in page[first:page.index("</h2>", first)], stem
     index = (workflow_copy / "results/index.html").read_text(encoding="utf-8")  # the front page links every page
     pages = sorted(page.relative_to(workflow_copy / "results").as_posix()
                    for page in (workflow_copy / "results/notebooks").glob("*.html"))

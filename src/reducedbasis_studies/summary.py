@@ -22,6 +22,7 @@ from reducedbasis.flops import FlopCounter
 from reducedbasis.grid import TimeGrid
 from reducedbasis.metrics import err_max
 
+from .display import markdown_table
 from .runs import (
     BREAKDOWNS,
     RunSpec,
@@ -405,18 +406,6 @@ compete for "best" and "cheapest" below.
 """
 
 
-def _markdown_table(frame: pd.DataFrame) -> str:
-    def cell(value):
-        if isinstance(value, float):
-            return f"{value:.4g}"
-        return str(value)
-
-    header = "| " + " | ".join(frame.columns) + " |"
-    rule = "| " + " | ".join("---" for _ in frame.columns) + " |"
-    body = ["| " + " | ".join(cell(v) for v in row) + " |" for row in frame.itertuples(index=False)]
-    return "\n".join([header, rule, *body])
-
-
 def summary_markdown(summary: pd.DataFrame) -> str:
     """The summary as Markdown: legend, the best methods per study and ``m``, the table."""
     lines = [LEGEND]
@@ -433,7 +422,7 @@ def summary_markdown(summary: pd.DataFrame) -> str:
             )
         lines.append("")
     lines.append("## All runs\n")
-    lines.append(_markdown_table(summary))
+    lines.append(markdown_table(summary))
     return "\n".join(lines) + "\n"
 
 
