@@ -76,13 +76,15 @@ fig_lab_forces = "../results/manual/crane_lab_forces.png"
 fig_truss = "../results/manual/crane_truss.png"
 fig_frames = "../results/manual/crane_frames.png"
 fig_jumps = "../results/manual/crane_jumps.png"
+fig_motion = "../results/manual/crane_motion.gif"
 
 # %%
 import pandas as pd
-from IPython.display import Markdown, display
+from IPython.display import HTML, Markdown, display
 
 from reducedbasis.io import save_figure, write_csv
 from reducedbasis.windows import growing_modes_unwarned
+from reducedbasis_studies.animation import gif_html
 from reducedbasis_studies.crane import crane_study
 from reducedbasis_studies.crane_checks import (
     exact_vs_linear,
@@ -95,6 +97,7 @@ from reducedbasis_studies.crane_figures import (
     plot_deformed_frames,
     plot_lab_forces,
     plot_tip,
+    write_crane_motion,
 )
 from reducedbasis_studies.crane_findings import (
     backtracking_tips,
@@ -198,6 +201,22 @@ save_figure(ax.figure, fig_truss)
 frame_times, indices = deformed_frame_times(time_grid)
 axes = plot_deformed_frames(study.crane, frame_times, study.full.u[:, indices], scale=3.0)
 save_figure(axes[0].figure, fig_frames)
+
+# %% [markdown]
+# In motion over the whole run (`fig_motion`), deflections magnified 3 times:
+# the unreduced crane beside snapshots (or the first of `methods`) at the
+# smallest m under the reading a user can run (reduced start, restarted
+# bases).
+
+# %%
+smallest, shown = min(settings.m), "snapshots" if "snapshots" in settings.methods else settings.methods[0]
+moving = next(run.run for run in study.runs if (run.spec.method, run.spec.m, run.spec.start, run.spec.source,
+                                                run.spec.form, run.spec.backtrack)
+              == (shown, smallest, "reduced", "restart", "standard", 0.0))
+write_crane_motion(study.crane, time_grid.times, {"unreduced": study.full.u,
+                                                  f"{shown}, m = {smallest} (reduced, restart)": moving.u},
+                   fig_motion, scale=3.0)
+HTML(gif_html(fig_motion, "the crane in motion, unreduced and reduced"))
 
 # %% [markdown]
 # ## Jumps at basis updates

@@ -45,8 +45,10 @@ import pandas as pd
 from IPython.display import Markdown, display
 
 from reducedbasis.io import save_figure, write_csv
+from reducedbasis_studies.display import findings_table, table_preview
 from reducedbasis_studies.error_control import COLUMNS, ErrorControlSettings, score_table, statements
 from reducedbasis_studies.figures import plot_error_control
+from reducedbasis_studies.findings import Finding
 
 settings = ErrorControlSettings.from_config(error_control, "error_control")
 cases = pd.concat([pd.read_csv(path) for path in parts], ignore_index=True)[COLUMNS]
@@ -56,7 +58,22 @@ write_csv(scores, scores_table)
 display(Markdown(f"{len(cases)} cases: systems {', '.join(settings.systems)}; rule `{settings.rule}`, "
                  f"t_min = {settings.t_min} s, t_grow = {settings.effective_t_grow} s; targets "
                  f"{list(settings.targets)} of the output's peak."))
-display(scores)
+
+# %% [markdown]
+# ## What this notebook found
+#
+# The scores of the issue, from the score table (at the end): the share of
+# cases whose achieved error meets the target (all cases, and those some
+# fixed schedule of sizes m … m_max meets), and, where both meet it, the
+# share within 1.2× the cheapest fixed schedule's flops. The flops of both
+# include the bound's own work (`estimate_flops`, the residual and its
+# quasi-static part at every sample): a fixed schedule without a bound would
+# not know whether it met the target. The `_plain` scores compare with the
+# fixed schedules' flops without that work, what a schedule costs when its
+# error is known from elsewhere.
+
+# %%
+Markdown(findings_table([Finding("error control", line.removeprefix("- ")) for line in statements(cases, scores)]))
 
 # %% [markdown]
 # ## Achieved error against the requested one
@@ -69,16 +86,8 @@ display(scores)
 save_figure(plot_error_control(cases, settings.targets), figure)
 
 # %% [markdown]
-# ## What was measured
-#
-# The scores of the issue, from the table above: the share of cases whose
-# achieved error meets the target (all cases, and those some fixed schedule
-# of sizes m … m_max meets), and, where both meet it, the share within 1.2× the
-# cheapest fixed schedule's flops. The flops of both include the bound's own
-# work (`estimate_flops`, the residual and its quasi-static part at every
-# sample): a fixed schedule without a bound would not know whether it met the
-# target. The `_plain` scores compare with the fixed schedules' flops without
-# that work, what a schedule costs when its error is known from elsewhere.
+# ## The score table (`scores_table`) and the cases (`table`)
 
 # %%
-display(Markdown("\n".join(statements(cases, scores))))
+display(Markdown(table_preview(scores, scores_table)))
+Markdown(table_preview(cases, table, units={"flops": "flops", "estimate_flops": "flops", "cheapest_fixed_T": "s"}))

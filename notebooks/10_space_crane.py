@@ -47,11 +47,13 @@ out_truss = "../results/manual/space_crane_truss.png"
 out_tip = "../results/manual/space_crane_tip.png"
 out_forces = "../results/manual/space_crane_lab_forces.png"
 out_cost = "../results/manual/space_crane_error_vs_cost.png"
+out_motion = "../results/manual/space_crane_motion.gif"
 
 # %%
-from IPython.display import Markdown
+from IPython.display import HTML, Markdown
 
 from reducedbasis.io import save_figure, write_csv
+from reducedbasis_studies.animation import gif_html
 from reducedbasis_studies.display import findings_table, table_preview
 from reducedbasis_studies.settings import SpaceCraneSettings
 from reducedbasis_studies.space_crane import runs_table, series_table, space_crane_study
@@ -61,8 +63,9 @@ from reducedbasis_studies.space_crane_figures import (
     plot_tip,
     plot_truss,
     truss_instants,
+    write_space_crane_motion,
 )
-from reducedbasis_studies.space_crane_findings import shown_runs, space_crane_findings
+from reducedbasis_studies.space_crane_findings import run_label, shown_runs, space_crane_findings
 from reducedbasis_studies.space_crane_summary import summary_rows
 
 settings = SpaceCraneSettings.from_config(space_crane, "space_crane")
@@ -95,6 +98,20 @@ Markdown(f"Crane: {crane!r}, n = {crane.n}, first period {crane.first_period():.
 # %%
 samples, magnification = truss_instants(study.unreduced.tip, study.unreduced.u, crane.parameters.bay_length)
 save_figure(plot_truss(crane, study.unreduced.t[samples], study.unreduced.u[:, samples], magnification), out_truss);
+
+# %% [markdown]
+# In motion over the manoeuvre (`out_motion`), with the same magnification:
+# the unreduced crane beside the run the figures below show first (the
+# cheapest causal run meeting the target, else the most accurate).
+
+# %%
+method, points, size = shown_runs(table)[0]
+moving = next(run.run for spec, run in study.reduced if (spec["method"], spec["points"], spec["m"], spec["form"])
+              == (method, points, size, "standard") and "target_rel" not in spec)
+write_space_crane_motion(crane, study.unreduced.t, {"unreduced": study.unreduced.u,
+                                                    run_label(method, points, size): moving.u}, out_motion,
+                         magnification)
+HTML(gif_html(out_motion, "the space crane in motion, unreduced and reduced"))
 
 # %% [markdown]
 # ## Tip and LAB forces

@@ -30,6 +30,7 @@ import papermill
 import pytest
 import scipy.io
 import yaml
+from PIL import Image  # (matplotlib's own dependency, which writes the GIFs)
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIGS = ["config/config.yaml", "config/test.yaml"]
@@ -305,9 +306,12 @@ EXPECTED_FILES = [
     "results/figures/space_crane_tip.png",
     "results/figures/space_crane_lab_forces.png",
     "results/figures/space_crane_error_vs_cost.png",
+    "results/figures/space_crane_motion.gif",
+    "results/figures/crane_motion.gif",
 ]
-# The notebooks that open with their findings table (issue 30, item 2; 01, 03, 05 and 09 not yet).
-FINDINGS_FIRST = ["02_spring_mass", "04_summary", "06_adaptive", "07_readings", "10_space_crane"]
+# The notebooks that open with their findings table (issue 30, item 2; 01, 03 and 05 not yet).
+FINDINGS_FIRST = ["02_spring_mass", "04_summary", "06_adaptive", "07_readings", "09_error_control",
+                  "10_space_crane"]
 # The scaling table holds wall times: layout checked, exempt from byte-identity.
 SCALING_COLUMNS = ["solver", "N", "n", "m", "steps", "wall_s", "wall_per_step_s", "flops", "tip_err_rel"]
 SCALING_SOLVERS = {"reference", "roundoff_floor", "full", "full_solve_ivp", "full_solve_ivp_radau",
@@ -349,7 +353,12 @@ def test_workflow_runs_on_test_config(workflow_copy):
                    for page in (workflow_copy / "results/notebooks").glob("*.html"))
     assert pages and all(f'href="{page}"' in index for page in pages), pages
     assert all(f'href="{relative.removeprefix("results/")}"' in index for relative in EXPECTED_FILES
-               if relative.endswith(".png") and "/benchmarks/" not in relative)
+               if relative.endswith((".png", ".gif")) and "/benchmarks/" not in relative)
+    for stem, gif in (("03_crane", "crane_motion.gif"), ("10_space_crane", "space_crane_motion.gif")):
+        with Image.open(workflow_copy / "results/figures" / gif) as image:  # an animation, embedded in its page
+            frames = image.n_frames
+        page = (workflow_copy / "results/notebooks" / f"{stem}.html").read_text(encoding="utf-8")
+        assert frames >= 10 and 'src="data:image/gif;base64,' in page, (gif, frames)
     for relative, (columns, rows) in EXPECTED_DATA.items():
         frame = pd.read_csv(workflow_copy / relative)
         assert list(frame.columns[: len(columns)]) == columns, relative

@@ -17,7 +17,8 @@ and returns them; saving is :func:`reducedbasis.io.save_figure`.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -26,11 +27,15 @@ import pandas as pd
 from reducedbasis.models.crane import Crane
 from reducedbasis.plotting import mark_updates, method_style, new_figure, paper_style
 
+from .animation import frame_samples, write_motion
+
 __all__ = [
     "REDUCED_STYLE",
     "plot_tip",
     "plot_lab_forces",
     "draw_truss",
+    "bar_segments",
+    "write_crane_motion",
     "plot_deformed_frames",
     "plot_backtracking",
 ]
@@ -201,6 +206,14 @@ def draw_truss(crane: Crane, ax: Any = None, t: float = 0.0, deflection=None, sc
     return ax
 
 
+def bar_segments(crane: Crane, t: float, deflection=None, scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """The section bars' and the LABs' end points, (k, 2, 2) each (m): at ``t``, plus ``scale`` x ``deflection``."""
+    nodes = _node_coordinates(crane, t, deflection, scale)
+    ends = np.array([[[nodes[a].real, nodes[a].imag], [nodes[b].real, nodes[b].imag]] for a, b in crane.bar_nodes])
+    labs = np.isin(np.arange(len(ends)), [int(bar) for bar in crane.lab_bars])
+    return ends[~labs], ends[labs]
+
+
 def _segment(nodes: np.ndarray, start: int, end: int) -> tuple[list[float], list[float]]:
     return [nodes[start].real, nodes[end].real], [nodes[start].imag, nodes[end].imag]
 
@@ -297,3 +310,25 @@ def plot_backtracking(t: np.ndarray, tip_full: np.ndarray, tips: dict[str, np.nd
         axes[0].set_ylabel("tip displacement (m)")
         axes[0].legend(loc="best", fontsize=8)
     return axes
+
+
+def write_crane_motion(crane: Crane, times: np.ndarray, runs: Mapping[str, np.ndarray], path, scale: float,
+                       frames: int = 40) -> Path:
+    """A GIF of the crane over ``times`` (s): one panel per run of ``runs`` (label -> deflections (n, n_t), m).
+
+    Each panel shows the rigid configuration (grey, dashed), the bars and the
+    LABs (red) deflected ``scale`` times, at ``frames`` evenly spread samples
+    (:func:`~reducedbasis_studies.animation.write_motion`).
+    """
+    samples = frame_samples(len(times), frames)
+    deflections = list(runs.values())
+
+    def segments(panel: int, frame: int):
+        j = samples[frame]
+        bars, labs = bar_segments(crane, float(times[j]), deflections[panel][:, j], scale)
+        return np.concatenate(bar_segments(crane, float(times[j]))), bars, labs
+
+    styles = [{"colors": "0.7", "linewidths": 0.7, "linestyles": "--"}, {"colors": "black", "linewidths": 1.0},
+              {"colors": "tab:red", "linewidths": 2.4}]
+    return write_motion(path, list(runs), len(samples), segments, styles,
+                        title=lambda frame: f"t = {times[samples[frame]]:.2f} s, deflection x {scale:g}")

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -12,10 +13,11 @@ from mpl_toolkits.mplot3d.art3d import Line3DCollection
 
 from reducedbasis.models.space_crane import SpaceCrane
 
+from .animation import frame_samples, write_motion
 from .figures import COST_MARKERS
 
 __all__ = ["node_positions", "truss_instants", "plot_truss", "plot_tip", "plot_lab_forces", "plot_error_vs_cost",
-           "run_label", "standard_runs"]
+           "run_label", "standard_runs", "write_space_crane_motion"]
 
 
 def node_positions(crane: SpaceCrane, t: float, u: np.ndarray | None = None, magnification: float = 1.0) -> np.ndarray:
@@ -144,3 +146,25 @@ def plot_error_vs_cost(table: pd.DataFrame, target: float = 0.01) -> Figure:
     ax.set_ylabel("max(tip error, LAB-force error) / peak")
     ax.legend(fontsize=7)
     return figure
+
+
+def write_space_crane_motion(crane: SpaceCrane, times: np.ndarray, runs: Mapping[str, np.ndarray], path,
+                             magnification: float, frames: int = 30) -> Path:
+    """A GIF of the space crane over ``times`` (s): one 3-D panel per run (label -> deflections (n, n_t), m).
+
+    Rigid (grey) and deflected ``magnification`` times (blue), at ``frames``
+    evenly spread samples (:func:`~reducedbasis_studies.animation.write_motion`).
+    """
+    samples = frame_samples(len(times), frames)
+    deflections = list(runs.values())
+    bars = crane.geometry.bars
+
+    def segments(panel: int, frame: int):
+        j = samples[frame]
+        t = float(times[j])
+        return (node_positions(crane, t)[bars],
+                node_positions(crane, t, deflections[panel][:, j], magnification)[bars])
+
+    styles = [{"colors": "0.75", "linewidths": 0.6}, {"colors": "C0", "linewidths": 0.9}]
+    return write_motion(path, list(runs), len(samples), segments, styles, size=(8.0, 4.0),
+                        title=lambda frame: f"t = {times[samples[frame]]:.1f} s, deflection x {magnification:g}")

@@ -51,6 +51,7 @@ rule crane:
             caption="../report/crane_jumps.rst",
             category="Crane (Figs. 11-14)",
         ),
+        fig_motion="results/figures/crane_motion.gif",
         extra_pdfs=[f"results/figures/crane_{name}.pdf" for name in CRANE_EXTRA_FIGURES],
     log:
         log_path(CRANE_NB),

@@ -33,6 +33,7 @@ rule space_crane:
             caption="../report/space_crane.rst",
             category="Space crane",
         ),
+        out_motion="results/figures/space_crane_motion.gif",
         pdfs=expand(
             "results/figures/space_crane_{name}.pdf",
             name=["truss", "tip", "lab_forces", "error_vs_cost"],
