@@ -401,3 +401,19 @@ def summary_outputs(root):
             "Error versus cost",
         ),
     }
+
+
+def _flat(items):
+    """The paths of a rule's output list, nested lists flattened, as strings."""
+    for item in items:
+        if isinstance(item, (list, tuple)):
+            yield from _flat(item)
+        else:
+            yield str(item)
+
+
+def notebook_entry(outputs):
+    """[executed notebook, [the rule's other outputs]] of one notebook rule's output list."""
+    paths = list(_flat(outputs))
+    notebook = next(path for path in paths if path.endswith(".ipynb"))
+    return [notebook, [path for path in paths if path != notebook]]

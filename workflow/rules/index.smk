@@ -3,22 +3,7 @@
 # executed notebooks (reducedbasis_studies.index_page).
 
 
-def _flat(items):
-    """The paths of a rule's output list, nested lists flattened, as strings."""
-    for item in items:
-        if isinstance(item, (list, tuple)):
-            yield from _flat(item)
-        else:
-            yield str(item)
-
-
-def notebook_entry(outputs):
-    """[executed notebook, [the rule's other outputs]] of one notebook rule's output list."""
-    paths = list(_flat(outputs))
-    notebook = next(path for path in paths if path.endswith(".ipynb"))
-    return [notebook, [path for path in paths if path != notebook]]
-
-
+# (notebook_entry: common.smk)
 INDEX_ENTRIES = (
     [notebook_entry(outputs) for outputs in PAPER_OUTPUTS]
     + [notebook_entry(expand(rules.model.output, model=model)) for model in MODELS]
