@@ -31,18 +31,41 @@ out_csv = "../results/manual/taylor_coefficients.csv"
 out_fig = "../results/manual/fig02_taylor.png"
 
 # %%
+from IPython.display import Markdown
+
 from reducedbasis.io import save_figure, write_csv
+from reducedbasis_studies.display import findings_table, markdown_table
 from reducedbasis_studies.figures import plot_taylor_coefficients
 from reducedbasis_studies.settings import TaylorSettings
 from reducedbasis_studies.taylor import taylor_coefficient_table
+from reducedbasis_studies.taylor_findings import taylor_findings
 
 settings = TaylorSettings.from_config(taylor, "taylor")
 
 # %%
 table = taylor_coefficient_table(settings.m, settings.k, settings.max_derivative)
 write_csv(table, out_csv)
-table.pivot(index="derivative", columns="k", values="percent").round(3)
+findings = taylor_findings(table, settings.m)
+
+# %% [markdown]
+# ## What this notebook found
+#
+# Computed from the table (`reducedbasis_studies.taylor_findings`): Eq. 27's
+# two properties, the exact share below m and its fall with k above.
+
+# %%
+Markdown(findings_table(findings))
+
+# %% [markdown]
+# ## Fig. 2
 
 # %%
 ax = plot_taylor_coefficients(table)
 save_figure(ax.figure, out_fig);
+
+# %% [markdown]
+# ## The table (`out_csv`): percent of each derivative j (rows) at each k (columns)
+
+# %%
+Markdown(markdown_table(table.pivot(index="derivative", columns="k", values="percent").reset_index()
+                        .rename(columns=str), digits=4))

@@ -157,3 +157,17 @@ def test_table_with_fractional_k_has_float_column():
 def test_table_validation(args, name):
     with pytest.raises(ValueError, match=rf"^{name} "):
         taylor_coefficient_table(*args)
+
+
+def test_the_findings_hold_on_eq_27_and_fail_on_a_broken_table():
+    from reducedbasis_studies.taylor import taylor_coefficient_table
+    from reducedbasis_studies.taylor_findings import taylor_findings
+
+    table = taylor_coefficient_table(3, (4, 5, 6, 8, 10, 20), 8)
+    assert [finding.holds for finding in taylor_findings(table, 3)] == [True, True]
+    broken = table.copy()
+    broken.loc[(broken.derivative == 1) & (broken.k == 5), "percent"] = 99.0   # a derivative below m lost
+    broken.loc[(broken.derivative == 4) & (broken.k == 20), "percent"] = 50.0  # a share that grows with k
+    below, above = taylor_findings(broken, 3)
+    assert not below.holds and below.values["deviation"] == 1.0
+    assert not above.holds and above.values["falling"] == 5
