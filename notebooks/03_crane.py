@@ -108,6 +108,7 @@ from reducedbasis_studies.crane_findings import (
     update_times,
 )
 from reducedbasis_studies.crane_reference_findings import reference_findings
+from reducedbasis_studies.display import findings_table, markdown_table, table_preview
 from reducedbasis_studies.error_bounds import (
     bounded_runs,
     companion_runner,
@@ -117,7 +118,7 @@ from reducedbasis_studies.error_bounds import (
     effectivity_summary,
 )
 from reducedbasis_studies.figures import plot_reading_panels
-from reducedbasis_studies.findings import growing_mode_findings, to_markdown
+from reducedbasis_studies.findings import growing_mode_findings
 from reducedbasis_studies.readings import drawn_reading, figure_methods, reading_frame, reading_label
 from reducedbasis_studies.settings import PAPER_METHODS, CraneSettings, GridSettings
 
@@ -142,9 +143,50 @@ frame = study.frame()
 errors = study.errors()
 write_csv(frame, out_csv)
 write_csv(errors, out_errors)
-display(Markdown(to_markdown(growing_mode_findings(errors))))
-errors[["method", "form", "start", "source", "b", "m", "err_max", "err_rms", "traj_err_rel", "tau_err_max",
-        "wall_s"]]
+# The tables the statements read, in the order they have always been made (the cost table's
+# evaluation counts follow the runs before it); each is shown in its section below.
+jumps = study.jumps()
+write_csv(jumps, out_jumps)
+forms = study.forms()
+write_csv(forms, out_forms)
+costs = study.costs()
+write_csv(costs, out_cost)
+tolerance = snapshot_tolerance_table(study, sizes=settings.tolerance.m, spacings=settings.tolerance.dt,
+                                     atol_relatives=settings.tolerance.atol_relative)
+write_csv(tolerance, out_tolerance)
+integration = integration_check(study, rtols=[10 * settings.rtol, settings.rtol / 10])
+write_csv(integration, out_integration)
+exact = exact_vs_linear(settings.n_sections, factors=(1.0, 0.5, 0.25), grid=time_grid)
+write_csv(exact, out_exact)
+findings = (growing_mode_findings(errors)
+            + crane_findings(frame, errors, jumps, forms, costs, tolerance, integration, exact, settings, reading)
+            + reference_findings(frame, errors, jumps, costs, tolerance, exact, settings, time_grid, reading))
+
+# %% [markdown]
+# ## What this notebook found
+#
+# Each statement is computed from the tables this notebook writes
+# (`reducedbasis_studies.crane_findings.crane_findings`): the unreduced run,
+# the errors of the data runs, the largest jumps at the updates, both Galerkin
+# forms, path derivatives against snapshots, the snapshot tolerance, the
+# integrator's share and the linearisation. Statements that test a claim are
+# marked *holds* or *does not hold*: that the tip error falls with m, that
+# restart snapshots keep the displacement continuous across the updates, that
+# backtracking (the paper's remedy) makes the jumps smaller at every size, and
+# that the study's rtol keeps the integrator's share of the tip below 1e-7 m.
+# Then the comparison against `docs/models.md` and the paper
+# (`reducedbasis_studies.crane_reference_findings`, each reference value and
+# its tolerance a named constant): the reference numbers of the paper case
+# (two sections on 0 to 2 s), the first specification's expectations, the
+# snapshot tolerance against what `docs/models.md` leads one to expect, and
+# the paper's own statements — accuracy improving with m, small jumps at the
+# updates (Figs. 11–14), path derivatives being expensive for the crane. Tips
+# and displacements in m, velocities in m/s, LAB forces in N, costs in flops
+# of the package's model plus the crane's own evaluations. The tables follow
+# the figures.
+
+# %%
+Markdown(findings_table(findings))
 
 # %% [markdown]
 # ## Tip displacement: actual against the reduced system (Figs. 11–14)
@@ -232,9 +274,7 @@ HTML(gif_html(fig_motion, "the crane in motion, unreduced and reduced"))
 # the state at $t_0 - b$ and starts the new window there.
 
 # %%
-jumps = study.jumps()
-write_csv(jumps, out_jumps)
-largest_jumps(jumps, method="snapshots", form="standard")
+Markdown(markdown_table(largest_jumps(jumps, method="snapshots", form="standard"), digits=3))
 
 # %%
 size = min(settings.m)
@@ -250,9 +290,7 @@ save_figure(axes[0].figure, fig_jumps)
 # and whole-vector error `traj_err_rel`, restart, no backtracking.
 
 # %%
-forms = study.forms()
-write_csv(forms, out_forms)
-forms
+Markdown(table_preview(forms, out_forms, units={"err_max": "m"}))
 
 # %% [markdown]
 # ## Path derivatives against snapshots: accuracy and operation counts
@@ -270,11 +308,10 @@ forms
 # $K^{(i)}$, $p^{(j)}$ taken; `max_derivative_order`: the highest order needed.
 
 # %%
-costs = study.costs()
-write_csv(costs, out_cost)
-costs[["method", "m", "err_max", "traj_err_rel", "basis_flops", "basis_eval_flops", "basis_total_flops",
-       "solve_total_flops", "total_flops", "full_total_flops", "basis_K_evals", "basis_derivatives",
-       "max_derivative_order", "wall_s", "wall_s_full"]]
+Markdown(table_preview(costs[["method", "m", "err_max", "traj_err_rel", "basis_flops", "basis_eval_flops",
+                              "basis_total_flops", "solve_total_flops", "total_flops", "full_total_flops",
+                              "basis_K_evals", "basis_derivatives", "max_derivative_order", "wall_s", "wall_s_full"]],
+                       out_cost, units={"err_max": "m", "wall_s": "s", "wall_s_full": "s"}))
 
 # %% [markdown]
 # ## Snapshot-tolerance sensitivity
@@ -288,10 +325,7 @@ costs[["method", "m", "err_max", "traj_err_rel", "basis_flops", "basis_eval_flop
 # the snapshots are amplified in the direction they add.
 
 # %%
-tolerance = snapshot_tolerance_table(study, sizes=settings.tolerance.m, spacings=settings.tolerance.dt,
-                                     atol_relatives=settings.tolerance.atol_relative)
-write_csv(tolerance, out_tolerance)
-tolerance
+Markdown(table_preview(tolerance, out_tolerance))
 
 # %% [markdown]
 # ## How much of the result is the integrator's
@@ -301,9 +335,7 @@ tolerance
 # own runs (`study`, integrated as `crane.integration` says) included.
 
 # %%
-integration = integration_check(study, rtols=[10 * settings.rtol, settings.rtol / 10])
-write_csv(integration, out_integration)
-integration
+Markdown(table_preview(integration, out_integration))
 
 # %% [markdown]
 # ## What the linearisation costs
@@ -313,9 +345,7 @@ integration
 # the linear model, for the paper's amplitudes scaled by `factor`.
 
 # %%
-exact = exact_vs_linear(settings.n_sections, factors=(1.0, 0.5, 0.25), grid=time_grid)
-write_csv(exact, out_exact)
-exact
+Markdown(table_preview(exact, out_exact))
 
 
 # %% [markdown]
@@ -342,37 +372,9 @@ effectivity_figures(effectivity, "crane")
 effectivity_summary(effectivity)
 
 # %% [markdown]
-# ## What the runs show (computed from the tables above)
-#
-# Each statement is computed from the tables this notebook has just written
-# (`reducedbasis_studies.crane_findings.crane_findings`): the unreduced run,
-# the errors of the data runs, the largest jumps at the updates, both Galerkin
-# forms, path derivatives against snapshots, the snapshot tolerance, the
-# integrator's share and the linearisation. Statements that test a claim are
-# marked *holds* or *does not hold*: that the tip error falls with m, that
-# restart snapshots keep the displacement continuous across the updates, that
-# backtracking (the paper's remedy) makes the jumps smaller at every size, and
-# that the study's rtol keeps the integrator's share of the tip below 1e-7 m.
-# Tips and displacements in m, velocities in m/s, LAB forces in N, costs in
-# flops of the package's model plus the crane's own evaluations.
+# ## The error table (`out_errors`)
 
 # %%
-Markdown(to_markdown(crane_findings(frame, errors, jumps, forms, costs, tolerance, integration, exact,
-                                    settings, reading)))
-
-# %% [markdown]
-# ## Against `docs/models.md` and the paper (computed)
-#
-# The reference numbers of the paper case (`docs/models.md`, "Reference
-# numbers" and "Geometrically exact validation model"; compared only for two
-# sections on 0 to 2 s), the first specification's expectations
-# (`docs/models.md`, "Departures from the first specification"), the snapshot
-# tolerance against what `docs/models.md` ("Snapshot spacing and segment
-# tolerance") leads one to expect, and the paper's own statements: accuracy
-# improving with m, small jumps at the updates (Figs. 11–14), path derivatives
-# being expensive for the crane. Each reference value and its tolerance is a
-# named constant of `reducedbasis_studies.crane_reference_findings`.
-
-# %%
-Markdown(to_markdown(reference_findings(frame, errors, jumps, costs, tolerance, exact, settings, time_grid,
-                                        reading)))
+Markdown(table_preview(errors[["method", "form", "start", "source", "b", "m", "err_max", "err_rms", "traj_err_rel",
+                               "tau_err_max", "wall_s"]], out_errors,
+                       units={"b": "s", "err_max": "m", "err_rms": "m", "tau_err_max": "N", "wall_s": "s"}))

@@ -309,9 +309,9 @@ EXPECTED_FILES = [
     "results/figures/space_crane_motion.gif",
     "results/figures/crane_motion.gif",
 ]
-# The notebooks that open with their findings table (issue 30, item 2; 03 not yet).
-FINDINGS_FIRST = ["01_taylor_coefficients", "02_spring_mass", "04_summary", "05_scaling", "06_adaptive",
-                  "07_readings", "09_error_control", "10_space_crane"]
+# The notebooks that open with their findings table (issue 30, item 2).
+FINDINGS_FIRST = ["01_taylor_coefficients", "02_spring_mass", "03_crane", "04_summary", "05_scaling",
+                  "06_adaptive", "07_readings", "09_error_control", "10_space_crane"]
 # The scaling table holds wall times: layout checked, exempt from byte-identity.
 SCALING_COLUMNS = ["solver", "N", "n", "m", "steps", "wall_s", "wall_per_step_s", "flops", "tip_err_rel"]
 SCALING_SOLVERS = {"reference", "roundoff_floor", "full", "full_solve_ivp", "full_solve_ivp_radau",
