@@ -79,7 +79,7 @@ Markdown(
 )
 
 # %% [markdown]
-# ## The runs (standard form)
+# **The runs** (standard form): every method, m and reading, into the data file `out_csv`.
 
 # %%
 result, failures = model_study(setup, settings, time_grid)

@@ -595,6 +595,9 @@ def test_the_example_model_runs_from_its_config_file(example_copy):
         assert (results / path).is_file(), path
     summary = pd.read_csv(results / "tables/summary.csv")
     assert set(summary.study) == {"cantilever"}  # paper_studies: false
+    page = (results / "notebooks/08_model_cantilever.html").read_text(encoding="utf-8")
+    first = page.index("<h2")  # the model's page opens with what it found, as every notebook does
+    assert "What this notebook found" in page[first:page.index("</h2>", first)]
     assert set(summary.status) <= {"ok", "unstable", "failed", "rank_deficient"}
     ok = summary[summary.status == "ok"]
     assert set(ok.method) >= {"path_derivatives", "snapshots", "ritz", "modal", "guyan", "pod"}
