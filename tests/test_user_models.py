@@ -147,6 +147,10 @@ def test_the_configuration_check_reads_the_files_and_names_the_defect(tmp_path):
         validate_config({**base_config(), "models": {"chain": bad}})
     assert str(error.value).startswith(f"config key models.chain: stiffness file '{tmp_path / 'K_bad.npy'}': "
                                        "not symmetric")
+    assert "models.<name>.symmetric: false" in str(error.value)  # the way in for a model not symmetric by design
+    validate_config({**base_config(), "models": {"chain": {**bad, "symmetric": False}}})
+    with pytest.raises(ValueError, match="config key models.chain.symmetric"):
+        validate_config({**base_config(), "models": {"chain": {**bad, "symmetric": "no"}}})
     # A model's own coarse grid is not refused for the default of another section: the summary's
     # controlled twins take error_control.t_min rounded up to the model's steps (0.05 s -> 0.06 s).
     coarse = {**section, "grid": {"step": 0.02}, "dt": 0.02}

@@ -6,7 +6,7 @@ out of the modules that implement the choices keeps scipy, and half a second of
 start-up, out of every Snakemake run.
 """
 
-__all__ = ["INTEGRATIONS", "RULES"]
+__all__ = ["INTEGRATIONS", "RULES", "SYMMETRIC_METHODS"]
 
 #: What :func:`~reducedbasis.integrators.integrate` runs on a system it cannot propagate exactly:
 #: DOP853 (adaptive, to ``rtol``) or 4-stage Gauss--Legendre collocation (:mod:`reducedbasis.collocation`).
@@ -14,3 +14,7 @@ INTEGRATIONS = ("dop853", "gauss")
 
 #: The rules of a target run of :func:`~reducedbasis.controlled.simulate_controlled` (its module docstring).
 RULES = ("extrapolate", "budget")
+
+#: The basis methods that need a symmetric ``K`` (:func:`~reducedbasis.bases.modal`: a symmetric
+#: generalised eigenproblem); the others build their bases from solves, integrations and products.
+SYMMETRIC_METHODS = ("modal",)

@@ -67,10 +67,10 @@ import scipy.linalg as la
 
 from . import flops
 from .flops import FlopCounter
-from .linalg import as_dense, is_positive_definite
+from .linalg import as_dense, is_positive_definite, symmetry_defect
 from .residual import ResidualSamples, WindowResidual, energy_norm
 from .systems import SecondOrderSystem
-from .tolerances import DAMPING_RTOL
+from .tolerances import DAMPING_RTOL, SYMMETRY_TOL
 from .windows import ReducedRun
 
 __all__ = ["COMPANION_EXTRA", "BoundCarrier", "ErrorBound", "HierarchicalBound", "check_bound_assumptions",
@@ -78,12 +78,18 @@ __all__ = ["COMPANION_EXTRA", "BoundCarrier", "ErrorBound", "HierarchicalBound",
 
 
 def check_bound_assumptions(system: SecondOrderSystem) -> None:
-    """``ValueError`` unless ``K(t0)`` is positive definite and ``C`` (if any) positive semi-definite.
+    """``ValueError`` unless ``K(t0)`` is symmetric positive definite and ``C`` (if any) positive semi-definite.
 
-    The bound's derivation needs both: with an indefinite ``C`` the damping
-    can feed energy into the error, with a singular ``K`` the energy is no norm.
+    The bound's derivation needs all three: with an indefinite ``C`` the
+    damping can feed energy into the error, with a singular ``K`` the energy
+    is no norm, and the skew part of a non-symmetric ``K`` does work on the
+    error that the energy balance does not see.
     """
     stiffness = system.stiffness_at(system.t0)
+    defect = symmetry_defect(stiffness)
+    if defect > SYMMETRY_TOL:
+        raise ValueError(f"system: K(t0 = {system.t0:g} s) is not symmetric (max |K - K^T| / max |K| = "
+                         f"{defect:.2g}); the error bound needs a symmetric K")
     symmetric = 0.5 * (stiffness + stiffness.T)
     if not is_positive_definite(symmetric):
         raise ValueError(f"system: K(t0 = {system.t0:g} s) is not positive definite; the error bound needs "

@@ -158,7 +158,7 @@ def _square(value, label: str, n: int | None = None):
 
 
 def check_structure(mass, stiffness, labels: Sequence[str] = ("mass", "stiffness"), damping=None,
-                    damping_label: str = "damping") -> None:
+                    damping_label: str = "damping", symmetric: bool = True) -> None:
     """Check ``M`` (symmetric positive definite), ``K`` and ``C`` (symmetric positive semi-definite).
 
     Parameters
@@ -170,6 +170,9 @@ def check_structure(mass, stiffness, labels: Sequence[str] = ("mass", "stiffness
         ``C``, checked like ``K`` (semi-definiteness relative to ``max C_ii / max M_ii``).
     damping_label : str
         How the messages name ``C``.
+    symmetric : bool
+        False: ``K`` and ``C`` need not be symmetric (a companion form, follower
+        forces); they are then checked to be square and finite only.
 
     Raises
     ------
@@ -195,14 +198,19 @@ def check_structure(mass, stiffness, labels: Sequence[str] = ("mass", "stiffness
     if damping is not None:
         _square(damping, damping_label, mass.shape[0])
         checked.append((damping, damping_label))
-    for matrix, label in checked:
+    for index, (matrix, label) in enumerate(checked):
         defect = symmetry_defect(matrix)
-        if defect > SYMMETRY_TOL:
-            raise ValueError(f"{label}: not symmetric (max |A - A^T| / max |A| = {defect:.2e} > {SYMMETRY_TOL:g})")
+        if defect > SYMMETRY_TOL and (symmetric or index == 0):
+            switch = "" if index == 0 else (
+                "; a model that is not symmetric by design is read with symmetric=False (the workflow's "
+                "models.<name>.symmetric: false)")
+            raise ValueError(f"{label}: not symmetric (max |A - A^T| / max |A| = {defect:.2e} > {SYMMETRY_TOL:g})"
+                             + switch)
     if not is_positive_definite(mass):
         raise ValueError(f"{mass_label}: not positive definite")
-    for (matrix, label), letter in zip(checked[1:], "KC"):
-        _check_semidefinite(matrix, mass, label, letter)
+    if symmetric:
+        for (matrix, label), letter in zip(checked[1:], "KC"):
+            _check_semidefinite(matrix, mass, label, letter)
 
 
 def _check_semidefinite(matrix, mass, label: str, letter: str) -> None:
@@ -250,7 +258,8 @@ def rayleigh_damping(mass, stiffness, alpha: float, beta: float):
 
 def structure_system(mass, stiffness, loads: Sequence[tuple] = (), u0=None, v0=None,
                      labels: Sequence[str] = ("mass", "stiffness", "u0", "v0"), damping=None,
-                     damping_label: str = "damping", rayleigh: Sequence[float] | None = None) -> SecondOrderSystem:
+                     damping_label: str = "damping", rayleigh: Sequence[float] | None = None,
+                     symmetric: bool = True) -> SecondOrderSystem:
     """``M u'' + C u' + K u = sum_j P_j f_j(t)`` from checked arrays.
 
     Parameters
@@ -273,6 +282,8 @@ def structure_system(mass, stiffness, loads: Sequence[tuple] = (), u0=None, v0=N
         Initial displacement (m) and velocity (m/s); zero by default.
     labels : sequence of str
         How the messages name the mass, stiffness, u0 and v0.
+    symmetric : bool
+        False accepts a ``K`` and ``C`` that are not symmetric (:func:`check_structure`).
 
     Raises
     ------
@@ -290,7 +301,7 @@ def structure_system(mass, stiffness, loads: Sequence[tuple] = (), u0=None, v0=N
     mass_label, stiffness_label, u0_label, v0_label = labels
     if damping is not None and rayleigh is not None:
         raise ValueError("give damping or rayleigh, not both")
-    check_structure(mass, stiffness, (mass_label, stiffness_label), damping, damping_label)
+    check_structure(mass, stiffness, (mass_label, stiffness_label), damping, damping_label, symmetric)
     if rayleigh is not None:
         if len(rayleigh) != 2:
             raise ValueError(f"rayleigh = {rayleigh!r}: must be (alpha, beta)")

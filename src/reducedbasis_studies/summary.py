@@ -10,7 +10,7 @@ failure (rank deficiency, blow-up) as a status instead of dropping it.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -108,7 +108,8 @@ class Control:
 
 def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
                  repeats: int = 5, control: Control | None = None, *,
-                 min_repeats: int | None = None, spread: float | None = None, rows: str = "all") -> pd.DataFrame:
+                 min_repeats: int | None = None, spread: float | None = None, rows: str = "all",
+                 refused: Mapping[str, str] | None = None) -> pd.DataFrame:
     """Errors, operation counts and median wall times of every run of ``specs``.
 
     The unreduced run is timed the same way and is the reference of the
@@ -139,6 +140,9 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
     rows : {"all", "fixed", "controlled"}
         Every row, or the fixed-schedule runs or the twins only (two jobs;
         :func:`~reducedbasis_studies.summary_findings.read_summary` merges them).
+    refused : mapping of str to str, optional
+        Methods not to run, and why (a model that is not symmetric: its modal
+        basis): their rows are ``failed`` with that ``detail``, no twins.
 
     Returns
     -------
@@ -193,8 +197,14 @@ def measure_runs(setup: StudySetup, grid: TimeGrid, specs: Sequence[RunSpec],
 
         return {**measured.attempt(spec, run, keys, bound_columns), **requested}
 
+    refused = dict(refused or {})
     table, position = [], 0
     for spec in specs:
+        if spec.method in refused:
+            if rows != "controlled":
+                table.append({"row": position, **measured.failure(spec, {}, "failed", refused[spec.method])})
+            position += 1
+            continue
         if rows != "controlled":
             table.append({"row": position, **measured.attempt(
                 spec, lambda spec=spec: run_reduced(setup.system, grid, spec, measured.full, **setup.options), {})})

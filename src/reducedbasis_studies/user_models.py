@@ -17,12 +17,16 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import numpy as np
+import scipy.linalg as la
 import scipy.sparse as sp
 
+from reducedbasis.choices import SYMMETRIC_METHODS
 from reducedbasis.eigen import DENSE_EIGEN_MAX_N, lowest_modes, uses_shift_invert
 from reducedbasis.grid import TimeGrid
+from reducedbasis.linalg import symmetry_defect
 from reducedbasis.model_files import file_vector, read_array, structure_system
 from reducedbasis.time_functions import time_function
+from reducedbasis.tolerances import SYMMETRY_TOL
 
 from .runs import RunSpec, StudyResult, run_study
 from .settings import BASIS_METHOD_NAMES, GridSettings, method_readings
@@ -30,7 +34,7 @@ from .settings.models import RESERVED_NAMES, ModelSettings, _damping_spec, _file
 from .setups import StudySetup
 
 __all__ = ["MAX_WORKFLOW_N", "ModelSettings", "model_settings", "model_setup", "model_grid",
-           "model_study", "lowest_frequencies", "check_model_name", "RESERVED_NAMES"]
+           "model_study", "refused_methods", "lowest_frequencies", "check_model_name", "RESERVED_NAMES"]
 
 #: Largest model the workflow's model study runs (DOF): its integrators are dense or explicit.
 MAX_WORKFLOW_N = DENSE_EIGEN_MAX_N
@@ -111,7 +115,7 @@ def model_setup(name: str, settings: ModelSettings) -> StudySetup:
             damping = _read(settings.damping, "damping")
     system = structure_system(mass, stiffness, loads, u0, v0, labels=labels, damping=damping,
                               damping_label=_label(settings.damping, "damping") if damping is not None
-                              else "damping", rayleigh=rayleigh)
+                              else "damping", rayleigh=rayleigh, symmetric=settings.symmetric)
     if max(settings.m) > system.n:
         raise ValueError(f"m = {list(settings.m)!r}: a basis size above n = {system.n}")
     if system.n > MAX_WORKFLOW_N:
@@ -138,13 +142,24 @@ def model_study(setup: StudySetup, settings: ModelSettings,
     StudyResult
         The unreduced run and every reduced run that reached the end of the grid.
     list of (RunSpec, str)
-        The runs that did not (a rank-deficient basis, a breakdown), with the reason.
+        The runs that did not (a rank-deficient basis, a breakdown), with the
+        reason, and those not made (:func:`refused_methods`).
     """
     specs = [RunSpec(method, int(m), T=settings.T, dt=settings.dt, source=source, start=start)
              for method in BASIS_METHOD_NAMES for m in settings.m for start, source in method_readings(method)]
-    failures: list[tuple[RunSpec, str]] = []
+    refused = refused_methods(settings)
+    failures: list[tuple[RunSpec, str]] = [(spec, refused[spec.method]) for spec in specs if spec.method in refused]
+    specs = [spec for spec in specs if spec.method not in refused]
     result = run_study(setup.study, setup.system, grid, specs, failures=failures, **setup.options)
     return result, failures
+
+
+def refused_methods(settings: ModelSettings) -> dict[str, str]:
+    """The basis methods not run on the model, and why: those of ``SYMMETRIC_METHODS`` for ``symmetric: false``."""
+    if settings.symmetric:
+        return {}
+    return {method: f"not run: {method} needs a symmetric K, and the model is symmetric: false"
+            for method in SYMMETRIC_METHODS}
 
 
 def lowest_frequencies(system, count: int = 6) -> np.ndarray:
@@ -153,9 +168,15 @@ def lowest_frequencies(system, count: int = 6) -> np.ndarray:
     By :func:`reducedbasis.eigen.lowest_modes`: dense ``eigh`` up to
     :data:`~reducedbasis.eigen.DENSE_EIGEN_MAX_N` DOF, else ``eigsh`` in
     shift-invert mode about a small negative shift (``K`` may be singular).
+    For a ``K`` that is not symmetric (a model with ``symmetric: false``) the
+    eigenvalues ``lambda`` of ``(K, M)`` are complex: the magnitudes
+    ``|sqrt(lambda)|`` of the lowest, by the dense ``eig``.
     """
     stiffness, mass = system.stiffness_at(system.t0), system.mass
     count = min(int(count), system.n)
+    if symmetry_defect(stiffness) > SYMMETRY_TOL:
+        dense = [m.toarray() if sp.issparse(m) else np.asarray(m) for m in (stiffness, mass)]
+        return np.sort(np.abs(np.sqrt(la.eigvals(*dense).astype(complex))))[:count]
     if not uses_shift_invert(stiffness, mass):
         stiffness, mass = (m.toarray() if sp.issparse(m) else np.asarray(m) for m in (stiffness, mass))
     values = lowest_modes(stiffness, mass, count, vectors=False)

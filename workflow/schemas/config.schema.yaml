@@ -29,8 +29,14 @@ properties:
           description: File of the mass matrix M, kg (symmetric positive definite).
           $ref: "#/$defs/file"
         stiffness:
-          description: File of the stiffness matrix K, N/m (symmetric positive semi-definite).
+          description: File of the stiffness matrix K, N/m (symmetric positive semi-definite, unless symmetric is false).
           $ref: "#/$defs/file"
+        symmetric:
+          description: >
+            false accepts a K and C that are not symmetric (a companion form, follower forces,
+            a model identified from tests); the modal basis and the error bound (the summary's
+            controlled twins) need symmetry and are not run, and the outputs say so. Default true.
+          type: boolean
         damping:
           description: >
             Damping C, N s/m (symmetric positive semi-definite): a file, or

@@ -25,7 +25,7 @@ from reducedbasis_studies.settings import (
 )
 from reducedbasis_studies.setups import STUDY_SETTINGS, study_setup
 from reducedbasis_studies.summary import Control, measure_runs
-from reducedbasis_studies.user_models import model_grid, model_settings, model_setup
+from reducedbasis_studies.user_models import model_grid, model_settings, model_setup, refused_methods
 
 study, settings_json, out_csv = sys.argv[1:4]
 rows = sys.argv[4] if len(sys.argv) > 4 else "all"
@@ -36,11 +36,13 @@ if "model" in sections:
     setup, grid = model_setup(study, settings), model_grid(settings, sections["grid"])
     # Every other reading of the paper's two methods (the data file holds all four).
     readings = READINGS[1:]
+    refused = refused_methods(settings)  # (a model that is not symmetric: no modal basis)
 else:
     settings = STUDY_SETTINGS[study].from_config(sections["study"], study)
     setup, grid = study_setup(settings), GridSettings.from_config(sections["grid"], "grid").grid
     # The paper's reading (each window from the unreduced solution).
     readings = (("unreduced", "reference"),)
+    refused = {}
 specs = [
     RunSpec(method, int(m), T=settings.T, dt=settings.dt, form=form)
     for method in summary.methods
@@ -65,5 +67,5 @@ repeats = {"repeats": 1, "min_repeats": 1} if rows == "controlled" else {
     "repeats": summary.repeats, "min_repeats": summary.min_repeats}
 table = measure_runs(setup, grid, specs, **repeats,
                      control=Control(summary.targets, float(controller["t_min"]), str(controller["rule"])),
-                     spread=summary.spread, rows=rows)
+                     spread=summary.spread, rows=rows, refused=refused)
 write_csv(table, out_csv)

@@ -101,6 +101,10 @@ class ModelSettings(Settings):
         Snapshot spacing (s).
     grid : mapping
         Overrides of the ``grid`` section for this model (``step`` in s, ``samples``).
+    symmetric : bool
+        False accepts a ``K`` and ``C`` that are not symmetric; the methods of
+        :data:`SYMMETRIC_METHODS` and the error-controlled twins are then not run
+        (their rows say why).
     """
 
     mass: Any = None
@@ -114,8 +118,11 @@ class ModelSettings(Settings):
     T: float = 0.4
     dt: float = 0.01
     grid: dict = field(default_factory=dict)
+    symmetric: bool = True
 
     def __post_init__(self) -> None:
+        if not isinstance(self.symmetric, bool):
+            raise ValueError(f"symmetric = {self.symmetric!r}: must be true or false")
         for key in ("mass", "stiffness"):
             _file_spec(getattr(self, key), key)
         for key in ("u0", "v0"):
