@@ -17,6 +17,8 @@ def test_a_preview_shows_at_most_its_rows_to_three_digits_with_units_and_links_t
     assert len([line for line in lines if line.startswith("| m")]) == 1 + 20  # header and 20 rows, no more
     assert "| m0 | 0.0123 |  |" in lines  # three significant digits, NaN empty
     assert text.rstrip().endswith("the first 20 of 25 rows; the whole table: [errors.csv](../tables/errors.csv)")
+    counts = table_preview(pd.DataFrame({"updates": pd.array([3, None], dtype="Int64")}), None)
+    assert "| 3 |" in counts and "|  |" in counts and "NA" not in counts  # a nullable column's NA is empty too
     short = table_preview(frame.head(3), None)
     assert short.rstrip().endswith("all 3 rows") and "](" not in short
     with pytest.raises(ValueError, match="rows must be a whole number >= 1, got 0"):

@@ -352,6 +352,7 @@ def test_workflow_runs_on_test_config(workflow_copy):
     pages = sorted(page.relative_to(workflow_copy / "results").as_posix()
                    for page in (workflow_copy / "results/notebooks").glob("*.html"))
     assert pages and all(f'href="{page}"' in index for page in pages), pages
+    assert "no statement printed" not in index  # every notebook's first finding is on the front page
     assert all(f'href="{relative.removeprefix("results/")}"' in index for relative in EXPECTED_FILES
                if relative.endswith((".png", ".gif")) and "/benchmarks/" not in relative)
     for stem, gif in (("03_crane", "crane_motion.gif"), ("10_space_crane", "space_crane_motion.gif")):

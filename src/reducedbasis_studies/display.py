@@ -55,8 +55,10 @@ def _cell(text: str) -> str:
 def markdown_table(frame: pd.DataFrame, digits: int = 4, missing: str | None = None) -> str:
     """``frame`` as a Markdown table, floats to ``digits`` significant digits (NaN as ``missing``, if given)."""
     def cell(value) -> str:
+        if missing is not None and value is not None and not isinstance(value, str) and pd.isna(value):
+            return missing  # NaN, and pandas' NA of a nullable column
         if isinstance(value, float):
-            return missing if missing is not None and np.isnan(value) else f"{value:.{digits}g}"
+            return f"{value:.{digits}g}"
         return _cell(value)
 
     header = "| " + " | ".join(_cell(name) for name in frame.columns) + " |"

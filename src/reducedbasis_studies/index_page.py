@@ -3,9 +3,9 @@
 Everything on the page is read from the executed notebooks and the rules'
 outputs: a notebook's title and question are its first markdown cell (the
 heading and the paragraph after it), its headline is the first statement its
-findings print (a bullet of :func:`~.findings.to_markdown`'s output, the first
-with a verdict if any has one), and its files are the figures and tables of
-its rule. The page is self-contained: no script, no style sheet or font from
+findings print (a row of :func:`~.display.findings_table`, or a bullet of
+:func:`~.findings.to_markdown`; the first with a verdict if any has one), and
+its files are the figures and tables of its rule. The page is self-contained: no script, no style sheet or font from
 the network, formulas as MathML (:mod:`.mathml`).
 """
 
@@ -29,6 +29,8 @@ __all__ = ["NotebookEntry", "notebook_entry", "index_html", "LINKED_SUFFIXES"]
 LINKED_SUFFIXES = (".png", ".csv", ".md", ".gif", ".mp4")
 #: A findings bullet that carries a verdict (:func:`~.findings.to_markdown`).
 VERDICT = re.compile(r"\((holds|\*\*does not hold\*\*)\)\s*$")
+#: The header row of :func:`~.display.findings_table`.
+TABLE_HEADER = ("topic", "statement", "verdict")
 
 
 @dataclass(frozen=True)
@@ -66,21 +68,36 @@ def notebook_entry(notebook: str | os.PathLike, files: Sequence[str | os.PathLik
 
 
 def _headline(cells) -> str:
-    """The first findings bullet of the notebook's markdown outputs (one with a verdict first), under its topic."""
-    bullets = []
+    """The notebook's first statement (one with a verdict first), with its topic, from its markdown outputs."""
+    statements = []  # (topic, statement, has a verdict)
     for cell in cells:
         for output in cell.get("outputs", []):
-            text = output.get("data", {}).get("text/markdown", "")
-            topic = ""
-            for line in text.splitlines():
-                if re.fullmatch(r"\*\*.+\*\*", line.strip()):
-                    topic = line.strip()
-                elif line.startswith("- "):
-                    bullets.append((topic, line))
-    if not bullets:
+            statements += _statements(output.get("data", {}).get("text/markdown", ""))
+    if not statements:
         return ""
-    topic, line = next((pair for pair in bullets if VERDICT.search(pair[1])), bullets[0])
-    return f"{topic} — {line[2:]}" if topic else line[2:]
+    topic, text, _ = next((entry for entry in statements if entry[2]), statements[0])
+    return f"{topic} — {text}" if topic else text
+
+
+def _statements(markdown: str) -> list[tuple[str, str, bool]]:
+    """The statements of a findings table (:func:`~.display.findings_table`) or of findings bullets."""
+    found, topic, table = [], "", False
+    for line in markdown.splitlines():
+        if line.startswith("|"):
+            cells = [cell.strip().replace("\\|", "|") for cell in re.split(r"(?<!\\)\|", line)[1:-1]]
+            if tuple(cells) == TABLE_HEADER:
+                table, topic = True, ""
+            elif table and len(cells) == 3 and not set(cells[0] + cells[1]) <= {"-"}:
+                topic = f"**{cells[0]}**" if cells[0] else topic
+                verdict = cells[2]
+                found.append((topic, cells[1] + (f" ({verdict})" if verdict else ""), bool(verdict)))
+            continue
+        table = False
+        if re.fullmatch(r"\*\*.+\*\*", line.strip()):
+            topic = line.strip()
+        elif line.startswith("- "):
+            found.append((topic, line[2:], bool(VERDICT.search(line))))
+    return found
 
 
 def index_html(entries: Sequence[NotebookEntry], root: str | os.PathLike, title: str,

@@ -34,8 +34,9 @@ properties:
         symmetric:
           description: >
             false accepts a K and C that are not symmetric (a companion form, follower forces,
-            a model identified from tests); the modal basis and the error bound (the summary's
-            controlled twins) need symmetry and are not run, and the outputs say so. Default true.
+            a model identified from tests); the modal basis is then not run, nor the summary's
+            controlled twins where K is not symmetric (the error bound needs a symmetric K),
+            and the outputs say so. Default true.
           type: boolean
         damping:
           description: >

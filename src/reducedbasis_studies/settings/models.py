@@ -103,8 +103,8 @@ class ModelSettings(Settings):
         Overrides of the ``grid`` section for this model (``step`` in s, ``samples``).
     symmetric : bool
         False accepts a ``K`` and ``C`` that are not symmetric; the methods of
-        :data:`SYMMETRIC_METHODS` and the error-controlled twins are then not run
-        (their rows say why).
+        ``reducedbasis.choices.SYMMETRIC_METHODS`` are then not run, nor the
+        error-controlled twins where ``K`` is not symmetric (their rows say why).
     """
 
     mass: Any = None
