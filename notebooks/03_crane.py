@@ -252,9 +252,7 @@ save_figure(axes[0].figure, fig_frames)
 
 # %%
 smallest, shown = min(settings.m), "snapshots" if "snapshots" in settings.methods else settings.methods[0]
-moving = next(run.run for run in study.runs if (run.spec.method, run.spec.m, run.spec.start, run.spec.source,
-                                                run.spec.form, run.spec.backtrack)
-              == (shown, smallest, "reduced", "restart", "standard", 0.0))
+moving = study.run(shown, smallest)  # standard form, (reduced, restart), no backtracking
 write_crane_motion(study.crane, time_grid.times, {"unreduced": study.full.u,
                                                   f"{shown}, m = {smallest} (reduced, restart)": moving.u},
                    fig_motion, scale=3.0)

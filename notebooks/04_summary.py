@@ -48,13 +48,12 @@ out_md = "../results/manual/summary.md"
 out_fig = "../results/manual/summary_error_vs_cost.png"
 
 # %%
-import numpy as np
 from IPython.display import Markdown
 
 from reducedbasis.io import save_figure, write_csv, write_text
 from reducedbasis.plotting import new_figure
 from reducedbasis_studies.display import findings_table, table_preview
-from reducedbasis_studies.figures import plot_error_vs_cost, plot_sweep
+from reducedbasis_studies.figures import plot_studies_error_vs_cost, plot_sweep
 from reducedbasis_studies.summary import summary_markdown
 from reducedbasis_studies.summary_findings import (
     data_agreement,
@@ -99,17 +98,7 @@ Markdown(findings_table(findings))
 # at the end with their status and reason.
 
 # %%
-fig, axes = new_figure(width=max(9.0, 6.5 * len(studies)), height=6.2, ncols=len(studies))
-axes = np.atleast_1d(axes)
-for ax, study in zip(axes, studies):
-    plot_error_vs_cost(summary, ax, study)
-legend = {}  # every study's series, each label once
-for ax in axes:
-    for handle, label in zip(*ax.get_legend_handles_labels()):
-        legend.setdefault(label, handle)
-fig.legend(legend.values(), legend.keys(), loc="outside lower center", ncols=min(3, len(legend)), fontsize=8,
-           frameon=False)
-save_figure(fig, out_fig)
+save_figure(plot_studies_error_vs_cost(summary, studies), out_fig)
 
 # %% [markdown]
 # ## Update interval and snapshot spacing (snapshot method)

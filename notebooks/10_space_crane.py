@@ -62,10 +62,11 @@ from reducedbasis_studies.space_crane_figures import (
     plot_lab_forces,
     plot_tip,
     plot_truss,
+    run_label,
     truss_instants,
     write_space_crane_motion,
 )
-from reducedbasis_studies.space_crane_findings import run_label, shown_runs, space_crane_findings
+from reducedbasis_studies.space_crane_findings import shown_runs, space_crane_findings
 from reducedbasis_studies.space_crane_summary import summary_rows
 
 settings = SpaceCraneSettings.from_config(space_crane, "space_crane")
@@ -106,8 +107,7 @@ save_figure(plot_truss(crane, study.unreduced.t[samples], study.unreduced.u[:, s
 
 # %%
 method, points, size = shown_runs(table)[0]
-moving = next(run.run for spec, run in study.reduced if (spec["method"], spec["points"], spec["m"], spec["form"])
-              == (method, points, size, "standard") and "target_rel" not in spec)
+moving = study.run(method, points, size).run
 write_space_crane_motion(crane, study.unreduced.t, {"unreduced": study.unreduced.u,
                                                     run_label(method, points, size): moving.u}, out_motion,
                          magnification)

@@ -129,9 +129,7 @@ class FixedStepWindows:
     def __call__(self, model: ReducedModel, times, counter: FlopCounter | None) -> Trajectory:
         """The whole window at ``times`` (s) in one run."""
         step, rho_inf = self.step, self.rho_inf
-        times = np.asarray(times, dtype=float)
-        _check_times(times, step, float(model.system.t0))
-        every = steps_in(float(times[1] - times[0]), step, "reduced step") if times.size > 1 else 1
+        times, every = self._sampled(model, times)
         n_steps = every * (times.size - 1)
         if n_steps == 0:
             state = model.system
@@ -141,10 +139,8 @@ class FixedStepWindows:
 
     def pieces(self, model: ReducedModel, times, counter: FlopCounter | None) -> Iterator[Trajectory]:
         """``model.system`` (starting at ``times[0]``) over the evenly spaced ``times`` (s), piece by piece."""
-        times = np.asarray(times, dtype=float)
-        _check_times(times, self.step, float(model.system.t0))
+        times, every = self._sampled(model, times)
         system = model.system
-        every = steps_in(float(times[1] - times[0]), self.step, "reduced step") if times.size > 1 else 1
         yield self._piece(system, times[:1], system.u0[:, None], system.v0[:, None], counter)
         a = None
         for first in range(1, times.size, self.batch):
@@ -155,6 +151,12 @@ class FixedStepWindows:
             yield self._piece(system, times[first:stop], run.u[:, 1:], run.v[:, 1:], counter)
             a = run.a[:, -1]
             system = system.with_state(run.u[:, -1], run.v[:, -1], float(times[stop - 1]))
+
+    def _sampled(self, model: ReducedModel, times) -> tuple[np.ndarray, int]:
+        """``times`` (s) checked (evenly spaced from the window's start), and the steps between samples."""
+        times = np.asarray(times, dtype=float)
+        _check_times(times, self.step, float(model.system.t0))
+        return times, steps_in(float(times[1] - times[0]), self.step, "reduced step") if times.size > 1 else 1
 
     @staticmethod
     def _piece(system, times: np.ndarray, u: np.ndarray, v: np.ndarray, counter: FlopCounter | None) -> Trajectory:

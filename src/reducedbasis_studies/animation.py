@@ -70,20 +70,22 @@ def write_motion(path: str | os.PathLike, titles: Sequence[str], frames: int,
         raise ValueError(f"path must end in .gif, got {str(path)!r}")
     if not (isinstance(frames, int) and frames >= 1):
         raise ValueError(f"frames must be a whole number >= 1, got {frames!r}")
+    drawn = [[[np.asarray(lines, dtype=float) for lines in segments(panel, frame)] for frame in range(frames)]
+             for panel in range(len(titles))]  # every panel's segments at every frame, made once
+    dimension = drawn[0][0][0].shape[-1]
     if limits is None:
-        points = np.concatenate([np.asarray(lines).reshape(-1, np.asarray(lines).shape[-1])
-                                 for panel in range(len(titles)) for frame in range(frames)
-                                 for lines in segments(panel, frame)])
+        points = np.concatenate([lines.reshape(-1, dimension) for panel in drawn for frame in panel
+                                 for lines in frame])
         low, high = points.min(axis=0), points.max(axis=0)
         centre, half = (low + high) / 2, 0.525 * (high - low).max()
         limits = [(c - half, c + half) for c in centre]
-    three_d = len(limits) == 3
+    three_d = dimension == 3
     figure = plt.figure(figsize=size, dpi=dpi)  # (a constrained layout, worked out at every frame: slow)
     layers = []
     for panel, name in enumerate(titles):
         ax = figure.add_subplot(1, len(titles), panel + 1, projection="3d" if three_d else None)
         kind = Line3DCollection if three_d else LineCollection
-        layers.append([kind(lines, **style) for lines, style in zip(segments(panel, 0), styles)])
+        layers.append([kind(lines, **style) for lines, style in zip(drawn[panel][0], styles)])
         for collection in layers[-1]:
             ax.add_collection3d(collection) if three_d else ax.add_collection(collection)
         for set_limits, pair in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim) if three_d else
@@ -96,7 +98,7 @@ def write_motion(path: str | os.PathLike, titles: Sequence[str], frames: int,
 
     def update(frame: int):
         for panel, collections in enumerate(layers):
-            for collection, lines in zip(collections, segments(panel, frame)):
+            for collection, lines in zip(collections, drawn[panel][frame]):
                 collection.set_segments(lines)
         if title is not None:
             heading.set_text(title(frame))

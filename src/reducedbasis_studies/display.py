@@ -17,10 +17,12 @@ import pandas as pd
 
 from .findings import Finding
 
-__all__ = ["findings_table", "markdown_table", "table_preview", "PREVIEW_ROWS"]
+__all__ = ["findings_table", "markdown_table", "table_preview", "FINDINGS_HEADER", "PREVIEW_ROWS"]
 
 #: Rows of a long table a rendered notebook shows (the CSV holds them all).
 PREVIEW_ROWS = 20
+#: The columns of :func:`findings_table` (the front page reads its rows by them).
+FINDINGS_HEADER = ("topic", "statement", "verdict")
 _VERDICTS = {True: "holds", False: "**does not hold**", None: ""}
 
 
@@ -36,7 +38,7 @@ def findings_table(findings: Iterable[Finding]) -> str:
     |  | y \| 2. | **does not hold** |
     <BLANKLINE>
     """
-    lines = ["| topic | statement | verdict |", "| --- | --- | --- |"]
+    lines = ["| " + " | ".join(FINDINGS_HEADER) + " |", "| --- | --- | --- |"]
     topic = None
     for finding in findings:
         shown = "" if finding.topic == topic else _cell(finding.topic)

@@ -28,7 +28,8 @@ from .readings import reading_label, reading_rows
 from .settings import PAPER_METHODS, READINGS
 from .summary import bounded, total_flops
 
-__all__ = ["COST_MARKERS", "SCALING_STYLES", "plot_error_control", "plot_error_vs_cost", "plot_readings",
+__all__ = ["COST_MARKERS", "SCALING_STYLES", "plot_error_control", "plot_error_vs_cost", "plot_studies_error_vs_cost",
+           "plot_readings",
            "plot_scaling", "plot_sweep", "plot_taylor_coefficients"]
 
 
@@ -121,6 +122,21 @@ def plot_error_vs_cost(summary: pd.DataFrame, ax: Any, study: str) -> Any:
         ax.xaxis.set_minor_formatter(mpl.ticker.NullFormatter())
         ax.yaxis.set_minor_formatter(mpl.ticker.NullFormatter())
     return ax
+
+
+def plot_studies_error_vs_cost(summary: pd.DataFrame, studies: Sequence[str]) -> Any:
+    """One :func:`plot_error_vs_cost` panel per study, side by side, under one legend of every study's series."""
+    fig, axes = new_figure(width=max(9.0, 6.5 * len(studies)), height=6.2, ncols=len(studies))
+    axes = np.atleast_1d(axes)
+    for ax, study in zip(axes, studies):
+        plot_error_vs_cost(summary, ax, study)
+    legend = {}  # each label once, whichever panel has it
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            legend.setdefault(label, handle)
+    fig.legend(legend.values(), legend.keys(), loc="outside lower center", ncols=min(3, len(legend)), fontsize=8,
+               frameon=False)
+    return fig
 
 
 def plot_sweep(sweep: pd.DataFrame, ax: Any) -> Any:

@@ -21,6 +21,7 @@ from pathlib import Path
 import nbformat
 from nbconvert.filters import markdown2html
 
+from .display import FINDINGS_HEADER
 from .mathml import tex_to_mathml
 
 __all__ = ["NotebookEntry", "notebook_entry", "index_html", "LINKED_SUFFIXES"]
@@ -29,8 +30,6 @@ __all__ = ["NotebookEntry", "notebook_entry", "index_html", "LINKED_SUFFIXES"]
 LINKED_SUFFIXES = (".png", ".csv", ".md", ".gif", ".mp4")
 #: A findings bullet that carries a verdict (:func:`~.findings.to_markdown`).
 VERDICT = re.compile(r"\((holds|\*\*does not hold\*\*)\)\s*$")
-#: The header row of :func:`~.display.findings_table`.
-TABLE_HEADER = ("topic", "statement", "verdict")
 
 
 @dataclass(frozen=True)
@@ -85,7 +84,7 @@ def _statements(markdown: str) -> list[tuple[str, str, bool]]:
     for line in markdown.splitlines():
         if line.startswith("|"):
             cells = [cell.strip().replace("\\|", "|") for cell in re.split(r"(?<!\\)\|", line)[1:-1]]
-            if tuple(cells) == TABLE_HEADER:
+            if tuple(cells) == FINDINGS_HEADER:
                 table, topic = True, ""
             elif table and len(cells) == 3 and not set(cells[0] + cells[1]) <= {"-"}:
                 topic = f"**{cells[0]}**" if cells[0] else topic

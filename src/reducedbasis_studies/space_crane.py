@@ -81,6 +81,16 @@ class SpaceCraneRun:
     flops: float = float("nan")
     control: dict = field(default_factory=dict)
 
+    @property
+    def tip_peak(self) -> float:
+        """The largest Euclidean norm of the tip deflection over the run (m)."""
+        return float(np.linalg.norm(self.tip, axis=0).max())
+
+    @property
+    def force_peak(self) -> float:
+        """The largest LAB force over the run and the LABs (N, in magnitude)."""
+        return float(np.abs(self.lab_forces).max())
+
 
 def _grid(crane: SpaceCrane, step: float, every: int) -> TimeGrid:
     """The output grid over the manoeuvre: every ``every`` steps of ``step`` (s)."""
@@ -188,11 +198,9 @@ def errors(reduced: SpaceCraneRun, unreduced: SpaceCraneRun) -> dict[str, float]
     """Largest tip and LAB-force differences, each over its unreduced peak (the grids must agree)."""
     if reduced.t.shape != unreduced.t.shape or not np.allclose(reduced.t, unreduced.t):
         raise ValueError("the two runs must share their output grid")
-    tip_peak = float(np.linalg.norm(unreduced.tip, axis=0).max())
-    force_peak = float(np.abs(unreduced.lab_forces).max())
     return {
-        "tip_error": float(np.linalg.norm(reduced.tip - unreduced.tip, axis=0).max()) / tip_peak,
-        "lab_force_error": float(np.abs(reduced.lab_forces - unreduced.lab_forces).max()) / force_peak,
+        "tip_error": float(np.linalg.norm(reduced.tip - unreduced.tip, axis=0).max()) / unreduced.tip_peak,
+        "lab_force_error": float(np.abs(reduced.lab_forces - unreduced.lab_forces).max()) / unreduced.force_peak,
     }
 
 
@@ -236,6 +244,20 @@ class SpaceCraneStudy:
     reduced: list
     failed: list = field(default_factory=list)
 
+    def run(self, method: str, points: int, m: int, form: str = "standard") -> SpaceCraneRun:
+        """The completed fixed-schedule run of ``method`` (``points`` configurations for modal), ``m``, ``form``.
+
+        Raises
+        ------
+        ValueError
+            If the study has no such completed run.
+        """
+        for spec, run in self.reduced:
+            if "target_rel" not in spec and (spec["method"], spec["points"], spec["m"], spec["form"]) == (
+                    method, points, m, form):
+                return run
+        raise ValueError(f"no completed run of method {method!r}, points {points}, m = {m}, form {form!r}")
+
 
 def run_specs(settings: SpaceCraneSettings) -> list[dict]:
     """``method, points, form, m`` of every reduced run: modal of the window's start and of ``points`` configurations.
@@ -276,9 +298,8 @@ def _spec_run(crane: SpaceCrane, settings: SpaceCraneSettings, unreduced: SpaceC
     method = spec["method"].removesuffix(CONTROLLED_SUFFIX)
     dt = settings.dt if method == "snapshots" else None
     if "target_rel" in spec:
-        tip_peak = float(np.linalg.norm(unreduced.tip, axis=0).max())
         return controlled_run(crane, method, spec["m"], spec["target_rel"], settings.control_t_min, settings.step,
-                              settings.every, tip_peak, reduced_step=settings.reduced_step, dt=dt)
+                              settings.every, unreduced.tip_peak, reduced_step=settings.reduced_step, dt=dt)
     return reduced_run(crane, method, spec["m"], settings.T, settings.step, settings.every,
                        reduced_step=settings.reduced_step, points=spec["points"], form=spec["form"], dt=dt,
                        snapshot_matrix=unreduced.u if method == "pod" else None)
@@ -322,8 +343,7 @@ def runs_table(study: SpaceCraneStudy) -> pd.DataFrame:
     unreduced run is the first row (method ``full``, form ``none``).
     """
     crane, unreduced = study.crane, study.unreduced
-    tip_peak = float(np.linalg.norm(unreduced.tip, axis=0).max())
-    force_peak = float(np.abs(unreduced.lab_forces).max())
+    tip_peak, force_peak = unreduced.tip_peak, unreduced.force_peak
     duration = crane.parameters.duration
     rows = [{"method": "full", "points": 0, "form": "none", "m": crane.n, "tip_error": 0.0, "lab_force_error": 0.0,
              "tip_jump": 0.0, "lab_force_jump": 0.0, "basis_flops": 0.0, "solve_flops": np.nan, "flops": np.nan,

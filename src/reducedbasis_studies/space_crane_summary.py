@@ -42,8 +42,7 @@ def summary_rows(study: SpaceCraneStudy) -> pd.DataFrame:
     def quantity(u: np.ndarray) -> np.ndarray:
         return np.linalg.norm(rows_of_tip @ u, axis=0)
 
-    full_quantity = quantity(unreduced.u)
-    peak = float(np.max(full_quantity))
+    full_quantity, peak = np.linalg.norm(unreduced.tip, axis=0), unreduced.tip_peak  # (the tip is Y u)
     runs = [(spec, run, None, "") for spec, run in study.reduced]
     runs += [(spec, None, status, detail) for spec, status, detail in study.failed]
     table = []
