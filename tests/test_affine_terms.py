@@ -162,3 +162,19 @@ def test_stored_zeros_of_the_constant_part_are_harmless():
     terms = AffineStiffness(constant, vectors, [3.0], lambda t: np.array([[1.0, 0.0]]))
     expected = np.diag([2.0, 3.0, 0.0, 0.0, 0.0])
     np.testing.assert_array_equal(terms(0.0).toarray(), expected)
+
+
+def test_the_active_block_is_the_rank_one_part_of_the_matrix_and_of_its_derivatives():
+    system = Crane().system()
+    stiffness = system.affine_stiffness
+    active = stiffness.active
+    for t in (0.2, 1.1):
+        for order in (0, 1, 2):
+            whole = stiffness(t) if order == 0 else stiffness.derivative(t, order)
+            whole = whole.toarray() if sp.issparse(whole) else np.asarray(whole)
+            expected = whole[np.ix_(active, active)]
+            if order == 0:
+                constant = stiffness.constant.toarray() if sp.issparse(stiffness.constant) else stiffness.constant
+                expected = expected - constant[np.ix_(active, active)]
+            np.testing.assert_allclose(stiffness.active_block(t, order), expected, rtol=1e-12,
+                                       atol=1e-12 * np.max(np.abs(expected)))

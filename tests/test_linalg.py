@@ -49,3 +49,21 @@ def test_a_time_varying_symmetric_matrix_keeps_one_order_and_a_non_symmetric_one
     assert unsymmetric._order is None
     effective = (mass + 0.5 * (base + 2 * skew)).tocsc()
     np.testing.assert_allclose(unsymmetric.solve(1.0, rhs), spla.spsolve(effective, rhs), rtol=1e-12)
+
+
+def test_the_half_cholesky_gives_both_inner_products_as_euclidean_norms():
+    """``A = U^T U``: ``||U^-T x||^2 = x^T A^-1 x``, ``||U y||^2 = y^T A y``, ``U^-1 U^-T = A^-1``; dense and banded."""
+    rng = np.random.default_rng(4)
+    n = 25
+    matrix = sp.diags([np.full(n - 2, -0.4), np.full(n - 1, -1.0), rng.uniform(4.0, 6.0, n), np.full(n - 1, -1.0),
+                       np.full(n - 2, -0.4)], [-2, -1, 0, 1, 2]).tocsr()
+    dense = matrix.toarray()
+    x = rng.standard_normal((n, 3))
+    for given in (matrix, dense):
+        half = linalg.HalfCholesky(given)
+        np.testing.assert_allclose(np.sum(half.inverse_transpose(x) ** 2, axis=0),
+                                   np.einsum("ij,ij->j", x, np.linalg.solve(dense, x)), rtol=1e-12)
+        np.testing.assert_allclose(np.sum(half.times(x) ** 2, axis=0), np.einsum("ij,ij->j", x, dense @ x),
+                                   rtol=1e-12)
+        np.testing.assert_allclose(half.inverse(half.inverse_transpose(x)), np.linalg.solve(dense, x), rtol=1e-11)
+        assert half.inverse_transpose_flops(3) > 0 and half.times_flops(3) > 0

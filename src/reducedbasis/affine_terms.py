@@ -324,13 +324,23 @@ class AffineStiffness:
             return sp.csr_matrix((self.n, self.n)) if self.sparse else np.zeros((self.n, self.n))
         return out
 
-    def _rank_one_derivative(self, t, order: int):
-        """The rank-one terms' part of :meth:`derivative` (``order >= 1``)."""
+    def active_block(self, t, order: int = 0) -> np.ndarray:
+        """The rank-one terms' part of ``d^order K / dt^order`` at ``t`` on the active DOF, dense (|A|, |A|).
+
+        ``K_c`` and the matrix terms are not included; derivatives (``order >= 1``) are exact, from ``outer_series``.
+        """
+        if order == 0:
+            left, right = self.rank_one_vectors(self.directions_at(t))
+            return (left * self.weights) @ right.T
         if self.outer_series is None:
             raise ValueError("outer_series is required for derivatives of an affine stiffness")
         coefficient = np.asarray(self.outer_series(t, order), dtype=float)[order] * float(factorial(order))
-        block = np.einsum("ajc,jcd,bjd->ab", self.left_active, coefficient * self.weights[:, None, None],
-                          self.right_active)
+        return np.einsum("ajc,jcd,bjd->ab", self.left_active, coefficient * self.weights[:, None, None],
+                         self.right_active)
+
+    def _rank_one_derivative(self, t, order: int):
+        """The rank-one terms' part of :meth:`derivative` (``order >= 1``)."""
+        block = self.active_block(t, order)
         if self.sparse:
             if self._block_pattern is None:  # the CSR index arrays of the active block, row-major
                 counts = np.zeros(self.n + 1, dtype=np.int32)

@@ -13,12 +13,12 @@ from __future__ import annotations
 import numpy as np
 
 from . import flops
+from .bound_terms import BoundTerms
 from .error_estimate import BoundCarrier
 from .flops import FlopCounter
 from .grid import TimeGrid
 from .integrators import Trajectory
 from .projection import ReducedModel
-from .residual import WindowResidual
 from .selector import BasisRankError
 from .systems import SecondOrderSystem
 from .window_march import Cut
@@ -65,9 +65,8 @@ class BoundTrigger:
     ----------
     system : SecondOrderSystem
     grid : TimeGrid
-    form : {"standard", "mass_normalized"}
-    solver : RefactorisingSolver
-        ``K(t)^-1`` (``system.effective_solver(0, 1)``), shared with the companion.
+    terms : BoundTerms
+        The run's estimator and what it forms once, shared with the companion.
     target : float or None
         The requested bound (None: every ``period`` samples).
     rule : {"extrapolate", "budget"}
@@ -87,9 +86,9 @@ class BoundTrigger:
         The bound's work over the run (also charged to the windows' solve).
     """
 
-    def __init__(self, system: SecondOrderSystem, grid: TimeGrid, form: str, solver, target: float | None,
+    def __init__(self, system: SecondOrderSystem, grid: TimeGrid, terms: BoundTerms, target: float | None,
                  rule: str, samples: tuple[int, int, int | None], bases: GrowingBasis, track) -> None:
-        self.system, self.form, self.solver, self.target, self.rule = system, form, solver, target, rule
+        self.system, self.terms, self.target, self.rule = system, terms, target, rule
         self.min_samples, self.grow_samples, self.period = samples
         self.bases, self.track = bases, track
         self.times = grid.times
@@ -112,14 +111,14 @@ class BoundTrigger:
         system = self.system
         self.estimate = estimate = FlopCounter()  # the bound's work, charged to the window's solve at its end
         if self.carrier is None:
-            self.carrier = BoundCarrier(system, estimate)
-            estimate.add("solve", self.solver.factor_flops)
+            self.terms.set_up(estimate)
+            self.carrier = self.terms.carrier(estimate)
         self.carrier.counter = estimate
         self.model, self.first, self.counter = model, first, counter
         u_start, v_start = model.reconstruct(model.system.u0), model.reconstruct(model.system.v0)
         u_before, v_before = (system.u0, system.v0) if self.previous is None else self.previous
         self.jump = (u_before - u_start, v_before - v_start)
-        self.window = WindowResidual(system, model.basis, self.form, estimate, self.solver)
+        self.window = self.terms.window(model, estimate)
         self.size = model.basis.shape[1]
         if self.track is not None:
             self.track.open(index, first, self.size, estimate)

@@ -6,7 +6,7 @@ out of the modules that implement the choices keeps scipy, and half a second of
 start-up, out of every Snakemake run.
 """
 
-__all__ = ["INTEGRATIONS", "RULES", "SYMMETRIC_METHODS"]
+__all__ = ["ESTIMATORS", "INTEGRATIONS", "RULES", "SYMMETRIC_METHODS"]
 
 #: What :func:`~reducedbasis.integrators.integrate` runs on a system it cannot propagate exactly:
 #: DOP853 (adaptive, to ``rtol``) or 4-stage Gauss--Legendre collocation (:mod:`reducedbasis.collocation`).
@@ -14,6 +14,12 @@ INTEGRATIONS = ("dop853", "gauss")
 
 #: The rules of a target run of :func:`~reducedbasis.controlled.simulate_controlled` (its module docstring).
 RULES = ("extrapolate", "budget")
+
+#: How a controlled run forms its error bound (:func:`~reducedbasis.controlled.simulate_controlled`):
+#: from quantities projected once per window, at a cost per sample free of ``n``
+#: (:mod:`reducedbasis.projected_residual`), the whole bound or the residual integral alone; or
+#: with products and solves of order ``n`` at every sample (:class:`~reducedbasis.residual.WindowResidual`).
+ESTIMATORS = ("projected", "integral", "direct")
 
 #: The basis methods that need a symmetric ``K`` (:func:`~reducedbasis.bases.modal`: a symmetric
 #: generalised eigenproblem); the others build their bases from solves, integrations and products.

@@ -17,12 +17,13 @@ from __future__ import annotations
 import numpy as np
 
 from . import flops
-from .error_estimate import BoundCarrier, companion_size
+from .bound_terms import BoundTerms
+from .error_estimate import companion_size
 from .flops import FlopCounter
 from .grid import TimeGrid
 from .integrators import march, relative_atol
 from .projection import project
-from .residual import WindowResidual, energy_norm
+from .residual import energy_norm
 from .selector import BasisRankError
 from .systems import SecondOrderSystem
 from .windows import basis_builder
@@ -40,8 +41,8 @@ class CompanionTrack:
         The controlled run's basis method.
     grid : TimeGrid
     form : {"standard", "mass_normalized"}
-    stiffness_solver : RefactorisingSolver
-        ``K(t)^-1``, shared with the controlled run's residuals.
+    terms : BoundTerms
+        The controlled run's estimator: the companion's bound is formed as the run's.
     rtol, atol_relative : float
         The reduced integration's tolerances (DOP853), as the controlled run's.
     builder_options : dict
@@ -52,12 +53,12 @@ class CompanionTrack:
         :class:`~reducedbasis.fixed_step_windows.FixedStepWindows`).
     """
 
-    def __init__(self, system: SecondOrderSystem, method: str, grid: TimeGrid, form: str, stiffness_solver,
+    def __init__(self, system: SecondOrderSystem, method: str, grid: TimeGrid, form: str, terms: BoundTerms,
                  rtol: float, atol_relative: float, builder_options: dict, reduced_integrator=None) -> None:
         self.system, self.method, self.grid, self.form = system, method, grid, form
-        self.solver, self.rtol, self.atol_relative = stiffness_solver, rtol, atol_relative
+        self.terms, self.rtol, self.atol_relative = terms, rtol, atol_relative
         self.builder_options, self.reduced_integrator = builder_options, reduced_integrator
-        self.carrier = BoundCarrier(system, FlopCounter())
+        self.carrier = None  # made at the first window, once the run's terms are set up
         self.state = (system.u0, system.v0)  # the companion's state where its next window opens
         self._builders, self._atols = {}, {}
         self._samples: dict[int, tuple] = {}
@@ -86,6 +87,8 @@ class CompanionTrack:
         self._close_pieces()
         if not self.active:
             return False
+        if self.carrier is None:
+            self.carrier = self.terms.carrier(counter)
         self.counter = self.carrier.counter = counter
         times = self.grid.times
         t0 = float(times[first])
@@ -97,7 +100,7 @@ class CompanionTrack:
         model = project(self.system, selection.orthonormal(counter), self.form, u0=u, v0=v, t0=t0, counter=counter)
         self.model, self.first, self.active = model, first, True
         self.jump = (u - model.reconstruct(model.system.u0), v - model.reconstruct(model.system.v0))
-        self.window = WindowResidual(self.system, model.basis, self.form, counter, self.solver)
+        self.window = self.terms.window(model, counter)
         self._samples = {}
         if self.reduced_integrator is not None:
             self._pieces = self.reduced_integrator.pieces(model, times[first:], counter)

@@ -55,19 +55,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .bound_terms import BoundTerms
 from .bound_trigger import BoundTrigger, GrowingBasis
-from .choices import RULES
+from .choices import ESTIMATORS, RULES
 from .companion import CompanionTrack
 from .error_estimate import check_bound_assumptions, output_factor
 from .grid import TimeGrid
 from .integrators import Trajectory
+from .projected_residual import projectable
 from .run_options import RunOptions
 from .systems import SecondOrderSystem
 from .tolerances import T_GROW_FACTOR
 from .window_march import Stepwise
 from .windows import ReducedRun, check_run_arguments, run_windows
 
-__all__ = ["ControlledRun", "RULES", "T_GROW_FACTOR", "simulate_controlled", "energy_target", "largest_output_factor"]
+__all__ = ["ControlledRun", "ESTIMATORS", "RULES", "T_GROW_FACTOR", "default_estimator", "simulate_controlled",
+           "energy_target", "largest_output_factor"]
 
 @dataclass(frozen=True)
 class ControlledRun:
@@ -85,6 +88,8 @@ class ControlledRun:
     estimate_flops : float
         The part of ``run.solve_flops`` spent on the bound (residuals, their
         quasi-static parts, the Gronwall factor).
+    estimator : {"projected", "integral", "direct"}
+        How the bound was formed (:func:`simulate_controlled`).
     """
 
     run: ReducedRun
@@ -92,6 +97,7 @@ class ControlledRun:
     residual: np.ndarray
     target: float
     estimate_flops: float
+    estimator: str = "direct"
 
     @property
     def sizes(self) -> tuple[int, ...]:
@@ -152,6 +158,7 @@ def simulate_controlled(
     m_max: int | None = None,
     companion: bool = False,
     t_grow: float | None = None,
+    estimator: str | None = None,
     segment_integrator: Callable[..., Trajectory] | None = None,
     reduced_integrator=None,
     **options,
@@ -190,6 +197,17 @@ def simulate_controlled(
         :func:`~reducedbasis.error_estimate.companion_size` vectors marched
         beside each window (:class:`~reducedbasis.companion.CompanionTrack`;
         the hierarchical bound). Its work is the bound's.
+    estimator : {"projected", "integral", "direct"}, optional
+        How the bound is formed: ``"projected"``, from quantities projected
+        once per window, ``O(r^2)`` per sample for the ``r`` affine directions
+        of the residual and none of order ``n``
+        (:mod:`reducedbasis.projected_residual`; the Gronwall rate on the
+        active DOF, :mod:`reducedbasis.active_growth`); ``"integral"``, the
+        same without the quasi-static part (the residual integral alone,
+        cheaper); ``"direct"``, products and solves of order ``n`` at every
+        sample (``docs/methods.md``, "Error bound"). The three give the same
+        bound but for round-off (``"integral"``: the residual integral's).
+        Default: :func:`default_estimator`.
     segment_integrator : callable, optional
         As for :func:`~reducedbasis.windows.simulate_reduced`: what steps the
         restarted snapshot segments (e.g.
@@ -234,14 +252,14 @@ def simulate_controlled(
                                       or not callable(getattr(reduced_integrator, "pieces", None))):
         raise ValueError(f"reduced_integrator must march step by step (pieces(model, times, counter), whole = False), "
                          f"got {reduced_integrator!r}")
+    estimator = _estimator(system, estimator)
     bases = GrowingBasis(system, method, m, m if m_max is None else int(m_max), builder_options)
-    solver = system.effective_solver(0.0, 1.0)  # K(t)^-1, for the run's and the companion's residuals
+    terms = BoundTerms(system, estimator, options.form, system.effective_solver(0.0, 1.0))
     track = None
     if companion:
-        track = CompanionTrack(system, method, grid, options.form, solver, options.rtol, options.atol_relative,
+        track = CompanionTrack(system, method, grid, options.form, terms, options.rtol, options.atol_relative,
                                builder_options, reduced_integrator)
-    trigger = BoundTrigger(system, grid, options.form, solver, target, rule, (min_samples, grow_samples, every),
-                           bases, track)
+    trigger = BoundTrigger(system, grid, terms, target, rule, (min_samples, grow_samples, every), bases, track)
     # the absolute tolerance is sized over the run (both schedules alike), again when the basis grows
     integrator = reduced_integrator
     if integrator is None:
@@ -250,7 +268,24 @@ def simulate_controlled(
     run = ReducedRun.from_windows(grid, u_out, v_out, records, method, m, options,
                                   period if period is not None else t_min)
     return ControlledRun(run, trigger.bound, trigger.residual, float("inf") if target is None else float(target),
-                         trigger.estimate_flops)
+                         trigger.estimate_flops, estimator)
+
+
+def default_estimator(system: SecondOrderSystem) -> str:
+    """The estimator :func:`simulate_controlled` uses unless told: ``"direct"``."""
+    return "direct"
+
+
+def _estimator(system: SecondOrderSystem, estimator: str | None) -> str:
+    """The estimator asked for, or the default for ``system``, checked (:func:`simulate_controlled`)."""
+    if estimator is None:
+        return default_estimator(system)
+    if estimator not in ESTIMATORS:
+        raise ValueError(f"estimator must be one of {ESTIMATORS}, got {estimator!r}")
+    if estimator != "direct" and not projectable(system):
+        raise ValueError(f"estimator = {estimator!r} needs a constant or affine K and a zero, constant or affine "
+                         f"load (reducedbasis.projected_residual.projectable), got {system!r}; use 'direct'")
+    return estimator
 
 
 def _schedule_samples(grid: TimeGrid, target, t_min, period, t_grow) -> tuple[int, int | None, int]:

@@ -140,7 +140,8 @@ class BoundCarrier:
     (module docstring): ``dynamic``, grown by the residual,
     and ``corrected``, the bound of ``e - s`` grown by the load
     ``M s'' + C s'`` on it. The bound of a sample is
-    ``min(dynamic, ||(s, s')||_E + corrected)``.
+    ``min(dynamic, ||(s, s')||_E + corrected)``. Samples without the
+    quasi-static part (``samples.split`` false) carry ``dynamic`` alone.
 
     Parameters
     ----------
@@ -148,10 +149,13 @@ class BoundCarrier:
     counter : FlopCounter
         Charged under ``"solve"`` for the pencil ``(K'(t), K(t))`` of a
         time-varying ``K``.
+    growth_rate : ActiveGrowthRate, optional
+        ``kappa(t)`` on the active DOF (:mod:`reducedbasis.active_growth`)
+        instead of the pencil of order ``n``.
     """
 
-    def __init__(self, system: SecondOrderSystem, counter: FlopCounter) -> None:
-        self.system, self.counter = system, counter
+    def __init__(self, system: SecondOrderSystem, counter: FlopCounter, growth_rate=None) -> None:
+        self.system, self.counter, self.growth_rate = system, counter, growth_rate
         self.dynamic = self.corrected = 0.0
         self.factor = 1.0
         self.kappa = 0.0  # kappa(t) at the last sample (1/s)
@@ -162,6 +166,9 @@ class BoundCarrier:
     def _kappa(self, t: float) -> float:
         if self.system.time_invariant:
             return 0.0
+        if self.growth_rate is not None:
+            self.counter.add("solve", self.growth_rate.time_flops)
+            return self.growth_rate(t)
         self.counter.add("solve", flops.symmetric_eig(self.system.n))
         return _kappa(self.system, t)
 
@@ -196,12 +203,16 @@ class BoundCarrier:
         afterwards the change ``(u~_- - u~_+, v~_- - v~_+)`` of the reduced state at the update.
         Returns the bound at ``t``.
         """
-        s, s_dot = samples.s[:, k], samples.s_dot[:, k]
-        before_s, before_s_dot = self._handed_on if self._handed_on is not None else (0.0, 0.0)
-        self.counter.add("solve", 2 * (self.system.stiffness_apply_flops + flops.matvec(self.system.mass)
-                                       + flops.vector_op(self.system.n, 4)))  # the two energy norms
+        norms = 2 if samples.split else 1
+        self.counter.add("solve", norms * (self.system.stiffness_apply_flops + flops.matvec(self.system.mass)
+                                           + flops.vector_op(self.system.n, 4)))  # the energy norms
         self.dynamic += energy_norm(self.system, t, jump_u, jump_v)
-        self.corrected += energy_norm(self.system, t, jump_u - (s - before_s), jump_v - (s_dot - before_s_dot))
+        if not samples.split:
+            self.corrected = np.inf
+        else:
+            s, s_dot = samples.state(k)
+            before_s, before_s_dot = self._handed_on if self._handed_on is not None else (0.0, 0.0)
+            self.corrected += energy_norm(self.system, t, jump_u - (s - before_s), jump_v - (s_dot - before_s_dot))
         self._last = (t, float(samples.rate[k]), float(samples.drive[k]), self._kappa(t))
         self.kappa = self._last[3]
         return self._settle(float(samples.static[k]))
@@ -221,7 +232,7 @@ class BoundCarrier:
 
     def hand_on(self, samples: ResidualSamples, k: int) -> None:
         """Close the window: sample ``k`` is its state at the update."""
-        self._handed_on = (samples.s[:, k].copy(), samples.s_dot[:, k].copy())
+        self._handed_on = None if not samples.split else tuple(part.copy() for part in samples.state(k))
 
     @staticmethod
     def rate(samples: ResidualSamples, k: int) -> float:

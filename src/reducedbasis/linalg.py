@@ -53,6 +53,7 @@ SYMMETRIC_PIVOT_THRESHOLD = 1e-3
 FIXED_ORDER_MIN_N = 2000
 
 __all__ = [
+    "HalfCholesky",
     "Factorization",
     "factorize",
     "symmetric_order",
@@ -218,6 +219,7 @@ class BandedCholesky:
         band = np.zeros((self.half_band + 1, self.n))
         band[self.half_band + upper.row - upper.col, upper.col] = upper.data
         self._factor = la.cholesky_banded(band, lower=False, check_finite=False)
+        self.band = self._factor  # the factor U (A = U^T U) in LAPACK's upper band storage
         (self._pbtrs,) = la.get_lapack_funcs(("pbtrs",), (self._factor,))
         self.factor_flops = flops.banded_factor(self.n, self.half_band)
 
@@ -231,6 +233,69 @@ class BandedCholesky:
     def solve_flops(self, nrhs: int = 1) -> float:
         """Flops of one solve with ``nrhs`` right-hand sides."""
         return flops.banded_solve(self.n, self.half_band, nrhs)
+
+
+class HalfCholesky:
+    """``A = U^T U`` of a symmetric positive definite matrix: the products and solves with the factor ``U``.
+
+    ``||x||_{A^-1} = ||U^-T x||`` and ``||y||_A = ||U y||``: norms in these
+    inner products as Euclidean norms, without squaring (:mod:`reducedbasis.spans`).
+
+    Parameters
+    ----------
+    matrix : ndarray or scipy.sparse matrix, shape (n, n)
+        Dense: LAPACK ``potrf``; sparse: banded, :class:`BandedCholesky`.
+    banded : BandedCholesky, optional
+        A factorisation of ``matrix`` already made (``matrix`` is then not read).
+    """
+
+    def __init__(self, matrix=None, banded: "BandedCholesky | None" = None) -> None:
+        if banded is None and sp.issparse(matrix):
+            banded = BandedCholesky(matrix)
+        self._banded = banded
+        if banded is not None:
+            self.n = banded.n
+            band = banded.band
+            rows, columns = np.nonzero(band)
+            self._upper = sp.csr_matrix((band[rows, columns], (columns - banded.half_band + rows, columns)),
+                                        shape=(self.n, self.n))
+            self.factor_flops = banded.factor_flops
+            self._solve_flops = flops.banded_solve(self.n, banded.half_band) / 2
+        else:
+            self._upper = la.cholesky(np.asarray(matrix, dtype=float), lower=False)
+            self.n = self._upper.shape[0]
+            self.factor_flops = flops.dense_cholesky(self.n)
+            self._solve_flops = flops.dense_solve(self.n) / 2
+        self._times_flops = flops.matvec(self._upper)
+
+    def inverse_transpose(self, rhs: np.ndarray) -> np.ndarray:
+        """``U^-T rhs`` for the columns of ``rhs`` (n, k)."""
+        return self._triangular_solve(rhs, transposed=True)
+
+    def inverse(self, rhs: np.ndarray) -> np.ndarray:
+        """``U^-1 rhs`` for the columns of ``rhs`` (n, k) (so ``A^-1 = U^-1 U^-T``)."""
+        return self._triangular_solve(rhs, transposed=False)
+
+    def _triangular_solve(self, rhs: np.ndarray, transposed: bool) -> np.ndarray:
+        rhs = np.asarray(rhs, dtype=float)
+        if self._banded is not None:
+            out, info = la.lapack.dtbtrs(self._banded.band, rhs, uplo="U", trans="T" if transposed else "N")
+            if info != 0:  # pragma: no cover - LAPACK argument error
+                raise RuntimeError(f"banded triangular solve failed (tbtrs info = {info})")
+            return out
+        return la.solve_triangular(self._upper, rhs, trans="T" if transposed else "N", lower=False)
+
+    def times(self, rhs: np.ndarray) -> np.ndarray:
+        """``U rhs`` for the columns of ``rhs`` (n, k)."""
+        return self._upper @ np.asarray(rhs, dtype=float)
+
+    def inverse_transpose_flops(self, nrhs: int = 1) -> float:
+        """Flops of :meth:`inverse_transpose` (or :meth:`inverse`) with ``nrhs`` columns."""
+        return self._solve_flops * nrhs
+
+    def times_flops(self, nrhs: int = 1) -> float:
+        """Flops of :meth:`times` with ``nrhs`` columns."""
+        return self._times_flops * nrhs
 
 
 class RefactorisingSolver:
@@ -378,7 +443,35 @@ class ActiveSetSolver:
         """Flops of one :meth:`solve` (the Schur complement factorised every call)."""
         return self._solve_flops
 
-    def _schur_at(self, t: float) -> np.ndarray:
+    @property
+    def constant_schur(self) -> np.ndarray:
+        """``S_c[A, A] - S_AI S_II^{-1} S_IA``, the constant part of :meth:`schur_at`."""
+        return self._schur
+
+    @property
+    def lift(self) -> np.ndarray:
+        """``V``, shape (n, |A|): ``V[I] = -S_II^{-1} S_IA``, ``V[A] = I``; ``S(t)^{-1} E w = V schur_at(t)^{-1} w``.
+
+        With ``y[I] = S_II^{-1} r[I]``, ``y[A] = 0`` and ``b = r[A] - S_AI y[I]``:
+        ``S(t)^{-1} r = y + V schur_at(t)^{-1} b``.
+        """
+        lift = np.zeros((self.n, self.active.size))
+        lift[self.inactive] = -self._w
+        lift[self.active] = np.eye(self.active.size)
+        return lift
+
+    @property
+    def coupling(self) -> sp.csr_matrix:
+        """``S_AI``, shape (|A|, |I|)."""
+        return self._s_ai
+
+    @property
+    def inner_factor(self) -> "BandedCholesky | None":
+        """The factorisation of ``S_II`` (None without inactive DOF)."""
+        return self._inner
+
+    def schur_at(self, t: float) -> np.ndarray:
+        """``S(t)[A, A] - S_AI S_II^{-1} S_IA``, the Schur complement on the active DOF (kept for the last ``t``)."""
         if self._cache_t is None or self._cache_t != t:
             self._cache_schur = self._schur + self._block(t)
             self._cache_t = t
@@ -389,10 +482,10 @@ class ActiveSetSolver:
         rhs = np.asarray(rhs, dtype=float)
         out = np.empty(self.n)
         if self._inner is None:
-            out[self.active] = np.linalg.solve(self._schur_at(t), rhs[self.active])
+            out[self.active] = np.linalg.solve(self.schur_at(t), rhs[self.active])
             return out
         y = self._inner.solve(rhs[self.inactive])
-        x_a = np.linalg.solve(self._schur_at(t),
+        x_a = np.linalg.solve(self.schur_at(t),
                               rhs[self.active] - self._ai_block @ y[self._ai_columns])
         out[self.inactive] = y - x_a @ self._w_t
         out[self.active] = x_a

@@ -11,6 +11,7 @@ quasi-static error ``s = K(t)^-1 rho``: what the error bound of
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,15 +43,31 @@ class ResidualSamples:
         ``||(s, s')||_E`` of the quasi-static error ``s = K(t)^-1 rho`` (sqrt(J)).
     drive : ndarray, shape (k,)
         ``||M s'' + C s'||_{M^-1}``, the load on the rest ``e - s`` of the error (sqrt(kg) m/s^2).
-    s, s_dot : ndarray, shape (n, k)
-        ``s`` (m) and ``s'`` (m/s).
+    s, s_dot : ndarray, shape (n, k), or None
+        ``s`` (m) and ``s'`` (m/s); None where they are not formed at every
+        sample (:class:`~reducedbasis.projected_residual.ProjectedResidual`).
+    rebuild : callable, optional
+        ``k -> (s, s')`` at sample ``k``, where ``s`` is None: the projected
+        quasi-static part; neither (``static`` zero, ``drive`` infinite): none.
     """
 
     rate: np.ndarray
     static: np.ndarray
     drive: np.ndarray
-    s: np.ndarray
-    s_dot: np.ndarray
+    s: np.ndarray | None
+    s_dot: np.ndarray | None
+    rebuild: Callable[[int], tuple[np.ndarray, np.ndarray]] | None = None
+
+    @property
+    def split(self) -> bool:
+        """Whether the samples carry the quasi-static part (``s`` or a ``rebuild`` of it)."""
+        return self.s is not None or self.rebuild is not None
+
+    def state(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(s, s')`` at sample ``k`` (n-vectors)."""
+        if self.s is not None:
+            return self.s[:, k], self.s_dot[:, k]
+        return self.rebuild(k)
 
 
 @dataclass(frozen=True)
