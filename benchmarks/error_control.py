@@ -10,12 +10,19 @@ it). This script runs it outside the pipeline:
 - ``tune-grow``: the default rule on the tuning set at ``t_grow`` = 1, 2, 3
   and 4 ``t_min`` (where a growing basis switches to ``m_max``); prints the
   scores of the grown cases per ``t_grow``;
+- ``tune-estimator``: every estimator of the bound on the tuning set; prints
+  the scores and the bound's share of the controlled runs' flops per estimator;
+- ``tune-size`` and ``size``: the tuning set and the held-out set with the
+  size chosen by the controller (``grow_limit = "n"``: doubling up to n);
 - otherwise: the held-out set with the chosen settings, its table and
   scores.
 
 Usage: python benchmarks/error_control.py [output.csv]
        python benchmarks/error_control.py tune [output.csv]
        python benchmarks/error_control.py tune-grow [output.csv]
+       python benchmarks/error_control.py tune-estimator [output.csv]
+       python benchmarks/error_control.py tune-size [output.csv]
+       python benchmarks/error_control.py size [output.csv]
 """
 
 from __future__ import annotations
@@ -25,9 +32,9 @@ from dataclasses import replace
 
 import pandas as pd
 
-from reducedbasis.controlled import RULES
+from reducedbasis.controlled import ESTIMATORS, RULES
 from reducedbasis.io import write_csv
-from reducedbasis_studies.error_control import TUNING, ErrorControlSettings, evaluate, score_table
+from reducedbasis_studies.error_control import HELD_OUT, TUNING, ErrorControlSettings, evaluate, score_table
 from reducedbasis_studies.settings import GridSettings
 from reducedbasis_studies.settings.error_control import FULL_EVALUATION
 
@@ -62,9 +69,25 @@ def tune_grow(output: str, factors=(1, 2, 3, 4), systems=tuple(TUNING)) -> pd.Da
     return table
 
 
-def main(output: str) -> pd.DataFrame:
-    """The held-out set with the chosen settings; writes the table, prints its scores."""
-    table = evaluate(ErrorControlSettings(**FULL_EVALUATION), GridSettings().grid, print)
+def tune_estimator(output: str) -> pd.DataFrame:
+    """Every estimator on the tuning set; writes the cases and prints the scores and bound shares per estimator."""
+    grid = GridSettings().grid
+    table = pd.concat([evaluate(ErrorControlSettings(**{**FULL_EVALUATION, "systems": tuple(TUNING)},
+                                                     estimator=estimator), grid, print)
+                       for estimator in ESTIMATORS], ignore_index=True)
+    write_csv(table, output)
+    for estimator, part in table.groupby("estimator", sort=False):
+        share = part.estimate_flops / part.flops
+        print(f"{estimator}: the bound's share of a controlled run's flops, median {share.median():.2f} "
+              f"({', '.join(f'{kind} {value:.2f}' for kind, value in share.groupby(part.kind).median().items())})")
+        print(score_table(part).to_string(index=False))
+    return table
+
+
+def main(output: str, systems=tuple(HELD_OUT), grow_limit: str = "double") -> pd.DataFrame:
+    """The full grid on ``systems`` (the held-out set) with the chosen settings; writes the table, prints its scores."""
+    settings = ErrorControlSettings(**{**FULL_EVALUATION, "systems": tuple(systems)}, grow_limit=grow_limit)
+    table = evaluate(settings, GridSettings().grid, print)
     write_csv(table, output)
     print(score_table(table).to_string(index=False))
     return table
@@ -73,6 +96,12 @@ def main(output: str) -> pd.DataFrame:
 if __name__ == "__main__":
     if len(sys.argv) > 1 and sys.argv[1] == "tune":
         tune(sys.argv[2] if len(sys.argv) > 2 else "results/benchmarks/error_control_tuning.csv")
+    elif len(sys.argv) > 1 and sys.argv[1] == "tune-estimator":
+        tune_estimator(sys.argv[2] if len(sys.argv) > 2 else "results/benchmarks/error_control_tuning_estimator.csv")
+    elif len(sys.argv) > 1 and sys.argv[1] in ("tune-size", "size"):
+        tuning = sys.argv[1] == "tune-size"
+        main(sys.argv[2] if len(sys.argv) > 2 else f"results/benchmarks/error_control_{sys.argv[1]}.csv",
+             TUNING if tuning else HELD_OUT, "n")
     elif len(sys.argv) > 1 and sys.argv[1] == "tune-grow":
         tune_grow(sys.argv[2] if len(sys.argv) > 2 else "results/benchmarks/error_control_tuning_grow.csv")
     else:

@@ -74,8 +74,10 @@ error_control:              # Error-controlled updates on held-out systems (issu
   t_min: 0.05               # least time between the controller's updates, s (but for a cut back)
   rule: extrapolate         # chosen on the paper's two studies (benchmarks/error_control.py tune)
   grow: true                # also let the basis grow to min(n, 2m) ...
+  grow_limit: double        # ... (double), or doubling up to n at each update that comes soon (n)
   t_grow: null              # ... at the first update this soon after the last one, s; null: 3 t_min
   companion: false          # carry the hierarchical bound (a companion run with two more vectors)
+  estimator: null           # how the bound is formed: projected, integral, direct; null: projected where it is the direct bound
 
 scaling:                    # Large cranes (issue 6): solver cost against n = 4N, results/tables/scaling.csv
   sizes: [2, 5, 10, 20, 50] # N sections of CraneParameters.scaled(N) (up to 1000: benchmarks)

@@ -62,6 +62,8 @@ error_control:
   grow: true
   t_grow: null
   companion: false
+  grow_limit: double
+  estimator: null
 
 adaptive:
   tolerance: 0.7

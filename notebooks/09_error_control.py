@@ -67,8 +67,9 @@ display(Markdown(f"{len(cases)} cases: systems {', '.join(settings.systems)}; ru
 # fixed schedule of sizes m … m_max meets), and, where both meet it, the
 # share within 1.2× the cheapest fixed schedule's flops. The flops of both
 # include the bound's own work (`estimate_flops`, the residual and its
-# quasi-static part at every sample): a fixed schedule without a bound would
-# not know whether it met the target. The `_plain` scores compare with the
+# quasi-static part at every sample, from quantities projected once per
+# window where the estimator is `projected`): a fixed schedule without a
+# bound would not know whether it met the target. The `_plain` scores compare with the
 # fixed schedules' flops without that work, what a schedule costs when its
 # error is known from elsewhere.
 

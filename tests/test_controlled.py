@@ -142,6 +142,23 @@ def test_a_growing_basis_meets_a_target_its_first_size_cannot():
     assert 0 < grown.estimate_flops < grown.run.solve_flops
 
 
+def test_with_every_vector_allowed_the_size_doubles_at_each_soon_update():
+    # m_max = n: the size chosen by the controller. Each update within t_grow of the last doubles the
+    # size (up to n), each other one keeps it; from m = 2 on a tight target the 7-mass chain passes 4.
+    system = spring_mass_system()
+    target = 0.005 * _energy(system)
+    grown = simulate_controlled(system, "snapshots", 2, GRID, target=target, t_min=0.05, dt=0.005, rule="budget",
+                                m_max=system.n)
+    sizes = grown.sizes
+    starts = [int(round(w.t0 / GRID.step)) for w in grown.run.windows]
+    soon = round(0.15 / GRID.step)
+    for k in range(1, len(sizes)):
+        came_soon = starts[k] - starts[k - 1] <= soon
+        expected = min(system.n, 2 * sizes[k - 1]) if came_soon else sizes[k - 1]
+        assert sizes[k] == expected, (k, sizes, starts)
+    assert max(sizes) > 4 and sizes[0] == 2
+
+
 def test_a_later_growth_trigger_grows_no_later():
     # The larger t_grow, the sooner in the run an update counts as soon enough to grow. Until the first
     # growth the runs are the same, so this holds for every run; at m = 4 and this target the first

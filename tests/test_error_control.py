@@ -26,6 +26,7 @@ def test_every_case_is_a_row_and_its_verdicts_follow_from_its_numbers(cases):
     # Sizes 3 and 5 of the 7-mass chain, each kept and grown (to 6 and 7), two targets.
     assert sorted(set(zip(cases.m, cases.m_max))) == [(3, 3), (3, 6), (5, 5), (5, 7)] and len(cases) == 8
     assert (cases.met == (cases.err_max <= cases.target)).all()
+    assert (cases.estimator == "projected").all()  # the library's default on the chain
     kept = cases[cases.m_max == cases.m]
     assert (kept.m_final == kept.m).all()
     compared = cases.dropna(subset=["cheapest_fixed_T"])
@@ -103,7 +104,9 @@ def test_the_statements_give_the_tables_numbers_and_verdicts(cases):
     assert ("not met" in verdict.split(";")[0]) == (kept.met < 0.9)
     valid = cases.dropna(subset=["err_max"])
     share = np.median(valid.estimate_flops / valid.flops)
-    assert lines[-1] == f"- The bound's own work is a median {100 * share:.0f} % of the controlled runs' flops."
+    assert lines[-1].startswith(f"- The bound's work (estimator `projected`) is a median {100 * share:.0f} % of a "
+                                "controlled run's flops")
+    assert lines[-1].endswith(": met.") == (share <= 0.5)
 
 
 def test_the_figure_plots_each_case_over_the_outputs_peak(cases):
@@ -135,3 +138,8 @@ def test_with_a_companion_the_bound_is_tighter_and_costs_more():
     assert (sharpened.output_bound >= sharpened.err_max).all()
     assert (sharpened.output_bound < plain.output_bound).all()
     assert (sharpened.estimate_flops > plain.estimate_flops).all()
+
+
+def test_an_unknown_estimator_is_refused_by_name():
+    with pytest.raises(ValueError, match=r"error_control.estimator must be one of .*'fast'"):
+        ErrorControlSettings(estimator="fast")

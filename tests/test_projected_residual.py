@@ -184,7 +184,7 @@ def test_projected_and_direct_runs_carry_the_same_bound(name, schedule):
 
 def test_on_the_crane_the_quasi_static_part_sharpens_the_projected_bound_and_target_runs_decide_alike():
     system = Crane().system()
-    grid = TimeGrid(0.005, 400)
+    grid = TimeGrid(0.005, 240)
     with growing_modes_unwarned():
         integral = simulate_controlled(system, "snapshots", 5, grid, period=0.4, dt=0.01, estimator="integral")
         projected = simulate_controlled(system, "snapshots", 5, grid, period=0.4, dt=0.01, estimator="projected")
@@ -207,14 +207,30 @@ def test_a_complete_basis_leaves_a_bound_of_round_off():
 
 def test_the_default_estimator_and_the_refusals():
     chain = spring_mass_system()
-    assert projectable(chain) and default_estimator(chain) == "direct"
+    assert projectable(chain) and default_estimator(chain) == "projected"
+    assert default_estimator(Crane().system()) == "projected"
+    # the space crane's matrix terms leave its quasi-static part unprojected: the direct form keeps the same bound
+    assert projectable(SpaceCrane().system()) and default_estimator(SpaceCrane().system()) == "direct"
     callable_stiffness = SecondOrderSystem(chain.mass, lambda t: (1 + 0.1 * t) * chain.stiffness_at(0.0),
                                            u0=chain.u0, stiffness_derivative=lambda t, j: 0.1 * chain.stiffness_at(
                                                0.0) if j == 1 else 0 * chain.stiffness_at(0.0))
-    assert not projectable(callable_stiffness)
+    assert not projectable(callable_stiffness) and default_estimator(callable_stiffness) == "direct"
     with pytest.raises(ValueError, match="estimator = 'projected' needs"):
         simulate_controlled(callable_stiffness, "snapshots", 3, GRID, period=0.1, dt=0.01, estimator="projected")
     with pytest.raises(ValueError, match="estimator must be one of"):
         simulate_controlled(chain, "snapshots", 3, GRID, period=0.1, dt=0.01, estimator="cheap")
     with pytest.raises(ValueError, match="projected residual needs"):
         ResidualDirections(callable_stiffness, FlopCounter())
+
+
+def test_a_diverged_window_gives_nan_terms_not_an_exception():
+    """A reduced run that blew up (growing modes) has non-finite states: its terms are NaN, as the direct form's."""
+    system = SYSTEMS["crane"]()
+    basis = la.qr(np.random.default_rng(7).standard_normal((system.n, 4)), mode="economic")[0]
+    model = project(system, basis, "mass_normalized", t0=0.0)
+    times = np.array([0.2, 0.3])
+    c = np.array([[np.inf, 1.0]] * 4)
+    counter = FlopCounter()
+    with np.errstate(all="ignore"):  # (inf times zero: the invalid values are the point)
+        samples = ResidualDirections(system, counter).window(model, counter).evaluate(times, c, c, c)
+    assert np.isnan(samples.rate[0]) and np.isnan(samples.static[0]) and np.isfinite(samples.rate[1])

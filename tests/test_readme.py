@@ -51,8 +51,11 @@ README_COMMANDS = {
     "python benchmarks/error_control.py [out.csv]":
         "not run: its controller is tested (tests/test_controlled.py); about 4 minutes",
     "python benchmarks/error_control.py tune": "not run: the same evaluation on the tuning set",
+    "python benchmarks/error_control.py size": "not run: the same evaluation, grow_limit n (tests/test_controlled.py)",
     "python benchmarks/error_bound_effectivity.py [out.csv]":
         "not run: the bound it measures is tested (tests/test_error_estimate.py)",
+    "python benchmarks/error_bound_cost.py [out.csv] [sections ...]":
+        "not run: the estimators it times are tested (tests/test_projected_residual.py)",
     "snakemake -s <repo>/Snakefile -c2": "run from another directory (test_the_workflow_runs_from_another_directory)",
     "snakemake -c2 --configfile config/examples/cantilever.yaml":
         "run (test_the_example_model_runs_from_its_config_file)",

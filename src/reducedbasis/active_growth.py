@@ -51,6 +51,8 @@ class ActiveGrowthRate:
         The one factorisation of ``K_II`` and ``K_II^{-1} K_IA``.
     time_flops : float
         Flops of one :meth:`__call__`.
+    value_flops : float
+        Flops of one :meth:`value` (the eigenproblem alone).
 
     Raises
     ------
@@ -66,8 +68,8 @@ class ActiveGrowthRate:
         self.solver = active_set_solver(system)
         size, pieces = stiffness.active.size, stiffness.n_terms * stiffness.d
         self.setup_flops = self.solver.factor_flops
-        self.time_flops = (stiffness.directions_flops + 2 * flops.dense_matmat(size, pieces, size)
-                           + flops.symmetric_eig_largest(size, 1))
+        self.value_flops = flops.symmetric_eig_largest(size, 1)
+        self.time_flops = stiffness.directions_flops + 2 * flops.dense_matmat(size, pieces, size) + self.value_flops
 
     @staticmethod
     def applies(system: SecondOrderSystem) -> bool:
@@ -78,10 +80,13 @@ class ActiveGrowthRate:
 
     def __call__(self, t: float) -> float:
         """``kappa(t)`` (1/s)."""
-        derivative = self.stiffness.active_block(t, 1)
+        return self.value(self.stiffness.active_block(t, 1), self.solver.schur_at(t))
+
+    @staticmethod
+    def value(derivative: np.ndarray, schur: np.ndarray) -> float:
+        """``max(0, lambda_max(D'(t), S(t)))`` of the active blocks (1/s)."""
         if not np.any(derivative):
             return 0.0
-        schur = self.solver.schur_at(t)
         size = schur.shape[0]
         largest = la.eigvalsh(0.5 * (derivative + derivative.T), 0.5 * (schur + schur.T),
                               subset_by_index=[size - 1, size - 1])[0]

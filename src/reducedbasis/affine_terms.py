@@ -338,6 +338,30 @@ class AffineStiffness:
         return np.einsum("ajc,jcd,bjd->ab", self.left_active, coefficient * self.weights[:, None, None],
                          self.right_active)
 
+    def outer_derivatives(self, times: np.ndarray, order: int) -> np.ndarray:
+        """``d^l (g_j g_j^T) / dt^l`` for ``l = 0 ... order`` at each of ``times``, shape (order + 1, k, J, d, d).
+
+        ``order = 0``: from the directions (``directions_for``); else from one
+        ``outer_series(t, order)`` per time.
+        """
+        times = np.atleast_1d(np.asarray(times, dtype=float))
+        if order == 0:
+            g = np.asarray(self.directions_for(times), dtype=float)
+            return np.einsum("kjc,kjd->kjcd", g, g)[None]
+        if self.outer_series is None:
+            raise ValueError("outer_series is required for derivatives of an affine stiffness")
+        series = np.array([np.asarray(self.outer_series(float(t), order), dtype=float)[:order + 1] for t in times])
+        scale = np.array([factorial(level) for level in range(order + 1)], dtype=float)
+        return (series * scale[None, :, None, None, None]).transpose(1, 0, 2, 3, 4)
+
+    def active_blocks(self, outer: np.ndarray) -> np.ndarray:
+        """``sum_j k_j A_j O_j B_j^T`` on the active DOF for each ``O`` of ``outer`` (o, k, J, d, d).
+
+        Shape (o, k, |A|, |A|): with :meth:`outer_derivatives`, the rank-one part of ``K^(l)(t)`` at each time.
+        """
+        return np.einsum("ajc,okjcd,bjd->okab", self.left_active, outer * self.weights[None, None, :, None, None],
+                         self.right_active)
+
     def _rank_one_derivative(self, t, order: int):
         """The rank-one terms' part of :meth:`derivative` (``order >= 1``)."""
         block = self.active_block(t, order)

@@ -55,7 +55,7 @@ class BoundTerms:
         if ActiveGrowthRate.applies(system):
             self.growth_rate = ActiveGrowthRate(system)
             counter.add("solve", self.growth_rate.setup_flops)
-        self.directions = ResidualDirections(system, counter, self.estimator == "projected")
+        self.directions = ResidualDirections(system, counter, self.estimator == "projected", self.growth_rate)
 
     def carrier(self, counter: FlopCounter) -> BoundCarrier:
         """A carrier of the bound, its work charged to ``counter`` (after :meth:`set_up`)."""

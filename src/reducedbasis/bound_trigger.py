@@ -28,7 +28,7 @@ __all__ = ["BoundTrigger", "GrowingBasis"]
 
 
 class GrowingBasis:
-    """The bases of a controlled run: ``m`` vectors until :meth:`grow`, then ``largest``.
+    """The bases of a controlled run: ``m`` vectors, doubled at each :meth:`grow` up to ``largest``.
 
     A size beyond the independent candidates (``BasisRankError``) falls back
     one vector and stays the largest; at ``m`` itself the error is raised.
@@ -41,8 +41,8 @@ class GrowingBasis:
         self._builders: dict = {}
 
     def grow(self) -> None:
-        """From the next window on, the largest size."""
-        self.now = self.largest
+        """From the next window on, twice the size, at most the largest (the switch to it when that is within 2m)."""
+        self.now = min(self.largest, 2 * self.now)
 
     def __call__(self, index, t0, t_start, u, v, counter):
         """The basis of window ``index`` (:func:`~reducedbasis.windows.basis_builder`) at the current size."""

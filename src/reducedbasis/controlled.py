@@ -18,9 +18,11 @@ decide when to rebuild (never sooner than ``t_min`` after the last update):
   ``B(t0)`` to the target at ``t_end``:
   ``B(t) + r(t) t_min > B(t0) + (target - B(t0)) (t + t_min - t0) / (t_end - t0)``.
 
-With ``m_max`` the basis also grows: after the first update that comes
-within ``t_grow`` of the last one (the cadence barely keeps up; default
-``3 t_min``) every basis has ``m_max`` vectors. A window whose bound
+With ``m_max`` the basis also grows: at each update that comes within
+``t_grow`` of the last one (the cadence barely keeps up; default
+``3 t_min``) its size doubles, up to ``m_max`` (with ``m_max <= 2 m``: the
+switch to ``m_max`` at the first such update; with ``m_max = n``: the size
+chosen by the controller). A window whose bound
 exceeds the target before an update is allowed is cut back to its first
 step, and the bases grow from there (the only update sooner than
 ``t_min``): what the window let through in one step stays, not what it let
@@ -62,7 +64,7 @@ from .companion import CompanionTrack
 from .error_estimate import check_bound_assumptions, output_factor
 from .grid import TimeGrid
 from .integrators import Trajectory
-from .projected_residual import projectable
+from .projected_residual import projectable, same_bound_projected
 from .run_options import RunOptions
 from .systems import SecondOrderSystem
 from .tolerances import T_GROW_FACTOR
@@ -181,16 +183,16 @@ def simulate_controlled(
     rule : {"extrapolate", "budget"}
         When a ``target`` run rebuilds (module docstring).
     m_max : int, optional
-        With ``target``: from the first update that comes within ``t_grow``
-        of the last one (the schedule alone barely keeps the bound within the
-        target at this size) the bases have ``m_max`` vectors, or the largest
-        size below it whose candidates are independent (``BasisRankError``);
-        a window whose bound exceeds the target before ``t_min`` is cut
-        back to its first step and the next has ``m_max`` vectors.
-        Default: ``m`` throughout.
+        With ``target``: at each update that comes within ``t_grow`` of the
+        last one (the schedule alone barely keeps the bound within the target
+        at this size) the size of the bases doubles, up to ``m_max`` or the
+        largest size below it whose candidates are independent
+        (``BasisRankError``); a window whose bound exceeds the target before
+        ``t_min`` is cut back to its first step and the next has twice its
+        size. Default: ``m`` throughout.
     t_grow : float, optional
         With ``m_max``: an update that comes at most ``t_grow`` (s) after the
-        last one switches to ``m_max``; a whole multiple of ``grid.step``,
+        last one doubles the size; a whole multiple of ``grid.step``,
         from ``t_min`` to the run's length. Default ``3 t_min``.
     companion : bool
         Sharpen the bound with a companion run of
@@ -272,8 +274,15 @@ def simulate_controlled(
 
 
 def default_estimator(system: SecondOrderSystem) -> str:
-    """The estimator :func:`simulate_controlled` uses unless told: ``"direct"``."""
-    return "direct"
+    """The estimator :func:`simulate_controlled` uses unless told: the direct form's bound at the least cost.
+
+    ``"projected"`` where it forms the same bound as the direct form
+    (:func:`~reducedbasis.projected_residual.projectable`, and the quasi-static
+    part projected with it: a constant ``K`` or rank-one terms alone), else
+    ``"direct"`` (a callable ``K(t)`` or ``p(t)``; matrix terms, e.g. the
+    space crane's, whose quasi-static part the projection leaves out).
+    """
+    return "projected" if projectable(system) and same_bound_projected(system) else "direct"
 
 
 def _estimator(system: SecondOrderSystem, estimator: str | None) -> str:

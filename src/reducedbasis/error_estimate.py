@@ -172,6 +172,10 @@ class BoundCarrier:
         self.counter.add("solve", flops.symmetric_eig(self.system.n))
         return _kappa(self.system, t)
 
+    def _kappa_at(self, t: float, samples: ResidualSamples, k: int) -> float:
+        """``kappa`` at sample ``k``: the samples' own, or formed here."""
+        return float(samples.kappa[k]) if samples.kappa is not None else self._kappa(t)
+
     def _settle(self, static: float) -> float:
         value = min(self.dynamic, static + self.corrected)
         self.dynamic = value
@@ -213,14 +217,14 @@ class BoundCarrier:
             s, s_dot = samples.state(k)
             before_s, before_s_dot = self._handed_on if self._handed_on is not None else (0.0, 0.0)
             self.corrected += energy_norm(self.system, t, jump_u - (s - before_s), jump_v - (s_dot - before_s_dot))
-        self._last = (t, float(samples.rate[k]), float(samples.drive[k]), self._kappa(t))
+        self._last = (t, float(samples.rate[k]), float(samples.drive[k]), self._kappa_at(t, samples, k))
         self.kappa = self._last[3]
         return self._settle(float(samples.static[k]))
 
     def step(self, t: float, samples: ResidualSamples, k: int) -> float:
         """Advance to the window's next sample, at ``t`` (sample ``k`` of ``samples``); returns the bound."""
         t_before, rate_before, drive_before, kappa_before = self._last
-        rate, drive, kappa = float(samples.rate[k]), float(samples.drive[k]), self._kappa(t)
+        rate, drive, kappa = float(samples.rate[k]), float(samples.drive[k]), self._kappa_at(t, samples, k)
         h = t - t_before
         growth = np.exp(0.5 * h * max(kappa, kappa_before))
         self.dynamic = growth * (self.dynamic + h * max(rate, rate_before))

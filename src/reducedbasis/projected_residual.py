@@ -42,6 +42,7 @@ constant or an :class:`~reducedbasis.affine_terms.AffineLoad`.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from math import factorial
 
 import numpy as np
@@ -49,12 +50,18 @@ import numpy as np
 from . import flops
 from .flops import FlopCounter
 from .projection import ReducedModel
-from .quasi_static import mass_half_cholesky, quasi_static_for
+from .quasi_static import mass_half_cholesky, projects, quasi_static_for
 from .residual import ResidualSamples
 from .spans import TransformedColumns
 from .systems import SecondOrderSystem
 
-__all__ = ["ProjectedResidual", "ResidualDirections", "projectable"]
+__all__ = ["ProjectedResidual", "ResidualDirections", "TimeFunctions", "projectable", "same_bound_projected",
+           "time_functions"]
+
+
+def same_bound_projected(system: SecondOrderSystem) -> bool:
+    """Whether the projected bound of ``system`` is the direct one: its quasi-static part projects or is absent."""
+    return not _has_derivatives(system) or projects(system)
 
 
 def projectable(system: SecondOrderSystem) -> bool:
@@ -79,6 +86,8 @@ class ResidualDirections:
     quasi_static : bool
         Project the quasi-static part too where it can be (module docstring);
         False: the residual integral alone.
+    growth_rate : ActiveGrowthRate, optional
+        With the quasi-static part: ``kappa`` from the same active blocks, carried in the samples.
 
     Raises
     ------
@@ -86,11 +95,12 @@ class ResidualDirections:
         If ``system`` is not :func:`projectable`.
     """
 
-    def __init__(self, system: SecondOrderSystem, counter: FlopCounter, quasi_static: bool = True) -> None:
+    def __init__(self, system: SecondOrderSystem, counter: FlopCounter, quasi_static: bool = True,
+                 growth_rate=None) -> None:
         if not projectable(system):
             raise ValueError("the projected residual needs a constant or affine K and a zero, constant or affine "
                              f"load, got {system!r}")
-        self.system = system
+        self.system, self.growth_rate = system, growth_rate
         self.stiffness, self.load = system.affine_stiffness, system.affine_load
         self.mass_half = mass_half_cholesky(system)
         counter.add("solve", self.mass_half.factor_flops)
@@ -189,92 +199,99 @@ class ProjectedResidual:
             self.quasi_static.factor(counter)
 
     def evaluate(self, times, c: np.ndarray, c_dot: np.ndarray, c_ddot: np.ndarray) -> ResidualSamples:
-        """The residual samples of the error bound at the times ``times`` (s) of reduced states (columns)."""
+        """The residual samples of the error bound at the times ``times`` (s) of reduced states (columns).
+
+        The time functions of ``K(t)`` and ``p(t)`` and their derivatives are
+        evaluated once per sample (:func:`time_functions`) for all that needs
+        them: the reduced jerk and snap, the coefficients, the Schur complement
+        and its derivatives, and ``kappa`` (carried in the samples).
+        """
         times = np.atleast_1d(np.asarray(times, dtype=float))
         orders = 3 if self.quasi_static is not None else 1
-        x = self.coefficients(times, *self._reduced_derivatives(times, c, c_dot, c_ddot, orders))
+        functions = time_functions(self.directions.system, times, orders - 1, self.counter)
+        x = self.coefficients(functions, *self._reduced_derivatives(functions, c, c_dot, c_ddot, orders))
         rate = self.span.norms(x[0])
         self.counter.add("solve", self.span.norm_flops(times.size))
         if self.quasi_static is None:
             return ResidualSamples(rate, np.zeros_like(rate), np.full_like(rate, np.inf), None, None)
-        sigma = self.quasi_static.sigma(times, x, self.counter)
-        static, drive = self.quasi_static.norms(times, x, sigma, self.counter)
+        stiffness = self.directions.stiffness
+        blocks = None
+        if functions.outer is not None and self.quasi_static.active_size:
+            blocks = stiffness.active_blocks(functions.outer)
+        sigma, schur = self.quasi_static.sigma(x, blocks, self.counter)
+        static, drive = self.quasi_static.norms(x, sigma, schur, self.counter)
+        kappa = None
+        growth_rate = self.directions.growth_rate
+        if growth_rate is not None and blocks is not None:
+            kappa = np.array([growth_rate.value(blocks[1, j], schur[j]) for j in range(times.size)])
+            self.counter.add("solve", times.size * growth_rate.value_flops)
         return ResidualSamples(rate, static, drive, None, None,
-                               lambda j: self.quasi_static.state(x[:, :, j], sigma[:, :, j]))
+                               lambda j: self.quasi_static.state(x[:, :, j], sigma[:, :, j]), kappa)
 
-    def _reduced_derivatives(self, times: np.ndarray, c, c_dot, c_ddot, orders: int) -> list[np.ndarray]:
-        """``c, c', ..., c^(orders + 1)`` (each m x k): the jerk and snap from the window's reduced equations."""
+    def _reduced_derivatives(self, functions: "TimeFunctions", c, c_dot, c_ddot, orders: int) -> list[np.ndarray]:
+        """``c, c', ..., c^(orders + 1)`` (each m x k): the jerk and snap from the window's reduced equations.
+
+        ``M_r c^(o+2) = p_r^(o) - sum_l binom(o, l) K_r^(l) c^(o-l) - C_r c^(o+1)``, with
+        the reduced system's affine terms and the time functions already evaluated.
+        """
         derivatives = [np.atleast_2d(c), np.atleast_2d(c_dot), np.atleast_2d(c_ddot)]
         reduced = self.model.system
-        m = self.basis.shape[1]
-        for order in range(1, orders):  # M_r c^(o+2) = p_r^(o) - sum_l binom(o, l) K_r^(l) c^(o-l) - C_r c^(o+1)
-            force = np.zeros((m, times.size))
-            for j, time in enumerate(times):
-                time = float(time)
-                if not reduced.load_constant:
-                    force[:, j] += reduced.load_derivative_at(time, order)
-                for level in range(order + 1):
-                    if level and reduced.time_invariant:
-                        break
-                    stiffness = reduced.stiffness_at(time) if level == 0 else \
-                        reduced.stiffness_derivative_at(time, level)
-                    force[:, j] -= _binomial(order, level) * (stiffness @ derivatives[order - level][:, j])
+        m, k = self.basis.shape[1], derivatives[0].shape[1]
+        for order in range(1, orders):
+            force = np.zeros((m, k))
+            for level in range(order + 1):
+                force -= _binomial(order, level) * _reduced_stiffness_times(reduced, functions, level,
+                                                                            derivatives[order - level])
+            if reduced.affine_load is not None:
+                force += np.asarray(reduced.affine_load.vectors, dtype=float) @ functions.load[order]
             if reduced.damped:
                 force -= reduced.damping @ derivatives[order + 1]
+            if not np.all(np.isfinite(force)):  # a window that diverged (growing modes): NaN, as the direct form's
+                derivatives.append(np.full_like(force, np.nan))
+                continue
             derivatives.append(reduced.mass_factor.solve(force))
-            self.counter.add("solve", times.size * ((order + 2) * flops.dense_matvec(m, m) + flops.dense_solve(m)))
+            self.counter.add("solve", k * ((order + 2) * flops.dense_matvec(m, m) + flops.dense_solve(m)))
         return derivatives
 
-    def coefficients(self, times: np.ndarray, *c: np.ndarray) -> np.ndarray:
+    def coefficients(self, functions: "TimeFunctions", *c: np.ndarray) -> np.ndarray:
         """``x(t)`` and its time derivatives, shape (orders, r, k), in the order of the columns of ``R``.
 
+        ``functions``: the time functions at the samples (:func:`time_functions`);
         ``c`` holds ``c, c', ..., c^(orders + 1)`` (each m x k): ``orders`` is 1
         (``x`` alone) or 3 (``x, x', x''``).
         """
         directions, system = self.directions, self.directions.system
-        stiffness, load = directions.stiffness, directions.load
-        orders, k = len(c) - 2, times.size
+        stiffness = directions.stiffness
+        orders, k = len(c) - 2, c[0].shape[1]
         parts, work = [], 0.0
-        if load is not None:
-            if orders == 1:
-                parts.append(load.weights_for(times).T[None])
-            else:
-                series = np.array([load.weight_series(float(time), orders - 1) for time in times])  # (k, o, L)
-                parts.append(_from_series(series))
-            work += k * load.weights_flops
+        if functions.load is not None:
+            parts.append(functions.load[:orders])
         elif not system.load_free:
             parts.append(np.concatenate([np.ones((1, 1, k)), np.zeros((orders - 1, 1, k))]))
-        if stiffness is not None and stiffness.n_terms:
-            parts.append(self._rank_one_coefficients(times, c, orders))
+        if functions.outer is not None:
+            parts.append(self._rank_one_coefficients(functions.outer, c, orders))
             pieces = stiffness.n_terms * stiffness.d
-            work += k * orders * (stiffness.directions_flops + flops.dense_matvec(pieces, self.basis.shape[1] + 2)
+            work += k * orders * (flops.dense_matvec(pieces, self.basis.shape[1] + 2)
                                   + (flops.dense_matvec(stiffness.active.size, pieces) if directions.on_active else 0))
         parts.append(-np.stack(c[2:2 + orders]))  # M Q
         if system.damped:
             parts.append(-np.stack(c[1:1 + orders]))  # C Q
         parts.append(-np.stack(c[:orders]))  # K_c Q
-        if stiffness is not None and stiffness.matrix_terms is not None:
-            parts.append(self._matrix_term_coefficients(times, c, orders))
-            work += k * orders * flops.vector_op(stiffness.matrix_terms.count * self.basis.shape[1])
+        if functions.theta is not None:
+            parts.append(_matrix_term_coefficients(functions.theta, c, orders))
+            work += k * orders * flops.vector_op(functions.theta.shape[1] * self.basis.shape[1])
         self.counter.add("solve", work)
         return np.concatenate(parts, axis=1)
 
-    def _rank_one_coefficients(self, times: np.ndarray, c, orders: int) -> np.ndarray:
+    def _rank_one_coefficients(self, outer: np.ndarray, c, orders: int) -> np.ndarray:
         """``w_j = -k_j (g_j g_j^T B_j^T Q c)^(o)`` by Leibniz, shape (orders, J d, k).
 
         On the active DOF ``sum_j A_j w_j`` instead, (orders, |A|, k), where they are fewer.
         """
         stiffness = self.directions.stiffness
-        k = times.size
+        k = outer.shape[1]
         # b_j^(l) = B_j^T Q c^(l), shape (orders, k, J, d)
         along = np.einsum("jcm,lmk->lkjc", self.right_projected, np.stack(c[:orders]))
-        if orders == 1:
-            g = stiffness.directions_for(times)  # (k, J, d)
-            outer = [np.einsum("kjc,kjd->kjcd", g, g)]
-        else:
-            series = np.array([np.asarray(stiffness.outer_series(float(time), orders - 1), dtype=float)[:orders]
-                               for time in times])  # (k, o, J, d, d)
-            outer = [series[:, level] * factorial(level) for level in range(orders)]
         out = np.zeros((orders, k, stiffness.n_terms, stiffness.d))
         for order in range(orders):
             for level in range(order + 1):
@@ -284,20 +301,74 @@ class ProjectedResidual:
             return np.einsum("ajc,okjc->oak", stiffness.left_active, out)
         return out.reshape(orders, k, -1).transpose(0, 2, 1)
 
-    def _matrix_term_coefficients(self, times: np.ndarray, c, orders: int) -> np.ndarray:
-        """``-(theta_i c)^(o)`` by Leibniz, shape (orders, I m, k)."""
-        terms = self.directions.stiffness.matrix_terms
-        k, m = times.size, self.basis.shape[1]
-        if orders == 1:
-            theta = np.array([terms.coefficients_at(float(time)) for time in times])[:, None]  # (k, 1, I)
-        else:
-            theta = _from_series(np.array([terms.coefficient_series(float(time), orders - 1)
-                                           for time in times])).transpose(2, 0, 1)  # (k, o, I)
-        out = np.zeros((orders, k, terms.count, m))
-        for order in range(orders):
-            for level in range(order + 1):
-                out[order] += _binomial(order, level) * theta[:, level, :, None] * c[order - level].T[:, None, :]
-        return -out.reshape(orders, k, -1).transpose(0, 2, 1)
+
+@dataclass(frozen=True)
+class TimeFunctions:
+    """The time functions of ``K(t)`` and ``p(t)`` and their derivatives at some samples, evaluated once.
+
+    Attributes
+    ----------
+    outer : ndarray, shape (o, k, J, d, d), or None
+        ``d^l (g_j g_j^T) / dt^l`` of the rank-one terms.
+    load : ndarray, shape (o, L, k), or None
+        ``d^l phi / dt^l`` of an affine load.
+    theta : ndarray, shape (o, I, k), or None
+        ``d^l theta / dt^l`` of the matrix terms.
+    """
+
+    outer: np.ndarray | None
+    load: np.ndarray | None
+    theta: np.ndarray | None
+
+
+def time_functions(system: SecondOrderSystem, times: np.ndarray, order: int, counter: FlopCounter) -> TimeFunctions:
+    """:class:`TimeFunctions` of ``system`` at ``times`` (s), derivatives up to ``order`` (0: the values alone)."""
+    stiffness, load = system.affine_stiffness, system.affine_load
+    k = times.size
+    outer = phi = theta = None
+    work = 0.0
+    if stiffness is not None and stiffness.n_terms:
+        outer = stiffness.outer_derivatives(times, order)
+        work += k * stiffness.directions_flops
+    if load is not None:
+        phi = load.weights_for(times).T[None] if order == 0 else _from_series(
+            np.array([load.weight_series(float(t), order) for t in times]))
+        work += k * load.weights_flops
+    if stiffness is not None and stiffness.matrix_terms is not None:
+        terms = stiffness.matrix_terms
+        theta = np.array([terms.coefficients_at(float(t)) for t in times]).T[None] if order == 0 else _from_series(
+            np.array([terms.coefficient_series(float(t), order) for t in times]))
+        work += k * terms.coefficients_flops
+    counter.add("solve", work)
+    return TimeFunctions(outer, phi, theta)
+
+
+def _reduced_stiffness_times(reduced: SecondOrderSystem, functions: TimeFunctions, level: int,
+                             c: np.ndarray) -> np.ndarray:
+    """``K_r^(level)(t_j) c_j`` for each sample ``j`` of the reduced system's terms (m, k)."""
+    stiffness = reduced.affine_stiffness
+    if stiffness is None:  # constant
+        return reduced.stiffness_at(reduced.t0) @ c if level == 0 else np.zeros_like(c)
+    out = np.asarray(stiffness.constant, dtype=float) @ c if level == 0 else np.zeros_like(c)
+    if functions.outer is not None:
+        active = stiffness.active
+        blocks = stiffness.active_blocks(functions.outer[level:level + 1])[0]  # (k, a, a)
+        out[active] += np.einsum("kab,bk->ak", blocks, c[active])
+    if functions.theta is not None:
+        stack = np.asarray(stiffness.matrix_terms.stack, dtype=float)  # (I, m, m)
+        out += np.einsum("ik,imn,nk->mk", functions.theta[level], stack, c)
+    return out
+
+
+def _matrix_term_coefficients(theta: np.ndarray, c, orders: int) -> np.ndarray:
+    """``-(theta_i c)^(o)`` by Leibniz for ``theta`` and its derivatives (o, I, k): shape (orders, I m, k)."""
+    count, k = theta.shape[1], theta.shape[2]
+    m = c[0].shape[0]
+    out = np.zeros((orders, k, count, m))
+    for order in range(orders):
+        for level in range(order + 1):
+            out[order] += _binomial(order, level) * theta[level].T[:, :, None] * c[order - level].T[:, None, :]
+    return -out.reshape(orders, k, -1).transpose(0, 2, 1)
 
 
 def _from_series(series: np.ndarray) -> np.ndarray:

@@ -37,7 +37,7 @@ from .linalg import HalfCholesky
 from .spans import TransformedColumns
 from .systems import SecondOrderSystem
 
-__all__ = ["QuasiStatic", "mass_half_cholesky", "quasi_static_for"]
+__all__ = ["QuasiStatic", "mass_half_cholesky", "projects", "quasi_static_for"]
 
 
 def mass_half_cholesky(system: SecondOrderSystem) -> HalfCholesky:
@@ -46,27 +46,33 @@ def mass_half_cholesky(system: SecondOrderSystem) -> HalfCholesky:
     return half
 
 
+def projects(system: SecondOrderSystem) -> bool:
+    """Whether the quasi-static part of ``system``'s bound projects: a constant ``K``, or symmetric rank-one terms."""
+    stiffness = system.affine_stiffness
+    return system.time_invariant or (stiffness is not None and stiffness.matrix_terms is None
+                                     and stiffness.symmetric)
+
+
 def quasi_static_for(system: SecondOrderSystem, mass_half: HalfCholesky,
                      counter: FlopCounter) -> "QuasiStatic | None":
     """The :class:`QuasiStatic` of ``system``: constant ``K``, or rank-one terms alone; else None.
 
     Charges ``counter`` for the factorisation of ``K`` (or ``K_II``) and the lift.
     """
-    stiffness = system.affine_stiffness
     n = system.n
     if system.time_invariant:
         inner, _ = system.shared("stiffness_half_cholesky", lambda: HalfCholesky(system.stiffness_at(system.t0)))
         counter.add("solve", inner.factor_flops)
         return QuasiStatic(system, mass_half, inner, np.arange(n), np.zeros(0, dtype=int), None,
-                           np.zeros((n, 0)), np.zeros((0, 0)), None, counter)
-    if stiffness is None or stiffness.matrix_terms is not None or not stiffness.symmetric:
+                           np.zeros((n, 0)), np.zeros((0, 0)), counter)
+    if not projects(system):
         return None
     solver = active_set_solver(system)
     factor = solver.inner_factor
     inner = None if factor is None else HalfCholesky(banded=factor)
     counter.add("solve", solver.factor_flops)
     return QuasiStatic(system, mass_half, inner, solver.inactive, solver.active, solver.coupling, solver.lift,
-                       solver.constant_schur, stiffness.active_block, counter)
+                       solver.constant_schur, counter)
 
 
 class _Directions:
@@ -104,18 +110,16 @@ class QuasiStatic:
         ``V``.
     constant_schur : ndarray, shape (|A|, |A|)
         ``S_c``.
-    block : callable or None
-        ``(t, order) -> D^(order)(t)`` on the active DOF (None for a constant ``K``).
     counter : FlopCounter
         Charged under ``"solve"`` for the lift's products.
     """
 
     def __init__(self, system: SecondOrderSystem, mass_half: HalfCholesky, inner: HalfCholesky | None,
                  inactive: np.ndarray, active: np.ndarray, coupling, lift: np.ndarray,
-                 constant_schur: np.ndarray, block, counter: FlopCounter) -> None:
+                 constant_schur: np.ndarray, counter: FlopCounter) -> None:
         self.system, self.mass_half, self.inner = system, mass_half, inner
         self.inactive, self.active, self.coupling = inactive, active, coupling
-        self.constant_schur, self.block = constant_schur, block
+        self.constant_schur = constant_schur
         n = system.n
         self.active_size = lift.shape[1]
         self.directions = np.zeros((n, 0))  # Y = [V, U]: s = Y z
@@ -187,26 +191,31 @@ class QuasiStatic:
         """Factor the window's transformed columns (after the last :meth:`extend`)."""
         counter.add("solve", sum(part.columns.factor() for part in self._parts()))
 
-    def sigma(self, times: np.ndarray, x: np.ndarray, counter: FlopCounter) -> np.ndarray:
-        """``sigma, sigma', sigma''`` at each sample, shape (3, |A|, k), for ``x, x', x''`` (3, r, k)."""
-        a, k = self.active_size, times.size
+    def sigma(self, x: np.ndarray, blocks: np.ndarray | None, counter: FlopCounter):
+        """``sigma, sigma', sigma''`` at each sample, (3, |A|, k), and ``S(t)`` there, (k, |A|, |A|).
+
+        ``x``: ``x, x', x''`` (3, r, k); ``blocks``: ``D, D', D''`` at the
+        samples (3, k, |A|, |A|; None without active DOF).
+        """
+        a, k = self.active_size, x.shape[2]
         out = np.zeros((3, a, k))
         if not a:
-            return out
+            return out, np.zeros((k, 0, 0))
         bx = np.einsum("ar,ork->oak", self.b, x)
-        self._schur = []
-        for j, time in enumerate(times):
-            time = float(time)
-            schur = self.constant_schur + self.block(time, 0)
-            self._schur.append(schur)
-            factor = la.cho_factor(schur)
-            first, second = self.block(time, 1), self.block(time, 2)
-            out[0, :, j] = la.cho_solve(factor, bx[0, :, j])
-            out[1, :, j] = la.cho_solve(factor, bx[1, :, j] - first @ out[0, :, j])
-            out[2, :, j] = la.cho_solve(factor, bx[2, :, j] - 2 * first @ out[1, :, j] - second @ out[0, :, j])
-        counter.add("solve", k * (flops.dense_cholesky(a) + 3 * flops.dense_solve(a) + 3 * flops.dense_matvec(a, a)
+        schur = self.constant_schur[None] + blocks[0]
+        for j in range(k):
+            factor = la.cho_factor(schur[j])
+            first, second = blocks[1, j], blocks[2, j]
+            # (check_finite off: a diverged window's NaN states give NaN terms, as the direct form's)
+            out[0, :, j] = la.cho_solve(factor, bx[0, :, j], check_finite=False)
+            out[1, :, j] = la.cho_solve(factor, bx[1, :, j] - first @ out[0, :, j], check_finite=False)
+            out[2, :, j] = la.cho_solve(factor, bx[2, :, j] - 2 * first @ out[1, :, j] - second @ out[0, :, j],
+                                        check_finite=False)
+        pieces = self.system.affine_stiffness.n_terms * self.system.affine_stiffness.d
+        counter.add("solve", k * (3 * flops.dense_matmat(a, pieces, a) + flops.dense_cholesky(a)
+                                  + 3 * flops.dense_solve(a) + 3 * flops.dense_matvec(a, a)
                                   + flops.dense_matmat(a, self.b.shape[1], 3)))
-        return out
+        return out, schur
 
     def _z(self, sigma: np.ndarray, x: np.ndarray) -> np.ndarray:
         """The coefficients of ``Y = [V, U]`` for ``sigma`` (a, ...) and ``x`` (r, ...)."""
@@ -225,12 +234,12 @@ class QuasiStatic:
             start += size
         return np.concatenate(parts)
 
-    def norms(self, times: np.ndarray, x: np.ndarray, sigma: np.ndarray, counter: FlopCounter):
-        """``(||(s, s')||_E, ||M s'' + C s'||_{M^-1})`` per sample, after :meth:`sigma`."""
+    def norms(self, x: np.ndarray, sigma: np.ndarray, schur: np.ndarray, counter: FlopCounter):
+        """``(||(s, s')||_E, ||M s'' + C s'||_{M^-1})`` per sample, from :meth:`sigma`'s results."""
         k, a = x.shape[2], self.active_size
         elastic = np.zeros(k) if self.elastic is None else self.elastic.columns.norms(x[0][self.kept]) ** 2
         if a:
-            elastic += np.array([sigma[0, :, j] @ schur @ sigma[0, :, j] for j, schur in enumerate(self._schur)])
+            elastic += np.einsum("ak,kab,bk->k", sigma[0], schur, sigma[0])
         z1 = self._z(sigma[1], x[1])
         static = np.sqrt(np.maximum(elastic, 0.0) + self.kinetic.columns.norms(z1) ** 2)
         drive = self.drive.columns.norms(self._drive_z(sigma, x))

@@ -49,6 +49,9 @@ class ResidualSamples:
     rebuild : callable, optional
         ``k -> (s, s')`` at sample ``k``, where ``s`` is None: the projected
         quasi-static part; neither (``static`` zero, ``drive`` infinite): none.
+    kappa : ndarray, shape (k,), optional
+        ``kappa(t)`` at the samples (1/s), where the evaluator formed it with
+        the rest (its work charged there); else the carrier forms it.
     """
 
     rate: np.ndarray
@@ -57,6 +60,7 @@ class ResidualSamples:
     s: np.ndarray | None
     s_dot: np.ndarray | None
     rebuild: Callable[[int], tuple[np.ndarray, np.ndarray]] | None = None
+    kappa: np.ndarray | None = None
 
     @property
     def split(self) -> bool:

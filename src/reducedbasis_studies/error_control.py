@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from reducedbasis.controlled import largest_output_factor, simulate_controlled
+from reducedbasis.controlled import default_estimator, largest_output_factor, simulate_controlled
 from reducedbasis.grid import TimeGrid
 from reducedbasis.integrators import integrate_adaptive
 from reducedbasis.selector import BasisRankError
@@ -44,7 +44,7 @@ __all__ = ["HELD_OUT", "TUNING", "ErrorControlSettings", "COLUMNS", "evaluate", 
 COLUMNS = ["system", "kind", "rule", "method", "m", "m_max", "m_final", "target_rel", "target", "err_max", "met",
            "output_bound", "updates", "flops", "estimate_flops", "cheapest_fixed_T", "cheapest_fixed_m",
            "cheapest_fixed_flops", "flops_ratio", "cheapest_plain_flops", "flops_ratio_plain", "companion",
-           "t_grow"]
+           "t_grow", "estimator"]
 
 
 def setup(name: str):
@@ -78,6 +78,7 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
         true_output = _output(rows, reference.u)
         peak = float(np.max(true_output))
         factor = largest_output_factor(system, rows, grid.times)  # output error per energy error
+        estimator = settings.estimator or default_estimator(system)
         energies = {relative: relative * peak / factor for relative in settings.targets}
         for method in settings.methods:
             fixed = {}  # (T, size) -> (err_max, flops, the bound's flops)
@@ -88,7 +89,8 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
                         continue
                     try:
                         run = _quiet(lambda: simulate_controlled(system, method, size, grid, period=period,
-                                                                 dt=case.dt, companion=settings.companion))
+                                                                 dt=case.dt, companion=settings.companion,
+                                                                 estimator=settings.estimator))
                     except BasisRankError:
                         fixed[period, size] = (np.inf, np.nan, np.nan)
                         continue
@@ -96,7 +98,8 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
                                            run.run.total_flops, run.estimate_flops)
 
             for m in case.sizes:
-                for m_max in dict.fromkeys([m, min(system.n, 2 * m)] if settings.grow else [m]):
+                grown = min(system.n, 2 * m) if settings.grow_limit == "double" else system.n
+                for m_max in dict.fromkeys([m, grown] if settings.grow else [m]):
                     for size in range(m, m_max + 1):
                         fixed_runs(size)
                     for relative in settings.targets:
@@ -105,7 +108,8 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
                             controlled = _quiet(lambda: simulate_controlled(
                                 system, method, m, grid, target=energies[relative], t_min=settings.t_min,
                                 dt=case.dt, rule=settings.rule, m_max=None if m_max == m else m_max,
-                                companion=settings.companion, t_grow=settings.t_grow))  # None: its default
+                                companion=settings.companion, t_grow=settings.t_grow,  # None: its default
+                                estimator=settings.estimator))
                             error = float(np.max(np.abs(_output(rows, controlled.run.u) - true_output)))
                             run_flops, updates = controlled.run.total_flops, controlled.updates
                             estimate, final = controlled.estimate_flops, controlled.sizes[-1]
@@ -128,6 +132,7 @@ def evaluate(settings: ErrorControlSettings, grid: TimeGrid, progress=None) -> p
                             "flops_ratio": run_flops / meeting[cheapest] if meeting else np.nan,
                             "cheapest_plain_flops": cheapest_plain, "flops_ratio_plain": run_flops / cheapest_plain,
                             "companion": settings.companion, "t_grow": settings.effective_t_grow,
+                            "estimator": estimator,
                         })
                 if progress is not None:
                     progress(f"{name} {method} m = {m}: done")
@@ -167,6 +172,8 @@ def score_table(table: pd.DataFrame) -> pd.DataFrame:
 
 #: The issue's targets: shares of cases meeting the requested error, and within 1.2x the cheapest fixed schedule.
 TARGET_MET, TARGET_WITHIN = 0.9, 0.75
+#: Issue 31's target for the bound's share of a controlled run's flops at the paper's sizes (n <= 12).
+TARGET_BOUND_SHARE = 0.5
 
 
 def _share(value: float) -> str:
@@ -199,6 +206,11 @@ def statements(cases: pd.DataFrame, scores: pd.DataFrame) -> list[str]:
                 f"cheapest fixed schedule in {_share(row['within_1.2x'])} (at least {_share(TARGET_WITHIN)}: "
                 f"{'met' if row['within_1.2x'] >= TARGET_WITHIN else 'not met'}).")
     if len(valid):
-        lines.append(f"- The bound's own work is a median {100 * np.median(valid.estimate_flops / valid.flops):.0f} % "
-                     "of the controlled runs' flops.")
+        share = valid.estimate_flops / valid.flops
+        by_kind = "; ".join(f"{kind} {_share(float(part.median()))}" for kind, part in share.groupby(valid.kind))
+        estimators = ", ".join(f"`{name}`" for name in dict.fromkeys(valid.estimator))
+        median = float(share.median())
+        lines.append(f"- The bound's work (estimator {estimators}) is a median {_share(median)} of a controlled "
+                     f"run's flops ({by_kind}); the target at these sizes, at most {_share(TARGET_BOUND_SHARE)}: "
+                     f"{'met' if median <= TARGET_BOUND_SHARE else 'not met'}.")
     return lines

@@ -484,8 +484,14 @@ properties:
         type: string
         enum: [budget, extrapolate]
       grow:
-        description: Also run every case with a basis that may grow to min(n, 2m).
+        description: Also run every case with a basis that may grow (to grow_limit).
         type: boolean
+      grow_limit:
+        description: >
+          How far a growing basis may grow: double (to min(n, 2m), switched at the
+          first update soon after the last) or n (doubling at each such update, up
+          to the whole model: the size chosen by the controller).
+        enum: [double, n]
       t_grow:
         description: >
           A growing basis switches to min(n, 2m) vectors at the first update within
@@ -498,6 +504,14 @@ properties:
           Controlled and fixed runs carry the hierarchical bound, a companion run
           with two more vectors beside each window (2.6 times the bound's work).
         type: boolean
+      estimator:
+        description: >
+          How controlled and fixed runs form the error bound: projected (from
+          quantities projected once per window, no work of order n per sample),
+          integral (the same, the residual integral alone), direct (products and
+          solves of order n at every sample); null: projected where it is the
+          direct form's bound, else direct.
+        enum: [projected, integral, direct, null]
 
   adaptive:
     description: Residual-triggered basis updates (issue 7).

@@ -6,13 +6,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reducedbasis.choices import RULES
+from reducedbasis.choices import ESTIMATORS, RULES
 from reducedbasis.tolerances import T_GROW_FACTOR
 
 from ..error_control_systems import HELD_OUT, TUNING
 from .core import Settings, check_relative_targets
 
-__all__ = ["ErrorControlSettings", "FULL_EVALUATION"]
+__all__ = ["ErrorControlSettings", "FULL_EVALUATION", "GROW_LIMITS"]
+
+#: How far a growing basis of the evaluation may grow (:attr:`ErrorControlSettings.grow_limit`).
+GROW_LIMITS = ("double", "n")
 
 
 #: The full evaluation grid (``snakemake -c2 benchmarks``, ``benchmarks/error_control.py``): every
@@ -41,7 +44,12 @@ class ErrorControlSettings(Settings):
     rule : str
         The controller's trigger rule (``reducedbasis.controlled.RULES``).
     grow : bool
-        Also run each case with a growing basis, ``m_max = min(n, 2 m)``.
+        Also run each case with a growing basis, up to ``grow_limit``.
+    grow_limit : str
+        How far a growing basis may grow: ``"double"``, ``m_max = min(n, 2 m)``
+        (one switch at the first update soon after the last); ``"n"``, up to
+        the whole model, doubling at each such update (the size chosen by the
+        controller).
     t_grow : float or None
         A grown case switches to ``m_max`` at the first update within this
         time of the last one (s), at least ``t_min``; ``None``: the
@@ -49,6 +57,11 @@ class ErrorControlSettings(Settings):
     companion : bool
         Controlled and fixed runs carry the hierarchical bound (a companion
         run, :class:`reducedbasis.companion.CompanionTrack`).
+    estimator : str or None
+        How controlled and fixed runs form the bound
+        (``reducedbasis.controlled.ESTIMATORS``); ``None``: the library's
+        default, the direct form's bound at the least cost
+        (:func:`reducedbasis.controlled.default_estimator`).
     """
 
     systems: tuple[str, ...] = tuple(name for name in HELD_OUT if name not in ("crane3", "crane_amplitude_0.5"))
@@ -58,8 +71,10 @@ class ErrorControlSettings(Settings):
     t_min: float = 0.05
     rule: str = "extrapolate"
     grow: bool = True
+    grow_limit: str = "double"
     companion: bool = False
     t_grow: float | None = None
+    estimator: str | None = None
 
     def __post_init__(self) -> None:
         known = {**HELD_OUT, **TUNING}
@@ -78,6 +93,10 @@ class ErrorControlSettings(Settings):
                                         or not self.t_grow >= self.t_min):
             raise ValueError(f"error_control.t_grow must be a time of at least t_min = {self.t_min!r} s (or null), "
                              f"got {self.t_grow!r}")
+        if self.grow_limit not in GROW_LIMITS:
+            raise ValueError(f"error_control.grow_limit must be one of {GROW_LIMITS}, got {self.grow_limit!r}")
+        if self.estimator is not None and self.estimator not in ESTIMATORS:
+            raise ValueError(f"error_control.estimator must be one of {ESTIMATORS} (or null), got {self.estimator!r}")
         if self.rule not in RULES:
             raise ValueError(f"error_control.rule must be one of {RULES}, got {self.rule!r}")
         for key in ("grow", "companion"):

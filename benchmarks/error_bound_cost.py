@@ -1,0 +1,74 @@
+"""Benchmark: the error bound's work against the run's, by estimator, on the planar crane family up to n = 4000.
+
+Issue 31, item 1 (the bound's cost per sample free of n): the crane of N
+sections (``CraneParameters.scaled(N)``, n = 4N), snapshots of m = 5 vectors
+0.01 s apart, a fixed schedule of T = 0.4 s over the 2-s manoeuvre (the
+study's grid of 0.005 s), segments and windows stepped by
+generalized-alpha (0.0025 s, as the scaling study's reduced runs), the bound
+carried by each estimator of :func:`reducedbasis.controlled.simulate_controlled`
+(``direct`` up to N = 50: its eigenproblem of order n per sample is the
+point). Per row: the run's flops, the bound's part and its share, the
+largest bound of the energy norm of the error and the largest error itself
+(against generalized-alpha at 0.0005 s), and the wall time, with the machine.
+
+Usage: python benchmarks/error_bound_cost.py [out.csv] [sections ...]
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+
+from reducedbasis.controlled import ESTIMATORS, simulate_controlled
+from reducedbasis.error_estimate import energy_error
+from reducedbasis.fixed_step import generalized_alpha
+from reducedbasis.fixed_step_windows import fixed_step_segments, fixed_step_windows
+from reducedbasis.grid import TimeGrid
+from reducedbasis.io import write_csv
+from reducedbasis.models.crane import Crane, CraneParameters
+from reducedbasis.windows import growing_modes_unwarned
+from reducedbasis_studies.machine import with_machine
+
+GRID = TimeGrid(0.005, 400)
+STEP, REFERENCE_STEP, RHO_INF = 0.0025, 0.0005, 0.8
+SECTIONS = (2, 10, 50, 250, 1000)
+DIRECT_MAX_SECTIONS = 50
+
+
+def measure(sections=SECTIONS) -> pd.DataFrame:
+    """One row per crane size and estimator (module docstring)."""
+    rows = []
+    for count in sections:
+        crane = Crane(CraneParameters() if count == 2 else CraneParameters.scaled(count))
+        system = crane.system()
+        every = round(GRID.step / REFERENCE_STEP)
+        reference = generalized_alpha(system, REFERENCE_STEP, GRID.samples * every, RHO_INF, output_every=every,
+                                      keep=("u", "v"))
+        for estimator in ESTIMATORS:
+            if estimator == "direct" and count > DIRECT_MAX_SECTIONS:
+                continue
+            start = time.perf_counter()
+            with growing_modes_unwarned():
+                run = simulate_controlled(system, "snapshots", 5, GRID, period=0.4, dt=0.01, estimator=estimator,
+                                          segment_integrator=fixed_step_segments(STEP, RHO_INF),
+                                          reduced_integrator=fixed_step_windows(STEP, RHO_INF))
+            wall = time.perf_counter() - start
+            error = energy_error(system, GRID.times, reference.u, reference.v, run.run.u, run.run.v)
+            rows.append({"sections": count, "n": system.n, "estimator": estimator, "windows": len(run.run.windows),
+                         "flops": run.run.total_flops, "bound_flops": run.estimate_flops,
+                         "bound_share": run.estimate_flops / run.run.total_flops,
+                         "bound_max": float(np.max(run.bound)), "error_max": float(np.max(error)),
+                         "wall_s": wall})
+            print(rows[-1], flush=True)
+    return pd.DataFrame(rows)
+
+
+if __name__ == "__main__":
+    out = sys.argv[1] if len(sys.argv) > 1 else "results/benchmarks/error_bound_cost.csv"
+    sizes = tuple(int(value) for value in sys.argv[2:]) or SECTIONS
+    table = with_machine(measure(sizes))
+    write_csv(table, out)
+    print(table.drop(columns=[c for c in table.columns if c.startswith("machine_")]).to_string(index=False))
