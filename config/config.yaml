@@ -75,7 +75,7 @@ error_control:              # Error-controlled updates on held-out systems (issu
   rule: extrapolate         # chosen on the paper's two studies (benchmarks/error_control.py tune)
   grow: true                # also let the basis grow to min(n, 2m) ...
   grow_limit: double        # ... (double), or doubling up to n at each update that comes soon (n)
-  t_grow: null              # ... at the first update this soon after the last one, s; null: 3 t_min
+  t_grow: null              # ... doubling at each update this soon after the last one, s; null: 3 t_min
   companion: false          # carry the hierarchical bound (a companion run with two more vectors)
   estimator: null           # how the bound is formed: projected, integral, direct; null: projected where it is the direct bound
 

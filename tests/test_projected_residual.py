@@ -65,8 +65,17 @@ def random_affine_system(seed: int, damped: bool) -> SecondOrderSystem:
     return SecondOrderSystem(mass, stiffness, load, u0=rng.standard_normal(n), damping=damping)
 
 
+def constant_with_affine_load(damped: bool) -> SecondOrderSystem:
+    """A constant K (projected as a matrix, its load as a callable) with an affine load."""
+    affine = random_affine_system(3, damped)
+    stiffness = affine.affine_stiffness.constant
+    return SecondOrderSystem(affine.mass, stiffness, affine.affine_load, u0=affine.u0, damping=affine.damping)
+
+
 SYSTEMS = {
     "affine": lambda: random_affine_system(1, damped=False),
+    "constant K, affine load": lambda: constant_with_affine_load(damped=False),
+    "constant K, affine load, damped": lambda: constant_with_affine_load(damped=True),
     "affine, damped": lambda: random_affine_system(2, damped=True),
     "crane": lambda: Crane().system(),
     "crane of 3 sections": lambda: Crane(CraneParameters.scaled(3)).system(),
@@ -205,6 +214,16 @@ def test_a_complete_basis_leaves_a_bound_of_round_off():
     assert np.max(run.bound) < 1e-9 * initial
 
 
+def test_derivatives_given_as_callables_keep_the_direct_form_by_default():
+    """The direct form uses a system's derivative callables; the projected one the terms' series: not the same bound."""
+    crane = Crane().system()
+    stiffness = crane.affine_stiffness
+    given = SecondOrderSystem(crane.mass, stiffness, crane.affine_load, u0=crane.u0,
+                              stiffness_derivative=lambda t, order: stiffness.derivative(t, order))
+    assert given.derivatives_given and default_estimator(given) == "direct"
+    assert not crane.derivatives_given and default_estimator(crane) == "projected"
+
+
 def test_the_default_estimator_and_the_refusals():
     chain = spring_mass_system()
     assert projectable(chain) and default_estimator(chain) == "projected"
@@ -233,4 +252,9 @@ def test_a_diverged_window_gives_nan_terms_not_an_exception():
     counter = FlopCounter()
     with np.errstate(all="ignore"):  # (inf times zero: the invalid values are the point)
         samples = ResidualDirections(system, counter).window(model, counter).evaluate(times, c, c, c)
-    assert np.isnan(samples.rate[0]) and np.isnan(samples.static[0]) and np.isfinite(samples.rate[1])
+    assert np.isnan(samples.rate[0]) and np.isnan(samples.static[0]) and np.isnan(samples.drive[0])
+    # the other sample keeps its values (a diverged sample does not spoil the ones beside it)
+    direct = WindowResidual(system, basis, "mass_normalized", FlopCounter(), system.effective_solver(0.0, 1.0))
+    finite = direct.evaluate(times[1:], c[:, 1:], c[:, 1:], c[:, 1:])
+    for field in ("rate", "static", "drive"):
+        np.testing.assert_allclose(getattr(samples, field)[1], getattr(finite, field)[0], rtol=1e-10)

@@ -24,7 +24,15 @@ from . import flops
 from .linalg import ActiveSetSolver
 from .systems import SecondOrderSystem
 
-__all__ = ["ActiveGrowthRate", "active_set_solver"]
+__all__ = ["ActiveGrowthRate", "active_set_solver", "largest_growth"]
+
+
+def largest_growth(derivative: np.ndarray, stiffness: np.ndarray) -> float:
+    """``max(0, lambda_max(A', A))`` of a symmetric pencil, dense (1/s): ``kappa`` of order n or of the active DOF."""
+    size = stiffness.shape[0]
+    largest = la.eigvalsh(0.5 * (derivative + derivative.T), 0.5 * (stiffness + stiffness.T),
+                          subset_by_index=[size - 1, size - 1])[0]
+    return max(float(largest), 0.0)
 
 
 def active_set_solver(system: SecondOrderSystem) -> ActiveSetSolver:
@@ -87,7 +95,4 @@ class ActiveGrowthRate:
         """``max(0, lambda_max(D'(t), S(t)))`` of the active blocks (1/s)."""
         if not np.any(derivative):
             return 0.0
-        size = schur.shape[0]
-        largest = la.eigvalsh(0.5 * (derivative + derivative.T), 0.5 * (schur + schur.T),
-                              subset_by_index=[size - 1, size - 1])[0]
-        return max(float(largest), 0.0)
+        return largest_growth(derivative, schur)

@@ -33,12 +33,16 @@ class BoundTerms:
     estimator : {"projected", "integral", "direct"}
     form : {"standard", "mass_normalized"}
         The windows' Galerkin form.
-    solver : RefactorisingSolver
-        ``K(t)^-1`` (``system.effective_solver(0, 1)``): the direct terms' solves.
+
+    Attributes
+    ----------
+    solver : RefactorisingSolver or None
+        ``K(t)^-1`` (``system.effective_solver(0, 1)``) of the direct terms, made by :meth:`set_up`.
     """
 
-    def __init__(self, system: SecondOrderSystem, estimator: str, form: str, solver) -> None:
-        self.system, self.estimator, self.form, self.solver = system, estimator, form, solver
+    def __init__(self, system: SecondOrderSystem, estimator: str, form: str) -> None:
+        self.system, self.estimator, self.form = system, estimator, form
+        self.solver = None
         self.growth_rate = None
         self.directions = None
         self.ready = False
@@ -50,6 +54,7 @@ class BoundTerms:
         self.ready = True
         system = self.system
         if self.estimator == "direct":
+            self.solver = system.effective_solver(0.0, 1.0)
             counter.add("solve", self.solver.factor_flops)
             return
         if ActiveGrowthRate.applies(system):

@@ -207,8 +207,11 @@ def simulate_controlled(
         active DOF, :mod:`reducedbasis.active_growth`); ``"integral"``, the
         same without the quasi-static part (the residual integral alone,
         cheaper); ``"direct"``, products and solves of order ``n`` at every
-        sample (``docs/methods.md``, "Error bound"). The three give the same
-        bound but for round-off (``"integral"``: the residual integral's).
+        sample (``docs/methods.md``, "Error bound"). ``"projected"`` gives the
+        direct form's bound but for round-off where
+        :func:`~reducedbasis.projected_residual.same_bound_projected`; elsewhere
+        (matrix terms, non-symmetric rank-one terms, derivative callables) the
+        residual integral alone, as ``"integral"`` does everywhere.
         Default: :func:`default_estimator`.
     segment_integrator : callable, optional
         As for :func:`~reducedbasis.windows.simulate_reduced`: what steps the
@@ -256,7 +259,7 @@ def simulate_controlled(
                          f"got {reduced_integrator!r}")
     estimator = _estimator(system, estimator)
     bases = GrowingBasis(system, method, m, m if m_max is None else int(m_max), builder_options)
-    terms = BoundTerms(system, estimator, options.form, system.effective_solver(0.0, 1.0))
+    terms = BoundTerms(system, estimator, options.form)
     track = None
     if companion:
         track = CompanionTrack(system, method, grid, options.form, terms, options.rtol, options.atol_relative,

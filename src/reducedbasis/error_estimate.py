@@ -66,6 +66,7 @@ import numpy as np
 import scipy.linalg as la
 
 from . import flops
+from .active_growth import largest_growth
 from .flops import FlopCounter
 from .linalg import as_dense, is_positive_definite, symmetry_defect
 from .residual import ResidualSamples, WindowResidual, energy_norm
@@ -283,10 +284,7 @@ def _kappa_value(system: SecondOrderSystem, t: float) -> float:
     derivative = as_dense(system.stiffness_derivative_at(t, 1))
     if not np.any(derivative):
         return 0.0
-    stiffness = as_dense(system.stiffness_at(t))
-    largest = la.eigvalsh(0.5 * (derivative + derivative.T), 0.5 * (stiffness + stiffness.T),
-                          subset_by_index=[system.n - 1, system.n - 1])[0]
-    return max(float(largest), 0.0)
+    return largest_growth(derivative, as_dense(system.stiffness_at(t)))
 
 
 def _check_bounded_run(system: SecondOrderSystem, run: ReducedRun, name: str) -> None:

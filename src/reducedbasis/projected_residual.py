@@ -43,15 +43,15 @@ constant or an :class:`~reducedbasis.affine_terms.AffineLoad`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import factorial
+from math import comb, factorial
 
 import numpy as np
 
 from . import flops
 from .flops import FlopCounter
 from .projection import ReducedModel
-from .quasi_static import mass_half_cholesky, projects, quasi_static_for
-from .residual import ResidualSamples
+from .quasi_static import mass_half_cholesky, quasi_static_for, quasi_static_projects
+from .residual import ResidualSamples, split_derivatives
 from .spans import TransformedColumns
 from .systems import SecondOrderSystem
 
@@ -60,8 +60,14 @@ __all__ = ["ProjectedResidual", "ResidualDirections", "TimeFunctions", "projecta
 
 
 def same_bound_projected(system: SecondOrderSystem) -> bool:
-    """Whether the projected bound of ``system`` is the direct one: its quasi-static part projects or is absent."""
-    return not _has_derivatives(system) or projects(system)
+    """Whether the projected bound of ``system`` is the direct one: its quasi-static part projects or is absent.
+
+    Derivative callables given to the system (which the direct form uses instead of the terms' series) make
+    them differ, unless no derivatives exist at all.
+    """
+    if system.derivatives_given:
+        return not split_derivatives(system) and not _has_derivatives(system)
+    return not _has_derivatives(system) or quasi_static_projects(system)
 
 
 def projectable(system: SecondOrderSystem) -> bool:
@@ -106,7 +112,8 @@ class ResidualDirections:
         counter.add("solve", self.mass_half.factor_flops)
         parts = []
         if self.load is not None:
-            parts.append(np.asarray(self.load.vectors, dtype=float))
+            self.load_vectors = np.asarray(self.load.vectors, dtype=float)
+            parts.append(self.load_vectors)
         elif not system.load_free:
             parts.append(system.load_at(system.t0).reshape(-1, 1))
         self.on_active = False  # the rank-one terms' directions: the active unit vectors, or the columns of A
@@ -123,6 +130,9 @@ class ResidualDirections:
         self.quasi_static = None
         if quasi_static and _has_derivatives(system):
             self.quasi_static = quasi_static_for(system, self.mass_half, counter)
+        if self.quasi_static is not None and self.load is not None:  # M^-1 P, for mass-normalised windows' jerk
+            self.weighted_load_vectors = system.mass_factor.solve(self.load_vectors)
+            counter.add("solve", system.mass_factor.solve_flops(self.load_vectors.shape[1]))
         if parts:
             columns = np.hstack(parts)
             self.span.extend(self.mass_half.inverse_transpose(columns))
@@ -167,9 +177,10 @@ class ProjectedResidual:
         n, m = basis.shape
         stiffness = directions.stiffness
         half = directions.mass_half
-        blocks = [system.mass @ basis]
+        quasi = directions.quasi_static is not None
+        blocks = [system.mass @ basis] if quasi else []  # (the raw columns: for the quasi-static part only)
         transformed = [half.times(basis)]  # U_M^-T (M Q) = U_M Q: no solve
-        work = flops.matvec(system.mass, m) + half.times_flops(m)
+        work = (flops.matvec(system.mass, m) if quasi else 0.0) + half.times_flops(m)
         products = [system.damping] if system.damped else []
         if stiffness is None:
             products.append(system.stiffness_at(system.t0))
@@ -183,19 +194,23 @@ class ProjectedResidual:
             blocks.append(block)
             transformed.append(half.inverse_transpose(block))
             work += flops.matvec(matrix, m) + half.inverse_transpose_flops(m)
-        columns = np.hstack(blocks)
         self.span = directions.span.copy()
         self.span.extend(np.hstack(transformed))
         work += self.span.factor()
+        self.reduced_load = None  # Q_l^T P, the reduced equations' load vectors (Q_l = Q, or M^-1 Q mass-normalised)
+        if directions.load is not None and directions.quasi_static is not None:
+            vectors = directions.load_vectors if model.form == "standard" else directions.weighted_load_vectors
+            self.reduced_load = basis.T @ vectors
+            work += flops.dense_matmat(m, n, vectors.shape[1])
         self.right_projected = None
         if stiffness is not None and stiffness.n_terms:  # B_j^T Q on the active rows, (J, d, m)
             self.right_projected = np.einsum("ajc,am->jcm", stiffness.right_active, basis[stiffness.active])
             work += flops.dense_matmat(stiffness.n_terms * stiffness.d, stiffness.active.size, m)
         counter.add("solve", work)
         self.quasi_static = None
-        if directions.quasi_static is not None:
+        if quasi:
             self.quasi_static = directions.quasi_static.copy()
-            self.quasi_static.extend(columns, counter)
+            self.quasi_static.extend(np.hstack(blocks), counter)
             self.quasi_static.factor(counter)
 
     def evaluate(self, times, c: np.ndarray, c_dot: np.ndarray, c_ddot: np.ndarray) -> ResidualSamples:
@@ -225,14 +240,21 @@ class ProjectedResidual:
         if growth_rate is not None and blocks is not None:
             kappa = np.array([growth_rate.value(blocks[1, j], schur[j]) for j in range(times.size)])
             self.counter.add("solve", times.size * growth_rate.value_flops)
-        return ResidualSamples(rate, static, drive, None, None,
-                               lambda j: self.quasi_static.state(x[:, :, j], sigma[:, :, j]), kappa)
+        return ResidualSamples(rate, static, drive, None, None, lambda j: self._state(x[:, :, j], sigma[:, :, j]),
+                               kappa)
+
+    def _state(self, x: np.ndarray, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(s, s')`` of one sample (products of order ``n``: at a window's start and end only)."""
+        columns = self.quasi_static.directions.shape[1]
+        self.counter.add("solve", 2 * flops.dense_matvec(self.basis.shape[0], columns))
+        return self.quasi_static.state(x, sigma)
 
     def _reduced_derivatives(self, functions: "TimeFunctions", c, c_dot, c_ddot, orders: int) -> list[np.ndarray]:
         """``c, c', ..., c^(orders + 1)`` (each m x k): the jerk and snap from the window's reduced equations.
 
         ``M_r c^(o+2) = p_r^(o) - sum_l binom(o, l) K_r^(l) c^(o-l) - C_r c^(o+1)``, with
-        the reduced system's affine terms and the time functions already evaluated.
+        the reduced system's stiffness terms, the window's projection of the load
+        vectors and the time functions already evaluated.
         """
         derivatives = [np.atleast_2d(c), np.atleast_2d(c_dot), np.atleast_2d(c_ddot)]
         reduced = self.model.system
@@ -240,16 +262,17 @@ class ProjectedResidual:
         for order in range(1, orders):
             force = np.zeros((m, k))
             for level in range(order + 1):
-                force -= _binomial(order, level) * _reduced_stiffness_times(reduced, functions, level,
+                force -= comb(order, level) * _reduced_stiffness_times(reduced, functions, level,
                                                                             derivatives[order - level])
-            if reduced.affine_load is not None:
-                force += np.asarray(reduced.affine_load.vectors, dtype=float) @ functions.load[order]
+            if self.reduced_load is not None:  # (the full load's: a constant K's projection keeps no affine load)
+                force += self.reduced_load @ functions.load[order]
             if reduced.damped:
                 force -= reduced.damping @ derivatives[order + 1]
-            if not np.all(np.isfinite(force)):  # a window that diverged (growing modes): NaN, as the direct form's
-                derivatives.append(np.full_like(force, np.nan))
-                continue
-            derivatives.append(reduced.mass_factor.solve(force))
+            # a sample that diverged (growing modes) gets NaN, as in the direct form; the others their values
+            finite = np.all(np.isfinite(force), axis=0)
+            derivative = np.full_like(force, np.nan)
+            derivative[:, finite] = reduced.mass_factor.solve(force[:, finite])
+            derivatives.append(derivative)
             self.counter.add("solve", k * ((order + 2) * flops.dense_matvec(m, m) + flops.dense_solve(m)))
         return derivatives
 
@@ -278,7 +301,7 @@ class ProjectedResidual:
             parts.append(-np.stack(c[1:1 + orders]))  # C Q
         parts.append(-np.stack(c[:orders]))  # K_c Q
         if functions.theta is not None:
-            parts.append(_matrix_term_coefficients(functions.theta, c, orders))
+            parts.append(_matrix_term_coefficients(functions.theta, c))
             work += k * orders * flops.vector_op(functions.theta.shape[1] * self.basis.shape[1])
         self.counter.add("solve", work)
         return np.concatenate(parts, axis=1)
@@ -295,7 +318,7 @@ class ProjectedResidual:
         out = np.zeros((orders, k, stiffness.n_terms, stiffness.d))
         for order in range(orders):
             for level in range(order + 1):
-                out[order] += _binomial(order, level) * np.einsum("kjcd,kjd->kjc", outer[level], along[order - level])
+                out[order] += comb(order, level) * np.einsum("kjcd,kjd->kjc", outer[level], along[order - level])
         out *= -stiffness.weights[None, None, :, None]
         if self.directions.on_active:  # sum_j A_j w_j on the active DOF
             return np.einsum("ajc,okjc->oak", stiffness.left_active, out)
@@ -312,8 +335,8 @@ class TimeFunctions:
         ``d^l (g_j g_j^T) / dt^l`` of the rank-one terms.
     load : ndarray, shape (o, L, k), or None
         ``d^l phi / dt^l`` of an affine load.
-    theta : ndarray, shape (o, I, k), or None
-        ``d^l theta / dt^l`` of the matrix terms.
+    theta : ndarray, shape (1, I, k), or None
+        ``theta`` of the matrix terms (values only: their quasi-static part is not projected).
     """
 
     outer: np.ndarray | None
@@ -334,10 +357,9 @@ def time_functions(system: SecondOrderSystem, times: np.ndarray, order: int, cou
         phi = load.weights_for(times).T[None] if order == 0 else _from_series(
             np.array([load.weight_series(float(t), order) for t in times]))
         work += k * load.weights_flops
-    if stiffness is not None and stiffness.matrix_terms is not None:
+    if stiffness is not None and stiffness.matrix_terms is not None:  # (values only: no quasi-static part projects)
         terms = stiffness.matrix_terms
-        theta = np.array([terms.coefficients_at(float(t)) for t in times]).T[None] if order == 0 else _from_series(
-            np.array([terms.coefficient_series(float(t), order) for t in times]))
+        theta = np.array([terms.coefficients_at(float(t)) for t in times]).T[None]
         work += k * terms.coefficients_flops
     counter.add("solve", work)
     return TimeFunctions(outer, phi, theta)
@@ -354,21 +376,15 @@ def _reduced_stiffness_times(reduced: SecondOrderSystem, functions: TimeFunction
         active = stiffness.active
         blocks = stiffness.active_blocks(functions.outer[level:level + 1])[0]  # (k, a, a)
         out[active] += np.einsum("kab,bk->ak", blocks, c[active])
-    if functions.theta is not None:
-        stack = np.asarray(stiffness.matrix_terms.stack, dtype=float)  # (I, m, m)
-        out += np.einsum("ik,imn,nk->mk", functions.theta[level], stack, c)
+    if stiffness.matrix_terms is not None:  # (not reached: the quasi-static part, which needs K_r', is not projected)
+        raise ValueError("the reduced jerk of matrix terms is not projected")
     return out
 
 
-def _matrix_term_coefficients(theta: np.ndarray, c, orders: int) -> np.ndarray:
-    """``-(theta_i c)^(o)`` by Leibniz for ``theta`` and its derivatives (o, I, k): shape (orders, I m, k)."""
-    count, k = theta.shape[1], theta.shape[2]
-    m = c[0].shape[0]
-    out = np.zeros((orders, k, count, m))
-    for order in range(orders):
-        for level in range(order + 1):
-            out[order] += _binomial(order, level) * theta[level].T[:, :, None] * c[order - level].T[:, None, :]
-    return -out.reshape(orders, k, -1).transpose(0, 2, 1)
+def _matrix_term_coefficients(theta: np.ndarray, c) -> np.ndarray:
+    """``-theta_i c`` for ``theta`` (1, I, k): shape (1, I m, k)."""
+    k = theta.shape[2]
+    return -(theta[0].T[:, :, None] * c[0].T[:, None, :]).reshape(1, k, -1).transpose(0, 2, 1)
 
 
 def _from_series(series: np.ndarray) -> np.ndarray:
@@ -376,7 +392,3 @@ def _from_series(series: np.ndarray) -> np.ndarray:
     orders = series.shape[1]
     scale = np.array([factorial(level) for level in range(orders)], dtype=float)
     return (series * scale[None, :, None]).transpose(1, 2, 0)
-
-
-def _binomial(n: int, k: int) -> int:
-    return factorial(n) // (factorial(k) * factorial(n - k))

@@ -37,7 +37,7 @@ from .linalg import HalfCholesky
 from .spans import TransformedColumns
 from .systems import SecondOrderSystem
 
-__all__ = ["QuasiStatic", "mass_half_cholesky", "projects", "quasi_static_for"]
+__all__ = ["QuasiStatic", "mass_half_cholesky", "quasi_static_projects", "quasi_static_for"]
 
 
 def mass_half_cholesky(system: SecondOrderSystem) -> HalfCholesky:
@@ -46,7 +46,7 @@ def mass_half_cholesky(system: SecondOrderSystem) -> HalfCholesky:
     return half
 
 
-def projects(system: SecondOrderSystem) -> bool:
+def quasi_static_projects(system: SecondOrderSystem) -> bool:
     """Whether the quasi-static part of ``system``'s bound projects: a constant ``K``, or symmetric rank-one terms."""
     stiffness = system.affine_stiffness
     return system.time_invariant or (stiffness is not None and stiffness.matrix_terms is None
@@ -57,7 +57,8 @@ def quasi_static_for(system: SecondOrderSystem, mass_half: HalfCholesky,
                      counter: FlopCounter) -> "QuasiStatic | None":
     """The :class:`QuasiStatic` of ``system``: constant ``K``, or rank-one terms alone; else None.
 
-    Charges ``counter`` for the factorisation of ``K`` (or ``K_II``) and the lift.
+    Charges ``counter`` for the factorisation of a constant ``K`` and the lift; that of ``K_II``
+    is the :class:`~reducedbasis.active_growth.ActiveGrowthRate`'s, which shares it.
     """
     n = system.n
     if system.time_invariant:
@@ -65,12 +66,11 @@ def quasi_static_for(system: SecondOrderSystem, mass_half: HalfCholesky,
         counter.add("solve", inner.factor_flops)
         return QuasiStatic(system, mass_half, inner, np.arange(n), np.zeros(0, dtype=int), None,
                            np.zeros((n, 0)), np.zeros((0, 0)), counter)
-    if not projects(system):
+    if not quasi_static_projects(system):
         return None
     solver = active_set_solver(system)
     factor = solver.inner_factor
-    inner = None if factor is None else HalfCholesky(banded=factor)
-    counter.add("solve", solver.factor_flops)
+    inner = None if factor is None else HalfCholesky(banded=factor)  # (its factorisation: the growth rate's charge)
     return QuasiStatic(system, mass_half, inner, solver.inactive, solver.active, solver.coupling, solver.lift,
                        solver.constant_schur, counter)
 

@@ -21,7 +21,20 @@ from . import flops
 from .flops import FlopCounter
 from .systems import SecondOrderSystem
 
-__all__ = ["Residual", "ResidualForces", "ResidualSamples", "WindowResidual", "energy_norm"]
+__all__ = ["Residual", "ResidualForces", "ResidualSamples", "WindowResidual", "energy_norm", "split_derivatives"]
+
+
+def split_derivatives(system: SecondOrderSystem) -> bool:
+    """Whether ``system`` gives ``p'``, ``p''``, ``K'``, ``K''`` (the direct form's quasi-static part needs them)."""
+    try:
+        for order in (1, 2):
+            if not system.load_constant:
+                system.load_derivative_at(system.t0, order)
+            if not system.time_invariant:
+                system.stiffness_derivative_at(system.t0, order)
+    except ValueError:  # p', p'' or K'' not given: the residual integral alone
+        return False
+    return True
 
 
 def energy_norm(system: SecondOrderSystem, t: float, u: np.ndarray, v: np.ndarray) -> float:
@@ -228,15 +241,7 @@ class WindowResidual(Residual):
         self.stiffness_solver = stiffness_solver
         # The quasi-static part needs p', p'' and K', K'': a system given without them gets the
         # residual integral alone.
-        self.split = True
-        try:
-            for order in (1, 2):
-                if not system.load_constant:
-                    system.load_derivative_at(system.t0, order)
-                if not system.time_invariant:
-                    system.stiffness_derivative_at(system.t0, order)
-        except ValueError:  # p', p'' or K'' not given: the residual integral alone
-            self.split = False
+        self.split = split_derivatives(system)
 
     def _extra_setup(self) -> float:
         """The standard form's reduced mass, factorised: ``c'' = (Q^T M Q)^-1 Q^T force``."""

@@ -258,6 +258,14 @@ class SecondOrderSystem:
         return self._load_fn is None
 
     @property
+    def derivatives_given(self) -> bool:
+        """Whether derivative callables were given (``load_derivative``, ``stiffness_derivative``).
+
+        They take precedence over the affine terms' series.
+        """
+        return self._load_derivative is not None or self._stiffness_derivative is not None
+
+    @property
     def sparse(self) -> bool:
         """Whether ``M`` is stored sparse."""
         return sp.issparse(self.mass)

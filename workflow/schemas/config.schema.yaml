@@ -494,7 +494,7 @@ properties:
         enum: [double, n]
       t_grow:
         description: >
-          A growing basis switches to min(n, 2m) vectors at the first update within
+          A growing basis doubles its size (up to grow_limit) at each update within
           this time of the last one, s (a whole multiple of grid.step, at least t_min);
           null: 3 t_min.
         type: [number, "null"]

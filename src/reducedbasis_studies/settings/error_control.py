@@ -51,8 +51,8 @@ class ErrorControlSettings(Settings):
         the whole model, doubling at each such update (the size chosen by the
         controller).
     t_grow : float or None
-        A grown case switches to ``m_max`` at the first update within this
-        time of the last one (s), at least ``t_min``; ``None``: the
+        A grown case doubles its size (to at most ``m_max``) at each update
+        within this time of the last one (s), at least ``t_min``; ``None``: the
         controller's default, ``3 t_min`` (:attr:`effective_t_grow`).
     companion : bool
         Controlled and fixed runs carry the hierarchical bound (a companion
