@@ -43,6 +43,7 @@ import scipy.sparse as sp
 from . import flops
 from .affine_matrices import MatrixTerms, as_matrix_terms
 from .linalg import symmetry_defect
+from .models.series import derivatives
 from .tolerances import SYMMETRY_TOL
 
 __all__ = ["AffineStiffness", "AffineLoad", "AffineAcceleration", "rank_one_apply", "active_pattern",
@@ -350,9 +351,8 @@ class AffineStiffness:
             return np.einsum("kjc,kjd->kjcd", g, g)[None]
         if self.outer_series is None:
             raise ValueError("outer_series is required for derivatives of an affine stiffness")
-        series = np.array([np.asarray(self.outer_series(float(t), order), dtype=float)[:order + 1] for t in times])
-        scale = np.array([factorial(level) for level in range(order + 1)], dtype=float)
-        return (series * scale[None, :, None, None, None]).transpose(1, 0, 2, 3, 4)
+        return _derivatives_from_series(
+            np.array([np.asarray(self.outer_series(float(t), order), dtype=float)[:order + 1] for t in times]))
 
     def active_blocks(self, outer: np.ndarray) -> np.ndarray:
         """``sum_j k_j A_j O_j B_j^T`` on the active DOF for each ``O`` of ``outer`` (o, k, J, d, d).
@@ -504,6 +504,19 @@ class AffineLoad:
         coefficient = np.asarray(self.weight_series(t, order), dtype=float)[order]
         return self.vectors @ (coefficient * float(factorial(order)))
 
+    def weight_derivatives(self, times: np.ndarray, order: int) -> np.ndarray:
+        """``d^l phi / dt^l`` for ``l = 0 ... order`` at each of ``times``, shape (order + 1, L, k).
+
+        ``order = 0``: from the weights (``weights_for``); else from one ``weight_series(t, order)`` per time.
+        """
+        times = np.atleast_1d(np.asarray(times, dtype=float))
+        if order == 0:
+            return self.weights_for(times).T[None]
+        if self.weight_series is None:
+            raise ValueError("weight_series is required for derivatives of an affine load")
+        series = np.array([np.asarray(self.weight_series(float(t), order), dtype=float)[:order + 1] for t in times])
+        return np.moveaxis(_derivatives_from_series(series), 1, -1)
+
     def project(self, left_basis: np.ndarray) -> tuple["AffineLoad", float]:
         """``W^T p(t)`` as an affine load, and the flops of computing it once."""
         w = np.asarray(left_basis, dtype=float)
@@ -514,6 +527,11 @@ class AffineLoad:
 
     def __repr__(self) -> str:
         return f"AffineLoad(n={self.n}, L={self.vectors.shape[1]})"
+
+
+def _derivatives_from_series(series: np.ndarray) -> np.ndarray:
+    """Normalised Taylor coefficients, shape (k, o, ...) over ``k`` times, to derivatives, shape (o, k, ...)."""
+    return derivatives(np.moveaxis(series, 1, 0))
 
 
 def rank_one_apply(left: np.ndarray, right: np.ndarray, weights: np.ndarray, g: np.ndarray,

@@ -43,7 +43,7 @@ constant or an :class:`~reducedbasis.affine_terms.AffineLoad`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import comb, factorial
+from math import comb
 
 import numpy as np
 
@@ -354,8 +354,7 @@ def time_functions(system: SecondOrderSystem, times: np.ndarray, order: int, cou
         outer = stiffness.outer_derivatives(times, order)
         work += k * stiffness.directions_flops
     if load is not None:
-        phi = load.weights_for(times).T[None] if order == 0 else _from_series(
-            np.array([load.weight_series(float(t), order) for t in times]))
+        phi = load.weight_derivatives(times, order)
         work += k * load.weights_flops
     if stiffness is not None and stiffness.matrix_terms is not None:  # (values only: no quasi-static part projects)
         terms = stiffness.matrix_terms
@@ -385,10 +384,3 @@ def _matrix_term_coefficients(theta: np.ndarray, c) -> np.ndarray:
     """``-theta_i c`` for ``theta`` (1, I, k): shape (1, I m, k)."""
     k = theta.shape[2]
     return -(theta[0].T[:, :, None] * c[0].T[:, None, :]).reshape(1, k, -1).transpose(0, 2, 1)
-
-
-def _from_series(series: np.ndarray) -> np.ndarray:
-    """Normalised Taylor coefficients (k, orders, L) to derivatives (orders, L, k)."""
-    orders = series.shape[1]
-    scale = np.array([factorial(level) for level in range(orders)], dtype=float)
-    return (series * scale[None, :, None]).transpose(1, 2, 0)
