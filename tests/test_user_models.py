@@ -227,10 +227,26 @@ def test_the_cantilever_frequencies_converge_to_the_beam_values_at_the_fourth_or
     assert np.all((ratios > 13) & (ratios < 19)), ratios
 
 
+#: How far the example's matrices written on another machine may differ from the committed ones,
+#: relative to the largest entry: scikit-fem sums the quadrature in an order that follows the CPU's
+#: vector units (9.3e-15 measured in M between an AMD EPYC and the machine that wrote the files,
+#: K identical); the pipeline reads the committed files, so its numbers do not depend on it.
+ASSEMBLY_ROUND_OFF = 1e-13
+
+
 def test_the_example_files_are_what_the_script_writes(tmp_path):
     load_example_script().write(tmp_path)
-    for name in ("mass.mtx", "stiffness.mtx", "u0.npy", "dofs.json"):
-        assert (tmp_path / name).read_bytes() == (EXAMPLE / "cantilever" / name).read_bytes(), name
+    for name in ("mass.mtx", "stiffness.mtx"):
+        written, committed = (scipy.io.mmread(directory / name).tocsr()
+                              for directory in (tmp_path, EXAMPLE / "cantilever"))
+        assert written.shape == committed.shape, name
+        assert np.array_equal(written.indices, committed.indices), name  # the same sparsity pattern
+        assert np.array_equal(written.indptr, committed.indptr), name
+        scale = np.abs(committed.data).max()
+        assert np.abs(written.data - committed.data).max() <= ASSEMBLY_ROUND_OFF * scale, name
+    u0_written, u0_committed = (np.load(directory / "u0.npy") for directory in (tmp_path, EXAMPLE / "cantilever"))
+    assert np.abs(u0_written - u0_committed).max() <= ASSEMBLY_ROUND_OFF * np.abs(u0_committed).max()
+    assert (tmp_path / "dofs.json").read_bytes() == (EXAMPLE / "cantilever" / "dofs.json").read_bytes()
     tip = json.loads((EXAMPLE / "cantilever/dofs.json").read_text())["tip"]
     assert np.load(EXAMPLE / "cantilever/u0.npy")[tip] == pytest.approx(0.01, rel=1e-12)
 
