@@ -74,7 +74,7 @@ from reducedbasis_studies.spring_mass_findings import figure_rows, spring_mass_f
 settings = SpringMassSettings.from_config(spring_mass, "spring_mass")
 time_grid = GridSettings.from_config(grid, "grid").grid
 figs = figs or [f"../results/manual/fig{size + 2:02d}_spring_mass_m{size}.png" for size in settings.m]
-reading, sentence = drawn_reading(settings.reading, verdicts, "spring_mass.reading", "Figs. 4–8")
+reading, sentence = drawn_reading(settings.reading, verdicts, "spring_mass.reading", "Figs. 4–8", settings.methods)
 Markdown(sentence)
 
 # %%

@@ -129,7 +129,7 @@ pd.set_option("display.width", 200)
 settings = CraneSettings.from_config(crane, "crane")
 time_grid = GridSettings.from_config(grid, "grid").grid
 figs = tip_figure_paths(figs, settings.m)
-reading, sentence = drawn_reading(settings.reading, verdicts, "crane.reading", "Figs. 11–14")
+reading, sentence = drawn_reading(settings.reading, verdicts, "crane.reading", "Figs. 11–14", settings.methods)
 Markdown(sentence)
 
 # %%

@@ -159,8 +159,9 @@ def test_schema_requires_sections_and_keys():
          "error_control.t_grow = 0.1525: must be a whole multiple of grid.step"),
         ({"grid": {"samples": 8}, "adaptive": {"t_min": 0.02, "t_check": 0.01}, "error_control": {}},
          "error_control.t_min = 0.05: must not exceed the run of grid (the controlled twins"),
-        ({"spring_mass": {"methods": ["modal", "pod"]}},
-         "spring_mass.reading = 'paper': only ['path_derivatives', 'snapshots'] run under every reading"),
+        ({"spring_mass": {"methods": ["modal", "pod"], "reading": ["unreduced", "reference"]}},
+         "spring_mass.reading = ['unreduced', 'reference']: only ['path_derivatives', 'snapshots'] run under "
+         "every reading"),
         # found by review: the scaling study's own checks ran only when its rule was parsed, without the key
         ({"scaling": {"steps": [0.005, 0.003]}}, "scaling.steps = 0.003: must divide the grid step 0.005"),
         ({"scaling": {"reference_step": 0.0007}}, "scaling.reference_step = 0.0007: must divide the grid step"),
@@ -261,10 +262,12 @@ def test_every_reading_is_accepted_by_schema_and_checks(reading):
     validate_config(config)
 
 
-def test_other_methods_alone_need_the_practical_reading():
+def test_other_methods_alone_take_the_practical_reading_or_the_paper_one():
     config = with_override(PAPER, {"spring_mass": {"methods": ["modal"], "reading": ["reduced", "restart"]},
                                    "crane": {"methods": ["modal", "snapshots"]}})
     validate_config(config)
+    # issue 32: the default reading leaves every documented method valid on its own
+    validate_config(with_override(PAPER, {"spring_mass": {"methods": ["modal"]}, "crane": {"methods": ["pod"]}}))
 
 
 @pytest.mark.parametrize(("override", "key"), [

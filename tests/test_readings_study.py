@@ -69,6 +69,9 @@ def test_the_notebooks_sentence_names_the_drawn_reading(tmp_path):
     assert reading == READINGS[2] and "drawn under the reading **(unreduced, reference)**, selected" in sentence
     reading, sentence = drawn_reading(READINGS[1], tmp_path / "absent.csv", "crane.reading", "Figs. 11–14")
     assert reading == READINGS[1] and sentence.endswith("set by crane.reading.")  # no file read
+    # without the paper's two methods "paper" is the others' only reading (no file read either)
+    reading, sentence = drawn_reading("paper", tmp_path / "absent.csv", "crane.reading", "Figs. 11–14", ["ritz"])
+    assert reading == READINGS[0] and "crane.methods = ['ritz'] holds neither" in sentence
 
 
 def test_reading_frame_keeps_the_unreduced_run_and_one_reading():

@@ -27,6 +27,7 @@ from reducedbasis.grid import whole_multiple
 
 from .settings import (
     PAPER_METHODS,
+    PAPER_READING,
     READINGS,
     ErrorControlSettings,
     SpaceCraneSettings,
@@ -176,13 +177,17 @@ def _positive(key: str, value: object, *, allow_zero: bool = False) -> float:
 
 
 def _reading(key: str, value: object, methods: object) -> None:
-    """A valid reading, under which at least one of the section's methods runs."""
+    """A valid reading, under which at least one of the section's methods runs.
+
+    ``paper`` always is: without the paper's two methods it draws the others'
+    only reading (:func:`~reducedbasis_studies.readings.drawn_reading`).
+    """
     try:
         reading = reading_setting(value, key)
     except ValueError as error:
         raise ValueError(f"config key {error}") from None
     methods = list(methods) if isinstance(methods, list) else []
-    if reading != READINGS[0] and methods and not set(methods) & set(PAPER_METHODS):
+    if reading not in (READINGS[0], PAPER_READING) and methods and not set(methods) & set(PAPER_METHODS):
         _fail(key, value, f"only {list(PAPER_METHODS)} run under every reading; {key.split('.')[0]}.methods = "
                           f"{methods} has neither (use [{', '.join(READINGS[0])}])")
 

@@ -290,15 +290,29 @@ def figure_reading(setting: str | tuple[str, str], verdicts: pd.DataFrame | None
     return select_paper_reading(verdicts)
 
 
-def drawn_reading(setting: str | tuple[str, str], verdicts_path, key: str,
-                  figures: str) -> tuple[tuple[str, str], str]:
+def drawn_reading(setting: str | tuple[str, str], verdicts_path, key: str, figures: str,
+                  methods: Sequence[str] = PAPER_METHODS) -> tuple[tuple[str, str], str]:
     """A study notebook's figures' reading (:func:`figure_reading`) and the sentence that names it.
 
     ``verdicts_path`` (``readings_verdicts.csv``) is read only for ``"paper"``;
     ``key`` is the config key of the setting, ``figures`` what the notebook
-    draws (e.g. ``"Figs. 4–8"``).
+    draws (e.g. ``"Figs. 4–8"``), ``methods`` the study's. The readings
+    study selects a reading for the paper's two methods; when ``methods``
+    holds neither, ``"paper"`` means the only reading the others run under,
+    ``(reduced, restart)``, so that the default reading leaves every method
+    drawable.
+
+    Examples
+    --------
+    >>> drawn_reading("paper", None, "crane.reading", "Figs. 11–14", ["modal"])[0]
+    ('reduced', 'restart')
     """
     paper = setting == PAPER_READING
+    if paper and not set(methods) & set(PAPER_METHODS):
+        return READINGS[0], (f"{figures} are drawn under the reading **{reading_label(READINGS[0])}**: the "
+                             f"readings study selects one for {' and '.join(PAPER_METHODS)}, and "
+                             f"{key.split('.')[0]}.methods = {list(methods)} holds neither; the other methods "
+                             f"run under this reading only.")
     reading = figure_reading(setting, pd.read_csv(verdicts_path) if paper else None)
     chosen = ("selected by the readings study (notebook 07) from the paper's figures and text" if paper
               else f"set by {key}")
