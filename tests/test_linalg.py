@@ -67,3 +67,23 @@ def test_the_half_cholesky_gives_both_inner_products_as_euclidean_norms():
                                    rtol=1e-12)
         np.testing.assert_allclose(half.inverse(half.inverse_transpose(x)), np.linalg.solve(dense, x), rtol=1e-11)
         assert half.inverse_transpose_flops(3) > 0 and half.times_flops(3) > 0
+
+
+def test_a_blown_up_run_stops_with_a_floating_point_error_that_a_study_records():
+    """A blown-up run raises FloatingPointError (a failed run in a study), not scipy's ValueError (issue 32).
+
+    A reduced run whose state overflowed reached a dense Cholesky solve with
+    infinities, and scipy's ValueError stopped the study's job.
+    """
+    import pytest
+
+    from reducedbasis.integrators import integrate_adaptive
+    from reducedbasis.systems import SecondOrderSystem
+
+    for matrix, spd in ((np.eye(2), True), (np.eye(2), False), (sp.identity(2, format="csr"), False)):
+        with pytest.raises(FloatingPointError, match="not finite"):
+            factorize(matrix, spd=spd).solve(np.array([1.0, np.inf]))
+    # u'' = 10^6 u grows as e^(1000 t): it overflows near t = 0.7 s, inside solve_ivp
+    growing = SecondOrderSystem(np.eye(2), -1e6 * np.eye(2), u0=np.array([1.0, 0.0]))
+    with pytest.raises(FloatingPointError, match="not finite"), np.errstate(over="ignore", invalid="ignore"):
+        integrate_adaptive(growing, np.linspace(0.0, 1.0, 11))

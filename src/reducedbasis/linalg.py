@@ -121,8 +121,18 @@ class Factorization:
         self._spd = spd
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
-        """Solve ``A x = rhs`` for a vector or the columns of a matrix."""
+        """Solve ``A x = rhs`` for a vector or the columns of a matrix.
+
+        Raises
+        ------
+        FloatingPointError
+            If ``rhs`` is not finite: a run that calls it has blown up (an
+            integrator then reports the run failed, as for a response that is
+            not finite afterwards).
+        """
         rhs = np.asarray(rhs, dtype=float)
+        if not np.isfinite(rhs).all():
+            raise FloatingPointError("the right-hand side of a solve is not finite (the run blew up)")
         if self._order is not None:
             solution = np.empty_like(rhs)
             solution[self._order] = self._lu.solve(rhs[self._order])
@@ -130,8 +140,8 @@ class Factorization:
         if self.sparse:
             return self._lu.solve(rhs)
         if self._spd:
-            return la.cho_solve(self._cho, rhs)
-        return la.lu_solve(self._lu_dense, rhs)
+            return la.cho_solve(self._cho, rhs, check_finite=False)
+        return la.lu_solve(self._lu_dense, rhs, check_finite=False)
 
     def solve_flops(self, nrhs: int = 1) -> float:
         """Flops of one solve with ``nrhs`` right-hand sides."""
