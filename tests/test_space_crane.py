@@ -401,6 +401,20 @@ def test_the_study_writes_the_same_bytes_twice(tmp_path):
     check_summary_rows(study, series)
 
 
+def test_a_study_of_pod_alone_states_that_no_causal_run_exists():
+    """Issue 32: ``methods: [pod]`` stopped notebook 10 (no causal run to rank); the figures show POD's run."""
+    from reducedbasis_studies.settings import SpaceCraneSettings
+    from reducedbasis_studies.space_crane import runs_table, space_crane_study
+    from reducedbasis_studies.space_crane_findings import shown_runs, space_crane_findings
+
+    settings = SpaceCraneSettings.from_config({"duration": 4.0, "T": 2.0, "methods": ["pod"], "dt": 0.1,
+                                               "step": 0.05, "forms": ["standard"]}, "space_crane")
+    table = runs_table(space_crane_study(settings))
+    assert shown_runs(table) == [("pod", 1, 15)]
+    met = [finding for finding in space_crane_findings(table, 4.0) if finding.topic == "which basis meets the target"]
+    assert [finding.values for finding in met][-1] == {"met": 0} and "No causal run" in met[-1].text
+
+
 def check_summary_rows(study, series):
     """The space crane's summary rows agree with its data file, in the runs table's order; twins bounded."""
     from reducedbasis_studies.space_crane_summary import summary_rows

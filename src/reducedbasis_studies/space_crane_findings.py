@@ -28,13 +28,23 @@ def causal_runs(table: pd.DataFrame) -> pd.DataFrame:
     return table[~table.method.isin(["full", "pod"])].assign(error=lambda frame: _error(frame))
 
 
+def ranked_runs(table: pd.DataFrame) -> pd.DataFrame:
+    """The runs the figures choose among: the causal ones, or POD's where no other method ran (``methods: [pod]``)."""
+    causal = causal_runs(table)
+    if not causal.empty:
+        return causal
+    table = standard_runs(table)
+    return table[table.method != "full"].assign(error=lambda frame: _error(frame))
+
+
 def shown_runs(table: pd.DataFrame) -> list[tuple[str, int, int]]:
     """``(method, points, m)`` of the runs the figures show.
 
-    The cheapest causal run meeting the target (else the most accurate), and
-    the modal basis of the window's start at its m.
+    The cheapest causal run meeting the target (else the most accurate; POD's
+    where no causal run exists, :func:`ranked_runs`), and the modal basis of
+    the window's start at its m.
     """
-    reduced = causal_runs(table)
+    reduced = ranked_runs(table)
     met = reduced[reduced.meets]
     best = met.loc[met.flops.idxmin()] if not met.empty else reduced.loc[reduced.error.idxmin()]
     shown = [(best.method, int(best.points), int(best.m))]
@@ -56,7 +66,10 @@ def meeting_findings(table: pd.DataFrame) -> list[Finding]:
                                 f"best case, not a causal method) gives {_error(pod).min():.2g} at m = "
                                 f"{int(pod.m.iloc[int(_error(pod).argmin())])}; the other bases below are built "
                                 "from the reduced run as it goes.", None, {"pod": float(_error(pod).min())}))
-    if met.empty:
+    if reduced.empty:
+        findings.append(Finding("which basis meets the target", "No causal run: space_crane.methods holds no basis "
+                                "built from the reduced run as it goes.", None, {"met": 0}))
+    elif met.empty:
         findings.append(Finding("which basis meets the target", f"No reduced run meets tip and LAB-force errors "
                                 f"≤ {TARGET:.0%}; the best is {_label(reduced.loc[reduced.error.idxmin()])} "
                                 f"({reduced.error.min():.2g}).", False, {"met": 0}))
