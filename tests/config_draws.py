@@ -25,7 +25,6 @@ rule, and the runs would be too long for a test.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import re
@@ -196,7 +195,7 @@ def _yaml_round_trip(value: Any) -> Any:
 
 
 @contextmanager
-def _working_directory(path: Path):
+def working_directory(path: Path):
     old = Path.cwd()
     os.chdir(path)
     try:
@@ -219,7 +218,7 @@ def run_notebook(name: str, parameters: Mapping[str, Any], workdir: Path) -> Non
     path = REPO / "notebooks" / f"{name}.py"
     notebook = jupytext.read(path)
     namespace: dict[str, Any] = {"__name__": "__notebook__"}
-    with _working_directory(workdir):
+    with working_directory(workdir):
         try:
             for cell in notebook.cells:
                 if cell.cell_type != "code":
@@ -241,166 +240,53 @@ def run_script(name: str, arguments: list[str]) -> None:
         sys.argv = saved
 
 
-def _json(value: Any) -> str:
-    return json.dumps(value, sort_keys=True)
+def place_verdicts(verdicts: Callable[[], Path], workdir: Path, jobs) -> None:
+    """Copy the verdicts table ``verdicts()`` where the jobs read it, if no job of ``jobs`` writes it."""
+    from workflow_jobs import RESULTS
 
-
-def _figures(directory: Path, stem: str, sizes: list[int], offset: int) -> list[str]:
-    """The paper's numbered figures of ``sizes`` (``paper_figures`` of workflow/rules/common.smk)."""
-    return [str(directory / f"fig{m + offset:02d}_{stem}_m{m}.png") for m in sizes]
-
-
-def rule_sections(studies: tuple[str, ...]) -> dict[str, set[str]]:
-    """The config sections each rule of :func:`run_chain_rules` reads, through its params or its inputs.
-
-    As the rules' params in ``workflow/rules/*.smk``: a drawn section reruns
-    the rules that read it, as Snakemake reruns a job whose parameters changed.
-    The study notebooks read the readings study's verdicts when it runs here
-    (``crane`` in ``studies``); otherwise the verdicts are those of
-    ``config/test.yaml``, whatever was drawn.
-    """
-    reads = {"taylor_coefficients": {"taylor"}}
-    verdicts = {"grid", "spring_mass", "crane"} if "crane" in studies else set()
-    if verdicts:
-        reads["readings"] = verdicts
-    for study in studies:
-        reads[study] = {"grid", study} | verdicts
-        reads[f"summary_runs_{study}"] = {"grid", study, "summary", "error_control"}
-        reads[f"sweep_{study}"] = {"grid", study, "sweep"}
-    reads["adaptive"] = {"grid", "adaptive", *studies}
-    # The summary notebook reads the study data files, the summary runs and the sweeps.
-    reads["summary"] = set().union(*(reads[name] for name in reads if name not in ("taylor_coefficients", "adaptive")))
-    return reads
+    target = f"{RESULTS}/tables/readings_verdicts.csv"
+    read = any(target in job.inputs for job in jobs)
+    if read and not any(target in job.outputs for job in jobs):
+        (workdir / target).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(verdicts(), workdir / target)
 
 
 def run_chain_rules(config: Mapping[str, Any], workdir: Path, verdicts: Callable[[], Path],
-                    studies: tuple[str, ...] = ("spring_mass",), changed: set[str] | None = None) -> list[Path]:
-    """Run what the workflow runs on ``config`` for ``studies``, in-process; return the declared outputs.
+                    studies: tuple[str, ...] = ("spring_mass",), previous=None) -> tuple[list[Path], Any]:
+    """Run the jobs of ``studies`` on ``config`` in ``workdir`` (``workflow_jobs.study_jobs``); their outputs.
 
-    The taylor rule, and per study its study rule (``spring_mass``: notebook
-    02, ``crane``: notebook 03), ``summary_runs``, the ``sweep`` of each study, then
-    the adaptive and summary notebooks over ``studies``, with the parameters
-    the rules pass (``workflow/rules/*.smk``). With ``crane`` in ``studies``
-    the readings notebook runs too and gives the verdicts; otherwise
-    ``verdicts()`` is called for the path of a verdicts table when a study's
-    figures take the paper's reading.
-
-    With ``changed`` (config sections), only the rules that read one of them
-    run (:func:`rule_sections`), on the other rules' outputs already in
-    ``workdir``; the outputs returned are those of the rules that ran, each
-    removed before its rule runs.
+    With ``crane`` in ``studies`` the readings job gives the verdicts;
+    otherwise ``verdicts()`` is copied where the study jobs read it. With
+    ``previous`` (the :class:`~workflow_jobs.Signatures` of an earlier run
+    whose outputs are in ``workdir``), only the jobs whose parameters or
+    input files differ from that run's run -- what Snakemake would rerun --
+    and the outputs returned are theirs. Returns the outputs and what every
+    job read.
     """
-    data, tables, figures, sweeps = (workdir / name for name in ("data", "tables", "figures", "sweeps"))
-    for directory in (data, tables, figures, sweeps):
-        directory.mkdir(parents=True, exist_ok=True)
-    reads = rule_sections(studies)
-    outputs: list[Path] = []
+    from workflow_jobs import run_jobs, study_jobs
 
-    def runs(rule: str) -> bool:
-        return changed is None or bool(reads[rule] & changed)
-
-    def declare(*paths) -> list[str]:
-        declared = [Path(p) for p in paths]
-        declared += [path.with_suffix(".pdf") for path in declared if path.suffix == ".png"]
-        for path in declared:
-            path.unlink(missing_ok=True)
-        outputs.extend(declared)
-        return [str(p) for p in paths]
-
-    grid, sweep, adaptive = config["grid"], config["sweep"], config["adaptive"]
-    if runs("taylor_coefficients"):
-        run_notebook("01_taylor_coefficients", {
-            "taylor": config["taylor"], "out_csv": declare(data / "taylor_coefficients.csv")[0],
-            "out_fig": declare(figures / "fig02_taylor.png")[0]}, workdir)
-    if "crane" in studies and runs("readings"):
-        run_notebook("07_readings", {
-            "grid": grid, "spring_mass": without_reading(config["spring_mass"]),
-            "crane": without_reading(config["crane"]),
-            "out_csv": declare(tables / "readings.csv")[0],
-            "out_verdicts": declare(tables / "readings_verdicts.csv")[0],
-            "figs": declare(figures / "readings_err_max_spring_mass.png", figures / "readings_err_max_crane.png")},
-            workdir)
-    verdicts_path = (lambda: tables / "readings_verdicts.csv") if "crane" in studies else verdicts
-    for study in studies:
-        _run_study_rules(config, study, workdir, declare, verdicts_path, runs)
-    if runs("adaptive"):
-        run_notebook("06_adaptive", {
-            "studies": list(studies), "grid": grid, "adaptive": adaptive,
-            **{study: config[study] for study in studies},
-            "tables": declare(*(tables / f"adaptive_{study}.csv" for study in studies)),
-            "indicator_figs": declare(*(figures / f"indicator_vs_error_{study}.png" for study in studies)),
-            "comparison_figs": declare(*(figures / f"adaptive_vs_fixed_{study}.png" for study in studies))},
-            workdir)
-    if runs("summary"):
-        run_notebook("04_summary", {
-            "studies": list(studies),
-            "data_studies": list(studies),
-            "sweep_studies": list(studies),
-            "runs": [str(tables / f"summary_runs_{study}.csv") for study in studies],
-            "data": [str(data / f"{study}.csv") for study in studies],
-            "data_runs": _data_runs(config, studies),
-            "sweeps": [str(sweeps / study / f"T{period}_dt{spacing}.csv") for study in studies
-                       for period in sweep["T"] for spacing in sweep["dt"]],
-            "sweep_figs": declare(*(figures / f"sweep_T_dt_{study}.png" for study in studies)),
-            "out_csv": declare(tables / "summary.csv")[0], "out_md": declare(tables / "summary.md")[0],
-            "out_fig": declare(figures / "summary_error_vs_cost.png")[0]}, workdir)
-    return outputs
+    jobs = study_jobs(config, studies)
+    place_verdicts(verdicts, workdir, jobs)
+    ran, signatures = run_jobs(jobs, workdir, previous)
+    return [workdir / path for job in ran for path in job.outputs], signatures
 
 
-def _run_study_rules(config: Mapping[str, Any], study: str, workdir: Path, declare: Callable,
-                     verdicts_path: Callable[[], Path], runs: Callable[[str], bool]) -> None:
-    """The rules of one study in :func:`run_chain_rules`: its notebook, ``summary_runs`` and ``sweep``."""
-    data, tables, figures, sweeps = (workdir / name for name in ("data", "tables", "figures", "sweeps"))
-    grid, section, sweep = config["grid"], config[study], config["sweep"]
-    if runs(study):
-        notebook, offset = {"spring_mass": ("02_spring_mass", 2), "crane": ("03_crane", 7)}[study]
-        parameters = {"grid": grid, study: section, "figs": declare(*_figures(figures, study, section["m"], offset)),
-                      "out_csv": declare(data / f"{study}.csv")[0]}
-        if study == "spring_mass":
-            parameters |= {"out_errors": declare(tables / "spring_mass_errors.csv")[0],
-                           "fig_readings": declare(figures / "spring_mass_readings.png")[0]}
-        else:
-            parameters |= _crane_outputs(tables, figures, declare)
-        if section.get("reading", "paper") == "paper":
-            parameters["verdicts"] = str(verdicts_path())
-        run_notebook(notebook, parameters, workdir)
-    settings = {"grid": grid, "study": section}
-    if runs(f"summary_runs_{study}"):
-        # The controller's settings, as the workflow passes them to the summary's controlled twins.
-        from reducedbasis_studies.error_control import ErrorControlSettings
+def rightly_empty(config: Mapping[str, Any]) -> set[str]:
+    """Tables ``config`` asks no row of: the controlled twins (summary_twins_*) without targets or a method to twin."""
+    from reducedbasis_studies.summary import CONTROLLED_METHODS
 
-        control = ErrorControlSettings.from_config(config.get("error_control", {}), "error_control")
-        controller = {"t_min": control.t_min, "rule": control.rule}
-        run_script("summary_runs", [study, _json(settings | {"summary": config["summary"],
-                                                             "error_control": controller}),
-                                    declare(tables / f"summary_runs_{study}.csv")[0]])
-    if runs(f"sweep_{study}"):
-        points = [[period, spacing, declare(sweeps / study / f"T{period}_dt{spacing}.csv")[0]]
-                  for period in sweep["T"] for spacing in sweep["dt"]]
-        run_script("sweep", [study, _json(settings), str(sweep["m"][study]), json.dumps(points)])
+    summary = config.get("summary", {})
+    if summary.get("targets") and set(summary.get("methods", [])) & set(CONTROLLED_METHODS):
+        return set()
+    return {"summary_twins_"}
 
 
-def without_reading(section: Mapping[str, Any]) -> dict:
-    """A study section without its figures' reading (``without_reading`` of workflow/rules/common.smk)."""
-    return {key: value for key, value in section.items() if key != "reading"}
+def incomplete_outputs(paths: list[Path], empty: set[str] = frozenset()) -> list[str]:
+    """What is wrong with the outputs: missing or empty files, CSVs without rows, non-finite data values.
 
-
-def _data_runs(config: Mapping[str, Any], studies: tuple[str, ...]) -> dict:
-    runs = {"crane": {"form": "standard", "b": 0.0},
-            "spring_mass": {"form": config["spring_mass"]["form"], "b": float(config["spring_mass"]["backtrack"])}}
-    return {study: runs[study] for study in studies}
-
-
-def _crane_outputs(tables: Path, figures: Path, declare) -> dict:
-    names = ("crane_frames", "crane_truss", "crane_lab_forces", "crane_jumps", "crane_readings")
-    parameters = {f"fig_{name.removeprefix('crane_')}": declare(figures / f"{name}.png")[0] for name in names}
-    for name in ("errors", "forms", "cost", "tolerance", "integration", "jumps", "exact"):
-        parameters[f"out_{name}"] = declare(tables / f"crane_{name}.csv")[0]
-    return parameters
-
-
-def incomplete_outputs(paths: list[Path]) -> list[str]:
-    """What is wrong with the outputs: missing or empty files, CSVs without rows, non-finite data values."""
+    A table whose name starts with one of ``empty`` (:func:`rightly_empty`)
+    may hold its header alone.
+    """
     problems = []
     for path in paths:
         if not path.is_file() or path.stat().st_size == 0:
@@ -408,7 +294,7 @@ def incomplete_outputs(paths: list[Path]) -> list[str]:
             continue
         if path.suffix == ".csv":
             frame = pd.read_csv(path)
-            if frame.empty:
+            if frame.empty and not path.name.startswith(tuple(empty)):
                 problems.append(f"{path.name}: no rows")
             elif path.parent.name == "data":
                 values = frame.select_dtypes("number").to_numpy(dtype=float)
@@ -434,43 +320,36 @@ def named_key(message: str, config: Mapping[str, Any]) -> str | None:
 
 
 def readings_verdicts(directory: Path) -> Path:
-    """Run the readings notebook on ``config/test.yaml`` in ``directory``; the path of its verdicts table."""
-    config = load_test_config()
+    """Run the readings job on ``config/test.yaml`` in ``directory``; the path of its verdicts table."""
+    from workflow_jobs import run_jobs, study_jobs
+
     directory.mkdir(parents=True, exist_ok=True)
-    verdicts = directory / "readings_verdicts.csv"
+    jobs = [job for job in study_jobs(load_test_config(), ("spring_mass", "crane")) if job.rule == "readings"]
     with redirect_stdout(StringIO()):
-        run_notebook("07_readings", {  # without the figures' reading, as the readings rule passes them
-            "grid": config["grid"], "spring_mass": without_reading(config["spring_mass"]),
-            "crane": without_reading(config["crane"]), "out_csv": str(directory / "readings.csv"),
-            "out_verdicts": str(verdicts), "figs": [str(directory / "a.png"), str(directory / "b.png")]},
-            directory)
-    return verdicts
+        run_jobs(jobs, directory)
+    return directory / jobs[0].parameters["out_verdicts"]
 
 
 @dataclass(frozen=True)
 class BaseRun:
-    """The outputs of every rule of :func:`run_chain_rules` for ``studies`` on ``config/test.yaml``."""
+    """The outputs of every job of :func:`run_chain_rules` for ``studies`` on ``config/test.yaml``; what each read."""
 
     directory: Path
     studies: tuple[str, ...]
     outputs: tuple[Path, ...]
+    signatures: Any
 
 
 def base_run(directory: Path, verdicts: Callable[[], Path], studies: tuple[str, ...]) -> BaseRun:
-    """Run every rule on ``config/test.yaml`` into ``directory``; raises if an output is incomplete."""
+    """Run every job on ``config/test.yaml`` into ``directory``; raises if an output is incomplete."""
     directory.mkdir(parents=True, exist_ok=True)
     with redirect_stdout(StringIO()), warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        outputs = run_chain_rules(load_test_config(), directory, verdicts, studies)
+        outputs, signatures = run_chain_rules(load_test_config(), directory, verdicts, studies)
     problems = incomplete_outputs(outputs)
     if problems:
         raise AssertionError(f"config/test.yaml: {'; '.join(problems)}")
-    return BaseRun(directory, tuple(studies), tuple(outputs))
-
-
-def changed_sections(config: Mapping[str, Any], base: Mapping[str, Any]) -> set[str]:
-    """The sections in which ``config`` and ``base`` differ, compared as the JSON the rules pass."""
-    return {name for name in config.keys() | base.keys() if _json(config.get(name)) != _json(base.get(name))}
+    return BaseRun(directory, tuple(studies), tuple(outputs), signatures)
 
 
 def judge(config: Mapping[str, Any], verdicts: Callable[[], Path],
@@ -478,16 +357,15 @@ def judge(config: Mapping[str, Any], verdicts: Callable[[], Path],
     """What becomes of ``config``: ``(outcome, key, message)``.
 
     ``rejected`` (validate_config named ``key``), ``unnamed`` (a rejection
-    naming no key of the configuration), ``ran`` (every rule of
+    naming no key of the configuration), ``ran`` (every job of
     :func:`run_chain_rules` wrote complete outputs) or ``incomplete``
     (``message`` lists what is missing). Any other exception propagates. As
-    in the workflow, the rules' warnings are not errors.
+    in the workflow, the jobs' warnings are not errors.
 
     With ``base`` (the outputs of ``config/test.yaml`` for the same
-    ``studies``), only the rules that read a section in which ``config``
-    differs from ``config/test.yaml`` run, on a copy of the others' outputs
-    (what Snakemake would rerun); where none does, ``config`` is judged by
-    the base's own outputs.
+    ``studies``), only the jobs whose parameters or inputs differ from the
+    base's run, on a copy of its outputs (what Snakemake would rerun); where
+    none does, ``config`` is judged by the base's own outputs.
     """
     from reducedbasis_studies.config import validate_config
 
@@ -498,18 +376,18 @@ def judge(config: Mapping[str, Any], verdicts: Callable[[], Path],
         return ("rejected", key, str(error)) if key else ("unnamed", "", str(error))
     workdir = Path(tempfile.mkdtemp(prefix="drawn-config-"))
     try:
-        changed = None
+        previous = None
         if base is not None:
             if base.studies != tuple(studies):
                 raise ValueError(f"base: made for the studies {base.studies}, not {tuple(studies)}")
             shutil.copytree(base.directory, workdir, dirs_exist_ok=True)
-            changed = changed_sections(config, load_test_config())
+            previous = base.signatures
         with redirect_stdout(StringIO()), warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            outputs = run_chain_rules(config, workdir, verdicts, studies, changed)
-        if base is not None and not outputs:  # no rule reads a changed section: the base's outputs stand
+            outputs, _ = run_chain_rules(config, workdir, verdicts, studies, previous)
+        if base is not None and not outputs:  # no job reads what changed: the base's outputs stand
             outputs = [workdir / path.relative_to(base.directory) for path in base.outputs]
-        problems = incomplete_outputs(outputs)
+        problems = incomplete_outputs(outputs, rightly_empty(config))
     finally:
         shutil.rmtree(workdir)
     return ("incomplete", "", "; ".join(problems)) if problems else ("ran", "", "")

@@ -13,10 +13,11 @@ workflow runs on them: the taylor and spring_mass rules, summary_runs and the
 sweep points for the chain, and the adaptive and summary notebooks over the
 chain alone (the workflow runs them over both studies); figures under the
 paper's reading take the readings study's verdicts on ``config/test.yaml``.
-Every rule runs once on ``config/test.yaml``; a drawn configuration then
-reruns the rules that read a section it changed, on the others' outputs
-(``config_draws.rule_sections``: what Snakemake would rerun), so a draw that
-changes the taylor section alone costs the taylor notebook, not the chain.
+The jobs are ``tests/workflow_jobs.py``'s (``study_jobs``), checked against
+Snakemake's dry run. Every job runs once on ``config/test.yaml``; a drawn
+configuration then reruns the jobs whose parameters or input files differ
+from that run's, on its outputs (what Snakemake would rerun), so a draw
+that changes the taylor section alone costs the taylor notebook, not the chain.
 The ``long`` marker (``pytest --long``) draws every section, the crane's and
 the scaling study's too, and runs the crane's rules and the readings study
 on the drawn configuration as well. The scaling rule itself is not run

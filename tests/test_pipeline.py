@@ -14,6 +14,7 @@
 from __future__ import annotations
 
 import fnmatch
+import functools
 import json
 import os
 import re
@@ -66,12 +67,18 @@ def run_snakemake(workdir: Path, *args: str, timeout: float = 600,
     )
 
 
-def papermill_calls(workdir: Path, configfile: str, *targets: str) -> list[dict]:
-    """Parse every papermill call of a forced dry run (of the default target, or of ``targets``)."""
+@functools.cache
+def forced_dry_run(workdir: Path, configfile: str, *targets: str) -> str:
+    """The output of ``snakemake -n -p --forceall`` (of the default target, or of ``targets``), once per process."""
     result = run_snakemake(workdir, *targets, "-n", "-p", "--forceall", "--configfile", configfile)
     assert result.returncode == 0, result.stdout + result.stderr
+    return result.stdout + result.stderr
+
+
+def papermill_calls(workdir: Path, configfile: str, *targets: str) -> list[dict]:
+    """Parse every papermill call of a forced dry run (of the default target, or of ``targets``)."""
     calls = []
-    for line in (result.stdout + result.stderr).splitlines():
+    for line in forced_dry_run(workdir, configfile, *targets).splitlines():
         if not line.startswith("Shell command:") or "run_notebook.py" not in line:
             continue
         words = shlex.split(line.removeprefix("Shell command:"))
@@ -177,6 +184,18 @@ def test_rule_parameters_exist_in_notebooks(workflow_copy, configfile, targets, 
                 float(value)  # raises on a string passed with -p
         for name, value in call["r"].items():
             assert value, f"{call['notebook']}: empty -r {name}"
+
+
+@pytest.mark.slow  # (the dry runs of the test above, in the same process)
+@pytest.mark.parametrize(("configfile", "targets"), TARGETS, ids=["config", "test-all-benchmarks"])
+def test_the_in_process_jobs_are_the_workflows(workflow_copy, configfile, targets):
+    """tests/workflow_jobs.py (the option cases' jobs) lists the dry run's jobs, parameters, inputs and outputs."""
+    from workflow_jobs import dry_run_jobs, job_differences, workflow_jobs
+
+    dry_run = dry_run_jobs(forced_dry_run(workflow_copy, configfile, *targets), workflow_copy)
+    assert {job.rule for job in dry_run} >= {"crane", "summary", "error_control_system", "space_crane"}
+    mirrored = workflow_jobs(load_config(workflow_copy, configfile))
+    assert not job_differences(mirrored, dry_run), "\n".join(job_differences(mirrored, dry_run))
 
 
 def notebook_parameters(source: Path, scratch: Path) -> dict:

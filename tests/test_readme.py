@@ -47,7 +47,7 @@ README_COMMANDS = {
         "its main() on an 8-element bar (tests/test_large_model_benchmark.py)",
     "python benchmarks/config_robustness.py [out.csv] [examples]":
         "not run: the same draws and checks run in tests/test_config_properties.py",
-    "pytest --long": "not run: the long property test (tests/test_config_properties.py)",
+    "pytest --long": "not run: the long tests (tests/test_config_properties.py, tests/test_options.py)",
     "python benchmarks/error_control.py [out.csv]":
         "not run: its controller is tested (tests/test_controlled.py); about 4 minutes",
     "python benchmarks/error_control.py tune": "not run: the same evaluation on the tuning set",
