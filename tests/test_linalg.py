@@ -85,5 +85,6 @@ def test_a_blown_up_run_stops_with_a_floating_point_error_that_a_study_records()
             factorize(matrix, spd=spd).solve(np.array([1.0, np.inf]))
     # u'' = 10^6 u grows as e^(1000 t): it overflows near t = 0.7 s, inside solve_ivp
     growing = SecondOrderSystem(np.eye(2), -1e6 * np.eye(2), u0=np.array([1.0, 0.0]))
-    with pytest.raises(FloatingPointError, match="not finite"), np.errstate(over="ignore", invalid="ignore"):
+    with pytest.raises(FloatingPointError, match=r"solve_ivp \(DOP853\): .* not finite"), \
+            np.errstate(over="ignore", invalid="ignore"):
         integrate_adaptive(growing, np.linspace(0.0, 1.0, 11))

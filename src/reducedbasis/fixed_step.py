@@ -399,7 +399,7 @@ def _step_family(system, step: float, n_steps: int, alpha_m: float, alpha_f: flo
             rhs = w_new * rhs + w_old * force - w_mass * mass_a
         try:
             a = np.asarray(solver.solve(t, rhs), dtype=dtype)
-        except ValueError:  # a dense LU solve refuses a right-hand side that overflowed: say so
+        except (ValueError, FloatingPointError):  # a solve refuses a right-hand side that overflowed: say so
             check_finite(rhs, v_pred, name)
             raise
         u = u_pred + c_ua * a

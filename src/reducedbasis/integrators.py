@@ -304,6 +304,8 @@ def integrate_adaptive(
         For bad arguments.
     RuntimeError
         If ``solve_ivp`` fails.
+    FloatingPointError
+        If the run blows up (a state or a right-hand side that is not finite).
     """
     atol = _checked_ivp_arguments(system, method, rtol, atol, atol_relative)
     times = check_times(times, system.t0)
@@ -323,18 +325,21 @@ def integrate_adaptive(
         solution = None
         nfev = 0
     else:
-        if atol is None:
-            atol_vector = _relative_atol(
-                system, rhs, t_span, times, method, options, atol_relative, n
+        try:  # a solve inside the run that meets an overflowed state raises FloatingPointError: name the run
+            if atol is None:
+                atol_vector = _relative_atol(
+                    system, rhs, t_span, times, method, options, atol_relative, n
+                )
+                work += atol_vector[1] * rhs_work
+                atol_vector = atol_vector[0]
+            else:
+                atol_vector = atol
+            result = solve_ivp(
+                rhs, t_span, y0, method=method, t_eval=times, rtol=rtol, atol=atol_vector,
+                dense_output=dense_output, **options,
             )
-            work += atol_vector[1] * rhs_work
-            atol_vector = atol_vector[0]
-        else:
-            atol_vector = atol
-        result = solve_ivp(
-            rhs, t_span, y0, method=method, t_eval=times, rtol=rtol, atol=atol_vector,
-            dense_output=dense_output, **options,
-        )
+        except FloatingPointError as error:
+            raise FloatingPointError(f"solve_ivp ({method}): {error}") from error
         if not result.success:
             raise RuntimeError(f"solve_ivp ({method}) failed: {result.message}")
         nfev = int(result.nfev)
