@@ -309,8 +309,9 @@ def drawn_reading(setting: str | tuple[str, str], verdicts_path, key: str, figur
     """
     paper = setting == PAPER_READING
     if paper and not set(methods) & set(PAPER_METHODS):
+        judged = " and ".join(name.replace("_", " ") for name in PAPER_METHODS)
         return READINGS[0], (f"{figures} are drawn under the reading **{reading_label(READINGS[0])}**: the "
-                             f"readings study selects one for {' and '.join(PAPER_METHODS)}, and "
+                             f"readings study selects one for {judged}, and "
                              f"{key.split('.')[0]}.methods = {list(methods)} holds neither; the other methods "
                              f"run under this reading only.")
     reading = figure_reading(setting, pd.read_csv(verdicts_path) if paper else None)
