@@ -21,7 +21,8 @@ LAB forces within 1e-3 of an h = 0.01 s run on both tuning cranes; 0.1 s gave
 make; then each reduced run ``repeats`` times, the median kept: the chosen one, the same with m = 30, and the other
 bases of the package at the chosen m and T (the modal basis of the window's
 start alone, restarted snapshots 0.2 s apart, path derivatives, Ritz
-vectors). A reduced run's wall time covers everything from the unreduced
+vectors, and POD of the unreduced run, whose wall time leaves that run
+out). A reduced run's wall time covers everything from the unreduced
 system to the LAB forces (bases, projections, the reduced steps, and each
 window's reduced accelerations for the upper partition). ``real_time_factor``
 is the manoeuvre's duration over the wall time, ``speedup`` the unreduced
@@ -73,6 +74,9 @@ COMPARED = (
     {**CHOSEN, "method": "snapshots", "points": 1, "dt": 0.2},
     {**CHOSEN, "method": "path_derivatives", "points": 1},
     {**CHOSEN, "method": "ritz", "points": 1},
+    # POD of the unreduced run (h = 0.02 s) itself: the a-posteriori best case of m vectors, not a causal
+    # method; its wall time leaves out the unreduced run it needs.
+    {**CHOSEN, "method": "pod", "points": 1},
 )
 SCALING_SEGMENTS = (4, 12, 34, 100, 320)
 SCALING_STEPS = 20
@@ -118,6 +122,8 @@ def runs(repeats: int) -> tuple[pd.DataFrame, float, int]:
              "wall_s": adequate.wall, "repeats": 1, **error}]
     for spec in COMPARED:
         options = {key: spec[key] for key in ("points", "reduced_step", "dt") if key in spec}
+        if spec["method"] == "pod":
+            options["snapshot_matrix"] = unreduced.u
         result, wall, _ = timed(lambda spec=spec, options=options: reduced_run(
             crane, spec["method"], spec["m"], spec["T"], STEP, EVERY, **options), repeats)
         error = errors(result, unreduced)
