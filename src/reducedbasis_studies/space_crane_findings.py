@@ -7,7 +7,7 @@ import pandas as pd
 from .findings import Finding
 from .space_crane_figures import run_label, standard_runs
 
-__all__ = ["space_crane_findings", "control_findings", "causal_runs", "standard_runs", "shown_runs",
+__all__ = ["space_crane_findings", "control_findings", "causal_runs", "ranked_runs", "standard_runs", "shown_runs",
            "mass_normalised_findings", "TARGET"]
 
 #: The issue's accuracy target: tip and LAB-force errors at most 1 % of their unreduced peaks.
