@@ -10,10 +10,11 @@ on the base configuration, and a case reruns only the jobs whose parameters
 or input files differ from the base's -- what Snakemake would rerun -- on a
 copy of the base's outputs.
 
-Running the jobs of all 78 cases took 613 s of one core besides the base
-runs (346 s on two workers, 2026-12-24), beyond the test budget: it is
+Running the jobs of 78 of the 80 cases took 613 s of one core besides the
+base runs (346 s on two workers, 2026-12-24), beyond the test budget: it is
 marked ``long`` (``pytest --long``); the normal suite checks that every
-value passes the configuration check and reaches the parameters of a job.
+value passes the schema and the configuration check and reaches the
+parameters of a job.
 The random property test (``tests/test_config_properties.py``) stays: it
 draws values this test does not list (numbers, lengths of lists, several
 sections at once).
@@ -76,19 +77,21 @@ def test_the_cases_cover_every_enumerated_key_and_the_documented_alternatives():
     assert "crane.methods = ['pod']" in labels and "space_crane.forms = ['mass_normalized']" not in labels
 
 
-def test_every_documented_value_passes_the_check_and_changes_a_job(tmp_path):
-    """The normal suite's part: each value is accepted before any job and reaches a job's parameters.
+def test_every_documented_value_passes_the_schema_and_the_check_before_any_job(tmp_path):
+    """The normal suite's part: each value passes the schema and ``validate_config``, and reaches a job.
 
     (Running the jobs of every case is the long test below: see the closing
     note of issue 32 for its cost against the test budget.)
     """
-    from reducedbasis_studies.config import validate_config
+    from config_draws import SCHEMA_PATH
+    from reducedbasis_studies.config import check_schema, validate_config
 
     directory = _workdir(tmp_path)
     calls = {job.name: job.call() for job in workflow_jobs(base_config())}
     failures = []
     for case in CASES:
         try:
+            check_schema(case.config, str(SCHEMA_PATH))
             with working_directory(directory):
                 validate_config(case.config)
             jobs = workflow_jobs(case.config)
@@ -102,9 +105,11 @@ def test_every_documented_value_passes_the_check_and_changes_a_job(tmp_path):
 
 def run_case(case: Case, base_dir: Path, signatures: Signatures, directory: Path) -> tuple[list[str], list[str]]:
     """The jobs ``case`` reran and what is wrong with their outputs."""
-    from reducedbasis_studies.config import validate_config
+    from config_draws import SCHEMA_PATH
+    from reducedbasis_studies.config import check_schema, validate_config
 
     shutil.copytree(base_dir / RESULTS, _workdir(directory) / RESULTS)
+    check_schema(case.config, str(SCHEMA_PATH))
     with working_directory(directory):  # the model's files are named relative to it
         validate_config(case.config)
     ran, _ = _quietly(run_jobs, workflow_jobs(case.config), directory, signatures)

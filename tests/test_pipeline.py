@@ -198,6 +198,23 @@ def test_the_in_process_jobs_are_the_workflows(workflow_copy, configfile, target
     assert not job_differences(mirrored, dry_run), "\n".join(job_differences(mirrored, dry_run))
 
 
+@pytest.mark.slow  # two more dry runs (about 3 s each)
+@pytest.mark.parametrize("case", ["example model", "option base"])
+def test_the_in_process_jobs_are_the_workflows_with_a_model(workflow_copy, case, tmp_path):
+    """The mirror's model jobs too: the README's example (paper_studies: false) and the option cases' base."""
+    from option_cases import base_config
+    from workflow_jobs import dry_run_jobs, job_differences, workflow_jobs
+
+    configfile = "config/examples/cantilever.yaml"
+    if case == "option base":
+        configfile = str(tmp_path / "base.yaml")
+        Path(configfile).write_text(yaml.safe_dump(base_config()), encoding="utf-8")
+    dry_run = dry_run_jobs(forced_dry_run(workflow_copy, configfile), workflow_copy)
+    assert "model" in {job.rule for job in dry_run}
+    mirrored = workflow_jobs(load_config(workflow_copy, configfile))
+    assert not job_differences(mirrored, dry_run), "\n".join(job_differences(mirrored, dry_run))
+
+
 def notebook_parameters(source: Path, scratch: Path) -> dict:
     """The parameters papermill finds in a jupytext notebook source."""
     converted = scratch / (source.stem + ".ipynb")

@@ -9,8 +9,10 @@ in which every job comes after the jobs whose files it reads. It mirrors
 without a Snakemake start-up and a kernel per notebook each;
 :func:`dry_run_jobs` reads the same jobs from ``snakemake -n -p --forceall``,
 and ``tests/test_pipeline.py`` requires the two to agree on
-``config/config.yaml`` and ``config/test.yaml`` (same jobs, parameters and
-outputs), so the mirror cannot drift from the rules.
+``config/config.yaml``, ``config/test.yaml``, the example model's file and
+the option cases' base (same jobs, parameters, inputs and outputs), so the
+mirror cannot drift from the rules on those (a branch none of them takes
+is checked by hand only).
 
 :func:`run_jobs` runs jobs in-process (the notebooks' cells as papermill runs
 them, the scripts through ``runpy``), each only if what it reads -- its
