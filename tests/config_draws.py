@@ -257,7 +257,7 @@ def run_chain_rules(config: Mapping[str, Any], workdir: Path, verdicts: Callable
 
     With ``crane`` in ``studies`` the readings job gives the verdicts;
     otherwise ``verdicts()`` is copied where the study jobs read it. With
-    ``previous`` (the :class:`~workflow_jobs.Signatures` of an earlier run
+    ``previous`` (the ``workflow_jobs.Signatures`` of an earlier run
     whose outputs are in ``workdir``), only the jobs whose parameters or
     input files differ from that run's run -- what Snakemake would rerun --
     and the outputs returned are theirs. Returns the outputs and what every

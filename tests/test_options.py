@@ -77,23 +77,28 @@ def test_the_cases_cover_every_enumerated_key_and_the_documented_alternatives():
     assert "crane.methods = ['pod']" in labels and "space_crane.forms = ['mass_normalized']" not in labels
 
 
+def check(case: Case, directory: Path) -> None:
+    """The checks the Snakefile makes before any job: the schema, then ``validate_config`` (in ``directory``)."""
+    from config_draws import SCHEMA_PATH
+    from reducedbasis_studies.config import check_schema, validate_config
+
+    check_schema(case.config, str(SCHEMA_PATH))
+    with working_directory(directory):  # the model's files are named relative to it
+        validate_config(case.config)
+
+
 def test_every_documented_value_passes_the_schema_and_the_check_before_any_job(tmp_path):
     """The normal suite's part: each value passes the schema and ``validate_config``, and reaches a job.
 
     (Running the jobs of every case is the long test below: see the closing
     note of issue 32 for its cost against the test budget.)
     """
-    from config_draws import SCHEMA_PATH
-    from reducedbasis_studies.config import check_schema, validate_config
-
     directory = _workdir(tmp_path)
     calls = {job.name: job.call() for job in workflow_jobs(base_config())}
     failures = []
     for case in CASES:
         try:
-            check_schema(case.config, str(SCHEMA_PATH))
-            with working_directory(directory):
-                validate_config(case.config)
+            check(case, directory)
             jobs = workflow_jobs(case.config)
         except ValueError as error:
             failures.append(f"{case.label}: {error}")
@@ -105,13 +110,8 @@ def test_every_documented_value_passes_the_schema_and_the_check_before_any_job(t
 
 def run_case(case: Case, base_dir: Path, signatures: Signatures, directory: Path) -> tuple[list[str], list[str]]:
     """The jobs ``case`` reran and what is wrong with their outputs."""
-    from config_draws import SCHEMA_PATH
-    from reducedbasis_studies.config import check_schema, validate_config
-
     shutil.copytree(base_dir / RESULTS, _workdir(directory) / RESULTS)
-    check_schema(case.config, str(SCHEMA_PATH))
-    with working_directory(directory):  # the model's files are named relative to it
-        validate_config(case.config)
+    check(case, directory)
     ran, _ = _quietly(run_jobs, workflow_jobs(case.config), directory, signatures)
     outputs = [directory / path for job in ran for path in job.outputs]
     return [job.name for job in ran], incomplete_outputs(outputs, rightly_empty(case.config))

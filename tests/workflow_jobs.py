@@ -17,7 +17,8 @@ is checked by hand only).
 :func:`run_jobs` runs jobs in-process (the notebooks' cells as papermill runs
 them, the scripts through ``runpy``), each only if what it reads -- its
 parameters and the bytes of its input files -- differs from a previous run
-(:class:`Signatures`): what Snakemake would rerun, decided on content.
+(:func:`signature`): what Snakemake would rerun on a change of parameters or
+inputs, decided on content (the code is the same within one process).
 """
 
 from __future__ import annotations
@@ -186,18 +187,19 @@ def _summary_runs_jobs(config, study: str, models) -> list[Job]:
             for rule, kind, rows in (("summary_runs", "runs", "fixed"), ("summary_twins", "twins", "controlled"))]
 
 
-def _sweep_files(config, study: str) -> list[str]:
+def _sweep_points(config, study: str) -> list[list]:
+    """``[T, dt, path]`` of each sweep point, in the order of ``SWEEP_POINTS`` (summary.smk)."""
     sweep = config["sweep"]
-    return [_results("sweeps", study, f"T{period}_dt{spacing}.csv") for period in sweep["T"] for spacing in sweep["dt"]]
+    return [[period, spacing, _results("sweeps", study, f"T{period}_dt{spacing}.csv")]
+            for period in sweep["T"] for spacing in sweep["dt"]]
 
 
 def _sweep_job(config, study: str, models) -> Job:
-    sweep = config["sweep"]
-    points = [[period, spacing, path] for (period, spacing), path
-              in zip([(p, s) for p in sweep["T"] for s in sweep["dt"]], _sweep_files(config, study))]
+    points = _sweep_points(config, study)
     return Job("sweep", (("study", study),), "workflow/scripts/sweep.py",
-               arguments=(study, _study_settings(config, study, models), str(sweep["m"][study]), json.dumps(points)),
-               outputs=tuple(_sweep_files(config, study)))
+               arguments=(study, _study_settings(config, study, models), str(config["sweep"]["m"][study]),
+                          json.dumps(points)),
+               outputs=tuple(path for *_, path in points))
 
 
 def _adaptive_job(config, studies: list[str]) -> Job:
@@ -215,10 +217,11 @@ def _error_control_jobs(config) -> list[Job]:
     settings = json.dumps({"grid": config["grid"],
                            "error_control": {key: value for key, value in control.items() if key != "systems"}},
                           sort_keys=True)
-    parts = [_results("error_control", f"{system}.csv") for system in _error_control(config).systems]
+    systems = _error_control(config).systems
+    parts = [_results("error_control", f"{system}.csv") for system in systems]
     jobs = [Job("error_control_system", (("system", system),), "workflow/scripts/error_control_system.py",
                 arguments=(system, settings, part), outputs=(part,))
-            for system, part in zip(_error_control(config).systems, parts)]
+            for system, part in zip(systems, parts)]
     return [*jobs, _notebook("error_control", "09_error_control", {"error_control": control, "parts": parts},
                              {"table": _results("tables", "error_control.csv"),
                               "scores_table": _results("tables", "error_control_scores.csv"),
@@ -262,7 +265,7 @@ def _summary_job(config, paper: list[str], models: Mapping[str, Any], space_cran
     runs = [_results("tables", f"summary_{kind}_{study}.csv") for kind in ("runs", "twins") for study in studies]
     runs += [_results("tables", "space_crane_summary.csv")] if "space_crane" in table_studies else []
     data = [_results("data", f"{study}.csv") for study in studies]
-    sweeps = [path for study in paper for path in _sweep_files(config, study)]
+    sweeps = [path for study in paper for *_, path in _sweep_points(config, study)]
     data_runs = {study: {"form": "standard", "b": 0.0} for study in studies}
     if "spring_mass" in studies:
         spring = config["spring_mass"]
@@ -404,20 +407,18 @@ def _plain(value: Any) -> Any:
 # --- running them ----------------------------------------------------------------------------------
 
 
-@dataclass
-class Signatures:
-    """What each job read when it last ran: its call and its input files' bytes (a digest), by job name."""
+#: What each job read when it last ran, by job name: the digest of :func:`signature`.
+Signatures = dict[str, str]
 
-    read: dict[str, str] = field(default_factory=dict)
 
-    @staticmethod
-    def of(job: Job, workdir: Path) -> str:
-        """The digest of ``job``'s call and of its input files as they are in ``workdir`` now."""
-        digest = hashlib.sha256(job.call().encode())
-        for path in job.inputs:
-            file = workdir / path
-            digest.update(path.encode() + (file.read_bytes() if file.is_file() else b"<missing>"))
-        return digest.hexdigest()
+def signature(job: Job, workdir: Path) -> str:
+    """The digest of ``job``'s call and of its input files as they are in ``workdir`` now."""
+    digest = hashlib.sha256(job.call().encode())
+    for path in job.inputs:
+        file = workdir / path
+        content = file.read_bytes() if file.is_file() else b"<missing>"
+        digest.update(f"{path}\0{len(content)}\0".encode() + content)
+    return digest.hexdigest()
 
 
 def run_jobs(jobs: list[Job], workdir: Path, previous: Signatures | None = None) -> tuple[list[Job], Signatures]:
@@ -428,12 +429,11 @@ def run_jobs(jobs: list[Job], workdir: Path, previous: Signatures | None = None)
     """
     from config_draws import run_notebook, run_script, working_directory
 
-    ran, signatures = [], Signatures()
+    ran, signatures = [], {}
     (workdir / RESULTS).mkdir(parents=True, exist_ok=True)
     for job in jobs:
-        signature = Signatures.of(job, workdir)
-        signatures.read[job.name] = signature
-        if previous is not None and previous.read.get(job.name) == signature:
+        signatures[job.name] = signature(job, workdir)
+        if previous is not None and previous.get(job.name) == signatures[job.name]:
             continue
         for path in job.outputs:
             (workdir / path).unlink(missing_ok=True)
