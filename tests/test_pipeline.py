@@ -33,6 +33,8 @@ import scipy.io
 import yaml
 from PIL import Image  # (matplotlib's own dependency, which writes the GIFs)
 
+from browser import chromium, raw_tex, reader_report, unset_math
+
 REPO = Path(__file__).resolve().parents[1]
 CONFIGS = ["config/config.yaml", "config/test.yaml"]
 SKIP_DIRS = {".git", "results", ".snakemake", ".pytest_cache", ".hypothesis", "__pycache__"}
@@ -382,6 +384,8 @@ def test_workflow_runs_on_test_config(workflow_copy):
         assert html.count("<math") >= len(formulas), page.name
         for formula in formulas:
             assert " ".join(f"${formula}$".split()) not in html, (page.name, formula)
+    if chromium() is not None:  # (without one, tests/test_browser.py says so as a skip)
+        pages_read_offline(workflow_copy, chromium())
     for stem in FINDINGS_FIRST:  # what a notebook found is its first section, before any figure
         page = (workflow_copy / "results/notebooks" / f"{stem}.html").read_text(encoding="utf-8")
         first = page.index("<h2")
@@ -483,6 +487,34 @@ def test_workflow_runs_on_test_config(workflow_copy):
     changed = {path.name for path, content in tables.items() if path.read_bytes() != content}
     listed = wall_time_tables()
     assert all(any(fnmatch.fnmatch(name, pattern) for pattern in listed) for name in changed), (changed, listed)
+
+
+def figure_files(executed: Path) -> list[str]:
+    """The PNG figures an executed notebook was asked to write (its papermill parameters)."""
+    parameters = json.loads(executed.read_text(encoding="utf-8"))["metadata"]["papermill"]["parameters"]
+    values = [item for value in parameters.values() for item in (value if isinstance(value, list) else [value])]
+    return [value for value in values if isinstance(value, str) and value.endswith(".png")]
+
+
+def pages_read_offline(workdir: Path, executable: str) -> None:
+    """Every rendered page and the front page, opened in headless Chromium with no network.
+
+    No formula is left as TeX in the visible text, each is laid out as MathML,
+    every image loads, and each notebook shows at least the figures it writes.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    pages = sorted((workdir / "results/notebooks").glob("*.html")) + [workdir / "results/index.html"]
+    scratch = workdir / "browser"
+    with ThreadPoolExecutor(2) as pool:  # (one browser per core)
+        reports = dict(zip(pages, pool.map(lambda page: reader_report(page, scratch, executable), pages)))
+    for page, report in reports.items():
+        assert not raw_tex(report), (page.name, raw_tex(report)[:3])
+        assert not unset_math(report), (page.name, unset_math(report)[:3])
+        assert all(width > 0 for width in report["images"]), (page.name, report["images"])
+        executed = page.with_suffix(".ipynb")
+        if executed.is_file():
+            assert len(report["images"]) >= len(figure_files(executed)), (page.name, figure_files(executed))
 
 
 def wall_time_tables() -> list[str]:
@@ -637,6 +669,8 @@ def test_the_example_model_runs_from_its_config_file(example_copy):
     page = (results / "notebooks/08_model_cantilever.html").read_text(encoding="utf-8")
     first = page.index("<h2")  # the model's page opens with what it found, as every notebook does
     assert "What this notebook found" in page[first:page.index("</h2>", first)]
+    if chromium() is not None:
+        pages_read_offline(example_copy, chromium())
     assert set(summary.status) <= {"ok", "unstable", "failed", "rank_deficient"}
     ok = summary[summary.status == "ok"]
     assert set(ok.method) >= {"path_derivatives", "snapshots", "ritz", "modal", "guyan", "pod"}

@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from reducedbasis.plotting import method_label, method_style, plot_methods
+from reducedbasis.plotting import method_label, method_style, paper_style, plot_methods
 from reducedbasis_studies.figures import plot_taylor_coefficients
 from reducedbasis_studies.taylor import taylor_coefficient_table
 
@@ -59,3 +59,19 @@ def test_plot_taylor_coefficients_axes():
     assert ax.get_ylabel() == "% of coefficients (w.r.t. Taylor series)"
     assert [line.get_label() for line in ax.get_lines()] == ["k = 4", "k = 5", "k = 20"]
     assert ax.get_ylim() == (0.0, 105.0)
+
+
+def test_paper_style_keeps_interactive_mode_turned_on_inside():
+    # A notebook's first figure, made in the paper style, loads the inline backend, which turns
+    # interactive mode on; were it undone with the style, no later figure would be shown in the page.
+    before = matplotlib.is_interactive()
+    try:
+        matplotlib.interactive(False)
+        with paper_style():
+            matplotlib.interactive(True)
+        assert matplotlib.is_interactive()
+        with paper_style():
+            matplotlib.interactive(False)
+        assert not matplotlib.is_interactive()
+    finally:
+        matplotlib.interactive(before)

@@ -106,7 +106,13 @@ def paper_style(overrides: Mapping[str, Any] | None = None) -> Iterator[None]:
     if overrides:
         rc.update(overrides)
     with mpl.rc_context(rc):
-        yield
+        try:
+            yield
+        finally:
+            interactive = mpl.is_interactive()
+    # A backend loaded inside (a notebook's first figure loads the inline one, which turns
+    # interactive mode on) must stay interactive: restored, no later figure would be shown.
+    mpl.interactive(interactive)
 
 
 def new_figure(

@@ -13,6 +13,7 @@ Usage: python run_notebook.py SOURCE OUTPUT_IPYNB [papermill options...]
 """
 
 import io
+import os
 import sys
 from pathlib import Path
 
@@ -29,6 +30,9 @@ def run_notebook(source: str, output: str, options: list[str]) -> None:
     from nbconvert import HTMLExporter
     from papermill.cli import papermill
 
+    # The kernel inherits this: a caller's MPLBACKEND=Agg (as in CI, or a
+    # headless shell) would otherwise leave every figure out of the page.
+    os.environ["MPLBACKEND"] = "module://matplotlib_inline.backend_inline"
     notebook = jupytext.read(source)
     # papermill reads the input notebook "-" from standard input, as in the
     # pipeline `jupytext ... | papermill - out.ipynb`: the executed notebook's
