@@ -299,7 +299,7 @@ def test_modes_of_each_windows_configurations_give_the_unreduced_tip_and_lab_for
                                    segment_integrator=fixed_step_segments(0.02),
                                    reduced_integrator=fixed_step_windows(0.1))
         forces = np.hstack([crane.lab_forces_from_upper(t, c_ddot, basis)
-                            for t, c_ddot, basis in reduced_accelerations(system, reduced)])
+                            for t, c_ddot, basis in reduced_accelerations(reduced)])
         errors[points] = (np.abs(crane.tip_rows() @ (reduced.u - run.u)).max() / peaks[0],
                           np.abs(forces - crane.lab_forces_from_upper(run.t, run.a)).max() / peaks[1])
     assert max(errors[3]) <= 1e-3 and min(errors[1]) > 10 * max(errors[3]), errors

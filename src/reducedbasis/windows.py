@@ -35,7 +35,7 @@ from .bases import BASIS_METHODS
 from .flops import FlopCounter
 from .grid import TimeGrid
 from .integrators import Trajectory, integrate
-from .projection import FORMS, project
+from .projection import FORMS, ReducedModel, project
 from .run_options import RunOptions
 from .selector import DEFAULT_TOL, BasisSelection
 from .systems import SecondOrderSystem
@@ -103,6 +103,10 @@ class WindowRecord:
         This window's state at ``t0``.
     basis_flops, solve_flops : float
         Operations spent in this window on the basis and on the reduced solve.
+    model : ReducedModel
+        The window's projection of the system onto ``basis``, from its start
+        state at ``t_start`` (what its reduced solution solved: the reduced
+        accelerations of its outputs are read from it, not projected again).
     growing_modes : bool
         Whether the window's projected system had a growing mode at its start
         (:func:`~reducedbasis.projection.has_growing_modes`; the
@@ -120,6 +124,7 @@ class WindowRecord:
     v_after: np.ndarray
     basis_flops: float
     solve_flops: float
+    model: ReducedModel
     growing_modes: bool = False
 
     @property
@@ -411,7 +416,7 @@ def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
             basis=model.basis, u_before=before_u, v_before=before_v,
             u_after=after_u, v_after=after_v,
             basis_flops=counter["basis"], solve_flops=counter["solve"],
-            growing_modes=model.growing_modes,
+            growing_modes=model.growing_modes, model=model,
         ))
         previous = (begin, solution)
         first = end

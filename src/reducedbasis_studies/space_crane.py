@@ -29,14 +29,13 @@ from reducedbasis.fixed_step import generalized_alpha
 from reducedbasis.fixed_step_windows import fixed_step_segments, fixed_step_windows
 from reducedbasis.grid import TimeGrid, whole_multiple
 from reducedbasis.models.space_crane import SpaceCrane, SpaceCraneParameters
-from reducedbasis.projection import project
 from reducedbasis.windows import ReducedRun, growing_modes_unwarned, simulate_reduced
 
 from .runs import BREAKDOWNS, breakdown_status
 from .settings import SpaceCraneSettings
 from .summary import CONTROLLED_METHODS, CONTROLLED_SUFFIX, bounded_status
 
-__all__ = ["SpaceCraneRun", "unreduced_run", "reduced_run", "controlled_run", "window_models", "reduced_accelerations",
+__all__ = ["SpaceCraneRun", "unreduced_run", "reduced_run", "controlled_run", "reduced_accelerations",
            "errors", "update_jumps", "control_specs", "study_specs", "spec_key",
            "SpaceCraneStudy", "space_crane_study", "runs_table", "series_table", "step_time", "RHO_INF"]
 
@@ -129,16 +128,15 @@ def reduced_run(crane: SpaceCrane, method: str, m: int, T: float, step: float, e
         options["basis_options"] = {"snapshot_matrix": snapshot_matrix}
     run = simulate_reduced(system, method, m, grid, T, segment_integrator=fixed_step_segments(step, RHO_INF),
                            reduced_integrator=fixed_step_windows(reduced_step or step, RHO_INF), **options)
-    return _crane_outputs(crane, system, run, start)
+    return _crane_outputs(crane, run, start)
 
 
-def _crane_outputs(crane: SpaceCrane, system, run: ReducedRun, start: float, control: dict | None = None):
+def _crane_outputs(crane: SpaceCrane, run: ReducedRun, start: float, control: dict | None = None):
     """The tip and the LAB forces of a reduced ``run`` (each window's own acceleration), timed from ``start``."""
-    models = window_models(system, run)
-    accelerations = reduced_accelerations(system, run, models)
+    accelerations = reduced_accelerations(run)
     forces = np.hstack([crane.lab_forces_from_upper(times, c_ddot, basis) for times, c_ddot, basis in accelerations])
     return SpaceCraneRun(run.t, crane.tip_rows() @ run.u, forces, time.perf_counter() - start, run,
-                         models=tuple(models), control=control or {})
+                         models=tuple(window.model for window in run.windows), control=control or {})
 
 
 def controlled_run(crane: SpaceCrane, method: str, m: int, target: float, t_min: float, step: float, every: int,
@@ -161,12 +159,7 @@ def controlled_run(crane: SpaceCrane, method: str, m: int, target: float, t_min:
                                      **({} if dt is None else {"dt": dt}))
     control = {"err_bound": float(np.max(controlled.bound)) / energy * target,
                "bound_flops": controlled.estimate_flops}
-    return _crane_outputs(crane, system, controlled.run, start, control)
-
-
-def window_models(system, run: ReducedRun) -> list:
-    """Each window's projection of ``system`` onto its basis (its affine terms: valid at every time of it)."""
-    return [project(system, window.basis, run.form, t0=window.t_start) for window in run.windows]
+    return _crane_outputs(crane, controlled.run, start, control)
 
 
 def _reduced_acceleration(model, t: float, u: np.ndarray) -> np.ndarray:
@@ -174,15 +167,14 @@ def _reduced_acceleration(model, t: float, u: np.ndarray) -> np.ndarray:
     return model.system.acceleration(float(t), model.basis.T @ u)
 
 
-def reduced_accelerations(system, run: ReducedRun,
-                          models: list | None = None) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+def reduced_accelerations(run: ReducedRun) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Each window's samples, reduced accelerations ``c''`` there (m, n_w) and basis ``Q``.
 
     Window ``w`` owns the samples from its update time to the next's (the
-    last also the final sample); ``c''`` is that of its own projection
-    (``models``, from :func:`window_models` if not given).
+    last also the final sample); ``c''`` is that of its own projection, the
+    one its reduced solution solved (:attr:`~reducedbasis.windows.WindowRecord.model`).
     """
-    models = window_models(system, run) if models is None else models
+    models = [window.model for window in run.windows]
     starts = [int(np.searchsorted(run.t, window.t0 - 1e-9 * max(1.0, abs(window.t0)))) for window in run.windows]
     ends = starts[1:] + [run.t.size]
     out = []
