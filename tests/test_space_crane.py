@@ -253,6 +253,24 @@ def test_joint_rotations_strain_only_their_lab(crane):
                                atol=1e-7 * np.abs(crane.rigid_velocities(t)).max())
 
 
+def test_lab_forces_from_upper_at_several_times_are_the_upper_partition_at_each(crane):
+    # (G R)^T tau = -R^T M (u'' + x_r''), formed with G, R and M themselves, one time at a time
+    times = np.array([0.13, 0.5, 0.87]) * crane.parameters.duration
+    rng = np.random.default_rng(11)
+    acceleration = rng.standard_normal((crane.n, times.size))
+    basis = np.linalg.qr(rng.standard_normal((crane.n, 4)))[0]
+    c_ddot = rng.standard_normal((4, times.size))
+    for argument, u_ddot in ((None, acceleration), (basis, basis @ c_ddot)):
+        forces = crane.lab_forces_from_upper(times, acceleration if argument is None else c_ddot, argument)
+        for j, t in enumerate(times):
+            jacobian = crane.rigid_jacobian(t)
+            inertia = -jacobian.T @ (crane.mass @ (u_ddot[:, j] + crane.rigid_accelerations(t)))
+            expected = inertia / np.diag(crane.lab_matrix(t) @ jacobian)
+            np.testing.assert_allclose(forces[:, j], expected, rtol=1e-11, atol=1e-11 * np.abs(expected).max())
+            single = crane.lab_forces_from_upper(t, u_ddot[:, j])
+            np.testing.assert_allclose(single, expected, rtol=1e-11, atol=1e-11 * np.abs(expected).max())
+
+
 # ------------------------------------------------------------ LAB forces
 @pytest.fixture(scope="module")
 def unreduced():

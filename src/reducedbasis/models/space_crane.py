@@ -91,6 +91,7 @@ class SpaceCrane:
         offsets = reference[bars[:, 1]] - reference[bars[:, 0]]
         self.reference_directions = offsets / np.linalg.norm(offsets, axis=1)[:, None]
         self._boom_bars = np.flatnonzero(geometry.bar_kind != LAB)
+        self._lab_shapes = self._lab_shape_differences()
         self._series_cache: tuple = (None, -1, None, None)
         self._affine_stiffness: AffineStiffness | None = None
 
@@ -288,6 +289,17 @@ class SpaceCrane:
         d = self.rigid_lab_vectors(t)
         return d / np.linalg.norm(d, axis=-1, keepdims=True)
 
+    def _lab_shape_differences(self) -> np.ndarray:
+        """``Phi``'s rows at each LAB's end node minus those at its start node: (N, 3, 12 N).
+
+        ``G Phi`` row k is ``g_k^T`` times block k (a fixed node's rows are zero).
+        """
+        dofs = self.geometry.element_dofs(self.geometry.bars[self.geometry.labs])    # (N, 2, 3)
+        rows = np.zeros(dofs.shape + (self.shapes.shape[1],))
+        keep = dofs >= 0
+        rows[keep] = self.shapes[dofs[keep]].toarray()
+        return rows[:, 1] - rows[:, 0]
+
     def lab_matrix(self, t: float) -> sp.csr_matrix:
         """``G`` (N, n): row k is LAB k's length gradient ``g^T`` at its end node, ``-g^T`` at its start."""
         g = self._lab_directions(_as_scalar_time(t))[0]
@@ -339,13 +351,11 @@ class SpaceCrane:
         projected = self.load_vectors.T if basis is None else self.load_vectors.T @ np.asarray(basis, dtype=float)
         body_inertia = -(projected @ columns)                            # Phi^T M u'', (12 N, n_t)
         rigid_inertia = self._rigid_mass @ self._phi(times, 2).T         # Phi^T M x_r''
-        tau = np.empty((self.n_booms, times.size))
-        for j, time in enumerate(times):
-            rotations, translations, _ = self.body_numbers_series(float(time), 0)
-            rates = joint_rates(self.geometry, rotations[0], translations[0])         # J (12 N, N)
-            rhs = -rates.T @ (body_inertia[:, j] + rigid_inertia[:, j])
-            lever = (self.lab_matrix(float(time)) @ self.shapes) @ rates
-            tau[:, j] = rhs / np.diag(lever)
+        rotations, translations = body_series(self.geometry, times, 0)
+        rates = joint_rates(self.geometry, rotations[0], translations[0])                 # J (n_t, 12 N, N)
+        rhs = -np.einsum("tbk,bt->kt", rates, body_inertia + rigid_inertia)
+        lever = np.einsum("tka,kab,tbk->kt", self._lab_directions(times), self._lab_shapes, rates)  # diag(G R)
+        tau = rhs / lever
         return tau[:, 0] if np.ndim(acceleration) == 1 else tau
 
     # -------------------------------------------------------------- outputs

@@ -98,7 +98,7 @@ def body_shapes(geometry: SpaceCraneGeometry) -> sp.csr_matrix:
 
 
 def joint_rates(geometry: SpaceCraneGeometry, rotations: np.ndarray, translations: np.ndarray) -> np.ndarray:
-    """``d phi / d theta_k`` at one configuration: shape (12 N, N).
+    """``d phi / d theta_k`` at one configuration, or at each of several: shape (..., 12 N, N).
 
     Turning joint k by ``d theta`` turns bodies k .. N about the current axis
     ``w_k = R_{k-1} a_k`` through the current hinge point ``h_k``:
@@ -106,17 +106,20 @@ def joint_rates(geometry: SpaceCraneGeometry, rotations: np.ndarray, translation
 
     Parameters
     ----------
-    rotations, translations : ndarray, shapes (N + 1, 3, 3), (N + 1, 3)
-        The bodies at the configuration.
+    rotations, translations : ndarray, shapes (..., N + 1, 3, 3), (..., N + 1, 3)
+        The bodies at the configuration(s).
     """
     n_booms = geometry.parameters.n_booms
-    rate_translations = np.zeros((n_booms, n_booms + 1, 3))   # per joint k, per body
-    rate_rotations = np.zeros((n_booms, n_booms + 1, 3, 3))
+    lead = translations.shape[:-2]
+    rate_translations = np.zeros(lead + (n_booms, n_booms + 1, 3))   # per joint k, per body
+    rate_rotations = np.zeros(lead + (n_booms, n_booms + 1, 3, 3))
     for k in range(n_booms):
-        axis = rotations[k] @ geometry.hinge_axes[k]
-        point = translations[k] + rotations[k] @ geometry.hinge_points[k]
-        skew = _skew(axis)
-        for body in range(k + 1, n_booms + 1):
-            rate_translations[k, body] = np.cross(axis, translations[body] - point)
-            rate_rotations[k, body] = skew @ rotations[body]
-    return body_numbers(rate_rotations, rate_translations).T
+        axis = rotations[..., k, :, :] @ geometry.hinge_axes[k]                           # (..., 3)
+        point = translations[..., k, :] + rotations[..., k, :, :] @ geometry.hinge_points[k]
+        bodies = slice(k + 1, n_booms + 1)
+        rate_translations[..., k, bodies, :] = np.cross(axis[..., None, :],
+                                                        translations[..., bodies, :] - point[..., None, :])
+        # [w]_x R = w x (each column of R)
+        rate_rotations[..., k, bodies, :, :] = np.cross(axis[..., None, :, None], rotations[..., bodies, :, :],
+                                                        axis=-2)
+    return np.swapaxes(body_numbers(rate_rotations, rate_translations), -1, -2)
