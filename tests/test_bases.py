@@ -197,6 +197,19 @@ def test_modal_basis_of_a_large_sparse_system_by_shift_invert_spans_the_dense_mo
         eigen.lowest_modes(system.stiffness_at(0.0), system.mass, 60)
 
 
+def test_the_shift_invert_modes_are_the_same_digits_at_every_call(monkeypatch):
+    # eigsh's start vector is seeded: unseeded, scipy draws it afresh and the vectors differ in their
+    # last digits from call to call (and from run to run)
+    from reducedbasis import eigen
+
+    n = 300
+    stiffness = sp.diags([np.full(n, 2.0), np.full(n - 1, -1.0), np.full(n - 1, -1.0)], [0, 1, -1], format="csr")
+    mass = sp.identity(n, format="csr")
+    monkeypatch.setattr(eigen, "DENSE_EIGEN_MAX_N", 10)
+    first, second = (eigen.lowest_modes(stiffness, mass, 4) for _ in range(2))
+    assert np.array_equal(first[0], second[0]) and np.array_equal(first[1], second[1])
+
+
 def test_ritz_vectors_of_a_load_that_starts_at_zero_start_from_its_spatial_distribution(chain):
     from reducedbasis.model_files import structure_system
     from reducedbasis.time_functions import Ramp

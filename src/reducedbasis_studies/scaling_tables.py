@@ -21,6 +21,8 @@ import pandas as pd
 import scipy.linalg
 import scipy.sparse.linalg as sla
 
+from reducedbasis.eigen import ARPACK_SEED
+
 from .scaling import profile_run
 from .scaling_solvers import CraneCase, full_run, snapshot_run
 from .settings import ScalingSettings
@@ -181,8 +183,8 @@ def _frequencies(case: CraneCase) -> tuple[float, float]:
         values = scipy.linalg.eigh(_dense(stiffness), _dense(mass), eigvals_only=True)
         return float(np.sqrt(values[0])), float(np.sqrt(values[-1]))
     stiffness, mass = stiffness.tocsc(), mass.tocsc()
-    low = sla.eigsh(stiffness, k=1, M=mass, sigma=0.0, which="LM", return_eigenvectors=False)[0]
-    high = sla.eigsh(stiffness, k=1, M=mass, which="LA", tol=1e-6, return_eigenvectors=False)[0]
+    low = sla.eigsh(stiffness, k=1, M=mass, sigma=0.0, which="LM", return_eigenvectors=False, rng=ARPACK_SEED)[0]
+    high = sla.eigsh(stiffness, k=1, M=mass, which="LA", tol=1e-6, return_eigenvectors=False, rng=ARPACK_SEED)[0]
     return float(np.sqrt(low)), float(np.sqrt(high))
 
 
