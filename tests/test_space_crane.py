@@ -323,6 +323,26 @@ def test_modes_of_each_windows_configurations_give_the_unreduced_tip_and_lab_for
     assert max(errors[3]) <= 1e-3 and min(errors[1]) > 10 * max(errors[3]), errors
 
 
+def test_a_configuration_shared_by_two_windows_is_solved_once_for_the_same_run():
+    # span = T: each window's last configuration is the next one's first; its modes are reused
+    crane = SpaceCrane()
+    system, grid = crane.system(), TimeGrid(0.2, 60)
+    runs = {}
+    for reused in (True, False):  # the run's own dict of modes (the default), or none
+        options = {"points": 3, "span": 4.0, **({} if reused else {"modes": None})}
+        runs[reused] = simulate_reduced(system, "modal", 12, grid, 4.0, basis_options=options,
+                                        segment_integrator=fixed_step_segments(0.02),
+                                        reduced_integrator=fixed_step_windows(0.1))
+    shared, alone = runs[True], runs[False]
+    assert len(shared.windows) == 3
+    assert np.array_equal(shared.u, alone.u)
+    per_window = [(a.basis_flops, b.basis_flops) for a, b in zip(shared.windows, alone.windows)]
+    assert per_window[0][0] == per_window[0][1]  # the first window solves all three
+    solve = per_window[0][1] / 3  # (the selector's share is small beside three dense eigensolvers)
+    for with_modes, without in per_window[1:]:
+        assert 0.5 * solve < without - with_modes <= 1.01 * solve
+
+
 def test_bad_arguments_are_refused_by_name():
     crane = SpaceCrane()
     with pytest.raises(ValueError, match="parameters"):

@@ -257,7 +257,7 @@ def ritz(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=N
 
 def modal(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=None,
           *, counter: FlopCounter | None = None, points: int = 1, span: float = 0.0,
-          **options) -> BasisSelection:
+          modes: dict | None = None, **options) -> BasisSelection:
     """The ``m`` lowest eigenvectors of ``(K(t0), M)``, M-orthonormal; or of several ``K(t)`` of a window.
 
     :func:`~reducedbasis.eigen.lowest_modes`: a dense generalised symmetric
@@ -275,6 +275,11 @@ def modal(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=
     configurations span the deflections of all of them (a basis concatenated
     from several parameter points, as in parametric model reduction). A
     constant ``K`` has one configuration: ``points`` is then 1.
+
+    ``modes`` (a dict, filled in) holds the modes already computed, by time
+    and count: those asked again are reused and not charged again. A run
+    hands one to all its windows (:func:`~reducedbasis.windows.basis_builder`):
+    with ``span = T`` a window's last configuration is the next one's first.
     """
     del u, v
     _check_size(system, m)
@@ -284,7 +289,7 @@ def modal(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=
         times, count = [t0], min(m, system.n)
     else:
         times, count = [t0 + span * i / (points - 1) for i in range(points)], min(-(-m // points), system.n)
-    candidates = [vector for t in times for vector in _lowest_modes_at(system, t, count, counter).T]
+    candidates = [vector for t in times for vector in _lowest_modes_at(system, t, count, counter, modes).T]
     return select_basis(candidates, system.n, m, inner=system.mass, method="modal", counter=counter, **options)
 
 
@@ -300,8 +305,15 @@ def _check_points(points, span) -> tuple[int, float]:
     return int(points), float(span)
 
 
-def _lowest_modes_at(system: SecondOrderSystem, t: float, count: int, counter: FlopCounter | None) -> np.ndarray:
-    """The ``count`` lowest eigenvectors of ``(K(t), M)``, (n, count), their work charged under ``"basis"``."""
+def _lowest_modes_at(system: SecondOrderSystem, t: float, count: int, counter: FlopCounter | None,
+                     modes: dict | None = None) -> np.ndarray:
+    """The ``count`` lowest eigenvectors of ``(K(t), M)``, (n, count), their work charged under ``"basis"``.
+
+    Read from ``modes`` if there (uncharged), else computed and kept there.
+    """
+    key = (float(t), int(count))
+    if modes is not None and key in modes:
+        return modes[key]
     stiffness = system.stiffness_at(t)
     defect = symmetry_defect(stiffness)
     if defect > SYMMETRY_TOL:
@@ -314,6 +326,8 @@ def _lowest_modes_at(system: SecondOrderSystem, t: float, count: int, counter: F
     _, vectors = lowest_modes(stiffness, mass, count, work=work)
     if counter is not None:
         counter.add("basis", sum(work))
+    if modes is not None:
+        modes[key] = vectors
     return vectors
 
 

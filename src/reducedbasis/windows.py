@@ -308,6 +308,8 @@ def basis_builder(system: SecondOrderSystem, method: str, m: int, *, dt: float |
     ``source="restart"``.
     """
     options = dict(basis_options or {})
+    if method == "modal":
+        options.setdefault("modes", {})  # the run's modes by time: consecutive windows may share a configuration
     if method == "snapshots":
         options.update(dt=dt, rtol=snapshot_rtol, atol_relative=snapshot_atol_relative,
                        reference=reference if source == "reference" else None, integration=snapshot_integration)
