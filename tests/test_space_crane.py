@@ -323,6 +323,20 @@ def test_modes_of_each_windows_configurations_give_the_unreduced_tip_and_lab_for
     assert max(errors[3]) <= 1e-3 and min(errors[1]) > 10 * max(errors[3]), errors
 
 
+def test_the_tabulated_rigid_motion_is_the_same_numbers_and_the_integrators_ask_for_it():
+    tabulated, fresh = SpaceCrane(), SpaceCrane()
+    times = 3.0 + 0.1 * np.arange(40)
+    tabulated.tabulate(times)
+    for t in times[::7]:
+        for order in (0, 1, 2):
+            for mine, theirs in zip(tabulated.body_numbers_series(t, order), fresh.body_numbers_series(t, order)):
+                assert np.array_equal(mine, theirs)
+    assert np.array_equal(tabulated.system().load(times[5]), fresh.system().load(times[5]))
+    # a fixed-step run hands its step times to the model through the system (SecondOrderSystem.tabulate)
+    generalized_alpha(tabulated.system(), 0.05, 10, rho_inf=0.8)
+    assert set(tabulated._series_table[0]) == {0.05 * k for k in range(11)}
+
+
 def test_a_configuration_shared_by_two_windows_is_solved_once_for_the_same_run():
     # span = T: each window's last configuration is the next one's first; its modes are reused
     crane = SpaceCrane()

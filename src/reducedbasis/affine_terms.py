@@ -426,6 +426,12 @@ class AffineLoad:
     weights_many : callable, optional
         ``times -> phi``, shape (T, L): ``weights`` at many times in one call
         (what :meth:`weights_for` uses; without it, one call per time).
+    tabulate : callable, optional
+        ``times -> None``: the model prepares its scalar functions of time
+        (these weights, and its stiffness's where it shares them) at every
+        time of ``times`` at once, so that later evaluations there are
+        look-ups of the same numbers. A system's ``tabulate`` calls it with
+        an integrator's step times.
     dtype : numpy dtype
         Precision of ``P`` and of ``phi(t)``, as for :class:`AffineStiffness`.
 
@@ -439,7 +445,7 @@ class AffineLoad:
 
     def __init__(self, vectors, weights: Callable, *, weight_series: Callable | None = None,
                  weights_flops: float = 0.0, weights_many: Callable | None = None,
-                 dtype=np.float64) -> None:
+                 tabulate: Callable | None = None, dtype=np.float64) -> None:
         self.dtype = np.dtype(dtype)
         self.vectors = _dense(vectors, self.dtype)
         if self.vectors.ndim != 2:
@@ -447,6 +453,7 @@ class AffineLoad:
         self.n = self.vectors.shape[0]
         self.weights = weights
         self.weights_many = weights_many
+        self.tabulate = tabulate
         self.weight_series = weight_series
         self.weights_flops = float(weights_flops)
         self._cache: tuple = (None, None)
@@ -522,7 +529,7 @@ class AffineLoad:
         w = np.asarray(left_basis, dtype=float)
         reduced = AffineLoad(w.T @ np.asarray(self.vectors, dtype=float), self.weights,
                              weight_series=self.weight_series, weights_flops=self.weights_flops,
-                             weights_many=self.weights_many)
+                             weights_many=self.weights_many, tabulate=self.tabulate)
         return reduced, flops.dense_matmat(w.shape[1], self.n, self.vectors.shape[1])
 
     def __repr__(self) -> str:

@@ -504,7 +504,14 @@ class SecondOrderSystem:
         return solver if computed else ReusedSolver(solver)
 
     def tabulate(self, times) -> float:
-        """Nothing to prepare: ``K(t)`` and ``p(t)`` are evaluated when asked; 0 flops."""
+        """Let an affine load's model prepare its functions of time at all ``times`` at once; 0 flops.
+
+        :attr:`AffineLoad.tabulate <reducedbasis.affine_terms.AffineLoad>`, where the model gives one
+        (the space crane's rigid motion); otherwise ``K(t)`` and ``p(t)`` are evaluated when asked. The
+        evaluations are charged when made, as without.
+        """
+        if self.affine_load is not None and self.affine_load.tabulate is not None:
+            self.affine_load.tabulate(np.asarray(times, dtype=float))
         return 0.0
 
     # ------------------------------------------------------------ copies

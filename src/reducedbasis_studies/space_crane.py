@@ -133,6 +133,7 @@ def reduced_run(crane: SpaceCrane, method: str, m: int, T: float, step: float, e
 
 def _crane_outputs(crane: SpaceCrane, run: ReducedRun, start: float, control: dict | None = None):
     """The tip and the LAB forces of a reduced ``run`` (each window's own acceleration), timed from ``start``."""
+    crane.tabulate(run.t)  # (each output sample's reduced acceleration reads the rigid motion there)
     accelerations = reduced_accelerations(run)
     forces = np.hstack([crane.lab_forces_from_upper(times, c_ddot, basis) for times, c_ddot, basis in accelerations])
     return SpaceCraneRun(run.t, crane.tip_rows() @ run.u, forces, time.perf_counter() - start, run,

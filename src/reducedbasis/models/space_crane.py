@@ -93,6 +93,7 @@ class SpaceCrane:
         self._boom_bars = np.flatnonzero(geometry.bar_kind != LAB)
         self._lab_shapes = self._lab_shape_differences()
         self._series_cache: tuple = (None, -1, None, None)
+        self._series_table: tuple = ({}, None, None, None)  # (index by time, rotations, translations, numbers)
         self._affine_stiffness: AffineStiffness | None = None
 
     # ------------------------------------------------------------- assembly
@@ -170,6 +171,10 @@ class SpaceCrane:
         (order + 1, N + 1, 3) and ``phi`` (order + 1, 12 N), read-only views of the cache.
         """
         t, order = _as_scalar_time(t), _as_order(order)
+        index, rotations, translations, tabulated = self._series_table
+        if order <= STEPPING_ORDER and t in index:
+            j = index[t]
+            return rotations[: order + 1, j], translations[: order + 1, j], tabulated[: order + 1, j]
         cached_t, cached_order, bodies, numbers = self._series_cache
         if cached_t != t or cached_order < order:
             terms = STEPPING_ORDER if order <= STEPPING_ORDER else max(order, MIN_SERIES_ORDER)
@@ -180,6 +185,21 @@ class SpaceCrane:
                 array.setflags(write=False)
             self._series_cache = (t, terms, bodies, numbers)
         return bodies[0][: order + 1], bodies[1][: order + 1], numbers[: order + 1]
+
+    def tabulate(self, times) -> None:
+        """Compute the bodies' series at every time of ``times`` in one call, for :meth:`body_numbers_series`.
+
+        The series go to :data:`STEPPING_ORDER`, the same numbers bit for bit as
+        one time at a time. An integrator asks for them (through its system's ``tabulate``) with its
+        step times before stepping: vectorised over the times they cost about a
+        thirtieth of one evaluation per time. The table holds the last call's times.
+        """
+        times = np.asarray(times, dtype=float).ravel()
+        rotations, translations = body_series(self.geometry, times, STEPPING_ORDER)
+        numbers = body_numbers(rotations, translations)
+        for array in (rotations, translations, numbers):  # handed out by reference: callers must not change them
+            array.setflags(write=False)
+        self._series_table = ({float(t): j for j, t in enumerate(times)}, rotations, translations, numbers)
 
     def _phi(self, t, order: int) -> np.ndarray:
         """``phi^(order)`` at every time of ``t``: (12 N,) for a scalar, (n_t, 12 N) for an array."""
@@ -389,7 +409,8 @@ class SpaceCrane:
         def many(times):
             return self._phi(np.asarray(times, dtype=float), 2)
 
-        return AffineLoad(self.load_vectors, weights, weight_series=self._load_weight_series, weights_many=many)
+        return AffineLoad(self.load_vectors, weights, weight_series=self._load_weight_series, weights_many=many,
+                          tabulate=self.tabulate)
 
     def affine_stiffness(self) -> AffineStiffness:
         """``K(q(t))`` as affine terms: 45 per boom turning with it, one per LAB, the springs constant.
