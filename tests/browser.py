@@ -16,6 +16,8 @@ import shutil
 import subprocess
 from pathlib import Path
 
+from reducedbasis_studies.mathml import MATH
+
 #: Chromium's executables, in the order looked for (Debian's package installs ``chromium``).
 EXECUTABLES = ("chromium", "chromium-browser", "google-chrome")
 #: Headless, offline, and quiet: the background services' connections would each be refused.
@@ -47,8 +49,6 @@ window.addEventListener("load", () => {
 </script>
 """
 REPORT = re.compile(r'<pre id="reader-report">(.*?)</pre>', re.S)
-#: A formula left as TeX: text between two dollars, the first not followed by a space (Pandoc's rule).
-RAW_TEX = re.compile(r"\$\$?[^\s$][^$]*\$")
 
 
 def chromium() -> str | None:
@@ -97,8 +97,11 @@ def reader_report(page: Path, scratch: Path, executable: str, *, timeout: float 
 
 
 def raw_tex(report: dict) -> list[str]:
-    """The ``$…$`` spans left in a report's visible text (formulas the browser shows as TeX)."""
-    return [span for text in report["text"] for span in RAW_TEX.findall(text)]
+    """The ``$…$`` and ``$$…$$`` spans left in a report's visible text (formulas the browser shows as TeX).
+
+    Found by the rule that converts them (:data:`reducedbasis_studies.mathml.MATH`, Pandoc's).
+    """
+    return [found.group(0) for text in report["text"] for found in MATH.finditer(text) if found.group("code") is None]
 
 
 def unset_math(report: dict) -> list[dict]:

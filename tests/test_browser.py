@@ -35,7 +35,7 @@ def test_the_probe_sees_raw_tex_hidden_formulas_and_images_that_do_not_load(tmp_
     page.write_text(
         "<html><body><div class='jp-RenderedMarkdown'><p>Start from $u_0 = e_1$ at rest.</p>"
         "<p><math><mi>x</mi><mo>=</mo><mn>1</mn></math></p>"
-        "<p style='display:none'><math><mi>y</mi></math></p></div>"
+        "<p style='display:none'><math><mi>y</mi></math></p><p>Not math: from $5 to $6.</p></div>"
         "<div><p>Outside the markdown: $not read$</p></div>"
         f"<img src='{png_data_uri()}'><img src='missing.png'><img src='https://example.com/a.png'>"
         "</body></html>", encoding="utf-8")

@@ -384,6 +384,8 @@ def test_workflow_runs_on_test_config(workflow_copy):
         assert html.count("<math") >= len(formulas), page.name
         for formula in formulas:
             assert " ".join(f"${formula}$".split()) not in html, (page.name, formula)
+        executed = page.with_suffix(".ipynb")  # every figure the notebook writes is shown in its page
+        assert html.count('src="data:image/png;base64,') >= len(figure_files(executed)), page.name
     if chromium() is not None:  # (without one, tests/test_browser.py says so as a skip)
         pages_read_offline(workflow_copy, chromium())
     for stem in FINDINGS_FIRST:  # what a notebook found is its first section, before any figure

@@ -327,14 +327,36 @@ def test_the_tabulated_rigid_motion_is_the_same_numbers_and_the_integrators_ask_
     tabulated, fresh = SpaceCrane(), SpaceCrane()
     times = 3.0 + 0.1 * np.arange(40)
     tabulated.tabulate(times)
+    table = tabulated._series_table
     for t in times[::7]:
         for order in (0, 1, 2):
-            for mine, theirs in zip(tabulated.body_numbers_series(t, order), fresh.body_numbers_series(t, order)):
-                assert np.array_equal(mine, theirs)
+            for mine, theirs, kept in zip(tabulated.body_numbers_series(t, order),
+                                          fresh.body_numbers_series(t, order), table[1:]):
+                assert np.array_equal(mine, theirs) and np.shares_memory(mine, kept)  # read from the table
     assert np.array_equal(tabulated.system().load(times[5]), fresh.system().load(times[5]))
-    # a fixed-step run hands its step times to the model through the system (SecondOrderSystem.tabulate)
+    # a fixed-step run hands its step times to the model through the system (SecondOrderSystem.tabulate),
+    # and so does a reduced one: the projection keeps the hook
     generalized_alpha(tabulated.system(), 0.05, 10, rho_inf=0.8)
     assert set(tabulated._series_table[0]) == {0.05 * k for k in range(11)}
+    basis = np.linalg.qr(np.random.default_rng(2).standard_normal((tabulated.n, 3)))[0]
+    generalized_alpha(project(tabulated.system(), basis).system, 0.1, 4, rho_inf=0.8)
+    assert set(tabulated._series_table[0]) == {0.1 * k for k in range(5)}
+    with pytest.raises(ValueError, match="times must be finite"):
+        tabulated.tabulate([0.0, np.nan])
+
+
+def test_a_run_pickles_without_its_window_models(unreduced):
+    import pickle
+
+    crane, _ = unreduced
+    run = simulate_reduced(crane.system(), "path_derivatives", 4, TimeGrid(0.2, 10), 1.0,
+                           segment_integrator=fixed_step_segments(0.02), reduced_integrator=fixed_step_windows(0.1))
+    assert all(window.model is not None for window in run.windows)
+    again = pickle.loads(pickle.dumps(run))  # (a time-varying model's functions are local closures)
+    assert np.array_equal(again.u, run.u) and all(window.model is None for window in again.windows)
+    assert np.array_equal(again.windows[1].basis, run.windows[1].basis)
+    with pytest.raises(ValueError, match="keep no projected model"):
+        reduced_accelerations(again)
 
 
 def test_a_configuration_shared_by_two_windows_is_solved_once_for_the_same_run():

@@ -430,8 +430,9 @@ class AffineLoad:
         ``times -> None``: the model prepares its scalar functions of time
         (these weights, and its stiffness's where it shares them) at every
         time of ``times`` at once, so that later evaluations there are
-        look-ups of the same numbers. A system's ``tabulate`` calls it with
-        an integrator's step times.
+        look-ups of the same numbers. :meth:`SecondOrderSystem.tabulate
+        <reducedbasis.systems.SecondOrderSystem.tabulate>` calls it with an
+        integrator's step times; a projection keeps it.
     dtype : numpy dtype
         Precision of ``P`` and of ``phi(t)``, as for :class:`AffineStiffness`.
 

@@ -276,14 +276,17 @@ def modal(system: SecondOrderSystem, m: int, t0: float | None = None, u=None, v=
     from several parameter points, as in parametric model reduction). A
     constant ``K`` has one configuration: ``points`` is then 1.
 
-    ``modes`` (a dict, filled in) holds the modes already computed, by time
-    and count: those asked again are reused and not charged again. A run
-    hands one to all its windows (:func:`~reducedbasis.windows.basis_builder`):
-    with ``span = T`` a window's last configuration is the next one's first.
+    ``modes`` (a dict, filled in) holds the modes of this ``system`` already
+    computed, by time (exactly equal) and count: those asked again are
+    reused, read-only, and not charged again. A run hands one to all its
+    windows (:func:`~reducedbasis.windows.basis_builder`): with ``span = T``
+    a window's last configuration is the next one's first.
     """
     del u, v
     _check_size(system, m)
     points, span = _check_points(points, span)
+    if modes is not None and not isinstance(modes, dict):
+        raise ValueError(f"modes must be a dict (or None), got {type(modes).__name__}")
     t0 = system.t0 if t0 is None else float(t0)
     if points == 1 or system.time_invariant:
         times, count = [t0], min(m, system.n)
@@ -327,6 +330,7 @@ def _lowest_modes_at(system: SecondOrderSystem, t: float, count: int, counter: F
     if counter is not None:
         counter.add("basis", sum(work))
     if modes is not None:
+        vectors.setflags(write=False)  # shared with the windows that reuse it
         modes[key] = vectors
     return vectors
 

@@ -20,14 +20,19 @@ from . import flops
 from .linalg import FIXED_ORDER_MIN_N, as_dense, factorize, symmetric_order
 from .tolerances import SHIFT_RTOL
 
-__all__ = ["DENSE_EIGEN_MAX_N", "SHIFT_RTOL", "ARPACK_SEED", "lowest_modes", "uses_shift_invert"]
+__all__ = ["DENSE_EIGEN_MAX_N", "SHIFT_RTOL", "ARPACK_SEED", "arpack_start", "lowest_modes", "uses_shift_invert"]
 
 #: Largest model solved by the dense eigensolver (DOF); sparse models above it use ``eigsh``.
 DENSE_EIGEN_MAX_N = 2000
-#: The seed of ``eigsh``'s start vector (its ``rng``), the same at every call. Left unset, scipy
-#: draws it from fresh entropy, and the eigenvectors differ from run to run in their last digits
-#: (a reduced run of the space crane at n = 10 503: its LAB forces by 2e-9 of their peak).
+#: The seed of ``eigsh``'s start vector (:func:`arpack_start`), the same at every call. Without a
+#: start vector scipy draws one from fresh entropy, and the eigenvectors differ from run to run in
+#: their last digits (a reduced run of the space crane at n = 10 503: its LAB forces by 2e-9 of their peak).
 ARPACK_SEED = 0
+
+
+def arpack_start(n: int) -> np.ndarray:
+    """``eigsh``'s start vector ``v0`` for ``n`` unknowns: uniform in [-1, 1], from :data:`ARPACK_SEED`."""
+    return np.random.default_rng(ARPACK_SEED).uniform(-1.0, 1.0, int(n))
 
 
 def uses_shift_invert(stiffness, mass) -> bool:
@@ -96,7 +101,7 @@ def lowest_modes(stiffness, mass, count: int, vectors: bool = True, work: list |
     result = spla.eigsh(spla.LinearOperator(symmetric.shape, matvec=symmetric.__matmul__), k=count,
                         M=spla.LinearOperator(mass.shape, matvec=mass_product), sigma=sigma, which="LM",
                         OPinv=spla.LinearOperator(mass.shape, matvec=shifted_solve),
-                        return_eigenvectors=vectors, rng=ARPACK_SEED)
+                        return_eigenvectors=vectors, v0=arpack_start(n))
     if work is not None:
         work.append(factor.factor_flops + counts["solves"] * factor.solve_flops()
                     + counts["products"] * flops.matvec(mass))

@@ -105,14 +105,17 @@ def paper_style(overrides: Mapping[str, Any] | None = None) -> Iterator[None]:
     rc = dict(PAPER_RC)
     if overrides:
         rc.update(overrides)
-    with mpl.rc_context(rc):
-        try:
-            yield
-        finally:
-            interactive = mpl.is_interactive()
-    # A backend loaded inside (a notebook's first figure loads the inline one, which turns
-    # interactive mode on) must stay interactive: restored, no later figure would be shown.
-    mpl.interactive(interactive)
+    interactive = mpl.is_interactive()
+    try:
+        with mpl.rc_context(rc):
+            try:
+                yield
+            finally:
+                interactive = mpl.is_interactive()
+    finally:
+        # A backend loaded inside (a notebook's first figure loads the inline one, which turns
+        # interactive mode on) must stay interactive: restored, no later figure would be shown.
+        mpl.interactive(interactive)
 
 
 def new_figure(

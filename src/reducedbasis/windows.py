@@ -27,7 +27,7 @@ from __future__ import annotations
 import contextlib
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -103,10 +103,12 @@ class WindowRecord:
         This window's state at ``t0``.
     basis_flops, solve_flops : float
         Operations spent in this window on the basis and on the reduced solve.
-    model : ReducedModel
+    model : ReducedModel or None
         The window's projection of the system onto ``basis``, from its start
         state at ``t_start`` (what its reduced solution solved: the reduced
         accelerations of its outputs are read from it, not projected again).
+        Not pickled (it holds the model's functions of time, often local
+        closures): a record read back from a pickle has None.
     growing_modes : bool
         Whether the window's projected system had a growing mode at its start
         (:func:`~reducedbasis.projection.has_growing_modes`; the
@@ -124,8 +126,12 @@ class WindowRecord:
     v_after: np.ndarray
     basis_flops: float
     solve_flops: float
-    model: ReducedModel
+    model: ReducedModel | None = field(repr=False, compare=False)
     growing_modes: bool = False
+
+    def __getstate__(self) -> dict:
+        """The record without its model, for pickling (see ``model``)."""
+        return {**self.__dict__, "model": None}
 
     @property
     def rank(self) -> int:

@@ -21,7 +21,7 @@ import pandas as pd
 import scipy.linalg
 import scipy.sparse.linalg as sla
 
-from reducedbasis.eigen import ARPACK_SEED
+from reducedbasis.eigen import arpack_start
 
 from .scaling import profile_run
 from .scaling_solvers import CraneCase, full_run, snapshot_run
@@ -183,8 +183,9 @@ def _frequencies(case: CraneCase) -> tuple[float, float]:
         values = scipy.linalg.eigh(_dense(stiffness), _dense(mass), eigvals_only=True)
         return float(np.sqrt(values[0])), float(np.sqrt(values[-1]))
     stiffness, mass = stiffness.tocsc(), mass.tocsc()
-    low = sla.eigsh(stiffness, k=1, M=mass, sigma=0.0, which="LM", return_eigenvectors=False, rng=ARPACK_SEED)[0]
-    high = sla.eigsh(stiffness, k=1, M=mass, which="LA", tol=1e-6, return_eigenvectors=False, rng=ARPACK_SEED)[0]
+    start = arpack_start(case.n)
+    low = sla.eigsh(stiffness, k=1, M=mass, sigma=0.0, which="LM", return_eigenvectors=False, v0=start)[0]
+    high = sla.eigsh(stiffness, k=1, M=mass, which="LA", tol=1e-6, return_eigenvectors=False, v0=start)[0]
     return float(np.sqrt(low)), float(np.sqrt(high))
 
 

@@ -176,6 +176,8 @@ def reduced_accelerations(run: ReducedRun) -> list[tuple[np.ndarray, np.ndarray,
     one its reduced solution solved (:attr:`~reducedbasis.windows.WindowRecord.model`).
     """
     models = [window.model for window in run.windows]
+    if any(model is None for model in models):
+        raise ValueError("run: its windows keep no projected model (a run read back from a pickle); run it again")
     starts = [int(np.searchsorted(run.t, window.t0 - 1e-9 * max(1.0, abs(window.t0)))) for window in run.windows]
     ends = starts[1:] + [run.t.size]
     out = []

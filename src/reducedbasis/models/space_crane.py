@@ -167,6 +167,9 @@ class SpaceCrane:
     def body_numbers_series(self, t: float, order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Normalised Taylor coefficients about ``t`` of the bodies and of ``phi``, cached per ``t``.
 
+        Read from the table of :meth:`tabulate` where ``t`` is one of its times and
+        ``order <= STEPPING_ORDER``; else computed, and kept for the last ``t``.
+
         Returns ``rotations`` (order + 1, N + 1, 3, 3), ``translations``
         (order + 1, N + 1, 3) and ``phi`` (order + 1, 12 N), read-only views of the cache.
         """
@@ -193,8 +196,13 @@ class SpaceCrane:
         one time at a time. An integrator asks for them (through its system's ``tabulate``) with its
         step times before stepping: vectorised over the times they cost about a
         thirtieth of one evaluation per time. The table holds the last call's times.
+
+        Parameters
+        ----------
+        times : float or 1-D array
+            Times (s), finite.
         """
-        times = np.asarray(times, dtype=float).ravel()
+        times = np.atleast_1d(_as_time(times, "times"))
         rotations, translations = body_series(self.geometry, times, STEPPING_ORDER)
         numbers = body_numbers(rotations, translations)
         for array in (rotations, translations, numbers):  # handed out by reference: callers must not change them
