@@ -61,8 +61,6 @@ class SpaceCraneRun:
         The reduced run (None for the unreduced one).
     u : ndarray or None
         The unreduced deflections (n, n_t) (m); None for a reduced run (``run.u``).
-    models : tuple of ReducedModel
-        Each window's projection, made once (empty for the unreduced run).
     flops : float
         The unreduced run's operation count (NaN for a reduced run: ``run`` has its own).
     control : dict
@@ -76,7 +74,6 @@ class SpaceCraneRun:
     wall: float
     run: ReducedRun | None = None
     u: np.ndarray | None = None
-    models: tuple = ()
     flops: float = float("nan")
     control: dict = field(default_factory=dict)
 
@@ -133,11 +130,10 @@ def reduced_run(crane: SpaceCrane, method: str, m: int, T: float, step: float, e
 
 def _crane_outputs(crane: SpaceCrane, run: ReducedRun, start: float, control: dict | None = None):
     """The tip and the LAB forces of a reduced ``run`` (each window's own acceleration), timed from ``start``."""
-    crane.tabulate(run.t)  # (each output sample's reduced acceleration reads the rigid motion there)
     accelerations = reduced_accelerations(run)
     forces = np.hstack([crane.lab_forces_from_upper(times, c_ddot, basis) for times, c_ddot, basis in accelerations])
     return SpaceCraneRun(run.t, crane.tip_rows() @ run.u, forces, time.perf_counter() - start, run,
-                         models=tuple(window.model for window in run.windows), control=control or {})
+                         control=control or {})
 
 
 def controlled_run(crane: SpaceCrane, method: str, m: int, target: float, t_min: float, step: float, every: int,
@@ -182,6 +178,7 @@ def reduced_accelerations(run: ReducedRun) -> list[tuple[np.ndarray, np.ndarray,
     ends = starts[1:] + [run.t.size]
     out = []
     for model, first, last in zip(models, starts, ends):
+        model.system.tabulate(run.t[first:last])  # (the model's functions of time at all its samples at once)
         coordinates = model.basis.T @ run.u[:, first:last]
         c_ddot = np.column_stack([model.system.acceleration(float(t), coordinates[:, j])
                                   for j, t in enumerate(run.t[first:last])])
@@ -203,11 +200,12 @@ def update_jumps(crane: SpaceCrane, run: SpaceCraneRun) -> tuple[np.ndarray, np.
     """At every update t0 (window >= 1): the jump of the tip (m) and of the LAB forces (N, largest over the LABs).
 
     New window's value at t0 minus the previous window's there (``docs/methods.md``),
-    the LAB forces from each window's own reduced acceleration (``run.models``).
+    the LAB forces from each window's own reduced acceleration (its ``model``).
     """
     tips, forces = [], []
     windows = run.run.windows
-    for previous, model, window in zip(run.models[:-1], run.models[1:], windows[1:]):
+    models = [window.model for window in windows]
+    for previous, model, window in zip(models[:-1], models[1:], windows[1:]):
         values = [(crane.tip_rows() @ u, crane.lab_forces_from_upper(window.t0, _reduced_acceleration(m, window.t0, u),
                                                                      m.basis))
                   for m, u in ((previous, window.u_before), (model, window.u_after))]

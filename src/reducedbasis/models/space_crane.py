@@ -91,6 +91,7 @@ class SpaceCrane:
         offsets = reference[bars[:, 1]] - reference[bars[:, 0]]
         self.reference_directions = offsets / np.linalg.norm(offsets, axis=1)[:, None]
         self._boom_bars = np.flatnonzero(geometry.bar_kind != LAB)
+        self._lab_dofs = geometry.element_dofs(geometry.bars[geometry.labs])   # (N, 2, 3): start, end; -1 fixed
         self._lab_shapes = self._lab_shape_differences()
         self._series_cache: tuple = (None, -1, None, None)
         self._series_table: tuple = ({}, None, None, None)  # (index by time, rotations, translations, numbers)
@@ -306,15 +307,23 @@ class SpaceCrane:
 
         Their lengths are the commanded LAB lengths, at which the rigid configuration is stress-free.
         """
-        times = np.atleast_1d(_as_time(t))
-        rotations, translations = body_series(self.geometry, times, 0)
+        rotations, translations = body_series(self.geometry, np.atleast_1d(_as_time(t)), 0)
+        return self._lab_vectors_of(rotations[0], translations[0])
+
+    def _lab_vectors_of(self, rotations: np.ndarray, translations: np.ndarray) -> np.ndarray:
+        """LAB k's end minus its start (m) for bodies (n_t, N + 1, 3, 3), (n_t, N + 1, 3): (n_t, N, 3)."""
         bars = self.geometry.bars[self.geometry.labs]
-        return (self._node_positions(rotations[0], translations[0], bars[:, 1])
-                - self._node_positions(rotations[0], translations[0], bars[:, 0]))
+        return (self._node_positions(rotations, translations, bars[:, 1])
+                - self._node_positions(rotations, translations, bars[:, 0]))
 
     def _lab_directions(self, t) -> np.ndarray:
         """Unit directions of the LABs at each time of ``t``: (n_t, N, 3)."""
-        d = self.rigid_lab_vectors(t)
+        rotations, translations = body_series(self.geometry, np.atleast_1d(_as_time(t)), 0)
+        return self._lab_directions_of(rotations[0], translations[0])
+
+    def _lab_directions_of(self, rotations: np.ndarray, translations: np.ndarray) -> np.ndarray:
+        """Unit directions of the LABs for bodies as in :meth:`_lab_vectors_of`: (n_t, N, 3)."""
+        d = self._lab_vectors_of(rotations, translations)
         return d / np.linalg.norm(d, axis=-1, keepdims=True)
 
     def _lab_shape_differences(self) -> np.ndarray:
@@ -322,7 +331,7 @@ class SpaceCrane:
 
         ``G Phi`` row k is ``g_k^T`` times block k (a fixed node's rows are zero).
         """
-        dofs = self.geometry.element_dofs(self.geometry.bars[self.geometry.labs])    # (N, 2, 3)
+        dofs = self._lab_dofs
         rows = np.zeros(dofs.shape + (self.shapes.shape[1],))
         keep = dofs >= 0
         rows[keep] = self.shapes[dofs[keep]].toarray()
@@ -331,7 +340,7 @@ class SpaceCrane:
     def lab_matrix(self, t: float) -> sp.csr_matrix:
         """``G`` (N, n): row k is LAB k's length gradient ``g^T`` at its end node, ``-g^T`` at its start."""
         g = self._lab_directions(_as_scalar_time(t))[0]
-        dofs = self.geometry.element_dofs(self.geometry.bars[self.geometry.labs])    # (N, 2, 3)
+        dofs = self._lab_dofs
         values = np.stack([-g, g], axis=1)
         rows = np.broadcast_to(np.arange(self.n_booms)[:, None, None], dofs.shape)
         keep = dofs >= 0
@@ -358,7 +367,7 @@ class SpaceCrane:
         """
         times, columns = self._columns(t, u, "u")
         g = self._lab_directions(times)                                                   # (n_t, N, 3)
-        dofs = self.geometry.element_dofs(self.geometry.bars[self.geometry.labs])         # (N, 2, 3)
+        dofs = self._lab_dofs
         padded = np.vstack([columns, np.zeros((1, columns.shape[1]))])                    # row -1: a fixed node
         stretch = padded[dofs[:, 1]] - padded[dofs[:, 0]]                                 # (N, 3, n_t)
         tau = self.geometry.bar_stiffness[self.geometry.labs][:, None] * np.einsum("tka,kat->kt", g, stretch)
@@ -382,7 +391,8 @@ class SpaceCrane:
         rotations, translations = body_series(self.geometry, times, 0)
         rates = joint_rates(self.geometry, rotations[0], translations[0])                 # J (n_t, 12 N, N)
         rhs = -np.einsum("tbk,bt->kt", rates, body_inertia + rigid_inertia)
-        lever = np.einsum("tka,kab,tbk->kt", self._lab_directions(times), self._lab_shapes, rates)  # diag(G R)
+        g = self._lab_directions_of(rotations[0], translations[0])
+        lever = np.einsum("tka,kab,tbk->kt", g, self._lab_shapes, rates)                  # diag(G R)
         tau = rhs / lever
         return tau[:, 0] if np.ndim(acceleration) == 1 else tau
 
