@@ -58,7 +58,7 @@ def _systems():
         setup = study_setup(settings)
         yield "tuning", name, setup.system, dt, sizes, methods, setup.options
     for name, (_, case) in error_control.HELD_OUT.items():
-        if case.step is not None:  # the large cranes: generalized-alpha, the error-control evaluation's alone
+        if case.benchmark_scale:  # the large cranes: generalized-alpha, the error-control evaluation's alone
             continue
         system, _, case = error_control.setup(name)
         sizes = CHAIN_SIZES if case.kind == "chain" else CRANE_SIZES

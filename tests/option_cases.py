@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from config_draws import REPO, load_schema, load_test_config
+from reducedbasis_studies.error_control_systems import HELD_OUT
 
 #: The example model every case carries (its paths are relative to the repository, where cases run).
 EXAMPLE_MODEL = "cantilever"
@@ -190,7 +191,7 @@ def _with(config: dict, path: tuple[str, ...], value: Any) -> dict:
 #: Values of benchmark scale: checked against the schema and the workflow's parameters with every
 #: other case, but their jobs run in the benchmarks target (the planar cranes of n = 1000 and 4000 of
 #: the error-control evaluation take minutes each), not in the option runs.
-BENCHMARK_SCALE = {"error_control.systems": [["crane250"], ["crane1000"]]}
+BENCHMARK_SCALE = {"error_control.systems": [[name] for name, (_, case) in HELD_OUT.items() if case.benchmark_scale]}
 
 
 #: What a key left out of a section means, where it is not the schema's first value (the defaults of

@@ -31,6 +31,7 @@ from .flops import FlopCounter
 from .grid import steps_in
 from .integrators import Trajectory
 from .projection import ReducedModel, project
+from .tolerances import RHO_INF
 
 __all__ = ["FixedStepWindows", "fixed_step_segments", "fixed_step_windows", "reprojected"]
 
@@ -51,7 +52,7 @@ def _check_times(times: np.ndarray, step: float, start: float | None = None) -> 
         raise ValueError(f"times must be evenly spaced, got spacings from {spacing.min():g} to {spacing.max():g} s")
 
 
-def fixed_step_segments(step: float, rho_inf: float = 0.8, system=None) -> Callable[..., Trajectory]:
+def fixed_step_segments(step: float, rho_inf: float = RHO_INF, system=None) -> Callable[..., Trajectory]:
     """Restarted snapshot segments by generalized-alpha with step ``step`` (s).
 
     Returns ``integrate(segment, times, counter)``: the unreduced ``segment``
@@ -78,7 +79,7 @@ def fixed_step_segments(step: float, rho_inf: float = 0.8, system=None) -> Calla
     return integrate
 
 
-def fixed_step_windows(step: float, rho_inf: float = 0.8, batch: int = 1) -> "FixedStepWindows":
+def fixed_step_windows(step: float, rho_inf: float = RHO_INF, batch: int = 1) -> "FixedStepWindows":
     """Each window's reduced system by generalized-alpha with step ``step`` (s): :class:`FixedStepWindows`."""
     return FixedStepWindows(step, rho_inf, batch)
 
@@ -120,7 +121,7 @@ class FixedStepWindows:
     #: :meth:`pieces` yields the window step by step.
     whole = False
 
-    def __init__(self, step: float, rho_inf: float = 0.8, batch: int = 1) -> None:
+    def __init__(self, step: float, rho_inf: float = RHO_INF, batch: int = 1) -> None:
         _check(step, rho_inf)
         if not (isinstance(batch, (int, np.integer)) and batch >= 1):
             raise ValueError(f"batch must be a whole number >= 1, got {batch!r}")

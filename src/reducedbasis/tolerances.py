@@ -17,7 +17,7 @@ __all__ = [
     "SYMMETRY_TOL",
     "MULTIPLE_RTOL", "GROWTH_TOL", "DAMPING_RTOL", "SEMIDEFINITE_RTOL",
     "SNAPSHOTS_RTOL", "ORTHONORMALITY_TOL", "SHIFT_RTOL",
-    "T_GROW_FACTOR",
+    "T_GROW_FACTOR", "RHO_INF",
 ]
 
 #: Candidate selector: a residual below this times the largest candidate norm
@@ -68,3 +68,7 @@ SHIFT_RTOL = 1e-8
 #: The error-controlled run's default ``t_grow``, in multiples of ``t_min``
 #: (:mod:`reducedbasis.controlled`, module docstring: chosen on the tuning set).
 T_GROW_FACTOR = 3
+#: Generalized-alpha's spectral radius at infinite frequency: the fixed-step integrators' default
+#: (:mod:`reducedbasis.fixed_step_windows`), and the studies' choice for stiff and large systems
+#: (the scaling study, the space crane, the error-control evaluation's large cranes).
+RHO_INF = 0.8

@@ -34,9 +34,10 @@ from reducedbasis.fixed_step_windows import fixed_step_segments, fixed_step_wind
 from reducedbasis.grid import TimeGrid, whole_multiple
 from reducedbasis.integrators import integrate_adaptive
 from reducedbasis.selector import BasisRankError
+from reducedbasis.tolerances import RHO_INF
 from reducedbasis.windows import growing_modes_unwarned
 
-from .error_control_systems import HELD_OUT, RHO_INF, TUNING
+from .error_control_systems import HELD_OUT, TUNING
 from .settings import ErrorControlSettings
 
 __all__ = ["HELD_OUT", "TUNING", "ErrorControlSettings", "COLUMNS", "evaluate", "stepping_options",

@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from reducedbasis.models.crane import Crane
     from reducedbasis.systems import SecondOrderSystem
 
-__all__ = ["Case", "HELD_OUT", "RHO_INF", "TUNING"]
+__all__ = ["Case", "HELD_OUT", "TUNING"]
 
 
 @dataclass(frozen=True)
@@ -29,7 +29,7 @@ class Case:
 
     ``step`` (s): None, the controller's default integration (exact or
     DOP853) against a DOP853 reference at rtol 1e-12; a step, generalized-alpha
-    (``rho_inf`` :data:`RHO_INF`) for the snapshot segments, the windows and
+    (``rho_inf`` :data:`reducedbasis.tolerances.RHO_INF`) for the snapshot segments, the windows and
     the unreduced reference alike, so that the error measured is the basis's,
     not the step's (a stiff system of 10^3 DOF and more, which DOP853 crawls
     through).
@@ -40,9 +40,12 @@ class Case:
     dt: float
     step: float | None = None
 
+    @property
+    def benchmark_scale(self) -> bool:
+        """Whether the case is sized for the benchmarks target (stepped: 10^3 DOF and more), not the default run."""
+        return self.step is not None
 
-#: Generalized-alpha's spectral radius at infinity for a case with a ``step`` (the scaling study's).
-RHO_INF = 0.8
+
 
 
 # The builders import the models when called: the workflow's configuration check reads the

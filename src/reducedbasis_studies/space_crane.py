@@ -29,6 +29,7 @@ from reducedbasis.fixed_step import generalized_alpha
 from reducedbasis.fixed_step_windows import fixed_step_segments, fixed_step_windows
 from reducedbasis.grid import TimeGrid, whole_multiple
 from reducedbasis.models.space_crane import SpaceCrane, SpaceCraneParameters
+from reducedbasis.tolerances import RHO_INF  # (damps the unresolved strut modes)
 from reducedbasis.windows import ReducedRun, growing_modes_unwarned, simulate_reduced
 
 from .runs import BREAKDOWNS, breakdown_status
@@ -39,8 +40,6 @@ __all__ = ["SpaceCraneRun", "unreduced_run", "reduced_run", "controlled_run", "r
            "errors", "update_jumps", "control_specs", "study_specs", "spec_key",
            "SpaceCraneStudy", "space_crane_study", "runs_table", "series_table", "step_time", "RHO_INF"]
 
-#: Generalized-alpha spectral radius at infinity of every space-crane run (damps the unresolved strut modes).
-RHO_INF = 0.8
 
 
 @dataclass(frozen=True)

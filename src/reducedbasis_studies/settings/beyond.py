@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from reducedbasis.grid import TimeGrid, steps_in, whole_multiple
+from reducedbasis.tolerances import RHO_INF
 
 from .core import BASIS_METHOD_NAMES, Settings, check_relative_targets
 
@@ -157,7 +158,7 @@ class ScalingSettings:
 
     grid_step: float = 0.005
     samples: int = 400
-    rho_inf: float = 0.8
+    rho_inf: float = RHO_INF
     steps: tuple[float, ...] = (0.005, 0.0025, 0.00125, 0.001, 0.0005, 0.00025)
     full_tol: float = 1e-3
     reduced_tol: float = 1e-2

@@ -74,7 +74,7 @@ class ErrorControlSettings(Settings):
     """
 
     systems: tuple[str, ...] = tuple(name for name, (_, case) in HELD_OUT.items()
-                                     if name not in ("crane3", "crane_amplitude_0.5") and case.step is None)
+                                     if name not in ("crane3", "crane_amplitude_0.5") and not case.benchmark_scale)
     methods: tuple[str, ...] = ("snapshots",)
     targets: tuple[float, ...] = (0.1, 0.01)
     periods: tuple[float, ...] = (0.1, 0.4, 2.0)
