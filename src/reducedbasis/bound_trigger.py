@@ -103,7 +103,6 @@ class BoundTrigger:
         self.system, self.terms, self.target, self.rule = system, terms, target, rule
         self.min_samples, self.grow_samples, self.period, self.shrink_samples = samples
         self.bases, self.track, self.correction = bases, track, correction
-        self.shift_work = 0.0  # the flops of the correction the next window starts from (its basis work)
         self.times = grid.times
         self.last = int(grid.samples)
         self.t_end, self.t_first = float(self.times[-1]), float(self.times[0])
@@ -122,9 +121,6 @@ class BoundTrigger:
     def open(self, index: int, first: int, begin: int, model: ReducedModel, counter: FlopCounter) -> None:
         """Set up the window's residual, its start jump and the companion's window."""
         system = self.system
-        if self.shift_work:  # the correction this window starts from is part of its update
-            counter.add("basis", self.shift_work)
-            self.shift_work = 0.0
         self.estimate = estimate = FlopCounter()  # the bound's work, charged to the window's solve at its end
         if self.carrier is None:
             self.terms.set_up(estimate)
@@ -214,13 +210,21 @@ class BoundTrigger:
         u, v = states.state(end - self.first)
         self.previous = (u.copy(), v.copy())
 
-    def restart_state(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The state the next window starts from: the ended window's ``(u, v)``, plus its correction if any."""
+    def restart_state(self, u: np.ndarray, v: np.ndarray, counter: FlopCounter) -> tuple[np.ndarray, np.ndarray]:
+        """The state the next window starts from: the ended window's ``(u, v)``, plus its correction if any.
+
+        The correction is the bound's own quasi-static part at the update sample where the bound
+        splits the error (its work already done); else formed directly, charged to ``counter``
+        (the next window's update work, under ``"basis"``).
+        """
         if self.correction is None:
             return u, v
-        work = FlopCounter()
-        s, s_dot = self.correction(self.model, *self.ended_state, work)
-        self.shift_work = sum(work.totals.values())  # the next window's update work, not the bound's
+        if self.ended.split:
+            s, s_dot = self.ended.state(self.ended_at)
+        else:
+            work = FlopCounter()
+            s, s_dot = self.correction(self.model, *self.ended_state, work)
+            counter.add("basis", sum(work.totals.values()))
         return u + s, v + s_dot
 
 

@@ -241,9 +241,11 @@ def simulate_controlled(
         What each window after the first starts from, and builds its basis
         from: the reduced state at the update (the paper's restart), or that
         state plus its quasi-static correction ``(s, s')``,
-        ``s = K(t)^-1 rho`` (:mod:`reducedbasis.static_correction`; one
-        residual sample of order ``n`` per update, charged to the basis
-        work). The bound carries the error's jump at the update either way.
+        ``s = K(t)^-1 rho``: the bound's own quasi-static part at the
+        update sample (no work of its own), or, where the bound does not
+        split the error (``"integral"``), one residual sample of order ``n``
+        per update (:mod:`reducedbasis.static_correction`), charged to the
+        basis work. The bound carries the error's jump at the update either way.
     segment_integrator : callable, optional
         As for :func:`~reducedbasis.windows.simulate_reduced`: what steps the
         restarted snapshot segments (e.g.

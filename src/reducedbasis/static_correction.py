@@ -38,8 +38,10 @@ class StaticCorrection:
     ``s = K(t)^-1 rho`` and ``s' = K(t)^-1 (rho' - K'(t) s)`` with ``rho'``
     from the window's reduced equations
     (:class:`~reducedbasis.residual.WindowResidual`, the direct form of the
-    error bound's quasi-static part): once per update, whatever estimator
-    the run's bound uses.
+    error bound's quasi-static part): once per update, where the run's bound
+    does not form ``(s, s')`` itself (the ``"integral"`` estimator; where it
+    does, :meth:`~reducedbasis.bound_trigger.BoundTrigger.restart_state`
+    takes the bound's).
 
     Parameters
     ----------

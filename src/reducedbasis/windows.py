@@ -345,7 +345,8 @@ def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
                 back_samples: int = 0, method: str = "reduced", *, start: str = "reduced",
                 source: str = "restart", reference: Trajectory | None = None,
                 output: np.ndarray | None = None,
-                restart_state: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None,
+                restart_state: Callable[[np.ndarray, np.ndarray, FlopCounter], tuple[np.ndarray, np.ndarray]]
+                | None = None,
                 ) -> tuple[np.ndarray, np.ndarray, list[WindowRecord]]:
     """The window loop every schedule shares (a fixed period, the residual indicator, the error bound).
 
@@ -371,7 +372,8 @@ def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
     reconstructed states at samples ``start ... end``, or, with ``output``
     (k, n), :class:`ReducedStates` (then the response holds its ``k``
     outputs only). With ``restart_state``, a window after the first starts
-    (and builds its basis) from ``restart_state(u, v)`` of the carried state
+    (and builds its basis) from ``restart_state(u, v, counter)`` of the carried state
+    (its work charged to the window's ``counter``)
     instead (a controlled run's corrected restart,
     :meth:`~reducedbasis.bound_trigger.BoundTrigger.restart_state`). The
     window owns the output samples ``first ... end - 1`` (the last window
@@ -392,17 +394,17 @@ def run_windows(system: SecondOrderSystem, grid: TimeGrid, form: str,
     while first < last:
         index = len(records)
         begin = first - back_samples if index else 0
+        counter = FlopCounter()
         if previous is None:
             carried = unreduced = (system.u0, system.v0)
         else:
             carried = previous[1].state(begin - previous[0])
             if restart_state is not None:
-                carried = restart_state(*carried)
+                carried = restart_state(*carried, counter)
             unreduced = None if reference is None else (reference.u[:, begin], reference.v[:, begin])
         u_basis, v_basis = carried if source == "restart" else unreduced
         u_start, v_start = carried if start == "reduced" else unreduced
         t_start = float(times[begin])
-        counter = FlopCounter()
         selection = build(index, float(times[first]), t_start, u_basis, v_basis, counter)
         model = project(system, selection.orthonormal(counter), form, u0=u_start, v0=v_start,
                         t0=t_start, counter=counter)
