@@ -33,10 +33,11 @@ out_fig = "../results/manual/fig02_taylor.png"
 # %%
 from IPython.display import Markdown
 
-from reducedbasis.io import save_figure, write_csv
+from reducedbasis.io import write_csv
 from reducedbasis_studies.display import findings_table, markdown_table
 from reducedbasis_studies.figures import plot_taylor_coefficients
 from reducedbasis_studies.settings import TaylorSettings
+from reducedbasis_studies.shown_figures import show_figure
 from reducedbasis_studies.taylor import taylor_coefficient_table
 from reducedbasis_studies.taylor_findings import taylor_findings
 
@@ -61,7 +62,7 @@ Markdown(findings_table(findings))
 
 # %%
 ax = plot_taylor_coefficients(table)
-save_figure(ax.figure, out_fig);
+show_figure(ax.figure, out_fig);
 
 # %% [markdown]
 # ## The table (`out_csv`): percent of each derivative j (rows) at each k (columns)

@@ -52,7 +52,7 @@ fig_readings = "../results/manual/spring_mass_readings.png"
 # %%
 from IPython.display import Markdown, display
 
-from reducedbasis.io import save_figure, write_csv
+from reducedbasis.io import write_csv
 from reducedbasis.metrics import norm_over_time
 from reducedbasis.plotting import mark_updates, new_figure, plot_methods
 from reducedbasis_studies.display import findings_table, table_preview
@@ -68,6 +68,7 @@ from reducedbasis_studies.figures import plot_reading_panels
 from reducedbasis_studies.readings import drawn_reading, figure_methods, reading_label
 from reducedbasis_studies.runs import error_summary, tidy_frame
 from reducedbasis_studies.settings import GridSettings, SpringMassSettings
+from reducedbasis_studies.shown_figures import show_figure
 from reducedbasis_studies.spring_mass import spring_mass_study
 from reducedbasis_studies.spring_mass_findings import figure_rows, spring_mass_findings, update_times
 
@@ -115,7 +116,7 @@ for size, path in zip(settings.m, figs):
     mark_updates(ax, update_times(result))
     ax.set(xlabel="time (seconds)", ylabel="norm of displacement n-tuple",
            xlim=(0, float(time_grid.times[-1])), title=f"m = {size}, reading {reading_label(reading)}")
-    save_figure(fig, path)
+    show_figure(fig, path)
 
 # %% [markdown]
 # ## Every reading
@@ -126,7 +127,7 @@ for size, path in zip(settings.m, figs):
 # %%
 axes = plot_reading_panels(frame, "norm_u", settings.m, figure_methods(settings), "‖u‖ (m)", reading,
                            update_times(result))
-save_figure(axes[0, 0].figure, fig_readings)
+show_figure(axes[0, 0].figure, fig_readings)
 
 # %% [markdown]
 # ## The error bound over time
@@ -143,7 +144,8 @@ save_figure(axes[0, 0].figure, fig_readings)
 display(Markdown(coverage_statement(result.runs)))
 effectivity = effectivity_frame(result.system, result.full, bounded_runs(result.runs),
                                 companion_runner(result.system, time_grid, result.full, result.runs))
-effectivity_figures(effectivity, "spring-mass chain", methods=["path_derivatives", "snapshots"])
+for figure in effectivity_figures(effectivity, "spring-mass chain", methods=["path_derivatives", "snapshots"]):
+    show_figure(figure)
 effectivity_summary(effectivity)
 
 # %% [markdown]

@@ -82,7 +82,7 @@ fig_motion = "../results/manual/crane_motion.gif"
 import pandas as pd
 from IPython.display import HTML, Markdown, display
 
-from reducedbasis.io import save_figure, write_csv
+from reducedbasis.io import write_csv
 from reducedbasis.windows import growing_modes_unwarned
 from reducedbasis_studies.animation import gif_html
 from reducedbasis_studies.crane import crane_study
@@ -121,6 +121,7 @@ from reducedbasis_studies.figures import plot_reading_panels
 from reducedbasis_studies.findings import growing_mode_findings
 from reducedbasis_studies.readings import drawn_reading, figure_methods, reading_frame, reading_label
 from reducedbasis_studies.settings import PAPER_METHODS, CraneSettings, GridSettings
+from reducedbasis_studies.shown_figures import show_figure
 
 pd.set_option("display.precision", 4)
 pd.set_option("display.width", 200)
@@ -202,7 +203,7 @@ drawn = figure_methods(settings, reading)  # methods run under the figures' read
 for size, path in zip(settings.m, figs):
     ax = plot_tip(reading_frame(frame, reading, size), size, methods=drawn, update_times=updates)
     ax.set_title(f"m = {size}, reading {reading_label(reading)}")
-    save_figure(ax.figure, path)
+    show_figure(ax.figure, path)
 
 # %% [markdown]
 # ## Every reading
@@ -213,7 +214,7 @@ for size, path in zip(settings.m, figs):
 # %%
 paper_methods = [method for method in PAPER_METHODS if method in settings.methods] or list(settings.methods)
 axes = plot_reading_panels(frame, "tip", settings.m, paper_methods, "tip displacement (m)", reading, updates)
-save_figure(axes[0, 0].figure, fig_readings)
+show_figure(axes[0, 0].figure, fig_readings)
 
 # %% [markdown]
 # ## LAB forces (the inverse-dynamics output)
@@ -226,7 +227,7 @@ save_figure(axes[0, 0].figure, fig_readings)
 lab_sizes = sorted({min(settings.m), max(settings.m)})
 lab_method = "snapshots" if "snapshots" in drawn else drawn[0]
 axes = plot_lab_forces(reading_frame(frame, reading), lab_sizes, method=lab_method, update_times=updates)
-save_figure(axes[0].figure, fig_lab_forces)
+show_figure(axes[0].figure, fig_lab_forces)
 
 # %% [markdown]
 # ## The truss and its motion
@@ -239,10 +240,10 @@ save_figure(axes[0].figure, fig_lab_forces)
 ax = draw_truss(study.crane)
 ax.set_title(f"{study.crane.n_sections}-section crane: n = {study.crane.n} DOF, "
              f"{study.crane.n_bars} bars ({study.crane.n_sections} LABs)")
-save_figure(ax.figure, fig_truss)
+show_figure(ax.figure, fig_truss)
 frame_times, indices = deformed_frame_times(time_grid)
 axes = plot_deformed_frames(study.crane, frame_times, study.full.u[:, indices], scale=3.0)
-save_figure(axes[0].figure, fig_frames)
+show_figure(axes[0].figure, fig_frames)
 
 # %% [markdown]
 # In motion over the whole run (`fig_motion`), deflections magnified 3 times:
@@ -279,7 +280,7 @@ size = min(settings.m)
 axes = plot_backtracking(time_grid.times, study.crane.tip_displacement(study.full.u),
                          backtracking_tips(study, size, settings.backtracks), updates)
 axes[0].figure.suptitle(f"snapshots, m = {size}: the tip near each update")
-save_figure(axes[0].figure, fig_jumps)
+show_figure(axes[0].figure, fig_jumps)
 
 # %% [markdown]
 # ## Both Galerkin forms
@@ -366,7 +367,8 @@ pairs = [(run.spec, run.run) for run in study.runs]
 display(Markdown(coverage_statement(pairs)))
 effectivity = effectivity_frame(unmetered, study.full, bounded_runs(pairs),
                                 companion_runner(unmetered, time_grid, study.full, pairs, **study.options))
-effectivity_figures(effectivity, "crane")
+for figure in effectivity_figures(effectivity, "crane"):
+    show_figure(figure)
 effectivity_summary(effectivity)
 
 # %% [markdown]

@@ -50,10 +50,11 @@ out_fig = "../results/manual/summary_error_vs_cost.png"
 # %%
 from IPython.display import Markdown
 
-from reducedbasis.io import save_figure, write_csv, write_text
+from reducedbasis.io import write_csv, write_text
 from reducedbasis.plotting import new_figure
 from reducedbasis_studies.display import findings_table, table_preview
 from reducedbasis_studies.figures import plot_studies_error_vs_cost, plot_sweep
+from reducedbasis_studies.shown_figures import show_figure
 from reducedbasis_studies.summary import summary_markdown
 from reducedbasis_studies.summary_findings import (
     data_agreement,
@@ -98,7 +99,7 @@ Markdown(findings_table(findings))
 # at the end with their status and reason.
 
 # %%
-save_figure(plot_studies_error_vs_cost(summary, studies), out_fig)
+show_figure(plot_studies_error_vs_cost(summary, studies), out_fig)
 
 # %% [markdown]
 # ## Update interval and snapshot spacing (snapshot method)
@@ -114,7 +115,7 @@ for study, path in zip(sweep_studies, sweep_figs, strict=True):
     fig, ax = new_figure()
     plot_sweep(points, ax)
     ax.set_title(f"{study}, snapshots, m = {int(points.m.iloc[0])}")
-    save_figure(fig, path)
+    show_figure(fig, path)
 
 # %% [markdown]
 # ## The summary table (`out_csv`)

@@ -59,7 +59,7 @@ import time
 import pandas as pd
 from IPython.display import Markdown, display
 
-from reducedbasis.io import save_figure, write_csv
+from reducedbasis.io import write_csv
 from reducedbasis.plotting import new_figure
 from reducedbasis_studies.display import findings_table, table_preview
 from reducedbasis_studies.figures import plot_scaling
@@ -82,6 +82,7 @@ from reducedbasis_studies.scaling_findings import (
 )
 from reducedbasis_studies.settings import GridSettings
 from reducedbasis_studies.settings.beyond import settings_from_config
+from reducedbasis_studies.shown_figures import show_figure
 
 pd.set_option("display.width", 200)
 pd.set_option("display.max_columns", 20)
@@ -133,7 +134,7 @@ fig, ax = new_figure(7.6, 5.2)
 plot_scaling(table, ax=ax, slopes=fitted)
 ax.set_title(f"large cranes: {wall_time_label(study_settings.repeats)}, "
              f"slopes over n = {slope_range[0]}..{slope_range[1]}", fontsize=10)
-save_figure(fig, out_fig)
+show_figure(fig, out_fig)
 
 # %% [markdown]
 # **Reading the figure.** Slopes are fitted over the range named in the

@@ -43,13 +43,14 @@ comparison_figs = ["../results/manual/adaptive_vs_fixed_spring_mass.png",
 import numpy as np
 from IPython.display import Markdown, display
 
-from reducedbasis.io import save_figure, write_csv
+from reducedbasis.io import write_csv
 from reducedbasis.plotting import mark_updates, new_figure
 from reducedbasis_studies.adaptive import adaptive_study
 from reducedbasis_studies.adaptive_findings import adaptive_findings, checked_samples, schedule_groups
 from reducedbasis_studies.display import findings_table, table_preview
 from reducedbasis_studies.settings import AdaptiveSettings, GridSettings
 from reducedbasis_studies.setups import STUDY_SETTINGS, study_setup
+from reducedbasis_studies.shown_figures import show_figure
 
 time_grid = GridSettings.from_config(grid, "grid").grid
 adaptive = AdaptiveSettings.from_config(adaptive, "adaptive")
@@ -93,7 +94,7 @@ for study, path in zip(studies, indicator_figs):
     mark_updates(ax, traces.t[traces.updated == 1])
     ax.set(xlabel="time (s)", ylabel="relative error, indicator", title=study, ylim=(1e-8, 10))
     ax.legend(loc="lower right")
-    save_figure(fig, path)
+    show_figure(fig, path)
 
 # %% [markdown]
 # ## Adaptive against fixed schedules: error against operations
@@ -115,7 +116,7 @@ for study, path in zip(studies, comparison_figs):
               label="chosen settings")
     ax.set(xlabel="total operations, flops", ylabel="err_max", title=f"{study}, {adaptive.method}")
     ax.legend(loc="best")
-    save_figure(fig, path)
+    show_figure(fig, path)
 
 # %% [markdown]
 # **Reading.** The documented settings were chosen from a scan on these two

@@ -42,7 +42,7 @@ figs = ["../results/manual/readings_err_max_spring_mass.png", "../results/manual
 import pandas as pd
 from IPython.display import Markdown
 
-from reducedbasis.io import save_figure, write_csv
+from reducedbasis.io import write_csv
 from reducedbasis.plotting import new_figure
 from reducedbasis_studies.display import findings_table, table_preview
 from reducedbasis_studies.figures import plot_readings
@@ -57,6 +57,7 @@ from reducedbasis_studies.readings import (
 from reducedbasis_studies.readings_findings import readings_findings
 from reducedbasis_studies.settings import CraneSettings, GridSettings, SpringMassSettings
 from reducedbasis_studies.setups import study_setup
+from reducedbasis_studies.shown_figures import show_figure
 
 time_grid = GridSettings.from_config(grid, "grid").grid
 chain = SpringMassSettings.from_config(spring_mass, "spring_mass")
@@ -93,7 +94,7 @@ Markdown(findings_table(findings))
 for study, path in zip(["spring_mass", "crane"], figs):
     fig, axes = new_figure(width=10.0, height=4.2, ncols=2)
     plot_readings(table, study, axes)
-    save_figure(fig, path)
+    show_figure(fig, path)
 
 # %% [markdown]
 # ## The verdicts of each reading (`out_verdicts`)

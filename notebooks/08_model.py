@@ -50,12 +50,13 @@ fig_cost = "../results/manual/model_cantilever_error_vs_cost.png"
 # %%
 from IPython.display import Markdown, display
 
-from reducedbasis.io import save_figure, write_csv
+from reducedbasis.io import write_csv
 from reducedbasis.plotting import mark_updates, new_figure, plot_methods
 from reducedbasis_studies.display import findings_table, markdown_table, table_preview
 from reducedbasis_studies.figures import plot_error_vs_cost
 from reducedbasis_studies.readings import PRACTICAL_READING, reading_frame
 from reducedbasis_studies.runs import OUTPUT_COLUMN, error_summary, tidy_frame, update_times
+from reducedbasis_studies.shown_figures import show_figure
 from reducedbasis_studies.summary import CONTROLLED_SUFFIX, bounded
 from reducedbasis_studies.summary_findings import (
     data_agreement,
@@ -119,7 +120,7 @@ fig, ax = new_figure()
 plot_methods(reading_frame(frame, PRACTICAL_READING, largest), y=OUTPUT_COLUMN, ax=ax)
 mark_updates(ax, update_times(result))
 ax.set(xlabel="t (s)", ylabel="output", title=f"{name}, m = {largest}")
-save_figure(fig, fig_output)
+show_figure(fig, fig_output)
 
 # %% [markdown]
 # ## Error against operations (timed runs, both forms)
@@ -136,7 +137,7 @@ shown = shown[~shown.method.str.endswith(CONTROLLED_SUFFIX)]
 fig, ax = new_figure(width=9.0, height=6.2)
 plot_error_vs_cost(shown, ax, name)
 ax.legend(fontsize=7, loc="best")
-save_figure(fig, fig_cost)
+show_figure(fig, fig_cost)
 Markdown(markdown_table(summary[summary.status != "ok"][["method", "form", "m", "start", "source", "status",
                                                          "err_max", "detail"]], digits=3))
 

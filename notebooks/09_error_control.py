@@ -44,11 +44,12 @@ figure = "../results/manual/error_control.png"
 import pandas as pd
 from IPython.display import Markdown, display
 
-from reducedbasis.io import save_figure, write_csv
+from reducedbasis.io import write_csv
 from reducedbasis_studies.display import findings_table, table_preview
 from reducedbasis_studies.error_control import COLUMNS, ErrorControlSettings, score_table, statements
 from reducedbasis_studies.figures import plot_error_control
 from reducedbasis_studies.findings import Finding
+from reducedbasis_studies.shown_figures import show_figure
 
 settings = ErrorControlSettings.from_config(error_control, "error_control")
 cases = pd.concat([pd.read_csv(path) for path in parts], ignore_index=True)[COLUMNS]
@@ -86,7 +87,7 @@ Markdown(findings_table([Finding("error control", line.removeprefix("- ")) for l
 # basis allowed to grow.
 
 # %%
-save_figure(plot_error_control(cases, settings.targets), figure)
+show_figure(plot_error_control(cases, settings.targets), figure)
 
 # %% [markdown]
 # ## The score table (`scores_table`) and the cases (`table`)

@@ -52,10 +52,11 @@ out_motion = "../results/manual/space_crane_motion.gif"
 # %%
 from IPython.display import HTML, Markdown
 
-from reducedbasis.io import save_figure, write_csv
+from reducedbasis.io import write_csv
 from reducedbasis_studies.animation import gif_html
 from reducedbasis_studies.display import findings_table, table_preview
 from reducedbasis_studies.settings import SpaceCraneSettings
+from reducedbasis_studies.shown_figures import show_figure
 from reducedbasis_studies.space_crane import runs_table, series_table, space_crane_study
 from reducedbasis_studies.space_crane_figures import (
     plot_error_vs_cost,
@@ -98,7 +99,7 @@ Markdown(f"Crane: {crane!r}, n = {crane.n}, first period {crane.first_period():.
 
 # %%
 samples, magnification = truss_instants(study.unreduced.tip, study.unreduced.u, crane.parameters.bay_length)
-save_figure(plot_truss(crane, study.unreduced.t[samples], study.unreduced.u[:, samples], magnification), out_truss);
+show_figure(plot_truss(crane, study.unreduced.t[samples], study.unreduced.u[:, samples], magnification), out_truss);
 
 # %% [markdown]
 # In motion over the manoeuvre (`out_motion`), with the same magnification:
@@ -122,10 +123,10 @@ HTML(gif_html(out_motion, "the space crane in motion, unreduced and reduced"))
 
 # %%
 shown = shown_runs(table)
-save_figure(plot_tip(crane, series, shown), out_tip);
+show_figure(plot_tip(crane, series, shown), out_tip);
 
 # %%
-save_figure(plot_lab_forces(series, shown), out_forces);
+show_figure(plot_lab_forces(series, shown), out_forces);
 
 # %% [markdown]
 # ## Error against cost
@@ -134,7 +135,7 @@ save_figure(plot_lab_forces(series, shown), out_forces);
 # projections and reduced steps; `docs/flops.md`), m beside each point.
 
 # %%
-save_figure(plot_error_vs_cost(table), out_cost);
+show_figure(plot_error_vs_cost(table), out_cost);
 
 # %% [markdown]
 # ## The runs (`out_runs`)

@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import base64
 import fnmatch
 import functools
 import json
@@ -384,8 +385,11 @@ def test_workflow_runs_on_test_config(workflow_copy):
         assert html.count("<math") >= len(formulas), page.name
         for formula in formulas:
             assert " ".join(f"${formula}$".split()) not in html, (page.name, formula)
-        executed = page.with_suffix(".ipynb")  # every figure the notebook writes is shown in its page
-        assert html.count('src="data:image/png;base64,') >= len(figure_files(executed)), page.name
+        executed = page.with_suffix(".ipynb")  # every figure the notebook writes is shown: the file's own bytes
+        packed = "".join(html.split())
+        for figure in figure_files(executed):
+            encoded = base64.b64encode((workflow_copy / figure).read_bytes()).decode()
+            assert f'src="data:image/png;base64,{encoded}"' in packed, (page.name, figure)
     if chromium() is not None:  # (without one, tests/test_browser.py says so as a skip)
         pages_read_offline(workflow_copy, chromium())
     for stem in FINDINGS_FIRST:  # what a notebook found is its first section, before any figure

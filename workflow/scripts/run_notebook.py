@@ -30,9 +30,10 @@ def run_notebook(source: str, output: str, options: list[str]) -> None:
     from nbconvert import HTMLExporter
     from papermill.cli import papermill
 
-    # The kernel inherits this: a caller's MPLBACKEND=Agg (as in CI, or a
-    # headless shell) would otherwise leave every figure out of the page.
-    os.environ["MPLBACKEND"] = "module://matplotlib_inline.backend_inline"
+    # The kernel inherits this. A notebook shows each figure as the PNG it writes
+    # (reducedbasis_studies.shown_figures): the inline backend would draw it again
+    # for the page, and again at each change while the figure is built.
+    os.environ["MPLBACKEND"] = "agg"
     notebook = jupytext.read(source)
     # papermill reads the input notebook "-" from standard input, as in the
     # pipeline `jupytext ... | papermill - out.ipynb`: the executed notebook's
