@@ -6,10 +6,11 @@ The report case was written down before any setting was chosen: 3 booms of
 The setting of the reduced run was chosen on the tuning set only -- the
 default crane (n = 54, 48 s) and the same 4-bay crane with 4 elements per
 strut (n = 1 053, 127 s) -- as the cheapest tried that kept both errors
-below 1e-3 (a tenth of the target) on both: modal bases of three
-configurations per window (``points = 3``), m = 15, T = 16 s, reduced step
-0.1 s (0.2 s gave 1.7e-3 on the default crane). docs/models.md lists the
-tuning runs.
+below 1e-3 (a tenth of the target) on both: ``benchmarks/space_crane_tuning.py``
+(modal bases of 2 to 4 configurations per window, m = 15 to 30, T = 8 to 48 s,
+reduced step 0.1 s; 0.2 s gave 1.7e-3 on the default crane) chose three
+configurations per window (``points = 3``), m = 15, T = 48 s. docs/models.md
+lists the tuning runs.
 
 Everything runs on one core (BLAS limited to one thread). Timed, in one
 process, one after another: the unreduced run
@@ -18,7 +19,9 @@ partition), once (it takes minutes); the unreduced run at the largest step
 that met the same rule on the tuning set (``ADEQUATE_STEP`` = 0.05 s: tip and
 LAB forces within 1e-3 of an h = 0.01 s run on both tuning cranes; 0.1 s gave
 1.2e-3 on the default crane), once: the cheapest unreduced run a user would
-make; then each reduced run ``repeats`` times, the median kept: the chosen one, the same with m = 30, and the other
+make; then each reduced run ``repeats`` times (five by default: a run of one or two seconds varies by a
+factor of two from run to run on a shared machine, where the minutes of an unreduced run average it
+out), the median kept: the chosen one, the same with m = 30, and the other
 bases of the package at the chosen m and T (the modal basis of the window's
 start alone, restarted snapshots 0.2 s apart, path derivatives, Ritz
 vectors, and POD of the unreduced run, whose wall time leaves that run
@@ -37,7 +40,7 @@ in a fresh process so that its peak memory is its own; the slope of wall
 time per step against n is fitted from n = 3 573 on.
 
 Usage: python benchmarks/space_crane.py [output_prefix] [repeats]
-       (defaults: results/benchmarks/space_crane, 3); writes
+       (defaults: results/benchmarks/space_crane, 5); writes
        <prefix>_runs.csv, <prefix>_scaling.csv and <prefix>_targets.csv.
 """
 
@@ -66,7 +69,7 @@ from reducedbasis_studies.space_crane import errors, reduced_run, step_time, unr
 REPORT = SpaceCraneParameters(bays=4, segments=34, duration=127.0)
 STEP, EVERY = 0.02, 10
 ADEQUATE_STEP, ADEQUATE_EVERY = 0.05, 4
-CHOSEN = {"method": "modal", "m": 15, "T": 16.0, "points": 3, "reduced_step": 0.1}
+CHOSEN = {"method": "modal", "m": 15, "T": 48.0, "points": 3, "reduced_step": 0.1}  # space_crane_tuning.py's
 COMPARED = (
     CHOSEN,
     {**CHOSEN, "m": 30},
@@ -161,7 +164,7 @@ def targets(table: pd.DataFrame, sizes: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["target", "measured", "threshold", "met"])
 
 
-def main(prefix: str, repeats: int = 3) -> pd.DataFrame:
+def main(prefix: str, repeats: int = 5) -> pd.DataFrame:
     """Write the three tables beside ``prefix`` and return the targets."""
     if isinstance(repeats, bool) or int(repeats) != repeats or repeats < 1:
         raise ValueError(f"repeats must be a positive integer, got {repeats!r}")
@@ -179,5 +182,5 @@ def main(prefix: str, repeats: int = 3) -> pd.DataFrame:
 
 if __name__ == "__main__":
     out = sys.argv[1] if len(sys.argv) > 1 else "results/benchmarks/space_crane"
-    count = int(sys.argv[2]) if len(sys.argv) > 2 else 3
+    count = int(sys.argv[2]) if len(sys.argv) > 2 else 5
     print(main(out, count).to_string(index=False))

@@ -34,3 +34,25 @@ def test_the_benchmark_writes_its_tables(tmp_path, monkeypatch):
     assert runs.iloc[1].tip_error < 1e-2  # the unreduced run at its coarser step
     assert sizes.n.tolist() == [54, 207] and (sizes.wall_per_step_s > 0).all()  # segments 2: struts in two
     assert len(targets) == 6 and bool(targets.met.iloc[0]) and targets.measured.notna().all()
+
+
+TUNING_PATH = PATH.with_name("space_crane_tuning.py")
+TUNING_SPEC = importlib.util.spec_from_file_location("space_crane_tuning", TUNING_PATH)
+tuning = importlib.util.module_from_spec(TUNING_SPEC)
+TUNING_SPEC.loader.exec_module(tuning)
+
+
+def test_the_tuning_rule_takes_the_fewest_flops_among_settings_within_the_error_on_every_crane():
+    nan = float("nan")
+    rows = [  # (crane, points, m, T, tip, LAB, flops): B is cheapest but fails on one crane, C is rank-deficient
+        ("default", 3, 15, 16.0, 4e-4, 4e-4, 1.0), ("n1053", 3, 15, 16.0, 6e-5, 5e-4, 9.0),  # A: meets
+        ("default", 2, 15, 48.0, 9e-3, 7e-3, 1.0), ("n1053", 2, 15, 48.0, 1e-4, 1e-4, 4.0),  # B
+        ("default", 3, 15, 24.0, 4e-4, 6e-4, 1.0), ("n1053", 3, 15, 24.0, nan, nan, nan),  # C
+        ("default", 3, 15, 48.0, 3e-4, 2e-4, 1.0), ("n1053", 3, 15, 48.0, 1e-4, 3e-4, 7.0),  # D: meets, cheaper
+    ]
+    table = pd.DataFrame(rows, columns=["crane", "points", "m", "T", "tip_error", "lab_force_error", "flops"])
+    chosen = tuning.choose(table)
+    assert chosen[chosen.chosen][["points", "T"]].drop_duplicates().values.tolist() == [[3, 48.0]]
+    assert chosen.meets.tolist() == [True, True, False, True, True, False, True, True]
+    tried = tuning.candidates()
+    assert len(tried) == 45 and {"points": 3, "m": 15, "T": 16.0} in tried  # the first setting is among them
