@@ -43,6 +43,8 @@ README_COMMANDS = {
     "pip install pymor==2026.1.1": "not run: optional, benchmark-only dependency",
     "python benchmarks/space_crane.py [prefix] [repeats]":
         "its main() on the default crane over 8 s (tests/test_space_crane_benchmark.py)",
+    "python benchmarks/space_crane_tuning.py [out.csv]":
+        "its main() on two small cranes over 8 s (tests/test_space_crane_benchmark.py)",
     "python benchmarks/large_model.py [out.csv] [repeats] [elements]":
         "its main() on an 8-element bar (tests/test_large_model_benchmark.py)",
     "python benchmarks/config_robustness.py [out.csv] [examples]":

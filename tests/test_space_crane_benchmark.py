@@ -56,3 +56,18 @@ def test_the_tuning_rule_takes_the_fewest_flops_among_settings_within_the_error_
     assert chosen.meets.tolist() == [True, True, False, True, True, False, True, True]
     tried = tuning.candidates()
     assert len(tried) == 45 and {"points": 3, "m": 15, "T": 16.0} in tried  # the first setting is among them
+
+
+def test_the_tuning_script_writes_its_table_and_marks_one_setting(tmp_path, monkeypatch):
+    monkeypatch.setattr(tuning, "TUNING", {"default": SpaceCraneParameters(duration=8.0),
+                                           "n1053": SpaceCraneParameters(duration=8.0, segments=2)})
+    monkeypatch.setattr(tuning, "POINTS", (1, 3))
+    monkeypatch.setattr(tuning, "SIZES", (15,))
+    monkeypatch.setattr(tuning, "WINDOWS", (4.0, 8.0))
+    monkeypatch.setattr(tuning, "TUNING_ERROR", 1e-2)
+    tuning.main(str(tmp_path / "tuning.csv"))
+    table = pd.read_csv(tmp_path / "tuning.csv")
+    assert len(table) == 8 and set(table.n) == {54, 207} and "machine_cpu" in table
+    assert (table.status == "ok").all() and (table.flops > 0).all()
+    chosen = table[table.chosen]
+    assert len(chosen) == 2 and chosen.meets.all() and chosen.points.unique().tolist() == [3]  # start-only misses
