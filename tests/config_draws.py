@@ -204,6 +204,22 @@ def working_directory(path: Path):
         os.chdir(old)
 
 
+@contextmanager
+def as_workflow_jobs():
+    """The conditions of a workflow job, for jobs run in this process.
+
+    One BLAS thread (the rules' ``threads: 1``, so that products reduce in the
+    same order and give the same bits), warnings not errors (the test suite
+    makes them errors; a job's go to its log), and what the jobs print not
+    shown.
+    """
+    from threadpoolctl import threadpool_limits
+
+    with redirect_stdout(StringIO()), warnings.catch_warnings(), threadpool_limits(limits=1, user_api="blas"):
+        warnings.simplefilter("ignore")
+        yield
+
+
 def run_notebook(name: str, parameters: Mapping[str, Any], workdir: Path) -> None:
     """Execute ``notebooks/<name>.py`` in this process, with ``parameters`` injected after its parameters cell.
 
@@ -325,7 +341,7 @@ def readings_verdicts(directory: Path) -> Path:
 
     directory.mkdir(parents=True, exist_ok=True)
     jobs = [job for job in study_jobs(load_test_config(), ("spring_mass", "crane")) if job.rule == "readings"]
-    with redirect_stdout(StringIO()):
+    with as_workflow_jobs():
         run_jobs(jobs, directory)
     return directory / jobs[0].parameters["out_verdicts"]
 
@@ -343,8 +359,7 @@ class BaseRun:
 def base_run(directory: Path, verdicts: Callable[[], Path], studies: tuple[str, ...]) -> BaseRun:
     """Run every job on ``config/test.yaml`` into ``directory``; raises if an output is incomplete."""
     directory.mkdir(parents=True, exist_ok=True)
-    with redirect_stdout(StringIO()), warnings.catch_warnings():
-        warnings.simplefilter("ignore")
+    with as_workflow_jobs():
         outputs, signatures = run_chain_rules(load_test_config(), directory, verdicts, studies)
     problems = incomplete_outputs(outputs)
     if problems:
@@ -382,8 +397,7 @@ def judge(config: Mapping[str, Any], verdicts: Callable[[], Path],
                 raise ValueError(f"base: made for the studies {base.studies}, not {tuple(studies)}")
             shutil.copytree(base.directory, workdir, dirs_exist_ok=True)
             previous = base.signatures
-        with redirect_stdout(StringIO()), warnings.catch_warnings():
-            warnings.simplefilter("ignore")
+        with as_workflow_jobs():
             outputs, _ = run_chain_rules(config, workdir, verdicts, studies, previous)
         if base is not None and not outputs:  # no job reads what changed: the base's outputs stand
             outputs = [workdir / path.relative_to(base.directory) for path in base.outputs]

@@ -24,23 +24,13 @@ from __future__ import annotations
 
 import shutil
 import time
-import warnings
-from contextlib import redirect_stdout
-from io import StringIO
 from pathlib import Path
 
 import pytest
 
-from config_draws import REPO, incomplete_outputs, rightly_empty, working_directory
+from config_draws import REPO, as_workflow_jobs, incomplete_outputs, rightly_empty, working_directory
 from option_cases import Case, base_config, documented_cases, write_model_files
 from workflow_jobs import RESULTS, Signatures, run_jobs, workflow_jobs
-
-
-def _quietly(function, *arguments):
-    """``function(*arguments)`` without its printed output and warnings (the workflow's logs hold those)."""
-    with redirect_stdout(StringIO()), warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return function(*arguments)
 
 
 def _workdir(directory: Path) -> Path:
@@ -56,7 +46,8 @@ def base(tmp_path_factory) -> tuple[Path, Signatures]:
     """Every job of the base configuration run once, and what each read."""
     directory = _workdir(tmp_path_factory.mktemp("options") / "base")
     jobs = workflow_jobs(base_config())
-    ran, signatures = _quietly(run_jobs, jobs, directory)
+    with as_workflow_jobs():
+        ran, signatures = run_jobs(jobs, directory)
     problems = incomplete_outputs([directory / path for job in ran for path in job.outputs])
     assert not problems, f"the base configuration: {problems}"
     return directory, signatures
@@ -112,7 +103,8 @@ def run_case(case: Case, base_dir: Path, signatures: Signatures, directory: Path
     """The jobs ``case`` reran and what is wrong with their outputs."""
     shutil.copytree(base_dir / RESULTS, _workdir(directory) / RESULTS)
     check(case, directory)
-    ran, _ = _quietly(run_jobs, workflow_jobs(case.config), directory, signatures)
+    with as_workflow_jobs():
+        ran, _ = run_jobs(workflow_jobs(case.config), directory, signatures)
     outputs = [directory / path for job in ran for path in job.outputs]
     return [job.name for job in ran], incomplete_outputs(outputs, rightly_empty(case.config))
 

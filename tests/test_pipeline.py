@@ -360,7 +360,7 @@ SCALING_SOLVERS = {"reference", "roundoff_floor", "full", "full_solve_ivp", "ful
 
 
 @pytest.mark.slow
-def test_workflow_runs_on_test_config(workflow_copy):
+def test_workflow_runs_on_test_config(workflow_copy, tmp_path):
     result = run_snakemake(workflow_copy, "-c2", "--configfile", "config/test.yaml")
     assert result.returncode == 0, result.stdout + result.stderr
     config = load_config(workflow_copy, "config/test.yaml")
@@ -373,6 +373,10 @@ def test_workflow_runs_on_test_config(workflow_copy):
         cells = json.loads(executed.read_text(encoding="utf-8"))["cells"]
         stderr = [output for cell in cells for output in cell.get("outputs", []) if output.get("name") == "stderr"]
         assert not stderr, (executed.name, stderr[:1])
+        outputs = [output for cell in cells for output in cell.get("outputs", [])]
+        # each image shown by show_figure (its size given), none drawn again by an inline backend
+        assert all("width" in output.get("metadata", {}).get("image/png", {}) for output in outputs
+                   if "image/png" in output.get("data", {})), executed.name
     from reducedbasis_studies.mathml import MATH
 
     for page in (workflow_copy / "results/notebooks").glob("*.html"):  # formulas typeset offline: MathML, no TeX
@@ -477,20 +481,27 @@ def test_workflow_runs_on_test_config(workflow_copy):
     assert "scaling" in planned, planned
     assert not {"spring_mass", "crane", "taylor_coefficients"} & planned, planned
 
-    # Data files are byte-identical after a forced rerun of the rules that write them (--until: those
-    # rules alone, not what depends on them); the tables that change are among those the README and
-    # docs/outputs.md list as holding wall times. Last: the rules downstream are left outdated.
-    before = {name: (workflow_copy / name).read_bytes() for name in RERUN_DATA}
-    tables = {path: path.read_bytes() for path in (workflow_copy / "results/tables").iterdir()}
-    mtimes = {path: path.stat().st_mtime_ns for path in tables}
-    rerun = run_snakemake(workflow_copy, "-c2", "--forcerun", *RERUN_DATA, "--until", *RERUN_DATA,
-                          "--configfile", "config/test.yaml")
-    assert rerun.returncode == 0, rerun.stdout + rerun.stderr
-    for name, content in before.items():
-        assert (workflow_copy / name).read_bytes() == content, f"{name} changed between runs"
-    rewritten = {path for path in tables if path.stat().st_mtime_ns != mtimes[path]}
-    assert {"crane_errors.csv", "spring_mass_errors.csv"} <= {path.name for path in rewritten}
-    changed = {path.name for path, content in tables.items() if path.read_bytes() != content}
+    # Data files are byte-identical when the jobs that write them run again by another route: not in
+    # Snakemake's papermill kernels but as their notebooks' cells in this test's process
+    # (tests/workflow_jobs.py), into a fresh directory holding copies of their inputs only. Of the
+    # tables they write, those that differ are among those the README and docs/outputs.md list as
+    # holding wall times.
+    from config_draws import as_workflow_jobs
+    from workflow_jobs import run_jobs, workflow_jobs
+
+    jobs = [job for job in workflow_jobs(config) if set(job.outputs) & set(RERUN_DATA)]
+    rerun = tmp_path / "rerun"
+    for path in {path for job in jobs for path in job.inputs}:
+        (rerun / path).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(workflow_copy / path, rerun / path)
+    with as_workflow_jobs():
+        run_jobs(jobs, rerun)
+    for name in RERUN_DATA:
+        assert (rerun / name).read_bytes() == (workflow_copy / name).read_bytes(), f"{name} changed between runs"
+    tables = {Path(path).name: path for job in jobs for path in job.outputs if path.startswith("results/tables/")}
+    assert {"crane_errors.csv", "spring_mass_errors.csv"} <= set(tables)
+    changed = {name for name, path in tables.items()
+               if (rerun / path).read_bytes() != (workflow_copy / path).read_bytes()}
     listed = wall_time_tables()
     assert all(any(fnmatch.fnmatch(name, pattern) for pattern in listed) for name in changed), (changed, listed)
 

@@ -445,3 +445,4 @@ def run_jobs(jobs: list[Job], workdir: Path, previous: Signatures | None = None)
                 run_script(Path(job.program).stem, list(job.arguments))
         ran.append(job)
     return ran, signatures
+
