@@ -8,7 +8,8 @@ default crane (n = 54, 48 s) and the same 4-bay crane with 4 elements per
 strut (n = 1 053, 127 s) -- as the cheapest tried that kept both errors
 below 1e-3 (a tenth of the target) on both: ``benchmarks/space_crane_tuning.py``
 (modal bases of 2 to 4 configurations per window, m = 15 to 30, T = 8 to 48 s,
-reduced step 0.1 s; 0.2 s gave 1.7e-3 on the default crane) chose three
+reduced step 0.1 s; 0.2 s had given 1.7e-3 on the default crane at m = 30,
+T = 16 s) chose three
 configurations per window (``points = 3``), m = 15, T = 48 s. docs/models.md
 lists the tuning runs.
 

@@ -62,8 +62,8 @@ def test_plot_taylor_coefficients_axes():
 
 
 def test_paper_style_keeps_interactive_mode_turned_on_inside():
-    # A notebook's first figure, made in the paper style, loads the inline backend, which turns
-    # interactive mode on; were it undone with the style, no later figure would be shown in the page.
+    # In Jupyter a notebook's first figure, made in the paper style, loads the inline backend, which
+    # turns interactive mode on; were it undone with the style, no later figure would be shown.
     before = matplotlib.is_interactive()
     try:
         matplotlib.interactive(False)

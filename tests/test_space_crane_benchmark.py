@@ -71,3 +71,10 @@ def test_the_tuning_script_writes_its_table_and_marks_one_setting(tmp_path, monk
     assert (table.status == "ok").all() and (table.flops > 0).all()
     chosen = table[table.chosen]
     assert len(chosen) == 2 and chosen.meets.all() and chosen.points.unique().tolist() == [3]  # start-only misses
+
+
+def test_the_benchmark_runs_the_setting_the_tuning_tried_on_the_same_grid():
+    chosen = {key: bench.CHOSEN[key] for key in ("points", "m", "T")}
+    assert chosen in tuning.candidates() and bench.CHOSEN["method"] == "modal"
+    assert bench.CHOSEN["reduced_step"] == tuning.REDUCED_STEP
+    assert (bench.STEP, bench.EVERY) == (tuning.STEP, tuning.EVERY)  # the same unreduced reference

@@ -113,8 +113,8 @@ def paper_style(overrides: Mapping[str, Any] | None = None) -> Iterator[None]:
             finally:
                 interactive = mpl.is_interactive()
     finally:
-        # A backend loaded inside (a notebook's first figure loads the inline one, which turns
-        # interactive mode on) must stay interactive: restored, no later figure would be shown.
+        # A backend loaded inside (in Jupyter, a notebook's first figure loads the inline one, which
+        # turns interactive mode on) must stay interactive: restored, no later figure would be shown.
         mpl.interactive(interactive)
 
 

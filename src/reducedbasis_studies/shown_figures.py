@@ -1,10 +1,11 @@
-"""How a notebook shows a figure: drawn once, as the PNG file it writes, then closed.
+"""How a notebook shows a figure: as the PNG file it writes, then closed; one draw per file.
 
 Under a notebook's inline backend every figure would be drawn three times
 or more: for its PNG file, for its PDF copy, again for the page, and again
 each time an interactive-mode figure turns stale while it is being built.
-:func:`show_figure` draws the PNG once, shows those bytes (so the page shows
-exactly the file), and closes the figure, so that no backend draws it again.
+:func:`show_figure` draws the PNG and the PDF once each, shows the PNG's
+bytes (so the page shows exactly the file), and closes the figure, so that
+no backend draws it again.
 The pipeline runs its notebooks with the non-interactive Agg backend
 (``workflow/scripts/run_notebook.py``); a figure appears in a page only if it
 is shown this way.
@@ -22,7 +23,7 @@ from reducedbasis.io import save_figure
 __all__ = ["show_figure", "SHOWN_DPI"]
 
 #: Resolution of a shown PNG (dots per inch): that of the PNG files; the page lays it out at the
-#: figure's own ``dpi`` (100 in the paper style), so it looks as an inline figure would, twice as sharp.
+#: figure's own ``dpi`` (100 in the paper style): the size of an inline figure, with 1.5 times its pixels a side.
 SHOWN_DPI = 150
 
 
