@@ -21,6 +21,26 @@ from reducedbasis.io import atomic_open
 from reducedbasis_studies.jsonschema_import import without_iri_format
 from reducedbasis_studies.mathml import notebook_with_mathml
 
+#: Kernels started for a notebook before giving up. Two kernels starting at once (the jobs of
+#: ``snakemake -c2``) can be handed the same TCP port: jupyter_client picks free ports and closes
+#: them, and the kernel binds them a moment later; the one that loses dies before it replies
+#: ("Address already in use"; papermill issue 511). No cell has run then, so starting another is safe.
+KERNEL_STARTS = 3
+KERNEL_START_FAILURE = "Kernel died before replying to kernel_info"
+
+
+def execute_with_kernel_retries(execute, text: str) -> None:
+    """Run ``execute()`` with ``text`` as standard input; again if its kernel dies at start (:data:`KERNEL_STARTS`)."""
+    for start in range(1, KERNEL_STARTS + 1):
+        sys.stdin = io.StringIO(text)
+        try:
+            execute()
+            return
+        except RuntimeError as error:
+            if KERNEL_START_FAILURE not in str(error) or start == KERNEL_STARTS:
+                raise
+            print(f"run_notebook.py: the kernel died at start ({error}); starting another", file=sys.stderr)
+
 
 def run_notebook(source: str, output: str, options: list[str]) -> None:
     """Execute ``source`` with papermill ``options`` into ``output``, then write its HTML."""
@@ -38,8 +58,8 @@ def run_notebook(source: str, output: str, options: list[str]) -> None:
     # papermill reads the input notebook "-" from standard input, as in the
     # pipeline `jupytext ... | papermill - out.ipynb`: the executed notebook's
     # metadata records the same input path whichever way it is run.
-    sys.stdin = io.StringIO(nbformat.writes(notebook))
-    papermill.main(["-", output, *options], standalone_mode=False)
+    execute_with_kernel_retries(lambda: papermill.main(["-", output, *options], standalone_mode=False),
+                                nbformat.writes(notebook))
     resources = {"metadata": {"name": Path(output).stem, "path": str(Path(output).parent)}}  # the page's title
     html, _ = HTMLExporter().from_notebook_node(notebook_with_mathml(nbformat.read(output, as_version=4)),
                                                 resources=resources)
