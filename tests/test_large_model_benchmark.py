@@ -1,19 +1,14 @@
 """benchmarks/large_model.py on a short bar: the model scikit-fem writes, and the table the benchmark writes."""
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 import pytest
 
 from reducedbasis.eigen import DENSE_EIGEN_MAX_N, lowest_modes
 from reducedbasis.grid import TimeGrid
+from script_modules import load_script
 
-PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "large_model.py"
-SPEC = importlib.util.spec_from_file_location("large_model", PATH)
-bench = importlib.util.module_from_spec(SPEC)
-SPEC.loader.exec_module(bench)
+bench = load_script("benchmarks/large_model.py", "large_model")
 
 
 def test_the_bar_is_a_cantilever_whose_first_bending_frequency_approaches_the_beam_value():

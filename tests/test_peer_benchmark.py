@@ -5,18 +5,13 @@ its reference solution does not, and is checked here twice: against a dense
 eigendecomposition, and against our Newmark run (the same scheme).
 """
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import scipy.linalg as la
 
 from reducedbasis.fixed_step import newmark
+from script_modules import load_script
 
-PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "peer_pymor.py"
-SPEC = importlib.util.spec_from_file_location("peer_pymor", PATH)
-peer = importlib.util.module_from_spec(SPEC)
-SPEC.loader.exec_module(peer)
+peer = load_script("benchmarks/peer_pymor.py", "peer_pymor")
 
 
 def test_the_sine_transform_modes_are_the_chains_eigenpairs():

@@ -1,15 +1,12 @@
 """workflow/scripts/run_notebook.py starts another kernel when one dies at start, and only then."""
 
-import importlib.util
 import sys
-from pathlib import Path
 
 import pytest
 
-PATH = Path(__file__).resolve().parents[1] / "workflow" / "scripts" / "run_notebook.py"
-SPEC = importlib.util.spec_from_file_location("run_notebook_script", PATH)
-script = importlib.util.module_from_spec(SPEC)
-SPEC.loader.exec_module(script)
+from script_modules import load_script
+
+script = load_script("workflow/scripts/run_notebook.py", "run_notebook_script")
 
 
 def _execution(failures: list[Exception]):

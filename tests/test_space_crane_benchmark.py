@@ -1,16 +1,12 @@
 """benchmarks/space_crane.py on the default crane over an 8-s manoeuvre: its three tables and their targets."""
 
-import importlib.util
-from pathlib import Path
-
 import pandas as pd
 
 from reducedbasis.models.space_crane import SpaceCraneParameters
+from script_modules import load_script
 
-PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "space_crane.py"
-SPEC = importlib.util.spec_from_file_location("space_crane_benchmark", PATH)
-bench = importlib.util.module_from_spec(SPEC)
-SPEC.loader.exec_module(bench)
+bench = load_script("benchmarks/space_crane.py", "space_crane_benchmark")
+tuning = load_script("benchmarks/space_crane_tuning.py", "space_crane_tuning")
 
 
 def test_the_benchmark_writes_its_tables(tmp_path, monkeypatch):
@@ -34,12 +30,6 @@ def test_the_benchmark_writes_its_tables(tmp_path, monkeypatch):
     assert runs.iloc[1].tip_error < 1e-2  # the unreduced run at its coarser step
     assert sizes.n.tolist() == [54, 207] and (sizes.wall_per_step_s > 0).all()  # segments 2: struts in two
     assert len(targets) == 6 and bool(targets.met.iloc[0]) and targets.measured.notna().all()
-
-
-TUNING_PATH = PATH.with_name("space_crane_tuning.py")
-TUNING_SPEC = importlib.util.spec_from_file_location("space_crane_tuning", TUNING_PATH)
-tuning = importlib.util.module_from_spec(TUNING_SPEC)
-TUNING_SPEC.loader.exec_module(tuning)
 
 
 def test_the_tuning_rule_takes_the_fewest_flops_among_settings_within_the_error_on_every_crane():

@@ -1,9 +1,7 @@
 """Structures from files in the studies (``reducedbasis_studies.user_models``) and the example cantilever."""
 
-import importlib.util
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +27,7 @@ from reducedbasis_studies.user_models import (
     model_setup,
     model_study,
 )
+from script_modules import load_script
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -38,11 +37,7 @@ BETA_L = (1.875104068711961, 4.694091132974175, 7.854757438237613, 10.9955407348
 
 
 def load_example_script():
-    spec = importlib.util.spec_from_file_location("write_cantilever", EXAMPLE / "write_cantilever.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["write_cantilever"] = module
-    spec.loader.exec_module(module)
-    return module
+    return load_script("config/examples/write_cantilever.py", "write_cantilever")
 
 
 def chain_files(directory, n=7, k=50.0):

@@ -46,8 +46,6 @@ class Case:
         return self.step is not None
 
 
-
-
 # The builders import the models when called: the workflow's configuration check reads the
 # names of these sets before any job, and the models' imports (scipy) would cost every
 # Snakemake start-up half a second.

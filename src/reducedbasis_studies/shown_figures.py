@@ -27,18 +27,16 @@ __all__ = ["show_figure", "SHOWN_DPI"]
 SHOWN_DPI = 150
 
 
-def show_figure(fig, path: str | os.PathLike | None = None, *, pdf: bool = True) -> None:
-    """Show ``fig`` in the notebook as its PNG, written to ``path`` (with a PDF copy) if given, then close it.
+def show_figure(fig, path: str | os.PathLike | None = None) -> None:
+    """Show ``fig`` in the notebook as its PNG, written to ``path`` if given, then close it.
 
     Parameters
     ----------
     fig : matplotlib.figure.Figure
         The figure; closed on return, also when saving fails.
     path : path-like, optional
-        PNG destination (:func:`reducedbasis.io.save_figure`, at :data:`SHOWN_DPI`);
-        without it the figure is shown and no file is written.
-    pdf : bool
-        With ``path``: write the PDF copy too.
+        PNG destination (:func:`reducedbasis.io.save_figure`, at :data:`SHOWN_DPI`, with its
+        PDF copy); without it the figure is shown and no file is written.
     """
     import matplotlib.pyplot as plt
     from IPython.display import Image, display
@@ -49,7 +47,7 @@ def show_figure(fig, path: str | os.PathLike | None = None, *, pdf: bool = True)
             fig.savefig(buffer, format="png", dpi=SHOWN_DPI, metadata={"Software": None})
             png = buffer.getvalue()
         else:
-            png = save_figure(fig, path, dpi=SHOWN_DPI, pdf=pdf)[0].read_bytes()
+            png = save_figure(fig, path, dpi=SHOWN_DPI)[0].read_bytes()
         scale = fig.dpi / SHOWN_DPI
     finally:
         plt.close(fig)

@@ -38,8 +38,7 @@ from .summary import CONTROLLED_METHODS, CONTROLLED_SUFFIX, bounded_status
 
 __all__ = ["SpaceCraneRun", "unreduced_run", "reduced_run", "controlled_run", "reduced_accelerations",
            "errors", "update_jumps", "control_specs", "study_specs", "spec_key",
-           "SpaceCraneStudy", "space_crane_study", "runs_table", "series_table", "step_time", "RHO_INF"]
-
+           "SpaceCraneStudy", "space_crane_study", "runs_table", "series_table", "step_time"]
 
 
 @dataclass(frozen=True)
