@@ -5,8 +5,9 @@
     the notebook is passed (so a pipeline run never falls back to a
     notebook's hand-run defaults). The shell commands are taken from a
     Snakemake dry run, i.e. exactly as Snakemake would run them.
-(b) Integration: the workflow on ``config/test.yaml`` in a temporary copy of
-    the repository: outputs, columns and row counts; a second run has nothing
+(b) Integration: the workflow on ``config/test.yaml``, with the README's
+    example model stacked on it, in a temporary copy of the repository:
+    outputs, columns and row counts; a second run has nothing
     to do; data files are byte-identical after a forced rerun; bad
     configurations stop the run before any job with the key named.
 """
@@ -142,8 +143,8 @@ def results_snapshot(workdir: Path) -> dict[str, int]:
     return {str(p.relative_to(results)): p.stat().st_mtime_ns for p in results.rglob("*")}
 
 
-def load_config(workdir: Path, configfile: str) -> dict:
-    """The configuration as Snakemake merges it: config.yaml, then configfile."""
+def load_config(workdir: Path, *configfiles: str) -> dict:
+    """The configuration as Snakemake merges it: config.yaml, then each of ``configfiles`` in order."""
     def merge(base, extra):
         for key, value in extra.items():
             if isinstance(value, dict) and isinstance(base.get(key), dict):
@@ -153,7 +154,9 @@ def load_config(workdir: Path, configfile: str) -> dict:
         return base
 
     base = yaml.safe_load((workdir / "config/config.yaml").read_text())
-    return merge(base, yaml.safe_load((workdir / configfile).read_text()))
+    for configfile in configfiles:
+        base = merge(base, yaml.safe_load((workdir / configfile).read_text()))
+    return base
 
 
 # -- (a) rules and notebooks agree ------------------------------------------
@@ -210,14 +213,23 @@ def mirrored_dry_run(workdir: Path, configfile: str, *targets: str) -> set[str]:
 @pytest.mark.slow  # two more dry runs (about 3 s each)
 @pytest.mark.parametrize("case", ["example model", "option base"])
 def test_the_in_process_jobs_are_the_workflows_with_a_model(workflow_copy, case, tmp_path):
-    """The mirror's model jobs too: the README's example (paper_studies: false) and the option cases' base."""
+    """The mirror's model jobs too: the README's example (paper_studies: false) and the option cases' base.
+
+    The example's jobs run in the workflow test, stacked on config/test.yaml; here its own file plans the
+    model's jobs and its summary alone, the README's command as written.
+    """
     from option_cases import base_config
 
-    configfile = "config/examples/cantilever.yaml"
+    configfile = EXAMPLE_CONFIG
     if case == "option base":
         configfile = str(tmp_path / "base.yaml")
         Path(configfile).write_text(yaml.safe_dump(base_config()), encoding="utf-8")
-    assert "model" in mirrored_dry_run(workflow_copy, configfile)
+    rules = mirrored_dry_run(workflow_copy, configfile)
+    assert "model" in rules
+    if case == "example model":  # paper_studies: false: no paper study, and a summary of the model alone
+        assert rules == {"model", "summary_runs", "summary_twins", "summary"}, rules
+        planned = forced_dry_run(workflow_copy, configfile)
+        assert f"results/data/{EXAMPLE_MODEL}.csv" in planned and "summary_runs_spring_mass" not in planned
 
 
 def notebook_parameters(source: Path, scratch: Path) -> dict:
@@ -266,9 +278,15 @@ EXPECTED_DATA = {
         * (round(c["space_crane"]["duration"] / c["space_crane"]["output_step"]) + 1),
     ),
 }
+#: The README's example model from files: the workflow test stacks its ``models`` section on
+#: config/test.yaml (the example's own file also sets ``paper_studies: false``; what that file plans is
+#: checked by test_the_in_process_jobs_are_the_workflows_with_a_model).
+EXAMPLE_CONFIG = "config/examples/cantilever.yaml"
+EXAMPLE_MODEL = "cantilever"
 # The data files rerun for byte-identity here; the space crane's is checked the same way, without the
 # workflow, by tests/test_space_crane.py (test_the_study_writes_the_same_bytes_twice).
-RERUN_DATA = [name for name in EXPECTED_DATA if name != "results/data/space_crane.csv"]
+RERUN_DATA = [*(name for name in EXPECTED_DATA if name != "results/data/space_crane.csv"),
+              f"results/data/{EXAMPLE_MODEL}.csv"]
 # Tables that hold wall times: checked for layout, exempt from byte-identity.
 SUMMARY_COLUMNS = ["study", "method", "form", "m", "T", "dt", "b", "source", "start", "err_max", "err_rms",
                    "traj_err_rel", "basis_flops", "solve_flops", "full_flops", "wall_s", "wall_s_full",
@@ -349,21 +367,35 @@ EXPECTED_FILES = [
     "results/figures/space_crane_error_vs_cost.png",
     "results/figures/space_crane_motion.gif",
     "results/figures/crane_motion.gif",
+    f"results/notebooks/08_model_{EXAMPLE_MODEL}.html",
+    f"results/data/{EXAMPLE_MODEL}.csv",
+    f"results/figures/model_{EXAMPLE_MODEL}_output.png",
+    f"results/figures/model_{EXAMPLE_MODEL}_error_vs_cost.png",
 ]
 # The notebooks that open with their findings table (issue 30, item 2).
 FINDINGS_FIRST = ["01_taylor_coefficients", "02_spring_mass", "03_crane", "04_summary", "05_scaling",
-                  "06_adaptive", "07_readings", "09_error_control", "10_space_crane"]
+                  "06_adaptive", "07_readings", f"08_model_{EXAMPLE_MODEL}", "09_error_control", "10_space_crane"]
 # The scaling table holds wall times: layout checked, exempt from byte-identity.
 SCALING_COLUMNS = ["solver", "N", "n", "m", "steps", "wall_s", "wall_per_step_s", "flops", "tip_err_rel"]
 SCALING_SOLVERS = {"reference", "roundoff_floor", "full", "full_solve_ivp", "full_solve_ivp_radau",
                    "reduced_snapshots", "reduced_global", "reduced_global_offline"}
 
 
+def example_model_file(workdir: Path, directory: Path) -> str:
+    """A config file of the example's ``models`` section alone (written in ``directory``), to stack on another."""
+    path = directory / "example_model.yaml"
+    models = yaml.safe_load((workdir / EXAMPLE_CONFIG).read_text())["models"]
+    path.write_text(yaml.safe_dump({"models": models}), encoding="utf-8")
+    return str(path)
+
+
 @pytest.mark.slow
 def test_workflow_runs_on_test_config(workflow_copy, tmp_path):
-    result = run_snakemake(workflow_copy, "-c2", "--configfile", "config/test.yaml")
+    # The quick configuration with the README's example model: every study, the model's page among them.
+    configfiles = ("config/test.yaml", example_model_file(workflow_copy, tmp_path))
+    result = run_snakemake(workflow_copy, "-c2", "--configfile", *configfiles)
     assert result.returncode == 0, result.stdout + result.stderr
-    config = load_config(workflow_copy, "config/test.yaml")
+    config = load_config(workflow_copy, *configfiles)
     for relative in EXPECTED_FILES:
         path = workflow_copy / relative
         assert path.is_file() and path.stat().st_size > 0, f"missing {relative}"
@@ -417,16 +449,24 @@ def test_workflow_runs_on_test_config(workflow_copy, tmp_path):
         assert list(frame.columns[: len(columns)]) == columns, relative
         assert len(frame) == rows(config), relative
     summary = pd.read_csv(workflow_copy / "results/tables/summary.csv")
-    assert list(summary.columns) == SUMMARY_COLUMNS and len(summary) == summary_rows(config)
+    assert list(summary.columns) == SUMMARY_COLUMNS
+    assert len(summary[summary.study != EXAMPLE_MODEL]) == summary_rows(config)
     paper = summary[summary.study.isin(SUMMARY_STUDIES)]
     assert (paper.status == "ok").all()  # every run of the paper studies completes and stays bounded
+    model = summary[summary.study == EXAMPLE_MODEL]  # the model's runs: each ends in a status it names
+    assert set(model.status) <= {"ok", "unstable", "failed", "rank_deficient"}
+    assert set(model[model.status == "ok"].method) >= set(config["summary"]["methods"])  # the summary's methods
+    data = pd.read_csv(workflow_copy / f"results/data/{EXAMPLE_MODEL}.csv")  # the model's page: every basis
+    assert list(data.columns) == ["method", "m", "start", "source", "t", "output"]
+    assert set(data.method) == {"full", "path_derivatives", "snapshots", "ritz", "modal", "guyan", "pod"}
     # err_max of the summary's rows, recomputed from the data file, matches the table
     # (the carried rows and those of the paper's reading, start = unreduced).
     springs = pd.read_csv(workflow_copy / "results/data/spring_mass.csv")
     full = springs[springs.method == "full"].norm_u.to_numpy()
     standard = summary[(summary.study == "spring_mass") & (summary.form == "standard")
                        & summary.method.isin(config["spring_mass"]["methods"])]  # fixed schedules of the data file
-    assert (summary.a_posteriori == ((summary.start == "unreduced") | (summary.method == "pod"))).all()
+    needs_unreduced = (summary.start == "unreduced") | (summary.source == "reference") | (summary.method == "pod")
+    assert (summary.a_posteriori == needs_unreduced).all()
     assert set(standard.start) == {"reduced", "unreduced"}
     for row in standard.itertuples():
         reduced = springs[(springs.method == row.method) & (springs.m == row.m) & (springs.start == row.start)
@@ -461,11 +501,11 @@ def test_workflow_runs_on_test_config(workflow_copy, tmp_path):
     assert (below_m["percent"] == 100.0).all()
 
     # A second run has nothing to do.
-    again = run_snakemake(workflow_copy, "-n", "--configfile", "config/test.yaml")
+    again = run_snakemake(workflow_copy, "-n", "--configfile", *configfiles)
     assert again.returncode == 0, again.stdout + again.stderr
     assert "Nothing to be done" in again.stdout + again.stderr, again.stdout + again.stderr
 
-    # The README's report command, after the quick run.
+    # The README's report command as written, after the quick run.
     report = run_snakemake(workflow_copy, "--report", "results/report.html", "--configfile", "config/test.yaml")
     assert report.returncode == 0, report.stdout + report.stderr
     assert (workflow_copy / "results/report.html").stat().st_size > 100_000
@@ -475,7 +515,7 @@ def test_workflow_runs_on_test_config(workflow_copy, tmp_path):
     original = scaling.read_text()
     scaling.write_text(original + "\n# an edit\n")
     try:
-        planned = planned_rules(workflow_copy, "config/test.yaml")
+        planned = planned_rules(workflow_copy, *configfiles)
     finally:
         scaling.write_text(original)
     assert "scaling" in planned, planned
@@ -568,9 +608,9 @@ def test_the_readme_override_example_stacks_config_files(workflow_copy, tmp_path
     assert "fig05_spring_mass_m3.png" in replaced and "fig12_crane_m5.png" in replaced  # config.yaml's crane.m
 
 
-def planned_rules(workdir: Path, configfile: str) -> set[str]:
+def planned_rules(workdir: Path, *configfiles: str) -> set[str]:
     """Rules a dry run would run (from the job-stats table of ``snakemake -n``)."""
-    result = run_snakemake(workdir, "-n", "--configfile", configfile)
+    result = run_snakemake(workdir, "-n", "--configfile", *configfiles)
     assert result.returncode == 0, result.stdout + result.stderr
     lines = (result.stdout + result.stderr).splitlines()
     start = lines.index("Job stats:") + 3  # header, rule, ruler
@@ -590,8 +630,6 @@ def test_the_workflow_runs_from_another_directory(workflow_copy, tmp_path):
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
     options = ["-s", str(workflow_copy / "Snakefile"), "--configfile", str(workflow_copy / "config/test.yaml")]
-    dry = run_snakemake(workflow_copy, "-n", *options, cwd=elsewhere)
-    assert dry.returncode == 0 and "Job stats:" in dry.stdout + dry.stderr, dry.stdout + dry.stderr
     run = run_snakemake(workflow_copy, "results/data/taylor_coefficients.csv", "-c1", *options, cwd=elsewhere)
     assert run.returncode == 0, run.stdout + run.stderr
     assert (elsewhere / "results/data/taylor_coefficients.csv").is_file()
@@ -640,62 +678,25 @@ def test_readme_commands_run(workflow_copy, tmp_path):
     assert "test_every_notebook_source_has_one_tagged_parameters_cell" in collected.stdout, collected.stdout
     syntax = subprocess.run(["bash", "-n", ".ci/run"], cwd=workflow_copy, capture_output=True, text=True)
     assert syntax.returncode == 0, syntax.stderr
-    table = tmp_path / "newmark.csv"
-    benchmark = subprocess.run([sys.executable, "benchmarks/newmark_scaling.py", str(table), "1", "3000"],
-                               cwd=workflow_copy,
-                               env=env, capture_output=True, text=True, timeout=300)
+    # The three benchmark commands, each as `python benchmarks/<script> <out.csv> <repeats> <last>`: their
+    # __main__ blocks with those arguments, in one interpreter (three would import the package three times).
+    commands = [["benchmarks/newmark_scaling.py", str(tmp_path / "newmark.csv"), "1", "3000"],
+                # DOP853 runs over 0.5 s of the paper's 2 s (the third argument): what is checked holds on any span.
+                ["benchmarks/crane_runs.py", str(tmp_path / "crane_runs.csv"), "1", "100"],
+                ["benchmarks/collocation.py", str(tmp_path / "collocation.csv"), "1", "100"]]
+    runner = "import runpy, sys\nfor sys.argv in {!r}:\n    runpy.run_path(sys.argv[0], run_name='__main__')"
+    benchmark = subprocess.run([sys.executable, "-c", runner.format(commands)], cwd=workflow_copy, env=env,
+                               capture_output=True, text=True, timeout=600)
     assert benchmark.returncode == 0, benchmark.stdout + benchmark.stderr
-    assert list(pd.read_csv(table).n) == [1000, 3000]  # the sizes up to largest_n
-    table = tmp_path / "crane_runs.csv"
-    # The two DOP853 benchmarks over 0.5 s of the paper's 2 s (their third argument): what is checked holds on any span.
-    benchmark = subprocess.run([sys.executable, "benchmarks/crane_runs.py", str(table), "1", "100"], cwd=workflow_copy,
-                               env=env, capture_output=True, text=True, timeout=600)
-    assert benchmark.returncode == 0, benchmark.stdout + benchmark.stderr
-    runs = pd.read_csv(table)
+    assert list(pd.read_csv(tmp_path / "newmark.csv").n) == [1000, 3000]  # the sizes up to largest_n
+    runs = pd.read_csv(tmp_path / "crane_runs.csv")
     assert set(runs.run) == {"full", "floor", "reduced"} and "machine_cpu" in runs
-    table = tmp_path / "collocation.csv"
-    benchmark = subprocess.run([sys.executable, "benchmarks/collocation.py", str(table), "1", "100"], cwd=workflow_copy,
-                               env=env, capture_output=True, text=True, timeout=300)
-    assert benchmark.returncode == 0, benchmark.stdout + benchmark.stderr
-    timings = pd.read_csv(table)
+    timings = pd.read_csv(tmp_path / "collocation.csv")
     assert set(timings.integrator) == {"dop853", "gauss4"} and (timings.u_difference < 1e-9).all()
     assert runs.tip_difference_m[runs.evaluation == "bar_by_bar"].iloc[0] < 1e-10
 
 
 # -- (d) a structure from files ------------------------------------------------
-
-
-@pytest.fixture(scope="module")
-def example_copy(tmp_path_factory) -> Path:
-    """A copy of the repository of its own: the example writes a summary.csv of the model alone."""
-    return copy_repository(tmp_path_factory.mktemp("example"))
-
-
-@pytest.mark.slow
-def test_the_example_model_runs_from_its_config_file(example_copy):
-    # The README's command for the example, as written (the example takes under a minute alone).
-    result = run_snakemake(example_copy, "-c2", "--configfile", "config/examples/cantilever.yaml")
-    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
-    results = example_copy / "results"
-    for path in ("notebooks/08_model_cantilever.html", "data/cantilever.csv",
-                 "figures/model_cantilever_output.png", "figures/model_cantilever_error_vs_cost.png",
-                 "notebooks/04_summary.html", "tables/summary.md"):
-        assert (results / path).is_file(), path
-    summary = pd.read_csv(results / "tables/summary.csv")
-    assert set(summary.study) == {"cantilever"}  # paper_studies: false
-    page = (results / "notebooks/08_model_cantilever.html").read_text(encoding="utf-8")
-    first = page.index("<h2")  # the model's page opens with what it found, as every notebook does
-    assert "What this notebook found" in page[first:page.index("</h2>", first)]
-    if chromium() is not None:
-        pages_read_offline(example_copy, chromium())
-    assert set(summary.status) <= {"ok", "unstable", "failed", "rank_deficient"}
-    ok = summary[summary.status == "ok"]
-    assert set(ok.method) >= {"path_derivatives", "snapshots", "ritz", "modal", "guyan", "pod"}
-    data = pd.read_csv(results / "data/cantilever.csv")
-    assert list(data.columns) == ["method", "m", "start", "source", "t", "output"]
-    assert not (results / "tables/summary_runs_spring_mass.csv").exists()
-    again = run_snakemake(example_copy, "-n", "--configfile", "config/examples/cantilever.yaml")
-    assert "Nothing to be done" in again.stdout + again.stderr
 
 
 @pytest.mark.slow

@@ -60,7 +60,8 @@ README_COMMANDS = {
         "not run: the estimators it times are tested (tests/test_projected_residual.py)",
     "snakemake -s <repo>/Snakefile -c2": "run from another directory (test_the_workflow_runs_from_another_directory)",
     "snakemake -c2 --configfile config/examples/cantilever.yaml":
-        "run (test_the_example_model_runs_from_its_config_file)",
+        "dry run (test_the_in_process_jobs_are_the_workflows_with_a_model); its model's jobs run stacked on "
+        "config/test.yaml (test_workflow_runs_on_test_config)",
     "python config/examples/write_cantilever.py":
         "its write() into a temporary directory (test_the_example_files_are_what_the_script_writes)",
 }
