@@ -18,6 +18,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from reducedbasis import atomic_files
 from reducedbasis import io as rio
 
 finite_or_infinite = st.floats(allow_nan=False, width=64)
@@ -133,7 +134,7 @@ def test_failure_mid_write_keeps_the_old_file(tmp_path, monkeypatch):
         # The temporary file already holds the new content at this point.
         raise OSError("disk full")
 
-    monkeypatch.setattr(rio.os, "fsync", broken_fsync)
+    monkeypatch.setattr(atomic_files.os, "fsync", broken_fsync)
     with pytest.raises(OSError, match="disk full"):
         rio.write_csv(pd.DataFrame({"m": list(range(1000))}), path)
     assert path.read_bytes() == before
@@ -156,7 +157,7 @@ def test_failure_in_rename_keeps_the_old_file(tmp_path, monkeypatch):
     def broken_replace(src, dst):
         raise OSError("rename failed")
 
-    monkeypatch.setattr(rio.os, "replace", broken_replace)
+    monkeypatch.setattr(atomic_files.os, "replace", broken_replace)
     with pytest.raises(OSError, match="rename failed"):
         rio.write_text("new\n", path)
     assert path.read_text() == "old\n"

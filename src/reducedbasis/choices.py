@@ -6,7 +6,10 @@ out of the modules that implement the choices keeps scipy, and half a second of
 start-up, out of every Snakemake run.
 """
 
-__all__ = ["ESTIMATORS", "INTEGRATIONS", "RESTARTS", "RULES", "SYMMETRIC_METHODS"]
+__all__ = ["ESTIMATORS", "FORMS", "INTEGRATIONS", "RESTARTS", "RULES", "SYMMETRIC_METHODS"]
+
+#: The Galerkin forms of a reduced model (:func:`~reducedbasis.projection.project`).
+FORMS = ("standard", "mass_normalized")
 
 #: What :func:`~reducedbasis.integrators.integrate` runs on a system it cannot propagate exactly:
 #: DOP853 (adaptive, to ``rtol``) or 4-stage Gauss--Legendre collocation (:mod:`reducedbasis.collocation`).

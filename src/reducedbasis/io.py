@@ -7,27 +7,26 @@ that the output contract (``docs/outputs.md``) holds in one place:
   floats in the shortest representation that round-trips (Python's
   ``repr``), ``-0.0`` written as ``0.0``, missing values as empty fields;
   integer columns as integers.
-* Atomic: the content is written to a temporary file in the destination
-  directory and moved into place with :func:`os.replace`.  A reader (or
-  Snakemake) never sees a half-written file; if writing fails, the previous
-  file, if any, is left untouched and no temporary file remains.
+* Atomic (:func:`~reducedbasis.atomic_files.atomic_open`): the content is
+  written to a temporary file in the destination directory and moved into
+  place with :func:`os.replace`.  A reader (or Snakemake) never sees a
+  half-written file; if writing fails, the previous file, if any, is left
+  untouched and no temporary file remains.
 
 The science code never writes files; notebooks call these helpers.
 """
 
 from __future__ import annotations
 
-import contextlib
 import io as _io
 import math
-import os
-import tempfile
-from collections.abc import Iterator
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 import numpy as np
 import pandas as pd
+
+from .atomic_files import PathLike, atomic_open
 
 __all__ = [
     "atomic_open",
@@ -36,57 +35,6 @@ __all__ = [
     "write_text",
     "save_figure",
 ]
-
-PathLike = str | os.PathLike[str]
-
-
-def _current_umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-@contextlib.contextmanager
-def atomic_open(path: PathLike, mode: str = "w", **kwargs: Any) -> Iterator[IO[Any]]:
-    """Open a temporary file that replaces ``path`` when the block succeeds.
-
-    Parameters
-    ----------
-    path : path-like
-        Destination.  Its parent directories are created if missing.
-    mode : {"w", "wb"}
-        Text or binary mode.
-    **kwargs
-        Passed to :func:`open` (e.g. ``encoding``, ``newline``).
-
-    Notes
-    -----
-    The temporary file is ``.<name>.<random>.tmp`` in the destination's
-    directory (same file system, so :func:`os.replace` is atomic).  It is
-    flushed and ``fsync``-ed before the rename, gets the permissions a plain
-    ``open`` would give, and is removed if the block raises.
-    """
-    if mode not in {"w", "wb"}:
-        raise ValueError(f"mode must be 'w' or 'wb', got {mode!r}")
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    if mode == "w":
-        kwargs.setdefault("encoding", "utf-8")
-    fd, tmp_name = tempfile.mkstemp(
-        dir=target.parent, prefix=f".{target.name}.", suffix=".tmp"
-    )
-    try:
-        with os.fdopen(fd, mode, **kwargs) as handle:
-            yield handle
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.chmod(tmp_name, 0o666 & ~_current_umask())
-        os.replace(tmp_name, target)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp_name)
-        raise
-
 
 def format_float(value: float) -> str:
     """Shortest round-trip text of a float; ``-0.0`` gives ``"0.0"``, NaN ``""``.

@@ -32,6 +32,7 @@ import numpy as np
 import scipy.linalg as la
 
 from . import flops
+from .choices import FORMS
 from .flops import FlopCounter
 from .interface import StructuralSystem
 from .linalg import as_precision, symmetry_defect
@@ -39,8 +40,6 @@ from .systems import SecondOrderSystem, as_vector
 from .tolerances import GROWTH_TOL, SYMMETRY_TOL
 
 __all__ = ["FORMS", "GROWTH_TOL", "ReducedModel", "has_growing_modes", "project", "orthonormalize"]
-
-FORMS = ("standard", "mass_normalized")
 
 
 def orthonormalize(basis, counter: FlopCounter | None = None) -> np.ndarray:

@@ -16,7 +16,6 @@
 #   shell:   notebook_shell(...) with one papermill parameter option per
 #            config value or input.
 
-import ast
 import functools
 import json
 import re
@@ -26,6 +25,7 @@ from pathlib import Path
 import yaml
 
 # Only modules without scipy: this runs at every Snakemake start-up (reducedbasis.choices).
+from reducedbasis_studies.import_scan import import_statements
 from reducedbasis_studies.settings import ErrorControlSettings
 from reducedbasis_studies.settings.models import model_file_paths
 
@@ -59,18 +59,6 @@ def _module_file(module):
     return None
 
 
-def _statements(nodes):
-    """Every statement of ``nodes`` and of the blocks nested in them, depth first.
-
-    Imports are statements, so walking the statements alone finds every one
-    that ``ast.walk`` would, visiting a fourteenth of the nodes (no expressions).
-    """
-    for node in nodes:
-        yield node
-        for block in ("body", "orelse", "finalbody", "handlers", "cases"):
-            yield from _statements(getattr(node, block, ()))
-
-
 def _imported_modules(source, module=None):
     """Absolute names of the PACKAGES modules that Python ``source`` imports.
 
@@ -78,21 +66,18 @@ def _imported_modules(source, module=None):
     ``from package import name`` counts ``package.name`` when it is a module.
     """
     found = set()
-    for node in _statements(ast.parse(source).body):
-        if isinstance(node, ast.Import):
-            candidates = [alias.name for alias in node.names]
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
+    for statement in import_statements(source):
+        if statement.kind == "import":
+            candidates = list(statement.names)
+        else:
+            base = statement.module
+            if statement.level:
                 package = module.split(".")
                 if _module_file(module).name != "__init__.py":
                     package = package[:-1]
-                package = package[: len(package) - (node.level - 1)]
-                base = ".".join(package + ([node.module] if node.module else []))
-            else:
-                base = node.module
-            candidates = [base] + [f"{base}.{alias.name}" for alias in node.names]
-        else:
-            continue
+                package = package[: len(package) - (statement.level - 1)]
+                base = ".".join(package + ([statement.module] if statement.module else []))
+            candidates = [base] + [f"{base}.{name}" for name in statement.names]
         for name in candidates:
             parts = name.split(".")
             if parts[0] not in PACKAGES:

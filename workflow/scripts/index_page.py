@@ -10,7 +10,7 @@ import json
 import sys
 from pathlib import Path
 
-from reducedbasis.io import atomic_open
+from reducedbasis.atomic_files import atomic_open
 from reducedbasis_studies.index_page import index_html, notebook_entry
 
 out_html, entries_json = sys.argv[1:3]

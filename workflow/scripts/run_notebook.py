@@ -17,7 +17,7 @@ import os
 import sys
 from pathlib import Path
 
-from reducedbasis.io import atomic_open
+from reducedbasis.atomic_files import atomic_open
 from reducedbasis_studies.jsonschema_import import without_iri_format
 from reducedbasis_studies.mathml import notebook_with_mathml
 

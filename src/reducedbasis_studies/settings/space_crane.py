@@ -5,10 +5,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from reducedbasis.choices import FORMS
 from reducedbasis.grid import whole_multiple
 from reducedbasis.models.space_crane_geometry import SpaceCraneGeometry
 from reducedbasis.models.space_crane_parameters import SpaceCraneParameters
-from reducedbasis.projection import FORMS
 
 from .core import BASIS_METHOD_NAMES, Settings
 
@@ -44,7 +44,7 @@ class SpaceCraneSettings(Settings):
     dt : float
         Snapshot spacing (s), a whole multiple of ``step``.
     forms : tuple of str
-        Galerkin forms of every reduced run (:data:`reducedbasis.projection.FORMS`), ``standard`` among them.
+        Galerkin forms of every reduced run (:data:`reducedbasis.choices.FORMS`), ``standard`` among them.
     control_targets : tuple of float
         Requested tip errors, relative to the unreduced tip peak, each in (0, 1): every run of
         snapshots and path derivatives (standard form, each m) gets an error-controlled twin per
