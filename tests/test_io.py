@@ -144,7 +144,7 @@ def test_failure_mid_write_keeps_the_old_file(tmp_path, monkeypatch):
 def test_failure_mid_write_leaves_no_file(tmp_path):
     path = tmp_path / "new.csv"
     with pytest.raises(RuntimeError, match="interrupted"):
-        with rio.atomic_open(path, "w") as handle:
+        with atomic_files.atomic_open(path, "w") as handle:
             handle.write("m,k\n3,")
             raise RuntimeError("interrupted")
     assert not path.exists()
@@ -178,7 +178,7 @@ def test_write_csv_validates(tmp_path):
     with pytest.raises(ValueError, match="frame columns"):
         rio.write_csv(duplicated, tmp_path / "x.csv")
     with pytest.raises(ValueError, match="mode"):
-        with rio.atomic_open(tmp_path / "x.csv", "a"):
+        with atomic_files.atomic_open(tmp_path / "x.csv", "a"):
             pass
     assert not (tmp_path / "x.csv").exists()
 

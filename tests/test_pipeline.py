@@ -36,6 +36,7 @@ import yaml
 from PIL import Image  # (matplotlib's own dependency, which writes the GIFs)
 
 from browser import chromium, raw_tex, reader_report, unset_math
+from option_cases import EXAMPLE_MODEL
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIGS = ["config/config.yaml", "config/test.yaml"]
@@ -213,11 +214,7 @@ def mirrored_dry_run(workdir: Path, configfile: str, *targets: str) -> set[str]:
 @pytest.mark.slow  # two more dry runs (about 3 s each)
 @pytest.mark.parametrize("case", ["example model", "option base"])
 def test_the_in_process_jobs_are_the_workflows_with_a_model(workflow_copy, case, tmp_path):
-    """The mirror's model jobs too: the README's example (paper_studies: false) and the option cases' base.
-
-    The example's jobs run in the workflow test, stacked on config/test.yaml; here its own file plans the
-    model's jobs and its summary alone, the README's command as written.
-    """
+    """The mirror's model jobs too: the README's example (paper_studies: false) and the option cases' base."""
     from option_cases import base_config
 
     configfile = EXAMPLE_CONFIG
@@ -226,7 +223,7 @@ def test_the_in_process_jobs_are_the_workflows_with_a_model(workflow_copy, case,
         Path(configfile).write_text(yaml.safe_dump(base_config()), encoding="utf-8")
     rules = mirrored_dry_run(workflow_copy, configfile)
     assert "model" in rules
-    if case == "example model":  # paper_studies: false: no paper study, and a summary of the model alone
+    if case == "example model":  # paper_studies: false: the model's jobs and a summary of it alone (EXAMPLE_CONFIG)
         assert rules == {"model", "summary_runs", "summary_twins", "summary"}, rules
         planned = forced_dry_run(workflow_copy, configfile)
         assert f"results/data/{EXAMPLE_MODEL}.csv" in planned and "summary_runs_spring_mass" not in planned
@@ -278,11 +275,11 @@ EXPECTED_DATA = {
         * (round(c["space_crane"]["duration"] / c["space_crane"]["output_step"]) + 1),
     ),
 }
-#: The README's example model from files: the workflow test stacks its ``models`` section on
-#: config/test.yaml (the example's own file also sets ``paper_studies: false``; what that file plans is
-#: checked by test_the_in_process_jobs_are_the_workflows_with_a_model).
+#: The README's example model from files. The workflow test stacks its ``models`` section on
+#: config/test.yaml and checks the model's outputs; the file's own plan (``paper_studies: false``) is
+#: checked by test_the_in_process_jobs_are_the_workflows_with_a_model; rendering the summary of a model
+#: alone is left to the long option test (tests/test_options.py, paper_studies = False).
 EXAMPLE_CONFIG = "config/examples/cantilever.yaml"
-EXAMPLE_MODEL = "cantilever"
 # The data files rerun for byte-identity here; the space crane's is checked the same way, without the
 # workflow, by tests/test_space_crane.py (test_the_study_writes_the_same_bytes_twice).
 RERUN_DATA = [*(name for name in EXPECTED_DATA if name != "results/data/space_crane.csv"),
@@ -381,6 +378,20 @@ SCALING_SOLVERS = {"reference", "roundoff_floor", "full", "full_solve_ivp", "ful
                    "reduced_snapshots", "reduced_global", "reduced_global_offline"}
 
 
+def check_the_example_model(workdir: Path, summary: pd.DataFrame, config: dict) -> None:
+    """The example model's rows of the summary and its data file, from the workflow test's run.
+
+    (Its summary rows run test.yaml's ``summary.methods``; every method's summary row on this model
+    is tested in-process: tests/test_user_models.py.)
+    """
+    model = summary[summary.study == EXAMPLE_MODEL]  # the model's runs: each ends in a status it names
+    assert set(model.status) <= {"ok", "unstable", "failed", "rank_deficient"}
+    assert set(model[model.status == "ok"].method) >= set(config["summary"]["methods"])
+    data = pd.read_csv(workdir / f"results/data/{EXAMPLE_MODEL}.csv")  # the model's page: every basis
+    assert list(data.columns) == ["method", "m", "start", "source", "t", "output"]
+    assert set(data.method) == {"full", "path_derivatives", "snapshots", "ritz", "modal", "guyan", "pod"}
+
+
 def example_model_file(workdir: Path, directory: Path) -> str:
     """A config file of the example's ``models`` section alone (written in ``directory``), to stack on another."""
     path = directory / "example_model.yaml"
@@ -391,7 +402,6 @@ def example_model_file(workdir: Path, directory: Path) -> str:
 
 @pytest.mark.slow
 def test_workflow_runs_on_test_config(workflow_copy, tmp_path):
-    # The quick configuration with the README's example model: every study, the model's page among them.
     configfiles = ("config/test.yaml", example_model_file(workflow_copy, tmp_path))
     result = run_snakemake(workflow_copy, "-c2", "--configfile", *configfiles)
     assert result.returncode == 0, result.stdout + result.stderr
@@ -399,106 +409,8 @@ def test_workflow_runs_on_test_config(workflow_copy, tmp_path):
     for relative in EXPECTED_FILES:
         path = workflow_copy / relative
         assert path.is_file() and path.stat().st_size > 0, f"missing {relative}"
-    for page in (workflow_copy / "results/notebooks").glob("*.html"):  # no path of the build machine
-        assert str(workflow_copy) not in page.read_text(encoding="utf-8"), page.name  # (a raw warning's file)
-    for executed in (workflow_copy / "results/notebooks").glob("*.ipynb"):  # no raw warning box in any page
-        cells = json.loads(executed.read_text(encoding="utf-8"))["cells"]
-        stderr = [output for cell in cells for output in cell.get("outputs", []) if output.get("name") == "stderr"]
-        assert not stderr, (executed.name, stderr[:1])
-        outputs = [output for cell in cells for output in cell.get("outputs", [])]
-        # each image shown by show_figure (its size given), none drawn again by an inline backend
-        assert all("width" in output.get("metadata", {}).get("image/png", {}) for output in outputs
-                   if "image/png" in output.get("data", {})), executed.name
-    from reducedbasis_studies.mathml import MATH
-
-    for page in (workflow_copy / "results/notebooks").glob("*.html"):  # formulas typeset offline: MathML, no TeX
-        html = " ".join(page.read_text(encoding="utf-8").split())
-        stem = page.stem if (REPO / "notebooks" / f"{page.stem}.py").is_file() else "08_model"  # 08_model_<name>
-        source = (REPO / "notebooks" / f"{stem}.py").read_text()
-        markdown = "\n".join(line[2:] for line in source.splitlines() if line.startswith("# "))
-        formulas = [match.group("display") or match.group("inline") for match in MATH.finditer(markdown)
-                    if match.group("code") is None]
-        assert html.count("<math") >= len(formulas), page.name
-        for formula in formulas:
-            assert " ".join(f"${formula}$".split()) not in html, (page.name, formula)
-        executed = page.with_suffix(".ipynb")  # every figure the notebook writes is shown: the file's own bytes
-        packed = "".join(html.split())
-        for figure in figure_files(executed):
-            encoded = base64.b64encode((workflow_copy / figure).read_bytes()).decode()
-            assert f'src="data:image/png;base64,{encoded}"' in packed, (page.name, figure)
-    if chromium() is not None:  # (without one, tests/test_browser.py says so as a skip)
-        pages_read_offline(workflow_copy, chromium())
-    for stem in FINDINGS_FIRST:  # what a notebook found is its first section, before any figure
-        page = (workflow_copy / "results/notebooks" / f"{stem}.html").read_text(encoding="utf-8")
-        first = page.index("<h2")
-        assert "What this notebook found" in page[first:page.index("</h2>", first)], stem
-    index = (workflow_copy / "results/index.html").read_text(encoding="utf-8")  # the front page links every page
-    pages = sorted(page.relative_to(workflow_copy / "results").as_posix()
-                   for page in (workflow_copy / "results/notebooks").glob("*.html"))
-    assert pages and all(f'href="{page}"' in index for page in pages), pages
-    assert "no statement printed" not in index  # every notebook's first finding is on the front page
-    assert all(f'href="{relative.removeprefix("results/")}"' in index for relative in EXPECTED_FILES
-               if relative.endswith((".png", ".gif")) and "/benchmarks/" not in relative)
-    for stem, gif in (("03_crane", "crane_motion.gif"), ("10_space_crane", "space_crane_motion.gif")):
-        with Image.open(workflow_copy / "results/figures" / gif) as image:  # an animation, embedded in its page
-            frames = image.n_frames
-        page = (workflow_copy / "results/notebooks" / f"{stem}.html").read_text(encoding="utf-8")
-        assert frames >= 10 and 'src="data:image/gif;base64,' in page, (gif, frames)
-    for relative, (columns, rows) in EXPECTED_DATA.items():
-        frame = pd.read_csv(workflow_copy / relative)
-        assert list(frame.columns[: len(columns)]) == columns, relative
-        assert len(frame) == rows(config), relative
-    summary = pd.read_csv(workflow_copy / "results/tables/summary.csv")
-    assert list(summary.columns) == SUMMARY_COLUMNS
-    assert len(summary[summary.study != EXAMPLE_MODEL]) == summary_rows(config)
-    paper = summary[summary.study.isin(SUMMARY_STUDIES)]
-    assert (paper.status == "ok").all()  # every run of the paper studies completes and stays bounded
-    model = summary[summary.study == EXAMPLE_MODEL]  # the model's runs: each ends in a status it names
-    assert set(model.status) <= {"ok", "unstable", "failed", "rank_deficient"}
-    assert set(model[model.status == "ok"].method) >= set(config["summary"]["methods"])  # the summary's methods
-    data = pd.read_csv(workflow_copy / f"results/data/{EXAMPLE_MODEL}.csv")  # the model's page: every basis
-    assert list(data.columns) == ["method", "m", "start", "source", "t", "output"]
-    assert set(data.method) == {"full", "path_derivatives", "snapshots", "ritz", "modal", "guyan", "pod"}
-    # err_max of the summary's rows, recomputed from the data file, matches the table
-    # (the carried rows and those of the paper's reading, start = unreduced).
-    springs = pd.read_csv(workflow_copy / "results/data/spring_mass.csv")
-    full = springs[springs.method == "full"].norm_u.to_numpy()
-    standard = summary[(summary.study == "spring_mass") & (summary.form == "standard")
-                       & summary.method.isin(config["spring_mass"]["methods"])]  # fixed schedules of the data file
-    needs_unreduced = (summary.start == "unreduced") | (summary.source == "reference") | (summary.method == "pod")
-    assert (summary.a_posteriori == needs_unreduced).all()
-    assert set(standard.start) == {"reduced", "unreduced"}
-    for row in standard.itertuples():
-        reduced = springs[(springs.method == row.method) & (springs.m == row.m) & (springs.start == row.start)
-                          & (springs.source == row.source)].norm_u.to_numpy()
-        assert row.err_max == pytest.approx(abs(reduced - full).max(), rel=1e-12, abs=0)
-    scaling = pd.read_csv(workflow_copy / "results/tables/scaling.csv")
-    assert list(scaling.columns[: len(SCALING_COLUMNS)]) == SCALING_COLUMNS
-    assert set(scaling.solver) == SCALING_SOLVERS
-    assert len(scaling) == len(SCALING_SOLVERS) * len(config["scaling"]["sizes"])
-    assert (scaling.wall_s > 0).all() and scaling.tip_err_rel.notna().all()
-    readings = pd.read_csv(workflow_copy / "results/tables/readings.csv")
-    per_reading = 2 * (len(config["spring_mass"]["m"]) + len(config["crane"]["m"]) * len(config["crane"]["backtracks"]))
-    assert len(readings) == 4 * per_reading
-    assert readings.groupby(["start", "source"]).paper_reading.all().sum() == 1  # exactly one reading marked
-    # Both studies draw their figures under the reading the readings rule marked, and say so.
-    marked = readings[readings.paper_reading].iloc[0]
-    for notebook in ("02_spring_mass", "03_crane"):
-        text = (workflow_copy / f"results/notebooks/{notebook}.ipynb").read_text()
-        assert f"drawn under the reading **({marked.start}, {marked.source})**" in text, notebook
-    control = pd.read_csv(workflow_copy / "results/tables/error_control.csv")
-    section = config["error_control"]
-    from reducedbasis_studies.error_control import COLUMNS, HELD_OUT
-
-    assert list(control.columns) == COLUMNS
-    cases = sum(len({m, min(HELD_OUT[name][0]().n, 2 * m)}) for name in section["systems"]
-                for m in HELD_OUT[name][1].sizes)  # starting sizes, each kept and grown
-    assert len(control) == cases * len(section["methods"]) * len(section["targets"])
-    assert (control.m_final >= control.m).all() and (control.m_final <= control.m_max).all()
-    taylor = pd.read_csv(workflow_copy / "results/data/taylor_coefficients.csv")
-    assert taylor["m"].dtype.kind == "i" and taylor["derivative"].dtype.kind == "i"
-    below_m = taylor[taylor["derivative"] < taylor["m"]]
-    assert (below_m["percent"] == 100.0).all()
+    check_pages(workflow_copy)
+    check_tables(workflow_copy, config)
 
     # A second run has nothing to do.
     again = run_snakemake(workflow_copy, "-n", "--configfile", *configfiles)
@@ -521,6 +433,114 @@ def test_workflow_runs_on_test_config(workflow_copy, tmp_path):
     assert "scaling" in planned, planned
     assert not {"spring_mass", "crane", "taylor_coefficients"} & planned, planned
 
+    check_rerun_is_byte_identical(workflow_copy, config, tmp_path / "rerun")
+
+
+def check_pages(workdir: Path) -> None:
+    """The rendered pages of a run in ``workdir``: no raw warning, formulas as MathML, every figure shown."""
+    for page in (workdir / "results/notebooks").glob("*.html"):  # no path of the build machine
+        assert str(workdir) not in page.read_text(encoding="utf-8"), page.name  # (a raw warning's file)
+    for executed in (workdir / "results/notebooks").glob("*.ipynb"):  # no raw warning box in any page
+        cells = json.loads(executed.read_text(encoding="utf-8"))["cells"]
+        stderr = [output for cell in cells for output in cell.get("outputs", []) if output.get("name") == "stderr"]
+        assert not stderr, (executed.name, stderr[:1])
+        outputs = [output for cell in cells for output in cell.get("outputs", [])]
+        # each image shown by show_figure (its size given), none drawn again by an inline backend
+        assert all("width" in output.get("metadata", {}).get("image/png", {}) for output in outputs
+                   if "image/png" in output.get("data", {})), executed.name
+    from reducedbasis_studies.mathml import MATH
+
+    for page in (workdir / "results/notebooks").glob("*.html"):  # formulas typeset offline: MathML, no TeX
+        html = " ".join(page.read_text(encoding="utf-8").split())
+        stem = page.stem if (REPO / "notebooks" / f"{page.stem}.py").is_file() else "08_model"  # 08_model_<name>
+        source = (REPO / "notebooks" / f"{stem}.py").read_text()
+        markdown = "\n".join(line[2:] for line in source.splitlines() if line.startswith("# "))
+        formulas = [match.group("display") or match.group("inline") for match in MATH.finditer(markdown)
+                    if match.group("code") is None]
+        assert html.count("<math") >= len(formulas), page.name
+        for formula in formulas:
+            assert " ".join(f"${formula}$".split()) not in html, (page.name, formula)
+        executed = page.with_suffix(".ipynb")  # every figure the notebook writes is shown: the file's own bytes
+        packed = "".join(html.split())
+        for figure in figure_files(executed):
+            encoded = base64.b64encode((workdir / figure).read_bytes()).decode()
+            assert f'src="data:image/png;base64,{encoded}"' in packed, (page.name, figure)
+    if chromium() is not None:  # (without one, tests/test_browser.py says so as a skip)
+        pages_read_offline(workdir, chromium())
+    for stem in FINDINGS_FIRST:  # what a notebook found is its first section, before any figure
+        page = (workdir / "results/notebooks" / f"{stem}.html").read_text(encoding="utf-8")
+        first = page.index("<h2")
+        assert "What this notebook found" in page[first:page.index("</h2>", first)], stem
+    index = (workdir / "results/index.html").read_text(encoding="utf-8")  # the front page links every page
+    pages = sorted(page.relative_to(workdir / "results").as_posix()
+                   for page in (workdir / "results/notebooks").glob("*.html"))
+    assert pages and all(f'href="{page}"' in index for page in pages), pages
+    assert "no statement printed" not in index  # every notebook's first finding is on the front page
+    assert all(f'href="{relative.removeprefix("results/")}"' in index for relative in EXPECTED_FILES
+               if relative.endswith((".png", ".gif")) and "/benchmarks/" not in relative)
+    for stem, gif in (("03_crane", "crane_motion.gif"), ("10_space_crane", "space_crane_motion.gif")):
+        with Image.open(workdir / "results/figures" / gif) as image:  # an animation, embedded in its page
+            frames = image.n_frames
+        page = (workdir / "results/notebooks" / f"{stem}.html").read_text(encoding="utf-8")
+        assert frames >= 10 and 'src="data:image/gif;base64,' in page, (gif, frames)
+
+
+def check_tables(workdir: Path, config: dict) -> None:
+    """The data files and tables of a run in ``workdir`` on ``config``: columns, rows and what they must agree on."""
+    for relative, (columns, rows) in EXPECTED_DATA.items():
+        frame = pd.read_csv(workdir / relative)
+        assert list(frame.columns[: len(columns)]) == columns, relative
+        assert len(frame) == rows(config), relative
+    summary = pd.read_csv(workdir / "results/tables/summary.csv")
+    assert list(summary.columns) == SUMMARY_COLUMNS
+    assert len(summary[summary.study != EXAMPLE_MODEL]) == summary_rows(config)
+    paper = summary[summary.study.isin(SUMMARY_STUDIES)]
+    assert (paper.status == "ok").all()  # every run of the paper studies completes and stays bounded
+    check_the_example_model(workdir, summary, config)
+    # err_max of the summary's rows, recomputed from the data file, matches the table
+    # (the carried rows and those of the paper's reading, start = unreduced).
+    springs = pd.read_csv(workdir / "results/data/spring_mass.csv")
+    full = springs[springs.method == "full"].norm_u.to_numpy()
+    standard = summary[(summary.study == "spring_mass") & (summary.form == "standard")
+                       & summary.method.isin(config["spring_mass"]["methods"])]  # fixed schedules of the data file
+    needs_unreduced = (summary.start == "unreduced") | (summary.source == "reference") | (summary.method == "pod")
+    assert (summary.a_posteriori == needs_unreduced).all()
+    assert set(standard.start) == {"reduced", "unreduced"}
+    for row in standard.itertuples():
+        reduced = springs[(springs.method == row.method) & (springs.m == row.m) & (springs.start == row.start)
+                          & (springs.source == row.source)].norm_u.to_numpy()
+        assert row.err_max == pytest.approx(abs(reduced - full).max(), rel=1e-12, abs=0)
+    scaling = pd.read_csv(workdir / "results/tables/scaling.csv")
+    assert list(scaling.columns[: len(SCALING_COLUMNS)]) == SCALING_COLUMNS
+    assert set(scaling.solver) == SCALING_SOLVERS
+    assert len(scaling) == len(SCALING_SOLVERS) * len(config["scaling"]["sizes"])
+    assert (scaling.wall_s > 0).all() and scaling.tip_err_rel.notna().all()
+    readings = pd.read_csv(workdir / "results/tables/readings.csv")
+    per_reading = 2 * (len(config["spring_mass"]["m"]) + len(config["crane"]["m"]) * len(config["crane"]["backtracks"]))
+    assert len(readings) == 4 * per_reading
+    assert readings.groupby(["start", "source"]).paper_reading.all().sum() == 1  # exactly one reading marked
+    # Both studies draw their figures under the reading the readings rule marked, and say so.
+    marked = readings[readings.paper_reading].iloc[0]
+    for notebook in ("02_spring_mass", "03_crane"):
+        text = (workdir / f"results/notebooks/{notebook}.ipynb").read_text()
+        assert f"drawn under the reading **({marked.start}, {marked.source})**" in text, notebook
+    control = pd.read_csv(workdir / "results/tables/error_control.csv")
+    section = config["error_control"]
+    from reducedbasis_studies.error_control import COLUMNS, HELD_OUT
+
+    assert list(control.columns) == COLUMNS
+    cases = sum(len({m, min(HELD_OUT[name][0]().n, 2 * m)}) for name in section["systems"]
+                for m in HELD_OUT[name][1].sizes)  # starting sizes, each kept and grown
+    assert len(control) == cases * len(section["methods"]) * len(section["targets"])
+    assert (control.m_final >= control.m).all() and (control.m_final <= control.m_max).all()
+    taylor = pd.read_csv(workdir / "results/data/taylor_coefficients.csv")
+    assert taylor["m"].dtype.kind == "i" and taylor["derivative"].dtype.kind == "i"
+    below_m = taylor[taylor["derivative"] < taylor["m"]]
+    assert (below_m["percent"] == 100.0).all()
+
+
+def check_rerun_is_byte_identical(workdir: Path, config: dict, rerun: Path) -> None:
+    """The data jobs of ``config`` rerun in-process into ``rerun``: their data files equal those of ``workdir``."""
     # Data files are byte-identical when the jobs that write them run again by another route: not in
     # Snakemake's papermill kernels but as their notebooks' cells in this test's process
     # (tests/workflow_jobs.py), into a fresh directory holding copies of their inputs only. Of the
@@ -530,18 +550,17 @@ def test_workflow_runs_on_test_config(workflow_copy, tmp_path):
     from workflow_jobs import run_jobs, workflow_jobs
 
     jobs = [job for job in workflow_jobs(config) if set(job.outputs) & set(RERUN_DATA)]
-    rerun = tmp_path / "rerun"
     for path in {path for job in jobs for path in job.inputs}:
         (rerun / path).parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy2(workflow_copy / path, rerun / path)
+        shutil.copy2(workdir / path, rerun / path)
     with as_workflow_jobs():
         run_jobs(jobs, rerun)
     for name in RERUN_DATA:
-        assert (rerun / name).read_bytes() == (workflow_copy / name).read_bytes(), f"{name} changed between runs"
+        assert (rerun / name).read_bytes() == (workdir / name).read_bytes(), f"{name} changed between runs"
     tables = {Path(path).name: path for job in jobs for path in job.outputs if path.startswith("results/tables/")}
     assert {"crane_errors.csv", "spring_mass_errors.csv"} <= set(tables)
     changed = {name for name, path in tables.items()
-               if (rerun / path).read_bytes() != (workflow_copy / path).read_bytes()}
+               if (rerun / path).read_bytes() != (workdir / path).read_bytes()}
     listed = wall_time_tables()
     assert all(any(fnmatch.fnmatch(name, pattern) for pattern in listed) for name in changed), (changed, listed)
 
@@ -626,7 +645,8 @@ def planned_rules(workdir: Path, *configfiles: str) -> set[str]:
 @pytest.mark.slow
 def test_the_workflow_runs_from_another_directory(workflow_copy, tmp_path):
     # Sources (config, notebooks, scripts, src/) are read beside the Snakefile;
-    # outputs go under results/ of the working directory.
+    # outputs go under results/ of the working directory. (The whole DAG planned from another
+    # directory: test_the_workflow_runs_as_a_module_of_another_workflow.)
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
     options = ["-s", str(workflow_copy / "Snakefile"), "--configfile", str(workflow_copy / "config/test.yaml")]
@@ -705,7 +725,7 @@ def test_a_bad_model_file_fails_before_any_job(workflow_copy, tmp_path):
     stiffness[0, 5] += 1.0
     np.save(tmp_path / "K.npy", stiffness)
     bad = tmp_path / "bad.yaml"
-    example = yaml.safe_load((workflow_copy / "config/examples/cantilever.yaml").read_text())
+    example = yaml.safe_load((workflow_copy / EXAMPLE_CONFIG).read_text())
     example["models"]["cantilever"]["stiffness"] = str(tmp_path / "K.npy")
     bad.write_text(yaml.safe_dump(example))
     before = results_snapshot(workflow_copy)

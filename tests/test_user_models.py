@@ -178,6 +178,20 @@ def test_runs_that_break_down_are_rows_with_their_reason():
     assert math.isnan(normalised.err_max) and math.isnan(normalised.wall_s) and normalised.full_flops > 0
 
 
+def test_every_method_of_the_summary_ends_ok_on_the_example_model():
+    # The README's example under config.yaml's summary (the workflow test stacks it on test.yaml, whose
+    # summary runs three methods): every basis method's standard-form row, each size, ends "ok".
+    section = yaml.safe_load((EXAMPLE / "cantilever.yaml").read_text())["models"]["cantilever"]
+    section = {key: (str(REPO / value) if isinstance(value, str) else value) for key, value in section.items()}
+    settings = model_settings("cantilever", section)
+    summary = yaml.safe_load((REPO / "config/config.yaml").read_text())["summary"]
+    specs = [RunSpec(method, m, T=settings.T, dt=settings.dt) for method in summary["methods"] for m in settings.m]
+    table = measure_runs(model_setup("cantilever", settings), model_grid(settings, {}), specs, repeats=1)
+    assert set(summary["methods"]) == set(BASIS_METHOD_NAMES)
+    assert (table.status == "ok").all(), table[table.status != "ok"][["method", "m", "status", "detail"]]
+    assert len(table) == len(specs) and np.isfinite(table.err_max).all()
+
+
 def test_damping_from_a_file_and_from_rayleigh_coefficients_agree(tmp_path):
     section = chain_files(tmp_path)
     chain = spring_mass_system()

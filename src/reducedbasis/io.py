@@ -29,12 +29,12 @@ import pandas as pd
 from .atomic_files import PathLike, atomic_open
 
 __all__ = [
-    "atomic_open",
     "format_float",
     "write_csv",
     "write_text",
     "save_figure",
 ]
+
 
 def format_float(value: float) -> str:
     """Shortest round-trip text of a float; ``-0.0`` gives ``"0.0"``, NaN ``""``.

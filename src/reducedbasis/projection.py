@@ -39,7 +39,7 @@ from .linalg import as_precision, symmetry_defect
 from .systems import SecondOrderSystem, as_vector
 from .tolerances import GROWTH_TOL, SYMMETRY_TOL
 
-__all__ = ["FORMS", "GROWTH_TOL", "ReducedModel", "has_growing_modes", "project", "orthonormalize"]
+__all__ = ["GROWTH_TOL", "ReducedModel", "has_growing_modes", "project", "orthonormalize"]
 
 
 def orthonormalize(basis, counter: FlopCounter | None = None) -> np.ndarray:

@@ -32,10 +32,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .bases import BASIS_METHODS
+from .choices import FORMS
 from .flops import FlopCounter
 from .grid import TimeGrid
 from .integrators import Trajectory, integrate
-from .projection import FORMS, ReducedModel, project
+from .projection import ReducedModel, project
 from .run_options import RunOptions
 from .selector import DEFAULT_TOL, BasisSelection
 from .systems import SecondOrderSystem

@@ -411,7 +411,7 @@ def crane_study(
     (['method', 'm', 'start', 'source', 't', 'tip', 'tau_1', 'tau_2'], 729)
     """
     from reducedbasis.bases import BASIS_METHODS
-    from reducedbasis.projection import FORMS
+    from reducedbasis.choices import FORMS
     from reducedbasis.windows import SOURCES
 
     methods = _check_names(settings.methods, BASIS_METHODS, "methods")

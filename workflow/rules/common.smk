@@ -69,6 +69,8 @@ def _imported_modules(source, module=None):
     for statement in import_statements(source):
         if statement.kind == "import":
             candidates = list(statement.names)
+        elif statement.level and module is None:  # (a script has no package: a string that reads as one)
+            continue
         else:
             base = statement.module
             if statement.level:
@@ -101,7 +103,7 @@ def _closure(modules):
 
 @functools.cache
 def _module_imports(name):
-    """:func:`_imported_modules` of the PACKAGES module ``name``, parsed once per Snakemake run."""
+    """:func:`_imported_modules` of the PACKAGES module ``name``, scanned once per Snakemake run."""
     return frozenset(_imported_modules(_module_file(name).read_text(), name))
 
 
@@ -110,7 +112,7 @@ def notebook_sources(notebook):
 
     ``notebook`` is relative to the repository root. The notebook sources are
     jupytext percent scripts: Python files whose Markdown cells are comments,
-    so their imports parse as a script's.
+    so their imports scan as a script's (reducedbasis_studies.import_scan).
     """
     return script_sources(notebook)
 
