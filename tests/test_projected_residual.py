@@ -16,7 +16,7 @@ from reducedbasis.linalg import HalfCholesky
 from reducedbasis.models.crane import Crane, CraneParameters
 from reducedbasis.models.space_crane import SpaceCrane
 from reducedbasis.models.spring_mass import spring_mass_system
-from reducedbasis.projected_residual import ResidualDirections, projectable
+from reducedbasis.projected_residual import ResidualDirections, projectable, time_functions
 from reducedbasis.projection import project
 from reducedbasis.residual import WindowResidual
 from reducedbasis.spans import TransformedColumns
@@ -116,6 +116,46 @@ def test_the_projected_terms_are_the_direct_ones(name, form):
             np.testing.assert_allclose(s, direct.s[:, k], rtol=0, atol=1e-11 * np.max(np.abs(direct.s)))
             np.testing.assert_allclose(s_dot, direct.s_dot[:, k], rtol=0, atol=1e-11 * np.max(np.abs(direct.s_dot)))
         assert counter["solve"] > 0
+
+
+@pytest.mark.parametrize("name", ["chain", "chain, damped", "affine"])
+def test_the_reduced_jerk_and_snap_are_charged_the_products_they_make(name):
+    """Per sample and order o = 1, 2 of ``M_r c^(o+2) = p_r^(o) - sum_l binom(o, l) K_r^(l) c^(o-l) - C_r c^(o+1)``.
+
+    A constant ``K_r`` is one product (its derivatives vanish: nothing is multiplied), ``C_r``
+    one, the load's projection one, ``M_r`` one solve; the rank-one terms go through their
+    factors: ``R_j^T c^(l)`` once for each ``l``, the o + 1 Leibniz terms of d x d, ``L_j`` once.
+    (Before, each order was charged o + 2 products of order m, and the rank-one terms' blocks
+    were formed and not charged.)
+    """
+    system = SYSTEMS[name]()
+    rng = np.random.default_rng(7)
+    times = np.array([0.2, 0.9, 1.4])
+    m, k = 4, times.size
+    basis = la.qr(rng.standard_normal((system.n, m)), mode="economic")[0]
+    model = project(system, basis, "standard", t0=0.0)
+    c, c_dot, c_ddot = _states(system, model, times, rng)
+    counter = FlopCounter()
+    window = ResidualDirections(system, counter).window(model, counter)
+    functions = time_functions(system, times, 2, FlopCounter())
+    before = counter["solve"]
+    derivatives = window._reduced_derivatives(functions, c, c_dot, c_ddot, 3)
+    expected = 0.0
+    terms = model.system.affine_stiffness
+    for order in (1, 2):
+        step = 2 * m * m + 2 * m + 2 * m * m  # K_r c^(o), its subtraction, the solve with M_r
+        if system.damped:
+            step += 2 * m * m + 2 * m
+        if window.reduced_load is not None:  # p_r^(o): the load vectors' projection times the weights' derivative
+            step += 2 * m * window.reduced_load.shape[1] + 2 * m
+        if terms is not None:
+            pieces, d, a = terms.n_terms * terms.d, terms.d, terms.active.size
+            step += (order + 1) * (2 * pieces * d + 2 * pieces) + 2 * a * pieces + 2 * a
+        expected += k * step
+    if terms is not None:
+        expected += k * 3 * 2 * pieces * a  # R_j^T c^(l), l = 0, 1, 2
+    assert counter["solve"] - before == expected
+    assert len(derivatives) == 5 and all(np.all(np.isfinite(x)) for x in derivatives)
 
 
 def test_matrix_terms_leave_the_residual_integral_alone():

@@ -254,26 +254,44 @@ class ProjectedResidual:
 
         ``M_r c^(o+2) = p_r^(o) - sum_l binom(o, l) K_r^(l) c^(o-l) - C_r c^(o+1)``, with
         the reduced system's stiffness terms, the window's projection of the load
-        vectors and the time functions already evaluated.
+        vectors and the time functions already evaluated. The rank-one terms of
+        ``K_r(t)`` are applied through their factors, ``L_j O_j^(l) R_j^T`` (as in
+        :meth:`_rank_one_coefficients`), not as the blocks they make.
         """
         derivatives = [np.atleast_2d(c), np.atleast_2d(c_dot), np.atleast_2d(c_ddot)]
         reduced = self.model.system
         m, k = self.basis.shape[1], derivatives[0].shape[1]
+        terms = reduced.affine_stiffness
+        # (not reached: no quasi-static part projects matrix terms)
+        if orders > 1 and terms is not None and terms.matrix_terms is not None:
+            raise ValueError("the reduced jerk of matrix terms is not projected")
+        constant = reduced.stiffness_at(reduced.t0) if terms is None else np.asarray(terms.constant, dtype=float)
+        along, work = None, 0.0
+        if terms is not None and functions.outer is not None:  # R_j^T c^(l) on the active rows, (orders, k, J, d)
+            along = np.einsum("ajd,oak->okjd", terms.right_active, np.stack(derivatives[:orders])[:, terms.active])
+            pieces = terms.n_terms * terms.d
+            work += k * orders * flops.dense_matvec(pieces, terms.active.size)
         for order in range(1, orders):
-            force = np.zeros((m, k))
-            for level in range(order + 1):
-                force -= comb(order, level) * _reduced_stiffness_times(reduced, functions, level,
-                                                                            derivatives[order - level])
+            force = -(constant @ derivatives[order])
+            step = flops.dense_matvec(m, m) + flops.vector_op(m)
+            if along is not None:
+                combined = _leibniz(functions.outer, along, order) * terms.weights[None, :, None]
+                force[terms.active] -= np.einsum("ajc,kjc->ak", terms.left_active, combined)
+                step += ((order + 1) * flops.dense_matvec(pieces, terms.d) + flops.vector_op(pieces, order + 1)
+                         + flops.dense_matvec(terms.active.size, pieces) + flops.vector_op(terms.active.size))
             if self.reduced_load is not None:  # (the full load's: a constant K's projection keeps no affine load)
                 force += self.reduced_load @ functions.load[order]
+                step += flops.dense_matvec(m, self.reduced_load.shape[1]) + flops.vector_op(m)
             if reduced.damped:
                 force -= reduced.damping @ derivatives[order + 1]
+                step += flops.dense_matvec(m, m) + flops.vector_op(m)
             # a sample that diverged (growing modes) gets NaN, as in the direct form; the others their values
             finite = np.all(np.isfinite(force), axis=0)
             derivative = np.full_like(force, np.nan)
             derivative[:, finite] = reduced.mass_factor.solve(force[:, finite])
             derivatives.append(derivative)
-            self.counter.add("solve", k * ((order + 2) * flops.dense_matvec(m, m) + flops.dense_solve(m)))
+            work += k * (step + flops.dense_solve(m))
+        self.counter.add("solve", work)
         return derivatives
 
     def coefficients(self, functions: "TimeFunctions", *c: np.ndarray) -> np.ndarray:
@@ -315,10 +333,7 @@ class ProjectedResidual:
         k = outer.shape[1]
         # b_j^(l) = B_j^T Q c^(l), shape (orders, k, J, d)
         along = np.einsum("jcm,lmk->lkjc", self.right_projected, np.stack(c[:orders]))
-        out = np.zeros((orders, k, stiffness.n_terms, stiffness.d))
-        for order in range(orders):
-            for level in range(order + 1):
-                out[order] += comb(order, level) * np.einsum("kjcd,kjd->kjc", outer[level], along[order - level])
+        out = np.stack([_leibniz(outer, along, order) for order in range(orders)])
         out *= -stiffness.weights[None, None, :, None]
         if self.directions.on_active:  # sum_j A_j w_j on the active DOF
             return np.einsum("ajc,okjc->oak", stiffness.left_active, out)
@@ -364,19 +379,14 @@ def time_functions(system: SecondOrderSystem, times: np.ndarray, order: int, cou
     return TimeFunctions(outer, phi, theta)
 
 
-def _reduced_stiffness_times(reduced: SecondOrderSystem, functions: TimeFunctions, level: int,
-                             c: np.ndarray) -> np.ndarray:
-    """``K_r^(level)(t_j) c_j`` for each sample ``j`` of the reduced system's terms (m, k)."""
-    stiffness = reduced.affine_stiffness
-    if stiffness is None:  # constant
-        return reduced.stiffness_at(reduced.t0) @ c if level == 0 else np.zeros_like(c)
-    out = np.asarray(stiffness.constant, dtype=float) @ c if level == 0 else np.zeros_like(c)
-    if functions.outer is not None:
-        active = stiffness.active
-        blocks = stiffness.active_blocks(functions.outer[level:level + 1])[0]  # (k, a, a)
-        out[active] += np.einsum("kab,bk->ak", blocks, c[active])
-    if stiffness.matrix_terms is not None:  # (not reached: the quasi-static part, which needs K_r', is not projected)
-        raise ValueError("the reduced jerk of matrix terms is not projected")
+def _leibniz(outer: np.ndarray, along: np.ndarray, order: int) -> np.ndarray:
+    """``sum_l binom(order, l) O_j^(l) b_j^(order-l)`` of ``outer`` (o, k, J, d, d) and ``along`` (o, k, J, d).
+
+    The ``order``-th derivative of the rank-one terms' ``g_j g_j^T b_j`` by Leibniz's rule, (k, J, d).
+    """
+    out = np.zeros(along.shape[1:])
+    for level in range(order + 1):
+        out += comb(order, level) * np.einsum("kjcd,kjd->kjc", outer[level], along[order - level])
     return out
 
 
