@@ -69,8 +69,8 @@ def _imported_modules(source, module=None):
     for statement in import_statements(source):
         if statement.kind == "import":
             candidates = list(statement.names)
-        elif statement.level and module is None:  # (a script has no package: a string that reads as one)
-            continue
+        elif statement.level and module is None:
+            continue  # (a script has no package: a string that reads as a relative import)
         else:
             base = statement.module
             if statement.level:
@@ -78,7 +78,9 @@ def _imported_modules(source, module=None):
                 if _module_file(module).name != "__init__.py":
                     package = package[:-1]
                 package = package[: len(package) - (statement.level - 1)]
-                base = ".".join(package + ([statement.module] if statement.module else []))
+                base = ".".join(
+                    package + ([statement.module] if statement.module else [])
+                )
             candidates = [base] + [f"{base}.{name}" for name in statement.names]
         for name in candidates:
             parts = name.split(".")
