@@ -156,6 +156,9 @@ def test_the_reduced_jerk_and_snap_are_charged_the_products_they_make(name):
         expected += k * 3 * 2 * pieces * a  # R_j^T c^(l), l = 0, 1, 2
     assert counter["solve"] - before == expected
     assert len(derivatives) == 5 and all(np.all(np.isfinite(x)) for x in derivatives)
+    before = counter["solve"]  # x alone (no quasi-static part): no jerk or snap is made, nothing is charged
+    assert len(window._reduced_derivatives(functions, c, c_dot, c_ddot, 1)) == 3
+    assert counter["solve"] == before
 
 
 def test_matrix_terms_leave_the_residual_integral_alone():

@@ -259,17 +259,18 @@ class ProjectedResidual:
         :meth:`_rank_one_coefficients`), not as the blocks they make.
         """
         derivatives = [np.atleast_2d(c), np.atleast_2d(c_dot), np.atleast_2d(c_ddot)]
+        if orders == 1:  # (x alone: no jerk or snap)
+            return derivatives
         reduced = self.model.system
         m, k = self.basis.shape[1], derivatives[0].shape[1]
         terms = reduced.affine_stiffness
-        # (not reached: no quasi-static part projects matrix terms)
-        if orders > 1 and terms is not None and terms.matrix_terms is not None:
+        if terms is not None and terms.matrix_terms is not None:  # (not reached: no quasi-static part projects them)
             raise ValueError("the reduced jerk of matrix terms is not projected")
         constant = reduced.stiffness_at(reduced.t0) if terms is None else np.asarray(terms.constant, dtype=float)
         along, work = None, 0.0
+        pieces = 0 if terms is None else terms.n_terms * terms.d
         if terms is not None and functions.outer is not None:  # R_j^T c^(l) on the active rows, (orders, k, J, d)
             along = np.einsum("ajd,oak->okjd", terms.right_active, np.stack(derivatives[:orders])[:, terms.active])
-            pieces = terms.n_terms * terms.d
             work += k * orders * flops.dense_matvec(pieces, terms.active.size)
         for order in range(1, orders):
             force = -(constant @ derivatives[order])
