@@ -29,6 +29,7 @@ import pandas as pd
 from .atomic_files import PathLike, atomic_open
 
 __all__ = [
+    "figure_png",
     "format_float",
     "write_csv",
     "write_text",
@@ -131,6 +132,16 @@ def write_text(text: str, path: PathLike) -> Path:
     return target
 
 
+def figure_png(fig: Any, dpi: int = 150) -> bytes:
+    """The PNG bytes of a matplotlib figure at ``dpi``, without metadata that changes from run to run.
+
+    What :func:`save_figure` writes; :mod:`reducedbasis_studies.shown_figures` shows a figure without a file so.
+    """
+    buffer = _io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=dpi, metadata={"Software": None})
+    return buffer.getvalue()
+
+
 def save_figure(
     fig: Any, path: PathLike, *, dpi: int = 150, pdf: bool = True
 ) -> list[Path]:
@@ -166,7 +177,7 @@ def save_figure(
         raise ValueError(f"dpi must be a positive integer, got {dpi!r}")
     written = []
     with atomic_open(target, "wb") as handle:
-        fig.savefig(handle, format="png", dpi=dpi, metadata={"Software": None})
+        handle.write(figure_png(fig, dpi))
     written.append(target)
     if pdf:
         pdf_target = target.with_suffix(".pdf")

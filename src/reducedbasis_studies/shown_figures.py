@@ -18,7 +18,7 @@ import os
 
 import PIL.Image
 
-from reducedbasis.io import save_figure
+from reducedbasis.io import figure_png, save_figure
 
 __all__ = ["show_figure", "SHOWN_DPI"]
 
@@ -42,12 +42,7 @@ def show_figure(fig, path: str | os.PathLike | None = None) -> None:
     from IPython.display import Image, display
 
     try:
-        if path is None:
-            buffer = io.BytesIO()
-            fig.savefig(buffer, format="png", dpi=SHOWN_DPI, metadata={"Software": None})
-            png = buffer.getvalue()
-        else:
-            png = save_figure(fig, path, dpi=SHOWN_DPI)[0].read_bytes()
+        png = figure_png(fig, SHOWN_DPI) if path is None else save_figure(fig, path, dpi=SHOWN_DPI)[0].read_bytes()
         scale = fig.dpi / SHOWN_DPI
     finally:
         plt.close(fig)
